@@ -1,0 +1,10 @@
+# One Google Benchmark program per *_bench.cpp. Not built under sanitizers.
+find_package(benchmark REQUIRED)
+file(GLOB RESCUEPLAN_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(src ${RESCUEPLAN_BENCHES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE rescueplan::core benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE RESCUEPLAN_TEST_DATA="${RESCUEPLAN_TEST_DATA_DIR}")
+  target_compile_options(${name} PRIVATE -O3)
+endforeach()

@@ -1,0 +1,95 @@
+// MapSet: N hypotheses (possible worlds) of one size, resolution and origin, with weights that
+// sum to 1 (SPEC 1). Fixed and random obstacles are derived here, never trusted from input.
+//
+// Build one with MapSet::Create, which validates and derives; a MapSet is immutable afterwards,
+// so const access from many threads is safe.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "rescueplan/core/grid.h"
+#include "rescueplan/core/status.h"
+#include "rescueplan/core/stop.h"
+
+namespace rescueplan {
+
+// Most hypotheses one map set may hold: per-cell hypothesis masks are 64-bit words, and the
+// exact strategy's alive sets are 64-bit masks.
+inline constexpr int kMaxHypotheses = 64;
+
+struct Hypothesis {
+  std::string name;    // Free text, e.g. "map1"; empty names become "map<k>" (1-based).
+  double weight = 0;   // Subjective probability w_i, finite and > 0.
+  Grid grid;           // Occupancy of this world (after the fixed layer is OR-ed in).
+};
+
+// Input of MapSet::Create.
+struct MapSetInput {
+  int rows = 0;
+  int cols = 0;
+  double resolution = 1.0;  // Metres per cell side, finite and > 0.
+  double origin_x = 0.0;    // World x (metres) of the outer corner of cell (rows-1, 0) ...
+  double origin_y = 0.0;    // ... i.e. the lower-left corner of the grid, ROS map_server style.
+  std::vector<Hypothesis> hypotheses;
+  // Optional explicit fixed-obstacle layer (empty, or rows x cols): OR-ed into every hypothesis.
+  Grid fixed_layer;
+  // When true, weights are divided by their sum; when false they must sum to 1 within 1e-6.
+  bool normalise_weights = false;
+};
+
+class MapSet {
+ public:
+  // Validates the input (kInvalidArgument naming the field: a size that differs, a weight that is
+  // not finite or not > 0, weights not summing to 1 within 1e-6 unless normalising, more than
+  // kMaxHypotheses, no hypotheses, bad resolution) and derives the obstacle layers.
+  static Result<MapSet> Create(MapSetInput input);
+
+  int rows() const { return rows_; }
+  int cols() const { return cols_; }
+  std::size_t cells() const { return std::size_t(rows_) * cols_; }
+  double resolution() const { return resolution_; }
+  double origin_x() const { return origin_x_; }
+  double origin_y() const { return origin_y_; }
+  int size() const { return int(hypotheses_.size()); }  // N
+  const Hypothesis& hypothesis(int i) const { return hypotheses_[i]; }
+  const std::vector<Hypothesis>& hypotheses() const { return hypotheses_; }
+  double weight(int i) const { return hypotheses_[i].weight; }
+  const Grid& grid(int i) const { return hypotheses_[i].grid; }
+
+  // Cells blocked in every hypothesis (fixed obstacles).
+  const Grid& fixed() const { return fixed_; }
+  // Cells blocked in at least one hypothesis (fixed or random): the pessimistic world.
+  const Grid& any_blocked() const { return any_blocked_; }
+  // Bit i set when the cell is blocked in hypothesis i (row-major), for vectorised searches.
+  const std::vector<std::uint64_t>& blocked_mask() const { return mask_; }
+  // Mask with the low N bits set.
+  std::uint64_t all_mask() const { return all_mask_; }
+  bool IsRandomObstacle(int index) const { return mask_[index] != 0 && mask_[index] != all_mask_; }
+
+  // Bytes held by this map set (for session memory accounting).
+  std::size_t MemoryBytes() const;
+
+  // World frame (metres) <-> cell: x grows with col, y grows upwards (towards row 0).
+  // CellAt returns false when the point is outside the grid.
+  bool CellAt(double x, double y, Cell* out) const;
+  void CellCentre(Cell c, double* x, double* y) const;
+
+ private:
+  int rows_ = 0, cols_ = 0;
+  double resolution_ = 1.0, origin_x_ = 0.0, origin_y_ = 0.0;
+  std::vector<Hypothesis> hypotheses_;
+  Grid fixed_, any_blocked_;
+  std::vector<std::uint64_t> mask_;
+  std::uint64_t all_mask_ = 0;
+};
+
+// SPEC 2 request checks, in this order, each naming the hypothesis (by 0-based index and name)
+// and cell: start or goal outside the grid (kInvalidArgument); start equals goal
+// (kInvalidArgument); start or goal blocked in some hypothesis (kFailedPrecondition); goal not
+// reachable from start in some hypothesis (kFailedPrecondition, checked with traditional A*).
+Status ValidateRequest(const MapSet& maps, Cell start, Cell goal, const SearchOptions& options,
+                       const StopCheck& stop = NeverStop());
+
+}  // namespace rescueplan

@@ -1,0 +1,37 @@
+// Readers for the MovingAI benchmark formats (Sturtevant 2012): `.map` grids and `.scen` query
+// lists. Errors are kInvalidArgument with the 1-based line number and what is wrong (wrong
+// header, short or long rows, unknown characters, bad numbers), never a crash.
+//
+// Thread-safety: pure functions.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "rescueplan/core/grid.h"
+#include "rescueplan/core/status.h"
+
+namespace rescueplan {
+
+// `.map`: "type octile", "height H", "width W", "map", then H rows of W characters.
+// '.', 'G', 'S' are free; '@', 'O', 'T', 'W' are blocked.
+Result<Grid> ParseMovingAiMap(const std::string& text);
+Result<Grid> ReadMovingAiMap(const std::string& path);  // Error messages start with the path.
+
+struct ScenQuery {
+  int bucket = 0;
+  std::string map;          // Map path as written in the file.
+  int map_width = 0, map_height = 0;
+  Cell start, goal;         // (row, col): the file's y is the row, x the column.
+  double optimal_length = 0;
+  std::string optimal_text; // The length as printed, for the precision rule of SPEC 3.
+};
+
+// `.scen`: "version 1" (or "version 1.0") then tab-separated rows.
+Result<std::vector<ScenQuery>> ParseMovingAiScen(const std::string& text);
+Result<std::vector<ScenQuery>> ReadMovingAiScen(const std::string& path);
+
+// One unit of the last printed digit of `printed` ("3.82843" -> 1e-5, "4786" -> 1).
+double LastDigitUnit(const std::string& printed);
+
+}  // namespace rescueplan

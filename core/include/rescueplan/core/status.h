@@ -1,0 +1,78 @@
+// Status and Result: how the core reports failure. Nothing in core/ throws across its API;
+// every fallible call returns a Status (or a Result<T>) whose code classifies the failure and
+// whose message names the bad field, hypothesis or cell. The service maps codes to gRPC status
+// codes in exactly one place (server/proto_convert).
+//
+// Thread-safety: plain values; safe to copy between threads.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <variant>
+
+namespace rescueplan {
+
+enum class StatusCode {
+  kOk = 0,               // Success.
+  kInvalidArgument,      // Malformed input: sizes differ, bad weight, start == goal, bad option.
+  kFailedPrecondition,   // Well-formed but unplannable here: start/goal blocked or goal
+                         // unreachable in some hypothesis, or no hypotheses at all.
+  kNotFound,             // The search finished and found no path (e.g. fused search, SPEC 4.5).
+  kResourceExhausted,    // A limit was hit (state budget of the exact search, sizes).
+  kDeadlineExceeded,     // The stop check reported that the deadline passed.
+  kCancelled,            // The stop check reported that the caller went away.
+  kInternal,             // A bug: an invariant of the core does not hold.
+};
+
+// Short upper-case name of a code, e.g. "INVALID_ARGUMENT".
+const char* StatusCodeName(StatusCode code);
+
+class Status {
+ public:
+  Status() = default;  // OK.
+  Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}
+
+  static Status Ok() { return Status(); }
+  static Status InvalidArgument(std::string m) { return {StatusCode::kInvalidArgument, std::move(m)}; }
+  static Status FailedPrecondition(std::string m) { return {StatusCode::kFailedPrecondition, std::move(m)}; }
+  static Status NotFound(std::string m) { return {StatusCode::kNotFound, std::move(m)}; }
+  static Status ResourceExhausted(std::string m) { return {StatusCode::kResourceExhausted, std::move(m)}; }
+  static Status DeadlineExceeded(std::string m) { return {StatusCode::kDeadlineExceeded, std::move(m)}; }
+  static Status Cancelled(std::string m) { return {StatusCode::kCancelled, std::move(m)}; }
+  static Status Internal(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
+
+  bool ok() const { return code_ == StatusCode::kOk; }
+  StatusCode code() const { return code_; }
+  const std::string& message() const { return message_; }
+  // "INVALID_ARGUMENT: weight of hypothesis 2 ..." or "OK".
+  std::string ToString() const;
+
+ private:
+  StatusCode code_ = StatusCode::kOk;
+  std::string message_;
+};
+
+// A value or a non-OK status.
+template <typename T>
+class Result {
+ public:
+  Result(T value) : value_(std::move(value)) {}                 // NOLINT: implicit on purpose
+  Result(Status status) : status_(std::move(status)) {}         // NOLINT: implicit on purpose
+
+  bool ok() const { return status_.ok(); }
+  const Status& status() const { return status_; }
+  T& value() & { return *value_; }
+  const T& value() const& { return *value_; }
+  T&& value() && { return std::move(*value_); }
+  T* operator->() { return &*value_; }
+  const T* operator->() const { return &*value_; }
+  T& operator*() & { return *value_; }
+  const T& operator*() const& { return *value_; }
+
+ private:
+  Status status_;
+  std::optional<T> value_;
+};
+
+}  // namespace rescueplan
