@@ -1,0 +1,330 @@
+// The exact strategy (SPEC 7.1): A* over (cell, alive set) states whose cost is the expected
+// driven length under repair = replan.
+//
+// Why (cell, alive set) is a proper search state although the driven length `len` is not in it.
+// Take a path prefix ending at cell c with alive set A, driven length len, and dead fixed costs
+// F = sum over dead i of w_i (len_i + d_i(s_i)). Its cost so far is g = F + W_A len, where W_A is
+// the total weight of A. Continue it by any suffix. A hypothesis i of A either dies later, at a
+// cell s after driving x more, and contributes w_i (len + x + d_i(s)), or reaches the goal alive
+// after driving x and contributes w_i (len + x). Either way its contribution is w_i len plus a
+// term that depends only on (c, A, suffix): which steps are allowed and who dies where depends on
+// A and the cells, never on len. So the total is g + sum_{i in A} w_i future_i(suffix), with the
+// second term independent of the prefix: of two prefixes reaching the same (c, A), the one with
+// the smaller g is never worse, and the ordinary A* argument applies to the state (c, A) with
+// cost g. The increment of one move c -> n of length d is then
+//     W_{A'} d + sum_{i in A \ A'} w_i d_i(c),
+// A' the hypotheses in which the move is legal: a dying hypothesis' w_i len is already in g.
+//
+// The heuristic h(n, A) = sum_{i in A} w_i d_i(n) is admissible (every future_i >= d_i(c): a
+// suffix legal in i up to s is no shorter than i's distance from c to s, and the triangle
+// inequality gives x + d_i(s) >= d_i(c)) and consistent (d_i(c) <= d + d_i(n) for an alive i,
+// and a dying i contributes w_i d_i(c) both to the step cost and to h(c, A)), so a closed state
+// is final and the first goal state popped is optimal.
+//
+// Ties (SPEC 3, 7.1): f, then smaller h, then lower cell index, then lower alive mask. The open
+// list orders by (f, h, key) with a 64-bit key; when the cell index and the N-bit mask fit in 64
+// bits together the key is (cell << N) | mask, which is exactly that order. Otherwise (many
+// hypotheses on a large grid) the key holds the cell and the mask's high bits, and entries whose
+// (f, h, key) are equal are resolved by the full mask here, at pop time.
+#include "rescueplan/core/exact.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "rescueplan/core/astar.h"
+#include "rescueplan/core/open_list.h"
+
+namespace rescueplan {
+namespace {
+
+constexpr std::uint32_t kNoSlot = std::numeric_limits<std::uint32_t>::max();
+
+// One (cell, alive set) state. 24 bytes; the closed flags live in their own array.
+struct State {
+  std::uint64_t mask;   // Alive hypotheses.
+  double g;             // Cost so far: dead fixed costs + len * alive weight.
+  std::int32_t cell;    // Row-major cell index.
+  std::uint32_t parent; // Slot of the predecessor state, kNoSlot for the start.
+};
+
+// Open-addressing hash from (cell, mask) to state slot, linear probing, load <= 1/2.
+class StateIndex {
+ public:
+  explicit StateIndex(std::size_t expected) {
+    std::size_t cap = 1024;
+    while (cap < 2 * expected) cap <<= 1;
+    table_.assign(cap, kNoSlot);
+  }
+
+  // Slot of (cell, mask), or kNoSlot; `*pos` receives the table position to insert at.
+  std::uint32_t Find(const std::vector<State>& states, std::int32_t cell, std::uint64_t mask,
+                     std::size_t* pos) const {
+    const std::size_t m = table_.size() - 1;
+    std::size_t p = Hash(cell, mask) & m;
+    for (;;) {
+      const std::uint32_t s = table_[p];
+      if (s == kNoSlot) {
+        *pos = p;
+        return kNoSlot;
+      }
+      if (states[s].cell == cell && states[s].mask == mask) return s;
+      p = (p + 1) & m;
+    }
+  }
+
+  // Records `slot` at `pos` (from Find). Rehashes when the load passes 1/2, which invalidates
+  // earlier positions but not slots.
+  void Insert(const std::vector<State>& states, std::size_t pos, std::uint32_t slot) {
+    table_[pos] = slot;
+    if (2 * (states.size()) > table_.size()) Grow(states);
+  }
+
+ private:
+  static std::size_t Hash(std::int32_t cell, std::uint64_t mask) {
+    std::uint64_t x = mask * 0x9E3779B97F4A7C15ull ^ (std::uint64_t(std::uint32_t(cell)) + 0x632BE59BD9B4E019ull);
+    x ^= x >> 31;
+    x *= 0xBF58476D1CE4E5B9ull;
+    x ^= x >> 29;
+    return std::size_t(x);
+  }
+
+  void Grow(const std::vector<State>& states) {
+    table_.assign(table_.size() * 2, kNoSlot);
+    const std::size_t m = table_.size() - 1;
+    for (std::uint32_t s = 0; s < states.size(); ++s) {
+      std::size_t p = Hash(states[s].cell, states[s].mask) & m;
+      while (table_[p] != kNoSlot) p = (p + 1) & m;
+      table_[p] = s;
+    }
+  }
+
+  std::vector<std::uint32_t> table_;
+};
+
+std::string HypothesisLabel(const MapSet& maps, int i) {
+  return "hypothesis " + std::to_string(i) + " (" + maps.hypothesis(i).name + ")";
+}
+
+std::string CellLabel(const MapSet& maps, int index) {
+  // Appended piecewise: GCC 12 warns (-Wrestrict, a false positive) on "(" + to_string(...).
+  std::string s = "(";
+  s += std::to_string(index / maps.cols());
+  s += ", ";
+  s += std::to_string(index % maps.cols());
+  s += ")";
+  return s;
+}
+
+int BitWidth(std::uint64_t v) { return v == 0 ? 0 : 64 - std::countl_zero(v); }
+
+}  // namespace
+
+Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const SearchOptions& options,
+                              std::uint64_t state_budget,
+                              const std::vector<std::vector<double>>* distance_fields,
+                              const StopCheck& stop) {
+  // Input checks first, so nothing is computed for a bad request.
+  const int n_hyp = maps.size();
+  if (n_hyp < 1) return Status::FailedPrecondition("exact search: the map set has no hypotheses");
+  if (n_hyp > kMaxHypotheses)
+    return Status::InvalidArgument("exact search: at most " + std::to_string(kMaxHypotheses) +
+                                   " hypotheses, got " + std::to_string(n_hyp));
+  const int cells = int(maps.cells());
+  if (start < 0 || start >= cells)
+    return Status::InvalidArgument("exact search: start index " + std::to_string(start) +
+                                   " is outside the " + std::to_string(maps.rows()) + " x " +
+                                   std::to_string(maps.cols()) + " grid");
+  if (goal < 0 || goal >= cells)
+    return Status::InvalidArgument("exact search: goal index " + std::to_string(goal) +
+                                   " is outside the " + std::to_string(maps.rows()) + " x " +
+                                   std::to_string(maps.cols()) + " grid");
+  if (start == goal)
+    return Status::InvalidArgument("exact search: start equals goal at cell " +
+                                   CellLabel(maps, start));
+  if (state_budget < 1)
+    return Status::InvalidArgument("exact search: state_budget must be >= 1, got 0");
+  if (distance_fields != nullptr) {
+    if (int(distance_fields->size()) != n_hyp)
+      return Status::InvalidArgument("exact search: distance_fields holds " +
+                                     std::to_string(distance_fields->size()) +
+                                     " fields for " + std::to_string(n_hyp) + " hypotheses");
+    for (int i = 0; i < n_hyp; ++i)
+      if (int((*distance_fields)[i].size()) != cells)
+        return Status::InvalidArgument("exact search: distance field of " +
+                                       HypothesisLabel(maps, i) + " has " +
+                                       std::to_string((*distance_fields)[i].size()) +
+                                       " cells, the grid " + std::to_string(cells));
+  }
+  for (int i = 0; i < n_hyp; ++i) {
+    if (maps.grid(i).Blocked(start))
+      return Status::FailedPrecondition("exact search: start " + CellLabel(maps, start) +
+                                        " is blocked in " + HypothesisLabel(maps, i));
+    if (maps.grid(i).Blocked(goal))
+      return Status::FailedPrecondition("exact search: goal " + CellLabel(maps, goal) +
+                                        " is blocked in " + HypothesisLabel(maps, i));
+  }
+  if (Status s = stop(); !s.ok()) return s;
+
+  // d_i: one Dijkstra from the goal per hypothesis (moves are symmetric), unless given.
+  std::vector<std::vector<double>> own_fields;
+  if (distance_fields == nullptr) {
+    own_fields.reserve(n_hyp);
+    for (int i = 0; i < n_hyp; ++i) {
+      Result<std::vector<double>> d = DistanceField(maps.grid(i), goal, options, stop);
+      if (!d.ok()) return d.status();
+      own_fields.push_back(std::move(d).value());
+    }
+    distance_fields = &own_fields;
+  }
+  std::vector<const double*> dist(n_hyp);
+  std::vector<double> weight(n_hyp);
+  for (int i = 0; i < n_hyp; ++i) {
+    dist[i] = (*distance_fields)[i].data();
+    weight[i] = maps.weight(i);
+    if (!std::isfinite(dist[i][start]))
+      return Status::FailedPrecondition("exact search: goal " + CellLabel(maps, goal) +
+                                        " is not reachable from start " + CellLabel(maps, start) +
+                                        " in " + HypothesisLabel(maps, i));
+  }
+
+  const int cols = maps.cols();
+  const int rows = maps.rows();
+  const std::uint64_t* blocked = maps.blocked_mask().data();
+  const std::uint64_t all = maps.all_mask();
+  const int n_moves = NeighbourCount(options.connectivity);
+  const bool cut = options.allow_corner_cutting;
+
+  // Tie key: (cell << N) | mask when it fits, else the cell and the mask's high bits.
+  const int cell_bits = BitWidth(std::uint64_t(cells - 1));
+  const bool composite = cell_bits + n_hyp <= 64;
+  const int mask_shift = composite ? 0 : n_hyp - (64 - cell_bits);  // mask bits dropped
+  const int cell_shift = composite ? n_hyp : 64 - cell_bits;
+  auto tie_key = [&](std::int32_t cell, std::uint64_t mask) -> std::uint64_t {
+    const std::uint64_t hi = cell_shift >= 64 ? 0 : std::uint64_t(cell) << cell_shift;
+    return hi | (mask_shift >= 64 ? 0 : mask >> mask_shift);
+  };
+  auto heuristic = [&](std::int32_t cell, std::uint64_t mask) {
+    double h = 0;
+    for (std::uint64_t m = mask; m != 0; m &= m - 1) {
+      const int i = std::countr_zero(m);
+      h += weight[i] * dist[i][cell];
+    }
+    return h;
+  };
+
+  const std::size_t expected = std::size_t(std::min<std::uint64_t>(state_budget, 1u << 14));
+  std::vector<State> states;
+  states.reserve(expected);
+  std::vector<std::uint8_t> closed;
+  closed.reserve(expected);
+  StateIndex index(expected);
+  OpenList open;
+  open.Reserve(expected);
+  std::vector<OpenEntry> ties;  // fallback tie resolution only
+
+  {
+    std::size_t pos = 0;
+    index.Find(states, start, all, &pos);
+    states.push_back({all, 0.0, start, kNoSlot});
+    closed.push_back(0);
+    index.Insert(states, pos, 0);
+    const double h = heuristic(start, all);
+    open.Push({h, h, tie_key(start, all), 0});
+  }
+
+  std::uint64_t expansions = 0;
+  std::uint32_t goal_slot = kNoSlot;
+  while (!open.Empty()) {
+    OpenEntry e = open.Pop();
+    if (closed[e.node]) continue;  // stale entry (lazy deletion)
+    if (!composite) {
+      // Entries equal in (f, h, key) differ only in mask bits the key dropped: take the lowest
+      // full mask among them and put the rest back.
+      ties.clear();
+      while (!open.Empty()) {
+        OpenEntry next = open.Pop();
+        if (next.f != e.f || next.h != e.h || next.key != e.key) {
+          open.Push(next);
+          break;
+        }
+        if (closed[next.node] || next.node == e.node) continue;
+        if (states[next.node].mask < states[e.node].mask) std::swap(next, e);
+        ties.push_back(next);
+      }
+      for (const OpenEntry& t : ties) open.Push(t);
+    }
+    const std::uint32_t slot = e.node;
+    closed[slot] = 1;
+    ++expansions;
+    if (expansions % kStopPollInterval == 0) {
+      if (Status s = stop(); !s.ok()) return s;
+    }
+    const State cur = states[slot];
+    if (cur.cell == goal) {
+      goal_slot = slot;
+      break;
+    }
+    const int r = cur.cell / cols, c = cur.cell % cols;
+    for (int k = 0; k < n_moves; ++k) {
+      const int dr = kNeighbourOffsets[k].dr, dc = kNeighbourOffsets[k].dc;
+      const int nr = r + dr, nc = c + dc;
+      if (nr < 0 || nc < 0 || nr >= rows || nc >= cols) continue;
+      const std::int32_t nb = nr * cols + nc;
+      const bool diagonal = dr != 0 && dc != 0;
+      // Hypotheses in which the move is illegal (Grid::MoveLegal, all hypotheses at once).
+      std::uint64_t illegal = blocked[nb];
+      if (diagonal && !cut) illegal |= blocked[nr * cols + c] | blocked[r * cols + nc];
+      const std::uint64_t alive = cur.mask & ~illegal;
+      if (alive == 0) continue;  // no still-alive hypothesis allows this step
+      const double step = diagonal ? kSqrt2 : 1.0;
+      double alive_weight = 0;
+      for (std::uint64_t m = alive; m != 0; m &= m - 1) alive_weight += weight[std::countr_zero(m)];
+      double dead_cost = 0;
+      for (std::uint64_t m = cur.mask & illegal; m != 0; m &= m - 1) {
+        const int i = std::countr_zero(m);
+        dead_cost += weight[i] * dist[i][cur.cell];
+      }
+      const double ng = cur.g + alive_weight * step + dead_cost;
+
+      std::size_t pos = 0;
+      std::uint32_t ns = index.Find(states, nb, alive, &pos);
+      if (ns == kNoSlot) {
+        if (states.size() >= state_budget)
+          return Status::ResourceExhausted(
+              "exact search exceeded its state budget of " + std::to_string(state_budget) +
+              " states (" + std::to_string(expansions) + " expanded, " +
+              std::to_string(n_hyp) +
+              " hypotheses); raise exact_state_budget, merge hypotheses or use another strategy");
+        ns = std::uint32_t(states.size());
+        states.push_back({alive, ng, nb, slot});
+        closed.push_back(0);
+        index.Insert(states, pos, ns);
+      } else {
+        if (closed[ns] || !(ng < states[ns].g - kCostEpsilon)) continue;
+        states[ns].g = ng;
+        states[ns].parent = slot;
+      }
+      const double h = heuristic(nb, alive);
+      open.Push({ng + h, h, tie_key(nb, alive), ns});
+    }
+  }
+  if (goal_slot == kNoSlot)
+    // Unreachable after the checks above: the start state's hypotheses all reach the goal, and
+    // one of them stays alive along its own optimal path.
+    return Status::Internal("exact search: open list emptied before reaching the goal " +
+                            CellLabel(maps, goal));
+
+  ExactResult result;
+  result.weighted_length = states[goal_slot].g;
+  result.states = states.size();
+  result.expansions = expansions;
+  for (std::uint32_t s = goal_slot; s != kNoSlot; s = states[s].parent)
+    result.planning_path.push_back(states[s].cell);
+  std::reverse(result.planning_path.begin(), result.planning_path.end());
+  return result;
+}
+
+}  // namespace rescueplan
