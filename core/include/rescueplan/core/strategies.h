@@ -66,14 +66,22 @@ struct StrategyResult {
   double closeness_std = 0;    // Population std of CP_i, percent.
   TurnStats planning_turns;    // T, Z, M, S of the planning path itself.
   std::string auto_pick;       // For kAuto: the label of the candidate it chose.
-  std::uint64_t expansions = 0;  // Search expansions spent on the planning path.
-  double seconds = 0;            // Wall time spent on this strategy (planning and repair).
+  // Search expansions spent on the planning path. For kAuto: the sum over all its candidates
+  // (what auto costs when run alone), while the figures above are its pick's.
+  std::uint64_t expansions = 0;
+  // Wall time spent on this strategy (planning and repair). For kAuto: the sum over all its
+  // candidates, counted in full even when the baselines of the same report share them.
+  double seconds = 0;
 };
 
 struct PlanRequest {
   Cell start;
   Cell goal;
   PlanOptions options;
+  // The primary strategy. For kFused its gamma is the requested gamma (validated: finite,
+  // >= 1, else kInvalidArgument naming "strategy.gamma"); for other kinds the requested gamma is
+  // options.gamma (see RequestedGamma). For kMapK, map_index must name a hypothesis (else
+  // kInvalidArgument naming "strategy.map_index").
   StrategySpec strategy;
   // When true, the report also holds every other strategy of SPEC 7: fused at the requested
   // gamma and at 1.0 / 1.2 / 1.4, every map k, optimistic, pessimistic, exact and auto (each
@@ -94,7 +102,28 @@ struct PlanReport {
   double seconds = 0;                // Wall time of the whole plan.
 };
 
-// Validates options and the request (SPEC 2, ValidateRequest), then plans. A primary strategy
+// The gamma of "fused at the requested gamma" among the baselines and auto's candidates:
+// strategy.gamma when the primary is fused, otherwise options.gamma.
+double RequestedGamma(const PlanRequest& request);
+
+// Validates options, the strategy and the request (SPEC 2, ValidateRequest, whose status is
+// returned as it is), then plans.
+//
+// Auto (SPEC 7) picks the least L_w among fused at 1.0 / 1.2 / 1.4 and the requested gamma, every
+// map k, optimistic, pessimistic and exact; candidates without a path are skipped. A candidate
+// replaces the best so far only when its L_w is lower by more than 1e-9, and the candidates are
+// tried fused first by ascending gamma, then map 1..N, optimistic, pessimistic, exact: so ties go
+// to fused, then the lower gamma, then the earlier candidate of that order.
+// Under repair = local the exact strategy's path (optimal only under replan, SPEC 7.1) is repaired
+// like any other path.
+//
+// Baselines, in this order, each once and without the primary: fused at the requested gamma,
+// fused at 1.0 / 1.2 / 1.4 (duplicates skipped), map 1..N, optimistic, pessimistic, exact, auto.
+// Every strategy is computed once per call; auto reuses the baselines' results.
+//
+// CEV set (SPEC 6): every obs_path of every strategy with a path in the report; auto's paths are
+// not added again when its pick is in the report (auto then copies its pick's CEV values), and
+// are the set's members when auto is reported alone. PlanReport::cev_set says which. A primary strategy
 // with no path is not an error of Plan: the report says so in primary.status, except that the
 // caller asked for exactly that strategy, so Plan returns its status (kNotFound /
 // kResourceExhausted) when the primary has no path. Stop-check statuses abort the whole plan.
@@ -105,6 +134,13 @@ Result<PlanReport> Plan(const MapSet& maps, const PlanRequest& request,
 // The path must start at its first cell, end at its last (the goal), be a chain of legal moves of
 // the move model in at least the pessimistic sense of adjacency (each step to one of the
 // neighbours), and not step into a fixed obstacle; kInvalidArgument names the bad step.
+// Checks, in order: options; the path is non-empty; every cell is inside the grid; at least 2
+// cells; each step goes to a neighbour of the move model (no diagonal when 4-connected), does not
+// enter a fixed obstacle and, without corner cutting, does not squeeze diagonally past a fixed
+// obstacle (a move illegal in every hypothesis); then ValidateRequest(start = first cell,
+// goal = last cell). The result has label "evaluated" (its spec is left default and means
+// nothing), closeness against opt_path_i, G against B, and CEV normalised over its own N
+// obs_paths.
 Result<StrategyResult> EvaluatePath(const MapSet& maps, const Path& path, const PlanOptions& options,
                                     const StopCheck& stop = NeverStop());
 
