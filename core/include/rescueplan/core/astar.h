@@ -38,14 +38,21 @@ class AStar {
                               const StopCheck& stop = NeverStop());
 
  private:
-  // Per-cell state, valid only when stamp == generation_.
-  std::vector<std::uint32_t> stamp_;
-  std::vector<double> g_;
-  std::vector<int> parent_;
-  std::vector<std::uint8_t> closed_;
+  // Per-cell state in one 16-byte record, so a relaxation touches one cache line. The record is
+  // valid only when stamp is generation_ (reached, open) or generation_ + 1 (closed); every
+  // search advances generation_ by 2, so nothing is cleared between searches.
+  struct Node {
+    double g;
+    std::int32_t parent;
+    std::uint32_t stamp;
+  };
+  std::vector<Node> nodes_;
   std::uint32_t generation_ = 0;
   OpenList open_;
   void Prepare(std::size_t cells);
+  template <bool kEight, bool kCut, bool kEuclid>
+  Status Run(const Grid& grid, int start, int goal, const StopCheck& stop,
+             std::uint64_t* expansions);
 };
 
 // Distance to `goal` from every cell of `grid` (Dijkstra from the goal; moves are symmetric), in

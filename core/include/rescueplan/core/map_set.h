@@ -18,6 +18,9 @@ namespace rescueplan {
 // Most hypotheses one map set may hold: per-cell hypothesis masks are 64-bit words, and the
 // exact strategy's alive sets are 64-bit masks.
 inline constexpr int kMaxHypotheses = 64;
+// Most cells one grid may hold (8192 x 8192): cell indices are 32-bit, and a map set of 64
+// hypotheses this large already needs ~4.5 GB. Larger inputs get kResourceExhausted.
+inline constexpr std::size_t kMaxGridCells = std::size_t(1) << 26;
 
 struct Hypothesis {
   std::string name;    // Free text, e.g. "map1"; empty names become "map<k>" (1-based).
@@ -44,6 +47,11 @@ class MapSet {
   // Validates the input (kInvalidArgument naming the field: a size that differs, a weight that is
   // not finite or not > 0, weights not summing to 1 within 1e-6 unless normalising, more than
   // kMaxHypotheses, no hypotheses, bad resolution) and derives the obstacle layers.
+  // Also kInvalidArgument: rows or cols < 1, origin not finite, a fixed layer that is neither
+  // empty nor rows x cols. kResourceExhausted: more than kMaxGridCells cells.
+  // Checks run in this order: sizes, resolution, origin, hypothesis count, then per hypothesis
+  // (in index order) its grid size and weight, then the weight sum, then the fixed layer.
+  // Cell values other than 0 are read as blocked and stored as 1.
   static Result<MapSet> Create(MapSetInput input);
 
   int rows() const { return rows_; }
@@ -71,8 +79,14 @@ class MapSet {
   // Bytes held by this map set (for session memory accounting).
   std::size_t MemoryBytes() const;
 
-  // World frame (metres) <-> cell: x grows with col, y grows upwards (towards row 0).
-  // CellAt returns false when the point is outside the grid.
+  // World frame (metres) <-> cell, ROS map_server style: (origin_x, origin_y) is the lower-left
+  // corner of the grid, i.e. the outer corner of cell (rows-1, 0); x grows with col, y grows
+  // upwards (towards row 0). Cell (r, c) covers x in [origin_x + c*res, origin_x + (c+1)*res)
+  // and y in [origin_y + (rows-1-r)*res, origin_y + (rows-r)*res): half-open, so a point on a
+  // shared edge belongs to the cell right of it / above it, and the top and right outer edges
+  // are outside. Its centre is (origin_x + (c+0.5)*res, origin_y + (rows-r-0.5)*res).
+  // CellAt returns false (and leaves *out alone) when the point is outside the grid or not
+  // finite.
   bool CellAt(double x, double y, Cell* out) const;
   void CellCentre(Cell c, double* x, double* y) const;
 

@@ -24,8 +24,9 @@ class OpenList {
   void Clear() { heap_.clear(); }
   bool Empty() const { return heap_.empty(); }
   std::size_t Size() const { return heap_.size(); }
-  void Push(const OpenEntry& e);
-  OpenEntry Pop();  // Precondition: !Empty().
+  // Defined inline below: these sit in the inner loop of every search.
+  inline void Push(const OpenEntry& e);
+  inline OpenEntry Pop();  // Precondition: !Empty().
   void Reserve(std::size_t n) { heap_.reserve(n); }
 
   // True when a should pop before b.
@@ -38,5 +39,39 @@ class OpenList {
  private:
   std::vector<OpenEntry> heap_;
 };
+
+// Binary heap with hole-based sifting (one write per level instead of a swap).
+inline void OpenList::Push(const OpenEntry& e) {
+  std::size_t i = heap_.size();
+  heap_.push_back(e);
+  OpenEntry* h = heap_.data();
+  while (i > 0) {
+    const std::size_t parent = (i - 1) >> 1;
+    if (!Before(e, h[parent])) break;
+    h[i] = h[parent];
+    i = parent;
+  }
+  h[i] = e;
+}
+
+inline OpenEntry OpenList::Pop() {
+  OpenEntry* h = heap_.data();
+  const OpenEntry top = h[0];
+  const OpenEntry last = h[heap_.size() - 1];
+  heap_.pop_back();
+  const std::size_t n = heap_.size();
+  if (n == 0) return top;
+  std::size_t i = 0;
+  for (;;) {
+    std::size_t child = 2 * i + 1;
+    if (child >= n) break;
+    if (child + 1 < n && Before(h[child + 1], h[child])) ++child;
+    if (!Before(h[child], last)) break;
+    h[i] = h[child];
+    i = child;
+  }
+  h[i] = last;
+  return top;
+}
 
 }  // namespace rescueplan

@@ -1,0 +1,323 @@
+#include "rescueplan/core/astar.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace rescueplan {
+
+namespace {
+
+// h(n) exactly as HeuristicDistance computes it, so that every strategy of a report sees
+// bit-identical f values and breaks ties the same way (SPEC 3).
+template <bool kEight, bool kEuclid>
+inline double H(int dr, int dc) {
+  if constexpr (kEuclid) {
+    return std::sqrt(double(dr) * dr + double(dc) * dc);
+  } else {
+    return MoveDistance(dr, dc, kEight ? Connectivity::kEight : Connectivity::kFour);
+  }
+}
+
+// An empty StopCheck means "never stop"; binding to this avoids copying a std::function.
+const StopCheck kNeverStop = [] { return Status::Ok(); };
+
+std::string CellText(const Grid& grid, int index) {
+  const Cell c = grid.CellOf(index);
+  return "(" + std::to_string(c.row) + ", " + std::to_string(c.col) + ")";
+}
+
+}  // namespace
+
+void AStar::Prepare(std::size_t cells) {
+  if (nodes_.size() != cells) {
+    nodes_.assign(cells, Node{0.0, -1, 0});
+    generation_ = 0;
+  }
+  // Stamps 0 and 1 are never "current", so fresh records read as unreached. On wrap-around the
+  // records are cleared once instead of ever being misread.
+  if (generation_ >= std::numeric_limits<std::uint32_t>::max() - 3) {
+    for (Node& n : nodes_) n.stamp = 0;
+    generation_ = 0;
+  }
+  generation_ += 2;
+  open_.Clear();
+}
+
+// The search proper, specialised on the move model so that the neighbour loop is fully unrolled
+// and carries no run-time option tests. Neighbours are visited in kNeighbourOffsets order
+// (N, W, E, S, NW, NE, SW, SE). Bounds are tested from the expanded cell's row and column once per
+// expansion, not once per neighbour.
+template <bool kEight, bool kCut, bool kEuclid>
+Status AStar::Run(const Grid& grid, int start, int goal, const StopCheck& stop,
+                  std::uint64_t* expansions) {
+  const int rows = grid.rows(), cols = grid.cols();
+  const std::uint8_t* blocked = grid.data().data();
+  Node* nodes = nodes_.data();
+  const std::uint32_t open_stamp = generation_, closed_stamp = generation_ + 1;
+  const int goal_r = goal / cols, goal_c = goal % cols;
+  const int start_r = start / cols, start_c = start % cols;
+
+  {
+    Node& s = nodes[start];
+    s.g = 0;
+    s.parent = -1;
+    s.stamp = open_stamp;
+    const double h = H<kEight, kEuclid>(start_r - goal_r, start_c - goal_c);
+    open_.Push({h, h, std::uint64_t(start), std::uint32_t(start)});
+  }
+
+  std::uint64_t expanded = 0;
+  while (!open_.Empty()) {
+    const OpenEntry e = open_.Pop();
+    const int u = int(e.node);
+    Node& nu = nodes[u];
+    if (nu.stamp == closed_stamp) continue;  // stale duplicate (lazy deletion)
+    nu.stamp = closed_stamp;
+    ++expanded;
+    if (u == goal) {
+      *expansions = expanded;
+      return Status::Ok();
+    }
+    if (expanded % kStopPollInterval == 0) {
+      if (Status s = stop(); !s.ok()) {
+        *expansions = expanded;
+        return s;
+      }
+    }
+    const double gu = nu.g;
+    const int r = u / cols, c = u - (u / cols) * cols;
+
+    // Relax v, reached from u by a step of cost `step`; (vr, vc) is v's cell.
+    auto relax = [&](int v, double step, int vr, int vc) {
+      Node& nv = nodes[v];
+      const double ng = gu + step;
+      if (nv.stamp == open_stamp) {
+        if (ng < nv.g - kCostEpsilon) {
+          nv.g = ng;
+          nv.parent = u;
+          const double h = H<kEight, kEuclid>(vr - goal_r, vc - goal_c);
+          open_.Push({ng + h, h, std::uint64_t(v), std::uint32_t(v)});
+        }
+      } else if (nv.stamp != closed_stamp) {
+        nv.g = ng;
+        nv.parent = u;
+        nv.stamp = open_stamp;
+        const double h = H<kEight, kEuclid>(vr - goal_r, vc - goal_c);
+        open_.Push({ng + h, h, std::uint64_t(v), std::uint32_t(v)});
+      }
+    };
+
+    const bool has_n = r > 0, has_s = r < rows - 1, has_w = c > 0, has_e = c < cols - 1;
+    const bool free_n = has_n && !blocked[u - cols];
+    const bool free_w = has_w && !blocked[u - 1];
+    const bool free_e = has_e && !blocked[u + 1];
+    const bool free_s = has_s && !blocked[u + cols];
+    if (free_n) relax(u - cols, 1.0, r - 1, c);
+    if (free_w) relax(u - 1, 1.0, r, c - 1);
+    if (free_e) relax(u + 1, 1.0, r, c + 1);
+    if (free_s) relax(u + cols, 1.0, r + 1, c);
+    if constexpr (kEight) {
+      // Without corner cutting both side cells must be free, which also proves the diagonal
+      // target is inside; with it, the target's own bounds are tested.
+      if ((kCut ? (has_n && has_w) : (free_n && free_w)) && !blocked[u - cols - 1])
+        relax(u - cols - 1, kSqrt2, r - 1, c - 1);
+      if ((kCut ? (has_n && has_e) : (free_n && free_e)) && !blocked[u - cols + 1])
+        relax(u - cols + 1, kSqrt2, r - 1, c + 1);
+      if ((kCut ? (has_s && has_w) : (free_s && free_w)) && !blocked[u + cols - 1])
+        relax(u + cols - 1, kSqrt2, r + 1, c - 1);
+      if ((kCut ? (has_s && has_e) : (free_s && free_e)) && !blocked[u + cols + 1])
+        relax(u + cols + 1, kSqrt2, r + 1, c + 1);
+    }
+  }
+  *expansions = expanded;
+  return Status::NotFound("no path from " + CellText(grid, start) + " to " + CellText(grid, goal));
+}
+
+Result<SearchResult> AStar::Search(const Grid& grid, int start, int goal,
+                                   const SearchOptions& options, const StopCheck& stop) {
+  const int n = int(grid.size());
+  if (start < 0 || start >= n)
+    return Status::InvalidArgument("A* start index " + std::to_string(start) + " is outside the " +
+                                   std::to_string(grid.rows()) + " x " +
+                                   std::to_string(grid.cols()) + " grid");
+  if (goal < 0 || goal >= n)
+    return Status::InvalidArgument("A* goal index " + std::to_string(goal) + " is outside the " +
+                                   std::to_string(grid.rows()) + " x " +
+                                   std::to_string(grid.cols()) + " grid");
+  if (stop) {
+    if (Status s = stop(); !s.ok()) return s;
+  }
+  SearchResult result;
+  if (start == goal) {
+    // Nothing to search: the robot is already there (even on a blocked cell: no move is made).
+    result.path = {start};
+    return result;
+  }
+  if (grid.Blocked(goal))
+    return Status::NotFound("no path from " + CellText(grid, start) + " to " +
+                            CellText(grid, goal) + ": the goal is blocked");
+
+  Prepare(grid.size());
+  const StopCheck& check = stop ? stop : kNeverStop;
+  const bool eight = options.connectivity == Connectivity::kEight;
+  const bool cut = options.allow_corner_cutting;
+  const bool euclid = options.heuristic == Heuristic::kEuclidean;
+  Status status;
+  std::uint64_t expansions = 0;
+  if (eight) {
+    if (cut) {
+      status = euclid ? Run<true, true, true>(grid, start, goal, check, &expansions)
+                      : Run<true, true, false>(grid, start, goal, check, &expansions);
+    } else {
+      status = euclid ? Run<true, false, true>(grid, start, goal, check, &expansions)
+                      : Run<true, false, false>(grid, start, goal, check, &expansions);
+    }
+  } else {
+    status = euclid ? Run<false, false, true>(grid, start, goal, check, &expansions)
+                    : Run<false, false, false>(grid, start, goal, check, &expansions);
+  }
+  if (!status.ok()) return status;
+
+  result.expansions = expansions;
+  result.length = nodes_[goal].g;
+  for (int v = goal; v != -1; v = nodes_[v].parent) result.path.push_back(v);
+  std::reverse(result.path.begin(), result.path.end());
+  return result;
+}
+
+namespace {
+
+struct DijkstraEntry {
+  double g;
+  std::uint32_t node;
+};
+
+// Min-heap on g (then index, only to make the pop order reproducible).
+inline bool DijkstraBefore(const DijkstraEntry& a, const DijkstraEntry& b) {
+  if (a.g != b.g) return a.g < b.g;
+  return a.node < b.node;
+}
+
+class DijkstraHeap {
+ public:
+  void Clear() { heap_.clear(); }
+  bool Empty() const { return heap_.empty(); }
+  void Push(DijkstraEntry e) {
+    std::size_t i = heap_.size();
+    heap_.push_back(e);
+    DijkstraEntry* h = heap_.data();
+    while (i > 0) {
+      const std::size_t p = (i - 1) >> 1;
+      if (!DijkstraBefore(e, h[p])) break;
+      h[i] = h[p];
+      i = p;
+    }
+    h[i] = e;
+  }
+  DijkstraEntry Pop() {
+    DijkstraEntry* h = heap_.data();
+    const DijkstraEntry top = h[0];
+    const DijkstraEntry last = heap_.back();
+    heap_.pop_back();
+    const std::size_t n = heap_.size();
+    if (n == 0) return top;
+    std::size_t i = 0;
+    for (;;) {
+      std::size_t child = 2 * i + 1;
+      if (child >= n) break;
+      if (child + 1 < n && DijkstraBefore(h[child + 1], h[child])) ++child;
+      if (!DijkstraBefore(h[child], last)) break;
+      h[i] = h[child];
+      i = child;
+    }
+    h[i] = last;
+    return top;
+  }
+
+ private:
+  std::vector<DijkstraEntry> heap_;
+};
+
+// Dijkstra from the goal over free cells. Moves are symmetric between free cells (the side cells
+// of a diagonal are the same two cells in both directions), so expanding u -> v with the forward
+// rule gives the distance from v to the goal. A popped entry whose g exceeds the stored distance
+// is stale; no closed array is needed because a settled distance never decreases again.
+template <bool kEight, bool kCut>
+Status RunDijkstra(const Grid& grid, int goal, const StopCheck& stop, double* dist) {
+  thread_local DijkstraHeap heap;  // reused across calls on this thread: no allocation once warm
+  heap.Clear();
+  const int rows = grid.rows(), cols = grid.cols();
+  const std::uint8_t* blocked = grid.data().data();
+  dist[goal] = 0;
+  heap.Push({0.0, std::uint32_t(goal)});
+  std::uint64_t expanded = 0;
+  while (!heap.Empty()) {
+    const DijkstraEntry e = heap.Pop();
+    const int u = int(e.node);
+    if (e.g > dist[u]) continue;
+    ++expanded;
+    if (expanded % kStopPollInterval == 0) {
+      if (Status s = stop(); !s.ok()) return s;
+    }
+    const double gu = e.g;
+    const int r = u / cols, c = u - (u / cols) * cols;
+    auto relax = [&](int v, double step) {
+      const double ng = gu + step;
+      if (ng < dist[v] - kCostEpsilon) {
+        dist[v] = ng;
+        heap.Push({ng, std::uint32_t(v)});
+      }
+    };
+    const bool has_n = r > 0, has_s = r < rows - 1, has_w = c > 0, has_e = c < cols - 1;
+    const bool free_n = has_n && !blocked[u - cols];
+    const bool free_w = has_w && !blocked[u - 1];
+    const bool free_e = has_e && !blocked[u + 1];
+    const bool free_s = has_s && !blocked[u + cols];
+    if (free_n) relax(u - cols, 1.0);
+    if (free_w) relax(u - 1, 1.0);
+    if (free_e) relax(u + 1, 1.0);
+    if (free_s) relax(u + cols, 1.0);
+    if constexpr (kEight) {
+      if ((kCut ? (has_n && has_w) : (free_n && free_w)) && !blocked[u - cols - 1])
+        relax(u - cols - 1, kSqrt2);
+      if ((kCut ? (has_n && has_e) : (free_n && free_e)) && !blocked[u - cols + 1])
+        relax(u - cols + 1, kSqrt2);
+      if ((kCut ? (has_s && has_w) : (free_s && free_w)) && !blocked[u + cols - 1])
+        relax(u + cols - 1, kSqrt2);
+      if ((kCut ? (has_s && has_e) : (free_s && free_e)) && !blocked[u + cols + 1])
+        relax(u + cols + 1, kSqrt2);
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<std::vector<double>> DistanceField(const Grid& grid, int goal, const SearchOptions& options,
+                                          const StopCheck& stop) {
+  const int n = int(grid.size());
+  if (goal < 0 || goal >= n)
+    return Status::InvalidArgument("distance field goal index " + std::to_string(goal) +
+                                   " is outside the " + std::to_string(grid.rows()) + " x " +
+                                   std::to_string(grid.cols()) + " grid");
+  if (stop) {
+    if (Status s = stop(); !s.ok()) return s;
+  }
+  std::vector<double> dist(grid.size(), std::numeric_limits<double>::infinity());
+  // A blocked goal cannot be entered, so nothing reaches it: every distance stays +inf.
+  if (grid.Blocked(goal)) return dist;
+  const StopCheck& check = stop ? stop : kNeverStop;
+  Status status;
+  if (options.connectivity == Connectivity::kEight) {
+    status = options.allow_corner_cutting ? RunDijkstra<true, true>(grid, goal, check, dist.data())
+                                          : RunDijkstra<true, false>(grid, goal, check, dist.data());
+  } else {
+    status = RunDijkstra<false, false>(grid, goal, check, dist.data());
+  }
+  if (!status.ok()) return status;
+  return dist;
+}
+
+}  // namespace rescueplan

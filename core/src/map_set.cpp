@@ -1,0 +1,199 @@
+#include "rescueplan/core/map_set.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "rescueplan/core/astar.h"
+
+namespace rescueplan {
+
+namespace {
+
+std::string Num(double v) {
+  // Shortest text that reads back as v, so a message shows the value the caller sent.
+  char buf[32];
+  for (int precision = 6; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    if (std::isnan(v) || std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+std::string HypName(int i, const std::string& name) {
+  return "hypothesis " + std::to_string(i) + " '" + name + "'";
+}
+
+std::string CellStr(Cell c) {
+  return "(" + std::to_string(c.row) + ", " + std::to_string(c.col) + ")";
+}
+
+}  // namespace
+
+Result<MapSet> MapSet::Create(MapSetInput input) {
+  if (input.rows < 1 || input.cols < 1) {
+    return Status::InvalidArgument("rows and cols must be >= 1, got " + std::to_string(input.rows) +
+                                   " x " + std::to_string(input.cols));
+  }
+  if (std::size_t(input.rows) > kMaxGridCells / std::size_t(input.cols)) {
+    return Status::ResourceExhausted("grid of " + std::to_string(input.rows) + " x " +
+                                     std::to_string(input.cols) + " cells exceeds the limit of " +
+                                     std::to_string(kMaxGridCells) + " cells");
+  }
+  if (!std::isfinite(input.resolution) || !(input.resolution > 0)) {
+    return Status::InvalidArgument("resolution must be finite and > 0, got " +
+                                   Num(input.resolution));
+  }
+  if (!std::isfinite(input.origin_x)) {
+    return Status::InvalidArgument("origin_x must be finite, got " + Num(input.origin_x));
+  }
+  if (!std::isfinite(input.origin_y)) {
+    return Status::InvalidArgument("origin_y must be finite, got " + Num(input.origin_y));
+  }
+  const int n = int(input.hypotheses.size());
+  if (input.hypotheses.empty()) {
+    return Status::InvalidArgument("hypotheses: a map set needs at least one hypothesis, got 0");
+  }
+  if (input.hypotheses.size() > std::size_t(kMaxHypotheses)) {
+    return Status::InvalidArgument("hypotheses: at most " + std::to_string(kMaxHypotheses) +
+                                   " hypotheses are supported, got " +
+                                   std::to_string(input.hypotheses.size()));
+  }
+  // Default names first, so that every later message can name the hypothesis.
+  for (int i = 0; i < n; ++i) {
+    if (input.hypotheses[i].name.empty()) input.hypotheses[i].name = "map" + std::to_string(i + 1);
+  }
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    const Hypothesis& h = input.hypotheses[i];
+    if (h.grid.rows() != input.rows || h.grid.cols() != input.cols ||
+        h.grid.size() != std::size_t(input.rows) * input.cols) {
+      return Status::InvalidArgument(HypName(i, h.name) + " is " + std::to_string(h.grid.rows()) +
+                                     " x " + std::to_string(h.grid.cols()) +
+                                     " cells but the map set is " + std::to_string(input.rows) +
+                                     " x " + std::to_string(input.cols));
+    }
+    if (!std::isfinite(h.weight) || !(h.weight > 0)) {
+      return Status::InvalidArgument("weight of " + HypName(i, h.name) +
+                                     " must be finite and > 0, got " + Num(h.weight));
+    }
+    sum += h.weight;
+  }
+  if (!std::isfinite(sum)) {
+    return Status::InvalidArgument("weights: their sum is not finite");
+  }
+  if (input.normalise_weights) {
+    for (Hypothesis& h : input.hypotheses) h.weight /= sum;
+  } else if (std::fabs(sum - 1.0) > 1e-6) {
+    return Status::InvalidArgument("weights must sum to 1 within 1e-6 (or set normalise_weights), "
+                                   "got a sum of " + Num(sum));
+  }
+  const bool has_fixed_layer = input.fixed_layer.size() != 0 || input.fixed_layer.rows() != 0 ||
+                               input.fixed_layer.cols() != 0;
+  if (has_fixed_layer &&
+      (input.fixed_layer.rows() != input.rows || input.fixed_layer.cols() != input.cols ||
+       input.fixed_layer.size() != std::size_t(input.rows) * input.cols)) {
+    return Status::InvalidArgument("fixed_layer is " + std::to_string(input.fixed_layer.rows()) +
+                                   " x " + std::to_string(input.fixed_layer.cols()) +
+                                   " cells but the map set is " + std::to_string(input.rows) +
+                                   " x " + std::to_string(input.cols) +
+                                   " (leave it empty for none)");
+  }
+
+  MapSet m;
+  m.rows_ = input.rows;
+  m.cols_ = input.cols;
+  m.resolution_ = input.resolution;
+  m.origin_x_ = input.origin_x;
+  m.origin_y_ = input.origin_y;
+  const std::size_t cells = std::size_t(input.rows) * input.cols;
+  m.all_mask_ = n == 64 ? ~std::uint64_t(0) : ((std::uint64_t(1) << n) - 1);
+  m.mask_.assign(cells, 0);
+  const std::uint8_t* fixed_in = has_fixed_layer ? input.fixed_layer.data().data() : nullptr;
+  for (int i = 0; i < n; ++i) {
+    std::uint8_t* g = input.hypotheses[i].grid.data().data();
+    const std::uint64_t bit = std::uint64_t(1) << i;
+    for (std::size_t k = 0; k < cells; ++k) {
+      const std::uint8_t b = (g[k] != 0 || (fixed_in != nullptr && fixed_in[k] != 0)) ? 1 : 0;
+      g[k] = b;
+      if (b) m.mask_[k] |= bit;
+    }
+  }
+  m.fixed_ = Grid(input.rows, input.cols);
+  m.any_blocked_ = Grid(input.rows, input.cols);
+  std::uint8_t* fixed = m.fixed_.data().data();
+  std::uint8_t* any = m.any_blocked_.data().data();
+  for (std::size_t k = 0; k < cells; ++k) {
+    fixed[k] = m.mask_[k] == m.all_mask_ ? 1 : 0;
+    any[k] = m.mask_[k] != 0 ? 1 : 0;
+  }
+  m.hypotheses_ = std::move(input.hypotheses);
+  return m;
+}
+
+std::size_t MapSet::MemoryBytes() const {
+  std::size_t bytes = sizeof(MapSet);
+  bytes += hypotheses_.capacity() * sizeof(Hypothesis);
+  for (const Hypothesis& h : hypotheses_) {
+    bytes += h.grid.data().capacity();
+    if (h.name.capacity() > 15) bytes += h.name.capacity() + 1;  // beyond the inline buffer
+  }
+  bytes += fixed_.data().capacity() + any_blocked_.data().capacity();
+  bytes += mask_.capacity() * sizeof(std::uint64_t);
+  return bytes;
+}
+
+bool MapSet::CellAt(double x, double y, Cell* out) const {
+  if (!std::isfinite(x) || !std::isfinite(y) || rows_ == 0) return false;
+  const double fc = std::floor((x - origin_x_) / resolution_);
+  const double fy = std::floor((y - origin_y_) / resolution_);  // cells up from the bottom row
+  if (fc < 0 || fc >= cols_ || fy < 0 || fy >= rows_) return false;
+  out->col = int(fc);
+  out->row = rows_ - 1 - int(fy);
+  return true;
+}
+
+void MapSet::CellCentre(Cell c, double* x, double* y) const {
+  *x = origin_x_ + (c.col + 0.5) * resolution_;
+  *y = origin_y_ + (rows_ - c.row - 0.5) * resolution_;
+}
+
+Status ValidateRequest(const MapSet& maps, Cell start, Cell goal, const SearchOptions& options,
+                       const StopCheck& stop) {
+  if (maps.size() == 0) return Status::FailedPrecondition("the map set has no hypotheses");
+  const std::string grid_size =
+      std::to_string(maps.rows()) + " x " + std::to_string(maps.cols()) + " grid";
+  const Grid& g0 = maps.grid(0);
+  if (!g0.Inside(start))
+    return Status::InvalidArgument("start " + CellStr(start) + " is outside the " + grid_size);
+  if (!g0.Inside(goal))
+    return Status::InvalidArgument("goal " + CellStr(goal) + " is outside the " + grid_size);
+  if (start == goal)
+    return Status::InvalidArgument("start and goal are the same cell " + CellStr(start));
+  const int s = g0.Index(start), t = g0.Index(goal);
+  // The lowest-index hypothesis in which the cell is blocked is named (the mask gives it at once).
+  auto first_blocked = [&](int index) {
+    const std::uint64_t m = maps.blocked_mask()[index];
+    return m == 0 ? -1 : __builtin_ctzll(m);
+  };
+  if (int i = first_blocked(s); i >= 0)
+    return Status::FailedPrecondition("start " + CellStr(start) + " is blocked in " +
+                                      HypName(i, maps.hypothesis(i).name));
+  if (int i = first_blocked(t); i >= 0)
+    return Status::FailedPrecondition("goal " + CellStr(goal) + " is blocked in " +
+                                      HypName(i, maps.hypothesis(i).name));
+  AStar astar;
+  for (int i = 0; i < maps.size(); ++i) {
+    Result<SearchResult> r = astar.Search(maps.grid(i), s, t, options, stop);
+    if (r.ok()) continue;
+    if (r.status().code() == StatusCode::kNotFound)
+      return Status::FailedPrecondition("goal " + CellStr(goal) + " is not reachable from start " +
+                                        CellStr(start) + " in " +
+                                        HypName(i, maps.hypothesis(i).name));
+    return r.status();
+  }
+  return Status::Ok();
+}
+
+}  // namespace rescueplan
