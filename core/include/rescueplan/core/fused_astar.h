@@ -7,6 +7,7 @@
 // workspace (generation stamps, no allocation per node once warm); one per thread.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -32,16 +33,36 @@ class FusedAStar {
   Result<FusedResult> Search(const MapSet& maps, int start, int goal, const SearchOptions& options,
                              double gamma, const StopCheck& stop = NeverStop());
 
+ // Bytes currently held by the workspace vectors (per-cell state, g-vector slot pool, open list,
+  // scratch), counted by capacity. The slot pool grows with the number of reached cells, so this
+  // is the peak for the largest search run so far on this workspace.
+  std::size_t WorkspaceBytes() const;
+
  private:
-  // Implementation-owned workspace (stamps, g vectors, parents, open list).
-  std::vector<std::uint32_t> stamp_;
-  std::vector<std::uint32_t> slot_;     // cell -> row of g_ when reached
-  std::vector<double> g_;               // slot * N + i
-  std::vector<double> eg_;              // E_g per slot
-  std::vector<int> parent_;
-  std::vector<std::uint8_t> closed_;
+  // Per-cell state; `reached` / `closed` are generation stamps (valid when == generation_), so a
+  // new search resets nothing per cell. One 16-byte record keeps a neighbour check on one line.
+  struct CellState {
+    std::uint32_t reached = 0;  // == generation_: `slot` and `parent` are valid
+    std::uint32_t closed = 0;   // == generation_: popped and closed
+    std::uint32_t slot = 0;     // row of g_ / eg_ for this cell
+    std::int32_t parent = -1;   // parent cell index, -1 for the start
+  };
+  std::vector<CellState> cells_;
+  // Slot pool: only reached cells own a g vector, stored contiguously at g_[slot * N + i].
+  std::vector<double> g_;
+  std::vector<double> eg_;       // E_g per slot
+  std::uint32_t next_slot_ = 0;  // slots handed out in this search
   std::uint32_t generation_ = 0;
   OpenList open_;
+  std::size_t peak_open_ = 0;    // largest open-list size seen (OpenList hides its capacity)
+  // Per-search scratch of N entries each (sized once per N, reused).
+  std::vector<double> w_;        // weights
+  std::vector<double> cand_;     // candidate g vector of the move being evaluated
+  std::vector<double> add_;      // per-hypothesis step cost added to g_i(p)
+  std::vector<double> mul_;      // per-hypothesis factor (1 or gamma)
+
+  void Prepare(std::size_t cells, int n);
+  std::uint32_t NewSlot(int n);
 };
 
 }  // namespace rescueplan

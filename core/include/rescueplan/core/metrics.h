@@ -13,7 +13,8 @@
 namespace rescueplan {
 
 // Turning statistics of one path (SPEC 6). Angles in degrees in [0, 180], computed as
-// atan2(|a x b|, a . b); a vertex with angle > 1e-9 is a turn.
+// atan2(|a x b|, a . b); a vertex with angle > 1e-9 is a turn, and a sharp turn when the angle
+// exceeds 90 by more than 1e-9 (so a right angle is never sharp through rounding).
 struct TurnStats {
   int turns = 0;             // T: number of turning vertices.
   int sharp_turns = 0;       // Z: turns with angle > 90 degrees.
@@ -29,6 +30,7 @@ TurnStats ComputeTurnStats(const Path& path, int cols);
 std::vector<double> ComputeCev(const std::vector<TurnStats>& set);
 
 // Closeness (Formula 7): C = L_obs - L_opt (metres) and CP = (1 - C / L_opt) * 100 (percent).
+// L_opt = 0 (no valid request has it) gives CP 100 when C == 0, else 0, never a division by 0.
 struct Closeness {
   double c = 0;
   double percent = 0;
@@ -38,13 +40,13 @@ Closeness ComputeCloseness(double obs_length, double opt_length);
 // Population mean and std of values (0, 0 for an empty list).
 void MeanStd(const std::vector<double>& values, double* mean, double* std_dev);
 
-// L_w (Formula 9) = sum_i w_i * L(obs_path_i).
+// L_w (Formula 9) = sum_i w_i * L(obs_path_i). NaN when the two lists differ in size.
 double WeightedLength(const std::vector<double>& weights, const std::vector<double>& obs_lengths);
-// R (Formula 10) = (L_w - L) / L * 100; can be negative.
+// R (Formula 10) = (L_w - L) / L * 100; can be negative. 0 when L <= 0.
 double Redundancy(double weighted_length, double planning_length);
-// B = sum_i w_i * L(opt_path_i).
+// B = sum_i w_i * L(opt_path_i). NaN when the two lists differ in size.
 double ClairvoyantBound(const std::vector<double>& weights, const std::vector<double>& opt_lengths);
-// G = (L_w - B) / B * 100.
+// G = (L_w - B) / B * 100. 0 when B <= 0.
 double ExpectedLengthGap(double weighted_length, double bound);
 
 }  // namespace rescueplan
