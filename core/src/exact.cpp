@@ -53,11 +53,11 @@ struct State {
 // Open-addressing hash from (cell, mask) to state slot, linear probing, load <= 1/2.
 class StateIndex {
  public:
-  explicit StateIndex(std::size_t expected) {
-    std::size_t cap = 1024;
-    while (cap < 2 * expected) cap <<= 1;
-    table_.assign(cap, kNoSlot);
-  }
+  // Empties the index, starting small: most searches create a few thousand states, and clearing
+  // a table sized for the largest search so far would cost more than those searches.
+  void Reset() { table_.assign(kInitialCapacity, kNoSlot); }
+  std::size_t CapacityBytes() const { return table_.capacity() * sizeof(std::uint32_t); }
+  void Release() { std::vector<std::uint32_t>().swap(table_); }
 
   // Slot of (cell, mask), or kNoSlot; `*pos` receives the table position to insert at.
   std::uint32_t Find(const std::vector<State>& states, std::int32_t cell, std::uint64_t mask,
@@ -101,7 +101,44 @@ class StateIndex {
     }
   }
 
+  static constexpr std::size_t kInitialCapacity = 2048;
   std::vector<std::uint32_t> table_;
+};
+
+// Per-thread workspace, reused across plans so a small search allocates nothing once warm
+// (allocating and zeroing fresh arrays cost more than a whole 100 x 100 search). After a large
+// search the memory above kRetainBytes is given back, so a server thread does not keep the peak
+// of its largest plan.
+struct Workspace {
+  std::vector<State> states;
+  std::vector<std::uint8_t> closed;
+  StateIndex index;
+  OpenList open;
+  std::vector<OpenEntry> ties;  // fallback tie resolution only
+  std::vector<const double*> dist;
+  std::vector<double> weight;
+
+  static constexpr std::size_t kRetainBytes = std::size_t(32) << 20;
+
+  void Reset() {
+    states.clear();
+    closed.clear();
+    index.Reset();
+    open.Clear();
+    ties.clear();
+  }
+  void Trim() {
+    // OpenList hides its capacity; it holds at least one entry per state ever pushed, so the
+    // state capacity is a fair lower estimate of it.
+    const std::size_t open_entries = std::max(open.Size(), states.capacity());
+    const std::size_t bytes = states.capacity() * sizeof(State) + closed.capacity() +
+                              index.CapacityBytes() + open_entries * sizeof(OpenEntry);
+    if (bytes <= kRetainBytes) return;
+    std::vector<State>().swap(states);
+    std::vector<std::uint8_t>().swap(closed);
+    index.Release();
+    open = OpenList();
+  }
 };
 
 std::string HypothesisLabel(const MapSet& maps, int i) {
@@ -179,8 +216,17 @@ Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const Sea
     }
     distance_fields = &own_fields;
   }
-  std::vector<const double*> dist(n_hyp);
-  std::vector<double> weight(n_hyp);
+  thread_local Workspace ws;
+  // Trimmed on every exit, so an early return after a large search gives its memory back too.
+  struct TrimOnExit {
+    Workspace& w;
+    ~TrimOnExit() { w.Trim(); }
+  } trim_on_exit{ws};
+  ws.Reset();
+  std::vector<const double*>& dist = ws.dist;
+  std::vector<double>& weight = ws.weight;
+  dist.assign(n_hyp, nullptr);
+  weight.assign(n_hyp, 0.0);
   for (int i = 0; i < n_hyp; ++i) {
     dist[i] = (*distance_fields)[i].data();
     weight[i] = maps.weight(i);
@@ -215,15 +261,11 @@ Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const Sea
     return h;
   };
 
-  const std::size_t expected = std::size_t(std::min<std::uint64_t>(state_budget, 1u << 14));
-  std::vector<State> states;
-  states.reserve(expected);
-  std::vector<std::uint8_t> closed;
-  closed.reserve(expected);
-  StateIndex index(expected);
-  OpenList open;
-  open.Reserve(expected);
-  std::vector<OpenEntry> ties;  // fallback tie resolution only
+  std::vector<State>& states = ws.states;
+  std::vector<std::uint8_t>& closed = ws.closed;
+  StateIndex& index = ws.index;
+  OpenList& open = ws.open;
+  std::vector<OpenEntry>& ties = ws.ties;
 
   {
     std::size_t pos = 0;

@@ -1,0 +1,209 @@
+// Benchmarks of the exact strategy (SPEC 7.1): whole plans (distance fields + state search) on
+// seeded generated map sets, the two parts separately, and the constructed worst case for the
+// state count. Figures and the command line are in docs/performance.md, section "exact".
+//
+// Map sets: fixed obstacles are random rectangles; the uncertain obstacles are a pool of random
+// rectangles, each present in each hypothesis independently with probability 0.4 (SPEC 8's
+// obstacle-level model), so hypotheses share structure as real ones do. Start and goal sit near
+// opposite corners, cleared in every hypothesis; a draw where some hypothesis cannot reach the
+// goal is redrawn with the next seed.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "rescueplan/core/astar.h"
+#include "rescueplan/core/exact.h"
+#include "rescueplan/core/map_set.h"
+
+namespace rescueplan {
+namespace {
+
+struct Instance {
+  MapSet maps;
+  int start = 0, goal = 0;
+  std::vector<std::vector<double>> fields;
+};
+
+void FillRect(Grid& g, int r0, int c0, int h, int w) {
+  for (int r = std::max(0, r0); r < std::min(g.rows(), r0 + h); ++r)
+    for (int c = std::max(0, c0); c < std::min(g.cols(), c0 + w); ++c) g.SetBlocked(r, c, true);
+}
+
+// Map set of `n` hypotheses on a size x size grid: 12 fixed rectangles and a pool of 25 uncertain
+// ones, sides 2 .. 12 cells scaled with the grid side, so the 1024 grid is the same kind of map
+// at a finer resolution (about 6 % fixed and 5 % uncertain cells per hypothesis).
+Instance MakeInstance(int size, int n, unsigned seed) {
+  const SearchOptions o;
+  for (unsigned attempt = 0;; ++attempt) {
+    std::mt19937 rng(seed * 7919u + attempt);
+    const double scale = size / 100.0;
+    const int max_side = std::max(3, int(12 * scale));
+    std::uniform_int_distribution<int> pos(0, size - 1), side(2, max_side);
+    std::bernoulli_distribution present(0.4);
+    Grid fixed(size, size);
+    for (int k = 0; k < 12; ++k)
+      FillRect(fixed, pos(rng), pos(rng), side(rng), side(rng));
+    struct Rect { int r, c, h, w; };
+    std::vector<Rect> pool;
+    const int pool_size = 25;
+    for (int k = 0; k < pool_size; ++k) pool.push_back({pos(rng), pos(rng), side(rng), side(rng)});
+    const int margin = std::max(2, size / 50);
+    const int start_r = size - 1 - margin, start_c = margin, goal_r = margin, goal_c = size - 1 - margin;
+    MapSetInput in;
+    in.rows = in.cols = size;
+    in.normalise_weights = true;
+    std::uniform_real_distribution<double> wdist(0.5, 1.5);
+    for (int i = 0; i < n; ++i) {
+      Grid g = fixed;
+      for (const Rect& r : pool)
+        if (present(rng)) FillRect(g, r.r, r.c, r.h, r.w);
+      for (int dr = -1; dr <= 1; ++dr)
+        for (int dc = -1; dc <= 1; ++dc) {
+          g.SetBlocked(start_r + dr, start_c + dc, false);
+          g.SetBlocked(goal_r + dr, goal_c + dc, false);
+        }
+      in.hypotheses.push_back({"h" + std::to_string(i + 1), wdist(rng), std::move(g)});
+    }
+    Result<MapSet> maps = MapSet::Create(std::move(in));
+    if (!maps.ok()) std::abort();
+    Instance inst{std::move(maps).value(), start_r * size + start_c, goal_r * size + goal_c, {}};
+    bool reachable = true;
+    for (int i = 0; i < n && reachable; ++i) {
+      Result<std::vector<double>> d = DistanceField(inst.maps.grid(i), inst.goal, o);
+      if (!d.ok() || !std::isfinite((*d)[inst.start])) reachable = false;
+      else inst.fields.push_back(std::move(d).value());
+    }
+    if (reachable) return inst;
+  }
+}
+
+// Instances are built once per (size, n) and reused across benchmark repetitions.
+const Instance& Cached(int size, int n) {
+  static std::vector<std::pair<std::pair<int, int>, Instance*>> cache;
+  for (auto& [key, inst] : cache)
+    if (key == std::pair{size, n}) return *inst;
+  cache.push_back({{size, n}, new Instance(MakeInstance(size, n, 1000u + unsigned(size) + unsigned(n)))});
+  return *cache.back().second;
+}
+
+void Report(benchmark::State& state, const ExactResult& r, const MapSet& maps) {
+  state.counters["states"] = double(r.states);
+  state.counters["expansions"] = double(r.expansions);
+  state.counters["Lw_cells"] = r.weighted_length;
+  state.counters["path_len"] = PathLengthCells(r.planning_path, maps.cols());
+}
+
+// A whole exact plan: N distance fields, then the state search.
+void BM_ExactWhole(benchmark::State& state) {
+  const Instance& inst = Cached(int(state.range(0)), int(state.range(1)));
+  const SearchOptions o;
+  ExactResult last;
+  for (auto _ : state) {
+    Result<ExactResult> r = ExactPlan(inst.maps, inst.start, inst.goal, o, 50'000'000);
+    if (!r.ok()) {
+      state.SkipWithError(r.status().ToString().c_str());
+      return;
+    }
+    last = std::move(r).value();
+    benchmark::DoNotOptimize(last.weighted_length);
+  }
+  Report(state, last, inst.maps);
+}
+
+// The N distance fields alone.
+void BM_ExactFields(benchmark::State& state) {
+  const Instance& inst = Cached(int(state.range(0)), int(state.range(1)));
+  const SearchOptions o;
+  for (auto _ : state) {
+    for (int i = 0; i < inst.maps.size(); ++i) {
+      Result<std::vector<double>> d = DistanceField(inst.maps.grid(i), inst.goal, o);
+      benchmark::DoNotOptimize(d.value().data());
+    }
+  }
+}
+
+// The state search alone, distance fields given.
+void BM_ExactSearch(benchmark::State& state) {
+  const Instance& inst = Cached(int(state.range(0)), int(state.range(1)));
+  const SearchOptions o;
+  ExactResult last;
+  for (auto _ : state) {
+    Result<ExactResult> r =
+        ExactPlan(inst.maps, inst.start, inst.goal, o, 50'000'000, &inst.fields);
+    if (!r.ok()) {
+      state.SkipWithError(r.status().ToString().c_str());
+      return;
+    }
+    last = std::move(r).value();
+    benchmark::DoNotOptimize(last.weighted_length);
+  }
+  Report(state, last, inst.maps);
+}
+
+// The constructed worst case (same as tests/core/exact_test.cpp GateMaps): n free gates, each
+// killing one hypothesis at no expected cost, then a trap that defeats the heuristic, so all 2^n
+// alive subsets are expanded. n + 2 hypotheses.
+MapSet GateMaps(int n, int* start, int* goal) {
+  const int rows = 7, gates = 6 * n + 2, trap = 12, cols = gates + trap + 1;
+  std::vector<std::string> base(rows, std::string(cols, '#'));
+  for (int c = 0; c < gates; ++c)
+    for (int r = 2; r <= 4; ++r) base[r][c] = '.';
+  for (int k = 0; k < n; ++k) {
+    const int c = 6 * k + 2;
+    base[3][c] = '#';
+    base[2][c + 3] = base[4][c + 3] = '#';
+  }
+  for (int r = 0; r < rows; ++r) base[r][gates] = base[r][cols - 1] = '.';
+  for (int c = gates; c < cols; ++c) base[0][c] = base[6][c] = '.';
+  MapSetInput in;
+  in.rows = rows;
+  in.cols = cols;
+  in.normalise_weights = true;
+  for (int k = 0; k < n + 2; ++k) {
+    std::vector<std::string> t = base;
+    if (k < n) t[2][6 * k + 2] = '#';
+    if (k == n) t[0][cols - 3] = '#';
+    if (k == n + 1) t[6][cols - 3] = '#';
+    in.hypotheses.push_back({"", 1.0, Grid::FromText(t).value()});
+  }
+  *start = 3 * cols + 0;
+  *goal = 3 * cols + cols - 1;
+  return MapSet::Create(std::move(in)).value();
+}
+
+void BM_ExactWorstCase(benchmark::State& state) {
+  int start = 0, goal = 0;
+  const MapSet maps = GateMaps(int(state.range(0)), &start, &goal);
+  const SearchOptions o;
+  ExactResult last;
+  for (auto _ : state) {
+    Result<ExactResult> r = ExactPlan(maps, start, goal, o, 50'000'000);
+    if (!r.ok()) {
+      state.SkipWithError(r.status().ToString().c_str());
+      return;
+    }
+    last = std::move(r).value();
+  }
+  Report(state, last, maps);
+  state.counters["hypotheses"] = maps.size();
+  state.counters["cells"] = double(maps.cells());
+}
+
+BENCHMARK(BM_ExactWhole)->ArgsProduct({{100}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExactFields)->ArgsProduct({{100}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExactSearch)->ArgsProduct({{100}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExactWhole)->ArgsProduct({{1024}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_ExactFields)->ArgsProduct({{1024}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_ExactSearch)->ArgsProduct({{1024}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_ExactWorstCase)->DenseRange(4, 16, 4)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
+}  // namespace rescueplan
+
+BENCHMARK_MAIN();
