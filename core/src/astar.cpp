@@ -23,6 +23,89 @@ inline double H(int dr, int dc) {
 // An empty StopCheck means "never stop"; binding to this avoids copying a std::function.
 const StopCheck kNeverStop = [] { return Status::Ok(); };
 
+// d-ary heap helpers (A* and Dijkstra entries). The order is OpenList::Before's, written with
+// non-short-circuit operators so the compiler emits flag arithmetic instead of branches: the
+// child comparisons in a sift are unpredictable, and a mispredict costs more than the compares.
+#ifndef RESCUEPLAN_HEAP_ARITY
+#define RESCUEPLAN_HEAP_ARITY 4
+#endif
+constexpr std::size_t kArity = RESCUEPLAN_HEAP_ARITY;
+
+// Dijkstra's entries need no h: distances only, the index just makes the pop order repeatable.
+struct DijkstraEntry {
+  double f;
+  std::uint32_t node;
+};
+inline bool Less(const DijkstraEntry& a, const DijkstraEntry& b) {
+  return (a.f < b.f) | ((a.f == b.f) & (a.node < b.node));
+}
+
+template <typename E>
+inline bool Less(const E& a, const E& b) {
+  return (a.f < b.f) | ((a.f == b.f) & ((a.h < b.h) | ((a.h == b.h) & (a.node < b.node))));
+}
+
+template <typename E>
+inline void HeapPush(std::vector<E>& heap, const E& e) {
+  std::size_t i = heap.size();
+  heap.push_back(e);
+  E* h = heap.data();
+  while (i > 0) {
+    const std::size_t parent = (i - 1) / kArity;
+    if (!Less(e, h[parent])) break;
+    h[i] = h[parent];
+    i = parent;
+  }
+  h[i] = e;
+}
+
+// Floyd's bottom-up pop: walk the hole from the root to a leaf along the least children, then
+// sift the former last entry up from there (it usually belongs near the bottom, so this saves
+// the comparison against it at every level).
+template <typename E>
+inline E HeapPop(std::vector<E>& heap) {
+  E* h = heap.data();
+  const E top = h[0];
+  const E last = heap.back();
+  heap.pop_back();
+  const std::size_t n = heap.size();
+  if (n == 0) return top;
+  std::size_t i = 0;
+  for (;;) {
+    const std::size_t c = kArity * i + 1;
+    if (c + kArity <= n) {
+      std::size_t m = c;
+      if constexpr (kArity == 2) {
+        m = c + std::size_t(Less(h[c + 1], h[c]));
+      } else if constexpr (kArity == 4) {
+        const std::size_t a = c + std::size_t(Less(h[c + 1], h[c]));
+        const std::size_t b = c + 2 + std::size_t(Less(h[c + 3], h[c + 2]));
+        m = Less(h[b], h[a]) ? b : a;
+      } else {
+        for (std::size_t k = c + 1; k < c + kArity; ++k) m = Less(h[k], h[m]) ? k : m;
+      }
+      h[i] = h[m];
+      i = m;
+    } else {
+      if (c < n) {
+        std::size_t m = c;
+        for (std::size_t k = c + 1; k < n; ++k) m = Less(h[k], h[m]) ? k : m;
+        h[i] = h[m];
+        i = m;
+      }
+      break;
+    }
+  }
+  while (i > 0) {
+    const std::size_t parent = (i - 1) / kArity;
+    if (!Less(last, h[parent])) break;
+    h[i] = h[parent];
+    i = parent;
+  }
+  h[i] = last;
+  return top;
+}
+
 std::string CellText(const Grid& grid, int index) {
   const Cell c = grid.CellOf(index);
   return "(" + std::to_string(c.row) + ", " + std::to_string(c.col) + ")";
@@ -42,7 +125,7 @@ void AStar::Prepare(std::size_t cells) {
     generation_ = 0;
   }
   generation_ += 2;
-  open_.Clear();
+  heap_.clear();
 }
 
 // The search proper, specialised on the move model so that the neighbour loop is fully unrolled
@@ -65,12 +148,12 @@ Status AStar::Run(const Grid& grid, int start, int goal, const StopCheck& stop,
     s.parent = -1;
     s.stamp = open_stamp;
     const double h = H<kEight, kEuclid>(start_r - goal_r, start_c - goal_c);
-    open_.Push({h, h, std::uint64_t(start), std::uint32_t(start)});
+    HeapPush(heap_, HeapEntry{h, h, std::uint32_t(start)});
   }
 
   std::uint64_t expanded = 0;
-  while (!open_.Empty()) {
-    const OpenEntry e = open_.Pop();
+  while (!heap_.empty()) {
+    const HeapEntry e = HeapPop(heap_);
     const int u = int(e.node);
     Node& nu = nodes[u];
     if (nu.stamp == closed_stamp) continue;  // stale duplicate (lazy deletion)
@@ -98,14 +181,14 @@ Status AStar::Run(const Grid& grid, int start, int goal, const StopCheck& stop,
           nv.g = ng;
           nv.parent = u;
           const double h = H<kEight, kEuclid>(vr - goal_r, vc - goal_c);
-          open_.Push({ng + h, h, std::uint64_t(v), std::uint32_t(v)});
+          HeapPush(heap_, HeapEntry{ng + h, h, std::uint32_t(v)});
         }
       } else if (nv.stamp != closed_stamp) {
         nv.g = ng;
         nv.parent = u;
         nv.stamp = open_stamp;
         const double h = H<kEight, kEuclid>(vr - goal_r, vc - goal_c);
-        open_.Push({ng + h, h, std::uint64_t(v), std::uint32_t(v)});
+        HeapPush(heap_, HeapEntry{ng + h, h, std::uint32_t(v)});
       }
     };
 
@@ -189,85 +272,34 @@ Result<SearchResult> AStar::Search(const Grid& grid, int start, int goal,
 
 namespace {
 
-struct DijkstraEntry {
-  double g;
-  std::uint32_t node;
-};
-
-// Min-heap on g (then index, only to make the pop order reproducible).
-inline bool DijkstraBefore(const DijkstraEntry& a, const DijkstraEntry& b) {
-  if (a.g != b.g) return a.g < b.g;
-  return a.node < b.node;
-}
-
-class DijkstraHeap {
- public:
-  void Clear() { heap_.clear(); }
-  bool Empty() const { return heap_.empty(); }
-  void Push(DijkstraEntry e) {
-    std::size_t i = heap_.size();
-    heap_.push_back(e);
-    DijkstraEntry* h = heap_.data();
-    while (i > 0) {
-      const std::size_t p = (i - 1) >> 1;
-      if (!DijkstraBefore(e, h[p])) break;
-      h[i] = h[p];
-      i = p;
-    }
-    h[i] = e;
-  }
-  DijkstraEntry Pop() {
-    DijkstraEntry* h = heap_.data();
-    const DijkstraEntry top = h[0];
-    const DijkstraEntry last = heap_.back();
-    heap_.pop_back();
-    const std::size_t n = heap_.size();
-    if (n == 0) return top;
-    std::size_t i = 0;
-    for (;;) {
-      std::size_t child = 2 * i + 1;
-      if (child >= n) break;
-      if (child + 1 < n && DijkstraBefore(h[child + 1], h[child])) ++child;
-      if (!DijkstraBefore(h[child], last)) break;
-      h[i] = h[child];
-      i = child;
-    }
-    h[i] = last;
-    return top;
-  }
-
- private:
-  std::vector<DijkstraEntry> heap_;
-};
-
 // Dijkstra from the goal over free cells. Moves are symmetric between free cells (the side cells
 // of a diagonal are the same two cells in both directions), so expanding u -> v with the forward
 // rule gives the distance from v to the goal. A popped entry whose g exceeds the stored distance
 // is stale; no closed array is needed because a settled distance never decreases again.
 template <bool kEight, bool kCut>
 Status RunDijkstra(const Grid& grid, int goal, const StopCheck& stop, double* dist) {
-  thread_local DijkstraHeap heap;  // reused across calls on this thread: no allocation once warm
-  heap.Clear();
+  thread_local std::vector<DijkstraEntry> heap;  // reused on this thread: no allocation once warm
+  heap.clear();
   const int rows = grid.rows(), cols = grid.cols();
   const std::uint8_t* blocked = grid.data().data();
   dist[goal] = 0;
-  heap.Push({0.0, std::uint32_t(goal)});
+  HeapPush(heap, DijkstraEntry{0.0, std::uint32_t(goal)});
   std::uint64_t expanded = 0;
-  while (!heap.Empty()) {
-    const DijkstraEntry e = heap.Pop();
+  while (!heap.empty()) {
+    const DijkstraEntry e = HeapPop(heap);
     const int u = int(e.node);
-    if (e.g > dist[u]) continue;
+    if (e.f > dist[u]) continue;
     ++expanded;
     if (expanded % kStopPollInterval == 0) {
       if (Status s = stop(); !s.ok()) return s;
     }
-    const double gu = e.g;
+    const double gu = e.f;
     const int r = u / cols, c = u - (u / cols) * cols;
     auto relax = [&](int v, double step) {
       const double ng = gu + step;
       if (ng < dist[v] - kCostEpsilon) {
         dist[v] = ng;
-        heap.Push({ng, std::uint32_t(v)});
+        HeapPush(heap, DijkstraEntry{ng, std::uint32_t(v)});
       }
     };
     const bool has_n = r > 0, has_s = r < rows - 1, has_w = c > 0, has_e = c < cols - 1;

@@ -48,7 +48,14 @@ class AStar {
   };
   std::vector<Node> nodes_;
   std::uint32_t generation_ = 0;
-  OpenList open_;
+  // The open list: a d-ary heap of 24-byte entries ordered by OpenList::Before's rule (f, then
+  // smaller h, then lower cell index), kept private because A* needs no separate tie key.
+  struct HeapEntry {
+    double f;
+    double h;
+    std::uint32_t node;
+  };
+  std::vector<HeapEntry> heap_;
   void Prepare(std::size_t cells);
   template <bool kEight, bool kCut, bool kEuclid>
   Status Run(const Grid& grid, int start, int goal, const StopCheck& stop,
