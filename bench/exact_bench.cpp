@@ -146,6 +146,33 @@ void BM_ExactSearch(benchmark::State& state) {
   Report(state, last, inst.maps);
 }
 
+// State counts over many seeded 100 x 100 instances (one iteration; the time is the total).
+void BM_ExactCensus(benchmark::State& state) {
+  const int size = int(state.range(0)), n = int(state.range(1));
+  const int seeds = 40;
+  std::vector<Instance> insts;
+  for (int s = 0; s < seeds; ++s) insts.push_back(MakeInstance(size, n, 50000u + unsigned(s)));
+  const SearchOptions o;
+  std::vector<double> states;
+  for (auto _ : state) {
+    states.clear();
+    for (const Instance& inst : insts) {
+      Result<ExactResult> r =
+          ExactPlan(inst.maps, inst.start, inst.goal, o, 50'000'000, &inst.fields);
+      if (!r.ok()) {
+        state.SkipWithError(r.status().ToString().c_str());
+        return;
+      }
+      states.push_back(double(r->states));
+    }
+  }
+  std::sort(states.begin(), states.end());
+  state.counters["states_median"] = states[states.size() / 2];
+  state.counters["states_p90"] = states[states.size() * 9 / 10];
+  state.counters["states_max"] = states.back();
+  state.counters["instances"] = seeds;
+}
+
 // The constructed worst case (same as tests/core/exact_test.cpp GateMaps): n free gates, each
 // killing one hypothesis at no expected cost, then a trap that defeats the heuristic, so all 2^n
 // alive subsets are expanded. n + 2 hypotheses.
@@ -201,6 +228,7 @@ BENCHMARK(BM_ExactSearch)->ArgsProduct({{100}, {2, 4, 8, 16}})->Unit(benchmark::
 BENCHMARK(BM_ExactWhole)->ArgsProduct({{1024}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_ExactFields)->ArgsProduct({{1024}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_ExactSearch)->ArgsProduct({{1024}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_ExactCensus)->ArgsProduct({{100}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_ExactWorstCase)->DenseRange(4, 16, 4)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace

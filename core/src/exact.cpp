@@ -261,6 +261,8 @@ Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const Sea
     return h;
   };
 
+  // Slots are 32-bit; no machine holds 2^32 states, but the budget must not promise them.
+  const std::uint64_t budget = std::min<std::uint64_t>(state_budget, kNoSlot - 1);
   std::vector<State>& states = ws.states;
   std::vector<std::uint8_t>& closed = ws.closed;
   StateIndex& index = ws.index;
@@ -334,7 +336,7 @@ Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const Sea
       std::size_t pos = 0;
       std::uint32_t ns = index.Find(states, nb, alive, &pos);
       if (ns == kNoSlot) {
-        if (states.size() >= state_budget)
+        if (states.size() >= budget)
           return Status::ResourceExhausted(
               "exact search exceeded its state budget of " + std::to_string(state_budget) +
               " states (" + std::to_string(expansions) + " expanded, " +
