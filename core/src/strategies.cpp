@@ -125,29 +125,44 @@ class PlanContext {
     out.planning_length = PathLengthCells(out.planning_path, cols) * res;
     out.planning_turns = ComputeTurnStats(out.planning_path, cols);
     out.per_hypothesis.clear();
-    out.per_hypothesis.resize(maps_.size());
+    // Strategies often agree (map k and pessimistic, fused at 1.2 and 1.4): a planning path
+    // repaired before is not repaired again.
+    bool reused = false;
+    for (const auto& [path, outcomes] : repaired_) {
+      if (path == out.planning_path) {
+        out.per_hypothesis = outcomes;
+        reused = true;
+        break;
+      }
+    }
+    if (!reused) {
+      out.per_hypothesis.resize(maps_.size());
+      for (int i = 0; i < maps_.size(); ++i) {
+        Result<RepairResult> r =
+            RepairPath(maps_.grid(i), out.planning_path, options_.repair, options_.search,
+                       astar_, fields ? &(*fields)[i] : nullptr, stop_);
+        if (!r.ok()) {
+          if (AbortsPlan(r.status())) return r.status();
+          return Status(r.status().code(), out.label + ": repair for hypothesis " +
+                                               std::to_string(i) + " '" +
+                                               maps_.hypothesis(i).name +
+                                               "': " + r.status().message());
+        }
+        HypothesisOutcome& h = out.per_hypothesis[i];
+        h.obs_path = std::move(r->obs_path);
+        h.obs_length = r->length * res;
+        h.conflicts = r->conflicts;
+        h.closeness = ComputeCloseness(h.obs_length, opt_lengths_[i]);
+        h.turns = ComputeTurnStats(h.obs_path, cols);
+        h.cev = 0;
+      }
+      repaired_.emplace_back(out.planning_path, out.per_hypothesis);
+    }
     std::vector<double> obs_lengths(maps_.size());
     std::vector<double> percents(maps_.size());
     for (int i = 0; i < maps_.size(); ++i) {
-      Result<RepairResult> r =
-          RepairPath(maps_.grid(i), out.planning_path, options_.repair, options_.search, astar_,
-                     fields ? &(*fields)[i] : nullptr, stop_);
-      if (!r.ok()) {
-        if (AbortsPlan(r.status())) return r.status();
-        return Status(r.status().code(), out.label + ": repair for hypothesis " +
-                                             std::to_string(i) + " (" +
-                                             maps_.hypothesis(i).name +
-                                             "): " + r.status().message());
-      }
-      HypothesisOutcome& h = out.per_hypothesis[i];
-      h.obs_path = std::move(r->obs_path);
-      h.obs_length = r->length * res;
-      h.conflicts = r->conflicts;
-      h.closeness = ComputeCloseness(h.obs_length, opt_lengths_[i]);
-      h.turns = ComputeTurnStats(h.obs_path, cols);
-      h.cev = 0;
-      obs_lengths[i] = h.obs_length;
-      percents[i] = h.closeness.percent;
+      obs_lengths[i] = out.per_hypothesis[i].obs_length;
+      percents[i] = out.per_hypothesis[i].closeness.percent;
     }
     out.weighted_length = WeightedLength(weights_, obs_lengths);
     out.redundancy = Redundancy(out.weighted_length, out.planning_length);
@@ -242,6 +257,8 @@ class PlanContext {
   std::vector<double> opt_lengths_;
   double bound_ = 0;
   std::vector<std::vector<double>> fields_;
+  // Planning paths already repaired, with their outcomes (CEV not yet set).
+  std::vector<std::pair<Path, std::vector<HypothesisOutcome>>> repaired_;
   AStar astar_;
   FusedAStar fused_;
 };
