@@ -1,0 +1,198 @@
+// Property test: traditional A* and the distance field against a tiny independent Dijkstra on
+// hundreds of seeded random grids (sizes 1..30, several densities), 8- and 4-connected, with and
+// without corner cutting, both heuristics. The reference below shares no code with the core: its
+// own move rule, an O(n^2) Dijkstra over an explicit cost matrix-free scan.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "rescueplan/core/astar.h"
+#include "rescueplan/core/grid.h"
+
+namespace rescueplan {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The move rule written out again, from SPEC 2: target inside and free; a diagonal (8-connected
+// only) needs both orthogonal side cells free unless corner cutting is allowed. The source cell
+// is not checked.
+struct RefGrid {
+  int rows, cols;
+  std::vector<char> blocked;  // row-major, 1 = blocked
+  bool Free(int r, int c) const {
+    return r >= 0 && c >= 0 && r < rows && c < cols && !blocked[r * cols + c];
+  }
+  // Cost of the move a -> b, or +inf when it is not a legal single move.
+  double Step(int a, int b, bool eight, bool cut) const {
+    const int ar = a / cols, ac = a % cols, br = b / cols, bc = b % cols;
+    const int dr = br - ar, dc = bc - ac;
+    if (std::abs(dr) > 1 || std::abs(dc) > 1 || (dr == 0 && dc == 0)) return kInf;
+    if (!Free(br, bc)) return kInf;
+    if (dr != 0 && dc != 0) {
+      if (!eight) return kInf;
+      if (!cut && !(Free(ar + dr, ac) && Free(ar, ac + dc))) return kInf;
+      return std::sqrt(2.0);
+    }
+    return 1.0;
+  }
+};
+
+// Plain O(n^2) Dijkstra. Forwards (to_source false): dist[v] = shortest source -> v, the source
+// may be blocked. Backwards: dist[v] = shortest v -> source, relaxing with the move v -> u.
+std::vector<double> RefDijkstra(const RefGrid& g, int source, bool eight, bool cut,
+                                bool to_source = false) {
+  const int n = g.rows * g.cols;
+  std::vector<double> dist(n, kInf);
+  std::vector<bool> done(n, false);
+  dist[source] = 0;
+  for (;;) {
+    int u = -1;
+    for (int v = 0; v < n; ++v)
+      if (!done[v] && dist[v] < kInf && (u < 0 || dist[v] < dist[u])) u = v;
+    if (u < 0) break;
+    done[u] = true;
+    const int ur = u / g.cols, uc = u % g.cols;
+    for (int r = std::max(0, ur - 1); r <= std::min(g.rows - 1, ur + 1); ++r)
+      for (int c = std::max(0, uc - 1); c <= std::min(g.cols - 1, uc + 1); ++c) {
+        const int v = r * g.cols + c;
+        const double s = to_source ? (g.Free(ur, uc) && g.Free(r, c) ? g.Step(v, u, eight, cut)
+                                                                     : kInf)
+                                   : g.Step(u, v, eight, cut);
+        if (s < kInf && dist[u] + s < dist[v]) dist[v] = dist[u] + s;
+      }
+  }
+  return dist;
+}
+
+struct Case {
+  Grid grid;
+  RefGrid ref;
+};
+
+Case RandomCase(std::mt19937_64& rng) {
+  std::uniform_int_distribution<int> size(1, 30);
+  const int rows = size(rng), cols = size(rng);
+  const double densities[] = {0.0, 0.1, 0.2, 0.3, 0.4, 0.5};
+  const double density = densities[rng() % 6];
+  std::bernoulli_distribution blocked(density);
+  Case c{Grid(rows, cols), RefGrid{rows, cols, std::vector<char>(std::size_t(rows) * cols, 0)}};
+  for (int k = 0; k < rows * cols; ++k) {
+    const bool b = blocked(rng);
+    c.grid.SetBlocked(k, b);
+    c.ref.blocked[k] = b ? 1 : 0;
+  }
+  return c;
+}
+
+// An independent legality and length check of a returned path.
+void CheckPath(const RefGrid& g, const Path& p, int start, int goal, bool eight, bool cut,
+               double length) {
+  ASSERT_FALSE(p.empty());
+  EXPECT_EQ(p.front(), start);
+  EXPECT_EQ(p.back(), goal);
+  double sum = 0;
+  for (std::size_t j = 1; j < p.size(); ++j) {
+    const double s = g.Step(p[j - 1], p[j], eight, cut);
+    ASSERT_LT(s, kInf) << "illegal step " << j;
+    sum += s;
+  }
+  EXPECT_NEAR(sum, length, 1e-9);
+}
+
+TEST(AStarPropertyTest, MatchesIndependentDijkstraOnRandomGrids) {
+  std::mt19937_64 rng(20250101);
+  AStar astar;  // one workspace for all grids: exercises resizing and generation stamps
+  int searched = 0, found = 0;
+  for (int t = 0; t < 600; ++t) {
+    const Case c = RandomCase(rng);
+    const int n = c.grid.rows() * c.grid.cols();
+    SearchOptions o;
+    o.connectivity = (t % 3 == 2) ? Connectivity::kFour : Connectivity::kEight;
+    o.allow_corner_cutting = (t % 2 == 1);
+    o.heuristic = (t % 5 == 4) ? Heuristic::kEuclidean : Heuristic::kMoveModel;
+    const bool eight = o.connectivity == Connectivity::kEight;
+    const bool cut = o.allow_corner_cutting && eight;
+    for (int q = 0; q < 4; ++q) {
+      const int start = int(rng() % n), goal = int(rng() % n);  // start may be blocked
+      const std::vector<double> ref = RefDijkstra(c.ref, start, eight, cut);
+      auto r = astar.Search(c.grid, start, goal, o);
+      ++searched;
+      SCOPED_TRACE("grid " + std::to_string(t) + " query " + std::to_string(q));
+      if (start == goal) {
+        ASSERT_TRUE(r.ok());
+        EXPECT_EQ(r->path, Path{start});
+        continue;
+      }
+      if (ref[goal] == kInf) {
+        ASSERT_FALSE(r.ok());
+        EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
+        continue;
+      }
+      ASSERT_TRUE(r.ok()) << r.status().ToString();
+      ++found;
+      EXPECT_NEAR(r->length, ref[goal], 1e-9);
+      CheckPath(c.ref, r->path, start, goal, eight, cut, r->length);
+      EXPECT_EQ(PathLengthCells(r->path, c.grid.cols()), r->length);
+      if (!c.grid.Blocked(start)) EXPECT_TRUE(PathLegal(c.grid, r->path, o));
+      // Determinism: the same query again gives the identical path.
+      auto again = astar.Search(c.grid, start, goal, o);
+      ASSERT_TRUE(again.ok());
+      EXPECT_EQ(again->path, r->path);
+    }
+  }
+  // The generator must exercise both outcomes, or the test proves little.
+  EXPECT_GT(found, searched / 4);
+  EXPECT_LT(found, searched);
+}
+
+TEST(AStarPropertyTest, DistanceFieldMatchesIndependentDijkstra) {
+  std::mt19937_64 rng(777);
+  for (int t = 0; t < 300; ++t) {
+    const Case c = RandomCase(rng);
+    const int n = c.grid.rows() * c.grid.cols();
+    SearchOptions o;
+    o.connectivity = (t % 3 == 2) ? Connectivity::kFour : Connectivity::kEight;
+    o.allow_corner_cutting = (t % 2 == 1);
+    const bool eight = o.connectivity == Connectivity::kEight;
+    const bool cut = o.allow_corner_cutting && eight;
+    const int goal = int(rng() % n);
+    auto d = DistanceField(c.grid, goal, o);
+    ASSERT_TRUE(d.ok());
+    ASSERT_EQ(int(d->size()), n);
+    SCOPED_TRACE("grid " + std::to_string(t));
+    if (c.grid.Blocked(goal)) {
+      for (double v : *d) EXPECT_EQ(v, kInf);
+      continue;
+    }
+    // d(v) is the distance from v to the goal over free cells: the reference relaxes
+    // backwards with the move v -> u, so the field's use of symmetry is checked, not assumed.
+    const std::vector<double> ref = RefDijkstra(c.ref, goal, eight, cut, /*to_source=*/true);
+    for (int v = 0; v < n; ++v) {
+      if (c.grid.Blocked(v)) {
+        EXPECT_EQ((*d)[v], kInf) << v;
+      } else if (ref[v] == kInf) {
+        EXPECT_EQ((*d)[v], kInf) << v;
+      } else {
+        EXPECT_NEAR((*d)[v], ref[v], 1e-9) << v;
+      }
+    }
+    // And a few cells forwards (v -> goal by a forward search from v), as a second opinion.
+    for (int k = 0; k < 3; ++k) {
+      const int v = int(rng() % n);
+      if (c.grid.Blocked(v)) continue;
+      const double fwd = RefDijkstra(c.ref, v, eight, cut)[goal];
+      if (fwd == kInf) {
+        EXPECT_EQ((*d)[v], kInf);
+      } else {
+        EXPECT_NEAR((*d)[v], fwd, 1e-9);
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace rescueplan
