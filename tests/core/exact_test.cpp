@@ -386,6 +386,42 @@ TEST(ExactPlanTest, HandBuiltCorridorChoice) {
   }
 }
 
+// Exact's path may revisit a cell (SPEC 7.1): probing a dead end that only one hypothesis
+// blocks tells the robot which world it is in. S = (1,0), G = (1,6). Hypothesis A: the top
+// corridor (length 6) is open and (0,0) is a free dead end above S. Hypothesis B: (0,0) and
+// (1,5) are blocked, so B must take the bottom way (2 + 6 + 2 = 10; the corner rule forbids the
+// diagonals past row 2's wall). Weights 0.5/0.5, by hand:
+//   top:    A 6, B drives 4 to (1,4), replans back 4 and round 10: 18  -> L_w 12;
+//   bottom: both 10                                                   -> L_w 10;
+//   probe:  S -> (0,0) is illegal in B, which replans from S (10); A comes back through S
+//           and takes the top: 1 + 1 + 6 = 8                           -> L_w 9.
+// The clairvoyant bound is 8; 9 is the least (A pays the 2-step probe), and it needs S twice.
+TEST(ExactPlanTest, ProbingADeadEndRevisitsACell) {
+  const std::vector<std::string> a = {
+      ".######",
+      ".......",
+      ".#####.",
+      ".......",
+  };
+  std::vector<std::string> b = a;
+  b[0][0] = '#';
+  b[1][5] = '#';
+  const MapSet maps = MakeMaps({a, b}, {0.5, 0.5});
+  const int start = 1 * 7 + 0, goal = 1 * 7 + 6;
+  for (Connectivity conn : {Connectivity::kEight, Connectivity::kFour}) {
+    SearchOptions o;
+    o.connectivity = conn;
+    Result<ExactResult> r = ExactPlan(maps, start, goal, o, 1000);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_NEAR(r->weighted_length, 9.0, 1e-9);
+    const Path& p = r->planning_path;
+    EXPECT_EQ(std::count(p.begin(), p.end(), start), 2);
+    ASSERT_GE(p.size(), 3u);
+    EXPECT_EQ(p[1], 0);  // the probe cell (0,0)
+    ExpectWellFormed(maps, start, goal, o, *r);
+  }
+}
+
 // The core check: exact equals the brute-force optimum over all admissible paths.
 TEST(ExactPlanTest, MatchesBruteForceOnTinyRandomGrids) {
   std::mt19937 rng(20261214);
