@@ -1,0 +1,119 @@
+// Flags and environment variables of rescueplan-server (CLI11; every option has an envname).
+#include "config.h"
+
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include "rescueplan/core/map_set.h"
+
+namespace rescueplan::server {
+
+Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool* exit_now,
+                   int* exit_code) {
+  *exit_now = false;
+  *exit_code = 0;
+  ServerConfig& c = *config;
+  CLI::App app{
+      "rescueplan-server: the multi-map planning service (gRPC, package rescueplan.v1).\n"
+      "Every flag can also be set by the environment variable shown after it; a flag on the\n"
+      "command line wins. Sessions live in memory only.",
+      "rescueplan-server"};
+  app.set_version_flag("--version", "rescueplan-server 0.1.0");
+  app.add_option("--listen", c.listen, "host:port to listen on (port 0: pick a free port)")
+      ->envname("RESCUEPLAN_LISTEN")->capture_default_str();
+  app.add_option("--port-file", c.port_file, "write the bound port to this file once listening")
+      ->envname("RESCUEPLAN_PORT_FILE");
+  app.add_option("--max-cells", c.max_cells, "most cells (rows * cols) of one session's grid")
+      ->envname("RESCUEPLAN_MAX_CELLS")->capture_default_str();
+  app.add_option("--max-hypotheses", c.max_hypotheses, "most hypotheses per session (1..64)")
+      ->envname("RESCUEPLAN_MAX_HYPOTHESES")->capture_default_str();
+  app.add_option("--max-sessions", c.max_sessions, "most live sessions")
+      ->envname("RESCUEPLAN_MAX_SESSIONS")->capture_default_str();
+  app.add_option("--max-memory-bytes", c.max_memory_bytes,
+                 "most bytes all sessions' map sets may hold together")
+      ->envname("RESCUEPLAN_MAX_MEMORY_BYTES")->capture_default_str();
+  app.add_option("--max-message-bytes", c.max_message_bytes,
+                 "largest gRPC message received or sent, bytes")
+      ->envname("RESCUEPLAN_MAX_MESSAGE_BYTES")->capture_default_str();
+  app.add_option("--default-plan-ms", c.default_plan_ms,
+                 "time budget of a plan / evaluation / generation when the request gives none")
+      ->envname("RESCUEPLAN_DEFAULT_PLAN_MS")->capture_default_str();
+  app.add_option("--max-plan-ms", c.max_plan_ms, "largest time budget a request may ask for")
+      ->envname("RESCUEPLAN_MAX_PLAN_MS")->capture_default_str();
+  app.add_option("--max-exact-states", c.max_exact_states,
+                 "largest exact_state_budget a request may ask for")
+      ->envname("RESCUEPLAN_MAX_EXACT_STATES")->capture_default_str();
+  app.add_option("--session-ttl-s", c.session_ttl_s,
+                 "idle time-to-live of a session when CreateSession gives none, seconds")
+      ->envname("RESCUEPLAN_SESSION_TTL_S")->capture_default_str();
+  app.add_option("--max-session-ttl-s", c.max_session_ttl_s, "largest TTL a session may ask for")
+      ->envname("RESCUEPLAN_MAX_SESSION_TTL_S")->capture_default_str();
+  app.add_option("--sweep-interval-ms", c.sweep_interval_ms,
+                 "period of the expired-session sweep, milliseconds")
+      ->envname("RESCUEPLAN_SWEEP_INTERVAL_MS")->capture_default_str();
+  app.add_option("--workers", c.workers,
+                 "threads for plans and other CPU-bound work (0: one per hardware thread)")
+      ->envname("RESCUEPLAN_WORKERS")->capture_default_str();
+  app.add_option("--max-queued-jobs", c.max_queued_jobs,
+                 "most jobs waiting for a worker (more: RESOURCE_EXHAUSTED)")
+      ->envname("RESCUEPLAN_MAX_QUEUED_JOBS")->capture_default_str();
+  app.add_option("--shutdown-grace-s", c.shutdown_grace_s,
+                 "on SIGTERM/SIGINT, seconds in-flight calls may run before they are cancelled")
+      ->envname("RESCUEPLAN_SHUTDOWN_GRACE_S")->capture_default_str();
+  app.add_option("--log-level", c.log_level,
+                 "trace, debug, info, warn, error, critical or off")
+      ->envname("RESCUEPLAN_LOG_LEVEL")->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    *exit_now = true;
+    *exit_code = app.exit(e);
+    return Status::Ok();
+  } catch (const CLI::CallForVersion& e) {
+    *exit_now = true;
+    *exit_code = app.exit(e);
+    return Status::Ok();
+  } catch (const CLI::ParseError& e) {
+    return Status::InvalidArgument(e.what());
+  }
+  return ValidateConfig(c);
+}
+
+Status ValidateConfig(const ServerConfig& c) {
+  auto bad = [](const std::string& flag, const std::string& rule, auto value) {
+    std::ostringstream os;
+    os << flag << " must be " << rule << ", got " << value;
+    return Status::InvalidArgument(os.str());
+  };
+  if (c.listen.empty() || c.listen.find(':') == std::string::npos)
+    return bad("--listen", "host:port", "'" + c.listen + "'");
+  if (c.max_cells < 1) return bad("--max-cells", ">= 1", c.max_cells);
+  if (c.max_hypotheses < 1 || c.max_hypotheses > kMaxHypotheses)
+    return bad("--max-hypotheses", "in 1..64", c.max_hypotheses);
+  if (c.max_sessions < 1) return bad("--max-sessions", ">= 1", c.max_sessions);
+  if (c.max_memory_bytes < 1) return bad("--max-memory-bytes", ">= 1", c.max_memory_bytes);
+  if (c.max_message_bytes < 1024) return bad("--max-message-bytes", ">= 1024", c.max_message_bytes);
+  if (c.default_plan_ms < 1) return bad("--default-plan-ms", ">= 1", c.default_plan_ms);
+  if (c.max_plan_ms < c.default_plan_ms)
+    return bad("--max-plan-ms", ">= --default-plan-ms", c.max_plan_ms);
+  if (c.max_exact_states < 1) return bad("--max-exact-states", ">= 1", c.max_exact_states);
+  if (c.session_ttl_s < 1) return bad("--session-ttl-s", ">= 1", c.session_ttl_s);
+  if (c.max_session_ttl_s < c.session_ttl_s)
+    return bad("--max-session-ttl-s", ">= --session-ttl-s", c.max_session_ttl_s);
+  if (c.sweep_interval_ms < 1) return bad("--sweep-interval-ms", ">= 1", c.sweep_interval_ms);
+  if (c.workers < 0) return bad("--workers", ">= 0", c.workers);
+  if (c.max_queued_jobs < 1) return bad("--max-queued-jobs", ">= 1", c.max_queued_jobs);
+  if (!std::isfinite(c.shutdown_grace_s) || c.shutdown_grace_s < 0)
+    return bad("--shutdown-grace-s", "finite and >= 0", c.shutdown_grace_s);
+  static const char* kLevels[] = {"trace", "debug", "info", "warn", "error", "critical", "off"};
+  bool known = false;
+  for (const char* l : kLevels) known = known || c.log_level == l;
+  if (!known) return bad("--log-level", "one of trace/debug/info/warn/error/critical/off",
+                         "'" + c.log_level + "'");
+  return Status::Ok();
+}
+
+}  // namespace rescueplan::server

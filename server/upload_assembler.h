@@ -1,0 +1,77 @@
+// UploadAssembler: collects one UploadHypotheses stream into core hypotheses, message by message,
+// validating as it goes so a bad row fails the stream at once. Nothing touches the session here:
+// the service builds the new map set from the finished assembly and swaps it in only when the
+// whole stream was valid (the upload is atomic).
+//
+// Errors are kInvalidArgument (kResourceExhausted for limits) naming the 0-based stream message,
+// the hypothesis (0-based index in this upload and name), the row and the field.
+//
+// Thread-safety: one assembler per stream, used by one reaction at a time.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "rescueplan/core/map_set.h"
+#include "rescueplan/core/status.h"
+#include "rescueplan/v1/planner.pb.h"
+#include "session_store.h"
+
+namespace rescueplan::server {
+
+class UploadAssembler {
+ public:
+  // `max_hypotheses`: most hypotheses in this upload; `max_bytes`: most grid bytes it may buffer.
+  UploadAssembler(std::string session_id, SessionGeometry geometry, int max_hypotheses,
+                  std::int64_t max_bytes);
+  // Holds pointers into itself (Building::grid), so it stays where it was built.
+  UploadAssembler(const UploadAssembler&) = delete;
+  UploadAssembler& operator=(const UploadAssembler&) = delete;
+
+  // Consumes the next stream message (the first one included; its header fields are read here).
+  Status Add(const ::rescueplan::v1::UploadHypothesesRequest& message);
+
+  // Checks the last hypothesis / fixed layer is complete. Call once at the end of the stream.
+  Status Finish();
+
+  ::rescueplan::v1::UploadMode mode() const { return mode_; }  // Never UNSPECIFIED.
+  bool normalise_weights() const { return normalise_; }
+  int messages() const { return messages_; }
+  int hypothesis_count() const { return int(hypotheses_.size()); }
+  std::vector<Hypothesis>& hypotheses() { return hypotheses_; }
+  bool has_fixed_layer() const { return fixed_started_; }
+  Grid& fixed_layer() { return fixed_grid_; }
+
+ private:
+  // A layer under construction: dense rows arrive top to bottom, or sparse cells anywhere.
+  struct Building {
+    Grid* grid = nullptr;  // Where the data goes (the hypothesis' own grid, or fixed_grid_).
+    int rows_done = 0;
+    bool dense = false;
+    bool sparse = false;
+  };
+  Status AddData(const google::protobuf::RepeatedPtrField<std::string>& rows,
+                 const std::string& cells,
+                 const google::protobuf::RepeatedPtrField<::rescueplan::v1::Cell>& blocked,
+                 Building* b, const std::string& where);
+  Status Complete(const Building& b, const std::string& where) const;
+  std::string HypothesisWhere(int index) const;
+
+  const std::string session_id_;
+  const SessionGeometry geometry_;
+  const int max_hypotheses_;
+  const std::int64_t max_bytes_;
+  ::rescueplan::v1::UploadMode mode_ = ::rescueplan::v1::UPLOAD_MODE_REPLACE;
+  bool normalise_ = false;
+  int messages_ = 0;
+  std::vector<Hypothesis> hypotheses_;
+  Building current_;   // Data of hypotheses_.back() while it is open.
+  bool hypothesis_open_ = false;
+  Building fixed_;
+  Grid fixed_grid_;
+  bool fixed_started_ = false;
+  bool fixed_open_ = false;
+};
+
+}  // namespace rescueplan::server
