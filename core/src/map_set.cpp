@@ -11,10 +11,11 @@ namespace rescueplan {
 
 namespace {
 
-std::string Num(double v) {
-  // Shortest text that reads back as v, so a message shows the value the caller sent.
+std::string Num(double v, int max_precision = 17) {
+  // Shortest text that reads back as v, so a message shows the value the caller sent; a sum is
+  // shown to 10 digits, where rounding noise would only distract.
   char buf[32];
-  for (int precision = 6; precision <= 17; ++precision) {
+  for (int precision = 6; precision <= max_precision; ++precision) {
     std::snprintf(buf, sizeof buf, "%.*g", precision, v);
     if (std::isnan(v) || std::strtod(buf, nullptr) == v) break;
   }
@@ -87,7 +88,7 @@ Result<MapSet> MapSet::Create(MapSetInput input) {
     for (Hypothesis& h : input.hypotheses) h.weight /= sum;
   } else if (std::fabs(sum - 1.0) > 1e-6) {
     return Status::InvalidArgument("weights must sum to 1 within 1e-6 (or set normalise_weights), "
-                                   "got a sum of " + Num(sum));
+                                   "got a sum of " + Num(sum, 10));
   }
   const bool has_fixed_layer = input.fixed_layer.size() != 0 || input.fixed_layer.rows() != 0 ||
                                input.fixed_layer.cols() != 0;
