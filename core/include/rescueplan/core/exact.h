@@ -2,7 +2,9 @@
 // L_w under repair = replan, found by A* over (cell, alive set) states, with per-hypothesis
 // distance-to-goal fields as the heuristic. Alive sets are 64-bit masks (up to kMaxHypotheses).
 //
-// Thread-safety: a free function that owns its workspace.
+// Thread-safety: a free function; safe to call from many threads at once (each thread reuses its
+// own thread_local workspace, freed after a plan when it grew above 32 MB). The stop check must
+// not call ExactPlan on the same thread.
 #pragma once
 
 #include <cstdint>
@@ -24,9 +26,14 @@ struct ExactResult {
 };
 
 // `distance_fields` may hold the N DistanceField results to the goal (one per hypothesis) when
-// the caller has them already; pass nullptr to compute them. kResourceExhausted when more than
-// `state_budget` states would be created ("exact search exceeded its state budget of N states");
-// stop-check statuses.
+// the caller has them already; pass nullptr to compute them. The heuristic option is not used
+// (the distance fields are the heuristic); connectivity and corner cutting are.
+// Errors: kInvalidArgument for start or goal outside the grid, start == goal, state_budget 0, or
+// distance fields of the wrong count or size; kFailedPrecondition naming the hypothesis (index
+// and name) and cell when start or goal is blocked or the goal unreachable in some hypothesis;
+// kResourceExhausted when more than `state_budget` states would be created ("exact search
+// exceeded its state budget of N states ..."); stop-check statuses (polled before the distance
+// fields and every kStopPollInterval expansions).
 Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const SearchOptions& options,
                               std::uint64_t state_budget,
                               const std::vector<std::vector<double>>* distance_fields = nullptr,
