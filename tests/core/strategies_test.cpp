@@ -219,6 +219,48 @@ TEST(PlanTest, ResolutionScalesEveryLength) {
   EXPECT_NEAR(b->primary.redundancy, a->primary.redundancy, 1e-9);
 }
 
+// Three worlds on a 3 x 5 corridor, start (1,0), goal (1,4): "open" (0.5) is free, "middle"
+// (0.3) has rubble at (1,2), "wall" (0.2) blocks (0,2) and (1,2), leaving only (2,2).
+// By hand: opt_open = 4; opt_middle = opt_wall = 2 + 2 sqrt2 (round the blocked middle cell; no
+// diagonal may touch a blocked side cell), so B = 0.5 * 4 + 0.5 * (2 + 2 sqrt2) = 3 + sqrt2.
+// Optimistic plans the straight row; local repair in middle and wall meets (1,2) from s = (1,1)
+// with t = (1,3), a 4-step detour, so both drive 6 and L_w = 0.5 * 4 + 0.5 * 6 = 5, R = 25 %.
+// Pessimistic (every random cell blocked = the wall world) goes through (2,2): legal in all
+// three, L_w = 2 + 2 sqrt2, R = 0, and map3 (the wall world) plans the same path.
+TEST(PlanTest, ThreeWorldsByHand) {
+  const MapSet maps = Make({{"open", {".....", ".....", "....."}},
+                            {"middle", {".....", "..#..", "....."}},
+                            {"wall", {"..#..", "..#..", "....."}}},
+                           {0.5, 0.3, 0.2});
+  PlanRequest req;
+  req.start = {1, 0};
+  req.goal = {1, 4};
+  req.strategy.kind = StrategyKind::kAuto;
+  req.include_baselines = true;
+  Result<PlanReport> r = Plan(maps, req);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_NEAR(r->opt_lengths[0], 4.0, kTol);
+  EXPECT_NEAR(r->opt_lengths[1], 2 + 2 * kSqrt2, kTol);
+  EXPECT_NEAR(r->opt_lengths[2], 2 + 2 * kSqrt2, kTol);
+  EXPECT_NEAR(r->clairvoyant_bound, 3 + kSqrt2, kTol);
+  const StrategyResult* o = Find(*r, "optimistic");
+  ASSERT_NE(o, nullptr);
+  EXPECT_EQ(o->planning_path, (Path{5, 6, 7, 8, 9}));
+  EXPECT_NEAR(o->per_hypothesis[1].obs_length, 6.0, kTol);
+  EXPECT_NEAR(o->per_hypothesis[2].obs_length, 6.0, kTol);
+  EXPECT_NEAR(o->weighted_length, 5.0, kTol);
+  EXPECT_NEAR(o->redundancy, 25.0, 1e-9);
+  const StrategyResult* p = Find(*r, "pessimistic");
+  const StrategyResult* m3 = Find(*r, "map3");
+  ASSERT_NE(p, nullptr);
+  ASSERT_NE(m3, nullptr);
+  EXPECT_EQ(p->planning_path, m3->planning_path);
+  EXPECT_NEAR(p->weighted_length, 2 + 2 * kSqrt2, kTol);
+  EXPECT_NEAR(p->redundancy, 0.0, 1e-12);
+  EXPECT_NEAR(p->gap, (2 + 2 * kSqrt2 - (3 + kSqrt2)) / (3 + kSqrt2) * 100, 1e-7);
+  EXPECT_LE(r->primary.weighted_length, 2 + 2 * kSqrt2 + 1e-9);
+}
+
 std::set<std::string> Labels(const PlanReport& r) {
   std::set<std::string> s;
   for (const StrategyResult& b : r.baselines) s.insert(b.label);
