@@ -38,7 +38,12 @@ void FillRect(Grid& g, int r0, int c0, int h, int w) {
 // Map set of `n` hypotheses on a size x size grid: 12 fixed rectangles and a pool of 25 uncertain
 // ones, sides 2 .. 12 cells scaled with the grid side, so the 1024 grid is the same kind of map
 // at a finer resolution (about 6 % fixed and 5 % uncertain cells per hypothesis).
-Instance MakeInstance(int size, int n, unsigned seed) {
+// Style kClutter instead draws 400 uncertain obstacles of 1 .. 3 cells a side per 100 x 100 area
+// (about 15 % uncertain cells per hypothesis): many small conflicts, closer to SPEC 9's per-cell
+// draws, and harder for the exact search.
+enum Style { kRectangles = 0, kClutter = 1 };
+
+Instance MakeInstance(int size, int n, unsigned seed, Style style = kRectangles) {
   const SearchOptions o;
   for (unsigned attempt = 0;; ++attempt) {
     std::mt19937 rng(seed * 7919u + attempt);
@@ -51,8 +56,13 @@ Instance MakeInstance(int size, int n, unsigned seed) {
       FillRect(fixed, pos(rng), pos(rng), side(rng), side(rng));
     struct Rect { int r, c, h, w; };
     std::vector<Rect> pool;
-    const int pool_size = 25;
-    for (int k = 0; k < pool_size; ++k) pool.push_back({pos(rng), pos(rng), side(rng), side(rng)});
+    if (style == kRectangles) {
+      for (int k = 0; k < 25; ++k) pool.push_back({pos(rng), pos(rng), side(rng), side(rng)});
+    } else {
+      std::uniform_int_distribution<int> small(1, 3);
+      const int count = int(400 * scale * scale);
+      for (int k = 0; k < count; ++k) pool.push_back({pos(rng), pos(rng), small(rng), small(rng)});
+    }
     const int margin = std::max(2, size / 50);
     const int start_r = size - 1 - margin, start_c = margin, goal_r = margin, goal_c = size - 1 - margin;
     MapSetInput in;
@@ -147,11 +157,14 @@ void BM_ExactSearch(benchmark::State& state) {
 }
 
 // State counts over many seeded 100 x 100 instances (one iteration; the time is the total).
+// Arguments: size, n, style.
 void BM_ExactCensus(benchmark::State& state) {
   const int size = int(state.range(0)), n = int(state.range(1));
+  const Style style = Style(state.range(2));
   const int seeds = 40;
   std::vector<Instance> insts;
-  for (int s = 0; s < seeds; ++s) insts.push_back(MakeInstance(size, n, 50000u + unsigned(s)));
+  for (int s = 0; s < seeds; ++s)
+    insts.push_back(MakeInstance(size, n, 50000u + unsigned(s), style));
   const SearchOptions o;
   std::vector<double> states;
   for (auto _ : state) {
@@ -228,7 +241,7 @@ BENCHMARK(BM_ExactSearch)->ArgsProduct({{100}, {2, 4, 8, 16}})->Unit(benchmark::
 BENCHMARK(BM_ExactWhole)->ArgsProduct({{1024}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_ExactFields)->ArgsProduct({{1024}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_ExactSearch)->ArgsProduct({{1024}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK(BM_ExactCensus)->ArgsProduct({{100}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_ExactCensus)->ArgsProduct({{100}, {2, 4, 8, 16}, {kRectangles, kClutter}})->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_ExactWorstCase)->DenseRange(4, 16, 4)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
