@@ -266,8 +266,10 @@ class PlanContext {
 // Every strategy computed in one Plan call, each once.
 class StrategyMemo {
  public:
-  explicit StrategyMemo(PlanContext& ctx) : ctx_(ctx) {}
+  StrategyMemo(PlanContext& ctx, double requested_gamma)
+      : ctx_(ctx), requested_gamma_(requested_gamma) {}
 
+  // The result of `spec`, computed on first use. Fails only when the plan must stop.
   Result<const StrategyResult*> Get(const StrategySpec& spec) {
     for (const auto& r : done_)
       if (SameStrategy(r->spec, spec)) return r.get();
@@ -314,9 +316,6 @@ class StrategyMemo {
     return out;
   }
 
- public:
-  void set_requested_gamma(double g) { requested_gamma_ = g; }
-
   static std::vector<StrategySpec> AutoCandidates(int n, double requested_gamma) {
     std::vector<double> gammas(std::begin(kStandardGammas), std::end(kStandardGammas));
     bool have = false;
@@ -336,7 +335,7 @@ class StrategyMemo {
 
  private:
   PlanContext& ctx_;
-  double requested_gamma_ = 1.0;
+  const double requested_gamma_;
   std::vector<std::unique_ptr<StrategyResult>> done_;
 };
 
@@ -489,8 +488,7 @@ Result<PlanReport> Plan(const MapSet& maps, const PlanRequest& request, const St
   report.clairvoyant_bound = ctx.bound();
 
   const double gamma = RequestedGamma(request);
-  StrategyMemo memo(ctx);
-  memo.set_requested_gamma(gamma);
+  StrategyMemo memo(ctx, gamma);
 
   StrategySpec primary_spec = request.strategy;
   if (primary_spec.kind == StrategyKind::kFused) primary_spec.gamma = gamma;
