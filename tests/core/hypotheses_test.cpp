@@ -256,6 +256,29 @@ TEST(GeneratorTest, EachHypothesisIsAMedoidOfItsGroup) {
   }
 }
 
+TEST(GeneratorTest, TwoGroupsSplitOnTheLargeObstacle) {
+  // A 20-cell obstacle and a 1-cell one, both fair coins. Splitting the samples by the large one
+  // leaves about n/2 differing cells per group; splitting by the small one about 10 n: so the two
+  // medoids must differ on the large obstacle, each with about half of the samples.
+  HypothesisPrior p;
+  p.rows = 8;
+  p.cols = 8;
+  p.obstacles.push_back({"big", RectangleCells(8, 8, 2, 2, 4, 5), 0.5});
+  p.obstacles.push_back({"small", {63}, 0.5});
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    GeneratorOptions o;
+    o.samples = 400;
+    o.clusters = 2;
+    o.seed = seed;
+    Result<MapSet> m = GenerateHypotheses(p, o);
+    ASSERT_TRUE(m.ok());
+    ASSERT_EQ(m->size(), 2);
+    const int c = p.obstacles[0].cells[0];
+    EXPECT_NE(m->grid(0).Blocked(c), m->grid(1).Blocked(c)) << "seed " << seed;
+    EXPECT_NEAR(m->weight(0), 0.5, 0.1) << "seed " << seed;
+  }
+}
+
 TEST(GeneratorTest, InvalidPriorsNameTheField) {
   auto expect = [](const HypothesisPrior& p, const GeneratorOptions& o, const std::string& part) {
     Result<MapSet> m = GenerateHypotheses(p, o);
