@@ -1,0 +1,20 @@
+// The `rescueplan experiment` subcommand (SPEC 9): rebuild the paper's experiments from the
+// committed scenario files and run the seeded suite, all in-process on core/ (no server needed).
+//
+//   rescueplan experiment make-scenarios --out scenarios
+//   rescueplan experiment paper --scenarios scenarios [--repair local|replan|both]
+//   rescueplan experiment suite --count 1000 --seed 2025 [--threads 2]
+//   rescueplan experiment report --scenarios scenarios --out docs/experiments.md
+//
+// Each prints Markdown (or writes --out) and exits 0; on failure it prints one line to stderr and
+// throws CLI::RuntimeError(1), which CLI::App::exit turns into the exit code without printing.
+// Thread-safety: registration happens once, before parsing.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace rescueplan::client {
+
+void AddExperimentCommand(CLI::App& app);
+
+}  // namespace rescueplan::client
