@@ -128,8 +128,8 @@ struct Workspace {
     ties.clear();
   }
   void Trim() {
-    // OpenList hides its capacity; it holds at least one entry per state ever pushed, so the
-    // state capacity is a fair lower estimate of it.
+    // OpenList does not expose its capacity; every state was pushed at least once, so the state
+    // capacity stands in for the heap's (same order of size).
     const std::size_t open_entries = std::max(open.Size(), states.capacity());
     const std::size_t bytes = states.capacity() * sizeof(State) + closed.capacity() +
                               index.CapacityBytes() + open_entries * sizeof(OpenEntry);
