@@ -123,9 +123,10 @@ double RequestedGamma(const PlanRequest& request);
 //
 // CEV set (SPEC 6): every obs_path of every strategy with a path in the report; auto's paths are
 // not added again when its pick is in the report (auto then copies its pick's CEV values), and
-// are the set's members when auto is reported alone. PlanReport::cev_set says which. A primary strategy
-// with no path is not an error of Plan: the report says so in primary.status, except that the
-// caller asked for exactly that strategy, so Plan returns its status (kNotFound /
+// are the set's members when auto is reported alone. PlanReport::cev_set says which.
+//
+// A baseline with no path is not an error of Plan: the report says so in its status. The caller
+// asked for exactly the primary, though, so Plan returns the primary's status (kNotFound /
 // kResourceExhausted) when the primary has no path. Stop-check statuses abort the whole plan.
 Result<PlanReport> Plan(const MapSet& maps, const PlanRequest& request,
                         const StopCheck& stop = NeverStop());
