@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -19,9 +20,13 @@ namespace {
 
 using namespace rescueplan::client::experiment;
 
+// One line on stderr, then exit 1. Not an exception: the client's RunClient reports every
+// CLI::ParseError (RuntimeError included) as a usage error with a second line, and a failed
+// experiment is not a usage error.
 [[noreturn]] void Fail(const std::string& what, const Status& s) {
-  std::cerr << "rescueplan experiment " << what << ": " << s.ToString() << "\n";
-  throw CLI::RuntimeError(1);
+  std::cout.flush();
+  std::cerr << "rescueplan experiment " << what << ": " << s.ToString() << std::endl;
+  std::exit(1);
 }
 
 void Output(const std::string& text, const std::string& out, const std::string& what) {

@@ -6,8 +6,8 @@
 //   rescueplan experiment suite --count 1000 --seed 2025 [--threads 2]
 //   rescueplan experiment report --scenarios scenarios --out docs/experiments.md
 //
-// Each prints Markdown (or writes --out) and exits 0; on failure it prints one line to stderr and
-// throws CLI::RuntimeError(1), which CLI::App::exit turns into the exit code without printing.
+// Each prints Markdown (or writes --out) and returns normally (exit code 0); on failure it prints
+// one line to stderr ("rescueplan experiment paper: NOT_FOUND: ...") and exits with code 1.
 // Thread-safety: registration happens once, before parsing.
 #pragma once
 

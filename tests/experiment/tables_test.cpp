@@ -178,16 +178,20 @@ TEST(ExperimentCommand, PaperWritesEveryTableAndFailsCleanly) {
   EXPECT_EQ(md.find("repair = replan"), std::string::npos);
   std::filesystem::remove(out);
 
-  CLI::App app("test");
-  rescueplan::client::AddExperimentCommand(app);
-  std::vector<std::string> bad = {"experiment", "paper", "--scenarios", "/nonexistent/scenarios"};
-  std::reverse(bad.begin(), bad.end());
-  try {
+}
+
+TEST(ExperimentCommandDeathTest, MissingScenariosExitWithOneLine) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  auto run = []() {
+    CLI::App app("test");
+    rescueplan::client::AddExperimentCommand(app);
+    std::vector<std::string> bad = {"experiment", "paper", "--scenarios", "/nonexistent/scenarios"};
+    std::reverse(bad.begin(), bad.end());
     app.parse(bad);
-    ADD_FAILURE() << "expected a failure";
-  } catch (const CLI::RuntimeError& e) {
-    EXPECT_EQ(e.get_exit_code(), 1);
-  }
+    std::exit(0);
+  };
+  EXPECT_EXIT(run(), testing::ExitedWithCode(1),
+              "rescueplan experiment paper: .*/nonexistent/scenarios/base/manifest.json");
 }
 
 }  // namespace
