@@ -188,12 +188,20 @@ Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const Sea
       return Status::InvalidArgument("exact search: distance_fields holds " +
                                      std::to_string(distance_fields->size()) +
                                      " fields for " + std::to_string(n_hyp) + " hypotheses");
-    for (int i = 0; i < n_hyp; ++i)
+    for (int i = 0; i < n_hyp; ++i) {
       if (int((*distance_fields)[i].size()) != cells)
         return Status::InvalidArgument("exact search: distance field of " +
                                        HypothesisLabel(maps, i) + " has " +
                                        std::to_string((*distance_fields)[i].size()) +
                                        " cells, the grid " + std::to_string(cells));
+      // A field to another goal would make the heuristic wrong and the answer silently not
+      // optimal; d_i(goal) = 0 catches the likely mistake cheaply.
+      if ((*distance_fields)[i][goal] != 0.0)
+        return Status::InvalidArgument("exact search: distance field of " +
+                                       HypothesisLabel(maps, i) + " is not to the goal " +
+                                       CellLabel(maps, goal) + " (its value there is " +
+                                       std::to_string((*distance_fields)[i][goal]) + ")");
+    }
   }
   for (int i = 0; i < n_hyp; ++i) {
     if (maps.grid(i).Blocked(start))

@@ -716,6 +716,14 @@ TEST(ExactPlanTest, RejectsBadInputWithClearMessages) {
   const Status wrong = ExactPlan(maps, 8, 11, o, 100, &fields).status();
   EXPECT_EQ(wrong.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(wrong.message().find("distance_fields"), std::string::npos) << wrong.message();
+  // Fields to another goal: d_i(goal) is not 0.
+  std::vector<std::vector<double>> other;
+  for (int i = 0; i < 3; ++i) other.push_back(*DistanceField(maps.grid(i), 10, o));
+  const Status other_goal = ExactPlan(maps, 8, 11, o, 100, &other).status();
+  EXPECT_EQ(other_goal.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(other_goal.message().find("hypothesis 0 (h0) is not to the goal (2, 3)"),
+            std::string::npos)
+      << other_goal.message();
 }
 
 }  // namespace
