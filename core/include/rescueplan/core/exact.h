@@ -29,8 +29,9 @@ struct ExactResult {
 // the caller has them already; pass nullptr to compute them. The heuristic option is not used
 // (the distance fields are the heuristic); connectivity and corner cutting are.
 // Errors: kInvalidArgument for start or goal outside the grid, start == goal, state_budget 0, or
-// distance fields of the wrong count or size or not to this goal; kFailedPrecondition naming the hypothesis (index
-// and name) and cell when start or goal is blocked or the goal unreachable in some hypothesis;
+// distance fields of the wrong count or size or not to this goal; kFailedPrecondition naming
+// the hypothesis (index and name) and cell when start or goal is blocked or the goal is
+// unreachable in some hypothesis;
 // kResourceExhausted when more than `state_budget` states would be created ("exact search
 // exceeded its state budget of N states ..."); stop-check statuses (polled before the distance
 // fields and every kStopPollInterval expansions).
