@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "rescueplan/core/hypotheses.h"
 #include "rescueplan/core/map_set.h"
 #include "rescueplan/core/strategies.h"
 
@@ -210,6 +211,48 @@ TEST(PlanPropertyTest, RandomMapSets) {
   }
   std::printf("planned %d random scenarios\n", planned);
   EXPECT_GE(planned, 100) << "too few random scenarios passed the request checks";
+}
+
+TEST(PlanPropertyTest, GeneratedMapSets) {
+  // Obstacle-level priors through the generator (SPEC 8), then the same report checks.
+  int planned = 0;
+  for (std::uint64_t seed = 1; seed <= 24; ++seed) {
+    std::mt19937_64 rng(seed);
+    const int n = 20 + int(rng() % 11);
+    HypothesisPrior prior;
+    prior.rows = n;
+    prior.cols = n;
+    prior.fixed = Grid(n, n);
+    for (int c = 0; c < n * n; ++c) prior.fixed.SetBlocked(c, rng() % 100 < 10);
+    prior.fixed.SetBlocked(n - 2, 1, false);
+    prior.fixed.SetBlocked(1, n - 2, false);
+    for (int j = 0; j < n / 2; ++j)
+      prior.obstacles.push_back({"", RectangleCells(n, n, int(rng() % n), int(rng() % n),
+                                                    1 + int(rng() % 4), 1 + int(rng() % 4)),
+                                 0.2 + 0.1 * double(rng() % 5)});
+    GeneratorOptions o;
+    o.samples = 150;
+    o.clusters = 2 + int(seed % 4);
+    o.seed = seed;
+    Result<MapSet> maps = GenerateHypotheses(prior, o);
+    ASSERT_TRUE(maps.ok()) << maps.status().ToString();
+    Scenario sc{std::move(maps.value()), {n - 2, 1}, {1, n - 2}};
+    PlanRequest req;
+    req.start = sc.start;
+    req.goal = sc.goal;
+    req.strategy.kind = StrategyKind::kAuto;
+    req.include_baselines = true;
+    req.options.repair = seed % 2 ? RepairRule::kLocal : RepairRule::kReplan;
+    Result<PlanReport> r = Plan(sc.maps, req);
+    if (!r.ok()) {
+      EXPECT_EQ(r.status().code(), StatusCode::kFailedPrecondition) << r.status().ToString();
+      continue;
+    }
+    ++planned;
+    CheckReport(sc, req, *r, "seed " + std::to_string(seed) + ": ");
+  }
+  std::printf("planned %d generated scenarios\n", planned);
+  EXPECT_GE(planned, 8);
 }
 
 }  // namespace
