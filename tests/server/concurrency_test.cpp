@@ -1,0 +1,239 @@
+// Concurrency, TTL expiry, deadlines, cancellation and shutdown of the service.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <future>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "service_fixture.h"
+
+namespace rescueplan::server::testing {
+namespace {
+
+using ::testing::HasSubstr;
+using namespace std::chrono_literals;
+
+// A serpentine maze, n x n: a wall in every 4th column with a gap alternately at the bottom and
+// the top, so A* from (0,0) to the far side must expand most of the grid. `variant` adds one
+// random obstacle inside the first corridor (it never cuts the way).
+std::string SerpentineCells(int n, int variant) {
+  std::string cells(std::size_t(n) * n, '\0');
+  for (int c = 3, wall = 0; c < n; c += 4, ++wall) {
+    for (int r = 0; r < n; ++r) cells[std::size_t(r) * n + c] = 1;
+    const int gap = wall % 2 == 0 ? n - 1 : 0;
+    cells[std::size_t(gap) * n + c] = 0;
+  }
+  if (variant > 0) cells[std::size_t(n / 2) * n + std::size_t(variant)] = 1;
+  return cells;
+}
+
+class ConcurrencyTest : public ServiceFixture {
+ protected:
+  // A session with three serpentine hypotheses of n x n cells; the goal is (0, n - 1).
+  std::string BigSession(int n) {
+    const std::string id = CreateSession(n, n);
+    std::vector<pb::UploadHypothesesRequest> msgs(3);
+    for (int v = 0; v < 3; ++v) {
+      if (v == 0) msgs[0].set_session_id(id);
+      msgs[v].mutable_hypothesis()->set_name("serpentine" + std::to_string(v));
+      msgs[v].mutable_hypothesis()->set_weight(v == 0 ? 0.4 : 0.3);
+      msgs[v].mutable_hypothesis()->set_cells(SerpentineCells(n, v));
+    }
+    grpc::Status st = UploadMessages(msgs);
+    EXPECT_TRUE(st.ok()) << st.error_message();
+    return id;
+  }
+};
+
+constexpr int kBig = 601;  // Walls at columns 3, 7, ..., 599; column 600 is free.
+
+TEST_F(ConcurrencyTest, TimeBudgetStopsTheSearchWithDeadlineExceeded) {
+  const std::string id = BigSession(kBig);
+  pb::PlanRequest req = PlanRequestFor(id, 0, 0, 0, kBig - 1);
+  req.set_time_limit_ms(1);
+  req.set_include_baselines(true);
+  pb::PlanResponse resp;
+  grpc::Status st = Plan(req, &resp);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  EXPECT_THAT(st.error_message(), HasSubstr("time budget"));
+  // The workers are free again: a small plan still works.
+  const std::string small = CreateSession();
+  ASSERT_TRUE(Upload(small, DefaultHypotheses()).ok());
+  EXPECT_TRUE(Plan(PlanRequestFor(small, 0, 0, 0, 9), &resp).ok());
+}
+
+TEST_F(ConcurrencyTest, CallDeadlineOfOneMillisecondIsDeadlineExceeded) {
+  const std::string id = BigSession(kBig);
+  pb::PlanRequest req = PlanRequestFor(id, 0, 0, 0, kBig - 1);
+  req.set_include_baselines(true);
+  pb::PlanResponse resp;
+  EXPECT_EQ(Plan(req, &resp, 1ms).error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  const std::string small = CreateSession();
+  ASSERT_TRUE(Upload(small, DefaultHypotheses()).ok());
+  EXPECT_TRUE(Plan(PlanRequestFor(small, 0, 0, 0, 9), &resp).ok());
+}
+
+TEST_F(ConcurrencyTest, ClientCancelIsCancelled) {
+  const std::string id = BigSession(kBig);
+  pb::PlanRequest req = PlanRequestFor(id, 0, 0, 0, kBig - 1);
+  req.set_include_baselines(true);
+  pb::PlanResponse resp;
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx);
+  std::promise<grpc::Status> done;
+  stub_->async()->Plan(&ctx, &req, &resp, [&done](grpc::Status s) { done.set_value(s); });
+  std::this_thread::sleep_for(20ms);
+  ctx.TryCancel();
+  auto fut = done.get_future();
+  ASSERT_EQ(fut.wait_for(60s), std::future_status::ready);
+  const grpc::Status st = fut.get();
+  // Cancelled, unless the whole plan beat the 20 ms (then it is simply OK).
+  EXPECT_TRUE(st.error_code() == grpc::StatusCode::CANCELLED || st.ok()) << st.error_message();
+}
+
+TEST_F(ConcurrencyTest, ManyClientsOnOneSessionStayConsistent) {
+  const std::string id = CreateSession();
+  ASSERT_TRUE(Upload(id, DefaultHypotheses()).ok());
+  // Two kinds of upload: 2 or 3 hypotheses. Every plan must see one whole generation.
+  const std::vector<TestHypothesis> two = DefaultHypotheses();
+  const std::vector<TestHypothesis> three = {{"A", 0.5, WallRows(true, false)},
+                                             {"B", 0.25, WallRows(false, false)},
+                                             {"C", 0.25, WallRows(false, true)}};
+  std::mutex mu;
+  std::map<std::uint64_t, int> hypotheses_of_generation = {{1, 2}};
+  std::vector<std::pair<std::uint64_t, int>> plans_seen;
+  std::atomic<int> unexpected{0};
+  auto expect_code = [&](const grpc::Status& st, std::initializer_list<grpc::StatusCode> ok) {
+    for (auto c : ok)
+      if (st.error_code() == c) return;
+    ADD_FAILURE() << "unexpected status " << st.error_code() << ": " << st.error_message();
+    unexpected++;
+  };
+  constexpr int kIterations = 25;
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 2; ++t)
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < kIterations; ++i) {
+        pb::UploadHypothesesResponse resp;
+        grpc::Status st = Upload(id, (i + t) % 2 ? three : two, pb::UPLOAD_MODE_REPLACE, false, &resp);
+        expect_code(st, {grpc::StatusCode::OK});
+        if (st.ok()) {
+          std::lock_guard<std::mutex> lock(mu);
+          hypotheses_of_generation[resp.session().generation()] = resp.session().hypotheses_size();
+        }
+      }
+    });
+  for (int t = 0; t < 3; ++t)
+    threads.emplace_back([&] {
+      for (int i = 0; i < kIterations; ++i) {
+        pb::PlanResponse resp;
+        pb::PlanRequest req = PlanRequestFor(id, 0, 0, 0, 9);
+        req.set_include_baselines(i % 5 == 0);
+        grpc::Status st = Plan(req, &resp);
+        expect_code(st, {grpc::StatusCode::OK});
+        if (st.ok()) {
+          std::lock_guard<std::mutex> lock(mu);
+          plans_seen.emplace_back(resp.session_generation(), resp.primary().hypotheses_size());
+        }
+        pb::GetSessionResponse g;
+        expect_code(Get(id, &g), {grpc::StatusCode::OK});
+      }
+    });
+  // A second session is created, used and deleted meanwhile.
+  threads.emplace_back([&] {
+    for (int i = 0; i < kIterations; ++i) {
+      const std::string other = CreateSession();
+      expect_code(Upload(other, two), {grpc::StatusCode::OK});
+      pb::PlanResponse resp;
+      std::thread deleter([&] { expect_code(Delete(other), {grpc::StatusCode::OK}); });
+      expect_code(Plan(PlanRequestFor(other, 0, 0, 0, 9), &resp),
+                  {grpc::StatusCode::OK, grpc::StatusCode::NOT_FOUND});
+      deleter.join();
+    }
+  });
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(unexpected.load(), 0);
+
+  // Every plan used one whole generation: as many hypotheses as that upload stored.
+  for (const auto& [generation, n] : plans_seen) {
+    ASSERT_TRUE(hypotheses_of_generation.count(generation)) << generation;
+    EXPECT_EQ(n, hypotheses_of_generation[generation]) << "generation " << generation;
+  }
+  // Final state: 1 + 2 * kIterations commits, the last upload's hypotheses, weights summing to 1.
+  pb::GetSessionResponse final_state;
+  ASSERT_TRUE(Get(id, &final_state).ok());
+  EXPECT_EQ(final_state.session().generation(), 1u + 2 * kIterations);
+  EXPECT_EQ(final_state.session().hypotheses_size(),
+            hypotheses_of_generation[final_state.session().generation()]);
+  double sum = 0;
+  for (const auto& h : final_state.session().hypotheses()) sum += h.weight();
+  EXPECT_NEAR(sum, 1.0, 1e-9);
+  EXPECT_EQ(server_->service().store().session_count(), 1);
+  EXPECT_EQ(server_->service().store().memory_bytes(), final_state.session().memory_bytes());
+}
+
+TEST_F(ConcurrencyTest, IdleSessionExpiresAfterItsTtl) {
+  const std::string id = CreateSession(10, 10, 1);
+  pb::GetSessionResponse resp;
+  ASSERT_TRUE(Get(id, &resp).ok());
+  EXPECT_EQ(resp.session().ttl_seconds(), 1u);
+  EXPECT_GT(resp.session().expires_unix_ms(), resp.session().created_unix_ms());
+  std::this_thread::sleep_for(1300ms);
+  grpc::Status st = Get(id, &resp);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_THAT(st.error_message(), HasSubstr("expired"));
+}
+
+class SweepTest : public ServiceFixture {
+ protected:
+  void SetUp() override {
+    ServerConfig c = TestConfig();
+    c.sweep_interval_ms = 50;
+    StartServer(c);
+  }
+};
+
+TEST_F(SweepTest, TheSweepDeletesExpiredSessionsWithoutAccess) {
+  const std::string id = CreateSession(10, 10, 1);
+  ASSERT_TRUE(Upload(id, DefaultHypotheses()).ok());
+  EXPECT_EQ(server_->service().store().session_count(), 1);
+  EXPECT_GT(server_->service().store().memory_bytes(), 0);
+  for (int i = 0; i < 60 && server_->service().store().session_count() > 0; ++i)
+    std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(server_->service().store().session_count(), 0);
+  EXPECT_EQ(server_->service().store().memory_bytes(), 0);
+}
+
+class ShutdownTest : public ConcurrencyTest {
+ protected:
+  void SetUp() override {
+    ServerConfig c = TestConfig();
+    c.workers = 1;
+    StartServer(c);
+  }
+};
+
+TEST_F(ShutdownTest, ShutdownWithACallInFlightEndsIt) {
+  const std::string id = BigSession(kBig);
+  pb::PlanRequest req = PlanRequestFor(id, 0, 0, 0, kBig - 1);
+  req.set_include_baselines(true);
+  pb::PlanResponse resp;
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx);
+  std::promise<grpc::Status> done;
+  stub_->async()->Plan(&ctx, &req, &resp, [&done](grpc::Status s) { done.set_value(s); });
+  std::this_thread::sleep_for(20ms);
+  server_->Shutdown(0ms);  // Cancels the plan through its stop check; returns once it finished.
+  auto fut = done.get_future();
+  ASSERT_EQ(fut.wait_for(60s), std::future_status::ready);
+  const grpc::StatusCode code = fut.get().error_code();
+  EXPECT_TRUE(code == grpc::StatusCode::OK || code == grpc::StatusCode::CANCELLED ||
+              code == grpc::StatusCode::UNAVAILABLE)
+      << code;
+}
+
+}  // namespace
+}  // namespace rescueplan::server::testing

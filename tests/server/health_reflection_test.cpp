@@ -1,0 +1,172 @@
+// The standard services next to PlannerService: grpc.health.v1.Health reports SERVING, and
+// server reflection lists PlannerService and serves its file descriptor. The test has no
+// generated code for these protocols (gRPC's Debian package ships none): it speaks them as raw
+// bytes through a generic stub, encoding the tiny requests by hand and decoding the answers with
+// protobuf's schema-less UnknownFieldSet, as a client that never saw the .proto would.
+#include <gmock/gmock.h>
+#include <google/protobuf/descriptor.pb.h>
+#include <google/protobuf/unknown_field_set.h>
+#include <grpcpp/generic/generic_stub.h>
+#include <gtest/gtest.h>
+
+#include "service_fixture.h"
+
+namespace rescueplan::server::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::string ToBytes(const grpc::ByteBuffer& buffer) {
+  std::vector<grpc::Slice> slices;
+  std::string out;
+  if (!buffer.Dump(&slices).ok()) return out;
+  for (const auto& s : slices) out.append(reinterpret_cast<const char*>(s.begin()), s.size());
+  return out;
+}
+
+grpc::ByteBuffer FromBytes(const std::string& bytes) {
+  grpc::Slice slice(bytes);
+  return grpc::ByteBuffer(&slice, 1);
+}
+
+// A length-delimited field `number` holding `value` (protobuf wire format).
+std::string LengthDelimited(int number, const std::string& value) {
+  std::string out(1, char((number << 3) | 2));
+  std::size_t n = value.size();
+  do {
+    unsigned char b = n & 0x7f;
+    n >>= 7;
+    out.push_back(char(n ? b | 0x80 : b));
+  } while (n);
+  return out + value;
+}
+
+class CompletionWaiter {
+ public:
+  explicit CompletionWaiter(grpc::CompletionQueue* cq) : cq_(cq) {}
+  // Waits (bounded) for the event `tag`; returns its ok flag, or false on a timeout.
+  bool Wait(std::intptr_t tag) {
+    void* got = nullptr;
+    bool ok = false;
+    const auto r = cq_->AsyncNext(&got, &ok, std::chrono::system_clock::now() + 20s);
+    return r == grpc::CompletionQueue::GOT_EVENT && got == reinterpret_cast<void*>(tag) && ok;
+  }
+
+ private:
+  grpc::CompletionQueue* cq_;
+};
+
+void Drain(grpc::CompletionQueue* cq) {
+  cq->Shutdown();
+  void* tag;
+  bool ok;
+  while (cq->Next(&tag, &ok)) {
+  }
+}
+
+class HealthReflectionTest : public ServiceFixture {
+ protected:
+  // One unary call by method name with raw request bytes.
+  grpc::Status Unary(const std::string& method, const std::string& request, std::string* response) {
+    grpc::GenericStub stub(channel_);
+    grpc::CompletionQueue cq;
+    grpc::ClientContext ctx;
+    SetDeadline(&ctx, 20s);
+    auto call = stub.PrepareUnaryCall(&ctx, method, FromBytes(request), &cq);
+    call->StartCall();
+    grpc::ByteBuffer out;
+    grpc::Status status;
+    call->Finish(&out, &status, reinterpret_cast<void*>(1));
+    CompletionWaiter(&cq).Wait(1);
+    Drain(&cq);
+    *response = ToBytes(out);
+    return status;
+  }
+
+  // One request on a bidi stream, its one response.
+  grpc::Status BidiOnce(const std::string& method, const std::string& request,
+                        std::string* response) {
+    grpc::GenericStub stub(channel_);
+    grpc::CompletionQueue cq;
+    grpc::ClientContext ctx;
+    SetDeadline(&ctx, 20s);
+    CompletionWaiter w(&cq);
+    auto call = stub.PrepareCall(&ctx, method, &cq);
+    call->StartCall(reinterpret_cast<void*>(1));
+    EXPECT_TRUE(w.Wait(1));
+    call->Write(FromBytes(request), reinterpret_cast<void*>(2));
+    EXPECT_TRUE(w.Wait(2));
+    call->WritesDone(reinterpret_cast<void*>(3));
+    EXPECT_TRUE(w.Wait(3));
+    grpc::ByteBuffer out;
+    call->Read(&out, reinterpret_cast<void*>(4));
+    EXPECT_TRUE(w.Wait(4));
+    grpc::Status status;
+    call->Finish(&status, reinterpret_cast<void*>(5));
+    w.Wait(5);
+    Drain(&cq);
+    *response = ToBytes(out);
+    return status;
+  }
+};
+
+TEST_F(HealthReflectionTest, HealthReportsServing) {
+  // HealthCheckRequest{service = ""} is the empty message; HealthCheckResponse{status = 1}
+  // is SERVING.
+  std::string response;
+  grpc::Status st = Unary("/grpc.health.v1.Health/Check", "", &response);
+  ASSERT_TRUE(st.ok()) << st.error_message();
+  google::protobuf::UnknownFieldSet fields;
+  ASSERT_TRUE(fields.ParseFromString(response));
+  ASSERT_EQ(fields.field_count(), 1);
+  EXPECT_EQ(fields.field(0).number(), 1);
+  EXPECT_EQ(fields.field(0).varint(), 1u);  // SERVING.
+}
+
+TEST_F(HealthReflectionTest, ReflectionListsTheServiceAndServesItsDescriptor) {
+  // ServerReflectionRequest{list_services = "*"} (field 7).
+  std::string response;
+  grpc::Status st = BidiOnce("/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+                             LengthDelimited(7, "*"), &response);
+  ASSERT_TRUE(st.ok()) << st.error_message();
+  google::protobuf::UnknownFieldSet top;
+  ASSERT_TRUE(top.ParseFromString(response));
+  std::vector<std::string> services;
+  for (int i = 0; i < top.field_count(); ++i) {
+    if (top.field(i).number() != 6) continue;  // list_services_response
+    google::protobuf::UnknownFieldSet list;
+    ASSERT_TRUE(list.ParseFromString(top.field(i).length_delimited()));
+    for (int j = 0; j < list.field_count(); ++j) {  // repeated ServiceResponse service = 1
+      google::protobuf::UnknownFieldSet service;
+      ASSERT_TRUE(service.ParseFromString(list.field(j).length_delimited()));
+      services.push_back(service.field(0).length_delimited());  // name = 1
+    }
+  }
+  EXPECT_THAT(services, ::testing::Contains("rescueplan.v1.PlannerService"));
+  EXPECT_THAT(services, ::testing::Contains("grpc.health.v1.Health"));
+
+  // ServerReflectionRequest{file_containing_symbol = "rescueplan.v1.PlannerService"} (field 4)
+  // answers FileDescriptorResponse (field 4) with serialized FileDescriptorProtos (field 1).
+  st = BidiOnce("/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+                LengthDelimited(4, "rescueplan.v1.PlannerService"), &response);
+  ASSERT_TRUE(st.ok()) << st.error_message();
+  ASSERT_TRUE(top.ParseFromString(response));
+  bool found = false;
+  for (int i = 0; i < top.field_count(); ++i) {
+    if (top.field(i).number() != 4) continue;
+    google::protobuf::UnknownFieldSet files;
+    ASSERT_TRUE(files.ParseFromString(top.field(i).length_delimited()));
+    ASSERT_GE(files.field_count(), 1);
+    google::protobuf::FileDescriptorProto file;
+    ASSERT_TRUE(file.ParseFromString(files.field(0).length_delimited()));
+    EXPECT_EQ(file.package(), "rescueplan.v1");
+    ASSERT_EQ(file.service_size(), 1);
+    EXPECT_EQ(file.service(0).name(), "PlannerService");
+    EXPECT_EQ(file.service(0).method_size(), 8);
+    found = true;
+  }
+  EXPECT_TRUE(found);
+}
+
+}  // namespace
+}  // namespace rescueplan::server::testing
