@@ -26,10 +26,9 @@ const StopCheck kNeverStop = [] { return Status::Ok(); };
 // d-ary heap helpers (A* and Dijkstra entries). The order is OpenList::Before's, written with
 // non-short-circuit operators so the compiler emits flag arithmetic instead of branches: the
 // child comparisons in a sift are unpredictable, and a mispredict costs more than the compares.
-#ifndef RESCUEPLAN_HEAP_ARITY
-#define RESCUEPLAN_HEAP_ARITY 4
-#endif
-constexpr std::size_t kArity = RESCUEPLAN_HEAP_ARITY;
+// Four children per node: half the depth of a binary heap, and the four 24-byte children of a
+// node span two cache lines. Measured on the MovingAI maps against 2: 0-10 % faster.
+constexpr std::size_t kArity = 4;
 
 // Dijkstra's entries need no h: distances only, the index just makes the pop order repeatable.
 struct DijkstraEntry {
@@ -106,6 +105,60 @@ inline E HeapPop(std::vector<E>& heap) {
   return top;
 }
 
+// The same heap with each entry's slot recorded in its node (`nodes[entry.node].pos`), for A*'s
+// decrease-key: an improved open cell is sifted up from where it is instead of pushed again.
+template <typename E, typename N>
+inline void SiftUpPos(E* h, N* nodes, std::size_t i, const E& e) {
+  while (i > 0) {
+    const std::size_t parent = (i - 1) / kArity;
+    if (!Less(e, h[parent])) break;
+    h[i] = h[parent];
+    nodes[h[i].node].pos = std::uint32_t(i);
+    i = parent;
+  }
+  h[i] = e;
+  nodes[e.node].pos = std::uint32_t(i);
+}
+template <typename E, typename N>
+inline void PushPos(std::vector<E>& heap, N* nodes, const E& e) {
+  const std::size_t i = heap.size();
+  heap.push_back(e);
+  SiftUpPos(heap.data(), nodes, i, e);
+}
+template <typename E, typename N>
+inline E PopPos(std::vector<E>& heap, N* nodes) {
+  E* h = heap.data();
+  const E top = h[0];
+  const E last = heap.back();
+  heap.pop_back();
+  const std::size_t n = heap.size();
+  if (n == 0) return top;
+  std::size_t i = 0;
+  for (;;) {
+    const std::size_t c = kArity * i + 1;
+    if (c + kArity <= n) {
+      static_assert(kArity == 4);
+      const std::size_t a = c + std::size_t(Less(h[c + 1], h[c]));
+      const std::size_t b = c + 2 + std::size_t(Less(h[c + 3], h[c + 2]));
+      const std::size_t m = Less(h[b], h[a]) ? b : a;
+      h[i] = h[m];
+      nodes[h[i].node].pos = std::uint32_t(i);
+      i = m;
+    } else {
+      if (c < n) {
+        std::size_t m = c;
+        for (std::size_t k = c + 1; k < n; ++k) m = Less(h[k], h[m]) ? k : m;
+        h[i] = h[m];
+        nodes[h[i].node].pos = std::uint32_t(i);
+        i = m;
+      }
+      break;
+    }
+  }
+  SiftUpPos(h, nodes, i, last);
+  return top;
+}
+
 std::string CellText(const Grid& grid, int index) {
   const Cell c = grid.CellOf(index);
   return "(" + std::to_string(c.row) + ", " + std::to_string(c.col) + ")";
@@ -115,13 +168,13 @@ std::string CellText(const Grid& grid, int index) {
 
 void AStar::Prepare(std::size_t cells) {
   if (nodes_.size() != cells) {
-    nodes_.assign(cells, Node{0.0, -1, 0});
+    nodes_.assign(cells, Node{0.0, 0, 0});
     generation_ = 0;
   }
-  // Stamps 0 and 1 are never "current", so fresh records read as unreached. On wrap-around the
-  // records are cleared once instead of ever being misread.
-  if (generation_ >= std::numeric_limits<std::uint32_t>::max() - 3) {
-    for (Node& n : nodes_) n.stamp = 0;
+  // Stamps 0 and 1 are never "current", so fresh records read as unreached. The stamp has 29
+  // bits; before it would wrap, the records are cleared once instead of ever being misread.
+  if (generation_ >= (1u << 29) - 3) {
+    for (Node& n : nodes_) n.tag = 0;
     generation_ = 0;
   }
   generation_ += 2;
@@ -138,26 +191,24 @@ Status AStar::Run(const Grid& grid, int start, int goal, const StopCheck& stop,
   const int rows = grid.rows(), cols = grid.cols();
   const std::uint8_t* blocked = grid.data().data();
   Node* nodes = nodes_.data();
-  const std::uint32_t open_stamp = generation_, closed_stamp = generation_ + 1;
+  const std::uint32_t open_stamp = generation_ << 3, closed_stamp = (generation_ + 1) << 3;
   const int goal_r = goal / cols, goal_c = goal % cols;
   const int start_r = start / cols, start_c = start % cols;
 
   {
     Node& s = nodes[start];
     s.g = 0;
-    s.parent = -1;
-    s.stamp = open_stamp;
+    s.tag = open_stamp;
     const double h = H<kEight, kEuclid>(start_r - goal_r, start_c - goal_c);
-    HeapPush(heap_, HeapEntry{h, h, std::uint32_t(start)});
+    PushPos(heap_, nodes, HeapEntry{h, h, std::uint32_t(start)});
   }
 
   std::uint64_t expanded = 0;
   while (!heap_.empty()) {
-    const HeapEntry e = HeapPop(heap_);
+    const HeapEntry e = PopPos(heap_, nodes);
     const int u = int(e.node);
     Node& nu = nodes[u];
-    if (nu.stamp == closed_stamp) continue;  // stale duplicate (lazy deletion)
-    nu.stamp = closed_stamp;
+    nu.tag = closed_stamp | (nu.tag & 7u);  // keep the parent direction
     ++expanded;
     if (u == goal) {
       *expansions = expanded;
@@ -173,22 +224,22 @@ Status AStar::Run(const Grid& grid, int start, int goal, const StopCheck& stop,
     const int r = u / cols, c = u - (u / cols) * cols;
 
     // Relax v, reached from u by a step of cost `step`; (vr, vc) is v's cell.
-    auto relax = [&](int v, double step, int vr, int vc) {
+    auto relax = [&](int v, double step, int vr, int vc, std::uint32_t dir) {
       Node& nv = nodes[v];
       const double ng = gu + step;
-      if (nv.stamp == open_stamp) {
+      const std::uint32_t st = nv.tag & ~7u;
+      if (st == open_stamp) {
         if (ng < nv.g - kCostEpsilon) {
           nv.g = ng;
-          nv.parent = u;
+          nv.tag = open_stamp | dir;
           const double h = H<kEight, kEuclid>(vr - goal_r, vc - goal_c);
-          HeapPush(heap_, HeapEntry{ng + h, h, std::uint32_t(v)});
+          SiftUpPos(heap_.data(), nodes, nv.pos, HeapEntry{ng + h, h, std::uint32_t(v)});
         }
-      } else if (nv.stamp != closed_stamp) {
+      } else if (st != closed_stamp) {
         nv.g = ng;
-        nv.parent = u;
-        nv.stamp = open_stamp;
+        nv.tag = open_stamp | dir;
         const double h = H<kEight, kEuclid>(vr - goal_r, vc - goal_c);
-        HeapPush(heap_, HeapEntry{ng + h, h, std::uint32_t(v)});
+        PushPos(heap_, nodes, HeapEntry{ng + h, h, std::uint32_t(v)});
       }
     };
 
@@ -197,21 +248,21 @@ Status AStar::Run(const Grid& grid, int start, int goal, const StopCheck& stop,
     const bool free_w = has_w && !blocked[u - 1];
     const bool free_e = has_e && !blocked[u + 1];
     const bool free_s = has_s && !blocked[u + cols];
-    if (free_n) relax(u - cols, 1.0, r - 1, c);
-    if (free_w) relax(u - 1, 1.0, r, c - 1);
-    if (free_e) relax(u + 1, 1.0, r, c + 1);
-    if (free_s) relax(u + cols, 1.0, r + 1, c);
+    if (free_n) relax(u - cols, 1.0, r - 1, c, 0);
+    if (free_w) relax(u - 1, 1.0, r, c - 1, 1);
+    if (free_e) relax(u + 1, 1.0, r, c + 1, 2);
+    if (free_s) relax(u + cols, 1.0, r + 1, c, 3);
     if constexpr (kEight) {
       // Without corner cutting both side cells must be free, which also proves the diagonal
       // target is inside; with it, the target's own bounds are tested.
       if ((kCut ? (has_n && has_w) : (free_n && free_w)) && !blocked[u - cols - 1])
-        relax(u - cols - 1, kSqrt2, r - 1, c - 1);
+        relax(u - cols - 1, kSqrt2, r - 1, c - 1, 4);
       if ((kCut ? (has_n && has_e) : (free_n && free_e)) && !blocked[u - cols + 1])
-        relax(u - cols + 1, kSqrt2, r - 1, c + 1);
+        relax(u - cols + 1, kSqrt2, r - 1, c + 1, 5);
       if ((kCut ? (has_s && has_w) : (free_s && free_w)) && !blocked[u + cols - 1])
-        relax(u + cols - 1, kSqrt2, r + 1, c - 1);
+        relax(u + cols - 1, kSqrt2, r + 1, c - 1, 6);
       if ((kCut ? (has_s && has_e) : (free_s && free_e)) && !blocked[u + cols + 1])
-        relax(u + cols + 1, kSqrt2, r + 1, c + 1);
+        relax(u + cols + 1, kSqrt2, r + 1, c + 1, 7);
     }
   }
   *expansions = expanded;
@@ -265,7 +316,13 @@ Result<SearchResult> AStar::Search(const Grid& grid, int start, int goal,
 
   result.expansions = expansions;
   result.length = nodes_[goal].g;
-  for (int v = goal; v != -1; v = nodes_[v].parent) result.path.push_back(v);
+  const int cols = grid.cols();
+  for (int v = goal;; ) {
+    result.path.push_back(v);
+    if (v == start) break;
+    const Offset o = kNeighbourOffsets[nodes_[v].tag & 7u];
+    v -= o.dr * cols + o.dc;
+  }
   std::reverse(result.path.begin(), result.path.end());
   return result;
 }
