@@ -111,6 +111,21 @@ TEST_F(FusedGammaTest, LargeGammaAvoidsTheRandomObstacle) {
   EXPECT_NEAR(r->expected_g, 10.0, kTol);
 }
 
+// No replacement cell -> +inf. The same grid with H1 blocking (0,3) and (0,4): for p = (0,2),
+// n = (0,3) the candidates are (-1,4) outside, (1,4) fixed and (0,4), blocked in H1 too, so
+// cand1 = +inf and the move is dropped; (0,4) cannot be reached from (0,3) either. Even at
+// gamma = 1 the search must take the round route: g = (10, 10).
+TEST_F(FusedGammaTest, NoReplacementCellMakesTheMoveInfinite) {
+  MapSet thick = MakeMaps({{".......", ".#####.", "......."}, {"...##..", ".#####.", "......."}},
+                          {0.2, 0.8});
+  auto r = fused_.Search(thick, start_, goal_, SearchOptions{}, 1.0);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->planning_path.size(), 11u);  // (0,0) (1,0) (2,0)..(2,6) (1,6) (0,6)
+  EXPECT_EQ(r->planning_path[1], Idx(thick, 1, 0));
+  EXPECT_NEAR(r->g[0], 10.0, kTol);
+  EXPECT_NEAR(r->g[1], 10.0, kTol);
+}
+
 // Three hypotheses on a 1 x 6 corridor, w = (0.5, 0.3, 0.2); H1 blocks (0,2), H2 blocks (0,3).
 // The path is forced along the row; per step (p -> n), the replacement cell is the next corridor
 // cell r = n + 1 (the only neighbour of n at Chebyshev distance 2 from p), D(p, r) = 2:
