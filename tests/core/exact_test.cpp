@@ -548,6 +548,42 @@ TEST(ExactPlanTest, NoWorseThanOtherStrategiesOnRandomScenarios) {
   EXPECT_GT(strictly_better, 0) << "skipped " << skipped;
 }
 
+// The same comparison on larger grids and more hypotheses (fewer scenarios), with the replan
+// repair as the scorer this time.
+TEST(ExactPlanTest, NoWorseThanMapKPathsOnLargerGrids) {
+  std::mt19937 rng(5150);
+  int scenarios = 0;
+  for (int trial = 0; trial < 60 && scenarios < 20; ++trial) {
+    const int side = 40 + int(rng() % 21), n = 3 + int(rng() % 6);
+    Scenario sc;
+    if (!DrawScenario(rng, side, side, n, 0.08, 12, 6, &sc)) continue;
+    const MapSet maps = Build(sc);
+    const SearchOptions o;
+    Result<ExactResult> r = ExactPlan(maps, sc.start, sc.goal, o, 4'000'000);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    ExpectWellFormed(maps, sc.start, sc.goal, o, *r);
+    AStar astar;
+    auto replan_lw = [&](const Path& p) {
+      double lw = 0;
+      for (int i = 0; i < maps.size(); ++i) {
+        Result<RepairResult> rep = RepairPath(maps.grid(i), p, RepairRule::kReplan, o, astar);
+        EXPECT_TRUE(rep.ok()) << rep.status().ToString();
+        lw += maps.weight(i) * rep->length;
+      }
+      return lw;
+    };
+    EXPECT_NEAR(r->weighted_length, replan_lw(r->planning_path), kTol);
+    for (int k = 0; k < n; ++k) {
+      Result<SearchResult> a = astar.Search(maps.grid(k), sc.start, sc.goal, o);
+      ASSERT_TRUE(a.ok());
+      // A map-k path is always admissible: hypothesis k never dies on it.
+      EXPECT_LE(r->weighted_length, replan_lw(a->path) + kTol) << "trial " << trial << " map " << k;
+    }
+    ++scenarios;
+  }
+  EXPECT_GE(scenarios, 15);
+}
+
 TEST(ExactPlanTest, DeterministicAndAcceptsGivenDistanceFields) {
   std::mt19937 rng(9);
   Scenario sc;
