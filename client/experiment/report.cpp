@@ -32,9 +32,8 @@ std::string BaseClaims(const PaperResults& paper, RepairRule rule) {
   const StrategyResult* f = FindResult(rep, StrategyKind::kFused, 0, 1.0);
   std::string out;
   const std::string rn = RepairRuleName(rule);
-  if (!f || !f->status.ok()) {
-    return "- On our base look-alike (" + rn + "), fused(1.0) finds no path at all.\n";
-  }
+  if (!f || !f->status.ok()) return "- `" + rn + "`: fused(1.0) finds no path at all.\n";
+  out += "- Under `" + rn + "` repair:\n";
   // Weighted length against every map k (paper Tables 5-11, section 5).
   int worse = 0;
   std::string list;
@@ -44,9 +43,9 @@ std::string BaseClaims(const PaperResults& paper, RepairRule rule) {
     list += std::string(k ? ", " : "") + m->label + " " + Len(m->weighted_length) + " m";
     worse += f->weighted_length > m->weighted_length + kCostEpsilon;
   }
-  out += "- **Fused beats every single-map plan on the base map** (paper: fused L_w 68.81 m below "
+  out += "  - **Fused beats every single-map plan on the base map** (paper: fused L_w 68.81 m below "
          "map2's 69.90 / 69.76 m and map3's 71.06 m; its own Table 11 puts map1 at 68.17 m, below "
-         "fused). Ours (" + rn + "): fused(1.0) L_w " + Len(f->weighted_length) + " m; " + list +
+         "fused). Ours: fused(1.0) L_w " + Len(f->weighted_length) + " m; " + list +
          ". " + (worse == 0 ? "On this one map set our result agrees."
                             : "Fused is longer than " + std::to_string(worse) + " of the " +
                                   std::to_string(maps.size()) + " single-map plans here: " +
@@ -57,8 +56,8 @@ std::string BaseClaims(const PaperResults& paper, RepairRule rule) {
     lo = std::min(lo, h.closeness.percent);
     hi = std::max(hi, h.closeness.percent);
   }
-  out += "- **Closeness 95-97 %** (Table 2): ours (" + rn + ") " + Pct(lo) + "-" + Pct(hi) +
-         " %. " + (lo >= 95 ? "Consistent." : "Lower than the paper's in at least one map.") +
+  out += "  - **Closeness 95-97 %** (Table 2): ours " + Pct(lo) + "-" + Pct(hi) +
+         " %. " + (lo >= 95 ? "Consistent." : "**Not supported**: below 95 % in at least one map.") +
          " Closeness alone is a weak test: a single-map plan can be as close.\n";
   // Penalty (Table 4).
   const StrategyResult* g[3] = {f, FindResult(rep, StrategyKind::kFused, 0, 1.2),
@@ -66,8 +65,7 @@ std::string BaseClaims(const PaperResults& paper, RepairRule rule) {
   if (g[1] && g[2] && g[1]->status.ok() && g[2]->status.ok()) {
     const bool falls = g[0]->closeness_mean >= g[1]->closeness_mean - 1e-9 &&
                        g[1]->closeness_mean >= g[2]->closeness_mean - 1e-9;
-    out += "- **Mean CP falls as gamma grows** (Table 4: 96.41 / 95.65 / 94.20 %): ours (" + rn +
-           ") " + Pct(g[0]->closeness_mean) + " / " + Pct(g[1]->closeness_mean) + " / " +
+    out += "  - **Mean CP falls as gamma grows** (Table 4: 96.41 / 95.65 / 94.20 %): ours " + Pct(g[0]->closeness_mean) + " / " + Pct(g[1]->closeness_mean) + " / " +
            Pct(g[2]->closeness_mean) + " %. " + (falls ? "Same trend." : "**Not the paper's trend** here.") +
            "\n";
   }
@@ -82,8 +80,8 @@ std::string BaseClaims(const PaperResults& paper, RepairRule rule) {
       better += tc.fused_cev[i] <= tc.mapk_cev[i] + 1e-12;
     }
   }
-  out += "- **Fused's obs_paths turn better (lower CEV) than each baseline's** (Tables 6, 8, 10): "
-         "ours (" + rn + "): fused's CEV is no higher in " + std::to_string(better) + " of the " +
+  out += "  - **Fused's obs_paths turn better (lower CEV) than each baseline's** (Tables 6, 8, 10): "
+         "ours: fused's CEV is no higher in " + std::to_string(better) + " of the " +
          std::to_string(total) + " (baseline, other map) cells (each table normalised over its "
          "own 2N paths). " + (better == total ? "Consistent." : "**Only partly supported.**") + "\n";
   return out;
@@ -128,9 +126,10 @@ std::string RenderClaims(const PaperResults& paper, const SuiteResult& suite) {
            "on a single map, holds against the best single-map plan in " + Pct(best) + " % of the "
            "scenarios (" + verdict(best) + "), against the most likely map in " + Pct(likely) +
            " % (" + verdict(likely) + "), against the average single-map plan in " + Pct(avg) +
-           " % (" + verdict(avg) + "). Against optimistic " + Pct(opt) + " %, pessimistic " +
+           " % (" + verdict(avg) + "); fused(1.0) is worse than the best single-map plan in about " +
+           Fixed((100 - best) / 10, 0) + " scenarios of 10. Against optimistic " + Pct(opt) + " %, pessimistic " +
            Pct(pes) + " %. Fused(1.0) found no path in " + std::to_string(s->no_path[kSFused10]) +
-           " scenarios (SPEC 4.5).\n";
+           " of them (SPEC 4.5).\n";
     const GapStats& f = s->gap[kSFused10];
     const GapStats& b = s->gap[kSBestMap];
     const GapStats& a = s->gap[kSAutoNoExact];
@@ -165,7 +164,9 @@ std::string RenderClaims(const PaperResults& paper, const SuiteResult& suite) {
 std::string RenderReport(const ReportInputs& in, const PaperResults& paper, const SuiteResult& suite) {
   std::string out;
   out += "# Experiments: the paper's tables on look-alike maps, and a seeded suite\n\n";
-  out += "Made by (from the repository root, after building):\n\n```sh\n" + in.command + "\n```\n\n";
+  out += "Made by this command, run from the repository root after `bash scripts/test.sh` (or any "
+         "release build; `rescueplan` is `build/release/client/rescueplan`):\n\n```sh\n" +
+         in.command + "\n```\n\n";
   const std::time_t now = std::time(nullptr);
   char when[64];
   std::strftime(when, sizeof when, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
