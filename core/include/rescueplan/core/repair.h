@@ -26,7 +26,10 @@ struct RepairResult {
 // Repairs `planning_path` (c_0 = start .. c_k = goal) for hypothesis `grid` by `rule`.
 // For kReplan, `distance_to_goal` may hold the hypothesis' DistanceField (then no search is
 // needed for the length; the path is still built with A*); pass nullptr to compute on demand.
-// kInternal if the path does not start free or is not a chain of moves; stop-check statuses.
+// kInternal if the path is empty, leaves the grid, does not start and end free or is not a chain
+// of moves; kInvalidArgument if `distance_to_goal` does not have one entry per cell; kNotFound
+// (only without the SPEC 2 checks) if the goal cannot be reached from a discovery point;
+// stop-check statuses. `first_conflict` is the step index j in `planning_path`.
 Result<RepairResult> RepairPath(const Grid& grid, const Path& planning_path, RepairRule rule,
                                 const SearchOptions& options, AStar& workspace,
                                 const std::vector<double>* distance_to_goal = nullptr,
