@@ -137,7 +137,9 @@ TEST(AStarPropertyTest, MatchesIndependentDijkstraOnRandomGrids) {
       EXPECT_NEAR(r->length, ref[goal], 1e-9);
       CheckPath(c.ref, r->path, start, goal, eight, cut, r->length);
       EXPECT_EQ(PathLengthCells(r->path, c.grid.cols()), r->length);
-      if (!c.grid.Blocked(start)) EXPECT_TRUE(PathLegal(c.grid, r->path, o));
+      if (!c.grid.Blocked(start)) {
+        EXPECT_TRUE(PathLegal(c.grid, r->path, o));
+      }
       // Determinism: the same query again gives the identical path.
       auto again = astar.Search(c.grid, start, goal, o);
       ASSERT_TRUE(again.ok());

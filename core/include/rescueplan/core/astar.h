@@ -56,8 +56,8 @@ class AStar {
   // smaller h, then lower cell index), kept private because A* needs no separate tie key and
   // tracks each entry's slot.
   struct HeapEntry {
-    double f;
-    double h;
+    std::uint64_t f;  // bit patterns of the non-negative doubles f and h: integer order equals
+    std::uint64_t h;  // their order, and integer compares need no NaN (parity) handling
     std::uint32_t node;
   };
   std::vector<HeapEntry> heap_;
