@@ -4,6 +4,7 @@ find_package(gRPC CONFIG REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Protobuf REQUIRED)
 
 add_library(rescueplan_server_lib STATIC
   config.cpp
@@ -12,8 +13,15 @@ add_library(rescueplan_server_lib STATIC
   server.cpp
   session_store.cpp
   upload_assembler.cpp
-  worker_pool.cpp)
-target_include_directories(rescueplan_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  worker_pool.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/grpc/health/v1/health.proto)
+# Only the descriptor of grpc.health.v1 is needed (for reflection; see health.proto).
+set(RESCUEPLAN_SERVER_GEN ${CMAKE_CURRENT_BINARY_DIR}/gen)
+file(MAKE_DIRECTORY ${RESCUEPLAN_SERVER_GEN})
+protobuf_generate(TARGET rescueplan_server_lib LANGUAGE cpp
+  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${RESCUEPLAN_SERVER_GEN})
+target_include_directories(rescueplan_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+  PRIVATE ${RESCUEPLAN_SERVER_GEN})
 target_link_libraries(rescueplan_server_lib PUBLIC
   rescueplan::core rescueplan::proto gRPC::grpc++ gRPC::grpc++_reflection
   spdlog::spdlog CLI11::CLI11 Threads::Threads)

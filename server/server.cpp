@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "grpc/health/v1/health.pb.h"
+
 namespace rescueplan::server {
 
 Result<std::unique_ptr<PlannerServer>> PlannerServer::Start(const ServerConfig& config) {
@@ -13,6 +15,9 @@ Result<std::unique_ptr<PlannerServer>> PlannerServer::Start(const ServerConfig& 
   std::unique_ptr<PlannerServer> self(new PlannerServer());
   self->service_ = std::make_unique<PlannerService>(config);
 
+  // Touch the health descriptor so the linker keeps health.pb.o (its static initialiser puts
+  // grpc.health.v1 into the generated pool, where reflection finds it for grpcurl).
+  (void)grpc::health::v1::HealthCheckResponse::descriptor();
   // Both are process-wide switches that must be set before the builder is made.
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();

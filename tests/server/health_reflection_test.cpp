@@ -166,6 +166,15 @@ TEST_F(HealthReflectionTest, ReflectionListsTheServiceAndServesItsDescriptor) {
     found = true;
   }
   EXPECT_TRUE(found);
+
+  // The health service is described too, so grpcurl can call grpc.health.v1.Health/Check.
+  st = BidiOnce("/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+                LengthDelimited(4, "grpc.health.v1.Health"), &response);
+  ASSERT_TRUE(st.ok()) << st.error_message();
+  ASSERT_TRUE(top.ParseFromString(response));
+  bool health = false;
+  for (int i = 0; i < top.field_count(); ++i) health = health || top.field(i).number() == 4;
+  EXPECT_TRUE(health) << "reflection has no descriptor for grpc.health.v1.Health";
 }
 
 }  // namespace
