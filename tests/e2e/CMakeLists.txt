@@ -1,0 +1,22 @@
+# End-to-end tests against the real rescueplan-server binary (127.0.0.1:0, --port-file).
+# - e2e_server_e2e_test: C++ client over TCP, answers checked against the core library.
+# - e2e_reflection_client: a Node.js client that has never seen the .proto
+#   (@grpc/grpc-js + grpc-js-reflection-client, npm-installed by the script into the build dir)
+#   runs the README's grpcurl request bodies. Skips (code 77) only when node or npm is missing.
+if(TARGET rescueplan-server)
+  find_package(gRPC CONFIG REQUIRED)
+  add_executable(e2e_server_e2e_test server_e2e_test.cpp)
+  target_include_directories(e2e_server_e2e_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(e2e_server_e2e_test PRIVATE rescueplan::core rescueplan::proto
+    gRPC::grpc++ GTest::gmock GTest::gtest_main)
+  target_compile_definitions(e2e_server_e2e_test PRIVATE
+    RESCUEPLAN_SERVER_BIN="$<TARGET_FILE:rescueplan-server>"
+    RESCUEPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(e2e_server_e2e_test rescueplan-server)
+  gtest_discover_tests(e2e_server_e2e_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS e2e TIMEOUT 600)
+
+  add_test(NAME e2e_reflection_client
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reflection_client.sh
+      $<TARGET_FILE:rescueplan-server> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/node)
+  set_tests_properties(e2e_reflection_client PROPERTIES LABELS e2e TIMEOUT 900 SKIP_RETURN_CODE 77)
+endif()
