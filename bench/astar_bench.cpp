@@ -63,10 +63,10 @@ void RunQueries(benchmark::State& state, const Grid& grid, const std::vector<Sce
     queries += qs.size();
   }
   using benchmark::Counter;
-  state.counters["ns_per_expansion"] = Counter(double(expansions) * 1e-9, Counter::kIsRate |
-                                                                             Counter::kInvert);
-  state.counters["us_per_query"] = Counter(double(queries) * 1e-6, Counter::kIsRate |
-                                                                       Counter::kInvert);
+  // Inverted rates: CPU seconds per expansion and per query, printed with SI prefixes
+  // ("45.2ns" = 45.2 ns).
+  state.counters["per_expansion"] = Counter(double(expansions), Counter::kIsRate | Counter::kInvert);
+  state.counters["per_query"] = Counter(double(queries), Counter::kIsRate | Counter::kInvert);
   state.counters["expansions_per_query"] = Counter(double(expansions) / double(queries));
   state.counters["queries"] = Counter(double(qs.size()));
 }
@@ -98,8 +98,7 @@ void BM_DistanceField(benchmark::State& state, const char* name) {
     benchmark::DoNotOptimize(r->data());
   }
   using benchmark::Counter;
-  state.counters["ns_per_cell"] = Counter(double(settled) * 1e-9, Counter::kIsRate |
-                                                                    Counter::kInvert);
+  state.counters["per_cell"] = Counter(double(settled), Counter::kIsRate | Counter::kInvert);
 }
 
 constexpr const char* kMaps[] = {"den312d.map",        "arena2.map",     "Berlin_1_256.map",
