@@ -72,11 +72,12 @@ daemon_alive() { [ -n "$DOCKERD_PID" ] && kill -0 "$DOCKERD_PID" 2>/dev/null; }
 # Kills (by PID) every process whose command line names this run's state directory: the
 # daemon's containerd and container shims if the daemon died without stopping them.
 kill_state_processes() {
-  local pid cmd found=0
-  for pid in $(ls /proc | grep -E '^[0-9]+$'); do
+  local f pid found=0
+  for f in $(grep -alF "$STATE" /proc/[0-9]*/cmdline 2>/dev/null); do
+    pid=${f#/proc/}
+    pid=${pid%/cmdline}
     [ "$pid" = "$$" ] && continue
-    cmd=$(tr '\0' ' ' 2>/dev/null <"/proc/$pid/cmdline") || continue
-    case "$cmd" in *"$STATE"*) kill "-$1" "$pid" 2>/dev/null && found=1 ;; esac
+    kill "-$1" "$pid" 2>/dev/null && found=1
   done
   return $((1 - found))
 }
@@ -158,7 +159,7 @@ teardown() {
   if awk -v d="$STATE" 'index($2, d) == 1 { found = 1 } END { exit !found }' /proc/mounts; then
     log "WARNING: mounts remain under $STATE; not deleting it"
   else
-    rm -rf "$STATE"
+    rm -rf "$STATE"   # the data root: images, layers and build cache
   fi
   # Report what is left, so a failure to clean up is visible in the CI log.
   if kill -0 "$DOCKERD_PID" 2>/dev/null || kill_state_processes 0; then
