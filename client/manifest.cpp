@@ -1,6 +1,7 @@
 // Manifest JSON <-> proto, and the map files it names -> core MapSetInput.
 #include "manifest.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <google/protobuf/util/json_util.h>
@@ -53,16 +54,23 @@ Result<Manifest> ParseManifestJson(const std::string& json, const std::string& n
   options.ignore_unknown_fields = false;
   const auto status = google::protobuf::util::JsonStringToMessage(json, &manifest, options);
   if (!status.ok()) {
-    // protobuf's message holds no line number; its parser quotes the text near the error, which
-    // we locate in the file when we can.
+    // protobuf's message holds no line number. Its parser appends the text around the error and
+    // a caret line ("^" indented to the error's offset in that text); finding that text in the
+    // file gives the line.
     std::string message(status.message());
     int line = 0;
     const std::size_t nl = message.find('\n');
-    if (nl != std::string::npos) {
-      std::string context = message.substr(nl + 1);
-      const std::size_t nl2 = context.find('\n');
-      if (nl2 != std::string::npos) context = context.substr(0, nl2);
-      line = LineOf(json, context);
+    const std::size_t last_nl = message.rfind('\n');
+    if (nl != std::string::npos && last_nl > nl) {
+      const std::string context = message.substr(nl + 1, last_nl - nl - 1);
+      const std::size_t caret = message.find('^', last_nl);
+      const std::size_t at = context.empty() ? std::string::npos : json.find(context);
+      if (at != std::string::npos && caret != std::string::npos) {
+        const std::size_t pos = std::min(json.size(), at + (caret - last_nl - 1));
+        line = 1;
+        for (std::size_t i = 0; i < pos; ++i)
+          if (json[i] == '\n') ++line;
+      }
       message = message.substr(0, nl);
     }
     // Keep the one line the CLI prints readable.

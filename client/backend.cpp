@@ -1,0 +1,159 @@
+// Local (core) and remote (gRPC) planner backends (see backend.h).
+#include "backend.h"
+
+#include "proto_convert.h"
+#include "rescueplan/core/strategies.h"
+
+namespace rescueplan::client {
+namespace {
+
+namespace pb = rescueplan::v1;
+
+// What the server's EvaluatePath handler sends back for a core evaluation. B comes from the
+// per-hypothesis closeness (opt_i = obs_i - C_i), as EvaluatePath reports no opt paths.
+void FillEvaluateResponse(const StrategyResult& r, const MapSet& maps, bool omit_paths,
+                          pb::EvaluatePathResponse* out) {
+  double bound = 0;
+  for (int i = 0; i < int(r.per_hypothesis.size()); ++i)
+    bound += maps.weight(i) * (r.per_hypothesis[i].obs_length - r.per_hypothesis[i].closeness.c);
+  server::FillStrategyReport(r, maps, {}, bound, omit_paths, out->mutable_evaluation());
+  out->set_seconds(r.seconds);
+}
+
+class LocalBackend final : public PlannerBackend {
+ public:
+  explicit LocalBackend(std::shared_ptr<const MapSet> maps) : maps_(std::move(maps)) {}
+
+  std::string session_id() const override { return "local"; }
+
+  Outcome Plan(pb::PlanRequest request, pb::PlanResponse* out) override {
+    request.set_session_id(session_id());
+    // The same conversion and limits the server applies, so --local accepts and rejects what the
+    // server does (a default ConvertLimits is the server's default configuration).
+    Result<PlanRequest> core = server::ToPlanRequest(request, *maps_, limits_);
+    if (!core.ok()) return FromStatus(core.status());
+    Result<PlanReport> report = rescueplan::Plan(*maps_, *core, StopFor(request.time_limit_ms()));
+    if (!report.ok()) return FromStatus(report.status());
+    // As the server's Plan handler does: the resolved cells, then the report.
+    out->set_session_id(session_id());
+    *out->mutable_start() = server::ToProtoCell(core->start);
+    *out->mutable_goal() = server::ToProtoCell(core->goal);
+    server::FillPlanResponse(*report, *maps_, request.omit_paths(), out);
+    return std::nullopt;
+  }
+
+  Outcome Evaluate(pb::EvaluatePathRequest request, pb::EvaluatePathResponse* out) override {
+    request.set_session_id(session_id());
+    Result<PlanOptions> options = server::ToPlanOptions(request.options(), limits_);
+    if (!options.ok()) return FromStatus(options.status());
+    Result<Path> path = server::ToPath(request.path(), *maps_, "path");
+    if (!path.ok()) return FromStatus(path.status());
+    Result<StrategyResult> result =
+        rescueplan::EvaluatePath(*maps_, *path, *options, StopFor(request.time_limit_ms()));
+    if (!result.ok()) return FromStatus(result.status());
+    FillEvaluateResponse(*result, *maps_, request.omit_paths(), out);
+    out->set_session_id(session_id());
+    return std::nullopt;
+  }
+
+  Outcome Maps(std::shared_ptr<const MapSet>* out) override {
+    *out = maps_;
+    return std::nullopt;
+  }
+
+ private:
+  StopCheck StopFor(std::uint32_t time_limit_ms) const {
+    std::int64_t budget_ms = 0;
+    if (!server::ToTimeBudget(time_limit_ms, limits_, &budget_ms).ok() || budget_ms <= 0)
+      return NeverStop();
+    return StopAtDeadline(std::chrono::steady_clock::now() + std::chrono::milliseconds(budget_ms));
+  }
+
+  std::shared_ptr<const MapSet> maps_;
+  server::ConvertLimits limits_;
+};
+
+class RemoteBackend final : public PlannerBackend {
+ public:
+  RemoteBackend(std::shared_ptr<grpc::Channel> channel, std::string session_id, double timeout)
+      : stub_(pb::PlannerService::NewStub(channel)),
+        session_id_(std::move(session_id)),
+        timeout_(timeout) {}
+
+  std::string session_id() const override { return session_id_; }
+
+  Outcome Plan(pb::PlanRequest request, pb::PlanResponse* out) override {
+    request.set_session_id(session_id_);
+    grpc::ClientContext context;
+    SetTimeout(&context, timeout_);
+    const grpc::Status s = stub_->Plan(&context, request, out);
+    if (!s.ok()) return FromGrpc(s);
+    return std::nullopt;
+  }
+
+  Outcome Evaluate(pb::EvaluatePathRequest request, pb::EvaluatePathResponse* out) override {
+    request.set_session_id(session_id_);
+    grpc::ClientContext context;
+    SetTimeout(&context, timeout_);
+    const grpc::Status s = stub_->EvaluatePath(&context, request, out);
+    if (!s.ok()) return FromGrpc(s);
+    return std::nullopt;
+  }
+
+  Outcome Maps(std::shared_ptr<const MapSet>* out) override {
+    pb::GetSessionRequest request;
+    request.set_session_id(session_id_);
+    request.set_include_rows(true);
+    pb::GetSessionResponse response;
+    grpc::ClientContext context;
+    SetTimeout(&context, timeout_);
+    const grpc::Status s = stub_->GetSession(&context, request, &response);
+    if (!s.ok()) return FromGrpc(s);
+    const pb::SessionInfo& info = response.session();
+    MapSetInput input;
+    input.rows = info.rows();
+    input.cols = info.cols();
+    input.resolution = info.resolution();
+    input.origin_x = info.origin_x();
+    input.origin_y = info.origin_y();
+    // Stored weights sum to 1 already; normalising absorbs the rounding of their JSON/binary trip.
+    input.normalise_weights = true;
+    for (const pb::HypothesisSummary& h : info.hypotheses()) {
+      std::vector<std::string> rows(h.rows().begin(), h.rows().end());
+      Result<Grid> grid = Grid::FromText(rows);
+      if (!grid.ok())
+        return Failure{"INTERNAL", "server sent unreadable rows for hypothesis " +
+                                       std::to_string(h.index()) + ": " + grid.status().message()};
+      input.hypotheses.push_back(Hypothesis{h.name(), h.weight(), std::move(*grid)});
+    }
+    if (input.hypotheses.empty())
+      return Failure{"FAILED_PRECONDITION", "session " + session_id_ + " holds no hypotheses yet"};
+    return BuildMapSet(std::move(input), out);
+  }
+
+ private:
+  std::unique_ptr<pb::PlannerService::Stub> stub_;
+  std::string session_id_;
+  double timeout_;
+};
+
+}  // namespace
+
+std::unique_ptr<PlannerBackend> MakeLocalBackend(std::shared_ptr<const MapSet> maps) {
+  return std::make_unique<LocalBackend>(std::move(maps));
+}
+
+std::unique_ptr<PlannerBackend> MakeRemoteBackend(std::shared_ptr<grpc::Channel> channel,
+                                                  std::string session_id, double timeout_seconds) {
+  return std::make_unique<RemoteBackend>(std::move(channel), std::move(session_id),
+                                         timeout_seconds);
+}
+
+Outcome BuildMapSet(MapSetInput input, std::shared_ptr<const MapSet>* out) {
+  Result<MapSet> maps = MapSet::Create(std::move(input));
+  if (!maps.ok()) return FromStatus(maps.status());
+  *out = std::make_shared<const MapSet>(std::move(*maps));
+  return std::nullopt;
+}
+
+}  // namespace rescueplan::client
