@@ -28,3 +28,7 @@ target_link_libraries(rescueplan_server_lib PUBLIC
 
 add_executable(rescueplan-server main.cpp)
 target_link_libraries(rescueplan-server PRIVATE rescueplan_server_lib)
+
+# A small loopback benchmark of the whole service (not a test; figures in docs/performance.md).
+add_executable(rescueplan-service-bench service_bench.cpp)
+target_link_libraries(rescueplan-service-bench PRIVATE rescueplan_server_lib)
