@@ -1,6 +1,8 @@
 // Readers for the MovingAI benchmark formats (Sturtevant 2012): `.map` grids and `.scen` query
 // lists. Errors are kInvalidArgument with the 1-based line number and what is wrong (wrong
-// header, short or long rows, unknown characters, bad numbers), never a crash.
+// header, short or long rows, unknown characters, too few or too many rows, bad numbers, wrong
+// column count), never a crash. CRLF line endings are accepted; a file that cannot be opened is
+// kInvalidArgument too ("<path>: cannot open file"), since kNotFound means "no path" here.
 //
 // Thread-safety: pure functions.
 #pragma once
@@ -27,7 +29,9 @@ struct ScenQuery {
   std::string optimal_text; // The length as printed, for the precision rule of SPEC 3.
 };
 
-// `.scen`: "version 1" (or "version 1.0") then tab-separated rows.
+// `.scen`: "version 1" (or "version 1.0") then rows of 9 tab-separated columns (a row without
+// any tab may be space-separated); blank lines are skipped. Coordinates must lie inside the
+// row's stated map width and height.
 Result<std::vector<ScenQuery>> ParseMovingAiScen(const std::string& text);
 Result<std::vector<ScenQuery>> ReadMovingAiScen(const std::string& path);
 
