@@ -2,6 +2,12 @@
 // file's optimal lengths within one unit of their last printed digit (SPEC 3). On the server the
 // map becomes a one-hypothesis session and each query is a Plan with strategy map:1, whose
 // opt_length is that traditional A*; --local runs core AStar directly.
+//
+// Berlin_1_256.map.scen was generated with sqrt(2) rounded to 1.414213562, so its long paths are
+// up to 6.6 units of the last digit below the true length (docs/decisions.md). A length matches
+// when it is within one unit of the printed value computed from our path's own straight and
+// diagonal step counts with either sqrt(2) or 1.414213562; both need the exact step counts, so a
+// wrong path cannot pass.
 #include <cmath>
 #include <iostream>
 
@@ -95,6 +101,11 @@ void AddScenCommand(CLI::App& app, int* exit_code) {
     for (std::size_t i : chosen) {
       const ScenQuery& q = (*queries)[i];
       double ours = 0;
+      int straight = 0, diagonal = 0;
+      auto count_step = [&](Cell a, Cell b) {
+        if (a.row != b.row && a.col != b.col) ++diagonal;
+        else ++straight;
+      };
       if (q.start == q.goal) {
         ours = 0;  // Plan rejects start == goal (SPEC 2); the length is 0 by definition.
       } else if (o->local) {
@@ -107,6 +118,8 @@ void AddScenCommand(CLI::App& app, int* exit_code) {
           return;
         }
         ours = r->length;
+        for (std::size_t k = 1; k < r->path.size(); ++k)
+          count_step(grid->CellOf(r->path[k - 1]), grid->CellOf(r->path[k]));
       } else {
         rescueplan::v1::PlanRequest request;
         request.set_session_id(session);
@@ -116,7 +129,6 @@ void AddScenCommand(CLI::App& app, int* exit_code) {
         request.mutable_goal()->set_col(q.goal.col);
         request.set_strategy(rescueplan::v1::STRATEGY_MAP_K);
         request.set_map_index(0);
-        request.set_omit_paths(true);
         rescueplan::v1::PlanResponse response;
         grpc::ClientContext context;
         SetTimeout(&context, o->timeout);
@@ -134,17 +146,24 @@ void AddScenCommand(CLI::App& app, int* exit_code) {
           return;
         }
         ours = response.hypotheses(0).opt_length();  // resolution 1: metres == cells.
+        const auto& path = response.hypotheses(0).opt_path();
+        for (int k = 1; k < path.size(); ++k)
+          count_step({path[k - 1].row(), path[k - 1].col()}, {path[k].row(), path[k].col()});
       }
       const double unit = LastDigitUnit(q.optimal_text);
       const double diff = ours - q.optimal_length;
-      const bool ok = std::fabs(diff) <= unit;
-      worst = std::max(worst, std::fabs(diff) / unit);
+      const bool exact_ok = std::fabs(diff) <= unit;
+      const double rounded_sqrt2 = straight + diagonal * 1.414213562;
+      const bool rounded_ok = !exact_ok && std::fabs(rounded_sqrt2 - q.optimal_length) <= unit;
+      const bool ok = exact_ok || rounded_ok;
+      worst = std::max(worst, std::fabs(rounded_ok ? rounded_sqrt2 - q.optimal_length : diff) / unit);
       if (!ok) ++mismatches;
       if (!o->quiet || !ok)
         table.AddRow({std::to_string(i), std::to_string(q.bucket),
                       "(" + std::to_string(q.start.row) + ", " + std::to_string(q.start.col) + ")",
                       "(" + std::to_string(q.goal.row) + ", " + std::to_string(q.goal.col) + ")",
-                      q.optimal_text, Fixed(ours, 8), Fixed(diff, 8), ok ? "ok" : "MISMATCH"});
+                      q.optimal_text, Fixed(ours, 8), Fixed(diff, 8),
+                      exact_ok ? "ok" : (rounded_ok ? "ok (file's sqrt2 1.414213562)" : "MISMATCH")});
     }
     if (table.rows() > 0) std::cout << table.ToText();
     std::cout << chosen.size() << " queries checked (" << (o->local ? "local" : "server session " + session)
