@@ -307,8 +307,18 @@ TEST(ScenTest, Den312dFully) {
   EXPECT_NE(r.out.find(" 0 mismatches"), std::string::npos) << r.out;
 }
 
+TEST(ScenTest, BerlinAndArenaFully) {
+  // Berlin's file used sqrt(2) = 1.414213562; its lengths match only through our step counts.
+  for (const char* name : {"Berlin_1_256", "arena2"}) {
+    const std::string map = kMovingAi + "/" + name + ".map";
+    RunResult r = Cli({"scen", "--local", "--quiet", map, map + ".scen"});
+    EXPECT_EQ(r.exit_code, 0) << name << "\n" << r.out << r.err;
+    EXPECT_NE(r.out.find(" 0 mismatches"), std::string::npos) << name << ": " << r.out;
+  }
+}
+
 TEST(ScenTest, OtherMapsPartially) {
-  for (const char* name : {"arena2", "Berlin_1_256", "random512-10-0", "maze512-1-0", "16room_000"}) {
+  for (const char* name : {"random512-10-0", "maze512-1-0", "16room_000"}) {
     const std::string map = kMovingAi + "/" + name + ".map";
     RunResult r = Cli({"scen", "--local", "--quiet", "--stride", "97", "--limit", "25", map,
                        map + ".scen"});
