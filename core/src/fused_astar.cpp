@@ -77,6 +77,17 @@ std::string CellText(int index, int cols) {
   return text;
 }
 
+// The closed marker in CellState::pos (a heap never holds 2^32 - 1 entries: cells <= 2^26).
+constexpr std::uint32_t kClosed = 0xFFFFFFFFu;
+
+// Costs are non-negative and never NaN, so their bit patterns order as the doubles do; two
+// integer keys combine into one 128-bit compare, without the parity tests of double compares.
+inline std::uint64_t Key(double v) { return std::bit_cast<std::uint64_t>(v); }
+
+// 4-ary heap: half the depth of a binary one, and a node's four 24-byte children span two cache
+// lines. Flag arithmetic instead of short-circuit operators: the sift compares are unpredictable.
+constexpr std::size_t kArity = 4;
+
 }  // namespace
 
 void FusedAStar::Prepare(std::size_t cells, int n) {
@@ -85,15 +96,74 @@ void FusedAStar::Prepare(std::size_t cells, int n) {
     generation_ = 0;
   }
   if (++generation_ == 0) {  // stamps wrapped: forget every old stamp once
-    for (CellState& c : cells_) c.reached = c.closed = 0;
+    for (CellState& c : cells_) c.reached = 0;
     generation_ = 1;
   }
   next_slot_ = 0;
-  open_.Clear();
+  heap_.clear();
   w_.resize(n);
   cand_.resize(n);
   add_.resize(n);
-  mul_.resize(n);
+}
+
+namespace {
+template <typename E>
+inline bool Less(const E& a, const E& b) {
+  __extension__ typedef unsigned __int128 U;  // GCC/Clang
+  const U ka = (U(a.f) << 64) | a.h, kb = (U(b.f) << 64) | b.h;
+  return (ka < kb) | ((ka == kb) & (a.node < b.node));
+}
+}  // namespace
+
+void FusedAStar::SiftUp(std::size_t i, const HeapEntry& e) {
+  HeapEntry* h = heap_.data();
+  CellState* cells = cells_.data();
+  while (i > 0) {
+    const std::size_t parent = (i - 1) / kArity;
+    if (!Less(e, h[parent])) break;
+    h[i] = h[parent];
+    cells[h[i].node].pos = std::uint32_t(i);
+    i = parent;
+  }
+  h[i] = e;
+  cells[e.node].pos = std::uint32_t(i);
+}
+
+void FusedAStar::Push(const HeapEntry& e) {
+  heap_.push_back(e);
+  SiftUp(heap_.size() - 1, e);
+}
+
+// Floyd's bottom-up pop: move the hole from the root down along the least children to a leaf,
+// then sift the former last entry up from there (it usually belongs near the bottom).
+FusedAStar::HeapEntry FusedAStar::Pop() {
+  HeapEntry* h = heap_.data();
+  CellState* cells = cells_.data();
+  const HeapEntry top = h[0];
+  const HeapEntry last = heap_.back();
+  heap_.pop_back();
+  const std::size_t n = heap_.size();
+  if (n == 0) return top;
+  std::size_t i = 0;
+  for (;;) {
+    const std::size_t c = kArity * i + 1;
+    std::size_t m;
+    if (c + kArity <= n) {
+      const std::size_t a = c + std::size_t(Less(h[c + 1], h[c]));
+      const std::size_t b = c + 2 + std::size_t(Less(h[c + 3], h[c + 2]));
+      m = Less(h[b], h[a]) ? b : a;
+    } else if (c < n) {
+      m = c;
+      for (std::size_t k = c + 1; k < n; ++k) m = Less(h[k], h[m]) ? k : m;
+    } else {
+      break;
+    }
+    h[i] = h[m];
+    cells[h[i].node].pos = std::uint32_t(i);
+    i = m;
+  }
+  SiftUp(i, last);
+  return top;
 }
 
 std::uint32_t FusedAStar::NewSlot(int n) {
@@ -107,100 +177,77 @@ std::uint32_t FusedAStar::NewSlot(int n) {
 
 std::size_t FusedAStar::WorkspaceBytes() const {
   return cells_.capacity() * sizeof(CellState) + g_.capacity() * sizeof(double) +
-         eg_.capacity() * sizeof(double) + peak_open_ * sizeof(OpenEntry) +
-         (w_.capacity() + cand_.capacity() + add_.capacity() + mul_.capacity()) * sizeof(double);
+         eg_.capacity() * sizeof(double) + heap_.capacity() * sizeof(HeapEntry) +
+         (w_.capacity() + cand_.capacity() + add_.capacity()) * sizeof(double);
 }
 
-Result<FusedResult> FusedAStar::Search(const MapSet& maps, int start, int goal,
-                                       const SearchOptions& options, double gamma,
-                                       const StopCheck& stop) {
-  if (!std::isfinite(gamma) || gamma < 1.0) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%g", gamma);
-    return Status::InvalidArgument(std::string("gamma must be finite and >= 1, got ") + buf);
-  }
-  const int n_hyp = maps.size();
-  if (n_hyp < 1 || n_hyp > kMaxHypotheses)
-    return Status::FailedPrecondition("the map set holds " + std::to_string(n_hyp) +
-                                      " hypotheses; the fused search needs 1 to " +
-                                      std::to_string(kMaxHypotheses));
-  if (options.connectivity != Connectivity::kEight && options.connectivity != Connectivity::kFour)
-    return Status::InvalidArgument("search.connectivity has an unknown value");
-  if (options.heuristic != Heuristic::kMoveModel && options.heuristic != Heuristic::kEuclidean)
-    return Status::InvalidArgument("search.heuristic has an unknown value");
+template <bool kEight, bool kCut, bool kEuclid>
+Status FusedAStar::Run(const MapSet& maps, int start, int goal, double gamma,
+                       const StopCheck& stop, std::uint64_t* expansions_out) {
+  constexpr Connectivity kConn = kEight ? Connectivity::kEight : Connectivity::kFour;
+  constexpr int kMoves = kEight ? 8 : 4;
+  const int n = maps.size();
   const int rows = maps.rows(), cols = maps.cols();
-  const std::size_t cells = maps.cells();
-  const std::string grid_text = std::to_string(rows) + "x" + std::to_string(cols);
-  if (start < 0 || std::size_t(start) >= cells)
-    return Status::InvalidArgument("start cell index " + std::to_string(start) +
-                                   " is outside the " + grid_text + " grid");
-  if (goal < 0 || std::size_t(goal) >= cells)
-    return Status::InvalidArgument("goal cell index " + std::to_string(goal) + " is outside the " +
-                                   grid_text + " grid");
-  const std::vector<std::uint64_t>& mask = maps.blocked_mask();
-  if (mask.size() != cells)
-    return Status::Internal("the map set's blocked mask has " + std::to_string(mask.size()) +
-                            " cells, expected " + std::to_string(cells));
-  if (Status s = stop(); !s.ok()) return s;
-
-  Prepare(cells, n_hyp);
-  const int n = n_hyp;
-  for (int i = 0; i < n; ++i) w_[i] = maps.weight(i);
+  const std::uint64_t* mask = maps.blocked_mask().data();
   const std::uint64_t all = maps.all_mask();
-  const int moves = NeighbourCount(options.connectivity);
-  const bool cut = options.allow_corner_cutting;
   const int goal_r = goal / cols, goal_c = goal % cols;
   const std::uint32_t gen = generation_;
-  auto h_of = [&](int r, int c) { return HeuristicDistance(goal_r - r, goal_c - c, options); };
+  CellState* cells = cells_.data();
+  // h exactly as HeuristicDistance computes it, so f values match the other searches bit for bit.
+  auto h_of = [&](int r, int c) -> double {
+    const int dr = goal_r - r, dc = goal_c - c;
+    if constexpr (kEuclid) return std::sqrt(double(dr) * dr + double(dc) * dc);
+    return MoveDistance(dr, dc, kConn);
+  };
+  auto is_closed = [&](const CellState& c) { return c.reached == gen && c.pos == kClosed; };
 
-  // D(p, r) of every replacement offset, for this search's move model.
+  // D(p, r) of every replacement offset, for this move model.
   double rep_dist[8][5];
   for (int k = 0; k < 8; ++k)
     for (int j = 0; j < kReplacement[k].count; ++j)
       rep_dist[k][j] = MoveDistance(kReplacement[k].offset[j].dr, kReplacement[k].offset[j].dc,
-                                    options.connectivity);
+                                    kConn);
 
   {
-    CellState& s = cells_[start];
+    CellState& s = cells[start];
     s.reached = gen;
     s.slot = NewSlot(n);
     s.parent = -1;
     std::fill_n(g_.begin() + std::size_t(s.slot) * n, n, 0.0);
     eg_[s.slot] = 0.0;
     const double h = h_of(start / cols, start % cols);
-    open_.Push({h, h, std::uint64_t(start), std::uint32_t(start)});
+    Push({Key(h), Key(h), std::uint32_t(start)});
   }
-  peak_open_ = std::max<std::size_t>(peak_open_, 1);
 
   std::uint64_t expansions = 0;
-  bool found = false;
-  while (!open_.Empty()) {
-    const OpenEntry top = open_.Pop();
-    const int p = int(top.node);
-    CellState& ps = cells_[p];
-    if (ps.closed == gen) continue;  // stale entry (lazy deletion)
-    ps.closed = gen;
+  while (!heap_.empty()) {
+    const int p = int(Pop().node);
+    CellState& ps = cells[p];
+    ps.pos = kClosed;
     ++expansions;
-    if (expansions % kStopPollInterval == 0) {
-      if (Status s = stop(); !s.ok()) return s;
-    }
     if (p == goal) {
-      found = true;
-      break;
+      *expansions_out = expansions;
+      return Status::Ok();
     }
-    const int pr = p / cols, pc = p % cols;
+    if (expansions % kStopPollInterval == 0) {
+      if (Status s = stop(); !s.ok()) {
+        *expansions_out = expansions;
+        return s;
+      }
+    }
+    const int pr = p / cols, pc = p - pr * cols;
     const std::size_t p_slot = ps.slot;
 
-    for (int k = 0; k < moves; ++k) {
+    for (int k = 0; k < kMoves; ++k) {
       const Offset m = kNeighbourOffsets[k];
       const int nr = pr + m.dr, nc = pc + m.dc;
       if (nr < 0 || nc < 0 || nr >= rows || nc >= cols) continue;
       const int q = nr * cols + nc;
-      if (cells_[q].closed == gen) continue;
+      if (is_closed(cells[q])) continue;
       const std::uint64_t mn = mask[q];
-      const bool diagonal = k >= 4;
+      const bool diagonal = kEight && k >= 4;
       std::uint64_t legal, corner = 0;
-      if (!diagonal || cut) {
+      if (!diagonal || kCut) {
         legal = ~mn & all;
       } else {
         const std::uint64_t s1 = mask[p + m.dr * cols];  // (pr + dr, pc)
@@ -228,7 +275,7 @@ Result<FusedResult> FusedAStar::Search(const MapSet& maps, int start, int goal,
             const int rr = pr + ro.offset[j].dr, rc = pc + ro.offset[j].dc;
             if (rr < 0 || rc < 0 || rr >= rows || rc >= cols) continue;
             const int r = rr * cols + rc;
-            if (cells_[r].closed == gen) continue;
+            if (is_closed(cells[r])) continue;
             const double hr = h_of(rr, rc);
             int at = count++;  // insertion sort by (h, index): at most 5 entries
             while (at > 0 && (order_h[at - 1] > hr ||
@@ -268,24 +315,81 @@ Result<FusedResult> FusedAStar::Search(const MapSet& maps, int start, int goal,
 
       const double e = WeightedSum(w_.data(), cand, n);
       if (!std::isfinite(e)) continue;
-      CellState& qs = cells_[q];
-      if (qs.reached == gen) {
-        if (!(e < eg_[qs.slot] - kCostEpsilon)) continue;  // SPEC 3 replace rule
-      } else {
+      CellState& qs = cells[q];
+      const bool reached = qs.reached == gen;
+      if (reached && !(e < eg_[qs.slot] - kCostEpsilon)) continue;  // SPEC 3 replace rule
+      if (!reached) {
         qs.reached = gen;
-        qs.slot = NewSlot(n);
-        // NewSlot may have moved g_; gp is not used below.
+        qs.slot = NewSlot(n);  // may move g_; gp is not used below
       }
       std::copy_n(cand, n, g_.begin() + std::size_t(qs.slot) * n);
       eg_[qs.slot] = e;
       qs.parent = p;
       const double h = h_of(nr, nc);
-      open_.Push({e + h, h, std::uint64_t(q), std::uint32_t(q)});
+      const HeapEntry entry{Key(e + h), Key(h), std::uint32_t(q)};
+      if (reached) {
+        SiftUp(qs.pos, entry);  // decrease-key: f only went down
+      } else {
+        Push(entry);
+      }
     }
-    peak_open_ = std::max(peak_open_, open_.Size());
   }
+  *expansions_out = expansions;
+  return Status::NotFound("open list empty");
+}
 
-  if (!found) {
+Result<FusedResult> FusedAStar::Search(const MapSet& maps, int start, int goal,
+                                       const SearchOptions& options, double gamma,
+                                       const StopCheck& stop) {
+  if (!std::isfinite(gamma) || gamma < 1.0) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", gamma);
+    return Status::InvalidArgument(std::string("gamma must be finite and >= 1, got ") + buf);
+  }
+  const int n_hyp = maps.size();
+  if (n_hyp < 1 || n_hyp > kMaxHypotheses)
+    return Status::FailedPrecondition("the map set holds " + std::to_string(n_hyp) +
+                                      " hypotheses; the fused search needs 1 to " +
+                                      std::to_string(kMaxHypotheses));
+  if (options.connectivity != Connectivity::kEight && options.connectivity != Connectivity::kFour)
+    return Status::InvalidArgument("search.connectivity has an unknown value");
+  if (options.heuristic != Heuristic::kMoveModel && options.heuristic != Heuristic::kEuclidean)
+    return Status::InvalidArgument("search.heuristic has an unknown value");
+  const int rows = maps.rows(), cols = maps.cols();
+  const std::size_t cells = maps.cells();
+  const std::string grid_text = std::to_string(rows) + "x" + std::to_string(cols);
+  if (start < 0 || std::size_t(start) >= cells)
+    return Status::InvalidArgument("start cell index " + std::to_string(start) +
+                                   " is outside the " + grid_text + " grid");
+  if (goal < 0 || std::size_t(goal) >= cells)
+    return Status::InvalidArgument("goal cell index " + std::to_string(goal) + " is outside the " +
+                                   grid_text + " grid");
+  const std::vector<std::uint64_t>& mask = maps.blocked_mask();
+  if (mask.size() != cells)
+    return Status::Internal("the map set's blocked mask has " + std::to_string(mask.size()) +
+                            " cells, expected " + std::to_string(cells));
+  if (Status s = stop(); !s.ok()) return s;
+
+  Prepare(cells, n_hyp);
+  for (int i = 0; i < n_hyp; ++i) w_[i] = maps.weight(i);
+  std::uint64_t expansions = 0;
+  const bool eight = options.connectivity == Connectivity::kEight;
+  const bool cut = options.allow_corner_cutting;
+  const bool euclid = options.heuristic == Heuristic::kEuclidean;
+  Status status;
+  if (eight) {
+    if (cut) {
+      status = euclid ? Run<true, true, true>(maps, start, goal, gamma, stop, &expansions)
+                      : Run<true, true, false>(maps, start, goal, gamma, stop, &expansions);
+    } else {
+      status = euclid ? Run<true, false, true>(maps, start, goal, gamma, stop, &expansions)
+                      : Run<true, false, false>(maps, start, goal, gamma, stop, &expansions);
+    }
+  } else {  // no diagonals, so corner cutting does not matter
+    status = euclid ? Run<false, false, true>(maps, start, goal, gamma, stop, &expansions)
+                    : Run<false, false, false>(maps, start, goal, gamma, stop, &expansions);
+  }
+  if (status.code() == StatusCode::kNotFound) {
     return Status::NotFound(
         "there is no fused planning path from " + CellText(start, cols) + " to " +
         CellText(goal, cols) + ": the fused search (SPEC 4) ran out of cells after " +
@@ -293,7 +397,9 @@ Result<FusedResult> FusedAStar::Search(const MapSet& maps, int start, int goal,
         " expansions; a random obstacle two or more cells thick in one hypothesis is impassable "
         "for it even when every hypothesis has a path");
   }
+  if (!status.ok()) return status;
 
+  const int n = n_hyp;
   FusedResult result;
   result.expansions = expansions;
   const CellState& gs = cells_[goal];

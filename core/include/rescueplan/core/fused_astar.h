@@ -13,7 +13,6 @@
 
 #include "rescueplan/core/grid.h"
 #include "rescueplan/core/map_set.h"
-#include "rescueplan/core/open_list.h"
 #include "rescueplan/core/status.h"
 #include "rescueplan/core/stop.h"
 
@@ -39,13 +38,22 @@ class FusedAStar {
   std::size_t WorkspaceBytes() const;
 
  private:
-  // Per-cell state; `reached` / `closed` are generation stamps (valid when == generation_), so a
-  // new search resets nothing per cell. One 16-byte record keeps a neighbour check on one line.
+  // Per-cell state. `reached` is a generation stamp (== generation_: this search reached the
+  // cell, `pos`, `slot`, `parent` are valid), so a new search resets nothing per cell. `pos` is
+  // the cell's place in the heap (for decrease-key) or kClosed. One 16-byte record keeps a
+  // neighbour check on one cache line.
   struct CellState {
-    std::uint32_t reached = 0;  // == generation_: `slot` and `parent` are valid
-    std::uint32_t closed = 0;   // == generation_: popped and closed
+    std::uint32_t reached = 0;
+    std::uint32_t pos = 0;
     std::uint32_t slot = 0;     // row of g_ / eg_ for this cell
     std::int32_t parent = -1;   // parent cell index, -1 for the start
+  };
+  // Open-list entry: f and h as the bit patterns of non-negative doubles (they order as the
+  // doubles do), then the cell index: SPEC 3's order (f, smaller h, lower index).
+  struct HeapEntry {
+    std::uint64_t f;
+    std::uint64_t h;
+    std::uint32_t node;
   };
   std::vector<CellState> cells_;
   // Slot pool: only reached cells own a g vector, stored contiguously at g_[slot * N + i].
@@ -53,16 +61,22 @@ class FusedAStar {
   std::vector<double> eg_;       // E_g per slot
   std::uint32_t next_slot_ = 0;  // slots handed out in this search
   std::uint32_t generation_ = 0;
-  OpenList open_;
-  std::size_t peak_open_ = 0;    // largest open-list size seen (OpenList hides its capacity)
+  // 4-ary heap with decrease-key (positions in CellState::pos): no stale entries.
+  std::vector<HeapEntry> heap_;
   // Per-search scratch of N entries each (sized once per N, reused).
   std::vector<double> w_;        // weights
   std::vector<double> cand_;     // candidate g vector of the move being evaluated
   std::vector<double> add_;      // per-hypothesis step cost added to g_i(p)
-  std::vector<double> mul_;      // per-hypothesis factor (1 or gamma)
 
   void Prepare(std::size_t cells, int n);
   std::uint32_t NewSlot(int n);
+  void SiftUp(std::size_t i, const HeapEntry& e);
+  void Push(const HeapEntry& e);
+  HeapEntry Pop();
+  // The search proper, specialised on the move model and heuristic (no option tests inside).
+  template <bool kEight, bool kCut, bool kEuclid>
+  Status Run(const MapSet& maps, int start, int goal, double gamma, const StopCheck& stop,
+             std::uint64_t* expansions);
 };
 
 }  // namespace rescueplan
