@@ -285,7 +285,8 @@ namespace {
 // when bucket k is reached no cell in it can still be improved: its distances are final, in any
 // order of processing, exactly as in a heap-ordered Dijkstra. Steps cost at most sqrt(2) < 2, so
 // only buckets k+1 and k+2 receive entries and a ring of three suffices. A cell improved again
-// leaves a stale entry behind, which `settled` skips. Measured 3-5x faster than the binary heap.
+// leaves a stale entry behind, which `settled` skips. Measured 2.5-3x faster than the binary
+// heap it replaced (docs/performance.md).
 template <bool kEight, bool kCut>
 Status RunDijkstra(const Grid& grid, int goal, const StopCheck& stop, double* dist) {
   // Reused on this thread, so repeated fields allocate nothing once warm.
