@@ -173,10 +173,11 @@ TEST(ServerE2eTest, BaseScenarioPlanMatchesTheCoreLibraryThenSigtermExitsZero) {
   for (int b = 0; b < answer.baselines_size(); ++b) {
     EXPECT_EQ(answer.baselines(b).label(), core->baselines[b].label);
     EXPECT_EQ(answer.baselines(b).has_path(), core->baselines[b].status.ok());
-    if (core->baselines[b].status.ok())
+    if (core->baselines[b].status.ok()) {
       EXPECT_NEAR(answer.baselines(b).summary().weighted_length(),
                   core->baselines[b].weighted_length, 1e-9)
           << core->baselines[b].label;
+    }
   }
 
   // The service's log: the start-up line with the bound address and one line per RPC.
