@@ -3,6 +3,9 @@
 // Also the tests' small hand-built map set, whose figures are derived by hand below.
 //
 // Thread-safety: the stub may be used from many test threads; the fixture itself from one.
+// Never start a call on the in-process channel after Shutdown: gRPC 1.51's in-process transport
+// then crashes inside grpc_call_stack_init (a null filter), a gRPC limitation, not the
+// service's; over TCP such a call fails cleanly with UNAVAILABLE.
 #pragma once
 
 #include <gtest/gtest.h>
