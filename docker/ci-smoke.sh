@@ -153,6 +153,7 @@ teardown() {
     if [ "$b" = "$BRIDGE" ] || [[ $b =~ ^br-[0-9a-f]{12}$ ]]; then ip link delete "$b" 2>/dev/null; fi
   done
   cleanup_iptables
+  log "bridges and iptables rules of this run removed; deleting $STATE"
   if [ -n "$IP_FORWARD_BEFORE" ] && [ "$(sysctl -n net.ipv4.ip_forward)" != "$IP_FORWARD_BEFORE" ]; then
     sysctl -qw net.ipv4.ip_forward="$IP_FORWARD_BEFORE"
   fi
