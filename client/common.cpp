@@ -136,10 +136,10 @@ void AddMapSourceOptions(CLI::App* sub, MapSourceOptions* o) {
                   "repeat, one per hypothesis");
   sub->add_option("--weight", o->weights, "Weight of each --map, in order (repeat)");
   sub->add_option("--name", o->names, "Name of each --map, in order (optional, repeat)");
-  sub->add_option("--fixed", o->fixed, "Map file of fixed obstacles OR-ed into every hypothesis");
+  sub->add_option("--fixed", o->fixed, "With --map: a map file of fixed obstacles OR-ed into every hypothesis");
   sub->add_flag("--normalise", o->normalise, "Divide the weights by their sum");
   sub->add_option("--resolution", o->resolution,
-                  "Metres per cell for --map files (default: from ROS YAML maps, else 1.0)");
+                  "With --map: metres per cell (default: from ROS YAML maps, else 1.0)");
   sub->add_option("--label", o->label, "Session label (default: the manifest's)");
 }
 
@@ -148,8 +148,13 @@ bool HasMapSource(const MapSourceOptions& o) { return !o.manifest.empty() || !o.
 Result<MapSource> LoadMapSource(const MapSourceOptions& o) {
   MapSource out;
   if (!o.manifest.empty()) {
-    if (!o.maps.empty())
-      return Status::InvalidArgument("give either --manifest or --map files, not both");
+    if (!o.maps.empty() || !o.weights.empty() || !o.names.empty())
+      return Status::InvalidArgument("give either --manifest or --map/--weight/--name, not both");
+    // The manifest says these itself; silently ignoring a flag would mislead.
+    if (!o.fixed.empty())
+      return Status::InvalidArgument("--fixed is for --map files; put fixed_layer_file in the manifest");
+    if (o.resolution != 0)
+      return Status::InvalidArgument("--resolution is for --map files; put resolution in the manifest");
     Result<LoadedManifest> m = LoadManifest(o.manifest);
     if (!m.ok()) return m.status();
     if (o.normalise) m->input.normalise_weights = true;

@@ -205,6 +205,19 @@ TEST(LocalPlanTest, MapFlagsWithWeights) {
   EXPECT_NE(bad.err.find("sum"), std::string::npos) << bad.err;
 }
 
+TEST(LocalPlanTest, FixedLayerIsOredIntoEveryHypothesis) {
+  // Two open rooms plus the fixed layer wall_top: both become wall_top, so B = 7.657.
+  RunResult r = Cli({"plan", "--local", "--map", kSmall + "/open.txt", "--weight", "0.5", "--map",
+                     kSmall + "/open.txt", "--weight", "0.5", "--fixed", kSmall + "/wall_top.txt",
+                     "--start", "2,0", "--goal", "2,6", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NEAR(ParsePlan(r.out).clairvoyant_bound(), kWallOpt, 1e-9);
+  // With a manifest, --fixed would be ignored: refused instead.
+  RunResult both = Cli({"plan", "--local", "--manifest", kManifest, "--fixed", kSmall + "/wall_top.txt"});
+  ExpectOneErrorLine(both, "plan", "INVALID_ARGUMENT");
+  EXPECT_NE(both.err.find("fixed_layer_file"), std::string::npos) << both.err;
+}
+
 // ------------------------------------------------------------------------------------------
 // evaluate
 
