@@ -34,8 +34,9 @@ void ExpectMapError(const std::string& text, const std::string& line,
   ASSERT_FALSE(g.ok()) << text;
   EXPECT_EQ(g.status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(g.status().message().rfind(line + ":", 0), 0u) << g.status().message();
-  if (!words.empty())
+  if (!words.empty()) {
     EXPECT_NE(g.status().message().find(words), std::string::npos) << g.status().message();
+  }
 }
 
 TEST(MovingAiMapTest, ParsesGoodMap) {
@@ -86,8 +87,9 @@ void ExpectScenError(const std::string& text, const std::string& line,
   ASSERT_FALSE(q.ok()) << text;
   EXPECT_EQ(q.status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(q.status().message().rfind(line + ":", 0), 0u) << q.status().message();
-  if (!words.empty())
+  if (!words.empty()) {
     EXPECT_NE(q.status().message().find(words), std::string::npos) << q.status().message();
+  }
 }
 
 TEST(MovingAiScenTest, ParsesGoodScen) {
