@@ -527,5 +527,22 @@ TEST_F(ServerTest, LargeMapStreamsInChunks) {
   EXPECT_EQ(LineCount(r.out), 1);
 }
 
+TEST_F(ServerTest, ProgressBarOnlyOnATerminal) {
+  // util-linux `script` runs the upload on a pseudo-terminal, where the bar must appear.
+  if (std::system("command -v script >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "util-linux script is not installed";
+  const std::string map = kMovingAi + "/random512-10-0.map";
+  const std::string command = kBinary + " upload --address " + Address() + " --map '" + map +
+                              "' --weight 1";
+  RunResult tty = testing::Run({"/usr/bin/script", "-qec", command, "/dev/null"});
+  EXPECT_EQ(tty.exit_code, 0) << tty.out << tty.err;
+  EXPECT_NE(tty.out.find("] 100% hypothesis 1/1"), std::string::npos) << tty.out;
+  // Piped: no bar, only the id.
+  RunResult piped = Cli({"upload", "--address", Address(), "--map", map, "--weight", "1"});
+  EXPECT_EQ(piped.exit_code, 0) << piped.err;
+  EXPECT_EQ(piped.out.find('%'), std::string::npos);
+  EXPECT_TRUE(piped.err.empty()) << piped.err;
+}
+
 }  // namespace
 }  // namespace rescueplan::client
