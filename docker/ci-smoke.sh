@@ -24,7 +24,7 @@
 #   RESCUEPLAN_DOCKER_REFRESH=1  ignore the cached tarballs and debootstrap again
 #   RESCUEPLAN_DEBIAN_MIRROR mirror for debootstrap and the images (default http://deb.debian.org/debian)
 #   RESCUEPLAN_BUILD_JOBS    compile jobs inside the image build (default: nproc)
-#   RESCUEPLAN_DOCKER_BUILD_TIMEOUT  seconds the image build may take (default 1500)
+#   RESCUEPLAN_DOCKER_BUILD_TIMEOUT  seconds the image build may take (default 2400: a guard against hangs, generous because a loaded 2-core machine took 1635 s)
 #   RESCUEPLAN_DOCKER_ENGINE_ONLY=1  stop after the daemon and base images (tests this script)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -41,7 +41,7 @@ log() { printf '[ci-smoke %s +%3ds] %s\n' "$(date -u +%H:%M:%S)" "$((SECONDS - S
 die() { log "FAIL: $*"; exit 1; }
 
 # Timeouts, seconds. The image build is by far the longest step (compiling under load).
-T_APT=600 T_DAEMON=60 T_DEBOOTSTRAP=900 T_BUILD=${RESCUEPLAN_DOCKER_BUILD_TIMEOUT:-1500} T_HEALTHY=90 T_RPC=60 T_STOP=30 \
+T_APT=600 T_DAEMON=60 T_DEBOOTSTRAP=900 T_BUILD=${RESCUEPLAN_DOCKER_BUILD_TIMEOUT:-2400} T_HEALTHY=90 T_RPC=60 T_STOP=30 \
   T_COMPOSE=300 T_CMD=120
 
 DOCKER=/usr/bin/docker     # Debian's 20.10 client: its BuildKit needs no buildx plugin
@@ -346,7 +346,9 @@ if ! timeout "$T_BUILD" "$DOCKER" build --progress=plain "${build_args[@]}" -f d
   die "image build failed (or timed out after ${T_BUILD}s)"
 fi
 BUILD_S=$((SECONDS - t0))
-grep -E '^#[0-9]+ (\[|DONE|CACHED)|transferring context' "$STATE/build.log" | sed 's/^/    | /' | tail -n 40
+# One line per build step and its duration (BuildKit repeats a step's header while it runs).
+grep -E '^#[0-9]+ (\[|DONE|CACHED)|transferring context' "$STATE/build.log" | awk '!seen[$0]++' |
+  cut -c1-140 | sed 's/^/    | /' | tail -n 40
 size=$("$DOCKER" image inspect -f '{{.Size}}' "$IMAGE")
 user=$("$DOCKER" image inspect -f '{{.Config.User}}' "$IMAGE")
 log "built $IMAGE in ${BUILD_S}s: $((size / 1000000)) MB ($size bytes), user $user"
