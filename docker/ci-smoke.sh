@@ -24,7 +24,8 @@
 #   RESCUEPLAN_DOCKER_REFRESH=1  ignore the cached tarballs and debootstrap again
 #   RESCUEPLAN_DEBIAN_MIRROR mirror for debootstrap and the images (default http://deb.debian.org/debian)
 #   RESCUEPLAN_BUILD_JOBS    compile jobs inside the image build (default: nproc)
-#   RESCUEPLAN_DOCKER_BUILD_TIMEOUT  seconds the image build may take (default 2400: a guard against hangs, generous because a loaded 2-core machine took 1635 s)
+#   RESCUEPLAN_DOCKER_BUILD_TIMEOUT  seconds the image build may take (default 2400: a guard
+#                            against hangs; a loaded 2-core machine took 1635 s)
 #   RESCUEPLAN_DOCKER_ENGINE_ONLY=1  stop after the daemon and base images (tests this script)
 set -euo pipefail
 cd "$(dirname "$0")/.."
