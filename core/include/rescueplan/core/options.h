@@ -48,7 +48,8 @@ struct PlanOptions {
   // Repair rule for obs_path_i. Default: local.
   RepairRule repair = RepairRule::kLocal;
   // Upper bound on the (cell, alive set) states the exact strategy may create (SPEC 7.1).
-  // Must be >= 1. Default 4,000,000 states (about 100 MB of search memory).
+  // Must be >= 1. Default 4,000,000 states: about 66 bytes each, so up to ~260 MB of search
+  // memory and a few seconds in the worst case measured (docs/performance.md, exact section).
   std::uint64_t exact_state_budget = 4'000'000;
 };
 
