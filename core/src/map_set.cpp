@@ -161,7 +161,7 @@ void MapSet::CellCentre(Cell c, double* x, double* y) const {
 }
 
 Status ValidateRequest(const MapSet& maps, Cell start, Cell goal, const SearchOptions& options,
-                       const StopCheck& stop) {
+                       const StopCheck& stop, std::vector<SearchResult>* optimal_paths) {
   if (maps.size() == 0) return Status::FailedPrecondition("the map set has no hypotheses");
   const std::string grid_size =
       std::to_string(maps.rows()) + " x " + std::to_string(maps.cols()) + " grid";
@@ -185,15 +185,21 @@ Status ValidateRequest(const MapSet& maps, Cell start, Cell goal, const SearchOp
     return Status::FailedPrecondition("goal " + CellStr(goal) + " is blocked in " +
                                       HypName(i, maps.hypothesis(i).name));
   AStar astar;
+  std::vector<SearchResult> found;
+  found.reserve(maps.size());
   for (int i = 0; i < maps.size(); ++i) {
     Result<SearchResult> r = astar.Search(maps.grid(i), s, t, options, stop);
-    if (r.ok()) continue;
+    if (r.ok()) {
+      found.push_back(std::move(r.value()));
+      continue;
+    }
     if (r.status().code() == StatusCode::kNotFound)
       return Status::FailedPrecondition("goal " + CellStr(goal) + " is not reachable from start " +
                                         CellStr(start) + " in " +
                                         HypName(i, maps.hypothesis(i).name));
     return r.status();
   }
+  if (optimal_paths != nullptr) *optimal_paths = std::move(found);
   return Status::Ok();
 }
 

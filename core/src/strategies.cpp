@@ -75,20 +75,17 @@ class PlanContext {
   AStar& astar() { return astar_; }
   FusedAStar& fused() { return fused_; }
 
-  // opt_path_i by traditional A* on each hypothesis, and B (SPEC 6).
-  Status ComputeOptimal() {
+  // opt_path_i (traditional A* on each hypothesis, found by ValidateRequest's reachability
+  // check) and B (SPEC 6).
+  Status SetOptimal(std::vector<SearchResult> optimal) {
+    if (int(optimal.size()) != maps_.size())
+      return Status::Internal("ValidateRequest returned " + std::to_string(optimal.size()) +
+                              " optimal paths for " + std::to_string(maps_.size()) +
+                              " hypotheses");
     const double res = maps_.resolution();
-    for (int i = 0; i < maps_.size(); ++i) {
-      Result<SearchResult> r =
-          astar_.Search(maps_.grid(i), start_, goal_, options_.search, stop_);
-      if (!r.ok()) {
-        if (AbortsPlan(r.status())) return r.status();
-        // ValidateRequest checked reachability; failing here is an invariant broken.
-        return Status::Internal("opt_path of hypothesis " + std::to_string(i) + " (" +
-                                maps_.hypothesis(i).name + "): " + r.status().ToString());
-      }
-      opt_lengths_.push_back(r->length * res);
-      opt_paths_.push_back(std::move(r->path));
+    for (SearchResult& r : optimal) {
+      opt_lengths_.push_back(r.length * res);
+      opt_paths_.push_back(std::move(r.path));
     }
     bound_ = ClairvoyantBound(weights_, opt_lengths_);
     return Status::Ok();
@@ -471,14 +468,16 @@ Result<PlanReport> Plan(const MapSet& maps, const PlanRequest& request, const St
   const StopCheck& check = stop ? stop : NeverStop();
   if (Status s = ValidateOptions(request.options); !s.ok()) return s;
   if (Status s = ValidateSpec(maps, request.strategy); !s.ok()) return s;
-  if (Status s = ValidateRequest(maps, request.start, request.goal, request.options.search, check);
+  std::vector<SearchResult> optimal;
+  if (Status s = ValidateRequest(maps, request.start, request.goal, request.options.search, check,
+                                 &optimal);
       !s.ok())
     return s;
 
   const int start = maps.fixed().Index(request.start);
   const int goal = maps.fixed().Index(request.goal);
   PlanContext ctx(maps, request.options, start, goal, check);
-  if (Status s = ctx.ComputeOptimal(); !s.ok()) return s;
+  if (Status s = ctx.SetOptimal(std::move(optimal)); !s.ok()) return s;
 
   PlanReport report;
   report.repair = request.options.repair;
@@ -546,14 +545,15 @@ Result<StrategyResult> EvaluatePath(const MapSet& maps, const Path& path, const 
     if (!fixed.MoveLegal(a.row, a.col, dr, dc, options.search.allow_corner_cutting))
       return Status::InvalidArgument(step + " cuts a corner of a fixed obstacle");
   }
+  std::vector<SearchResult> optimal;
   if (Status s = ValidateRequest(maps, fixed.CellOf(path.front()), fixed.CellOf(path.back()),
-                                 options.search, check);
+                                 options.search, check, &optimal);
       !s.ok())
     return s;
 
   const Clock::time_point t0 = Clock::now();
   PlanContext ctx(maps, options, path.front(), path.back(), check);
-  if (Status s = ctx.ComputeOptimal(); !s.ok()) return s;
+  if (Status s = ctx.SetOptimal(std::move(optimal)); !s.ok()) return s;
   StrategyResult out;
   out.label = "evaluated";
   out.planning_path = path;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "rescueplan/core/astar.h"
 #include "rescueplan/core/grid.h"
 #include "rescueplan/core/status.h"
 #include "rescueplan/core/stop.h"
@@ -103,7 +104,12 @@ class MapSet {
 // and cell: start or goal outside the grid (kInvalidArgument); start equals goal
 // (kInvalidArgument); start or goal blocked in some hypothesis (kFailedPrecondition); goal not
 // reachable from start in some hypothesis (kFailedPrecondition, checked with traditional A*).
+//
+// The reachability check is a traditional A* per hypothesis, i.e. opt_path_i itself: when
+// `optimal_paths` is not null it receives those N results (in hypothesis order) on success, so a
+// planner need not search them again.
 Status ValidateRequest(const MapSet& maps, Cell start, Cell goal, const SearchOptions& options,
-                       const StopCheck& stop = NeverStop());
+                       const StopCheck& stop = NeverStop(),
+                       std::vector<SearchResult>* optimal_paths = nullptr);
 
 }  // namespace rescueplan
