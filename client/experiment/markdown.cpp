@@ -44,7 +44,11 @@ std::string MarkdownTable::Render() const {
     for (std::size_t c = 0; c < width.size(); ++c) {
       const std::string v = c < cells.size() ? cells[c] : "";
       const std::string pad(width[c] - Width(v), ' ');
-      out += " " + (c == 0 ? v + pad : pad + v) + " |";
+      // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on " " + string.
+      out += ' ';
+      out += c == 0 ? v : pad;
+      out += c == 0 ? pad : v;
+      out += " |";
     }
     return out + "\n";
   };

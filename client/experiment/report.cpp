@@ -188,7 +188,10 @@ std::string RenderReport(const ReportInputs& in, const PaperResults& paper, cons
     out += "- `" + s.scenario.name + "`: " + s.scenario.label + "; " +
            std::to_string(s.scenario.maps.rows()) + "x" + std::to_string(s.scenario.maps.cols()) +
            ", " + std::to_string(s.scenario.maps.size()) + " hypotheses, weights";
-    for (int i = 0; i < s.scenario.maps.size(); ++i) out += " " + Fixed(s.scenario.maps.weight(i), 2);
+    for (int i = 0; i < s.scenario.maps.size(); ++i) {
+      out += ' ';
+      out += Fixed(s.scenario.maps.weight(i), 2);
+    }
     out += ".\n";
   }
   out += "\n## The paper's tables on the look-alike maps\n\n";

@@ -157,7 +157,7 @@ INSTANTIATE_TEST_SUITE_P(BothRules, TablesTest,
                          testing::Values(RepairRule::kLocal, RepairRule::kReplan),
                          [](const auto& info) { return std::string(RepairRuleName(info.param)); });
 
-TEST(ExperimentCommand, PaperWritesEveryTableAndFailsCleanly) {
+TEST(ExperimentCommand, PaperWritesEveryTable) {
   const std::string out = testing::TempDir() + "/rescueplan_paper_" + std::to_string(getpid()) + ".md";
   {
     CLI::App app("test");
