@@ -3,11 +3,8 @@
 // map becomes a one-hypothesis session and each query is a Plan with strategy map:1, whose
 // opt_length is that traditional A*; --local runs core AStar directly.
 //
-// Berlin_1_256.map.scen was generated with sqrt(2) rounded to 1.414213562, so its long paths are
-// up to 6.6 units of the last digit below the true length (docs/decisions.md). A length matches
-// when it is within one unit of the printed value computed from our path's own straight and
-// diagonal step counts with either sqrt(2) or 1.414213562; both need the exact step counts, so a
-// wrong path cannot pass.
+// The precision rule, with its Berlin_1_256 reading (that file used sqrt(2) = 1.414213562), is
+// core CheckScenLength (movingai.h, docs/decisions.md).
 #include <cmath>
 #include <iostream>
 
@@ -101,11 +98,7 @@ void AddScenCommand(CLI::App& app, int* exit_code) {
     for (std::size_t i : chosen) {
       const ScenQuery& q = (*queries)[i];
       double ours = 0;
-      int straight = 0, diagonal = 0;
-      auto count_step = [&](Cell a, Cell b) {
-        if (a.row != b.row && a.col != b.col) ++diagonal;
-        else ++straight;
-      };
+      Path path;  // ours, for the precision rule (core CheckScenLength)
       if (q.start == q.goal) {
         ours = 0;  // Plan rejects start == goal (SPEC 2); the length is 0 by definition.
       } else if (o->local) {
@@ -118,8 +111,7 @@ void AddScenCommand(CLI::App& app, int* exit_code) {
           return;
         }
         ours = r->length;
-        for (std::size_t k = 1; k < r->path.size(); ++k)
-          count_step(grid->CellOf(r->path[k - 1]), grid->CellOf(r->path[k]));
+        path = std::move(r->path);
       } else {
         rescueplan::v1::PlanRequest request;
         request.set_session_id(session);
@@ -146,17 +138,15 @@ void AddScenCommand(CLI::App& app, int* exit_code) {
           return;
         }
         ours = response.hypotheses(0).opt_length();  // resolution 1: metres == cells.
-        const auto& path = response.hypotheses(0).opt_path();
-        for (int k = 1; k < path.size(); ++k)
-          count_step({path[k - 1].row(), path[k - 1].col()}, {path[k].row(), path[k].col()});
+        for (const auto& cell : response.hypotheses(0).opt_path())
+          path.push_back(grid->Index(cell.row(), cell.col()));
       }
-      const double unit = LastDigitUnit(q.optimal_text);
       const double diff = ours - q.optimal_length;
-      const bool exact_ok = std::fabs(diff) <= unit;
-      const double rounded_sqrt2 = straight + diagonal * 1.414213562;
-      const bool rounded_ok = !exact_ok && std::fabs(rounded_sqrt2 - q.optimal_length) <= unit;
+      const ScenCheck check = CheckScenLength(q, path, grid->cols());
+      const bool exact_ok = check.verdict == ScenVerdict::kMatch;
+      const bool rounded_ok = check.verdict == ScenVerdict::kMatchRoundedSqrt2;
       const bool ok = exact_ok || rounded_ok;
-      worst = std::max(worst, std::fabs(rounded_ok ? rounded_sqrt2 - q.optimal_length : diff) / unit);
+      worst = std::max(worst, check.error_units);
       if (!ok) ++mismatches;
       if (!o->quiet || !ok)
         table.AddRow({std::to_string(i), std::to_string(q.bucket),

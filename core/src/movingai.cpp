@@ -260,4 +260,28 @@ double LastDigitUnit(const std::string& printed) {
   return std::pow(10.0, double(exponent - decimals));
 }
 
+ScenCheck CheckScenLength(const ScenQuery& query, const Path& path, int cols) {
+  ScenCheck check;
+  for (std::size_t k = 1; k < path.size(); ++k) {
+    const bool diagonal = path[k - 1] / cols != path[k] / cols && path[k - 1] % cols != path[k] % cols;
+    (diagonal ? check.diagonal : check.straight) += 1;
+  }
+  const double unit = LastDigitUnit(query.optimal_text);
+  check.length = double(check.straight) + double(check.diagonal) * kSqrt2;
+  const double rounded = double(check.straight) + double(check.diagonal) * 1.414213562;
+  const double exact_err = std::fabs(check.length - query.optimal_length) / unit;
+  const double rounded_err = std::fabs(rounded - query.optimal_length) / unit;
+  if (exact_err <= 1.0) {
+    check.verdict = ScenVerdict::kMatch;
+    check.error_units = exact_err;
+  } else if (rounded_err <= 1.0) {
+    check.verdict = ScenVerdict::kMatchRoundedSqrt2;
+    check.error_units = rounded_err;
+  } else {
+    check.verdict = ScenVerdict::kMismatch;
+    check.error_units = exact_err;
+  }
+  return check;
+}
+
 }  // namespace rescueplan

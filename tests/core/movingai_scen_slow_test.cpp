@@ -61,20 +61,13 @@ TEST_P(ScenTest, EveryQueryHasTheOptimalLength) {
     ASSERT_EQ(r->path.front(), s);
     ASSERT_EQ(r->path.back(), g);
     ASSERT_EQ(PathLengthCells(r->path, grid->cols()), r->length) << "query " << k;
-    long straight = 0, diagonal = 0;
-    for (std::size_t j = 1; j < r->path.size(); ++j) {
-      const Cell a = grid->CellOf(r->path[j - 1]), b = grid->CellOf(r->path[j]);
-      (a.row != b.row && a.col != b.col ? diagonal : straight) += 1;
-    }
-    const double unit = LastDigitUnit(q.optimal_text);
-    const double exact = straight + diagonal * std::sqrt(2.0);
-    const double berlin = straight + diagonal * 1.414213562;
-    const double err = std::min(std::fabs(exact - q.optimal_length),
-                                std::fabs(berlin - q.optimal_length));
-    ASSERT_LE(err, unit) << GetParam() << " query " << k << " from (" << q.start.row << ", "
-                         << q.start.col << ") to (" << q.goal.row << ", " << q.goal.col
-                         << "): found " << r->length << " (" << straight << " straight, "
-                         << diagonal << " diagonal), file says " << q.optimal_text;
+    const ScenCheck c = CheckScenLength(q, r->path, grid->cols());
+    ASSERT_NE(c.verdict, ScenVerdict::kMismatch)
+        << GetParam() << " query " << k << " from (" << q.start.row << ", " << q.start.col
+        << ") to (" << q.goal.row << ", " << q.goal.col << "): found " << r->length << " ("
+        << c.straight << " straight, " << c.diagonal << " diagonal), file says "
+        << q.optimal_text;
+    const double exact = c.length;
     ASSERT_NEAR(r->length, exact, 1e-9);
   }
   const double seconds =

@@ -38,4 +38,25 @@ Result<std::vector<ScenQuery>> ReadMovingAiScen(const std::string& path);
 // One unit of the last printed digit of `printed` ("3.82843" -> 1e-5, "4786" -> 1).
 double LastDigitUnit(const std::string& printed);
 
+// How a path's length compares with a query's printed optimum (SPEC 3: within one unit of the
+// last printed digit). Berlin_1_256.map.scen was generated with sqrt(2) rounded to 1.414213562,
+// which puts long paths up to 6.6 units below the true length, so a second reading counts too:
+// the printed value recomputed from the path's own straight and diagonal step counts with that
+// rounded sqrt(2). Both readings need the right step counts, so neither hides a wrong path
+// (docs/decisions.md).
+enum class ScenVerdict {
+  kMatch = 0,               // Within one unit with the true sqrt(2).
+  kMatchRoundedSqrt2 = 1,   // Within one unit only with sqrt(2) = 1.414213562.
+  kMismatch = 2,            // Neither.
+};
+struct ScenCheck {
+  ScenVerdict verdict = ScenVerdict::kMismatch;
+  long straight = 0, diagonal = 0;  // Step counts of the path.
+  double length = 0;                // straight + diagonal * sqrt(2), cell units.
+  double error_units = 0;           // |difference| in units of the last digit, for the reading
+                                    // that matched (the true one when neither did).
+};
+// `path` is a chain of cell indices on a grid `cols` wide (a one-cell path has length 0).
+ScenCheck CheckScenLength(const ScenQuery& query, const Path& path, int cols);
+
 }  // namespace rescueplan
