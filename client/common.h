@@ -38,7 +38,6 @@ using Outcome = std::optional<Failure>;
 Failure FromStatus(const Status& status);
 Failure FromGrpc(const grpc::Status& status);
 Failure UsageFailure(std::string message);
-const char* GrpcCodeName(grpc::StatusCode code);
 // Prints the failure as one line to stderr (newlines in the message become spaces) and returns
 // its exit code.
 int ReportFailure(const std::string& command, const Failure& failure);

@@ -86,6 +86,5 @@ class PlannerService final : public pb::PlannerService::CallbackService {
 // One line per RPC: "rpc Plan session=<id> status=OK 12.3 ms [message]".
 void LogRpc(const char* method, const std::string& session, const grpc::Status& status,
             std::chrono::steady_clock::time_point start);
-const char* GrpcCodeName(grpc::StatusCode code);
 
 }  // namespace rescueplan::server

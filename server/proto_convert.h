@@ -33,6 +33,8 @@ namespace pb = ::rescueplan::v1;
 //   kResourceExhausted -> RESOURCE_EXHAUSTED (limits)
 //   kDeadlineExceeded -> DEADLINE_EXCEEDED, kCancelled -> CANCELLED, kInternal -> INTERNAL.
 grpc::Status ToGrpcStatus(const Status& status);
+// Upper-case name of a gRPC code ("INVALID_ARGUMENT"), for logs and the client's error line.
+const char* GrpcCodeName(grpc::StatusCode code);
 
 // The server limits the conversions enforce.
 struct ConvertLimits {
