@@ -18,8 +18,10 @@ step "release tests"
 ctest --test-dir build/release --output-on-failure -j "$jobs"
 
 step "sanitizer build (ASan + UBSan)"
+# -O1 -g1: the optimisation level the sanitizers' docs suggest, and a much shorter compile than
+# -O2 -g with CI's two cores.
 cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRESCUEPLAN_SANITIZE=ON \
-  -DRESCUEPLAN_BUILD_BENCH=OFF >/dev/null
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DRESCUEPLAN_BUILD_BENCH=OFF >/dev/null
 cmake --build build/asan -j "$jobs"
 step "sanitizer tests"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
