@@ -16,6 +16,11 @@ option(RESCUEPLAN_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(RESCUEPLAN_BUILD_SERVICE "Build proto, server and client (needs gRPC and Protobuf)" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# GCC 12 at -O2/-O3 reports false -Wrestrict overlaps inside std::string's operator+ (a known
+# compiler bug fixed in GCC 13); the noise would hide real warnings in the build log.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
 if(RESCUEPLAN_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
