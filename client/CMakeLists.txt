@@ -8,10 +8,10 @@ file(GLOB RESCUEPLAN_CLIENT_SOURCES CONFIGURE_DEPENDS
 list(REMOVE_ITEM RESCUEPLAN_CLIENT_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(rescueplan_client_lib STATIC ${RESCUEPLAN_CLIENT_SOURCES})
 target_include_directories(rescueplan_client_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# --local converts requests and responses with the server's own proto_convert, so a local report
-# is exactly what the server would send.
-target_link_libraries(rescueplan_client_lib PUBLIC rescueplan::core rescueplan::proto
-  rescueplan_server_lib gRPC::grpc++ CLI11::CLI11)
+# --local runs the server's own RPC bodies from rescueplan_api (proto/api), so a local report is
+# exactly what the server would send. No server target is linked.
+target_link_libraries(rescueplan_client_lib PUBLIC rescueplan::api rescueplan::core
+  rescueplan::proto gRPC::grpc++ CLI11::CLI11)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
   add_executable(rescueplan main.cpp)
   target_link_libraries(rescueplan PRIVATE rescueplan_client_lib)

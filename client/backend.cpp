@@ -1,25 +1,16 @@
 // Local (core) and remote (gRPC) planner backends (see backend.h).
 #include "backend.h"
 
-#include "proto_convert.h"
-#include "rescueplan/core/strategies.h"
+#include "rescueplan/api/handlers.h"
+#include "rescueplan/api/limits.h"
 
 namespace rescueplan::client {
 namespace {
 
 namespace pb = rescueplan::v1;
 
-// What the server's EvaluatePath handler sends back for a core evaluation. B comes from the
-// per-hypothesis closeness (opt_i = obs_i - C_i), as EvaluatePath reports no opt paths.
-void FillEvaluateResponse(const StrategyResult& r, const MapSet& maps, bool omit_paths,
-                          pb::EvaluatePathResponse* out) {
-  double bound = 0;
-  for (int i = 0; i < int(r.per_hypothesis.size()); ++i)
-    bound += maps.weight(i) * (r.per_hypothesis[i].obs_length - r.per_hypothesis[i].closeness.c);
-  server::FillStrategyReport(r, maps, {}, bound, omit_paths, out->mutable_evaluation());
-  out->set_seconds(r.seconds);
-}
-
+// Runs the server's own RPC bodies (rescueplan_api's handlers) with the default limits, so --local
+// accepts and rejects what a default server does and reports the same figures.
 class LocalBackend final : public PlannerBackend {
  public:
   explicit LocalBackend(std::shared_ptr<const MapSet> maps) : maps_(std::move(maps)) {}
@@ -27,31 +18,21 @@ class LocalBackend final : public PlannerBackend {
   std::string session_id() const override { return "local"; }
 
   Outcome Plan(pb::PlanRequest request, pb::PlanResponse* out) override {
-    request.set_session_id(session_id());
-    // The same conversion and limits the server applies, so --local accepts and rejects what the
-    // server does (a default ConvertLimits is the server's default configuration).
-    Result<PlanRequest> core = server::ToPlanRequest(request, *maps_, limits_);
-    if (!core.ok()) return FromStatus(core.status());
-    Result<PlanReport> report = rescueplan::Plan(*maps_, *core, StopFor(request.time_limit_ms()));
-    if (!report.ok()) return FromStatus(report.status());
-    // As the server's Plan handler does: the resolved cells, then the report.
+    Result<api::PlanCall> call = api::PreparePlan(request, *maps_, limits_);
+    if (!call.ok()) return FromStatus(call.status());
+    const Status s =
+        api::RunPlan(*call, *maps_, request.omit_paths(), StopAfter(call->budget_ms), out);
+    if (!s.ok()) return FromStatus(s);
     out->set_session_id(session_id());
-    *out->mutable_start() = server::ToProtoCell(core->start);
-    *out->mutable_goal() = server::ToProtoCell(core->goal);
-    server::FillPlanResponse(*report, *maps_, request.omit_paths(), out);
     return std::nullopt;
   }
 
   Outcome Evaluate(pb::EvaluatePathRequest request, pb::EvaluatePathResponse* out) override {
-    request.set_session_id(session_id());
-    Result<PlanOptions> options = server::ToPlanOptions(request.options(), limits_);
-    if (!options.ok()) return FromStatus(options.status());
-    Result<Path> path = server::ToPath(request.path(), *maps_, "path");
-    if (!path.ok()) return FromStatus(path.status());
-    Result<StrategyResult> result =
-        rescueplan::EvaluatePath(*maps_, *path, *options, StopFor(request.time_limit_ms()));
-    if (!result.ok()) return FromStatus(result.status());
-    FillEvaluateResponse(*result, *maps_, request.omit_paths(), out);
+    Result<api::EvaluateCall> call = api::PrepareEvaluate(request, *maps_, limits_);
+    if (!call.ok()) return FromStatus(call.status());
+    const Status s =
+        api::RunEvaluate(*call, *maps_, request.omit_paths(), StopAfter(call->budget_ms), out);
+    if (!s.ok()) return FromStatus(s);
     out->set_session_id(session_id());
     return std::nullopt;
   }
@@ -62,15 +43,13 @@ class LocalBackend final : public PlannerBackend {
   }
 
  private:
-  StopCheck StopFor(std::uint32_t time_limit_ms) const {
-    std::int64_t budget_ms = 0;
-    if (!server::ToTimeBudget(time_limit_ms, limits_, &budget_ms).ok() || budget_ms <= 0)
-      return NeverStop();
+  static StopCheck StopAfter(std::int64_t budget_ms) {
+    if (budget_ms <= 0) return NeverStop();
     return StopAtDeadline(std::chrono::steady_clock::now() + std::chrono::milliseconds(budget_ms));
   }
 
   std::shared_ptr<const MapSet> maps_;
-  server::ConvertLimits limits_;
+  const api::Limits limits_;  // The defaults: what a default server enforces.
 };
 
 class RemoteBackend final : public PlannerBackend {

@@ -1,7 +1,7 @@
 // Where a subcommand's plans run: on the server over gRPC (RemoteBackend) or in-process on the
 // core (LocalBackend, `--local`). Both take and return the same rescueplan.v1 messages, and the
-// local one converts with the server's own proto_convert (rescueplan_server_lib), so a report
-// printed from either is the same apart from timings and the session id.
+// local one runs the server's own RPC bodies (rescueplan_api's handlers, default api::Limits), so
+// a report printed from either is the same apart from timings and the session id.
 //
 // Thread-safety: one backend per command run; not shared between threads.
 #pragma once

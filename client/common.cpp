@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "map_formats.h"
-#include "proto_convert.h"
+#include "rescueplan/api/grpc_status.h"
 
 namespace rescueplan::client {
 
@@ -17,7 +17,7 @@ Failure FromStatus(const Status& status) {
 }
 
 Failure FromGrpc(const grpc::Status& status) {
-  return Failure{server::GrpcCodeName(status.error_code()), status.error_message(), kExitFailure};
+  return Failure{api::GrpcCodeName(status.error_code()), status.error_message(), kExitFailure};
 }
 
 Failure UsageFailure(std::string message) {

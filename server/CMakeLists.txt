@@ -1,5 +1,7 @@
 # rescueplan-server: the gRPC planning service. Everything but main.cpp goes into
-# rescueplan_server_lib so the in-process tests (tests/server) run the very same service.
+# rescueplan_server_lib so the in-process tests (tests/server) run the very same service. The RPC
+# bodies and conversions are rescueplan_api's (proto/api); this folder holds the transport:
+# reactors, the session store, the worker pool, flags, health and reflection.
 find_package(gRPC CONFIG REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
@@ -8,11 +10,9 @@ find_package(Protobuf REQUIRED)
 
 add_library(rescueplan_server_lib STATIC
   config.cpp
+  memory_session_store.cpp
   planner_service.cpp
-  proto_convert.cpp
   server.cpp
-  session_store.cpp
-  upload_assembler.cpp
   worker_pool.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/grpc/health/v1/health.proto)
 # Only the descriptor of grpc.health.v1 is needed (for reflection; see health.proto).
@@ -23,7 +23,7 @@ protobuf_generate(TARGET rescueplan_server_lib LANGUAGE cpp
 target_include_directories(rescueplan_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   PRIVATE ${RESCUEPLAN_SERVER_GEN})
 target_link_libraries(rescueplan_server_lib PUBLIC
-  rescueplan::core rescueplan::proto gRPC::grpc++ gRPC::grpc++_reflection
+  rescueplan::api rescueplan::core rescueplan::proto gRPC::grpc++ gRPC::grpc++_reflection
   spdlog::spdlog CLI11::CLI11 Threads::Threads)
 
 add_executable(rescueplan-server main.cpp)

@@ -26,30 +26,30 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
       ->envname("RESCUEPLAN_LISTEN")->capture_default_str();
   app.add_option("--port-file", c.port_file, "write the bound port to this file once listening")
       ->envname("RESCUEPLAN_PORT_FILE");
-  app.add_option("--max-cells", c.max_cells, "most cells (rows * cols) of one session's grid")
+  app.add_option("--max-cells", c.limits.max_cells, "most cells (rows * cols) of one session's grid")
       ->envname("RESCUEPLAN_MAX_CELLS")->capture_default_str();
-  app.add_option("--max-hypotheses", c.max_hypotheses, "most hypotheses per session (1..64)")
+  app.add_option("--max-hypotheses", c.limits.max_hypotheses, "most hypotheses per session (1..64)")
       ->envname("RESCUEPLAN_MAX_HYPOTHESES")->capture_default_str();
-  app.add_option("--max-sessions", c.max_sessions, "most live sessions")
+  app.add_option("--max-sessions", c.limits.max_sessions, "most live sessions")
       ->envname("RESCUEPLAN_MAX_SESSIONS")->capture_default_str();
-  app.add_option("--max-memory-bytes", c.max_memory_bytes,
+  app.add_option("--max-memory-bytes", c.limits.max_memory_bytes,
                  "most bytes all sessions' map sets may hold together")
       ->envname("RESCUEPLAN_MAX_MEMORY_BYTES")->capture_default_str();
   app.add_option("--max-message-bytes", c.max_message_bytes,
                  "largest gRPC message received or sent, bytes")
       ->envname("RESCUEPLAN_MAX_MESSAGE_BYTES")->capture_default_str();
-  app.add_option("--default-plan-ms", c.default_plan_ms,
+  app.add_option("--default-plan-ms", c.limits.default_plan_ms,
                  "time budget of a plan / evaluation / generation when the request gives none")
       ->envname("RESCUEPLAN_DEFAULT_PLAN_MS")->capture_default_str();
-  app.add_option("--max-plan-ms", c.max_plan_ms, "largest time budget a request may ask for")
+  app.add_option("--max-plan-ms", c.limits.max_plan_ms, "largest time budget a request may ask for")
       ->envname("RESCUEPLAN_MAX_PLAN_MS")->capture_default_str();
-  app.add_option("--max-exact-states", c.max_exact_states,
+  app.add_option("--max-exact-states", c.limits.max_exact_states,
                  "largest exact_state_budget a request may ask for")
       ->envname("RESCUEPLAN_MAX_EXACT_STATES")->capture_default_str();
-  app.add_option("--session-ttl-s", c.session_ttl_s,
+  app.add_option("--session-ttl-s", c.limits.default_ttl_s,
                  "idle time-to-live of a session when CreateSession gives none, seconds")
       ->envname("RESCUEPLAN_SESSION_TTL_S")->capture_default_str();
-  app.add_option("--max-session-ttl-s", c.max_session_ttl_s, "largest TTL a session may ask for")
+  app.add_option("--max-session-ttl-s", c.limits.max_ttl_s, "largest TTL a session may ask for")
       ->envname("RESCUEPLAN_MAX_SESSION_TTL_S")->capture_default_str();
   app.add_option("--sweep-interval-ms", c.sweep_interval_ms,
                  "period of the expired-session sweep, milliseconds")
@@ -90,19 +90,23 @@ Status ValidateConfig(const ServerConfig& c) {
   };
   if (c.listen.empty() || c.listen.find(':') == std::string::npos)
     return bad("--listen", "host:port", "'" + c.listen + "'");
-  if (c.max_cells < 1) return bad("--max-cells", ">= 1", c.max_cells);
-  if (c.max_hypotheses < 1 || c.max_hypotheses > kMaxHypotheses)
-    return bad("--max-hypotheses", "in 1..64", c.max_hypotheses);
-  if (c.max_sessions < 1) return bad("--max-sessions", ">= 1", c.max_sessions);
-  if (c.max_memory_bytes < 1) return bad("--max-memory-bytes", ">= 1", c.max_memory_bytes);
+  if (c.limits.max_cells < 1 || c.limits.max_cells > api::kMaxAddressableCells)
+    return bad("--max-cells",
+               "in 1.." + std::to_string(api::kMaxAddressableCells) +
+                   " (a cell index is a 32-bit int, so no grid may have more cells)",
+               c.limits.max_cells);
+  if (c.limits.max_hypotheses < 1 || c.limits.max_hypotheses > kMaxHypotheses)
+    return bad("--max-hypotheses", "in 1..64", c.limits.max_hypotheses);
+  if (c.limits.max_sessions < 1) return bad("--max-sessions", ">= 1", c.limits.max_sessions);
+  if (c.limits.max_memory_bytes < 1) return bad("--max-memory-bytes", ">= 1", c.limits.max_memory_bytes);
   if (c.max_message_bytes < 1024) return bad("--max-message-bytes", ">= 1024", c.max_message_bytes);
-  if (c.default_plan_ms < 1) return bad("--default-plan-ms", ">= 1", c.default_plan_ms);
-  if (c.max_plan_ms < c.default_plan_ms)
-    return bad("--max-plan-ms", ">= --default-plan-ms", c.max_plan_ms);
-  if (c.max_exact_states < 1) return bad("--max-exact-states", ">= 1", c.max_exact_states);
-  if (c.session_ttl_s < 1) return bad("--session-ttl-s", ">= 1", c.session_ttl_s);
-  if (c.max_session_ttl_s < c.session_ttl_s)
-    return bad("--max-session-ttl-s", ">= --session-ttl-s", c.max_session_ttl_s);
+  if (c.limits.default_plan_ms < 1) return bad("--default-plan-ms", ">= 1", c.limits.default_plan_ms);
+  if (c.limits.max_plan_ms < c.limits.default_plan_ms)
+    return bad("--max-plan-ms", ">= --default-plan-ms", c.limits.max_plan_ms);
+  if (c.limits.max_exact_states < 1) return bad("--max-exact-states", ">= 1", c.limits.max_exact_states);
+  if (c.limits.default_ttl_s < 1) return bad("--session-ttl-s", ">= 1", c.limits.default_ttl_s);
+  if (c.limits.max_ttl_s < c.limits.default_ttl_s)
+    return bad("--max-session-ttl-s", ">= --session-ttl-s", c.limits.max_ttl_s);
   if (c.sweep_interval_ms < 1) return bad("--sweep-interval-ms", ">= 1", c.sweep_interval_ms);
   if (c.workers < 0) return bad("--workers", ">= 0", c.workers);
   if (c.max_queued_jobs < 1) return bad("--max-queued-jobs", ">= 1", c.max_queued_jobs);

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "rescueplan/api/limits.h"
 #include "rescueplan/core/status.h"
 
 namespace rescueplan::server {
@@ -22,26 +23,13 @@ struct ServerConfig {
   // listens: tests start the server on port 0 and read it back.
   std::string port_file;
 
-  // Most cells (rows * cols) of one session's grid. Default 4,194,304 (2048 x 2048).
-  std::int64_t max_cells = 4'194'304;
-  // Most hypotheses per session, 1 .. 64 (the core's limit). Default 64.
-  int max_hypotheses = 64;
-  // Most live sessions. Default 1000.
-  int max_sessions = 1000;
-  // Most bytes all sessions' map sets may hold together (MapSet::MemoryBytes). Default 1 GiB.
-  std::int64_t max_memory_bytes = std::int64_t(1) << 30;
+  // What requests may ask for: --max-cells, --max-hypotheses, --max-sessions,
+  // --max-memory-bytes, --max-exact-states, --default-plan-ms, --max-plan-ms, --session-ttl-s
+  // (limits.default_ttl_s) and --max-session-ttl-s (limits.max_ttl_s). The defaults are
+  // api::Limits' (the one place they are defined).
+  api::Limits limits;
   // Largest gRPC message the server receives or sends, bytes. Default 64 MiB.
   int max_message_bytes = 64 << 20;
-  // Plan / evaluate / generate time budget when the request gives none, milliseconds. Default 30 s.
-  std::int64_t default_plan_ms = 30'000;
-  // Largest time budget a request may ask for, milliseconds. Default 300 s.
-  std::int64_t max_plan_ms = 300'000;
-  // Largest exact_state_budget a request may ask for (states). Default 16,000,000.
-  std::uint64_t max_exact_states = 16'000'000;
-  // Idle time-to-live of a session when CreateSession gives none, seconds. Default 3600.
-  std::int64_t session_ttl_s = 3600;
-  // Largest TTL a session may ask for, seconds. Default 86400 (one day).
-  std::int64_t max_session_ttl_s = 86'400;
   // Period of the sweep that deletes expired sessions, milliseconds (expiry is also checked
   // lazily on every access). Default 10,000.
   std::int64_t sweep_interval_ms = 10'000;

@@ -62,9 +62,9 @@ int main(int argc, char** argv) {
   spdlog::info("rescueplan-server listening on {}", (*server)->address());
   spdlog::info("limits: max_cells={} max_hypotheses={} max_sessions={} max_memory_bytes={} "
                "max_message_bytes={} plan_ms default={} max={} session_ttl_s={} workers={}",
-               config.max_cells, config.max_hypotheses, config.max_sessions,
-               config.max_memory_bytes, config.max_message_bytes, config.default_plan_ms,
-               config.max_plan_ms, config.session_ttl_s, (*server)->service().workers());
+               config.limits.max_cells, config.limits.max_hypotheses, config.limits.max_sessions,
+               config.limits.max_memory_bytes, config.max_message_bytes, config.limits.default_plan_ms,
+               config.limits.max_plan_ms, config.limits.default_ttl_s, (*server)->service().workers());
   if (!config.port_file.empty() && !WritePortFile(config.port_file, (*server)->port())) {
     spdlog::critical("could not write the port file '{}'", config.port_file);
     (*server)->Shutdown(std::chrono::milliseconds(0));

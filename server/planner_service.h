@@ -1,16 +1,18 @@
 // PlannerService: the rescueplan.v1.PlannerService implementation, a `final` callback service in
 // the style of gRPC's route_guide. Unary handlers use context->DefaultReactor() and Finish once;
-// UploadHypotheses is a ServerReadReactor. Fast calls (sessions) finish on the callback thread;
-// CPU-bound work (plans, evaluations, generation, upload commits) runs on a bounded WorkerPool
-// and finishes its reactor from there. Every search polls a StopCheck wired to the call's
-// deadline, the request's time budget and context->IsCancelled().
+// UploadHypotheses is a ServerReadReactor.
 //
-// The service adds no planning logic: it converts (proto_convert), calls the core, converts back,
-// and maps statuses in one place (ToGrpcStatus). One log line per RPC: method, session, status
-// code, duration.
+// The reactors are thin: find the session, call the RPC body in rescueplan_api (api/handlers.h:
+// Prepare... on the callback thread, Run... on the WorkerPool), log one line, Finish. Fast calls
+// (sessions) finish on the callback thread; CPU-bound or blocking work (plans, evaluations,
+// generation, upload commits, GetSession with rows) runs on a bounded WorkerPool and finishes its
+// reactor from there. Every search polls a StopCheck wired to the call's deadline, the request's
+// time budget and context->IsCancelled(). Statuses are mapped in one place (api::ToGrpcStatus).
 //
 // Thread-safety: gRPC calls the handlers from many threads at once; all shared state lives in the
-// SessionStore and the WorkerPool, which are thread-safe.
+// SessionStore and the WorkerPool, which are thread-safe. Callback threads never block: they
+// take only the store's short locks; SessionStore::Update (which waits for a session's other
+// writer) runs on workers only.
 #pragma once
 
 #include <chrono>
@@ -20,13 +22,15 @@
 #include <grpcpp/grpcpp.h>
 
 #include "config.h"
-#include "proto_convert.h"
+#include "rescueplan/api/handlers.h"
 #include "rescueplan/core/stop.h"
 #include "rescueplan/v1/planner.grpc.pb.h"
 #include "session_store.h"
 #include "worker_pool.h"
 
 namespace rescueplan::server {
+
+namespace pb = ::rescueplan::v1;
 
 class PlannerService final : public pb::PlannerService::CallbackService {
  public:
@@ -60,8 +64,8 @@ class PlannerService final : public pb::PlannerService::CallbackService {
   // Runs the queued jobs and joins the workers. Call after grpc::Server::Shutdown returned.
   void StopWorkers();
 
-  SessionStore& store() { return store_; }
-  const ConvertLimits& limits() const { return limits_; }
+  SessionStore& store() { return *store_; }
+  const api::Limits& limits() const { return config_.limits; }
   int workers() const { return pool_.threads(); }
 
   // A stop check for one call: DEADLINE_EXCEEDED once the sooner of the call's deadline and
@@ -71,15 +75,21 @@ class PlannerService final : public pb::PlannerService::CallbackService {
  private:
   class UploadReactor;
   friend class UploadReactor;
+  struct CallLog;
 
   // The session for `id` (kInvalidArgument when empty, kNotFound when unknown).
   Result<SessionSnapshot> RequireSession(const std::string& id);
-  // Builds the new map set from an upload and commits it (on a worker; holds the writer mutex).
-  Result<SessionSnapshot> CommitUpload(const std::string& id, class UploadAssembler& upload);
+  // Plan and EvaluatePath: the session's map set, Prepare on this thread, Run on a worker.
+  template <class Request, class Response, class Prepare, class Run>
+  grpc::ServerUnaryReactor* RunOnMaps(const char* method, grpc::CallbackServerContext* context,
+                                      const Request* request, Response* response,
+                                      Prepare prepare, Run run);
+  // Submits `job` to the pool, or finishes the call with RESOURCE_EXHAUSTED when it is full.
+  template <class Job>
+  void Submit(grpc::ServerUnaryReactor* reactor, const CallLog& log, Job job);
 
   const ServerConfig config_;
-  const ConvertLimits limits_;
-  SessionStore store_;
+  std::unique_ptr<SessionStore> store_;
   WorkerPool pool_;
 };
 

@@ -566,4 +566,15 @@ Result<StrategyResult> EvaluatePath(const MapSet& maps, const Path& path, const 
   return out;
 }
 
+double ClairvoyantBound(const MapSet& maps, const StrategyResult& result) {
+  if (result.per_hypothesis.empty()) return 0.0;
+  std::vector<double> weights, opt_lengths;
+  for (std::size_t i = 0; i < result.per_hypothesis.size() && int(i) < maps.size(); ++i) {
+    const HypothesisOutcome& o = result.per_hypothesis[i];
+    weights.push_back(maps.weight(int(i)));
+    opt_lengths.push_back(o.obs_length - o.closeness.c);
+  }
+  return ClairvoyantBound(weights, opt_lengths);
+}
+
 }  // namespace rescueplan

@@ -1,9 +1,13 @@
-# In-process service tests: one GoogleTest executable per *_test.cpp, linked to the server
-# library (the very code rescueplan-server runs). Servers listen on 127.0.0.1:0 only.
-file(GLOB RESCUEPLAN_SERVER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-foreach(src ${RESCUEPLAN_SERVER_TESTS})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(server_${name} ${src})
+# In-process service tests: one GoogleTest executable per file, linked to the server library
+# (the very code rescueplan-server runs). Servers listen on 127.0.0.1:0 only.
+set(RESCUEPLAN_SERVER_TESTS
+  concurrency_test
+  health_reflection_test
+  service_test
+  units_test
+  upload_test)
+foreach(name ${RESCUEPLAN_SERVER_TESTS})
+  add_executable(server_${name} ${name}.cpp)
   target_include_directories(server_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(server_${name} PRIVATE rescueplan_server_lib GTest::gmock GTest::gtest_main)
   gtest_discover_tests(server_${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS server TIMEOUT 600)

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <set>
 
-#include "proto_convert.h"
 #include "rescueplan/core/map_set.h"
 #include "rescueplan/core/strategies.h"
 #include "service_fixture.h"
@@ -456,26 +455,6 @@ TEST_F(ServiceTest, GenerateHypothesesStoresADeterministicMapSet) {
   SetDeadline(&bad2);
   EXPECT_EQ(stub_->GenerateHypotheses(&bad2, req, &first).error_code(),
             grpc::StatusCode::INVALID_ARGUMENT);
-}
-
-TEST_F(ServiceTest, StatusMappingIsOneToOne) {
-  const std::pair<StatusCode, grpc::StatusCode> table[] = {
-      {StatusCode::kOk, grpc::StatusCode::OK},
-      {StatusCode::kInvalidArgument, grpc::StatusCode::INVALID_ARGUMENT},
-      {StatusCode::kFailedPrecondition, grpc::StatusCode::FAILED_PRECONDITION},
-      {StatusCode::kNotFound, grpc::StatusCode::NOT_FOUND},
-      {StatusCode::kResourceExhausted, grpc::StatusCode::RESOURCE_EXHAUSTED},
-      {StatusCode::kDeadlineExceeded, grpc::StatusCode::DEADLINE_EXCEEDED},
-      {StatusCode::kCancelled, grpc::StatusCode::CANCELLED},
-      {StatusCode::kInternal, grpc::StatusCode::INTERNAL},
-  };
-  for (const auto& [core, grpc_code] : table) {
-    grpc::Status st = ToGrpcStatus(Status(core, "why"));
-    EXPECT_EQ(st.error_code(), grpc_code) << StatusCodeName(core);
-    if (core != StatusCode::kOk) {
-      EXPECT_EQ(st.error_message(), "why");
-    }
-  }
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // Unit tests of the server's parts without gRPC calls: the session store (with a driven clock),
-// the configuration (flags and environment variables), the worker pool and the conversions.
+// the configuration (flags and environment variables) and the worker pool. The conversions are
+// rescueplan_api's and are tested in tests/api.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -7,8 +8,7 @@
 #include <cstdlib>
 
 #include "config.h"
-#include "proto_convert.h"
-#include "session_store.h"
+#include "memory_session_store.h"
 #include "worker_pool.h"
 
 namespace rescueplan::server {
@@ -26,9 +26,21 @@ std::shared_ptr<const MapSet> SmallMaps(int hypotheses) {
   return std::make_shared<const MapSet>(std::move(m).value());
 }
 
+api::Limits StoreLimits(int sessions, std::int64_t bytes) {
+  api::Limits l;
+  l.max_sessions = sessions;
+  l.max_memory_bytes = bytes;
+  return l;
+}
+
+// An Update that stores `maps` whatever the session holds.
+SessionStore::BuildFn Store(std::shared_ptr<const MapSet> maps) {
+  return [maps](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> { return maps; };
+}
+
 TEST(SessionStoreTest, IdleTtlExpiresAndAccessRenewsIt) {
-  SessionStore::Clock::time_point now{};
-  SessionStore store(SessionLimits{10, 1 << 20}, [&] { return now; });
+  MemorySessionStore::Clock::time_point now{};
+  MemorySessionStore store(StoreLimits(10, 1 << 20), [&] { return now; });
   auto a = store.Create("a", {4, 4}, 10);
   ASSERT_TRUE(a.ok());
   now += std::chrono::seconds(9);
@@ -43,12 +55,12 @@ TEST(SessionStoreTest, IdleTtlExpiresAndAccessRenewsIt) {
 }
 
 TEST(SessionStoreTest, SweepRemovesOnlyExpiredSessionsAndFreesMemory) {
-  SessionStore::Clock::time_point now{};
-  SessionStore store(SessionLimits{10, 1 << 20}, [&] { return now; });
+  MemorySessionStore::Clock::time_point now{};
+  MemorySessionStore store(StoreLimits(10, 1 << 20), [&] { return now; });
   auto a = store.Create("a", {4, 4}, 5);
   auto b = store.Create("b", {4, 4}, 50);
-  ASSERT_TRUE(store.Commit(a->id, 0, SmallMaps(2)).ok());
-  ASSERT_TRUE(store.Commit(b->id, 0, SmallMaps(3)).ok());
+  ASSERT_TRUE(store.Update(a->id, Store(SmallMaps(2))).ok());
+  ASSERT_TRUE(store.Update(b->id, Store(SmallMaps(3))).ok());
   const std::int64_t bytes_b = std::int64_t(SmallMaps(3)->MemoryBytes());
   now += std::chrono::seconds(6);
   EXPECT_EQ(store.SweepExpired(), 1);
@@ -57,24 +69,50 @@ TEST(SessionStoreTest, SweepRemovesOnlyExpiredSessionsAndFreesMemory) {
   EXPECT_TRUE(store.Get(b->id).ok());
 }
 
-TEST(SessionStoreTest, CommitChecksGenerationAndMemory) {
-  SessionStore store(SessionLimits{10, std::int64_t(SmallMaps(2)->MemoryBytes())});
+TEST(SessionStoreTest, UpdateSeesTheLatestStateAndChecksMemory) {
+  MemorySessionStore store(StoreLimits(10, std::int64_t(SmallMaps(2)->MemoryBytes())));
   auto a = store.Create("a", {4, 4}, 60);
-  auto c1 = store.Commit(a->id, 0, SmallMaps(2));
+  auto c1 = store.Update(a->id, Store(SmallMaps(2)));
   ASSERT_TRUE(c1.ok());
   EXPECT_EQ(c1->generation, 1u);
-  EXPECT_EQ(store.Commit(a->id, 0, SmallMaps(2)).status().code(), StatusCode::kFailedPrecondition);
+  // The counts are computed once, at the update: 4 x 4 free grids.
+  ASSERT_NE(c1->counts, nullptr);
+  EXPECT_EQ(c1->counts->blocked_cells, (std::vector<std::int64_t>{0, 0}));
+  // The next writer sees generation 1 and the map set just stored.
+  std::uint64_t seen = 99;
+  int seen_maps = 0;
+  auto c2 = store.Update(a->id, [&](const SessionSnapshot& cur) -> Result<std::shared_ptr<const MapSet>> {
+    seen = cur.generation;
+    seen_maps = cur.maps ? cur.maps->size() : 0;
+    return Status::InvalidArgument("the build failed");
+  });
+  EXPECT_EQ(seen, 1u);
+  EXPECT_EQ(seen_maps, 2);
+  EXPECT_EQ(c2.status().code(), StatusCode::kInvalidArgument);  // The build's error, unchanged.
   // Three hypotheses need more bytes than the limit: refused, the old map set stays.
-  auto big = store.Commit(a->id, 1, SmallMaps(3));
+  auto big = store.Update(a->id, Store(SmallMaps(3)));
   EXPECT_EQ(big.status().code(), StatusCode::kResourceExhausted);
   auto still = store.Get(a->id);
   EXPECT_EQ(still->generation, 1u);
   EXPECT_EQ(still->maps->size(), 2);
-  EXPECT_EQ(store.Commit("nope", 0, SmallMaps(1)).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(store.Update("nope", Store(SmallMaps(1))).status().code(), StatusCode::kNotFound);
+}
+
+TEST(SessionStoreTest, SessionDeletedDuringAnUpdateIsNotFoundAndFreesNothingTwice) {
+  MemorySessionStore store(StoreLimits(10, 1 << 20));
+  auto a = store.Create("a", {4, 4}, 60);
+  auto done = store.Update(a->id, [&](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> {
+    EXPECT_TRUE(store.Delete(a->id).ok());
+    return SmallMaps(1);
+  });
+  EXPECT_EQ(done.status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(done.status().message(), HasSubstr("deleted or expired during the call"));
+  EXPECT_EQ(store.session_count(), 0);
+  EXPECT_EQ(store.memory_bytes(), 0);
 }
 
 TEST(SessionStoreTest, SessionCountIsBounded) {
-  SessionStore store(SessionLimits{2, 1 << 20});
+  MemorySessionStore store(StoreLimits(2, 1 << 20));
   ASSERT_TRUE(store.Create("a", {4, 4}, 60).ok());
   ASSERT_TRUE(store.Create("b", {4, 4}, 60).ok());
   EXPECT_EQ(store.Create("c", {4, 4}, 60).status().code(), StatusCode::kResourceExhausted);
@@ -93,9 +131,9 @@ TEST(ConfigTest, FlagsAndEnvironmentVariables) {
   ASSERT_TRUE(st.ok()) << st.ToString();
   EXPECT_FALSE(exit_now);
   EXPECT_EQ(c.listen, "127.0.0.1:7000");  // The flag wins over the environment.
-  EXPECT_EQ(c.max_sessions, 7);          // From the environment.
+  EXPECT_EQ(c.limits.max_sessions, 7);          // From the environment.
   EXPECT_EQ(c.log_level, "debug");
-  EXPECT_EQ(c.max_hypotheses, 64);  // Default.
+  EXPECT_EQ(c.limits.max_hypotheses, 64);  // Default.
 }
 
 TEST(ConfigTest, BadValuesAreRejectedNamingTheFlag) {
@@ -110,7 +148,7 @@ TEST(ConfigTest, BadValuesAreRejectedNamingTheFlag) {
   d.log_level = "loud";
   EXPECT_THAT(ValidateConfig(d).message(), HasSubstr("--log-level"));
   ServerConfig e;
-  e.max_plan_ms = 10;
+  e.limits.max_plan_ms = 10;
   EXPECT_THAT(ValidateConfig(e).message(), HasSubstr("--max-plan-ms"));
 }
 
@@ -130,52 +168,6 @@ TEST(WorkerPoolTest, RunsEveryAcceptedJobAndRefusesWhenFull) {
   EXPECT_EQ(ran.load(), accepted);
   EXPECT_LT(accepted, 100);  // A queue of 4 cannot take 100 jobs submitted at once.
   EXPECT_GE(accepted, 4);
-}
-
-TEST(ConvertTest, PlanOptionsDefaultsAndRejections) {
-  ConvertLimits limits;
-  pb::PlanOptions o;
-  Result<PlanOptions> d = ToPlanOptions(o, limits);
-  ASSERT_TRUE(d.ok());
-  EXPECT_EQ(d->gamma, 1.0);
-  EXPECT_EQ(d->search.connectivity, Connectivity::kEight);
-  EXPECT_EQ(d->search.heuristic, Heuristic::kMoveModel);
-  EXPECT_EQ(d->repair, RepairRule::kLocal);
-  EXPECT_FALSE(d->search.allow_corner_cutting);
-  o.set_gamma(1.2);
-  o.set_connectivity(pb::CONNECTIVITY_FOUR);
-  o.set_heuristic(pb::HEURISTIC_EUCLIDEAN);
-  o.set_repair(pb::REPAIR_RULE_REPLAN);
-  o.set_allow_corner_cutting(true);
-  Result<PlanOptions> s = ToPlanOptions(o, limits);
-  ASSERT_TRUE(s.ok());
-  EXPECT_EQ(s->gamma, 1.2);
-  EXPECT_EQ(s->search.connectivity, Connectivity::kFour);
-  EXPECT_EQ(s->search.heuristic, Heuristic::kEuclidean);
-  EXPECT_EQ(s->repair, RepairRule::kReplan);
-  EXPECT_TRUE(s->search.allow_corner_cutting);
-  o.set_exact_state_budget(limits.max_exact_states + 1);
-  EXPECT_THAT(ToPlanOptions(o, limits).status().message(), HasSubstr("exact_state_budget"));
-}
-
-TEST(ConvertTest, CellLayerEncodings) {
-  SessionGeometry g{2, 3};
-  pb::CellLayer rows;
-  rows.add_rows(".#.");
-  rows.add_rows("@..");
-  Result<Grid> a = ToGrid(rows, g, "fixed");
-  ASSERT_TRUE(a.ok());
-  EXPECT_TRUE(a->Blocked(0, 1));
-  EXPECT_TRUE(a->Blocked(1, 0));
-  EXPECT_FALSE(a->Blocked(1, 1));
-  pb::CellLayer both = rows;
-  both.set_cells(std::string(6, '\0'));
-  EXPECT_THAT(ToGrid(both, g, "fixed").status().message(), HasSubstr("not several"));
-  pb::CellLayer sparse;
-  auto* c = sparse.add_blocked_cells();
-  c->set_row(2);
-  EXPECT_THAT(ToGrid(sparse, g, "fixed").status().message(), HasSubstr("outside"));
-  EXPECT_TRUE(ToGrid(pb::CellLayer(), g, "fixed").ok());  // Empty: all free.
 }
 
 }  // namespace

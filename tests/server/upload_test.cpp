@@ -207,8 +207,8 @@ class UploadLimitsTest : public ServiceFixture {
   std::int64_t one_ = 0;
   void SetUp() override {
     ServerConfig c = TestConfig();
-    c.max_hypotheses = 2;
-    c.max_sessions = 3;
+    c.limits.max_hypotheses = 2;
+    c.limits.max_sessions = 3;
     // Room for one map set of two 10 x 10 hypotheses and a half, measured with the core.
     MapSetInput in;
     in.rows = in.cols = 10;
@@ -216,7 +216,7 @@ class UploadLimitsTest : public ServiceFixture {
     Result<MapSet> probe = MapSet::Create(in);
     ASSERT_TRUE(probe.ok());
     one_ = std::int64_t(probe->MemoryBytes());
-    c.max_memory_bytes = one_ + one_ / 2;
+    c.limits.max_memory_bytes = one_ + one_ / 2;
     StartServer(c);
   }
 };

@@ -145,4 +145,9 @@ Result<PlanReport> Plan(const MapSet& maps, const PlanRequest& request,
 Result<StrategyResult> EvaluatePath(const MapSet& maps, const Path& path, const PlanOptions& options,
                                     const StopCheck& stop = NeverStop());
 
+// B (SPEC 6) of a result that reports no opt paths (an EvaluatePath result): with
+// C_i = L(obs_i) - L(opt_i), B = sum_i w_i (L(obs_i) - C_i) = sum_i w_i L(opt_i), through
+// ClairvoyantBound. 0 when the result has no per-hypothesis figures.
+double ClairvoyantBound(const MapSet& maps, const StrategyResult& result);
+
 }  // namespace rescueplan

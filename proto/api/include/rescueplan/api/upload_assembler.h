@@ -1,7 +1,7 @@
 // UploadAssembler: collects one UploadHypotheses stream into core hypotheses, message by message,
 // validating as it goes so a bad row fails the stream at once. Nothing touches the session here:
-// the service builds the new map set from the finished assembly and swaps it in only when the
-// whole stream was valid (the upload is atomic).
+// BuildUploadedMapSet makes the new map set from the finished assembly and the session's current
+// one, and the server's store swaps it in only when the whole stream was valid (atomic upload).
 //
 // Errors are kInvalidArgument (kResourceExhausted for limits) naming the 0-based stream message,
 // the hypothesis (0-based index in this upload and name), the row and the field.
@@ -15,10 +15,11 @@
 
 #include "rescueplan/core/map_set.h"
 #include "rescueplan/core/status.h"
+#include "rescueplan/api/limits.h"
+#include "rescueplan/api/session.h"
 #include "rescueplan/v1/planner.pb.h"
-#include "session_store.h"
 
-namespace rescueplan::server {
+namespace rescueplan::api {
 
 class UploadAssembler {
  public:
@@ -74,4 +75,11 @@ class UploadAssembler {
   bool fixed_open_ = false;
 };
 
-}  // namespace rescueplan::server
+// The map set a finished upload gives the session whose current state is `current`: the uploaded
+// hypotheses (after the session's own in append mode), the fixed layer OR-ed in. Errors
+// (kResourceExhausted past max_hypotheses, the core's MapSet::Create errors) end with "the
+// session is unchanged". Pure: runs on a worker, inside the store's Update.
+Result<MapSet> BuildUploadedMapSet(UploadAssembler& upload, const SessionSnapshot& current,
+                                   const Limits& limits);
+
+}  // namespace rescueplan::api

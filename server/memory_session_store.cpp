@@ -1,5 +1,5 @@
 // In-memory sessions with idle TTL, bounded count and bounded map-set memory.
-#include "session_store.h"
+#include "memory_session_store.h"
 
 #include <cstdio>
 
@@ -10,12 +10,19 @@ std::int64_t UnixMs(std::chrono::system_clock::time_point t) {
   return std::chrono::duration_cast<std::chrono::milliseconds>(t.time_since_epoch()).count();
 }
 
+Status Expiry(const std::string& id) {
+  return Status::NotFound("session '" + id + "' expired (idle longer than its TTL)");
+}
+
 }  // namespace
 
-SessionStore::SessionStore(SessionLimits limits, std::function<Clock::time_point()> now)
-    : limits_(limits), now_(std::move(now)) {}
+MemorySessionStore::MemorySessionStore(const api::Limits& limits,
+                                       std::function<Clock::time_point()> now)
+    : max_sessions_(limits.max_sessions),
+      max_memory_bytes_(limits.max_memory_bytes),
+      now_(std::move(now)) {}
 
-SessionStore::~SessionStore() {
+MemorySessionStore::~MemorySessionStore() {
   {
     std::lock_guard<std::mutex> lock(sweep_mu_);
     stop_sweeper_ = true;
@@ -24,19 +31,22 @@ SessionStore::~SessionStore() {
   if (sweeper_.joinable()) sweeper_.join();
 }
 
-SessionStore::Clock::time_point SessionStore::Now() const { return now_ ? now_() : Clock::now(); }
+MemorySessionStore::Clock::time_point MemorySessionStore::Now() const {
+  return now_ ? now_() : Clock::now();
+}
 
-bool SessionStore::Expired(const Entry& e, Clock::time_point now) const {
+bool MemorySessionStore::Expired(const Entry& e, Clock::time_point now) const {
   return now - e.last_access >= std::chrono::seconds(e.ttl_s);
 }
 
-SessionSnapshot SessionStore::SnapshotLocked(const std::string& id, const Entry& e,
-                                             Clock::time_point now) const {
+SessionSnapshot MemorySessionStore::SnapshotLocked(const std::string& id, const Entry& e,
+                                                   Clock::time_point now) const {
   SessionSnapshot s;
   s.id = id;
   s.label = e.label;
   s.geometry = e.geometry;
   s.maps = e.maps;
+  s.counts = e.counts;
   s.generation = e.generation;
   s.ttl_s = e.ttl_s;
   s.created_unix_ms = e.created_unix_ms;
@@ -44,16 +54,30 @@ SessionSnapshot SessionStore::SnapshotLocked(const std::string& id, const Entry&
   const auto left = (e.last_access + std::chrono::seconds(e.ttl_s)) - now;
   s.expires_unix_ms = UnixMs(std::chrono::system_clock::now()) +
                       std::chrono::duration_cast<std::chrono::milliseconds>(left).count();
-  s.writer = e.writer;
   return s;
 }
 
-void SessionStore::EraseLocked(std::map<std::string, Entry>::iterator it) {
+std::map<std::string, MemorySessionStore::Entry>::iterator MemorySessionStore::FindLiveLocked(
+    const std::string& id, Clock::time_point now, Status* why) {
+  auto it = sessions_.find(id);
+  if (it == sessions_.end()) {
+    *why = Status::NotFound("unknown session '" + id + "'");
+    return it;
+  }
+  if (Expired(it->second, now)) {
+    EraseLocked(it);
+    *why = Expiry(id);
+    return sessions_.end();
+  }
+  return it;
+}
+
+void MemorySessionStore::EraseLocked(std::map<std::string, Entry>::iterator it) {
   total_bytes_ -= it->second.bytes;
   sessions_.erase(it);
 }
 
-int SessionStore::SweepLocked(Clock::time_point now) {
+int MemorySessionStore::SweepLocked(Clock::time_point now) {
   int n = 0;
   for (auto it = sessions_.begin(); it != sessions_.end();) {
     if (Expired(it->second, now)) {
@@ -67,7 +91,7 @@ int SessionStore::SweepLocked(Clock::time_point now) {
   return n;
 }
 
-std::string SessionStore::NewIdLocked() {
+std::string MemorySessionStore::NewIdLocked() {
   // 128 bits from std::random_device (the OS entropy source on Linux), as 32 hex digits: ids are
   // capabilities, so they must not be guessable from other ids.
   for (;;) {
@@ -80,14 +104,13 @@ std::string SessionStore::NewIdLocked() {
   }
 }
 
-Result<SessionSnapshot> SessionStore::Create(std::string label, SessionGeometry geometry,
-                                             std::int64_t ttl_s) {
+Result<SessionSnapshot> MemorySessionStore::Create(std::string label, SessionGeometry geometry,
+                                                   std::int64_t ttl_s) {
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
-  if (int(sessions_.size()) >= limits_.max_sessions) SweepLocked(now);
-  if (int(sessions_.size()) >= limits_.max_sessions)
-    return Status::ResourceExhausted("session limit reached: " +
-                                     std::to_string(limits_.max_sessions) +
+  if (int(sessions_.size()) >= max_sessions_) SweepLocked(now);
+  if (int(sessions_.size()) >= max_sessions_)
+    return Status::ResourceExhausted("session limit reached: " + std::to_string(max_sessions_) +
                                      " sessions exist (server flag --max-sessions); delete one");
   const std::string id = NewIdLocked();
   Entry e;
@@ -102,22 +125,43 @@ Result<SessionSnapshot> SessionStore::Create(std::string label, SessionGeometry 
   return SnapshotLocked(id, it->second, now);
 }
 
-Result<SessionSnapshot> SessionStore::Get(const std::string& id) {
+Result<SessionSnapshot> MemorySessionStore::Get(const std::string& id) {
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
-  auto it = sessions_.find(id);
-  if (it == sessions_.end()) return Status::NotFound("unknown session '" + id + "'");
-  if (Expired(it->second, now)) {
-    EraseLocked(it);
-    return Status::NotFound("session '" + id + "' expired (idle longer than its TTL)");
-  }
+  Status why;
+  auto it = FindLiveLocked(id, now, &why);
+  if (it == sessions_.end()) return why;
   it->second.last_access = now;
   return SnapshotLocked(id, it->second, now);
 }
 
-Result<SessionSnapshot> SessionStore::Commit(const std::string& id,
-                                             std::uint64_t expected_generation,
-                                             std::shared_ptr<const MapSet> maps) {
+Result<std::shared_ptr<std::mutex>> MemorySessionStore::WriterOf(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Status why;
+  auto it = FindLiveLocked(id, Now(), &why);
+  if (it == sessions_.end()) return why;
+  return it->second.writer;
+}
+
+Result<SessionSnapshot> MemorySessionStore::Update(const std::string& id, const BuildFn& build) {
+  Result<std::shared_ptr<std::mutex>> writer = WriterOf(id);
+  if (!writer.ok()) return writer.status();
+  // Writers of one session take turns, so the generation cannot move between the read below and
+  // the commit, and `build` always sees the latest map set.
+  std::lock_guard<std::mutex> turn(**writer);
+  Result<SessionSnapshot> current = Get(id);
+  if (!current.ok()) return current.status();
+  Result<std::shared_ptr<const MapSet>> maps = build(*current);
+  if (!maps.ok()) return maps.status();
+  std::shared_ptr<const api::CellCounts> counts;
+  if (*maps) counts = std::make_shared<const api::CellCounts>(api::CountCells(**maps));
+  return Commit(id, current->generation, std::move(maps).value(), std::move(counts));
+}
+
+Result<SessionSnapshot> MemorySessionStore::Commit(const std::string& id,
+                                                   std::uint64_t expected_generation,
+                                                   std::shared_ptr<const MapSet> maps,
+                                                   std::shared_ptr<const api::CellCounts> counts) {
   const std::int64_t bytes = maps ? std::int64_t(maps->MemoryBytes()) : 0;
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
@@ -126,7 +170,7 @@ Result<SessionSnapshot> SessionStore::Commit(const std::string& id,
     return Status::NotFound("unknown session '" + id + "' (deleted or expired during the call)");
   if (Expired(it->second, now)) {
     EraseLocked(it);
-    return Status::NotFound("session '" + id + "' expired (idle longer than its TTL)");
+    return Expiry(id);
   }
   Entry& e = it->second;
   if (e.generation != expected_generation)
@@ -134,32 +178,32 @@ Result<SessionSnapshot> SessionStore::Commit(const std::string& id,
                                       std::to_string(expected_generation) + " -> " +
                                       std::to_string(e.generation) + "); retry");
   const std::int64_t new_total = total_bytes_ - e.bytes + bytes;
-  if (new_total > limits_.max_memory_bytes)
+  if (new_total > max_memory_bytes_)
     return Status::ResourceExhausted(
         "session memory limit: the new map set needs " + std::to_string(bytes) + " bytes, " +
-        std::to_string(total_bytes_ - e.bytes) + " of " +
-        std::to_string(limits_.max_memory_bytes) +
+        std::to_string(total_bytes_ - e.bytes) + " of " + std::to_string(max_memory_bytes_) +
         " bytes are held by other map sets (server flag --max-memory-bytes)");
   total_bytes_ = new_total;
   e.maps = std::move(maps);
+  e.counts = std::move(counts);
   e.bytes = bytes;
   e.generation += 1;
   e.last_access = now;
   return SnapshotLocked(id, e, now);
 }
 
-Status SessionStore::Delete(const std::string& id) {
+Status MemorySessionStore::Delete(const std::string& id) {
   std::lock_guard<std::mutex> lock(mu_);
   auto it = sessions_.find(id);
   if (it == sessions_.end()) return Status::NotFound("unknown session '" + id + "'");
   const bool expired = Expired(it->second, Now());
   EraseLocked(it);
-  if (expired) return Status::NotFound("session '" + id + "' expired (idle longer than its TTL)");
+  if (expired) return Expiry(id);
   return Status::Ok();
 }
 
-std::vector<SessionSnapshot> SessionStore::List(const std::string& after, int limit,
-                                                std::string* next) {
+std::vector<SessionSnapshot> MemorySessionStore::List(const std::string& after, int limit,
+                                                      std::string* next) {
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
   SweepLocked(now);
@@ -172,12 +216,12 @@ std::vector<SessionSnapshot> SessionStore::List(const std::string& after, int li
   return out;
 }
 
-int SessionStore::SweepExpired() {
+int MemorySessionStore::SweepExpired() {
   std::lock_guard<std::mutex> lock(mu_);
   return SweepLocked(Now());
 }
 
-void SessionStore::StartSweeper(std::chrono::milliseconds interval) {
+void MemorySessionStore::StartSweeper(std::chrono::milliseconds interval) {
   if (sweeper_.joinable()) return;
   sweeper_ = std::thread([this, interval] {
     std::unique_lock<std::mutex> lock(sweep_mu_);
@@ -189,12 +233,12 @@ void SessionStore::StartSweeper(std::chrono::milliseconds interval) {
   });
 }
 
-int SessionStore::session_count() const {
+int MemorySessionStore::session_count() const {
   std::lock_guard<std::mutex> lock(mu_);
   return int(sessions_.size());
 }
 
-std::int64_t SessionStore::memory_bytes() const {
+std::int64_t MemorySessionStore::memory_bytes() const {
   std::lock_guard<std::mutex> lock(mu_);
   return total_bytes_;
 }

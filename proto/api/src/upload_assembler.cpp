@@ -1,11 +1,11 @@
 // Streamed hypothesis upload: row chunks, text rows / bytes / sparse cells, an optional fixed layer.
-#include "upload_assembler.h"
+#include "rescueplan/api/upload_assembler.h"
 
 #include <cmath>
 
-#include "proto_convert.h"
+#include "rescueplan/api/convert.h"
 
-namespace rescueplan::server {
+namespace rescueplan::api {
 
 UploadAssembler::UploadAssembler(std::string session_id, SessionGeometry geometry,
                                  int max_hypotheses, std::int64_t max_bytes)
@@ -194,4 +194,40 @@ Status UploadAssembler::Finish() {
   return Status::Ok();
 }
 
-}  // namespace rescueplan::server
+Result<MapSet> BuildUploadedMapSet(UploadAssembler& upload, const SessionSnapshot& current,
+                                   const Limits& limits) {
+  const bool append = upload.mode() == pb::UPLOAD_MODE_APPEND;
+  MapSetInput in;
+  in.rows = current.geometry.rows;
+  in.cols = current.geometry.cols;
+  in.resolution = current.geometry.resolution;
+  in.origin_x = current.geometry.origin_x;
+  in.origin_y = current.geometry.origin_y;
+  in.normalise_weights = upload.normalise_weights();
+  int existing = 0;
+  if (append && current.maps) {
+    in.hypotheses = current.maps->hypotheses();  // Their grids already hold the old fixed layer.
+    existing = int(in.hypotheses.size());
+  }
+  const int total = existing + upload.hypothesis_count();
+  if (total > limits.max_hypotheses)
+    return Status::ResourceExhausted("the session would hold " + std::to_string(total) +
+                                     " hypotheses (" + std::to_string(existing) + " + " +
+                                     std::to_string(upload.hypothesis_count()) +
+                                     " uploaded), above the server's limit of " +
+                                     std::to_string(limits.max_hypotheses) +
+                                     " (--max-hypotheses); the session is unchanged");
+  for (Hypothesis& h : upload.hypotheses()) in.hypotheses.push_back(h);
+  if (upload.has_fixed_layer()) in.fixed_layer = upload.fixed_layer();
+  Result<MapSet> maps = MapSet::Create(std::move(in));
+  if (!maps.ok()) {
+    std::string msg = maps.status().message();
+    if (existing > 0)
+      msg += " (append mode: hypotheses 0.." + std::to_string(existing - 1) +
+             " are the session's, uploaded ones follow)";
+    return Status(maps.status().code(), msg + "; the session is unchanged");
+  }
+  return maps;
+}
+
+}  // namespace rescueplan::api

@@ -1,10 +1,10 @@
-// Conversions between rescueplan.v1 messages and core types, and the one status mapping.
-#include "proto_convert.h"
+// Conversions between rescueplan.v1 messages and core types (see convert.h).
+#include "rescueplan/api/convert.h"
 
 #include <cmath>
 #include <sstream>
 
-namespace rescueplan::server {
+namespace rescueplan::api {
 namespace {
 
 std::string Num(double v) {
@@ -64,45 +64,7 @@ Result<Cell> ResolveLocation(bool has_cell, const pb::Cell& cell, bool has_world
 
 }  // namespace
 
-const char* GrpcCodeName(grpc::StatusCode code) {
-  switch (code) {
-    case grpc::StatusCode::OK: return "OK";
-    case grpc::StatusCode::CANCELLED: return "CANCELLED";
-    case grpc::StatusCode::UNKNOWN: return "UNKNOWN";
-    case grpc::StatusCode::INVALID_ARGUMENT: return "INVALID_ARGUMENT";
-    case grpc::StatusCode::DEADLINE_EXCEEDED: return "DEADLINE_EXCEEDED";
-    case grpc::StatusCode::NOT_FOUND: return "NOT_FOUND";
-    case grpc::StatusCode::ALREADY_EXISTS: return "ALREADY_EXISTS";
-    case grpc::StatusCode::PERMISSION_DENIED: return "PERMISSION_DENIED";
-    case grpc::StatusCode::RESOURCE_EXHAUSTED: return "RESOURCE_EXHAUSTED";
-    case grpc::StatusCode::FAILED_PRECONDITION: return "FAILED_PRECONDITION";
-    case grpc::StatusCode::ABORTED: return "ABORTED";
-    case grpc::StatusCode::OUT_OF_RANGE: return "OUT_OF_RANGE";
-    case grpc::StatusCode::UNIMPLEMENTED: return "UNIMPLEMENTED";
-    case grpc::StatusCode::INTERNAL: return "INTERNAL";
-    case grpc::StatusCode::UNAVAILABLE: return "UNAVAILABLE";
-    case grpc::StatusCode::DATA_LOSS: return "DATA_LOSS";
-    case grpc::StatusCode::UNAUTHENTICATED: return "UNAUTHENTICATED";
-    default: return "UNKNOWN";
-  }
-}
-
-grpc::Status ToGrpcStatus(const Status& status) {
-  grpc::StatusCode code = grpc::StatusCode::UNKNOWN;
-  switch (status.code()) {
-    case StatusCode::kOk: return grpc::Status::OK;
-    case StatusCode::kInvalidArgument: code = grpc::StatusCode::INVALID_ARGUMENT; break;
-    case StatusCode::kFailedPrecondition: code = grpc::StatusCode::FAILED_PRECONDITION; break;
-    case StatusCode::kNotFound: code = grpc::StatusCode::NOT_FOUND; break;
-    case StatusCode::kResourceExhausted: code = grpc::StatusCode::RESOURCE_EXHAUSTED; break;
-    case StatusCode::kDeadlineExceeded: code = grpc::StatusCode::DEADLINE_EXCEEDED; break;
-    case StatusCode::kCancelled: code = grpc::StatusCode::CANCELLED; break;
-    case StatusCode::kInternal: code = grpc::StatusCode::INTERNAL; break;
-  }
-  return grpc::Status(code, status.message());
-}
-
-Status ToSessionGeometry(const pb::CreateSessionRequest& r, const ConvertLimits& limits,
+Status ToSessionGeometry(const pb::CreateSessionRequest& r, const Limits& limits,
                          SessionGeometry* g, std::int64_t* ttl_s) {
   if (r.rows() < 1) return Status::InvalidArgument("rows must be >= 1, got " + std::to_string(r.rows()));
   if (r.cols() < 1) return Status::InvalidArgument("cols must be >= 1, got " + std::to_string(r.cols()));
@@ -180,7 +142,7 @@ Result<Grid> ToGrid(const pb::CellLayer& layer, const SessionGeometry& g, const 
   return grid;
 }
 
-Result<PlanOptions> ToPlanOptions(const pb::PlanOptions& o, const ConvertLimits& limits) {
+Result<PlanOptions> ToPlanOptions(const pb::PlanOptions& o, const Limits& limits) {
   PlanOptions out;
   out.gamma = o.gamma() == 0 ? 1.0 : o.gamma();
   if (!std::isfinite(out.gamma) || out.gamma < 1)
@@ -222,7 +184,7 @@ Result<PlanOptions> ToPlanOptions(const pb::PlanOptions& o, const ConvertLimits&
   return out;
 }
 
-Status ToTimeBudget(std::uint32_t time_limit_ms, const ConvertLimits& limits, std::int64_t* budget_ms) {
+Status ToTimeBudget(std::uint32_t time_limit_ms, const Limits& limits, std::int64_t* budget_ms) {
   const std::int64_t ms = time_limit_ms == 0 ? limits.default_plan_ms : time_limit_ms;
   if (ms > limits.max_plan_ms)
     return Status::InvalidArgument("time_limit_ms " + std::to_string(ms) +
@@ -233,7 +195,7 @@ Status ToTimeBudget(std::uint32_t time_limit_ms, const ConvertLimits& limits, st
 }
 
 Result<PlanRequest> ToPlanRequest(const pb::PlanRequest& r, const MapSet& maps,
-                                  const ConvertLimits& limits) {
+                                  const Limits& limits) {
   PlanRequest out;
   Result<Cell> start = ResolveLocation(r.has_start(), r.start(), r.has_start_world(),
                                        r.start_world(), maps, "start");
@@ -340,7 +302,7 @@ Result<HypothesisPrior> ToPrior(const pb::GenerateHypothesesRequest& r, const Se
 }
 
 Result<GeneratorOptions> ToGeneratorOptions(const pb::GenerateHypothesesRequest& r,
-                                            const ConvertLimits& limits) {
+                                            const Limits& limits) {
   GeneratorOptions o;
   if (r.samples() != 0) o.samples = r.samples();
   if (r.clusters() != 0) o.clusters = r.clusters();
@@ -393,22 +355,17 @@ void FillSessionInfo(const SessionSnapshot& s, bool include_rows, pb::SessionInf
   if (!s.maps) return;
   const MapSet& maps = *s.maps;
   out->set_memory_bytes(std::int64_t(maps.MemoryBytes()));
-  std::int64_t fixed = 0, random = 0;
-  for (std::size_t i = 0; i < maps.cells(); ++i) {
-    if (maps.fixed().Blocked(int(i))) ++fixed;
-    else if (maps.IsRandomObstacle(int(i))) ++random;
-  }
-  out->set_fixed_cells(fixed);
-  out->set_random_cells(random);
+  const CellCounts* counts = s.counts.get();
+  out->set_fixed_cells(counts ? counts->fixed_cells : 0);
+  out->set_random_cells(counts ? counts->random_cells : 0);
   for (int i = 0; i < maps.size(); ++i) {
     const Hypothesis& h = maps.hypothesis(i);
     pb::HypothesisSummary* hs = out->add_hypotheses();
     hs->set_index(i);
     hs->set_name(h.name);
     hs->set_weight(h.weight);
-    std::int64_t blocked = 0;
-    for (std::uint8_t v : h.grid.data()) blocked += v != 0;
-    hs->set_blocked_cells(blocked);
+    if (counts && std::size_t(i) < counts->blocked_cells.size())
+      hs->set_blocked_cells(counts->blocked_cells[std::size_t(i)]);
     if (include_rows) {
       for (int r = 0; r < h.grid.rows(); ++r) {
         std::string row(std::size_t(h.grid.cols()), '.');
@@ -499,4 +456,4 @@ void FillPlanResponse(const PlanReport& report, const MapSet& maps, bool omit_pa
   out->set_seconds(report.seconds);
 }
 
-}  // namespace rescueplan::server
+}  // namespace rescueplan::api

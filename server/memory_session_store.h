@@ -1,0 +1,93 @@
+// MemorySessionStore: the SessionStore kept in this process's memory. Sessions expire after ttl
+// seconds without a call touching them: lazily on access and by a periodic sweep (StartSweeper).
+// The bytes of all map sets together are bounded (MapSet::MemoryBytes); so is the number of
+// sessions.
+//
+// Thread-safety: as SessionStore. One mutex guards the map; it is never held while a map set is
+// built, counted or planned on. Each session has its own writer mutex, held by Update around
+// `build`.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include "rescueplan/api/limits.h"
+#include "session_store.h"
+
+namespace rescueplan::server {
+
+class MemorySessionStore final : public SessionStore {
+ public:
+  using Clock = std::chrono::steady_clock;
+  // Enforces limits.max_sessions and limits.max_memory_bytes. `now` lets tests drive time; by
+  // default the steady clock.
+  explicit MemorySessionStore(const api::Limits& limits,
+                              std::function<Clock::time_point()> now = nullptr);
+  ~MemorySessionStore() override;  // Stops the sweeper.
+  MemorySessionStore(const MemorySessionStore&) = delete;
+  MemorySessionStore& operator=(const MemorySessionStore&) = delete;
+
+  Result<SessionSnapshot> Create(std::string label, SessionGeometry geometry,
+                                 std::int64_t ttl_s) override;
+  Result<SessionSnapshot> Get(const std::string& id) override;
+  Result<SessionSnapshot> Update(const std::string& id, const BuildFn& build) override;
+  Status Delete(const std::string& id) override;
+  std::vector<SessionSnapshot> List(const std::string& after, int limit,
+                                    std::string* next) override;
+  int SweepExpired() override;
+  int session_count() const override;
+  std::int64_t memory_bytes() const override;
+
+  // Starts a thread calling SweepExpired every `interval` until destruction.
+  void StartSweeper(std::chrono::milliseconds interval);
+
+ private:
+  struct Entry {
+    std::string label;
+    SessionGeometry geometry;
+    std::shared_ptr<const MapSet> maps;
+    std::shared_ptr<const api::CellCounts> counts;
+    std::int64_t bytes = 0;
+    std::uint64_t generation = 0;
+    std::int64_t ttl_s = 0;
+    std::int64_t created_unix_ms = 0;
+    Clock::time_point last_access;
+    std::shared_ptr<std::mutex> writer;  // Serialises Update calls on this session.
+  };
+
+  // The writer mutex of a live session (kNotFound otherwise).
+  Result<std::shared_ptr<std::mutex>> WriterOf(const std::string& id);
+  // Stores `maps` if the generation is still `expected_generation` (see Update).
+  Result<SessionSnapshot> Commit(const std::string& id, std::uint64_t expected_generation,
+                                 std::shared_ptr<const MapSet> maps,
+                                 std::shared_ptr<const api::CellCounts> counts);
+  Clock::time_point Now() const;
+  bool Expired(const Entry& e, Clock::time_point now) const;
+  SessionSnapshot SnapshotLocked(const std::string& id, const Entry& e, Clock::time_point now) const;
+  // Finds a live session (erasing it when expired); sessions_.end() when there is none, *why says.
+  std::map<std::string, Entry>::iterator FindLiveLocked(const std::string& id,
+                                                        Clock::time_point now, Status* why);
+  void EraseLocked(std::map<std::string, Entry>::iterator it);
+  int SweepLocked(Clock::time_point now);
+  std::string NewIdLocked();
+
+  const int max_sessions_;
+  const std::int64_t max_memory_bytes_;
+  std::function<Clock::time_point()> now_;
+  mutable std::mutex mu_;
+  std::map<std::string, Entry> sessions_;  // Ordered by id, for ListSessions paging.
+  std::int64_t total_bytes_ = 0;
+  std::random_device random_;  // Guarded by mu_ (not guaranteed thread-safe).
+
+  std::mutex sweep_mu_;
+  std::condition_variable sweep_cv_;
+  bool stop_sweeper_ = false;
+  std::thread sweeper_;
+};
+
+}  // namespace rescueplan::server

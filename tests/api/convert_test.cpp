@@ -1,0 +1,81 @@
+// Unit tests of rescueplan_api's conversions (no server, no gRPC calls): the status mapping,
+// plan options, cell layers.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "rescueplan/api/convert.h"
+#include "rescueplan/api/grpc_status.h"
+
+namespace rescueplan::api {
+namespace {
+
+using ::testing::HasSubstr;
+
+TEST(GrpcStatusTest, StatusMappingIsOneToOne) {
+  const std::pair<StatusCode, grpc::StatusCode> table[] = {
+      {StatusCode::kOk, grpc::StatusCode::OK},
+      {StatusCode::kInvalidArgument, grpc::StatusCode::INVALID_ARGUMENT},
+      {StatusCode::kFailedPrecondition, grpc::StatusCode::FAILED_PRECONDITION},
+      {StatusCode::kNotFound, grpc::StatusCode::NOT_FOUND},
+      {StatusCode::kResourceExhausted, grpc::StatusCode::RESOURCE_EXHAUSTED},
+      {StatusCode::kDeadlineExceeded, grpc::StatusCode::DEADLINE_EXCEEDED},
+      {StatusCode::kCancelled, grpc::StatusCode::CANCELLED},
+      {StatusCode::kInternal, grpc::StatusCode::INTERNAL},
+  };
+  for (const auto& [core, grpc_code] : table) {
+    grpc::Status st = ToGrpcStatus(Status(core, "why"));
+    EXPECT_EQ(st.error_code(), grpc_code) << StatusCodeName(core);
+    if (core != StatusCode::kOk) {
+      EXPECT_EQ(st.error_message(), "why");
+    }
+  }
+}
+
+TEST(ConvertTest, PlanOptionsDefaultsAndRejections) {
+  Limits limits;
+  pb::PlanOptions o;
+  Result<PlanOptions> d = ToPlanOptions(o, limits);
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(d->gamma, 1.0);
+  EXPECT_EQ(d->search.connectivity, Connectivity::kEight);
+  EXPECT_EQ(d->search.heuristic, Heuristic::kMoveModel);
+  EXPECT_EQ(d->repair, RepairRule::kLocal);
+  EXPECT_FALSE(d->search.allow_corner_cutting);
+  o.set_gamma(1.2);
+  o.set_connectivity(pb::CONNECTIVITY_FOUR);
+  o.set_heuristic(pb::HEURISTIC_EUCLIDEAN);
+  o.set_repair(pb::REPAIR_RULE_REPLAN);
+  o.set_allow_corner_cutting(true);
+  Result<PlanOptions> s = ToPlanOptions(o, limits);
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(s->gamma, 1.2);
+  EXPECT_EQ(s->search.connectivity, Connectivity::kFour);
+  EXPECT_EQ(s->search.heuristic, Heuristic::kEuclidean);
+  EXPECT_EQ(s->repair, RepairRule::kReplan);
+  EXPECT_TRUE(s->search.allow_corner_cutting);
+  o.set_exact_state_budget(limits.max_exact_states + 1);
+  EXPECT_THAT(ToPlanOptions(o, limits).status().message(), HasSubstr("exact_state_budget"));
+}
+
+TEST(ConvertTest, CellLayerEncodings) {
+  SessionGeometry g{2, 3};
+  pb::CellLayer rows;
+  rows.add_rows(".#.");
+  rows.add_rows("@..");
+  Result<Grid> a = ToGrid(rows, g, "fixed");
+  ASSERT_TRUE(a.ok());
+  EXPECT_TRUE(a->Blocked(0, 1));
+  EXPECT_TRUE(a->Blocked(1, 0));
+  EXPECT_FALSE(a->Blocked(1, 1));
+  pb::CellLayer both = rows;
+  both.set_cells(std::string(6, '\0'));
+  EXPECT_THAT(ToGrid(both, g, "fixed").status().message(), HasSubstr("not several"));
+  pb::CellLayer sparse;
+  auto* c = sparse.add_blocked_cells();
+  c->set_row(2);
+  EXPECT_THAT(ToGrid(sparse, g, "fixed").status().message(), HasSubstr("outside"));
+  EXPECT_TRUE(ToGrid(pb::CellLayer(), g, "fixed").ok());  // Empty: all free.
+}
+
+}  // namespace
+}  // namespace rescueplan::api
