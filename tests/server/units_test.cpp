@@ -150,6 +150,13 @@ TEST(ConfigTest, BadValuesAreRejectedNamingTheFlag) {
   ServerConfig e;
   e.limits.max_plan_ms = 10;
   EXPECT_THAT(ValidateConfig(e).message(), HasSubstr("--max-plan-ms"));
+  // A cell index is a 32-bit int: --max-cells cannot promise more cells than it addresses.
+  ServerConfig f;
+  f.limits.max_cells = api::kMaxAddressableCells + 1;
+  EXPECT_THAT(ValidateConfig(f).message(), HasSubstr("--max-cells"));
+  EXPECT_THAT(ValidateConfig(f).message(), HasSubstr("32-bit"));
+  f.limits.max_cells = api::kMaxAddressableCells;
+  EXPECT_TRUE(ValidateConfig(f).ok());
 }
 
 TEST(WorkerPoolTest, RunsEveryAcceptedJobAndRefusesWhenFull) {
