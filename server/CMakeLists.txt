@@ -10,6 +10,7 @@ find_package(Protobuf REQUIRED)
 
 add_library(rescueplan_server_lib STATIC
   config.cpp
+  memory_budget.cpp
   memory_session_store.cpp
   planner_service.cpp
   server.cpp

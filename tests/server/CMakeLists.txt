@@ -3,6 +3,7 @@
 set(RESCUEPLAN_SERVER_TESTS
   concurrency_test
   health_reflection_test
+  memory_budget_test
   service_test
   units_test
   upload_test)
