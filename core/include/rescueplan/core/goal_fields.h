@@ -1,0 +1,110 @@
+// Goal distance fields for fast replanning (issue 11; SPEC 7.1's d_i): exact per-cell distances
+// to one goal that are repaired in place when a few cells change, instead of recomputed.
+//
+// A field stores for every cell the numbers a (straight) and b (diagonal) of steps of a shortest
+// path to the goal, compared exactly as a + b sqrt(2) (SPEC 3; sqrt(2) is irrational, so the
+// minimal pair is unique), and the value a + b * kSqrt2 rounded once. Any correct algorithm
+// therefore yields the same bits, which is what makes "incremental == from scratch" exact.
+// Values agree with DistanceField's (which sums steps in path order) within 1e-9.
+//
+// BeliefFields keeps one such field per hypothesis on the belief's effective grids (each
+// hypothesis with the known overlay applied) and updates only the hypotheses whose effective
+// grid an observation changed, and only around the changed cells (docs/decisions.md, "Mission
+// loop", for the repair rule).
+//
+// Thread-safety: values; const access is safe from many threads, Update needs exclusive access.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "rescueplan/core/belief.h"
+#include "rescueplan/core/grid.h"
+#include "rescueplan/core/options.h"
+#include "rescueplan/core/status.h"
+#include "rescueplan/core/stop.h"
+
+namespace rescueplan {
+
+// Shortest-path step counts to the goal; `straight == kUnreachedSteps` means unreachable.
+struct StepCount {
+  std::uint32_t straight = 0;
+  std::uint32_t diagonal = 0;
+};
+inline constexpr std::uint32_t kUnreachedSteps = 0xffffffffu;
+
+class GoalField {
+ public:
+  GoalField() = default;
+
+  // Dijkstra from `goal` over the free cells of `grid` (moves are symmetric). A blocked goal
+  // gives a field that is +inf everywhere. kInvalidArgument when the goal is outside the grid;
+  // stop-check statuses (polled before and every kStopPollInterval settled cells).
+  static Result<GoalField> Compute(const Grid& grid, int goal, const SearchOptions& options,
+                                   const StopCheck& stop = NeverStop());
+
+  // Repairs the field for `grid`, the new grid, where `changed` lists every cell whose blocked
+  // value differs from the grid the field was computed or last updated for (extra cells are
+  // harmless; a missing one leaves the field wrong). The result equals Compute(grid, ...) bit for
+  // bit. kInvalidArgument when the grid size differs or a changed cell is outside; stop-check
+  // statuses leave the field invalid (recompute it).
+  Status Update(const Grid& grid, const std::vector<int>& changed,
+                const StopCheck& stop = NeverStop());
+
+  // Distance to the goal per cell, cell units, +inf where unreachable or blocked.
+  const std::vector<double>& distances() const { return dist_; }
+  const std::vector<StepCount>& steps() const { return steps_; }
+  int goal() const { return goal_; }
+  const SearchOptions& options() const { return options_; }
+  // Cells whose label the last Update rewrote (raised or lowered): the work it did.
+  std::size_t last_update_relabelled() const { return relabelled_; }
+
+ private:
+  int rows_ = 0, cols_ = 0, goal_ = 0;
+  SearchOptions options_;
+  std::vector<StepCount> steps_;
+  std::vector<double> dist_;
+  std::size_t relabelled_ = 0;
+
+  void Set(int cell, StepCount s);
+  Status RunFromScratch(const Grid& grid, const StopCheck& stop);
+};
+
+// Per-hypothesis fields on the belief's effective grids, for one goal and move model.
+class BeliefFields {
+ public:
+  BeliefFields() = default;
+
+  // Builds the effective grids and computes every field. kInvalidArgument for a goal outside the
+  // grid; stop-check statuses.
+  static Result<BeliefFields> Create(const Belief& belief, Cell goal, const SearchOptions& options,
+                                     const StopCheck& stop = NeverStop());
+
+  // Brings the grids and fields in step with `belief` after the Observe calls whose `changes`
+  // are given (in order; several calls' changes may be concatenated). Only hypotheses whose
+  // effective grid changed are repaired. kFailedPrecondition when `belief` is not the one these
+  // fields follow (other map set size or hypothesis count); after a stop-check status, rebuild.
+  Status Update(const Belief& belief, const std::vector<CellChange>& changes,
+                const StopCheck& stop = NeverStop());
+
+  int size() const { return int(fields_.size()); }
+  int goal() const { return goal_; }
+  const SearchOptions& options() const { return options_; }
+  // Effective grid of hypothesis i: its own grid with every known cell as observed.
+  const Grid& grid(int i) const { return grids_[i]; }
+  const GoalField& field(int i) const { return fields_[i]; }
+  // Hypotheses whose field the last Update repaired.
+  int last_update_hypotheses() const { return repaired_; }
+
+ private:
+  int goal_ = 0;
+  SearchOptions options_;
+  std::vector<Grid> grids_;
+  std::vector<GoalField> fields_;
+  int repaired_ = 0;
+};
+
+// The effective grid of hypothesis i under `belief` (its grid, known cells as observed).
+Grid EffectiveGrid(const Belief& belief, int i);
+
+}  // namespace rescueplan
