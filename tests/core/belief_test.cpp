@@ -171,8 +171,8 @@ TEST(BeliefArithmetic, LongMissionsDoNotUnderflow) {
 }
 
 TEST(BeliefArithmetic, NegligibleThresholdIsRelativeToTheBest) {
-  // h1 wrong on n cells that h0 has right: relative weight (0.1 / 0.9)^n. n = 12: 2.8e-12
-  // (kept), n = 13: 3.1e-13 (dropped), with equal priors.
+  // h1 wrong on n cells that h0 has right: relative weight (0.1 / 0.9)^n. n = 12: 3.5e-12
+  // (kept), n = 13: 3.9e-13 (dropped), with equal priors.
   for (int n : {12, 13}) {
     std::vector<std::string> g0 = {std::string(20, '.')}, g1 = g0;
     for (int c = 0; c < n; ++c) g1[0][c] = '#';
