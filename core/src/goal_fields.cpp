@@ -174,11 +174,23 @@ Status GoalField::Update(const Grid& grid, const std::vector<int>& changed, cons
   }
   // Phase 1: raise unsupported labels.
   std::vector<int> seeds, stack;
-  std::vector<std::uint8_t> queued(grid.size(), 0);
+  // Per-cell marks (0 unseen, 1 on the stack, 2 checked) in a scratch array reused on this
+  // thread; only the cells marked here are cleared again, so an update costs nothing per cell
+  // of the grid.
+  thread_local std::vector<std::uint8_t> queued;
+  thread_local std::vector<int> touched;
+  if (queued.size() < grid.size()) queued.assign(grid.size(), 0);
+  touched.clear();
+  struct Clear {
+    ~Clear() {
+      for (int v : touched) queued[v] = 0;
+    }
+  } clear_on_exit;
   for (int c : changed)
     ForNeighbourhood(rows_, cols_, c, [&](int v) {
       if (queued[v] == 0) {
         queued[v] = 1;
+        touched.push_back(v);
         seeds.push_back(v);
         stack.push_back(v);
       }
@@ -211,6 +223,7 @@ Status GoalField::Update(const Grid& grid, const std::vector<int>& changed, cons
       if (vr < 0 || vc < 0 || vr >= rows_ || vc >= cols_) continue;
       const int v = vr * cols_ + vc;
       if (queued[v] != 1 && Reached(steps_[v])) {
+        if (queued[v] == 0) touched.push_back(v);
         queued[v] = 1;
         stack.push_back(v);
       }

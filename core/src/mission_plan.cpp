@@ -313,9 +313,13 @@ Result<MissionPlan> PlanUnderBelief(const Belief& belief, Cell robot_cell, Cell 
   if (!std::isfinite(strategy.gamma) || strategy.gamma < 1)
     return Status::InvalidArgument("strategy.gamma must be finite and >= 1, got " +
                                    std::to_string(strategy.gamma));
-  if (fields != nullptr && (fields->goal() != goal_cell.row * belief.prior().cols() + goal_cell.col ||
-                            fields->size() != belief.prior().size()))
-    return Status::InvalidArgument("belief fields are for another goal or map set");
+  if (Status s = CheckEnds(belief, robot_cell, goal_cell); !s.ok()) return s;
+  if (fields != nullptr &&
+      (fields->goal() != goal_cell.row * belief.prior().cols() + goal_cell.col ||
+       fields->size() != belief.prior().size() ||
+       fields->options().connectivity != options.search.connectivity ||
+       fields->options().allow_corner_cutting != options.search.allow_corner_cutting))
+    return Status::InvalidArgument("belief fields are for another goal, map set or move model");
   Result<BeliefMapSet> bms = BuildBeliefMapSet(belief, robot_cell, goal_cell, options.search,
                                                fields, stop);
   if (!bms.ok()) return bms.status();

@@ -87,10 +87,12 @@ struct MissionPlan {
   std::string auto_pick;     // For kAuto: the chosen candidate's label.
 };
 
-// Plans from `robot` to `goal` under `belief`. `fields` (optional, updated by the caller) speed
-// up the exact strategy, auto and the reachability checks. Options are validated (ValidateOptions,
-// gamma); errors as BuildBeliefMapSet's, plus kInternal if no strategy finds a path although the
-// known world has one (a bug).
+// Plans from `robot` to `goal` under `belief`. `fields` (optional, kept in step with the belief
+// by the caller) speed up the exact strategy, auto, expected_length and the reachability checks;
+// without them each plan computes the used hypotheses' fields (N Dijkstras). Errors, in order:
+// bad options or strategy gamma (kInvalidArgument), BuildBeliefMapSet's request checks, fields for
+// another goal, map set or move model (kInvalidArgument), then BuildBeliefMapSet's other errors;
+// kInternal if no strategy finds a path although the known world has one (a bug).
 Result<MissionPlan> PlanUnderBelief(const Belief& belief, Cell robot, Cell goal,
                                     const MissionStrategy& strategy, const PlanOptions& options,
                                     const BeliefFields* fields = nullptr,
