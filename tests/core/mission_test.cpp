@@ -433,6 +433,56 @@ TEST(MissionProperty, EveryStrategyIsOptimalWhenTheOnlyHypothesisIsTheTruth) {
   EXPECT_EQ(checked, 10);
 }
 
+TEST(MissionProperty, PlansWithBeliefFieldsEqualPlansWithout) {
+  // What a server cache relies on: incrementally kept fields give the very same plans.
+  std::mt19937_64 rng(10);
+  int compared = 0;
+  for (int attempt = 0; attempt < 30 && compared < 12; ++attempt) {
+    Scenario s;
+    if (!MakeScenario(rng, 14 + int(rng() % 10), 14 + int(rng() % 10), &s)) continue;
+    Grid truth;
+    if (!DrawTruth(rng, s, attempt % 2 == 0, &truth)) continue;
+    Result<Belief> b = Belief::Create(s.maps, 0.1);
+    ASSERT_TRUE(b.ok());
+    Result<BeliefFields> f = BeliefFields::Create(*b, s.goal, SearchOptions());
+    ASSERT_TRUE(f.ok());
+    const int cols = truth.cols();
+    for (int round = 0; round < 4; ++round) {
+      // Observe around a random free cell of the truth and plan from there.
+      int cell = int(rng() % truth.size());
+      for (int k = 0; k < 50 && truth.Blocked(cell); ++k) cell = int(rng() % truth.size());
+      if (truth.Blocked(cell)) continue;
+      const Cell robot{cell / cols, cell % cols};
+      Result<ObserveResult> r = b->Observe(Sense(truth, robot, {3}));
+      ASSERT_TRUE(r.ok());
+      ASSERT_TRUE(f->Update(*b, r->changes).ok());
+      if (robot == s.goal) continue;
+      for (const MissionStrategy& strategy : AllStrategies()) {
+        Result<MissionPlan> with = PlanUnderBelief(*b, robot, s.goal, strategy, PlanOptions(), &*f);
+        Result<MissionPlan> without = PlanUnderBelief(*b, robot, s.goal, strategy, PlanOptions());
+        ASSERT_EQ(with.ok(), without.ok()) << with.status().ToString();
+        if (!with.ok()) {
+          EXPECT_EQ(with.status().code(), without.status().code());
+          continue;
+        }
+        EXPECT_EQ(with->path, without->path) << MissionStrategyLabel(strategy);
+        EXPECT_EQ(with->expected_length, without->expected_length);
+        EXPECT_EQ(with->planner, without->planner);
+      }
+    }
+    ++compared;
+  }
+  EXPECT_EQ(compared, 12);
+  // Fields for another goal are refused.
+  Scenario s;
+  ASSERT_TRUE(MakeScenario(rng, 10, 10, &s));
+  Result<Belief> b = Belief::Create(s.maps, 0.1);
+  Result<BeliefFields> f = BeliefFields::Create(*b, {0, 0}, SearchOptions());
+  ASSERT_TRUE(f.ok());
+  EXPECT_EQ(PlanUnderBelief(*b, s.start, s.goal, {}, PlanOptions(), &*f).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
 TEST(MissionProperty, SameInputSameMission) {
   std::mt19937_64 rng(9);
   Scenario s;
