@@ -24,7 +24,7 @@ Status CheckEps(double eps) {
   return Status::Ok();
 }
 
-// One observed (cell, value) pair, with where it came from for error messages.
+// One observed (cell index, value) pair.
 struct Observed {
   int index;
   std::int8_t value;
@@ -33,7 +33,8 @@ struct Observed {
 // `list` and `k` name the input entry, e.g. "free_cells[3]", built only on error.
 Status CheckInside(const MapSet& maps, Cell c, const char* list, std::size_t k) {
   if (c.row < 0 || c.col < 0 || c.row >= maps.rows() || c.col >= maps.cols())
-    return Status::InvalidArgument(std::string(list) + "[" + std::to_string(k) + "] cell " + CellText(c) + " is outside the " +
+    return Status::InvalidArgument(std::string(list) + "[" + std::to_string(k) + "] cell " +
+                                   CellText(c) + " is outside the " +
                                    std::to_string(maps.rows()) + " x " +
                                    std::to_string(maps.cols()) + " grid");
   return Status::Ok();
@@ -49,8 +50,7 @@ Status Collect(const MapSet& maps, const Observation& obs, std::vector<Observed>
   }
   for (std::size_t k = 0; k < obs.blocked_cells.size(); ++k) {
     const Cell c = obs.blocked_cells[k];
-    if (Status s = CheckInside(maps, c, "blocked_cells", k); !s.ok())
-      return s;
+    if (Status s = CheckInside(maps, c, "blocked_cells", k); !s.ok()) return s;
     out->push_back({c.row * cols + c.col, 1});
   }
   for (std::size_t p = 0; p < obs.patches.size(); ++p) {

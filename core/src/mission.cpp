@@ -70,7 +70,8 @@ Status ValidateMission(const MissionInput& in) {
                                    std::to_string(in.strategy.gamma));
   if (Status s = ValidateOptions(in.options); !s.ok()) return s;
   if (in.truth.Blocked(in.start.row, in.start.col))
-    return Status::FailedPrecondition("start " + CellText(in.start) + " is blocked in the true map");
+    return Status::FailedPrecondition("start " + CellText(in.start) +
+                                      " is blocked in the true map");
   if (in.truth.Blocked(in.goal.row, in.goal.col))
     return Status::FailedPrecondition("goal " + CellText(in.goal) + " is blocked in the true map");
   return Status::Ok();

@@ -139,7 +139,8 @@ Result<Path> CandidatePath(PlanContext& ctx, const MissionStrategy& s,
   const SearchOptions& so = ctx.options.search;
   switch (s.kind) {
     case MissionStrategyKind::kFreeSpace: {
-      Result<SearchResult> r = KnownWorldPath(ctx.belief, ctx.robot, ctx.goal, so, ctx.stop, nullptr);
+      Result<SearchResult> r =
+          KnownWorldPath(ctx.belief, ctx.robot, ctx.goal, so, ctx.stop, nullptr);
       if (!r.ok()) return r.status();
       return std::move(r->path);
     }
@@ -279,7 +280,8 @@ Result<BeliefMapSet> BuildBeliefMapSet(const Belief& belief, Cell robot_cell, Ce
     if (g.Blocked(robot)) {
       use = HypothesisUse::kRobotCellBlocked;
     } else if (fields != nullptr) {
-      if (!std::isfinite(fields->field(i).distances()[robot])) use = HypothesisUse::kGoalUnreachable;
+      if (!std::isfinite(fields->field(i).distances()[robot]))
+        use = HypothesisUse::kGoalUnreachable;
     } else {
       Result<SearchResult> r = astar.Search(g, robot, goal, options, stop);
       if (!r.ok() && r.status().code() != StatusCode::kNotFound) return r.status();
@@ -357,7 +359,8 @@ Result<MissionPlan> PlanUnderBelief(const Belief& belief, Cell robot_cell, Cell 
       plan.strategy_fallback = k > 0;
       plan.planner += MissionStrategyLabel(chain[k]);
     }
-    if (plan.path.empty()) return Status::Internal("no mission strategy found a path: " + last.message());
+    if (plan.path.empty())
+      return Status::Internal("no mission strategy found a path: " + last.message());
   }
   plan.length = PathLengthCells(plan.path, cols);
   if (Status s = EnsureFields(ctx, fields); !s.ok()) return s;
