@@ -1,18 +1,53 @@
-# The `rescueplan` command-line client. Everything but main.cpp goes into rescueplan_client_lib so
-# tests can call the subcommands and readers in-process. client/experiment/ holds the paper's
-# experiments (the `experiment` subcommand), built into the same library.
+# The `rescueplan` command-line client, in three libraries so each piece links only what it needs:
+# - rescueplan_client_io (io/): map files (MovingAI, ROS YAML + PGM, text rows), manifests, path
+#   files and cell arguments. Core and the manifest message only.
+# - rescueplan_experiment (experiment/): the paper's experiments (the `experiment` subcommand),
+#   in-process on the core; no gRPC.
+# - rescueplan_client_lib: the other subcommands, the backends (remote over gRPC; --local runs
+#   rescueplan_api's RPC bodies) and the reports. No server target is linked anywhere here.
+# main.cpp links all three explicitly.
 find_package(CLI11 CONFIG REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
-file(GLOB RESCUEPLAN_CLIENT_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/experiment/*.cpp)
-list(REMOVE_ITEM RESCUEPLAN_CLIENT_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-add_library(rescueplan_client_lib STATIC ${RESCUEPLAN_CLIENT_SOURCES})
+find_package(yaml-cpp REQUIRED)
+
+add_library(rescueplan_client_io STATIC
+  io/cell_args.cpp
+  io/manifest.cpp
+  io/map_formats.cpp
+  io/path_file.cpp)
+target_include_directories(rescueplan_client_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rescueplan_client_io PUBLIC rescueplan::core rescueplan::proto
+  PRIVATE yaml-cpp)
+
+add_library(rescueplan_experiment STATIC
+  experiment/evaluation.cpp
+  experiment/experiment_command.cpp
+  experiment/markdown.cpp
+  experiment/report.cpp
+  experiment/scenarios.cpp
+  experiment/suite.cpp
+  experiment/tables.cpp)
+target_include_directories(rescueplan_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rescueplan_experiment PUBLIC rescueplan_client_io rescueplan::core
+  CLI11::CLI11)
+
+add_library(rescueplan_client_lib STATIC
+  backend.cpp
+  cli.cpp
+  common.cpp
+  evaluate_command.cpp
+  health_command.cpp
+  plan_command.cpp
+  plan_options.cpp
+  render_command.cpp
+  render_svg.cpp
+  report.cpp
+  scen_command.cpp
+  table.cpp
+  upload_command.cpp)
 target_include_directories(rescueplan_client_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# --local runs the server's own RPC bodies from rescueplan_api (proto/api), so a local report is
-# exactly what the server would send. No server target is linked.
-target_link_libraries(rescueplan_client_lib PUBLIC rescueplan::api rescueplan::core
-  rescueplan::proto gRPC::grpc++ CLI11::CLI11)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-  add_executable(rescueplan main.cpp)
-  target_link_libraries(rescueplan PRIVATE rescueplan_client_lib)
-endif()
+target_link_libraries(rescueplan_client_lib PUBLIC rescueplan::api rescueplan_client_io
+  rescueplan::core rescueplan::proto gRPC::grpc++ CLI11::CLI11)
+
+add_executable(rescueplan main.cpp)
+target_link_libraries(rescueplan PRIVATE rescueplan_client_lib rescueplan_experiment)

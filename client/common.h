@@ -13,7 +13,8 @@
 #include <CLI/CLI.hpp>
 #include <grpcpp/grpcpp.h>
 
-#include "manifest.h"
+#include "io/cell_args.h"
+#include "io/manifest.h"
 #include "rescueplan/core/grid.h"
 #include "rescueplan/core/map_set.h"
 #include "rescueplan/core/status.h"
@@ -50,10 +51,7 @@ std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address);
 // Sets the call deadline `seconds` from now (no deadline when seconds <= 0).
 void SetTimeout(grpc::ClientContext* context, double seconds);
 
-// "44,4" or "44 4" -> Cell (row, col); kInvalidArgument naming `what` otherwise.
-Result<Cell> ParseCellArg(const std::string& text, const std::string& what);
-// "12.5,3" -> (x, y) in metres.
-Result<std::pair<double, double>> ParsePointArg(const std::string& text, const std::string& what);
+// ParseCellArg, ParsePointArg: io/cell_args.h.
 
 // Options naming the hypotheses to load: a manifest, or repeated --map FILE --weight W.
 struct MapSourceOptions {

@@ -2,7 +2,7 @@
 #include <iostream>
 
 #include "commands.h"
-#include "path_file.h"
+#include "io/path_file.h"
 #include "plan_options.h"
 #include "report.h"
 

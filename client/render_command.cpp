@@ -5,7 +5,7 @@
 #include <iostream>
 
 #include "commands.h"
-#include "map_formats.h"
+#include "io/map_formats.h"
 #include "plan_options.h"
 #include "render_svg.h"
 

@@ -6,8 +6,8 @@
 //   rescueplan experiment suite --count 1000 --seed 2025 [--threads 2]
 //   rescueplan experiment report --scenarios scenarios --out docs/experiments.md
 //
-// Each prints Markdown (or writes --out) and returns normally (exit code 0); on failure it prints
-// one line to stderr ("rescueplan experiment paper: NOT_FOUND: ...") and exits with code 1.
+// Each prints Markdown (or writes --out) and stores exit code 0 in *exit_code; on failure it
+// prints one line to stderr ("rescueplan experiment paper: NOT_FOUND: ...") and stores 1.
 // Thread-safety: registration happens once, before parsing.
 #pragma once
 
@@ -15,6 +15,6 @@
 
 namespace rescueplan::client {
 
-void AddExperimentCommand(CLI::App& app);
+void AddExperimentCommand(CLI::App& app, int* exit_code);
 
 }  // namespace rescueplan::client

@@ -23,8 +23,8 @@
 #include <filesystem>
 #include <numeric>
 
-#include "manifest.h"
-#include "map_formats.h"
+#include "io/manifest.h"
+#include "io/map_formats.h"
 #include "rescueplan/v1/manifest.pb.h"
 
 namespace rescueplan::client::experiment {

@@ -8,7 +8,7 @@
 
 #include "experiment/evaluation.h"
 #include "experiment/markdown.h"
-#include "map_formats.h"
+#include "io/map_formats.h"
 
 namespace rescueplan::client::experiment {
 namespace {

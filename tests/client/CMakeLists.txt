@@ -1,11 +1,13 @@
-# Client tests: one GoogleTest executable per *_test.cpp. Reader tests call rescueplan_client_lib
+# Client tests: one GoogleTest executable per file. Reader tests call rescueplan_client_io
 # in-process; the CLI tests run the built `rescueplan` binary as a subprocess, against a real
 # `rescueplan-server` started on 127.0.0.1:0 (--port-file) and in --local mode.
-file(GLOB RESCUEPLAN_CLIENT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-foreach(src ${RESCUEPLAN_CLIENT_TESTS})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(client_${name} ${src})
-  target_link_libraries(client_${name} PRIVATE rescueplan_client_lib GTest::gtest_main)
+set(RESCUEPLAN_CLIENT_TESTS
+  cli_test
+  manifest_test
+  map_formats_test)
+foreach(name ${RESCUEPLAN_CLIENT_TESTS})
+  add_executable(client_${name} ${name}.cpp)
+  target_link_libraries(client_${name} PRIVATE rescueplan_client_lib GTest::gmock GTest::gtest_main)
   target_compile_definitions(client_${name} PRIVATE
     RESCUEPLAN_TEST_DATA="${RESCUEPLAN_TEST_DATA}"
     RESCUEPLAN_CLIENT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"

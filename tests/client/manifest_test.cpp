@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "cli_runner.h"
-#include "manifest.h"
-#include "map_formats.h"
+#include "io/manifest.h"
+#include "io/map_formats.h"
 
 namespace rescueplan::client {
 namespace {

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "cli_runner.h"
-#include "map_formats.h"
+#include "io/map_formats.h"
 
 namespace rescueplan::client {
 namespace {

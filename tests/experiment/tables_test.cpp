@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "experiment/evaluation.h"
@@ -159,15 +160,17 @@ INSTANTIATE_TEST_SUITE_P(BothRules, TablesTest,
 
 TEST(ExperimentCommand, PaperWritesEveryTable) {
   const std::string out = testing::TempDir() + "/rescueplan_paper_" + std::to_string(getpid()) + ".md";
+  int code = -1;
   {
     CLI::App app("test");
-    rescueplan::client::AddExperimentCommand(app);
+    rescueplan::client::AddExperimentCommand(app, &code);
     const std::string scen = exptest::SourceDir() + "/scenarios";
     std::vector<std::string> args = {"experiment", "paper", "--scenarios", scen, "--repair",
                                      "local", "--out", out};
     std::reverse(args.begin(), args.end());
     app.parse(args);
   }
+  EXPECT_EQ(code, 0);
   std::ifstream in(out);
   std::stringstream ss;
   ss << in.rdbuf();
@@ -180,18 +183,19 @@ TEST(ExperimentCommand, PaperWritesEveryTable) {
 
 }
 
-TEST(ExperimentCommandDeathTest, MissingScenariosExitWithOneLine) {
-  GTEST_FLAG_SET(death_test_style, "threadsafe");
-  auto run = []() {
-    CLI::App app("test");
-    rescueplan::client::AddExperimentCommand(app);
-    std::vector<std::string> bad = {"experiment", "paper", "--scenarios", "/nonexistent/scenarios"};
-    std::reverse(bad.begin(), bad.end());
-    app.parse(bad);
-    std::exit(0);
-  };
-  EXPECT_EXIT(run(), testing::ExitedWithCode(1),
-              "rescueplan experiment paper: .*/nonexistent/scenarios/base/manifest.json");
+TEST(ExperimentCommand, MissingScenariosFailWithOneLineAndExitCodeOne) {
+  CLI::App app("test");
+  int code = -1;
+  rescueplan::client::AddExperimentCommand(app, &code);
+  std::vector<std::string> bad = {"experiment", "paper", "--scenarios", "/nonexistent/scenarios"};
+  std::reverse(bad.begin(), bad.end());
+  testing::internal::CaptureStderr();
+  app.parse(bad);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(code, 1);
+  EXPECT_THAT(err, testing::ContainsRegex(
+                       "rescueplan experiment paper: .*/nonexistent/scenarios/base/manifest.json"));
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 // ROS map_server YAML + PGM and plain text rows (see map_formats.h for the semantics).
-#include "map_formats.h"
+#include "io/map_formats.h"
 
 #include <cctype>
 #include <cerrno>

@@ -1,12 +1,12 @@
 // Manifest JSON <-> proto, and the map files it names -> core MapSetInput.
-#include "manifest.h"
+#include "io/manifest.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include <google/protobuf/util/json_util.h>
 
-#include "map_formats.h"
+#include "io/map_formats.h"
 
 namespace rescueplan::client {
 namespace {

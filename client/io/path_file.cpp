@@ -1,12 +1,12 @@
 // Path files for evaluate (see path_file.h).
-#include "path_file.h"
+#include "io/path_file.h"
 
 #include <google/protobuf/util/json_util.h>
 
 #include <sstream>
 
-#include "common.h"
-#include "map_formats.h"
+#include "io/cell_args.h"
+#include "io/map_formats.h"
 #include "rescueplan/v1/planner.pb.h"
 
 namespace rescueplan::client {
