@@ -1,5 +1,8 @@
 #include "rescueplan/core/status.h"
 
+#include <cstdio>
+#include <cstdlib>
+
 namespace rescueplan {
 
 const char* StatusCodeName(StatusCode code) {
@@ -20,5 +23,20 @@ std::string Status::ToString() const {
   if (ok()) return "OK";
   return std::string(StatusCodeName(code_)) + ": " + message_;
 }
+
+namespace internal {
+
+void DieOnResultWithoutValue(const Status& status) {
+  std::fprintf(stderr, "rescueplan: Result::value() called on an error: %s\n",
+               status.ToString().c_str());
+  std::fflush(stderr);
+  std::abort();
+}
+
+Status OkStatusWithoutValue() {
+  return Status::Internal("a Result was built from an OK status, which carries no value");
+}
+
+}  // namespace internal
 
 }  // namespace rescueplan

@@ -3,6 +3,11 @@
 // whose message names the bad field, hypothesis or cell. The service maps codes to gRPC status
 // codes in exactly one place (server/proto_convert).
 //
+// Both are [[nodiscard]]: a dropped Status is a dropped error. Reading the value of a Result
+// that holds an error is a bug; it prints the status to stderr and aborts in every build type
+// (never undefined behaviour), and a Result built from an OK Status (no value) holds an
+// kInternal error instead of pretending to succeed.
+//
 // Thread-safety: plain values; safe to copy between threads.
 #pragma once
 
@@ -28,7 +33,7 @@ enum class StatusCode {
 // Short upper-case name of a code, e.g. "INVALID_ARGUMENT".
 const char* StatusCodeName(StatusCode code);
 
-class Status {
+class [[nodiscard]] Status {
  public:
   Status() = default;  // OK.
   Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}
@@ -53,24 +58,43 @@ class Status {
   std::string message_;
 };
 
+namespace internal {
+// Prints "Result::value() called on an error: <status>" to stderr and aborts.
+[[noreturn]] void DieOnResultWithoutValue(const Status& status);
+// The status a Result holds when it was built from an OK Status, which carries no value.
+Status OkStatusWithoutValue();
+}  // namespace internal
+
 // A value or a non-OK status.
 template <typename T>
-class Result {
+class [[nodiscard]] Result {
  public:
   Result(T value) : value_(std::move(value)) {}                 // NOLINT: implicit on purpose
-  Result(Status status) : status_(std::move(status)) {}         // NOLINT: implicit on purpose
+  // An OK `status` is a caller's bug (there is no value): the Result then holds kInternal.
+  Result(Status status)                                         // NOLINT: implicit on purpose
+      : status_(status.ok() ? internal::OkStatusWithoutValue() : std::move(status)) {}
 
-  bool ok() const { return status_.ok(); }
+  bool ok() const { return value_.has_value(); }
   const Status& status() const { return status_; }
-  T& value() & { return *value_; }
-  const T& value() const& { return *value_; }
-  T&& value() && { return std::move(*value_); }
-  T* operator->() { return &*value_; }
-  const T* operator->() const { return &*value_; }
-  T& operator*() & { return *value_; }
-  const T& operator*() const& { return *value_; }
+  T& value() & { return Checked(); }
+  const T& value() const& { return Checked(); }
+  T&& value() && { return std::move(Checked()); }
+  T* operator->() { return &Checked(); }
+  const T* operator->() const { return &Checked(); }
+  T& operator*() & { return Checked(); }
+  const T& operator*() const& { return Checked(); }
+  T&& operator*() && { return std::move(Checked()); }
 
  private:
+  T& Checked() {
+    if (!value_.has_value()) internal::DieOnResultWithoutValue(status_);
+    return *value_;
+  }
+  const T& Checked() const {
+    if (!value_.has_value()) internal::DieOnResultWithoutValue(status_);
+    return *value_;
+  }
+
   Status status_;
   std::optional<T> value_;
 };
