@@ -1,9 +1,44 @@
 #include "rescueplan/core/grid.h"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 
 namespace rescueplan {
+
+namespace {
+
+// Why rows x cols is not a valid grid size, or empty when it is.
+std::string GridSizeProblem(std::int64_t rows, std::int64_t cols) {
+  if (rows < 0 || cols < 0)
+    return "grid of " + std::to_string(rows) + " x " + std::to_string(cols) +
+           " cells: rows and cols must be >= 0";
+  if (rows * cols > kMaxAddressableCells)
+    return "grid of " + std::to_string(rows) + " x " + std::to_string(cols) + " = " +
+           std::to_string(rows * cols) + " cells has more cells than a 32-bit cell index can " +
+           "address (" + std::to_string(kMaxAddressableCells) + ")";
+  return "";
+}
+
+}  // namespace
+
+std::size_t Grid::CheckedCells(int rows, int cols) {
+  const std::string problem = GridSizeProblem(rows, cols);
+  if (!problem.empty()) {
+    std::fprintf(stderr, "rescueplan: Grid constructed with a bad size: %s\n", problem.c_str());
+    std::fflush(stderr);
+    std::abort();
+  }
+  return std::size_t(rows) * std::size_t(cols);
+}
+
+Result<Grid> Grid::Create(int rows, int cols) {
+  const std::string problem = GridSizeProblem(rows, cols);
+  if (problem.empty()) return Grid(rows, cols);
+  if (rows < 0 || cols < 0) return Status::InvalidArgument(problem);
+  return Status::ResourceExhausted(problem);
+}
 
 std::string Grid::ToText() const {
   std::string out;

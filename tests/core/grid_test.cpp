@@ -1,9 +1,10 @@
-// Grid: text round trip and its errors, the move rule (Grid::MoveLegal), PathLengthCells and
-// PathLegal on hand-made paths.
+// Grid: text round trip and its errors, the size limit of Grid::Create and the constructor, the
+// move rule (Grid::MoveLegal, CornerRulePasses), PathLengthCells and PathLegal on hand-made paths.
 #include "rescueplan/core/grid.h"
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,45 @@ TEST(GridTest, MoveLegalFollowsTheCornerRule) {
   EXPECT_FALSE(g->MoveLegal(0, 0, 0, -1, true));
   // The source cell is not checked: from the blocked centre every straight move is legal.
   EXPECT_TRUE(g->MoveLegal(1, 1, -1, 0, false));
+}
+
+TEST(GridTest, CreateRefusesGridsACellIndexCannotAddress) {
+  Result<Grid> ok = Grid::Create(3, 4);
+  ASSERT_TRUE(ok.ok()) << ok.status().ToString();
+  EXPECT_EQ(ok->size(), 12u);
+  EXPECT_EQ(Grid::Create(0, 0)->size(), 0u);
+  // 2^31 cells is exactly what a 32-bit index (0 .. 2^31 - 1) addresses; one row more is not.
+  static_assert(kMaxAddressableCells == std::int64_t(1) << 31);
+  Result<Grid> big = Grid::Create(65536, 32769);
+  ASSERT_FALSE(big.ok());
+  EXPECT_EQ(big.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(big.status().message().find("65536 x 32769"), std::string::npos)
+      << big.status().ToString();
+  EXPECT_NE(big.status().message().find("32-bit cell index"), std::string::npos);
+  Result<Grid> negative = Grid::Create(-1, 5);
+  ASSERT_FALSE(negative.ok());
+  EXPECT_EQ(negative.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(negative.status().message().find(">= 0"), std::string::npos);
+}
+
+TEST(GridDeathTest, ConstructorAbortsOnASizeTooLarge) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  // Checked before any allocation, so the death test allocates nothing large.
+  EXPECT_DEATH(Grid(65536, 65536), "more cells than a 32-bit cell index can address");
+  EXPECT_DEATH(Grid(-2, 3), "rows and cols must be >= 0");
+}
+
+TEST(GridTest, CornerRulePassesOnBoolsAndMasks) {
+  // One world: without corner cutting both side cells must be free; with it, inside is enough.
+  EXPECT_TRUE(CornerRulePasses(true, true, true, false));
+  EXPECT_FALSE(CornerRulePasses(true, false, true, false));
+  EXPECT_FALSE(CornerRulePasses(true, true, false, false));
+  EXPECT_TRUE(CornerRulePasses(true, false, false, true));
+  EXPECT_FALSE(CornerRulePasses(false, false, false, true));  // at the border: target outside
+  // Per-hypothesis masks (bit i = hypothesis i): where both side cells are free, or all.
+  const std::uint64_t all = 0b1111, row_free = 0b1010, col_free = 0b1100;
+  EXPECT_EQ(CornerRulePasses(all, row_free, col_free, false), 0b1000u);
+  EXPECT_EQ(CornerRulePasses(all, row_free, col_free, true), all);
 }
 
 TEST(GridTest, HeuristicsByHand) {

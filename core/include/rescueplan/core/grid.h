@@ -1,6 +1,6 @@
-// Grid geometry: cells, the move model, heuristics and the Grid occupancy raster.
-// A cell is (row, col), 0-based, row 0 at the top, col 0 at the left (SPEC 2). Cells are
-// addressed by their row-major index `row * cols + col` everywhere inside the core.
+// Grid geometry: cells, the move model and its corner rule, heuristics and the Grid occupancy
+// raster. A cell is (row, col), 0-based, row 0 at the top, col 0 at the left (SPEC 2). Cells are
+// addressed by their row-major index `row * cols + col` (a CellIndex) everywhere inside the core.
 // All search lengths inside the core are in cell units (a straight step costs 1); reports
 // multiply by the map set's resolution to give metres.
 //
@@ -9,12 +9,20 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "rescueplan/core/options.h"
+#include "rescueplan/core/status.h"
 
 namespace rescueplan {
+
+// A row-major cell index, row * cols + col. 32 bits, so a Grid holds at most
+// kMaxAddressableCells cells (MapSet's kMaxGridCells is a smaller, memory-based limit).
+using CellIndex = std::int32_t;
+inline constexpr std::int64_t kMaxAddressableCells =
+    std::int64_t(std::numeric_limits<CellIndex>::max()) + 1;
 
 struct Cell {
   int row = 0;
@@ -48,6 +56,20 @@ inline double MoveDistance(int dr, int dc, Connectivity c) {
   return (hi - lo) + kSqrt2 * lo;
 }
 
+// SPEC 3's corner rule, the one definition every search and check uses: a diagonal move from
+// (r, c) by (dr, dc) into a free target is legal when corner cutting is allowed, and otherwise
+// only when both side cells (r + dr, c) and (r, c + dc) are free. This returns where the side
+// cells let the move pass. `Bits` is bool for one world, or a per-hypothesis mask (bit i =
+// hypothesis i) for the multi-map searches, which so get every hypothesis at once.
+// `sides_inside`: where the side cells (and hence the target) are inside the grid; the
+// `*_free` arguments: where each side cell is inside and free. Both a side cell's freedom and
+// the target's own state are the caller's to test (the searches have them at hand already).
+template <typename Bits>
+constexpr Bits CornerRulePasses(Bits sides_inside, Bits side_row_free, Bits side_col_free,
+                                bool allow_corner_cutting) {
+  return allow_corner_cutting ? sides_inside : Bits(side_row_free & side_col_free);
+}
+
 // h(n) for the chosen heuristic, in cell units.
 inline double HeuristicDistance(int dr, int dc, const SearchOptions& o) {
   if (o.heuristic == Heuristic::kEuclidean) return std::sqrt(double(dr) * dr + double(dc) * dc);
@@ -58,33 +80,39 @@ inline double HeuristicDistance(int dr, int dc, const SearchOptions& o) {
 class Grid {
  public:
   Grid() = default;
-  Grid(int rows, int cols) : rows_(rows), cols_(cols), blocked_(std::size_t(rows) * cols, 0) {}
+  // A free rows x cols grid. Precondition: rows, cols >= 0 and rows * cols <=
+  // kMaxAddressableCells; a violation prints the sizes and aborts (in every build). Sizes from
+  // outside the program go through Create instead.
+  Grid(int rows, int cols) : rows_(rows), cols_(cols), blocked_(CheckedCells(rows, cols), 0) {}
+  // The same, as a Result: kInvalidArgument for a negative side, kResourceExhausted for more
+  // cells than a CellIndex can address.
+  static Result<Grid> Create(int rows, int cols);
 
   int rows() const { return rows_; }
   int cols() const { return cols_; }
   std::size_t size() const { return blocked_.size(); }
   bool Inside(int r, int c) const { return r >= 0 && c >= 0 && r < rows_ && c < cols_; }
   bool Inside(Cell c) const { return Inside(c.row, c.col); }
-  int Index(int r, int c) const { return r * cols_ + c; }
-  int Index(Cell c) const { return Index(c.row, c.col); }
-  Cell CellOf(int index) const { return {index / cols_, index % cols_}; }
+  CellIndex Index(int r, int c) const { return r * cols_ + c; }
+  CellIndex Index(Cell c) const { return Index(c.row, c.col); }
+  Cell CellOf(CellIndex index) const { return {index / cols_, index % cols_}; }
 
-  bool Blocked(int index) const { return blocked_[index] != 0; }
+  bool Blocked(CellIndex index) const { return blocked_[index] != 0; }
   bool Blocked(int r, int c) const { return blocked_[Index(r, c)] != 0; }
   void SetBlocked(int r, int c, bool b) { blocked_[Index(r, c)] = b ? 1 : 0; }
-  void SetBlocked(int index, bool b) { blocked_[index] = b ? 1 : 0; }
+  void SetBlocked(CellIndex index, bool b) { blocked_[index] = b ? 1 : 0; }
   const std::vector<std::uint8_t>& data() const { return blocked_; }
   std::vector<std::uint8_t>& data() { return blocked_; }
 
-  // Whether the move from cell `from` by offset (dr, dc) is legal here: the target is inside and
-  // free and, for a diagonal without corner cutting, both side cells are free. `from` itself is
-  // not checked (the fused path may stand on a random obstacle of this world).
+  // Whether the move from cell `from` (inside) by offset (dr, dc) is legal here: the target is
+  // inside and free and, for a diagonal, CornerRulePasses. `from` itself is not checked
+  // for being free (the fused path may stand on a random obstacle of this world).
   bool MoveLegal(int from_r, int from_c, int dr, int dc, bool allow_corner_cutting) const {
     const int r = from_r + dr, c = from_c + dc;
     if (!Inside(r, c) || Blocked(r, c)) return false;
-    if (dr != 0 && dc != 0 && !allow_corner_cutting)
-      return !Blocked(from_r + dr, from_c) && !Blocked(from_r, from_c + dc);
-    return true;
+    if (dr == 0 || dc == 0) return true;
+    return CornerRulePasses(true, !Blocked(from_r + dr, from_c), !Blocked(from_r, from_c + dc),
+                            allow_corner_cutting);
   }
 
   // Text rows, '#' blocked and '.' free, one line per row (for tests and messages).
@@ -93,13 +121,16 @@ class Grid {
   static Result<Grid> FromText(const std::vector<std::string>& rows);
 
  private:
+  // rows * cols, or a printed message and abort when the constructor's precondition fails.
+  static std::size_t CheckedCells(int rows, int cols);
+
   int rows_ = 0;
   int cols_ = 0;
   std::vector<std::uint8_t> blocked_;
 };
 
 // A path: the sequence of cell indices c_0 .. c_k. It may visit a cell twice (SPEC 5).
-using Path = std::vector<int>;
+using Path = std::vector<CellIndex>;
 
 // L(P) in cell units: the sum of step lengths (1 or sqrt(2)). Multiply by resolution for metres.
 double PathLengthCells(const Path& path, int cols);

@@ -45,13 +45,14 @@ namespace rescueplan {
 
 struct UncertainObstacle {
   std::string name;          // Optional, e.g. "rubble-3".
-  std::vector<int> cells;    // Row-major cell indices covered by the obstacle.
+  std::vector<CellIndex> cells;  // Row-major cell indices covered by the obstacle.
   double probability = 0.5;  // Chance the obstacle is present, in [0, 1].
 };
 
 // A rectangle of cells [row0, row0 + height) x [col0, col0 + width) as an obstacle's cell list,
 // row-major, clipped to the rows x cols grid (empty when nothing is inside or a side is <= 0).
-std::vector<int> RectangleCells(int rows, int cols, int row0, int col0, int height, int width);
+std::vector<CellIndex> RectangleCells(int rows, int cols, int row0, int col0, int height,
+                                      int width);
 
 struct HypothesisPrior {
   int rows = 0, cols = 0;

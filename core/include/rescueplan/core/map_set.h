@@ -75,7 +75,9 @@ class MapSet {
   const std::vector<std::uint64_t>& blocked_mask() const { return mask_; }
   // Mask with the low N bits set.
   std::uint64_t all_mask() const { return all_mask_; }
-  bool IsRandomObstacle(int index) const { return mask_[index] != 0 && mask_[index] != all_mask_; }
+  bool IsRandomObstacle(CellIndex index) const {
+    return mask_[index] != 0 && mask_[index] != all_mask_;
+  }
 
   // Bytes held by this map set (for session memory accounting).
   std::size_t MemoryBytes() const;
