@@ -6,6 +6,8 @@
 #include <limits>
 #include <string>
 
+#include "search_heap.h"
+
 namespace rescueplan {
 
 namespace {
@@ -24,81 +26,8 @@ inline double H(int dr, int dc) {
 // An empty StopCheck means "never stop"; binding to this avoids copying a std::function.
 const StopCheck kNeverStop = [] { return Status::Ok(); };
 
-// A*'s open list is a 4-ary heap. The order is OpenList::Before's (f, then smaller h, then lower
-// index), written without short-circuit operators so the compiler emits flag arithmetic instead
-// of branches: the child comparisons in a sift are unpredictable, and a mispredict costs more
-// than the compares. Four children per node: half the depth of a binary heap, and the four 24-byte children of a
-// node span two cache lines. Measured on the MovingAI maps against 2: 0-10 % faster.
-constexpr std::size_t kArity = 4;
-
-// Keys are the bit patterns of non-negative doubles (costs, never NaN, never -0): as unsigned
-// integers they order exactly as the doubles do, and integer compares are cheaper (no parity
-// test for NaN) and combine into one 128-bit compare. Measured 10-20 % faster on the heap.
-inline std::uint64_t Key(double v) { return std::bit_cast<std::uint64_t>(v); }
-
-template <typename E>
-inline bool Less(const E& a, const E& b) {
-  __extension__ typedef unsigned __int128 U;  // GCC/Clang; compiles to cmp + sbb
-  const U ka = (U(a.f) << 64) | a.h, kb = (U(b.f) << 64) | b.h;
-  return (ka < kb) | ((ka == kb) & (a.node < b.node));
-}
-
-// Each entry's slot is recorded in its node (`nodes[entry.node].pos`), for decrease-key: an
-// improved open cell is sifted up from where it is instead of pushed again. The pop is Floyd's
-// bottom-up one: walk the hole from the root to a leaf along the least children, then sift the
-// former last entry up from there (it usually belongs near the bottom, so this saves comparing
-// against it at every level).
-template <typename E, typename N>
-inline void SiftUpPos(E* h, N* nodes, std::size_t i, const E& e) {
-  while (i > 0) {
-    const std::size_t parent = (i - 1) / kArity;
-    if (!Less(e, h[parent])) break;
-    h[i] = h[parent];
-    nodes[h[i].node].pos = std::uint32_t(i);
-    i = parent;
-  }
-  h[i] = e;
-  nodes[e.node].pos = std::uint32_t(i);
-}
-template <typename E, typename N>
-inline void PushPos(std::vector<E>& heap, N* nodes, const E& e) {
-  const std::size_t i = heap.size();
-  heap.push_back(e);
-  SiftUpPos(heap.data(), nodes, i, e);
-}
-template <typename E, typename N>
-inline E PopPos(std::vector<E>& heap, N* nodes) {
-  E* h = heap.data();
-  const E top = h[0];
-  const E last = heap.back();
-  heap.pop_back();
-  const std::size_t n = heap.size();
-  if (n == 0) return top;
-  std::size_t i = 0;
-  for (;;) {
-    const std::size_t c = kArity * i + 1;
-    if (c + kArity <= n) {
-      static_assert(kArity == 4);
-      const std::size_t a = c + std::size_t(Less(h[c + 1], h[c]));
-      const std::size_t b = c + 2 + std::size_t(Less(h[c + 3], h[c + 2]));
-      const std::size_t m = Less(h[b], h[a]) ? b : a;
-      h[i] = h[m];
-      nodes[h[i].node].pos = std::uint32_t(i);
-      i = m;
-    } else {
-      if (c < n) {
-        std::size_t m = c;
-        for (std::size_t k = c + 1; k < n; ++k) m = Less(h[k], h[m]) ? k : m;
-        h[i] = h[m];
-        nodes[h[i].node].pos = std::uint32_t(i);
-        i = m;
-      }
-      break;
-    }
-  }
-  SiftUpPos(h, nodes, i, last);
-  return top;
-}
+using detail::CellEntry;
+using detail::CostKey;
 
 std::string CellText(const Grid& grid, int index) {
   const Cell c = grid.CellOf(index);
@@ -107,19 +36,46 @@ std::string CellText(const Grid& grid, int index) {
 
 }  // namespace
 
-void AStar::Prepare(std::size_t cells) {
-  if (nodes_.size() != cells) {
-    nodes_.assign(cells, Node{0.0, 0, 0});
-    generation_ = 0;
+// Per-cell state in one 16-byte record, so a relaxation touches one cache line. `tag` holds a
+// generation stamp (<< 3) and the direction (0..7, kNeighbourOffsets) of the move from the
+// parent, so no parent index is stored. The record is valid only when the stamp is
+// generation (open) or generation + 1 (closed); every search advances generation by 2, so
+// nothing is cleared between searches. `pos` is the cell's slot in the heap while it is open:
+// an improved cell is moved up in place (decrease-key) rather than pushed again.
+struct AStar::Workspace {
+  struct Node {
+    double g;
+    std::uint32_t tag;
+    std::uint32_t pos;
+  };
+  std::vector<Node> nodes;
+  std::uint32_t generation = 0;
+  detail::SearchHeap<CellEntry> heap;
+
+  void Prepare(std::size_t cells);
+  template <bool kEight, bool kCut, bool kEuclid>
+  Status Run(const Grid& grid, CellIndex start, CellIndex goal, const StopCheck& stop,
+             std::uint64_t* expansions);
+};
+
+AStar::AStar() : ws_(std::make_unique<Workspace>()) {}
+AStar::~AStar() = default;
+AStar::AStar(AStar&&) noexcept = default;
+AStar& AStar::operator=(AStar&&) noexcept = default;
+
+void AStar::Workspace::Prepare(std::size_t cells) {
+  if (nodes.size() != cells) {
+    nodes.assign(cells, Node{0.0, 0, 0});
+    generation = 0;
   }
   // Stamps 0 and 1 are never "current", so fresh records read as unreached. The stamp has 29
   // bits; before it would wrap, the records are cleared once instead of ever being misread.
-  if (generation_ >= (1u << 29) - 3) {
-    for (Node& n : nodes_) n.tag = 0;
-    generation_ = 0;
+  if (generation >= (1u << 29) - 3) {
+    for (Node& n : nodes) n.tag = 0;
+    generation = 0;
   }
-  generation_ += 2;
-  heap_.clear();
+  generation += 2;
+  heap.Clear();
 }
 
 // The search proper, specialised on the move model so that the neighbour loop is fully unrolled
@@ -127,12 +83,13 @@ void AStar::Prepare(std::size_t cells) {
 // (N, W, E, S, NW, NE, SW, SE). Bounds are tested from the expanded cell's row and column once per
 // expansion, not once per neighbour.
 template <bool kEight, bool kCut, bool kEuclid>
-Status AStar::Run(const Grid& grid, int start, int goal, const StopCheck& stop,
-                  std::uint64_t* expansions) {
+Status AStar::Workspace::Run(const Grid& grid, CellIndex start, CellIndex goal,
+                             const StopCheck& stop, std::uint64_t* expansions) {
   const int rows = grid.rows(), cols = grid.cols();
   const std::uint8_t* blocked = grid.data().data();
-  Node* nodes = nodes_.data();
-  const std::uint32_t open_stamp = generation_ << 3, closed_stamp = (generation_ + 1) << 3;
+  Node* nodes = this->nodes.data();
+  auto track = [nodes](std::uint32_t node, std::uint32_t slot) { nodes[node].pos = slot; };
+  const std::uint32_t open_stamp = generation << 3, closed_stamp = (generation + 1) << 3;
   const int goal_r = goal / cols, goal_c = goal % cols;
   const int start_r = start / cols, start_c = start % cols;
 
@@ -141,13 +98,13 @@ Status AStar::Run(const Grid& grid, int start, int goal, const StopCheck& stop,
     s.g = 0;
     s.tag = open_stamp;
     const double h = H<kEight, kEuclid>(start_r - goal_r, start_c - goal_c);
-    PushPos(heap_, nodes, HeapEntry{Key(h), Key(h), std::uint32_t(start)});
+    heap.Push(CellEntry{CostKey(h), CostKey(h), std::uint32_t(start)}, track);
   }
 
   std::uint64_t expanded = 0;
-  while (!heap_.empty()) {
-    const HeapEntry e = PopPos(heap_, nodes);
-    const int u = int(e.node);
+  while (!heap.Empty()) {
+    const CellEntry e = heap.Pop(track);
+    const CellIndex u = CellIndex(e.node);
     Node& nu = nodes[u];
     nu.tag = closed_stamp | (nu.tag & 7u);  // keep the parent direction
     ++expanded;
@@ -167,7 +124,7 @@ Status AStar::Run(const Grid& grid, int start, int goal, const StopCheck& stop,
     // Relax v, reached from u by a step of cost `step`; (vr, vc) is v's cell.
     // Forced inline: it is called up to 8 times per expansion, and GCC 12 otherwise outlines it
     // (measured: 45 % of the time was the call and its captured-state loads).
-    auto relax = [&](int v, double step, int vr, int vc, std::uint32_t dir)
+    auto relax = [&](CellIndex v, double step, int vr, int vc, std::uint32_t dir)
                      __attribute__((always_inline)) {
       Node& nv = nodes[v];
       const double ng = gu + step;
@@ -177,14 +134,14 @@ Status AStar::Run(const Grid& grid, int start, int goal, const StopCheck& stop,
           nv.g = ng;
           nv.tag = open_stamp | dir;
           const double h = H<kEight, kEuclid>(vr - goal_r, vc - goal_c);
-          SiftUpPos(heap_.data(), nodes, nv.pos,
-                    HeapEntry{Key(ng + h), Key(h), std::uint32_t(v)});
+          heap.DecreaseKey(nv.pos, CellEntry{CostKey(ng + h), CostKey(h), std::uint32_t(v)},
+                           track);
         }
       } else if (st != closed_stamp) {
         nv.g = ng;
         nv.tag = open_stamp | dir;
         const double h = H<kEight, kEuclid>(vr - goal_r, vc - goal_c);
-        PushPos(heap_, nodes, HeapEntry{Key(ng + h), Key(h), std::uint32_t(v)});
+        heap.Push(CellEntry{CostKey(ng + h), CostKey(h), std::uint32_t(v)}, track);
       }
     };
 
@@ -198,15 +155,15 @@ Status AStar::Run(const Grid& grid, int start, int goal, const StopCheck& stop,
     if (free_e) relax(u + 1, 1.0, r, c + 1, 2);
     if (free_s) relax(u + cols, 1.0, r + 1, c, 3);
     if constexpr (kEight) {
-      // Without corner cutting both side cells must be free, which also proves the diagonal
-      // target is inside; with it, the target's own bounds are tested.
-      if ((kCut ? (has_n && has_w) : (free_n && free_w)) && !blocked[u - cols - 1])
+      // The diagonal's side cells (and target) are inside when both its straight directions
+      // are; free_x says the side cell x is inside and free.
+      if (CornerRulePasses(has_n && has_w, free_n, free_w, kCut) && !blocked[u - cols - 1])
         relax(u - cols - 1, kSqrt2, r - 1, c - 1, 4);
-      if ((kCut ? (has_n && has_e) : (free_n && free_e)) && !blocked[u - cols + 1])
+      if (CornerRulePasses(has_n && has_e, free_n, free_e, kCut) && !blocked[u - cols + 1])
         relax(u - cols + 1, kSqrt2, r - 1, c + 1, 5);
-      if ((kCut ? (has_s && has_w) : (free_s && free_w)) && !blocked[u + cols - 1])
+      if (CornerRulePasses(has_s && has_w, free_s, free_w, kCut) && !blocked[u + cols - 1])
         relax(u + cols - 1, kSqrt2, r + 1, c - 1, 6);
-      if ((kCut ? (has_s && has_e) : (free_s && free_e)) && !blocked[u + cols + 1])
+      if (CornerRulePasses(has_s && has_e, free_s, free_e, kCut) && !blocked[u + cols + 1])
         relax(u + cols + 1, kSqrt2, r + 1, c + 1, 7);
     }
   }
@@ -214,7 +171,7 @@ Status AStar::Run(const Grid& grid, int start, int goal, const StopCheck& stop,
   return Status::NotFound("no path from " + CellText(grid, start) + " to " + CellText(grid, goal));
 }
 
-Result<SearchResult> AStar::Search(const Grid& grid, int start, int goal,
+Result<SearchResult> AStar::Search(const Grid& grid, CellIndex start, CellIndex goal,
                                    const SearchOptions& options, const StopCheck& stop) {
   const int n = int(grid.size());
   if (start < 0 || start >= n)
@@ -238,7 +195,8 @@ Result<SearchResult> AStar::Search(const Grid& grid, int start, int goal,
     return Status::NotFound("no path from " + CellText(grid, start) + " to " +
                             CellText(grid, goal) + ": the goal is blocked");
 
-  Prepare(grid.size());
+  Workspace& ws = *ws_;
+  ws.Prepare(grid.size());
   const StopCheck& check = stop ? stop : kNeverStop;
   const bool eight = options.connectivity == Connectivity::kEight;
   const bool cut = options.allow_corner_cutting;
@@ -247,25 +205,25 @@ Result<SearchResult> AStar::Search(const Grid& grid, int start, int goal,
   std::uint64_t expansions = 0;
   if (eight) {
     if (cut) {
-      status = euclid ? Run<true, true, true>(grid, start, goal, check, &expansions)
-                      : Run<true, true, false>(grid, start, goal, check, &expansions);
+      status = euclid ? ws.Run<true, true, true>(grid, start, goal, check, &expansions)
+                      : ws.Run<true, true, false>(grid, start, goal, check, &expansions);
     } else {
-      status = euclid ? Run<true, false, true>(grid, start, goal, check, &expansions)
-                      : Run<true, false, false>(grid, start, goal, check, &expansions);
+      status = euclid ? ws.Run<true, false, true>(grid, start, goal, check, &expansions)
+                      : ws.Run<true, false, false>(grid, start, goal, check, &expansions);
     }
   } else {
-    status = euclid ? Run<false, false, true>(grid, start, goal, check, &expansions)
-                    : Run<false, false, false>(grid, start, goal, check, &expansions);
+    status = euclid ? ws.Run<false, false, true>(grid, start, goal, check, &expansions)
+                    : ws.Run<false, false, false>(grid, start, goal, check, &expansions);
   }
   if (!status.ok()) return status;
 
   result.expansions = expansions;
-  result.length = nodes_[goal].g;
+  result.length = ws.nodes[goal].g;
   const int cols = grid.cols();
-  for (int v = goal;; ) {
+  for (CellIndex v = goal;;) {
     result.path.push_back(v);
     if (v == start) break;
-    const Offset o = kNeighbourOffsets[nodes_[v].tag & 7u];
+    const Offset o = kNeighbourOffsets[ws.nodes[v].tag & 7u];
     v -= o.dr * cols + o.dc;
   }
   std::reverse(result.path.begin(), result.path.end());
@@ -288,7 +246,7 @@ namespace {
 // leaves a stale entry behind, which `settled` skips. Measured 2.5-3x faster than the binary
 // heap it replaced (docs/performance.md).
 template <bool kEight, bool kCut>
-Status RunDijkstra(const Grid& grid, int goal, const StopCheck& stop, double* dist) {
+Status RunDijkstra(const Grid& grid, CellIndex goal, const StopCheck& stop, double* dist) {
   // Reused on this thread, so repeated fields allocate nothing once warm.
   thread_local std::vector<std::uint32_t> ring[3];
   thread_local std::vector<std::uint8_t> settled;
@@ -304,7 +262,7 @@ Status RunDijkstra(const Grid& grid, int goal, const StopCheck& stop, double* di
     std::vector<std::uint32_t>& bucket = ring[k % 3];
     // Relaxations only append to the other two buckets, so this one is stable while scanned.
     for (std::size_t i = 0; i < bucket.size(); ++i) {
-      const int u = int(bucket[i]);
+      const CellIndex u = CellIndex(bucket[i]);
       if (settled[u]) continue;
       settled[u] = 1;
       ++expanded;
@@ -313,7 +271,7 @@ Status RunDijkstra(const Grid& grid, int goal, const StopCheck& stop, double* di
       }
       const double gu = dist[u];
       const int r = u / cols, c = u - (u / cols) * cols;
-      auto relax = [&](int v, double step) __attribute__((always_inline)) {
+      auto relax = [&](CellIndex v, double step) __attribute__((always_inline)) {
         const double ng = gu + step;
         if (ng < dist[v] - kCostEpsilon) {
           dist[v] = ng;
@@ -331,13 +289,14 @@ Status RunDijkstra(const Grid& grid, int goal, const StopCheck& stop, double* di
       if (free_e) relax(u + 1, 1.0);
       if (free_s) relax(u + cols, 1.0);
       if constexpr (kEight) {
-        if ((kCut ? (has_n && has_w) : (free_n && free_w)) && !blocked[u - cols - 1])
+        // As in A*: the corner rule on the side cells, then the target.
+        if (CornerRulePasses(has_n && has_w, free_n, free_w, kCut) && !blocked[u - cols - 1])
           relax(u - cols - 1, kSqrt2);
-        if ((kCut ? (has_n && has_e) : (free_n && free_e)) && !blocked[u - cols + 1])
+        if (CornerRulePasses(has_n && has_e, free_n, free_e, kCut) && !blocked[u - cols + 1])
           relax(u - cols + 1, kSqrt2);
-        if ((kCut ? (has_s && has_w) : (free_s && free_w)) && !blocked[u + cols - 1])
+        if (CornerRulePasses(has_s && has_w, free_s, free_w, kCut) && !blocked[u + cols - 1])
           relax(u + cols - 1, kSqrt2);
-        if ((kCut ? (has_s && has_e) : (free_s && free_e)) && !blocked[u + cols + 1])
+        if (CornerRulePasses(has_s && has_e, free_s, free_e, kCut) && !blocked[u + cols + 1])
           relax(u + cols + 1, kSqrt2);
       }
     }
@@ -349,8 +308,8 @@ Status RunDijkstra(const Grid& grid, int goal, const StopCheck& stop, double* di
 
 }  // namespace
 
-Result<std::vector<double>> DistanceField(const Grid& grid, int goal, const SearchOptions& options,
-                                          const StopCheck& stop) {
+Result<std::vector<double>> DistanceField(const Grid& grid, CellIndex goal,
+                                          const SearchOptions& options, const StopCheck& stop) {
   const int n = int(grid.size());
   if (goal < 0 || goal >= n)
     return Status::InvalidArgument("distance field goal index " + std::to_string(goal) +

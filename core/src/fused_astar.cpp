@@ -17,6 +17,8 @@
 #include <limits>
 #include <string>
 
+#include "search_heap.h"
+
 namespace rescueplan {
 namespace {
 
@@ -80,150 +82,260 @@ std::string CellText(int index, int cols) {
 // The closed marker in CellState::pos (a heap never holds 2^32 - 1 entries: cells <= 2^26).
 constexpr std::uint32_t kClosed = 0xFFFFFFFFu;
 
-// Costs are non-negative and never NaN, so their bit patterns order as the doubles do; two
-// integer keys combine into one 128-bit compare, without the parity tests of double compares.
-inline std::uint64_t Key(double v) { return std::bit_cast<std::uint64_t>(v); }
+using detail::CellEntry;
+using detail::CostKey;
 
-// 4-ary heap: half the depth of a binary one, and a node's four 24-byte children span two cache
-// lines. Flag arithmetic instead of short-circuit operators: the sift compares are unpredictable.
-constexpr std::size_t kArity = 4;
+// An empty StopCheck means "never stop"; binding to this avoids copying a std::function.
+const StopCheck kNeverStop = [] { return Status::Ok(); };
 
-}  // namespace
+// The constants of one search, specialised on the move model and heuristic.
+template <bool kEight, bool kEuclid>
+struct SearchConstants {
+  static constexpr Connectivity kConn = kEight ? Connectivity::kEight : Connectivity::kFour;
+  int n = 0, rows = 0, cols = 0, goal_r = 0, goal_c = 0;
+  const std::uint64_t* mask = nullptr;
+  std::uint64_t all = 0;
+  std::uint32_t gen = 0;
+  double gamma = 1;
+  double rep_dist[8][5] = {};  // D(p, r) of every replacement offset, for this move model
 
-void FusedAStar::Prepare(std::size_t cells, int n) {
-  if (cells_.size() != cells) {
-    cells_.assign(cells, CellState{});
-    generation_ = 0;
+  SearchConstants(const MapSet& maps, CellIndex goal, double gamma_in, std::uint32_t generation)
+      : n(maps.size()), rows(maps.rows()), cols(maps.cols()), goal_r(goal / cols),
+        goal_c(goal % cols), mask(maps.blocked_mask().data()), all(maps.all_mask()),
+        gen(generation), gamma(gamma_in) {
+    for (int k = 0; k < 8; ++k)
+      for (int j = 0; j < kReplacement[k].count; ++j)
+        rep_dist[k][j] = MoveDistance(kReplacement[k].offset[j].dr, kReplacement[k].offset[j].dc,
+                                      kConn);
   }
-  if (++generation_ == 0) {  // stamps wrapped: forget every old stamp once
-    for (CellState& c : cells_) c.reached = 0;
-    generation_ = 1;
-  }
-  next_slot_ = 0;
-  heap_.clear();
-  w_.resize(n);
-  cand_.resize(n);
-  add_.resize(n);
-}
-
-namespace {
-template <typename E>
-inline bool Less(const E& a, const E& b) {
-  __extension__ typedef unsigned __int128 U;  // GCC/Clang
-  const U ka = (U(a.f) << 64) | a.h, kb = (U(b.f) << 64) | b.h;
-  return (ka < kb) | ((ka == kb) & (a.node < b.node));
-}
-}  // namespace
-
-void FusedAStar::SiftUp(std::size_t i, const HeapEntry& e) {
-  HeapEntry* h = heap_.data();
-  CellState* cells = cells_.data();
-  while (i > 0) {
-    const std::size_t parent = (i - 1) / kArity;
-    if (!Less(e, h[parent])) break;
-    h[i] = h[parent];
-    cells[h[i].node].pos = std::uint32_t(i);
-    i = parent;
-  }
-  h[i] = e;
-  cells[e.node].pos = std::uint32_t(i);
-}
-
-void FusedAStar::Push(const HeapEntry& e) {
-  heap_.push_back(e);
-  SiftUp(heap_.size() - 1, e);
-}
-
-// Floyd's bottom-up pop: move the hole from the root down along the least children to a leaf,
-// then sift the former last entry up from there (it usually belongs near the bottom).
-FusedAStar::HeapEntry FusedAStar::Pop() {
-  HeapEntry* h = heap_.data();
-  CellState* cells = cells_.data();
-  const HeapEntry top = h[0];
-  const HeapEntry last = heap_.back();
-  heap_.pop_back();
-  const std::size_t n = heap_.size();
-  if (n == 0) return top;
-  std::size_t i = 0;
-  for (;;) {
-    const std::size_t c = kArity * i + 1;
-    std::size_t m;
-    if (c + kArity <= n) {
-      const std::size_t a = c + std::size_t(Less(h[c + 1], h[c]));
-      const std::size_t b = c + 2 + std::size_t(Less(h[c + 3], h[c + 2]));
-      m = Less(h[b], h[a]) ? b : a;
-    } else if (c < n) {
-      m = c;
-      for (std::size_t k = c + 1; k < n; ++k) m = Less(h[k], h[m]) ? k : m;
-    } else {
-      break;
-    }
-    h[i] = h[m];
-    cells[h[i].node].pos = std::uint32_t(i);
-    i = m;
-  }
-  SiftUp(i, last);
-  return top;
-}
-
-std::uint32_t FusedAStar::NewSlot(int n) {
-  const std::uint32_t slot = next_slot_++;
-  const std::size_t need = (std::size_t(slot) + 1) * std::size_t(n);
-  // Doubling growth: the pool is kept across searches, so a warm workspace never grows again.
-  if (g_.size() < need) g_.resize(std::max(need, g_.size() * 2));
-  if (eg_.size() < std::size_t(slot) + 1) eg_.resize(std::max<std::size_t>(slot + 1, eg_.size() * 2));
-  return slot;
-}
-
-std::size_t FusedAStar::WorkspaceBytes() const {
-  return cells_.capacity() * sizeof(CellState) + g_.capacity() * sizeof(double) +
-         eg_.capacity() * sizeof(double) + heap_.capacity() * sizeof(HeapEntry) +
-         (w_.capacity() + cand_.capacity() + add_.capacity()) * sizeof(double);
-}
-
-template <bool kEight, bool kCut, bool kEuclid>
-Status FusedAStar::Run(const MapSet& maps, int start, int goal, double gamma,
-                       const StopCheck& stop, std::uint64_t* expansions_out) {
-  constexpr Connectivity kConn = kEight ? Connectivity::kEight : Connectivity::kFour;
-  constexpr int kMoves = kEight ? 8 : 4;
-  const int n = maps.size();
-  const int rows = maps.rows(), cols = maps.cols();
-  const std::uint64_t* mask = maps.blocked_mask().data();
-  const std::uint64_t all = maps.all_mask();
-  const int goal_r = goal / cols, goal_c = goal % cols;
-  const std::uint32_t gen = generation_;
-  CellState* cells = cells_.data();
+  bool Inside(int r, int c) const { return r >= 0 && c >= 0 && r < rows && c < cols; }
   // h exactly as HeuristicDistance computes it, so f values match the other searches bit for bit.
-  auto h_of = [&](int r, int c) -> double {
+  double H(int r, int c) const {
     const int dr = goal_r - r, dc = goal_c - c;
     if constexpr (kEuclid) return std::sqrt(double(dr) * dr + double(dc) * dc);
     return MoveDistance(dr, dc, kConn);
+  }
+};
+
+}  // namespace
+
+// Per-cell state, slot pool, open list and scratch of one FusedAStar.
+struct FusedAStar::Workspace {
+  // `reached` is a generation stamp (== generation: this search reached the cell, `pos`, `slot`,
+  // `parent` are valid), so a new search resets nothing per cell. `pos` is the cell's place in
+  // the heap (for decrease-key) or kClosed. One 16-byte record keeps a neighbour check on one
+  // cache line.
+  struct CellState {
+    std::uint32_t reached = 0;
+    std::uint32_t pos = 0;
+    std::uint32_t slot = 0;    // row of g / eg for this cell
+    std::int32_t parent = -1;  // parent cell index, -1 for the start
   };
-  auto is_closed = [&](const CellState& c) { return c.reached == gen && c.pos == kClosed; };
+  std::vector<CellState> cells;
+  // Slot pool: only reached cells own a g vector, stored contiguously at g[slot * N + i].
+  std::vector<double> g;
+  std::vector<double> eg;       // E_g per slot
+  std::uint32_t next_slot = 0;  // slots handed out in this search
+  std::uint32_t generation = 0;
+  detail::SearchHeap<CellEntry> heap;  // decrease-key through CellState::pos: no stale entries
+  // Per-search scratch of N entries each (sized once per N, reused).
+  std::vector<double> w;     // weights
+  std::vector<double> cand;  // candidate g vector of the move being evaluated
+  std::vector<double> add;   // per-hypothesis step cost added to g_i(p)
 
-  // D(p, r) of every replacement offset, for this move model.
-  double rep_dist[8][5];
-  for (int k = 0; k < 8; ++k)
-    for (int j = 0; j < kReplacement[k].count; ++j)
-      rep_dist[k][j] = MoveDistance(kReplacement[k].offset[j].dr, kReplacement[k].offset[j].dc,
-                                    kConn);
+  void Prepare(std::size_t cell_count, int n);
+  std::uint32_t NewSlot(int n);
+  std::size_t Bytes() const;
+  static bool Closed(const CellState& c, std::uint32_t gen) {
+    return c.reached == gen && c.pos == kClosed;
+  }
+  auto Track() {
+    return [cells = cells.data()](std::uint32_t node, std::uint32_t slot) {
+      cells[node].pos = slot;
+    };
+  }
 
+  template <bool kEight, bool kCut, bool kEuclid>
+  Status Run(const MapSet& maps, CellIndex start, CellIndex goal, double gamma,
+             const StopCheck& stop, std::uint64_t* expansions);
+  // Both are forced inline into Run's loop (as the code was when it was one function), so the
+  // search constants stay in registers.
+  template <bool kEight, bool kCut, bool kEuclid>
+  __attribute__((always_inline)) void RelaxMove(const SearchConstants<kEight, kEuclid>& sc,
+                                                CellIndex p, int pr, int pc,
+                                                std::size_t p_slot, int k);
+  template <bool kEight, bool kEuclid>
+  __attribute__((always_inline)) bool AssignReplacements(
+      const SearchConstants<kEight, kEuclid>& sc, int pr, int pc, int k, std::uint64_t replace);
+};
+
+FusedAStar::FusedAStar() : ws_(std::make_unique<Workspace>()) {}
+FusedAStar::~FusedAStar() = default;
+FusedAStar::FusedAStar(FusedAStar&&) noexcept = default;
+FusedAStar& FusedAStar::operator=(FusedAStar&&) noexcept = default;
+
+void FusedAStar::Workspace::Prepare(std::size_t cell_count, int n) {
+  if (cells.size() != cell_count) {
+    cells.assign(cell_count, CellState{});
+    generation = 0;
+  }
+  if (++generation == 0) {  // stamps wrapped: forget every old stamp once
+    for (CellState& c : cells) c.reached = 0;
+    generation = 1;
+  }
+  next_slot = 0;
+  heap.Clear();
+  w.resize(n);
+  cand.resize(n);
+  add.resize(n);
+}
+
+std::uint32_t FusedAStar::Workspace::NewSlot(int n) {
+  const std::uint32_t slot = next_slot++;
+  const std::size_t need = (std::size_t(slot) + 1) * std::size_t(n);
+  // Doubling growth: the pool is kept across searches, so a warm workspace never grows again.
+  if (g.size() < need) g.resize(std::max(need, g.size() * 2));
+  if (eg.size() < std::size_t(slot) + 1)
+    eg.resize(std::max<std::size_t>(slot + 1, eg.size() * 2));
+  return slot;
+}
+
+std::size_t FusedAStar::Workspace::Bytes() const {
+  return cells.capacity() * sizeof(CellState) + g.capacity() * sizeof(double) +
+         eg.capacity() * sizeof(double) + heap.CapacityBytes() +
+         (w.capacity() + cand.capacity() + add.capacity()) * sizeof(double);
+}
+
+std::size_t FusedAStar::WorkspaceBytes() const { return ws_->Bytes(); }
+
+// The replacement rule (SPEC 4), once for all hypotheses in `replace` of the move p -> p +
+// kNeighbourOffsets[k]: the candidate cells r (inside, not closed) are visited in (h(r), index)
+// order and each is given to the hypotheses still unassigned in which it is free; add[i] receives
+// D(p, r_i). False when some hypothesis has no replacement cell: its cand_i, and so E, is +inf.
+template <bool kEight, bool kEuclid>
+inline bool FusedAStar::Workspace::AssignReplacements(const SearchConstants<kEight, kEuclid>& sc, int pr,
+                                               int pc, int k, std::uint64_t replace) {
+  const ReplacementOffsets& ro = kReplacement[k];
+  CellIndex order_cell[5];
+  double order_h[5], order_d[5];
+  int count = 0;
+  for (int j = 0; j < ro.count; ++j) {
+    const int rr = pr + ro.offset[j].dr, rc = pc + ro.offset[j].dc;
+    if (!sc.Inside(rr, rc)) continue;
+    const CellIndex r = rr * sc.cols + rc;
+    if (Closed(cells[r], sc.gen)) continue;
+    const double hr = sc.H(rr, rc);
+    int at = count++;  // insertion sort by (h, index): at most 5 entries
+    while (at > 0 &&
+           (order_h[at - 1] > hr || (order_h[at - 1] == hr && order_cell[at - 1] > r))) {
+      order_h[at] = order_h[at - 1];
+      order_cell[at] = order_cell[at - 1];
+      order_d[at] = order_d[at - 1];
+      --at;
+    }
+    order_h[at] = hr;
+    order_cell[at] = r;
+    order_d[at] = sc.rep_dist[k][j];
+  }
+  std::uint64_t unassigned = replace;
+  for (int j = 0; j < count && unassigned != 0; ++j) {
+    std::uint64_t take = unassigned & ~sc.mask[order_cell[j]];
+    unassigned &= ~take;
+    while (take != 0) {
+      add[std::countr_zero(take)] = order_d[j];
+      take &= take - 1;
+    }
+  }
+  return unassigned == 0;
+}
+
+// Evaluates the move p -> q = p + kNeighbourOffsets[k] for every hypothesis at once and, when its
+// E_g improves q's (SPEC 3 replace rule), records q's new g vector, parent and heap entry.
+template <bool kEight, bool kCut, bool kEuclid>
+inline void FusedAStar::Workspace::RelaxMove(const SearchConstants<kEight, kEuclid>& sc,
+                                             CellIndex p, int pr, int pc, std::size_t p_slot,
+                                             int k) {
+  const int n = sc.n, cols = sc.cols;
+  const Offset m = kNeighbourOffsets[k];
+  const int nr = pr + m.dr, nc = pc + m.dc;
+  if (!sc.Inside(nr, nc)) return;
+  const CellIndex q = nr * cols + nc;
+  if (Closed(cells[q], sc.gen)) return;
+  const std::uint64_t all = sc.all, mn = sc.mask[q];
+  const bool diagonal = kEight && k >= 4;
+  // Hypotheses in which the move is legal and, for a diagonal under the corner rule, those in
+  // which q is free and exactly one side cell is (the fused corner case).
+  std::uint64_t legal = ~mn & all, corner = 0;
+  if (diagonal) {
+    const std::uint64_t s1 = sc.mask[p + m.dr * cols];  // (pr + dr, pc)
+    const std::uint64_t s2 = sc.mask[p + m.dc];         // (pr, pc + dc)
+    legal &= CornerRulePasses(all, ~s1, ~s2, kCut);
+    if constexpr (!kCut) corner = ~mn & (s1 ^ s2) & all;
+  }
+  if (legal == 0) return;  // blocked in every hypothesis (e.g. a fixed obstacle)
+  const double d = diagonal ? kSqrt2 : 1.0;
+  const double* gp = &g[p_slot * n];
+  double* c = cand.data();
+  if (legal == all) {
+    for (int i = 0; i < n; ++i) c[i] = gp[i] + d;
+  } else {
+    const std::uint64_t replace = all & ~legal & ~corner;
+    if (replace != 0 && !AssignReplacements(sc, pr, pc, k, replace)) return;
+    for (int i = 0; i < n; ++i) {
+      const std::uint64_t bit = std::uint64_t(1) << i;
+      const bool is_legal = (legal & bit) != 0;
+      const bool is_corner = (corner & bit) != 0;
+      // Legal: g + d. Corner only: gamma * (g + d(p,s) + d(s,n)) = gamma * (g + 2).
+      // Replacement: gamma * (g + D(p, r_i)), D stored in add above.
+      const double step = is_legal ? d : (is_corner ? 2.0 : add[i]);
+      const double mul = is_legal ? 1.0 : sc.gamma;
+      c[i] = mul * (gp[i] + step);
+    }
+  }
+
+  const double e = WeightedSum(w.data(), c, n);
+  if (!std::isfinite(e)) return;
+  CellState& qs = cells[q];
+  const bool reached = qs.reached == sc.gen;
+  if (reached && !(e < eg[qs.slot] - kCostEpsilon)) return;  // SPEC 3 replace rule
+  if (!reached) {
+    qs.reached = sc.gen;
+    qs.slot = NewSlot(n);  // may move g; gp is not used below
+  }
+  std::copy_n(c, n, g.begin() + std::size_t(qs.slot) * n);
+  eg[qs.slot] = e;
+  qs.parent = p;
+  const double h = sc.H(nr, nc);
+  const CellEntry entry{CostKey(e + h), CostKey(h), std::uint32_t(q)};
+  if (reached) {
+    heap.DecreaseKey(qs.pos, entry, Track());  // f only went down
+  } else {
+    heap.Push(entry, Track());
+  }
+}
+
+template <bool kEight, bool kCut, bool kEuclid>
+Status FusedAStar::Workspace::Run(const MapSet& maps, CellIndex start, CellIndex goal,
+                                  double gamma, const StopCheck& stop,
+                                  std::uint64_t* expansions_out) {
+  constexpr int kMoves = kEight ? 8 : 4;
+  const SearchConstants<kEight, kEuclid> sc(maps, goal, gamma, generation);
+  const int n = sc.n, cols = sc.cols;
   {
     CellState& s = cells[start];
-    s.reached = gen;
+    s.reached = sc.gen;
     s.slot = NewSlot(n);
     s.parent = -1;
-    std::fill_n(g_.begin() + std::size_t(s.slot) * n, n, 0.0);
-    eg_[s.slot] = 0.0;
-    const double h = h_of(start / cols, start % cols);
-    Push({Key(h), Key(h), std::uint32_t(start)});
+    std::fill_n(g.begin() + std::size_t(s.slot) * n, n, 0.0);
+    eg[s.slot] = 0.0;
+    const double h = sc.H(start / cols, start % cols);
+    heap.Push({CostKey(h), CostKey(h), std::uint32_t(start)}, Track());
   }
 
   std::uint64_t expansions = 0;
-  while (!heap_.empty()) {
-    const int p = int(Pop().node);
-    CellState& ps = cells[p];
-    ps.pos = kClosed;
+  while (!heap.Empty()) {
+    const CellIndex p = CellIndex(heap.Pop(Track()).node);
+    cells[p].pos = kClosed;
     ++expansions;
     if (p == goal) {
       *expansions_out = expansions;
@@ -236,109 +348,14 @@ Status FusedAStar::Run(const MapSet& maps, int start, int goal, double gamma,
       }
     }
     const int pr = p / cols, pc = p - pr * cols;
-    const std::size_t p_slot = ps.slot;
-
-    for (int k = 0; k < kMoves; ++k) {
-      const Offset m = kNeighbourOffsets[k];
-      const int nr = pr + m.dr, nc = pc + m.dc;
-      if (nr < 0 || nc < 0 || nr >= rows || nc >= cols) continue;
-      const int q = nr * cols + nc;
-      if (is_closed(cells[q])) continue;
-      const std::uint64_t mn = mask[q];
-      const bool diagonal = kEight && k >= 4;
-      std::uint64_t legal, corner = 0;
-      if (!diagonal || kCut) {
-        legal = ~mn & all;
-      } else {
-        const std::uint64_t s1 = mask[p + m.dr * cols];  // (pr + dr, pc)
-        const std::uint64_t s2 = mask[p + m.dc];         // (pr, pc + dc)
-        legal = ~(mn | s1 | s2) & all;
-        corner = ~mn & (s1 ^ s2) & all;  // n free, exactly one side cell free
-      }
-      if (legal == 0) continue;  // blocked in every hypothesis (e.g. a fixed obstacle)
-      const double d = diagonal ? kSqrt2 : 1.0;
-      const double* gp = &g_[p_slot * n];
-      double* cand = cand_.data();
-
-      if (legal == all) {
-        for (int i = 0; i < n; ++i) cand[i] = gp[i] + d;
-      } else {
-        const std::uint64_t replace = all & ~legal & ~corner;
-        if (replace != 0) {
-          // Replacement rule, once for all hypotheses in `replace`: candidate cells r sorted by
-          // (h(r), index), each assigned to the unassigned hypotheses in which it is free.
-          const ReplacementOffsets& ro = kReplacement[k];
-          int order_cell[5];
-          double order_h[5], order_d[5];
-          int count = 0;
-          for (int j = 0; j < ro.count; ++j) {
-            const int rr = pr + ro.offset[j].dr, rc = pc + ro.offset[j].dc;
-            if (rr < 0 || rc < 0 || rr >= rows || rc >= cols) continue;
-            const int r = rr * cols + rc;
-            if (is_closed(cells[r])) continue;
-            const double hr = h_of(rr, rc);
-            int at = count++;  // insertion sort by (h, index): at most 5 entries
-            while (at > 0 && (order_h[at - 1] > hr ||
-                              (order_h[at - 1] == hr && order_cell[at - 1] > r))) {
-              order_h[at] = order_h[at - 1];
-              order_cell[at] = order_cell[at - 1];
-              order_d[at] = order_d[at - 1];
-              --at;
-            }
-            order_h[at] = hr;
-            order_cell[at] = r;
-            order_d[at] = rep_dist[k][j];
-          }
-          std::uint64_t unassigned = replace;
-          for (int j = 0; j < count && unassigned != 0; ++j) {
-            std::uint64_t take = unassigned & ~mask[order_cell[j]];
-            unassigned &= ~take;
-            while (take != 0) {
-              add_[std::countr_zero(take)] = order_d[j];
-              take &= take - 1;
-            }
-          }
-          // A hypothesis without a replacement cell makes cand_i, and so E, +inf: no update.
-          if (unassigned != 0) continue;
-        }
-        for (int i = 0; i < n; ++i) {
-          const std::uint64_t bit = std::uint64_t(1) << i;
-          const bool is_legal = (legal & bit) != 0;
-          const bool is_corner = (corner & bit) != 0;
-          // Legal: g + d. Corner only: gamma * (g + d(p,s) + d(s,n)) = gamma * (g + 2).
-          // Replacement: gamma * (g + D(p, r_i)), D stored in add_ above.
-          const double add = is_legal ? d : (is_corner ? 2.0 : add_[i]);
-          const double mul = is_legal ? 1.0 : gamma;
-          cand[i] = mul * (gp[i] + add);
-        }
-      }
-
-      const double e = WeightedSum(w_.data(), cand, n);
-      if (!std::isfinite(e)) continue;
-      CellState& qs = cells[q];
-      const bool reached = qs.reached == gen;
-      if (reached && !(e < eg_[qs.slot] - kCostEpsilon)) continue;  // SPEC 3 replace rule
-      if (!reached) {
-        qs.reached = gen;
-        qs.slot = NewSlot(n);  // may move g_; gp is not used below
-      }
-      std::copy_n(cand, n, g_.begin() + std::size_t(qs.slot) * n);
-      eg_[qs.slot] = e;
-      qs.parent = p;
-      const double h = h_of(nr, nc);
-      const HeapEntry entry{Key(e + h), Key(h), std::uint32_t(q)};
-      if (reached) {
-        SiftUp(qs.pos, entry);  // decrease-key: f only went down
-      } else {
-        Push(entry);
-      }
-    }
+    const std::size_t p_slot = cells[p].slot;
+    for (int k = 0; k < kMoves; ++k) RelaxMove<kEight, kCut, kEuclid>(sc, p, pr, pc, p_slot, k);
   }
   *expansions_out = expansions;
   return Status::NotFound("open list empty");
 }
 
-Result<FusedResult> FusedAStar::Search(const MapSet& maps, int start, int goal,
+Result<FusedResult> FusedAStar::Search(const MapSet& maps, CellIndex start, CellIndex goal,
                                        const SearchOptions& options, double gamma,
                                        const StopCheck& stop) {
   if (!std::isfinite(gamma) || gamma < 1.0) {
@@ -368,10 +385,12 @@ Result<FusedResult> FusedAStar::Search(const MapSet& maps, int start, int goal,
   if (mask.size() != cells)
     return Status::Internal("the map set's blocked mask has " + std::to_string(mask.size()) +
                             " cells, expected " + std::to_string(cells));
-  if (Status s = stop(); !s.ok()) return s;
+  const StopCheck& check = stop ? stop : kNeverStop;
+  if (Status s = check(); !s.ok()) return s;
 
-  Prepare(cells, n_hyp);
-  for (int i = 0; i < n_hyp; ++i) w_[i] = maps.weight(i);
+  Workspace& ws = *ws_;
+  ws.Prepare(cells, n_hyp);
+  for (int i = 0; i < n_hyp; ++i) ws.w[i] = maps.weight(i);
   std::uint64_t expansions = 0;
   const bool eight = options.connectivity == Connectivity::kEight;
   const bool cut = options.allow_corner_cutting;
@@ -379,15 +398,15 @@ Result<FusedResult> FusedAStar::Search(const MapSet& maps, int start, int goal,
   Status status;
   if (eight) {
     if (cut) {
-      status = euclid ? Run<true, true, true>(maps, start, goal, gamma, stop, &expansions)
-                      : Run<true, true, false>(maps, start, goal, gamma, stop, &expansions);
+      status = euclid ? ws.Run<true, true, true>(maps, start, goal, gamma, check, &expansions)
+                      : ws.Run<true, true, false>(maps, start, goal, gamma, check, &expansions);
     } else {
-      status = euclid ? Run<true, false, true>(maps, start, goal, gamma, stop, &expansions)
-                      : Run<true, false, false>(maps, start, goal, gamma, stop, &expansions);
+      status = euclid ? ws.Run<true, false, true>(maps, start, goal, gamma, check, &expansions)
+                      : ws.Run<true, false, false>(maps, start, goal, gamma, check, &expansions);
     }
   } else {  // no diagonals, so corner cutting does not matter
-    status = euclid ? Run<false, false, true>(maps, start, goal, gamma, stop, &expansions)
-                    : Run<false, false, false>(maps, start, goal, gamma, stop, &expansions);
+    status = euclid ? ws.Run<false, false, true>(maps, start, goal, gamma, check, &expansions)
+                    : ws.Run<false, false, false>(maps, start, goal, gamma, check, &expansions);
   }
   if (status.code() == StatusCode::kNotFound) {
     return Status::NotFound(
@@ -402,12 +421,13 @@ Result<FusedResult> FusedAStar::Search(const MapSet& maps, int start, int goal,
   const int n = n_hyp;
   FusedResult result;
   result.expansions = expansions;
-  const CellState& gs = cells_[goal];
-  result.expected_g = eg_[gs.slot];
-  result.g.assign(g_.begin() + std::size_t(gs.slot) * n, g_.begin() + std::size_t(gs.slot + 1) * n);
+  const Workspace::CellState& gs = ws.cells[goal];
+  result.expected_g = ws.eg[gs.slot];
+  result.g.assign(ws.g.begin() + std::size_t(gs.slot) * n,
+                  ws.g.begin() + std::size_t(gs.slot + 1) * n);
   // Parents form a tree rooted at start; the bound only guards against a corrupted workspace.
-  for (int c = goal, steps = 0; c != -1; c = cells_[c].parent) {
-    if (++steps > int(next_slot_) + 1)
+  for (CellIndex c = goal, steps = 0; c != -1; c = ws.cells[c].parent) {
+    if (++steps > int(ws.next_slot) + 1)
       return Status::Internal("fused search parent chain from the goal does not reach the start");
     result.planning_path.push_back(c);
   }
