@@ -22,7 +22,7 @@
 // is final and the first goal state popped is optimal.
 //
 // Ties (SPEC 3, 7.1): f, then smaller h, then lower cell index, then lower alive mask. The open
-// list orders by (f, h, key) with a 64-bit key; when the cell index and the N-bit mask fit in 64
+// list (the core's SearchHeap, with lazy deletion) orders by (f, h, key) with a 64-bit key; when the cell index and the N-bit mask fit in 64
 // bits together the key is (cell << N) | mask, which is exactly that order. Otherwise (many
 // hypotheses on a large grid) the key holds the cell and the mask's high bits, and entries whose
 // (f, h, key) are equal are resolved by the full mask here, at pop time.
@@ -35,7 +35,7 @@
 #include <string>
 
 #include "rescueplan/core/astar.h"
-#include "rescueplan/core/open_list.h"
+#include "search_heap.h"
 
 namespace rescueplan {
 namespace {
@@ -46,7 +46,7 @@ constexpr std::uint32_t kNoSlot = std::numeric_limits<std::uint32_t>::max();
 struct State {
   std::uint64_t mask;   // Alive hypotheses.
   double g;             // Cost so far: dead fixed costs + len * alive weight.
-  std::int32_t cell;    // Row-major cell index.
+  CellIndex cell;       // Row-major cell index.
   std::uint32_t parent; // Slot of the predecessor state, kNoSlot for the start.
 };
 
@@ -60,7 +60,7 @@ class StateIndex {
   void Release() { std::vector<std::uint32_t>().swap(table_); }
 
   // Slot of (cell, mask), or kNoSlot; `*pos` receives the table position to insert at.
-  std::uint32_t Find(const std::vector<State>& states, std::int32_t cell, std::uint64_t mask,
+  std::uint32_t Find(const std::vector<State>& states, CellIndex cell, std::uint64_t mask,
                      std::size_t* pos) const {
     const std::size_t m = table_.size() - 1;
     std::size_t p = Hash(cell, mask) & m;
@@ -83,7 +83,7 @@ class StateIndex {
   }
 
  private:
-  static std::size_t Hash(std::int32_t cell, std::uint64_t mask) {
+  static std::size_t Hash(CellIndex cell, std::uint64_t mask) {
     std::uint64_t x = mask * 0x9E3779B97F4A7C15ull ^ (std::uint64_t(std::uint32_t(cell)) + 0x632BE59BD9B4E019ull);
     x ^= x >> 31;
     x *= 0xBF58476D1CE4E5B9ull;
@@ -105,6 +105,12 @@ class StateIndex {
   std::vector<std::uint32_t> table_;
 };
 
+using detail::CostKey;
+using detail::KeyedEntry;
+
+// An empty StopCheck means "never stop"; binding to this avoids copying a std::function.
+const StopCheck kNeverStop = [] { return Status::Ok(); };
+
 // Per-thread workspace, reused across plans so a small search allocates nothing once warm
 // (allocating and zeroing fresh arrays cost more than a whole 100 x 100 search). After a large
 // search the memory above kRetainBytes is given back, so a server thread does not keep the peak
@@ -113,8 +119,8 @@ struct Workspace {
   std::vector<State> states;
   std::vector<std::uint8_t> closed;
   StateIndex index;
-  OpenList open;
-  std::vector<OpenEntry> ties;  // fallback tie resolution only
+  detail::SearchHeap<KeyedEntry> open;  // lazy deletion: stale entries are skipped when popped
+  std::vector<KeyedEntry> ties;         // fallback tie resolution only
   std::vector<const double*> dist;
   std::vector<double> weight;
 
@@ -128,16 +134,13 @@ struct Workspace {
     ties.clear();
   }
   void Trim() {
-    // OpenList does not expose its capacity; every state was pushed at least once, so the state
-    // capacity stands in for the heap's (same order of size).
-    const std::size_t open_entries = std::max(open.Size(), states.capacity());
     const std::size_t bytes = states.capacity() * sizeof(State) + closed.capacity() +
-                              index.CapacityBytes() + open_entries * sizeof(OpenEntry);
+                              index.CapacityBytes() + open.CapacityBytes();
     if (bytes <= kRetainBytes) return;
     std::vector<State>().swap(states);
     std::vector<std::uint8_t>().swap(closed);
     index.Release();
-    open = OpenList();
+    open.Release();
   }
 };
 
@@ -145,7 +148,7 @@ std::string HypothesisLabel(const MapSet& maps, int i) {
   return "hypothesis " + std::to_string(i) + " (" + maps.hypothesis(i).name + ")";
 }
 
-std::string CellLabel(const MapSet& maps, int index) {
+std::string CellLabel(const MapSet& maps, CellIndex index) {
   // Appended piecewise: GCC 12 warns (-Wrestrict, a false positive) on "(" + to_string(...).
   std::string s = "(";
   s += std::to_string(index / maps.cols());
@@ -157,19 +160,16 @@ std::string CellLabel(const MapSet& maps, int index) {
 
 int BitWidth(std::uint64_t v) { return v == 0 ? 0 : 64 - std::countl_zero(v); }
 
-}  // namespace
-
-Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const SearchOptions& options,
-                              std::uint64_t state_budget,
-                              const std::vector<std::vector<double>>* distance_fields,
-                              const StopCheck& stop) {
-  // Input checks first, so nothing is computed for a bad request.
+// Phase 1: every input check, so nothing is computed for a bad request.
+Status ValidateInput(const MapSet& maps, CellIndex start, CellIndex goal,
+                     std::uint64_t state_budget,
+                     const std::vector<std::vector<double>>* distance_fields) {
   const int n_hyp = maps.size();
   if (n_hyp < 1) return Status::FailedPrecondition("exact search: the map set has no hypotheses");
   if (n_hyp > kMaxHypotheses)
     return Status::InvalidArgument("exact search: at most " + std::to_string(kMaxHypotheses) +
                                    " hypotheses, got " + std::to_string(n_hyp));
-  const int cells = int(maps.cells());
+  const std::int64_t cells = std::int64_t(maps.cells());
   if (start < 0 || start >= cells)
     return Status::InvalidArgument("exact search: start index " + std::to_string(start) +
                                    " is outside the " + std::to_string(maps.rows()) + " x " +
@@ -189,7 +189,7 @@ Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const Sea
                                      std::to_string(distance_fields->size()) +
                                      " fields for " + std::to_string(n_hyp) + " hypotheses");
     for (int i = 0; i < n_hyp; ++i) {
-      if (int((*distance_fields)[i].size()) != cells)
+      if (std::int64_t((*distance_fields)[i].size()) != cells)
         return Status::InvalidArgument("exact search: distance field of " +
                                        HypothesisLabel(maps, i) + " has " +
                                        std::to_string((*distance_fields)[i].size()) +
@@ -211,17 +211,203 @@ Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const Sea
       return Status::FailedPrecondition("exact search: goal " + CellLabel(maps, goal) +
                                         " is blocked in " + HypothesisLabel(maps, i));
   }
-  if (Status s = stop(); !s.ok()) return s;
+  return Status::Ok();
+}
 
-  // d_i: one Dijkstra from the goal per hypothesis (moves are symmetric), unless given.
+// Phase 2: d_i, one Dijkstra from the goal per hypothesis (moves are symmetric).
+Status ComputeDistanceFields(const MapSet& maps, CellIndex goal, const SearchOptions& options,
+                             const StopCheck& stop, std::vector<std::vector<double>>* fields) {
+  fields->reserve(maps.size());
+  for (int i = 0; i < maps.size(); ++i) {
+    Result<std::vector<double>> d = DistanceField(maps.grid(i), goal, options, stop);
+    if (!d.ok()) return d.status();
+    fields->push_back(std::move(d).value());
+  }
+  return Status::Ok();
+}
+
+// Phase 3: the A* over (cell, alive set) states, on the workspace's arrays (ws.dist and
+// ws.weight filled for this plan).
+class StateSearch {
+ public:
+  StateSearch(const MapSet& maps, const SearchOptions& options, std::uint64_t state_budget,
+              const StopCheck& stop, Workspace& ws)
+      : maps_(maps), stop_(stop), ws_(ws), weight_(ws.weight.data()), dist_(ws.dist.data()),
+        cols_(maps.cols()), rows_(maps.rows()),
+        blocked_(maps.blocked_mask().data()), n_moves_(NeighbourCount(options.connectivity)),
+        cut_(options.allow_corner_cutting), state_budget_(state_budget),
+        // Slots are 32-bit; no machine holds 2^32 states, but the budget must not promise them.
+        budget_(std::min<std::uint64_t>(state_budget, kNoSlot - 1)) {
+    // Tie key: (cell << N) | mask when it fits, else the cell and the mask's high bits.
+    const int n_hyp = maps.size();
+    const int cell_bits = BitWidth(std::uint64_t(maps.cells() - 1));
+    composite_ = cell_bits + n_hyp <= 64;
+    mask_shift_ = composite_ ? 0 : n_hyp - (64 - cell_bits);  // mask bits dropped
+    cell_shift_ = composite_ ? n_hyp : 64 - cell_bits;
+  }
+
+  // Runs from `start` with every hypothesis alive until the goal state is popped; its slot.
+  Result<std::uint32_t> Run(CellIndex start, CellIndex goal) {
+    const std::uint64_t all = maps_.all_mask();
+    std::size_t pos = 0;
+    ws_.index.Find(ws_.states, start, all, &pos);
+    ws_.states.push_back({all, 0.0, start, kNoSlot});
+    ws_.closed.push_back(0);
+    ws_.index.Insert(ws_.states, pos, 0);
+    const double h = Heuristic(start, all);
+    ws_.open.Push({CostKey(h), CostKey(h), TieKey(start, all), 0});
+
+    while (!ws_.open.Empty()) {
+      const std::uint32_t slot = PopBest();
+      if (slot == kNoSlot) continue;  // stale entry (lazy deletion)
+      ws_.closed[slot] = 1;
+      ++expansions_;
+      if (expansions_ % kStopPollInterval == 0) {
+        if (Status s = stop_(); !s.ok()) return s;
+      }
+      const State cur = ws_.states[slot];
+      if (cur.cell == goal) return slot;
+      if (Status s = Expand(slot, cur); !s.ok()) return s;
+    }
+    // Unreachable after the input checks: the start state's hypotheses all reach the goal, and
+    // one of them stays alive along its own optimal path.
+    return Status::Internal("exact search: open list emptied before reaching the goal " +
+                            CellLabel(maps_, goal));
+  }
+
+  std::uint64_t expansions() const { return expansions_; }
+
+ private:
+  std::uint64_t TieKey(CellIndex cell, std::uint64_t mask) const {
+    const std::uint64_t hi = cell_shift_ >= 64 ? 0 : std::uint64_t(cell) << cell_shift_;
+    return hi | (mask_shift_ >= 64 ? 0 : mask >> mask_shift_);
+  }
+  double Heuristic(CellIndex cell, std::uint64_t mask) const {
+    double h = 0;
+    for (std::uint64_t m = mask; m != 0; m &= m - 1) {
+      const int i = std::countr_zero(m);
+      h += weight_[i] * dist_[i][cell];
+    }
+    return h;
+  }
+
+  // The slot of the next state to expand, or kNoSlot for a stale entry.
+  std::uint32_t PopBest() {
+    KeyedEntry e = ws_.open.Pop();
+    if (ws_.closed[e.node]) return kNoSlot;
+    if (!composite_) {
+      // Entries equal in (f, h, key) differ only in mask bits the key dropped: take the lowest
+      // full mask among them and put the rest back.
+      ws_.ties.clear();
+      while (!ws_.open.Empty()) {
+        KeyedEntry next = ws_.open.Pop();
+        if (next.f != e.f || next.h != e.h || next.key != e.key) {
+          ws_.open.Push(next);
+          break;
+        }
+        if (ws_.closed[next.node] || next.node == e.node) continue;
+        if (ws_.states[next.node].mask < ws_.states[e.node].mask) std::swap(next, e);
+        ws_.ties.push_back(next);
+      }
+      for (const KeyedEntry& t : ws_.ties) ws_.open.Push(t);
+    }
+    return e.node;
+  }
+
+  // Generates the successors of state `slot` (= cur) in kNeighbourOffsets order. Forced inline
+  // into Run (one call per expansion otherwise, and the members reloaded at every call).
+  __attribute__((always_inline)) Status Expand(std::uint32_t slot, const State& cur) {
+    const int r = cur.cell / cols_, c = cur.cell % cols_;
+    for (int k = 0; k < n_moves_; ++k) {
+      const int dr = kNeighbourOffsets[k].dr, dc = kNeighbourOffsets[k].dc;
+      const int nr = r + dr, nc = c + dc;
+      if (nr < 0 || nc < 0 || nr >= rows_ || nc >= cols_) continue;
+      const CellIndex nb = nr * cols_ + nc;
+      const bool diagonal = dr != 0 && dc != 0;
+      // Hypotheses in which the move is illegal (Grid::MoveLegal, all hypotheses at once).
+      std::uint64_t illegal = blocked_[nb];
+      if (diagonal)
+        illegal |= ~CornerRulePasses(~std::uint64_t(0), ~blocked_[nr * cols_ + c],
+                                     ~blocked_[r * cols_ + nc], cut_);
+      const std::uint64_t alive = cur.mask & ~illegal;
+      if (alive == 0) continue;  // no still-alive hypothesis allows this step
+      const double step = diagonal ? kSqrt2 : 1.0;
+      double alive_weight = 0;
+      for (std::uint64_t m = alive; m != 0; m &= m - 1)
+        alive_weight += weight_[std::countr_zero(m)];
+      double dead_cost = 0;
+      for (std::uint64_t m = cur.mask & illegal; m != 0; m &= m - 1) {
+        const int i = std::countr_zero(m);
+        dead_cost += weight_[i] * dist_[i][cur.cell];
+      }
+      const double ng = cur.g + alive_weight * step + dead_cost;
+
+      std::size_t pos = 0;
+      std::uint32_t ns = ws_.index.Find(ws_.states, nb, alive, &pos);
+      if (ns == kNoSlot) {
+        if (ws_.states.size() >= budget_)
+          return Status::ResourceExhausted(
+              "exact search exceeded its state budget of " + std::to_string(state_budget_) +
+              " states (" + std::to_string(expansions_) + " expanded, " +
+              std::to_string(maps_.size()) +
+              " hypotheses); raise exact_state_budget, merge hypotheses or use another strategy");
+        ns = std::uint32_t(ws_.states.size());
+        ws_.states.push_back({alive, ng, nb, slot});
+        ws_.closed.push_back(0);
+        ws_.index.Insert(ws_.states, pos, ns);
+      } else {
+        if (ws_.closed[ns] || !(ng < ws_.states[ns].g - kCostEpsilon)) continue;
+        ws_.states[ns].g = ng;
+        ws_.states[ns].parent = slot;
+      }
+      const double h = Heuristic(nb, alive);
+      ws_.open.Push({CostKey(ng + h), CostKey(h), TieKey(nb, alive), ns});
+    }
+    return Status::Ok();
+  }
+
+  const MapSet& maps_;
+  const StopCheck& stop_;
+  Workspace& ws_;
+  const double* const weight_;       // ws.weight, fixed for the search
+  const double* const* const dist_;  // ws.dist, fixed for the search
+  const int cols_, rows_;
+  const std::uint64_t* blocked_;
+  const int n_moves_;
+  const bool cut_;
+  const std::uint64_t state_budget_, budget_;
+  bool composite_ = true;
+  int mask_shift_ = 0, cell_shift_ = 0;
+  std::uint64_t expansions_ = 0;
+};
+
+// Phase 4: the result, with the path read back along the parent slots.
+ExactResult RebuildPath(const Workspace& ws, std::uint32_t goal_slot, std::uint64_t expansions) {
+  ExactResult result;
+  result.weighted_length = ws.states[goal_slot].g;
+  result.states = ws.states.size();
+  result.expansions = expansions;
+  for (std::uint32_t s = goal_slot; s != kNoSlot; s = ws.states[s].parent)
+    result.planning_path.push_back(ws.states[s].cell);
+  std::reverse(result.planning_path.begin(), result.planning_path.end());
+  return result;
+}
+
+}  // namespace
+
+Result<ExactResult> ExactPlan(const MapSet& maps, CellIndex start, CellIndex goal,
+                              const SearchOptions& options, std::uint64_t state_budget,
+                              const std::vector<std::vector<double>>* distance_fields,
+                              const StopCheck& stop) {
+  if (Status s = ValidateInput(maps, start, goal, state_budget, distance_fields); !s.ok())
+    return s;
+  const StopCheck& check = stop ? stop : kNeverStop;
+  if (Status s = check(); !s.ok()) return s;
+
   std::vector<std::vector<double>> own_fields;
   if (distance_fields == nullptr) {
-    own_fields.reserve(n_hyp);
-    for (int i = 0; i < n_hyp; ++i) {
-      Result<std::vector<double>> d = DistanceField(maps.grid(i), goal, options, stop);
-      if (!d.ok()) return d.status();
-      own_fields.push_back(std::move(d).value());
-    }
+    if (Status s = ComputeDistanceFields(maps, goal, options, check, &own_fields); !s.ok())
+      return s;
     distance_fields = &own_fields;
   }
   thread_local Workspace ws;
@@ -231,152 +417,22 @@ Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const Sea
     ~TrimOnExit() { w.Trim(); }
   } trim_on_exit{ws};
   ws.Reset();
-  std::vector<const double*>& dist = ws.dist;
-  std::vector<double>& weight = ws.weight;
-  dist.assign(n_hyp, nullptr);
-  weight.assign(n_hyp, 0.0);
+  const int n_hyp = maps.size();
+  ws.dist.assign(n_hyp, nullptr);
+  ws.weight.assign(n_hyp, 0.0);
   for (int i = 0; i < n_hyp; ++i) {
-    dist[i] = (*distance_fields)[i].data();
-    weight[i] = maps.weight(i);
-    if (!std::isfinite(dist[i][start]))
+    ws.dist[i] = (*distance_fields)[i].data();
+    ws.weight[i] = maps.weight(i);
+    if (!std::isfinite(ws.dist[i][start]))
       return Status::FailedPrecondition("exact search: goal " + CellLabel(maps, goal) +
                                         " is not reachable from start " + CellLabel(maps, start) +
                                         " in " + HypothesisLabel(maps, i));
   }
 
-  const int cols = maps.cols();
-  const int rows = maps.rows();
-  const std::uint64_t* blocked = maps.blocked_mask().data();
-  const std::uint64_t all = maps.all_mask();
-  const int n_moves = NeighbourCount(options.connectivity);
-  const bool cut = options.allow_corner_cutting;
-
-  // Tie key: (cell << N) | mask when it fits, else the cell and the mask's high bits.
-  const int cell_bits = BitWidth(std::uint64_t(cells - 1));
-  const bool composite = cell_bits + n_hyp <= 64;
-  const int mask_shift = composite ? 0 : n_hyp - (64 - cell_bits);  // mask bits dropped
-  const int cell_shift = composite ? n_hyp : 64 - cell_bits;
-  auto tie_key = [&](std::int32_t cell, std::uint64_t mask) -> std::uint64_t {
-    const std::uint64_t hi = cell_shift >= 64 ? 0 : std::uint64_t(cell) << cell_shift;
-    return hi | (mask_shift >= 64 ? 0 : mask >> mask_shift);
-  };
-  auto heuristic = [&](std::int32_t cell, std::uint64_t mask) {
-    double h = 0;
-    for (std::uint64_t m = mask; m != 0; m &= m - 1) {
-      const int i = std::countr_zero(m);
-      h += weight[i] * dist[i][cell];
-    }
-    return h;
-  };
-
-  // Slots are 32-bit; no machine holds 2^32 states, but the budget must not promise them.
-  const std::uint64_t budget = std::min<std::uint64_t>(state_budget, kNoSlot - 1);
-  std::vector<State>& states = ws.states;
-  std::vector<std::uint8_t>& closed = ws.closed;
-  StateIndex& index = ws.index;
-  OpenList& open = ws.open;
-  std::vector<OpenEntry>& ties = ws.ties;
-
-  {
-    std::size_t pos = 0;
-    index.Find(states, start, all, &pos);
-    states.push_back({all, 0.0, start, kNoSlot});
-    closed.push_back(0);
-    index.Insert(states, pos, 0);
-    const double h = heuristic(start, all);
-    open.Push({h, h, tie_key(start, all), 0});
-  }
-
-  std::uint64_t expansions = 0;
-  std::uint32_t goal_slot = kNoSlot;
-  while (!open.Empty()) {
-    OpenEntry e = open.Pop();
-    if (closed[e.node]) continue;  // stale entry (lazy deletion)
-    if (!composite) {
-      // Entries equal in (f, h, key) differ only in mask bits the key dropped: take the lowest
-      // full mask among them and put the rest back.
-      ties.clear();
-      while (!open.Empty()) {
-        OpenEntry next = open.Pop();
-        if (next.f != e.f || next.h != e.h || next.key != e.key) {
-          open.Push(next);
-          break;
-        }
-        if (closed[next.node] || next.node == e.node) continue;
-        if (states[next.node].mask < states[e.node].mask) std::swap(next, e);
-        ties.push_back(next);
-      }
-      for (const OpenEntry& t : ties) open.Push(t);
-    }
-    const std::uint32_t slot = e.node;
-    closed[slot] = 1;
-    ++expansions;
-    if (expansions % kStopPollInterval == 0) {
-      if (Status s = stop(); !s.ok()) return s;
-    }
-    const State cur = states[slot];
-    if (cur.cell == goal) {
-      goal_slot = slot;
-      break;
-    }
-    const int r = cur.cell / cols, c = cur.cell % cols;
-    for (int k = 0; k < n_moves; ++k) {
-      const int dr = kNeighbourOffsets[k].dr, dc = kNeighbourOffsets[k].dc;
-      const int nr = r + dr, nc = c + dc;
-      if (nr < 0 || nc < 0 || nr >= rows || nc >= cols) continue;
-      const std::int32_t nb = nr * cols + nc;
-      const bool diagonal = dr != 0 && dc != 0;
-      // Hypotheses in which the move is illegal (Grid::MoveLegal, all hypotheses at once).
-      std::uint64_t illegal = blocked[nb];
-      if (diagonal && !cut) illegal |= blocked[nr * cols + c] | blocked[r * cols + nc];
-      const std::uint64_t alive = cur.mask & ~illegal;
-      if (alive == 0) continue;  // no still-alive hypothesis allows this step
-      const double step = diagonal ? kSqrt2 : 1.0;
-      double alive_weight = 0;
-      for (std::uint64_t m = alive; m != 0; m &= m - 1) alive_weight += weight[std::countr_zero(m)];
-      double dead_cost = 0;
-      for (std::uint64_t m = cur.mask & illegal; m != 0; m &= m - 1) {
-        const int i = std::countr_zero(m);
-        dead_cost += weight[i] * dist[i][cur.cell];
-      }
-      const double ng = cur.g + alive_weight * step + dead_cost;
-
-      std::size_t pos = 0;
-      std::uint32_t ns = index.Find(states, nb, alive, &pos);
-      if (ns == kNoSlot) {
-        if (states.size() >= budget)
-          return Status::ResourceExhausted(
-              "exact search exceeded its state budget of " + std::to_string(state_budget) +
-              " states (" + std::to_string(expansions) + " expanded, " +
-              std::to_string(n_hyp) +
-              " hypotheses); raise exact_state_budget, merge hypotheses or use another strategy");
-        ns = std::uint32_t(states.size());
-        states.push_back({alive, ng, nb, slot});
-        closed.push_back(0);
-        index.Insert(states, pos, ns);
-      } else {
-        if (closed[ns] || !(ng < states[ns].g - kCostEpsilon)) continue;
-        states[ns].g = ng;
-        states[ns].parent = slot;
-      }
-      const double h = heuristic(nb, alive);
-      open.Push({ng + h, h, tie_key(nb, alive), ns});
-    }
-  }
-  if (goal_slot == kNoSlot)
-    // Unreachable after the checks above: the start state's hypotheses all reach the goal, and
-    // one of them stays alive along its own optimal path.
-    return Status::Internal("exact search: open list emptied before reaching the goal " +
-                            CellLabel(maps, goal));
-
-  ExactResult result;
-  result.weighted_length = states[goal_slot].g;
-  result.states = states.size();
-  result.expansions = expansions;
-  for (std::uint32_t s = goal_slot; s != kNoSlot; s = states[s].parent)
-    result.planning_path.push_back(states[s].cell);
-  std::reverse(result.planning_path.begin(), result.planning_path.end());
-  return result;
+  StateSearch search(maps, options, state_budget, check, ws);
+  Result<std::uint32_t> goal_slot = search.Run(start, goal);
+  if (!goal_slot.ok()) return goal_slot.status();
+  return RebuildPath(ws, *goal_slot, search.expansions());
 }
 
 }  // namespace rescueplan

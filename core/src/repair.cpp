@@ -20,7 +20,7 @@ std::string CellText(const Grid& grid, int index) {
   return text;
 }
 
-bool StepLegal(const Grid& grid, int from, int to, bool allow_corner_cutting) {
+bool StepLegal(const Grid& grid, CellIndex from, CellIndex to, bool allow_corner_cutting) {
   const Cell a = grid.CellOf(from), b = grid.CellOf(to);
   return grid.MoveLegal(a.row, a.col, b.row - a.row, b.col - a.col, allow_corner_cutting);
 }
@@ -62,7 +62,7 @@ Status CheckPlanningPath(const Grid& grid, const Path& path, const SearchOptions
 // after its first visit up to and including the repeat is dropped. path[0 .. from) is kept as it
 // is, even where the rest goes back through it: the robot really drove that part.
 void CutLoopsFrom(Path& path, std::size_t from) {
-  std::unordered_map<int, std::size_t> first_visit;
+  std::unordered_map<CellIndex, std::size_t> first_visit;
   first_visit.reserve(path.size() - from);
   std::size_t out = from;  // compacting in place: path[from .. out) is the loop-free result
   for (std::size_t q = from; q < path.size(); ++q) {
@@ -81,7 +81,7 @@ void CutLoopsFrom(Path& path, std::size_t from) {
 }
 
 // A* from `from` to `to`, or the one-cell path when they coincide.
-Result<SearchResult> Detour(const Grid& grid, int from, int to, const SearchOptions& options,
+Result<SearchResult> Detour(const Grid& grid, CellIndex from, CellIndex to, const SearchOptions& options,
                             AStar& workspace, const StopCheck& stop) {
   if (from == to) {
     SearchResult r;
@@ -197,7 +197,9 @@ Result<RepairResult> RepairPath(const Grid& grid, const Path& planning_path, Rep
                                    " entries but the grid has " + std::to_string(grid.size()) +
                                    " cells");
   if (Status s = CheckPlanningPath(grid, planning_path, options); !s.ok()) return s;
-  if (Status s = stop(); !s.ok()) return s;
+  if (stop) {  // an empty stop check never stops; the A* calls below treat it so too
+    if (Status s = stop(); !s.ok()) return s;
+  }
   if (rule == RepairRule::kLocal) return RepairLocal(grid, planning_path, options, workspace, stop);
   return RepairReplan(grid, planning_path, options, workspace, distance_to_goal, stop);
 }

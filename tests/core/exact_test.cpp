@@ -718,6 +718,26 @@ TEST(ExactPlanTest, StopCheckStopsTheSearch) {
   EXPECT_EQ(calls, 2);
 }
 
+TEST(ExactPlanTest, EmptyStopCheckNeverStops) {
+  int start, goal;
+  const MapSet maps = GateMaps(4, &start, &goal);
+  const SearchOptions o;
+  Result<ExactResult> with_never = ExactPlan(maps, start, goal, o, 100'000'000, nullptr,
+                                             NeverStop());
+  ASSERT_TRUE(with_never.ok()) << with_never.status().ToString();
+  // Without fields (the distance fields see the empty check too) and with them.
+  Result<ExactResult> with_empty = ExactPlan(maps, start, goal, o, 100'000'000, nullptr,
+                                             StopCheck{});
+  ASSERT_TRUE(with_empty.ok()) << with_empty.status().ToString();
+  EXPECT_EQ(with_empty->planning_path, with_never->planning_path);
+  EXPECT_EQ(with_empty->weighted_length, with_never->weighted_length);
+  std::vector<std::vector<double>> fields;
+  for (int i = 0; i < maps.size(); ++i) fields.push_back(*DistanceField(maps.grid(i), goal, o));
+  Result<ExactResult> given = ExactPlan(maps, start, goal, o, 100'000'000, &fields, StopCheck{});
+  ASSERT_TRUE(given.ok()) << given.status().ToString();
+  EXPECT_EQ(given->planning_path, with_never->planning_path);
+}
+
 TEST(ExactPlanTest, RejectsBadInputWithClearMessages) {
   const std::vector<std::string> a = {"....", "....", "...."};
   std::vector<std::string> b = a;

@@ -331,6 +331,17 @@ TEST(FusedAStarTest, StopCheckStatusIsReturned) {
   EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
 }
 
+TEST(FusedAStarTest, EmptyStopCheckNeverStops) {
+  MapSet maps = MakeMaps({{"....", ".#..", "...."}, {"....", "..#.", "...."}}, {0.5, 0.5});
+  FusedAStar fused;
+  auto with_never = fused.Search(maps, 0, 11, SearchOptions{}, 1.0, NeverStop());
+  ASSERT_TRUE(with_never.ok()) << with_never.status().ToString();
+  auto with_empty = fused.Search(maps, 0, 11, SearchOptions{}, 1.0, StopCheck{});
+  ASSERT_TRUE(with_empty.ok()) << with_empty.status().ToString();
+  EXPECT_EQ(with_empty->planning_path, with_never->planning_path);
+  EXPECT_EQ(with_empty->expected_g, with_never->expected_g);
+}
+
 // ------------------------------------------------------------------- properties, random grids
 
 struct RandomCase {

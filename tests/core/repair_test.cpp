@@ -50,6 +50,22 @@ TEST(RepairTest, PathWithoutConflictIsUnchanged) {
   }
 }
 
+// An empty stop check means "never stop", under both rules and through the detour searches.
+TEST(RepairTest, EmptyStopCheckNeverStops) {
+  Grid g = G({"....", ".##.", "...."});
+  // Straight through the wall: a conflict, so both rules also run A* with the stop check.
+  Path plan = P(g, {{0, 0}, {1, 1}, {2, 2}, {2, 3}});
+  AStar ws;
+  for (RepairRule rule : kBothRules) {
+    auto never = RepairPath(g, plan, rule, SearchOptions{}, ws, nullptr, NeverStop());
+    ASSERT_TRUE(never.ok()) << never.status().ToString();
+    auto empty = RepairPath(g, plan, rule, SearchOptions{}, ws, nullptr, StopCheck{});
+    ASSERT_TRUE(empty.ok()) << empty.status().ToString();
+    EXPECT_EQ(empty->obs_path, never->obs_path);
+    EXPECT_EQ(empty->conflicts, 1);
+  }
+}
+
 // The detour goes back along the driven part, and the revisit is kept (SPEC 5: never cut before s).
 //   row 0:  . . . # .       planning path (0,0) (0,1) (0,2) (0,3) (0,4); (0,3) is blocked here.
 //   row 1:  . # # # .

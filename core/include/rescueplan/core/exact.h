@@ -34,9 +34,9 @@ struct ExactResult {
 // unreachable in some hypothesis;
 // kResourceExhausted when more than `state_budget` states would be created ("exact search
 // exceeded its state budget of N states ..."); stop-check statuses (polled before the distance
-// fields and every kStopPollInterval expansions).
-Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const SearchOptions& options,
-                              std::uint64_t state_budget,
+// fields and every kStopPollInterval expansions; an empty stop check never stops).
+Result<ExactResult> ExactPlan(const MapSet& maps, CellIndex start, CellIndex goal,
+                              const SearchOptions& options, std::uint64_t state_budget,
                               const std::vector<std::vector<double>>* distance_fields = nullptr,
                               const StopCheck& stop = NeverStop());
 

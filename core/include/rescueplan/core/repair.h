@@ -29,7 +29,8 @@ struct RepairResult {
 // kInternal if the path is empty, leaves the grid, does not start and end free or is not a chain
 // of moves; kInvalidArgument if `distance_to_goal` does not have one entry per cell; kNotFound
 // (only without the SPEC 2 checks) if the goal cannot be reached from a discovery point;
-// stop-check statuses. `first_conflict` is the step index j in `planning_path`.
+// stop-check statuses (an empty stop check never stops). `first_conflict` is the step index j
+// in `planning_path`.
 Result<RepairResult> RepairPath(const Grid& grid, const Path& planning_path, RepairRule rule,
                                 const SearchOptions& options, AStar& workspace,
                                 const std::vector<double>* distance_to_goal = nullptr,
