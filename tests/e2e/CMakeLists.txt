@@ -1,8 +1,9 @@
 # End-to-end tests against the real rescueplan-server binary (127.0.0.1:0, --port-file).
 # - e2e_server_e2e_test: C++ client over TCP, answers checked against the core library.
 # - e2e_reflection_client: a Node.js client that has never seen the .proto
-#   (@grpc/grpc-js + grpc-js-reflection-client, npm-installed by the script into the build dir)
-#   runs the README's grpcurl request bodies. Skips (code 77) only when node or npm is missing.
+#   (@grpc/grpc-js + grpc-js-reflection-client, `npm ci` by scripts/setup.sh or by the script)
+#   runs the README's grpcurl request bodies. Skips (code 77) only when node or npm is missing,
+#   and fails instead under CI=true (packages pinned by package-lock.json here).
 if(TARGET rescueplan-server)
   find_package(gRPC CONFIG REQUIRED)
   add_executable(e2e_server_e2e_test server_e2e_test.cpp)
