@@ -44,8 +44,40 @@ TEST(Rng, UniformIntStaysInRangeAndCoversIt) {
     seen.insert(v);
   }
   EXPECT_EQ(seen.size(), 8u);
-  EXPECT_NE(DeriveSeed(1, 0), DeriveSeed(1, 1));
-  EXPECT_EQ(DeriveSeed(9, 5), DeriveSeed(9, 5));
+}
+
+// SplitMix64's step written out here from its published definition, apart from rng.h.
+std::uint64_t ReferenceSplitMix64(std::uint64_t* state) {
+  std::uint64_t z = (*state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+TEST(Rng, ReferenceStepMatchesThePublishedSequence) {
+  // The first outputs of Vigna's splitmix64.c seeded with 1234567.
+  std::uint64_t state = 1234567;
+  EXPECT_EQ(ReferenceSplitMix64(&state), 6457827717110365317ull);
+  EXPECT_EQ(ReferenceSplitMix64(&state), 3203168211198807973ull);
+  EXPECT_EQ(ReferenceSplitMix64(&state), 9817491932198370423ull);
+}
+
+TEST(Rng, DeriveSeedIsTheSecondOutputOfTheMixedSeed) {
+  // DeriveSeed(seed, i), as rng.h documents it: SplitMix64 seeded with
+  // seed ^ (0xD1B54A32D192ED03 * (i + 1)), first output skipped, second returned. The literal
+  // values were computed separately (Python, 64-bit wrap-around arithmetic).
+  auto reference = [](std::uint64_t seed, std::uint64_t index) {
+    std::uint64_t state = seed ^ (0xD1B54A32D192ED03ull * (index + 1));
+    ReferenceSplitMix64(&state);
+    return ReferenceSplitMix64(&state);
+  };
+  EXPECT_EQ(DeriveSeed(9, 5), 13574759509513448755ull);
+  EXPECT_EQ(DeriveSeed(1, 0), 9626026794937781409ull);
+  EXPECT_EQ(DeriveSeed(1, 1), 17976013367585798959ull);
+  EXPECT_EQ(DeriveSeed(0, 0), 8468297219712610898ull);
+  for (std::uint64_t seed : {0ull, 7ull, 0xFFFFFFFFFFFFFFFFull})
+    for (std::uint64_t index = 0; index < 4; ++index)
+      EXPECT_EQ(DeriveSeed(seed, index), reference(seed, index)) << seed << ", " << index;
 }
 
 TEST(Scenarios, RegenerationIsByteIdenticalToCommittedFiles) {
