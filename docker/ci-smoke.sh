@@ -22,7 +22,11 @@
 #                            there if missing)
 #   RESCUEPLAN_DOCKER_CACHE  where the debootstrap tarballs are cached (default build/docker-cache)
 #   RESCUEPLAN_DOCKER_REFRESH=1  ignore the cached tarballs and debootstrap again
-#   RESCUEPLAN_DEBIAN_MIRROR mirror for debootstrap and the images (default http://deb.debian.org/debian)
+#   RESCUEPLAN_DEBIAN_MIRROR mirror for debootstrap and the images (default: the one this machine's
+#                            apt uses for bookworm, see apt_mirrors; else http://deb.debian.org/debian)
+#   RESCUEPLAN_DEBIAN_SECURITY_MIRROR  the same for bookworm-security
+#
+# `docker/ci-smoke.sh --print-mirrors` only prints the mirrors it would use (no root needed).
 #   RESCUEPLAN_BUILD_JOBS    compile jobs inside the image build (default: nproc)
 #   RESCUEPLAN_DOCKER_BUILD_TIMEOUT  seconds the image build may take (default 2400: a guard
 #                            against hangs; a loaded 2-core machine took 1635 s)
@@ -30,6 +34,59 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
+
+# The Debian mirrors this machine's apt uses: prints "main URI" and "security URI" lines, the first
+# enabled `deb` entry whose suites name bookworm (bookworm-security for the second). Reads the
+# one-line format (/etc/apt/sources.list, sources.list.d/*.list, options in [...] skipped) and the
+# deb822 format (sources.list.d/*.sources, "Enabled: no" stanzas skipped), as apt does; other
+# file names in sources.list.d are ignored, as apt ignores them. Prints nothing for one not found.
+apt_mirrors() {
+  local dir=${APT_SOURCES_DIR:-/etc/apt}
+  local files=() f
+  [ -f "$dir/sources.list" ] && files+=("$dir/sources.list")
+  for f in "$dir"/sources.list.d/*.list "$dir"/sources.list.d/*.sources; do
+    [ -f "$f" ] && files+=("$f")
+  done
+  [ ${#files[@]} -gt 0 ] || return 0
+  awk '
+    function emit(types, uris, suites, enabled,   n, i, u, s, t) {
+      if (enabled == "no" || uris == "") return
+      t = " " types " "
+      if (index(t, " deb ") == 0) return
+      split(uris, u, " ")
+      n = split(suites, s, " ")
+      for (i = 1; i <= n; i++) {
+        if (s[i] == "bookworm" && main == "") main = u[1]
+        if (s[i] == "bookworm-security" && security == "") security = u[1]
+      }
+    }
+    function flush() { emit(types, uris, suites, enabled); types = uris = suites = enabled = "" }
+    FNR == 1 { flush(); deb822 = FILENAME ~ /\.sources$/ }
+    /^[ \t]*#/ { next }
+    deb822 {
+      if ($0 ~ /^[ \t]*$/) { flush(); next }
+      line = $0; key = tolower(line); sub(/:.*/, "", key); sub(/^[^:]*:[ \t]*/, "", line)
+      if (key == "types") types = line
+      else if (key == "uris") uris = line
+      else if (key == "suites") suites = line
+      else if (key == "enabled") enabled = tolower(line)
+      next
+    }
+    $1 == "deb" {
+      i = 2
+      if ($2 ~ /^\[/) { while (i <= NF && $i !~ /\]$/) i++; i++ }
+      emit("deb", $(i), $(i + 1), "")
+    }
+    END {
+      flush()
+      if (main != "") print "main " main
+      if (security != "") print "security " security
+    }' "${files[@]}"
+}
+if [ "${1:-}" = "--print-mirrors" ]; then
+  apt_mirrors
+  exit 0
+fi
 
 if [ "$(id -u)" -ne 0 ]; then
   if command -v sudo >/dev/null 2>&1; then exec sudo -E bash "$0" "$@"; fi
@@ -51,8 +108,11 @@ DOCKERD=/usr/sbin/dockerd
 IMAGE=rescueplan:latest
 CONTAINER=rescueplan-ci-server
 PROJECT=rescueplan-ci
-MIRROR=${RESCUEPLAN_DEBIAN_MIRROR:-http://deb.debian.org/debian}
-SECURITY_MIRROR=${MIRROR%/debian}/debian-security
+APT_MIRRORS=$(apt_mirrors)
+APT_MAIN=$(awk '$1 == "main" { print $2 }' <<<"$APT_MIRRORS")
+APT_SECURITY=$(awk '$1 == "security" { print $2 }' <<<"$APT_MIRRORS")
+MIRROR=${RESCUEPLAN_DEBIAN_MIRROR:-${APT_MAIN:-http://deb.debian.org/debian}}
+SECURITY_MIRROR=${RESCUEPLAN_DEBIAN_SECURITY_MIRROR:-${APT_SECURITY:-${MIRROR%/debian}/debian-security}}
 CACHE=${RESCUEPLAN_DOCKER_CACHE:-$ROOT/build/docker-cache}
 CLIENT=${RESCUEPLAN_CLIENT:-$ROOT/build/release/client/rescueplan}
 SMOKE_MANIFEST=$ROOT/docker/smoke/manifest.json
@@ -257,7 +317,7 @@ done
 log "dockerd $("$DOCKER" version -f '{{.Server.Version}}') up (pid $DOCKERD_PID, bridge $BRIDGE $SUBNET, mtu $MTU, state $STATE)"
 
 # ---------------------------------------------------------------------------------------------
-log "step 3: base images debian:bookworm and debian:bookworm-slim from $MIRROR"
+log "step 3: base images debian:bookworm and debian:bookworm-slim from $MIRROR (security: $SECURITY_MIRROR; this machine's apt sources: ${APT_MAIN:-none}, ${APT_SECURITY:-none})"
 FULL_TAR=$CACHE/debian-bookworm-minbase.tar
 SLIM_TAR=$CACHE/debian-bookworm-slim.tar
 if [ "${RESCUEPLAN_DOCKER_REFRESH:-}" = 1 ] || [ ! -s "$FULL_TAR" ] || [ ! -s "$SLIM_TAR" ]; then
