@@ -155,7 +155,6 @@ Result<PgmImage> ParsePgm(const std::string& bytes, const std::string& name) {
   if (Status s = header_int("height", 1, kMaxSide, &img.height); !s.ok()) return s;
   if (Status s = header_int("maxval", 1, 65535, &img.maxval); !s.ok()) return s;
   const std::size_t count = std::size_t(img.width) * img.height;
-  img.pixels.resize(count);
 
   if (magic == "P5") {
     // Exactly one whitespace byte separates maxval from the raster.
@@ -175,6 +174,7 @@ Result<PgmImage> ParsePgm(const std::string& bytes, const std::string& name) {
                                      " bytes after the " + std::to_string(img.width) + " x " +
                                      std::to_string(img.height) +
                                      " pixel data (wrong size in header?)");
+    img.pixels.resize(count);  // Only now: a short file must not make a huge image (fuzzing).
     const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + pos);
     for (std::size_t i = 0; i < count; ++i) {
       const int v = bps == 1 ? p[i] : (p[2 * i] << 8) | p[2 * i + 1];
@@ -189,7 +189,14 @@ Result<PgmImage> ParsePgm(const std::string& bytes, const std::string& name) {
     }
     return img;
   }
-  // P2: whitespace-separated decimal samples.
+  // P2: whitespace-separated decimal samples, so at least 2 * count - 1 bytes. Checked before the
+  // image is allocated: a header alone must not make a huge image (found by fuzzing).
+  if (bytes.size() - pos < 2 * count - 1)
+    return Status::InvalidArgument(At(name, line) + "truncated PGM: " + std::to_string(img.width) +
+                                   " x " + std::to_string(img.height) + " image needs " +
+                                   std::to_string(count) + " pixel values, but only " +
+                                   std::to_string(bytes.size() - pos) + " bytes follow the header");
+  img.pixels.resize(count);
   for (std::size_t i = 0; i < count; ++i) {
     std::string tok;
     int tl = 0;

@@ -2,6 +2,7 @@
 // expected occupancy derived by hand from map_server's rule occ = (255 - colour) / 255, text rows,
 // MovingAI through ReadMapFile, and broken files of each kind (clear error naming file and line).
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <string>
 
@@ -172,6 +173,34 @@ TEST_F(RosMapTest, BrokenImagesNameTheFile) {
     EXPECT_NE(m.status().message().find(cases[k].expect), std::string::npos)
         << "case " << k << ": " << m.status().message();
   }
+}
+
+// Peak resident memory of this process so far, in MiB.
+long PeakRssMib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024;  // Linux reports KiB.
+}
+
+// Found by fuzzing (tests/fuzz/corpus/ros_map/bad_pgm_big_header): a 30-byte PGM whose header
+// announced 30000 x 30000 made the reader allocate (and zero) the 3.6 GB image before it noticed
+// the missing pixel data. Now the size is checked against the bytes first.
+TEST(PgmTest, AHeaderAloneDoesNotMakeAHugeImage) {
+  const long before = PeakRssMib();
+  const std::string cases[] = {"P5\n32768 32768\n255\n\x01\x02\x03\x04",
+                               "P5\n32768 32768\n65535\n\x01\x02",
+                               "P2\n32768 32768\n255\n1 2 3 4\n"};
+  for (const std::string& bytes : cases) {
+    Result<PgmImage> img = ParsePgm(bytes, "huge.pgm");
+    ASSERT_FALSE(img.ok()) << bytes;
+    EXPECT_EQ(img.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(img.status().message().find("huge.pgm:"), std::string::npos) << img.status().message();
+    EXPECT_NE(img.status().message().find("truncated PGM: 32768 x 32768 image needs"),
+              std::string::npos)
+        << img.status().message();
+  }
+  // The old reader's peak grew by 4 GiB here; a few MiB of noise is all that is allowed.
+  EXPECT_LT(PeakRssMib() - before, 256);
 }
 
 TEST_F(RosMapTest, BrokenYamlNamesTheLine) {
