@@ -63,6 +63,9 @@ class PlannerService final : public pb::PlannerService::CallbackService {
   SessionStore& store() { return store_; }
   const ConvertLimits& limits() const { return limits_; }
   int workers() const { return pool_.threads(); }
+  // The worker pool itself: tests queue their own jobs on it to hold the workers, so a call's
+  // job deterministically waits (e.g. until the call was cancelled).
+  WorkerPool& pool() { return pool_; }
 
   // A stop check for one call: DEADLINE_EXCEEDED once the sooner of the call's deadline and
   // `budget_ms` from now passed, CANCELLED once the client went away. Public for tests.

@@ -21,6 +21,11 @@ bool WorkerPool::TrySubmit(std::function<void()> job) {
   return true;
 }
 
+int WorkerPool::queued() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return int(queue_.size());
+}
+
 void WorkerPool::Stop() {
   {
     std::lock_guard<std::mutex> lock(mu_);

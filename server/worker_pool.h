@@ -32,6 +32,7 @@ class WorkerPool {
 
   int threads() const { return int(threads_.size()); }
   int max_queued() const { return max_queued_; }
+  int queued();  // Jobs waiting for a worker now (tests use it to see a call's job arrive).
 
  private:
   void Run();

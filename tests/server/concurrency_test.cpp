@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <condition_variable>
 #include <future>
 #include <map>
 #include <mutex>
@@ -50,6 +51,60 @@ class ConcurrencyTest : public ServiceFixture {
 
 constexpr int kBig = 601;  // Walls at columns 3, 7, ..., 599; column 600 is free.
 
+// Holds every worker of the service with a job that waits until Release(), so jobs queued
+// meanwhile deterministically wait. Released (at the latest) when it goes out of scope.
+class WorkerHold {
+ public:
+  explicit WorkerHold(PlannerService& service) : pool_(service.pool()) {
+    for (int i = 0; i < pool_.threads(); ++i)
+      EXPECT_TRUE(pool_.TrySubmit([this] {
+        std::unique_lock<std::mutex> lock(mu_);
+        ++holding_;
+        cv_.notify_all();
+        cv_.wait(lock, [this] { return released_; });
+        --holding_;
+        cv_.notify_all();
+      }));
+    std::unique_lock<std::mutex> lock(mu_);
+    EXPECT_TRUE(cv_.wait_for(lock, 60s, [this] { return holding_ == pool_.threads(); }));
+  }
+  // Waits for the holding jobs to leave, as they touch this object.
+  ~WorkerHold() {
+    Release();
+    std::unique_lock<std::mutex> lock(mu_);
+    cv_.wait(lock, [this] { return holding_ == 0; });
+  }
+
+  void Release() {
+    std::lock_guard<std::mutex> lock(mu_);
+    released_ = true;
+    cv_.notify_all();
+  }
+  // True once `n` jobs wait in the pool's queue (polled; bounded by `timeout`).
+  bool WaitQueued(int n, std::chrono::milliseconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (pool_.queued() < n) {
+      if (std::chrono::steady_clock::now() > end) return false;
+      std::this_thread::sleep_for(1ms);
+    }
+    return true;
+  }
+  // True once a job queued now has run, i.e. every job queued before it started (bounded).
+  bool WaitIdle(std::chrono::milliseconds timeout) {
+    auto ran = std::make_shared<std::promise<void>>();
+    std::future<void> f = ran->get_future();
+    if (!pool_.TrySubmit([ran] { ran->set_value(); })) return false;
+    return f.wait_for(timeout) == std::future_status::ready;
+  }
+
+ private:
+  WorkerPool& pool_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  int holding_ = 0;
+  bool released_ = false;
+};
+
 TEST_F(ConcurrencyTest, TimeBudgetStopsTheSearchWithDeadlineExceeded) {
   const std::string id = BigSession(kBig);
   pb::PlanRequest req = PlanRequestFor(id, 0, 0, 0, kBig - 1);
@@ -80,18 +135,27 @@ TEST_F(ConcurrencyTest, ClientCancelIsCancelled) {
   const std::string id = BigSession(kBig);
   pb::PlanRequest req = PlanRequestFor(id, 0, 0, 0, kBig - 1);
   req.set_include_baselines(true);
+  // Every worker is held, so the plan cannot have run (let alone finished) when the cancel
+  // lands: the answer is CANCELLED, never OK.
+  WorkerHold hold(server_->service());
   pb::PlanResponse resp;
   grpc::ClientContext ctx;
   SetDeadline(&ctx);
   std::promise<grpc::Status> done;
   stub_->async()->Plan(&ctx, &req, &resp, [&done](grpc::Status s) { done.set_value(s); });
-  std::this_thread::sleep_for(20ms);
+  ASSERT_TRUE(hold.WaitQueued(1, 60s));  // The plan's job waits behind the hold.
   ctx.TryCancel();
   auto fut = done.get_future();
   ASSERT_EQ(fut.wait_for(60s), std::future_status::ready);
   const grpc::Status st = fut.get();
-  // Cancelled, unless the whole plan beat the 20 ms (then it is simply OK).
-  EXPECT_TRUE(st.error_code() == grpc::StatusCode::CANCELLED || st.ok()) << st.error_message();
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::CANCELLED) << st.error_message();
+  EXPECT_FALSE(resp.has_primary());
+  // Released, the workers run the cancelled plan (its stop check ends it) and are free again.
+  hold.Release();
+  ASSERT_TRUE(hold.WaitIdle(120s));
+  const std::string small = CreateSession();
+  ASSERT_TRUE(Upload(small, DefaultHypotheses()).ok());
+  EXPECT_TRUE(Plan(PlanRequestFor(small, 0, 0, 0, 9), &resp).ok());
 }
 
 TEST_F(ConcurrencyTest, ManyClientsOnOneSessionStayConsistent) {
@@ -220,19 +284,26 @@ TEST_F(ShutdownTest, ShutdownWithACallInFlightEndsIt) {
   const std::string id = BigSession(kBig);
   pb::PlanRequest req = PlanRequestFor(id, 0, 0, 0, kBig - 1);
   req.set_include_baselines(true);
+  // The one worker is held, so the plan is still queued when the server shuts down: it cannot
+  // answer OK first. A shutdown without grace closes the transport under the call: the client
+  // sees UNAVAILABLE (retry elsewhere or later), which is what a client should get here.
+  WorkerHold hold(server_->service());
   pb::PlanResponse resp;
   grpc::ClientContext ctx;
   SetDeadline(&ctx);
   std::promise<grpc::Status> done;
   stub_->async()->Plan(&ctx, &req, &resp, [&done](grpc::Status s) { done.set_value(s); });
-  std::this_thread::sleep_for(20ms);
-  server_->Shutdown(0ms);  // Cancels the plan through its stop check; returns once it finished.
+  ASSERT_TRUE(hold.WaitQueued(1, 60s));  // The plan's job waits behind the hold.
+  // Shutdown returns once every call finished, i.e. after the held worker ran the plan's job.
+  std::thread shutdown([this] { server_->Shutdown(0ms); });
   auto fut = done.get_future();
-  ASSERT_EQ(fut.wait_for(60s), std::future_status::ready);
-  const grpc::StatusCode code = fut.get().error_code();
-  EXPECT_TRUE(code == grpc::StatusCode::OK || code == grpc::StatusCode::CANCELLED ||
-              code == grpc::StatusCode::UNAVAILABLE)
-      << code;
+  const bool answered = fut.wait_for(60s) == std::future_status::ready;
+  hold.Release();
+  shutdown.join();
+  ASSERT_TRUE(answered);
+  const grpc::Status st = fut.get();
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::UNAVAILABLE) << st.error_message();
+  EXPECT_FALSE(resp.has_primary());
 }
 
 }  // namespace
