@@ -1,0 +1,110 @@
+// The server's own synchronisation without gRPC in the way: many threads on one SessionStore
+// (writers taking the session's writer mutex as the service does, readers, deleters, the sweeper)
+// and on one WorkerPool (submitters racing Stop). Checked for results here, and for data races in
+// the ThreadSanitizer build (tests/CMakeLists.txt, RESCUEPLAN_TSAN_SERVER_TESTS), where gRPC's
+// uninstrumented threads cannot hide or fake a report.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "session_store.h"
+#include "worker_pool.h"
+
+namespace rescueplan::server {
+namespace {
+
+std::shared_ptr<const MapSet> Maps(int hypotheses) {
+  MapSetInput in;
+  in.rows = in.cols = 4;
+  for (int i = 0; i < hypotheses; ++i)
+    in.hypotheses.push_back({"h" + std::to_string(i), 1.0 / hypotheses, Grid(4, 4)});
+  Result<MapSet> m = MapSet::Create(in);
+  EXPECT_TRUE(m.ok()) << m.status().ToString();
+  return std::make_shared<const MapSet>(std::move(m).value());
+}
+
+TEST(StoreConcurrencyTest, WritersReadersAndDeletersKeepOneConsistentState) {
+  SessionStore store(SessionLimits{64, 1 << 24});
+  store.StartSweeper(std::chrono::milliseconds(1));
+  auto shared = store.Create("shared", {4, 4}, 600);
+  ASSERT_TRUE(shared.ok());
+  const std::string id = shared->id;
+  constexpr int kWriters = 3, kCommits = 40, kReaders = 3, kReads = 200, kChurn = 40;
+  std::atomic<int> unexpected{0};
+  std::vector<std::thread> threads;
+  // Writers: the service's commit sequence (writer mutex, read the generation, commit).
+  for (int w = 0; w < kWriters; ++w)
+    threads.emplace_back([&, w] {
+      for (int i = 0; i < kCommits; ++i) {
+        Result<SessionSnapshot> cur = store.Get(id);
+        if (!cur.ok()) { ++unexpected; continue; }
+        std::lock_guard<std::mutex> writer(*cur->writer);
+        Result<SessionSnapshot> now = store.Get(id);
+        if (!now.ok() || !store.Commit(id, now->generation, Maps(1 + (w + i) % 3)).ok())
+          ++unexpected;
+      }
+    });
+  // Readers: every snapshot is whole (a map set with 1..3 hypotheses once committed).
+  for (int r = 0; r < kReaders; ++r)
+    threads.emplace_back([&] {
+      for (int i = 0; i < kReads; ++i) {
+        Result<SessionSnapshot> s = store.Get(id);
+        if (!s.ok()) { ++unexpected; continue; }
+        if (s->generation > 0 && (!s->maps || s->maps->size() < 1 || s->maps->size() > 3))
+          ++unexpected;
+        std::string next;
+        (void)store.List("", 10, &next);
+      }
+    });
+  // Churn: other sessions created, filled, deleted; short-lived ones left to the sweeper.
+  threads.emplace_back([&] {
+    for (int i = 0; i < kChurn; ++i) {
+      auto s = store.Create("churn", {4, 4}, i % 2 ? 600 : 0);
+      if (!s.ok()) { ++unexpected; continue; }
+      (void)store.Commit(s->id, 0, Maps(2));
+      if (i % 2) (void)store.Delete(s->id);
+    }
+  });
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(unexpected.load(), 0);
+  Result<SessionSnapshot> last = store.Get(id);
+  ASSERT_TRUE(last.ok());
+  EXPECT_EQ(last->generation, std::uint64_t(kWriters * kCommits));
+  // The byte count is the sum over the sessions still alive.
+  std::int64_t sum = 0;
+  std::string next;
+  for (const SessionSnapshot& s : store.List("", 64, &next))
+    if (s.maps) sum += std::int64_t(s.maps->MemoryBytes());
+  EXPECT_EQ(store.memory_bytes(), sum);
+}
+
+TEST(StoreConcurrencyTest, PoolRunsEveryAcceptedJobWhileSubmittersRaceStop) {
+  std::atomic<int> accepted{0}, ran{0}, finished{0};
+  {
+    WorkerPool pool(3, 1000);
+    std::vector<std::thread> submitters;
+    for (int t = 0; t < 4; ++t)
+      submitters.emplace_back([&] {
+        for (int i = 0; i < 200; ++i)
+          if (pool.TrySubmit([&] { ++ran; })) ++accepted;
+        ++finished;
+      });
+    // Stops half-way through the submissions (or once they all ended, whichever comes first).
+    std::thread stopper([&] {
+      while (accepted.load() < 100 && finished.load() < 4) std::this_thread::yield();
+      pool.Stop();
+    });
+    for (std::thread& t : submitters) t.join();
+    stopper.join();
+    EXPECT_FALSE(pool.TrySubmit([] {}));  // Stopped: refused, not lost.
+  }
+  EXPECT_GE(accepted.load(), 100);
+  EXPECT_EQ(ran.load(), accepted.load());  // Stop ran what it had accepted.
+}
+
+}  // namespace
+}  // namespace rescueplan::server
