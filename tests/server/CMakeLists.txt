@@ -5,9 +5,13 @@ set(RESCUEPLAN_SERVER_TESTS
   health_reflection_test
   memory_budget_test
   service_test
+  store_concurrency_test
   units_test
   upload_test)
 foreach(name ${RESCUEPLAN_SERVER_TESTS})
+  if(RESCUEPLAN_TSAN AND NOT name IN_LIST RESCUEPLAN_TSAN_SERVER_TESTS)
+    continue()
+  endif()
   add_executable(server_${name} ${name}.cpp)
   target_include_directories(server_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(server_${name} PRIVATE rescueplan_server_lib GTest::gmock GTest::gtest_main)
