@@ -26,6 +26,23 @@ target_link_libraries(rescueplan_server_lib PUBLIC
   rescueplan::core rescueplan::proto gRPC::grpc++ gRPC::grpc++_reflection
   spdlog::spdlog CLI11::CLI11 Threads::Threads)
 
+# --- HTTP gateway and browser console (issue 14) ---------------------------------------------
+# cpp-httplib from Debian, through pkg-config so its build's defines (OpenSSL, zlib, brotli
+# support) match the library's.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# The console's files become byte arrays in console_assets.cpp (rebuilt when any file changes).
+file(GLOB RESCUEPLAN_CONSOLE_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/console/*)
+add_custom_command(OUTPUT ${RESCUEPLAN_SERVER_GEN}/console_assets.cpp
+  COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_CURRENT_SOURCE_DIR}/console
+    -DOUT=${RESCUEPLAN_SERVER_GEN}/console_assets.cpp -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_console.cmake
+  DEPENDS ${RESCUEPLAN_CONSOLE_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_console.cmake
+  COMMENT "Embedding the browser console")
+target_sources(rescueplan_server_lib PRIVATE http_api.cpp http_gateway.cpp
+  ${RESCUEPLAN_SERVER_GEN}/console_assets.cpp)
+target_link_libraries(rescueplan_server_lib PUBLIC PkgConfig::CPP_HTTPLIB)
+# ----------------------------------------------------------------------------------------------
+
 add_executable(rescueplan-server main.cpp)
 target_link_libraries(rescueplan-server PRIVATE rescueplan_server_lib)
 

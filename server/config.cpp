@@ -26,6 +26,12 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
       ->envname("RESCUEPLAN_LISTEN")->capture_default_str();
   app.add_option("--port-file", c.port_file, "write the bound port to this file once listening")
       ->envname("RESCUEPLAN_PORT_FILE");
+  app.add_option("--http-listen", c.http_listen,
+                 "host:port of the HTTP/JSON API and browser console (empty: off)")
+      ->envname("RESCUEPLAN_HTTP_LISTEN");
+  app.add_option("--http-port-file", c.http_port_file,
+                 "write the bound HTTP port to this file once listening")
+      ->envname("RESCUEPLAN_HTTP_PORT_FILE");
   app.add_option("--max-cells", c.max_cells, "most cells (rows * cols) of one session's grid")
       ->envname("RESCUEPLAN_MAX_CELLS")->capture_default_str();
   app.add_option("--max-hypotheses", c.max_hypotheses, "most hypotheses per session (1..64)")
@@ -90,6 +96,8 @@ Status ValidateConfig(const ServerConfig& c) {
   };
   if (c.listen.empty() || c.listen.find(':') == std::string::npos)
     return bad("--listen", "host:port", "'" + c.listen + "'");
+  if (!c.http_listen.empty() && c.http_listen.find(':') == std::string::npos)
+    return bad("--http-listen", "host:port or empty", "'" + c.http_listen + "'");
   if (c.max_cells < 1) return bad("--max-cells", ">= 1", c.max_cells);
   if (c.max_hypotheses < 1 || c.max_hypotheses > kMaxHypotheses)
     return bad("--max-hypotheses", "in 1..64", c.max_hypotheses);

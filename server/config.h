@@ -21,6 +21,12 @@ struct ServerConfig {
   // When not empty, the bound port is written to this file (decimal, newline) once the server
   // listens: tests start the server on port 0 and read it back.
   std::string port_file;
+  // host:port of the HTTP/JSON API and browser console (http_gateway.h). Empty (the default)
+  // means off; scripts/serve.sh passes 127.0.0.1:8080. Port 0 picks a free port (see
+  // http_port_file).
+  std::string http_listen;
+  // When not empty, the bound HTTP port is written to this file once the gateway listens.
+  std::string http_port_file;
 
   // Most cells (rows * cols) of one session's grid. Default 4,194,304 (2048 x 2048).
   std::int64_t max_cells = 4'194'304;

@@ -8,11 +8,13 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 
 #include "config.h"
+#include "http_gateway.h"
 #include "server.h"
 
 namespace {
@@ -70,13 +72,41 @@ int main(int argc, char** argv) {
     (*server)->Shutdown(std::chrono::milliseconds(0));
     return 1;
   }
+  // --- HTTP gateway (issue 14): started after, and stopped before, the gRPC server. ---
+  std::unique_ptr<rescueplan::server::HttpGateway> http;
+  if (!config.http_listen.empty()) {
+    rescueplan::server::HttpGatewayOptions options;
+    options.listen = config.http_listen;
+    options.max_body_bytes = std::size_t(config.max_message_bytes);
+    options.max_message_bytes = config.max_message_bytes;
+    auto started = rescueplan::server::HttpGateway::Start(options, (*server)->grpc_server());
+    if (!started.ok()) {
+      spdlog::critical("{}", started.status().message());
+      (*server)->Shutdown(std::chrono::milliseconds(0));
+      return 1;
+    }
+    http = std::move(started).value();
+    if (!config.http_port_file.empty() && !WritePortFile(config.http_port_file, http->port())) {
+      spdlog::critical("could not write the HTTP port file '{}'", config.http_port_file);
+      http->Shutdown(std::chrono::milliseconds(0));
+      (*server)->Shutdown(std::chrono::milliseconds(0));
+      return 1;
+    }
+    spdlog::info("HTTP API on {}; console: {}", http->address(), http->console_url());
+  }
+  // --- end HTTP gateway ---
 
   int sig = 0;
   sigwait(&signals, &sig);
   const auto grace = std::chrono::milliseconds(std::llround(config.shutdown_grace_s * 1000));
   spdlog::info("received {}; no new calls, in-flight calls have {} ms to finish",
                sig == SIGTERM ? "SIGTERM" : "SIGINT", grace.count());
-  (*server)->Shutdown(grace);
+  // The gateway first, so no call starts on the in-process channel later; both share the grace.
+  const auto grace_end = std::chrono::steady_clock::now() + grace;
+  if (http) http->Shutdown(grace);
+  (*server)->Shutdown(std::max(std::chrono::milliseconds(0),
+                               std::chrono::duration_cast<std::chrono::milliseconds>(
+                                   grace_end - std::chrono::steady_clock::now())));
   spdlog::info("rescueplan-server stopped");
   return 0;
 }

@@ -1,0 +1,399 @@
+// The HTTP/JSON gateway: the status mapping, the JSON helpers, and every route against a real
+// PlannerServer + HttpGateway on 127.0.0.1:0 (HTTP answers compared with the gRPC answers for
+// the same request, so the gateway is shown to add nothing and lose nothing).
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+#include <google/protobuf/util/message_differencer.h>
+#include <httplib.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "http_api.h"
+#include "http_gateway.h"
+#include "service_fixture.h"
+
+namespace rescueplan::server::testing {
+namespace {
+
+using google::protobuf::util::JsonStringToMessage;
+
+TEST(HttpStatusFromGrpc, FollowsGoogleApiConventions) {
+  using C = grpc::StatusCode;
+  const std::pair<C, int> table[] = {
+      {C::OK, 200},
+      {C::INVALID_ARGUMENT, 400},
+      {C::FAILED_PRECONDITION, 400},
+      {C::OUT_OF_RANGE, 400},
+      {C::UNAUTHENTICATED, 401},
+      {C::PERMISSION_DENIED, 403},
+      {C::NOT_FOUND, 404},
+      {C::ALREADY_EXISTS, 409},
+      {C::ABORTED, 409},
+      {C::RESOURCE_EXHAUSTED, 429},
+      {C::CANCELLED, 499},
+      {C::UNIMPLEMENTED, 501},
+      {C::UNAVAILABLE, 503},
+      {C::DEADLINE_EXCEEDED, 504},
+      {C::UNKNOWN, 500},
+      {C::INTERNAL, 500},
+      {C::DATA_LOSS, 500},
+  };
+  for (const auto& [code, http] : table)
+    EXPECT_EQ(HttpStatusFromGrpc(code), http) << GrpcCodeName(code);
+}
+
+TEST(JsonErrorBody, HasCodeStatusAndEscapedMessage) {
+  const std::string body = JsonErrorBody(
+      grpc::Status(grpc::StatusCode::FAILED_PRECONDITION, "start \"(row 0, col 1)\"\nis blocked"));
+  google::protobuf::Struct parsed;
+  ASSERT_TRUE(JsonStringToMessage(body, &parsed).ok()) << body;
+  const auto& error = parsed.fields().at("error").struct_value().fields();
+  EXPECT_EQ(error.at("code").number_value(), 400);
+  EXPECT_EQ(error.at("status").string_value(), "FAILED_PRECONDITION");
+  EXPECT_EQ(error.at("message").string_value(), "start \"(row 0, col 1)\"\nis blocked");
+  EXPECT_NE(body.find("\"code\":400"), std::string::npos) << body;  // An integer, not 400.0.
+}
+
+TEST(SplitJsonArray, SplitsTopLevelElementsOnly) {
+  std::vector<std::string> parts;
+  ASSERT_TRUE(SplitJsonArray(R"( [ {"a": "],\"x"}, {"b": [1, {"c": 2}]} ] )", &parts).ok());
+  ASSERT_EQ(parts.size(), 2u);
+  EXPECT_EQ(parts[0], R"({"a": "],\"x"})");
+  EXPECT_EQ(parts[1], R"({"b": [1, {"c": 2}]})");
+  ASSERT_TRUE(SplitJsonArray(R"({"one": 1})", &parts).ok());
+  EXPECT_EQ(parts, std::vector<std::string>{R"({"one": 1})"});
+  ASSERT_TRUE(SplitJsonArray(" [ ] ", &parts).ok());
+  EXPECT_TRUE(parts.empty());
+  ASSERT_TRUE(SplitJsonArray("", &parts).ok());
+  EXPECT_TRUE(parts.empty());
+}
+
+TEST(SplitJsonArray, RejectsBrokenArrays) {
+  std::vector<std::string> parts;
+  grpc::Status s = SplitJsonArray("[{}, ]", &parts);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("body element 1"), std::string::npos) << s.error_message();
+  s = SplitJsonArray("[{}", &parts);
+  EXPECT_NE(s.error_message().find("closing ']'"), std::string::npos) << s.error_message();
+  s = SplitJsonArray("[{}] {}", &parts);
+  EXPECT_NE(s.error_message().find("after its JSON array"), std::string::npos) << s.error_message();
+}
+
+TEST(SetFieldFromText, SetsScalarsByEitherNameAndNamesBadOnes) {
+  pb::ListSessionsRequest list;
+  ASSERT_TRUE(SetFieldFromText("page_size", "5", "q", &list).ok());
+  EXPECT_EQ(list.page_size(), 5);
+  ASSERT_TRUE(SetFieldFromText("pageToken", "abc", "q", &list).ok());
+  EXPECT_EQ(list.page_token(), "abc");
+  grpc::Status s = SetFieldFromText("page_size", "5x", "query parameter 'page_size'", &list);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("query parameter 'page_size'"), std::string::npos);
+  s = SetFieldFromText("page_size", "4294967296", "q", &list);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  s = SetFieldFromText("pages", "1", "query parameter 'pages'", &list);
+  EXPECT_NE(s.error_message().find("has no such field"), std::string::npos) << s.error_message();
+
+  pb::GetSessionRequest get;
+  ASSERT_TRUE(SetFieldFromText("include_rows", "true", "q", &get).ok());
+  EXPECT_TRUE(get.include_rows());
+  EXPECT_FALSE(SetFieldFromText("include_rows", "yes", "q", &get).ok());
+
+  pb::PlanRequest plan;
+  ASSERT_TRUE(SetFieldFromText("strategy", "STRATEGY_EXACT", "q", &plan).ok());
+  EXPECT_EQ(plan.strategy(), pb::STRATEGY_EXACT);
+  EXPECT_FALSE(SetFieldFromText("strategy", "EXACT", "q", &plan).ok());
+  s = SetFieldFromText("start", "1", "q", &plan);
+  EXPECT_NE(s.error_message().find("not a scalar field"), std::string::npos) << s.error_message();
+  ASSERT_TRUE(SetFieldFromText("time_limit_ms", "100", "q", &plan).ok());
+  EXPECT_FALSE(SetFieldFromText("time_limit_ms", "-1", "q", &plan).ok());
+}
+
+// A PlannerServer plus an HttpGateway on 127.0.0.1:0, and an HTTP client for it.
+class GatewayFixture : public ServiceFixture {
+ protected:
+  void SetUp() override {
+    ServiceFixture::SetUp();
+    StartGateway(GatewayOptions());
+  }
+  void TearDown() override {
+    StopGateway();  // Before the gRPC server (see http_gateway.h).
+    ServiceFixture::TearDown();
+  }
+  HttpGatewayOptions GatewayOptions() {
+    HttpGatewayOptions o;
+    o.listen = "127.0.0.1:0";
+    o.threads = 4;
+    return o;
+  }
+  void StartGateway(const HttpGatewayOptions& options) {
+    auto started = HttpGateway::Start(options, server_->grpc_server());
+    ASSERT_TRUE(started.ok()) << started.status().ToString();
+    gateway_ = std::move(started).value();
+    client_ = std::make_unique<httplib::Client>("127.0.0.1", gateway_->port());
+    client_->set_read_timeout(60, 0);
+  }
+  void StopGateway() {
+    client_.reset();
+    if (gateway_) gateway_->Shutdown(std::chrono::milliseconds(0));
+    gateway_.reset();
+  }
+
+  struct Reply {
+    int status = 0;
+    std::string body;
+    std::string content_type;
+  };
+  Reply Send(const std::string& method, const std::string& path, const std::string& body = "") {
+    httplib::Result r = method == "GET"      ? client_->Get(path.c_str())
+                        : method == "DELETE" ? client_->Delete(path.c_str())
+                                             : client_->Post(path.c_str(), body, "application/json");
+    EXPECT_TRUE(r) << method << " " << path << ": " << httplib::to_string(r.error());
+    if (!r) return {};
+    return {r->status, r->body, r->get_header_value("Content-Type")};
+  }
+  // The error object of an error reply.
+  static google::protobuf::Struct Error(const Reply& reply) {
+    google::protobuf::Struct parsed;
+    EXPECT_TRUE(JsonStringToMessage(reply.body, &parsed).ok()) << reply.body;
+    return parsed.fields().count("error") ? parsed.fields().at("error").struct_value()
+                                          : google::protobuf::Struct();
+  }
+  static std::string ErrorStatus(const Reply& r) {
+    return Error(r).fields().count("status") ? Error(r).fields().at("status").string_value() : "";
+  }
+  static std::string ErrorMessage(const Reply& r) {
+    return Error(r).fields().count("message") ? Error(r).fields().at("message").string_value() : "";
+  }
+
+  std::string CreateViaHttp() {
+    Reply r = Send("POST", "/v1/sessions", R"({"rows": 10, "cols": 10, "label": "http"})");
+    EXPECT_EQ(r.status, 200) << r.body;
+    pb::CreateSessionResponse resp;
+    EXPECT_TRUE(JsonStringToMessage(r.body, &resp).ok()) << r.body;
+    return resp.session().session_id();
+  }
+  // The default hypotheses as a JSON array of upload messages (no session id: the path has it).
+  static std::string UploadBody() {
+    std::string body = "[";
+    for (const auto& m : Messages("", DefaultHypotheses())) {
+      if (body.size() > 1) body += ",";
+      body += ToJson(m);
+    }
+    return body + "]";
+  }
+
+  std::unique_ptr<HttpGateway> gateway_;
+  std::unique_ptr<httplib::Client> client_;
+};
+
+TEST_F(GatewayFixture, CreateUploadPlanMatchGrpcAnswers) {
+  const std::string id = CreateViaHttp();
+  ASSERT_EQ(id.size(), 32u);
+  Reply up = Send("POST", "/v1/sessions/" + id + "/hypotheses", UploadBody());
+  ASSERT_EQ(up.status, 200) << up.body;
+  EXPECT_EQ(up.content_type, "application/json");
+  pb::UploadHypothesesResponse uploaded;
+  ASSERT_TRUE(JsonStringToMessage(up.body, &uploaded).ok());
+  EXPECT_EQ(uploaded.hypotheses_received(), 2);
+  EXPECT_EQ(uploaded.session().hypotheses_size(), 2);
+
+  const std::string plan_body = R"({"start": {"row": 0, "col": 0}, "goal": {"row": 0, "col": 9},
+      "include_baselines": true, "options": {"repair": "REPAIR_RULE_REPLAN"}})";
+  Reply plan = Send("POST", "/v1/sessions/" + id + ":plan", plan_body);
+  ASSERT_EQ(plan.status, 200) << plan.body;
+  // Zero values are printed: the start cell reads row 0 and col 0, not {}.
+  EXPECT_NE(plan.body.find(R"("start":{"row":0,"col":0})"), std::string::npos);
+  pb::PlanResponse via_http;
+  ASSERT_TRUE(JsonStringToMessage(plan.body, &via_http).ok());
+
+  pb::PlanRequest req = PlanRequestFor(id, 0, 0, 0, 9);
+  req.set_include_baselines(true);
+  req.mutable_options()->set_repair(pb::REPAIR_RULE_REPLAN);
+  pb::PlanResponse via_grpc;
+  ASSERT_TRUE(Plan(req, &via_grpc).ok());
+  // Timings differ from call to call; everything else must be the same.
+  google::protobuf::util::MessageDifferencer diff;
+  const auto* d = pb::PlanResponse::descriptor();
+  const auto* sr = pb::StrategyReport::descriptor();
+  diff.IgnoreField(d->FindFieldByName("seconds"));
+  diff.IgnoreField(d->FindFieldByName("server_seconds"));
+  diff.IgnoreField(sr->FindFieldByName("seconds"));
+  std::string why;
+  diff.ReportDifferencesToString(&why);
+  EXPECT_TRUE(diff.Compare(via_grpc, via_http)) << why;
+  EXPECT_NEAR(via_http.hypotheses(1).opt_length(), kLengthB, 1e-9);
+}
+
+TEST_F(GatewayFixture, GetListDeleteAndQueryParameters) {
+  const std::string id = CreateViaHttp();
+  CreateViaHttp();
+  ASSERT_EQ(Send("POST", "/v1/sessions/" + id + "/hypotheses", UploadBody()).status, 200);
+  Reply get = Send("GET", "/v1/sessions/" + id + "?include_rows=true");
+  ASSERT_EQ(get.status, 200) << get.body;
+  pb::GetSessionResponse session;
+  ASSERT_TRUE(JsonStringToMessage(get.body, &session).ok());
+  ASSERT_EQ(session.session().hypotheses_size(), 2);
+  EXPECT_EQ(session.session().hypotheses(0).rows_size(), 10);
+  EXPECT_EQ(session.session().hypotheses(0).rows(8), WallRows(true, false)[8]);
+
+  Reply page = Send("GET", "/v1/sessions?page_size=1");
+  ASSERT_EQ(page.status, 200) << page.body;
+  pb::ListSessionsResponse list;
+  ASSERT_TRUE(JsonStringToMessage(page.body, &list).ok());
+  EXPECT_EQ(list.sessions_size(), 1);
+  EXPECT_FALSE(list.next_page_token().empty());
+
+  Reply bad = Send("GET", "/v1/sessions?page_size=lots");
+  EXPECT_EQ(bad.status, 400);
+  EXPECT_EQ(ErrorStatus(bad), "INVALID_ARGUMENT");
+  EXPECT_NE(ErrorMessage(bad).find("page_size"), std::string::npos) << bad.body;
+
+  Reply del = Send("DELETE", "/v1/sessions/" + id);
+  ASSERT_EQ(del.status, 200) << del.body;
+  Reply gone = Send("GET", "/v1/sessions/" + id);
+  EXPECT_EQ(gone.status, 404);
+  EXPECT_EQ(ErrorStatus(gone), "NOT_FOUND");
+  EXPECT_EQ(Error(gone).fields().at("code").number_value(), 404);
+}
+
+TEST_F(GatewayFixture, ErrorsKeepTheServiceCodeAndMessage) {
+  const std::string id = CreateViaHttp();
+  ASSERT_EQ(Send("POST", "/v1/sessions/" + id + "/hypotheses", UploadBody()).status, 200);
+  // start == goal: the service's own INVALID_ARGUMENT, word for word.
+  Reply same = Send("POST", "/v1/sessions/" + id + ":plan",
+                    R"({"start": {"row": 0, "col": 0}, "goal": {"row": 0, "col": 0}})");
+  pb::PlanResponse unused;
+  grpc::Status direct = Plan(PlanRequestFor(id, 0, 0, 0, 0), &unused);
+  ASSERT_EQ(direct.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(same.status, 400);
+  EXPECT_EQ(ErrorStatus(same), "INVALID_ARGUMENT");
+  EXPECT_EQ(ErrorMessage(same), direct.error_message());
+  // A blocked start: FAILED_PRECONDITION is 400 too.
+  Reply blocked = Send("POST", "/v1/sessions/" + id + ":plan",
+                       R"({"start": {"row": 0, "col": 5}, "goal": {"row": 0, "col": 9}})");
+  EXPECT_EQ(blocked.status, 400);
+  EXPECT_EQ(ErrorStatus(blocked), "FAILED_PRECONDITION");
+  // Malformed JSON names the body and the parser's reason.
+  Reply broken = Send("POST", "/v1/sessions/" + id + ":plan", R"({"start": {"row": 0,)");
+  EXPECT_EQ(broken.status, 400);
+  EXPECT_EQ(ErrorStatus(broken), "INVALID_ARGUMENT");
+  EXPECT_NE(ErrorMessage(broken).find("request body (PlanRequest in JSON)"), std::string::npos)
+      << broken.body;
+  // Unknown fields are refused, not ignored.
+  Reply unknown = Send("POST", "/v1/sessions/" + id + ":plan", R"({"strat": 1})");
+  EXPECT_EQ(unknown.status, 400);
+  EXPECT_NE(ErrorMessage(unknown).find("strat"), std::string::npos) << unknown.body;
+  // A body naming another session than the path.
+  Reply other = Send("POST", "/v1/sessions/" + id + ":plan", R"({"session_id": "abc"})");
+  EXPECT_EQ(other.status, 400);
+  EXPECT_NE(ErrorMessage(other).find("differs"), std::string::npos) << other.body;
+  // Upload element 1 unparsable: the session keeps what it had.
+  const std::string before = StoredState(id);
+  Reply element = Send("POST", "/v1/sessions/" + id + "/hypotheses",
+                       R"([{"hypothesis": {"name": "x", "weight": 1}}, {"hypothesis": 3}])");
+  EXPECT_EQ(element.status, 400);
+  EXPECT_NE(ErrorMessage(element).find("body element 1"), std::string::npos) << element.body;
+  EXPECT_EQ(StoredState(id), before);
+  // Unknown session, unknown route.
+  EXPECT_EQ(Send("POST", "/v1/sessions/0123456789abcdef0123456789abcdef:plan", "{}").status, 404);
+  Reply no_route = Send("GET", "/v2/nothing");
+  EXPECT_EQ(no_route.status, 404);
+  EXPECT_EQ(ErrorStatus(no_route), "NOT_FOUND");
+  EXPECT_NE(ErrorMessage(no_route).find("no route GET /v2/nothing"), std::string::npos);
+}
+
+TEST_F(GatewayFixture, HealthCapabilitiesAndConsole) {
+  Reply health = Send("GET", "/healthz");
+  EXPECT_EQ(health.status, 200);
+  EXPECT_NE(health.body.find("SERVING"), std::string::npos) << health.body;
+
+  Reply caps = Send("GET", "/v1/capabilities");
+  ASSERT_EQ(caps.status, 200);
+  google::protobuf::Struct parsed;
+  ASSERT_TRUE(JsonStringToMessage(caps.body, &parsed).ok()) << caps.body;
+  const auto& routes = parsed.fields().at("routes").list_value().values();
+  EXPECT_EQ(routes.size(), 8);
+  bool plan = false;
+  for (const auto& r : routes)
+    plan = plan || r.struct_value().fields().at("path").string_value() ==
+                       "/v1/sessions/{session_id}:plan";
+  EXPECT_TRUE(plan) << caps.body;
+
+  httplib::Result page = client_->Get("/");
+  ASSERT_TRUE(page);
+  EXPECT_EQ(page->status, 200);
+  EXPECT_EQ(page->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  EXPECT_NE(page->get_header_value("Content-Security-Policy").find("default-src 'self'"),
+            std::string::npos);
+  EXPECT_NE(page->body.find("<title>rescueplan console</title>"), std::string::npos);
+  EXPECT_EQ(Send("GET", "/console/nothing.js").status, 404);
+}
+
+TEST_F(GatewayFixture, BodyLargerThanTheLimitIs413) {
+  StopGateway();
+  HttpGatewayOptions small = GatewayOptions();
+  small.max_body_bytes = 2048;
+  StartGateway(small);
+  Reply big = Send("POST", "/v1/sessions", std::string(4096, ' ') + "{}");
+  EXPECT_EQ(big.status, 413);
+  EXPECT_EQ(ErrorStatus(big), "RESOURCE_EXHAUSTED");
+  EXPECT_NE(ErrorMessage(big).find("2048 bytes"), std::string::npos) << big.body;
+  EXPECT_EQ(Send("POST", "/v1/sessions", R"({"rows": 2, "cols": 2})").status, 200);
+}
+
+TEST_F(GatewayFixture, PortInUseIsRefusedAndShutdownRefusesNewCalls) {
+  HttpGatewayOptions same = GatewayOptions();
+  same.listen = "127.0.0.1:" + std::to_string(gateway_->port());
+  auto second = HttpGateway::Start(same, server_->grpc_server());
+  ASSERT_FALSE(second.ok());
+  EXPECT_EQ(second.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(second.status().message().find("could not listen for HTTP"), std::string::npos);
+
+  HttpGatewayOptions no_port = GatewayOptions();
+  no_port.listen = "localhost";
+  auto bad = HttpGateway::Start(no_port, server_->grpc_server());
+  EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
+
+  gateway_->Shutdown(std::chrono::milliseconds(0));
+  EXPECT_FALSE(client_->Get("/healthz"));  // The listener is closed.
+}
+
+// HTTPS with a certificate made at test time by the openssl command.
+TEST_F(GatewayFixture, ServesHttpsWithACertificate) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("rescueplan_https_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string cert = (dir / "cert.pem").string(), key = (dir / "key.pem").string();
+  const std::string cmd = "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=127.0.0.1 "
+                          "-addext subjectAltName=IP:127.0.0.1 -keyout " + key + " -out " + cert +
+                          " >/dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << "openssl is needed (scripts/setup.sh installs it)";
+  StopGateway();
+  HttpGatewayOptions tls = GatewayOptions();
+  tls.tls_cert_file = cert;
+  tls.tls_key_file = key;
+  auto started = HttpGateway::Start(tls, server_->grpc_server());
+  ASSERT_TRUE(started.ok()) << started.status().ToString();
+  gateway_ = std::move(started).value();
+  EXPECT_EQ(gateway_->console_url(), "https://127.0.0.1:" + std::to_string(gateway_->port()) + "/");
+  httplib::SSLClient https("127.0.0.1", gateway_->port());
+  https.set_ca_cert_path(cert.c_str());
+  https.enable_server_certificate_verification(true);
+  httplib::Result r = https.Get("/healthz");
+  ASSERT_TRUE(r) << httplib::to_string(r.error());
+  EXPECT_EQ(r->status, 200);
+  // Plain HTTP to the HTTPS port gets no HTTP answer.
+  httplib::Client plain("127.0.0.1", gateway_->port());
+  plain.set_read_timeout(5, 0);
+  httplib::Result p = plain.Get("/healthz");
+  EXPECT_TRUE(!p || p->status != 200);
+
+  tls.tls_key_file = (dir / "missing.pem").string();
+  auto broken = HttpGateway::Start(tls, server_->grpc_server());
+  EXPECT_EQ(broken.status().code(), StatusCode::kInvalidArgument);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace rescueplan::server::testing
