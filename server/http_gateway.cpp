@@ -101,7 +101,13 @@ void HttpGateway::Impl::RegisterApi() {
                                                        httplib::Response& res) {
       ApiRequest in;
       in.body = req.body;
-      for (const auto& [k, v] : req.params) in.query.emplace_back(k, v);
+      // Query parameters from the URL only: httplib's req.params also holds a form-encoded
+      // body (curl -d sends one), which here is JSON whatever its Content-Type.
+      if (const std::size_t q = req.target.find('?'); q != std::string::npos) {
+        httplib::Params query;
+        httplib::detail::parse_query_text(req.target.substr(q + 1), query);
+        for (const auto& [k, v] : query) in.query.emplace_back(k, v);
+      }
       for (std::size_t i = 0; i < names.size() && i + 1 < req.matches.size(); ++i)
         in.path_params.emplace_back(names[i], req.matches[i + 1].str());
       in.authorization = req.get_header_value("Authorization");

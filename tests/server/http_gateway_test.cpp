@@ -280,6 +280,11 @@ TEST_F(GatewayFixture, ErrorsKeepTheServiceCodeAndMessage) {
   EXPECT_EQ(ErrorStatus(broken), "INVALID_ARGUMENT");
   EXPECT_NE(ErrorMessage(broken).find("request body (PlanRequest in JSON)"), std::string::npos)
       << broken.body;
+  // A JSON body sent as a form (curl -d's Content-Type) is still read as JSON.
+  httplib::Result form = client_->Post("/v1/sessions", R"({"rows": 3, "cols": 4})",
+                                       "application/x-www-form-urlencoded");
+  ASSERT_TRUE(form);
+  EXPECT_EQ(form->status, 200) << form->body;
   // Unknown fields are refused, not ignored.
   Reply unknown = Send("POST", "/v1/sessions/" + id + ":plan", R"({"strat": 1})");
   EXPECT_EQ(unknown.status, 400);
