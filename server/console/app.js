@@ -217,7 +217,7 @@ RP.app = (function () {
     });
     $("metrics-caption").textContent =
       `clairvoyant bound B = ${num(state.plan.clairvoyantBound, 2)} m, repair ${state.plan.repair}, ` +
-      `${state.plan.connectivity}, CEV over ${state.plan.cevSet}`;
+      `${state.plan.connectivity}; ${state.plan.cevSet}`;
   }
 
   // Belief bars: [{name, weight}] (prior weights from the session; posterior once Observe exists).

@@ -1,0 +1,134 @@
+// Drives the console (server/console) in headless Chromium through puppeteer-core, against a
+// running rescueplan-server: opens two MovingAI maps through the page's file input, shows a bad
+// weight's message beside that weight, uploads, clicks start and goal, shows the start == goal
+// message beside start, plans, and checks that the drawn planning path has as many cells as the
+// server's response. Saves a screenshot. Started by console_test.sh (which owns the server).
+// Usage: node console_test.mjs CONSOLE_URL SOURCE_DIR OUT_DIR CHROMIUM
+import puppeteer from "puppeteer-core";
+import path from "node:path";
+
+const [url, src, out, chromium] = process.argv.slice(2);
+const STEP_MS = 30000;
+// The whole run is bounded; on expiry the process exits non-zero (console_test.sh cleans up).
+const guard = setTimeout(() => { console.error("FAIL: browser test over 180 s"); process.exit(1); }, 180000);
+
+function check(ok, what) {
+  if (!ok) throw new Error("check failed: " + what);
+  console.log("ok: " + what);
+}
+
+// Clicks the centre of cell (row, col) in hypothesis panel `panel` (1-based).
+async function clickCell(page, panel, row, col) {
+  const box = await page.$eval(`#panel-${panel} svg.grid`, (svg) => {
+    const r = svg.getBoundingClientRect();
+    const [, , cols, rows] = svg.getAttribute("viewBox").split(" ").map(Number);
+    return { left: r.left, top: r.top, w: r.width / cols, h: r.height / rows };
+  });
+  await page.mouse.click(box.left + (col + 0.5) * box.w, box.top + (row + 0.5) * box.h);
+}
+
+async function setWeight(page, index, value) {
+  const sel = `#hyp-rows tr:nth-child(${index + 1}) .hyp-weight`;
+  await page.$eval(sel, (input, v) => {
+    input.value = v;
+    input.dispatchEvent(new Event("change"));
+  }, value);
+}
+
+const textOf = (page, sel) => page.$eval(sel, (e) => e.textContent);
+
+async function run(browser) {
+  const page = await browser.newPage();
+  await page.setViewport({ width: 1400, height: 1000 });
+  const pageErrors = [];
+  page.on("pageerror", (e) => pageErrors.push(e.message));
+  // Nothing may be fetched from anywhere but the server itself.
+  const origin = new URL(url).origin;
+  const foreign = [];
+  page.on("request", (r) => { if (!r.url().startsWith(origin)) foreign.push(r.url()); });
+  await page.goto(url, { waitUntil: "load", timeout: STEP_MS });
+  await page.waitForSelector("body[data-ready=true]", { timeout: STEP_MS });
+  check(await page.$eval("#observe-section", (e) => e.hidden), "observe control hidden (no :observe route)");
+
+  // Two maps through the file input.
+  const input = await page.$("#file-input");
+  await input.uploadFile(path.join(src, "scenarios/base/map1.map"), path.join(src, "scenarios/base/map2.map"));
+  await page.waitForFunction(() => document.querySelectorAll("#hyp-rows tr").length === 2, { timeout: STEP_MS });
+  check((await page.$$("#panels .panel")).length === 2, "two panels drawn");
+
+  // A bad weight: the server's message appears beside hypothesis 1's weight.
+  await setWeight(page, 1, "-1");
+  await page.click("#upload-btn");
+  await page.waitForFunction(() => document.getElementById("err-hyp-1").textContent !== "", { timeout: STEP_MS });
+  const weightError = await textOf(page, "#err-hyp-1");
+  check(/INVALID_ARGUMENT/.test(weightError) && /weight must be finite and > 0/.test(weightError),
+        `bad weight shown beside hypothesis 1: "${weightError}"`);
+  check(await textOf(page, "#err-upload") === "", "nothing in the general upload error");
+
+  await setWeight(page, 1, "0.5");
+  await page.click("#upload-btn");
+  await page.waitForFunction(() => /^session [0-9a-f]{32}/.test(document.getElementById("session-info").textContent),
+                             { timeout: STEP_MS });
+  check(await page.$$eval(".belief-row", (r) => r.length) === 2, "two belief bars");
+  const belief = await page.$$eval(".belief-value", (v) => v.map((e) => Number(e.textContent)));
+  check(Math.abs(belief[0] - 2 / 3) < 1e-3 && Math.abs(belief[1] - 1 / 3) < 1e-3,
+        `belief from the normalised weights 1 and 0.5: ${belief}`);
+
+  // start == goal: the message appears beside start.
+  await clickCell(page, 1, 44, 4);
+  check(await textOf(page, "#start-cell") === "(row 44, col 4)", "start set by a click");
+  await clickCell(page, 2, 44, 4);
+  await page.click("#plan-btn");
+  await page.waitForFunction(() => document.getElementById("err-start").textContent !== "", { timeout: STEP_MS });
+  const sameError = await textOf(page, "#err-start");
+  check(/start and goal are the same cell/.test(sameError), `start == goal shown beside start: "${sameError}"`);
+
+  // A real goal, then plan.
+  await page.click("input[name=click][value=goal]");
+  await clickCell(page, 2, 5, 48);
+  check(await textOf(page, "#goal-cell") === "(row 5, col 48)", "goal set by a click");
+  const responded = page.waitForResponse((r) => r.url().endsWith(":plan") && r.request().method() === "POST",
+                                         { timeout: STEP_MS });
+  await page.click("#plan-btn");
+  const response = await (await responded).json();
+  check(response.primary.hasPath && response.primary.planningPath.length > 2, "the plan has a path");
+  await page.waitForSelector("#panel-1 .planning-path", { timeout: STEP_MS });
+  for (const panel of [1, 2]) {
+    const drawn = await page.$eval(`#panel-${panel} .planning-path`,
+                                   (p) => p.getAttribute("points").trim().split(/\s+/).length);
+    check(drawn === response.primary.planningPath.length,
+          `panel ${panel}: drawn planning path has ${drawn} cells, the response ${response.primary.planningPath.length}`);
+    const obs = await page.$eval(`#panel-${panel} .obs-path`, (p) => p.getAttribute("points").trim().split(/\s+/).length);
+    check(obs === response.primary.hypotheses[panel - 1].obsPath.length, `panel ${panel}: obs path drawn`);
+    check((await page.$$(`#panel-${panel} .opt-path`)).length === 1, `panel ${panel}: opt path drawn`);
+  }
+  const rows = await page.$$eval("#metrics tbody tr", (r) => r.length);
+  check(rows === 1 + response.baselines.length, `metrics table: primary and ${response.baselines.length} baselines`);
+  check(await textOf(page, "#err-start") === "" && await textOf(page, "#err-plan") === "", "errors cleared");
+  // TODO(observe): once the server has Observe, observe a blocked cell here and check the
+  // belief bars change.
+  await page.screenshot({ path: path.join(out, "console.png"), fullPage: true });
+  console.log("screenshot: " + path.join(out, "console.png"));
+  check(pageErrors.length === 0, "no JavaScript errors: " + pageErrors.join("; "));
+  check(foreign.length === 0, "nothing fetched from elsewhere: " + foreign.join(" "));
+}
+
+const browser = await puppeteer.launch({
+  executablePath: chromium,
+  headless: true,
+  // --no-sandbox: CI runs as root, where Chromium's sandbox cannot start.
+  args: ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--no-first-run"],
+  timeout: STEP_MS,
+});
+let code = 0;
+try {
+  await run(browser);
+  console.log("PASS");
+} catch (e) {
+  console.error("FAIL: " + (e && e.stack ? e.stack : e));
+  code = 1;
+} finally {
+  await browser.close().catch(() => {});
+  clearTimeout(guard);
+}
+process.exit(code);
