@@ -373,7 +373,7 @@ Result<Grid> ParseTextRows(const std::string& text, const std::string& name) {
       else
         return Status::InvalidArgument(At(name, row_line[r]) + "unknown character '" +
                                        std::string(1, ch) + "' at column " + std::to_string(c) +
-                                       " (use '.' free or '#' blocked)");
+                                       " (free: . G S; blocked: # @ O T W)");
       grid.SetBlocked(int(r), int(c), blocked);
     }
   }

@@ -17,3 +17,16 @@ if(RESCUEPLAN_PROTOS)
     PLUGIN "protoc-gen-grpc=${RESCUEPLAN_GRPC_PLUGIN}"
     IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${RESCUEPLAN_PROTO_OUT})
 endif()
+
+# A descriptor set with every comment (source info) and its imports, for tools without server
+# reflection's gaps: `grpcurl -protoset rescueplan.protoset ... describe` shows the comments
+# (reflection carries none). The container installs it as /usr/share/rescueplan/rescueplan.protoset.
+if(RESCUEPLAN_PROTOS)
+  set(RESCUEPLAN_PROTOSET ${CMAKE_CURRENT_BINARY_DIR}/rescueplan.protoset CACHE INTERNAL "")
+  add_custom_command(OUTPUT ${RESCUEPLAN_PROTOSET}
+    COMMAND protobuf::protoc --include_source_info --include_imports
+      --descriptor_set_out=${RESCUEPLAN_PROTOSET} -I ${CMAKE_CURRENT_SOURCE_DIR} ${RESCUEPLAN_PROTOS}
+    DEPENDS ${RESCUEPLAN_PROTOS}
+    COMMENT "Writing rescueplan.protoset (descriptors with comments)")
+  add_custom_target(rescueplan_protoset ALL DEPENDS ${RESCUEPLAN_PROTOSET})
+endif()

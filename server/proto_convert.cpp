@@ -159,7 +159,8 @@ Result<Grid> ToGrid(const pb::CellLayer& layer, const SessionGeometry& g, const 
         if (v < 0)
           return Status::InvalidArgument(field + " row " + std::to_string(r) + " col " +
                                          std::to_string(c) + ": unknown character '" +
-                                         std::string(1, row[c]) + "' (use '.' free, '#' blocked)");
+                                         std::string(1, row[c]) +
+                                         "' (free: . G S; blocked: # @ O T W)");
         grid.SetBlocked(r, c, v == 1);
       }
     }
@@ -497,6 +498,11 @@ void FillPlanResponse(const PlanReport& report, const MapSet& maps, bool omit_pa
   out->set_allow_corner_cutting(report.search.allow_corner_cutting);
   out->set_cev_set(report.cev_set);
   out->set_seconds(report.seconds);
+  // Issue 14: exact's optimality depends on the rule (planner.proto, Strategy).
+  if (report.primary.spec.kind == StrategyKind::kExact && report.repair == RepairRule::kLocal)
+    out->set_note("STRATEGY_EXACT minimises L_w under the replan repair rule; these obs paths use "
+                  "the local rule, under which exact is not optimal and other strategies may beat "
+                  "it. Set options.repair = REPAIR_RULE_REPLAN for the optimum exact finds.");
 }
 
 }  // namespace rescueplan::server

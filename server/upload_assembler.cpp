@@ -48,7 +48,7 @@ Status UploadAssembler::AddData(const google::protobuf::RepeatedPtrField<std::st
         return Status::InvalidArgument(where + ", row " + std::to_string(r) + ", col " +
                                        std::to_string(c) + ": unknown character '" +
                                        std::string(1, row[std::size_t(c)]) +
-                                       "' (use '.' free, '#' blocked)");
+                                       "' (free: . G S; blocked: # @ O T W)");
       b->grid->SetBlocked(r, c, v == 1);
     }
     b->rows_done++;

@@ -8,3 +8,8 @@ foreach(src ${RESCUEPLAN_SERVER_TESTS})
   target_link_libraries(server_${name} PRIVATE rescueplan_server_lib GTest::gmock GTest::gtest_main)
   gtest_discover_tests(server_${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS server TIMEOUT 600)
 endforeach()
+# The descriptor set proto/CMakeLists.txt writes (comments included).
+if(TARGET server_plan_note_test)
+  add_dependencies(server_plan_note_test rescueplan_protoset)
+  target_compile_definitions(server_plan_note_test PRIVATE RESCUEPLAN_PROTOSET="${RESCUEPLAN_PROTOSET}")
+endif()
