@@ -16,7 +16,7 @@ RUN apt-get update \
  && apt-get install -y --no-install-recommends \
       cmake ninja-build g++ pkg-config \
       libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler \
-      libeigen3-dev libspdlog-dev libcli11-dev \
+      libeigen3-dev libspdlog-dev libcli11-dev libcpp-httplib-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 # Only what the two binaries are built from (tests, benchmarks and docs stay out, so editing
@@ -30,8 +30,9 @@ COPY client client
 ARG BUILD_JOBS=
 RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release \
       -DRESCUEPLAN_BUILD_TESTS=OFF -DRESCUEPLAN_BUILD_BENCH=OFF >/dev/null \
- && cmake --build /build -j "${BUILD_JOBS:-$(nproc)}" --target rescueplan-server rescueplan \
+ && cmake --build /build -j "${BUILD_JOBS:-$(nproc)}" --target rescueplan-server rescueplan rescueplan_protoset \
  && mkdir -p /out \
+ && cp /build/proto/rescueplan.protoset /out/ \
  && strip --strip-unneeded -o /out/rescueplan-server /build/server/rescueplan-server \
  && strip --strip-unneeded -o /out/rescueplan /build/client/rescueplan
 
@@ -42,12 +43,15 @@ ARG DEBIAN_FRONTEND=noninteractive
 # and reaps zombies, so `docker stop` shuts it down gracefully even without `docker run --init`.
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
-      libgrpc++1.51 libprotobuf32 libspdlog1.10 tini \
+      libgrpc++1.51 libprotobuf32 libspdlog1.10 libcpp-httplib0.11 tini \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin /var/log/apt /var/log/dpkg.log
 COPY --from=build /out/rescueplan-server /out/rescueplan /usr/local/bin/
 # The bundled scenarios (manifest + map files), for `rescueplan upload` inside the container and
 # the compose smoke service.
 COPY scenarios /usr/share/rescueplan/scenarios
+# The API's descriptors with every comment, for `grpcurl -protoset ... describe` (reflection
+# carries no comments).
+COPY --from=build /out/rescueplan.protoset /usr/share/rescueplan/rescueplan.protoset
 # Fail the build, not the first start, if a shared library is missing.
 RUN if ldd /usr/local/bin/rescueplan-server /usr/local/bin/rescueplan | grep 'not found'; then \
       echo "missing runtime libraries (see above)" >&2; exit 1; fi \
@@ -62,6 +66,8 @@ WORKDIR /usr/share/rescueplan
 # Inside the container the server listens on every interface: publish the port to choose who can
 # reach it (e.g. -p 127.0.0.1:50051:50051). The health check reads the port from
 # RESCUEPLAN_LISTEN, so change the port through that variable rather than the --listen flag.
+# The HTTP API and console are off in the container unless RESCUEPLAN_HTTP_LISTEN is set (e.g.
+# 0.0.0.0:8080, then publish that port too).
 ENV RESCUEPLAN_LISTEN=0.0.0.0:50051 \
     RESCUEPLAN_LOG_LEVEL=info
 EXPOSE 50051

@@ -9,6 +9,9 @@ packages=(
   librsvg2-bin
   libcpp-httplib-dev libssl-dev openssl
 )
+# With --tests (scripts/test.sh), also what only the tests need: Debian's chromium for the
+# browser test (tests/browser), so `scripts/serve.sh` stays a light install.
+[ "${1:-}" = "--tests" ] && packages+=(chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -3,7 +3,8 @@
 # when missing and we may: root or sudo), installs puppeteer-core from the committed
 # package-lock.json into the build folder (npm ci, only when the lock changed), starts the real
 # rescueplan-server on 127.0.0.1 with gRPC and HTTP on port 0 (ports read back from port files),
-# runs the browser test, and stops everything it started, on failure too.
+# runs the README's curl examples and the browser test, and stops everything it started, on
+# failure too.
 # Exit 77 (CTest: skipped) only outside CI when node, npm or chromium is missing and cannot be
 # installed; in CI (CI=true) that is a failure.
 # Usage: console_test.sh SERVER_BINARY SOURCE_DIR WORK_DIR
@@ -62,6 +63,24 @@ http_port=$(cat "$work/http_port")
 grep -q "console: http://127.0.0.1:$http_port/" "$log" ||
   { echo "no log line naming the console URL"; cat "$log"; exit 1; }
 
+# The README's curl examples (section "http"), verbatim but for the port.
+readme_rc=0
+if command -v curl >/dev/null 2>&1 && command -v jq >/dev/null 2>&1; then
+  script=$(awk '/<!-- BEGIN section:http/,/<!-- END section:http/' "$src/README.md" |
+    awk '/<!-- http-example -->/{want=1; next} want && /^```sh/{inblock=1; next}
+         inblock && /^```/{inblock=0; want=0; next} inblock{print}' |
+    sed "s/127\.0\.0\.1:8080/127.0.0.1:$http_port/g")
+  [ -n "$script" ] || { echo "README has no http-example block"; exit 1; }
+  (set -eo pipefail; eval "$script") >"$work/readme_http.out" 2>&1 || readme_rc=$?
+  if [ $readme_rc -eq 0 ] && grep -q '"planningPath"' "$work/readme_http.out"; then
+    echo "README curl examples: OK"
+  else
+    echo "README curl examples failed ($readme_rc):"; cat "$work/readme_http.out"; readme_rc=1
+  fi
+else
+  missing "SKIP: curl and jq are needed for the README's HTTP examples"
+fi
+
 setsid timeout -k 5 200 node "$node_dir/console_test.mjs" "http://127.0.0.1:$http_port/" "$src" \
   "$work" "$chromium_bin" &
 test_pid=$!
@@ -74,6 +93,7 @@ wait "$server_pid"
 server_rc=$?
 trap - EXIT
 [ $server_rc -eq 0 ] || { echo "server exit code $server_rc after SIGTERM"; cat "$log"; exit 1; }
+[ $readme_rc -eq 0 ] || exit 1
 [ $test_rc -eq 0 ] || { echo "browser test failed ($test_rc); server log:"; cat "$log"; exit 1; }
 [ -s "$work/console.png" ] || { echo "no screenshot"; exit 1; }
 echo "OK (screenshot: $work/console.png)"
