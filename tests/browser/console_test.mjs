@@ -2,7 +2,8 @@
 // running rescueplan-server: opens two MovingAI maps through the page's file input, shows a bad
 // weight's message beside that weight, uploads, clicks start and goal, shows the start == goal
 // message beside start, plans, and checks that the drawn planning path has as many cells as the
-// server's response. Saves a screenshot. Started by console_test.sh (which owns the server).
+// server's response, saves a screenshot, then drops a ROS .yaml + .pgm pair and a text-rows file on
+// the page and checks the rows the session got. Started by console_test.sh (it owns the server).
 // Usage: node console_test.mjs CONSOLE_URL SOURCE_DIR OUT_DIR CHROMIUM
 import puppeteer from "puppeteer-core";
 import path from "node:path";
@@ -36,6 +37,45 @@ async function setWeight(page, index, value) {
 }
 
 const textOf = (page, sel) => page.$eval(sel, (e) => e.textContent);
+
+// A ROS map_server pair (trinary: 254 free, 0 occupied, 205 unknown = blocked) and a text-rows
+// map, dropped on the page as files; the session must hold exactly the expected rows.
+async function dropRosAndText(page) {
+  await page.click("#clear-maps");
+  const width = 8, height = 6;
+  const pixels = new Array(width * height).fill(254);
+  for (let c = 2; c <= 5; c++) pixels[2 * width + c] = 0;
+  pixels[4 * width + 6] = 205;
+  const expectedRos = ["........", "........", "..####..", "........", "......#.", "........"];
+  const text = "; a comment line\n.....T..\n.....@..\nS....W..\n........\n...OO...\n.......G\n";
+  const expectedText = [".....#..", ".....#..", ".....#..", "........", "...##...", "........"];
+  await page.evaluate(async (pixels, width, height, text) => {
+    const header = `P5\n# test image\n${width} ${height}\n255\n`;
+    const pgm = new Uint8Array([...new TextEncoder().encode(header), ...pixels]);
+    const yaml = "image: room.pgm  # beside the yaml\nresolution: 0.05\norigin: [-1.0, 2.0, 0.0]\n" +
+                 "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+    const dt = new DataTransfer();
+    dt.items.add(new File([yaml], "room.yaml"));
+    dt.items.add(new File([pgm], "room.pgm"));
+    dt.items.add(new File([text], "rubble.txt"));
+    document.getElementById("drop-zone").dispatchEvent(new DragEvent("drop", { dataTransfer: dt, bubbles: true }));
+  }, pixels, width, height, text);
+  await page.waitForFunction(() => document.querySelectorAll("#hyp-rows tr").length === 2, { timeout: STEP_MS });
+  await page.click("#upload-btn");
+  await page.waitForFunction(() => /^session [0-9a-f]{32}/.test(document.getElementById("session-info").textContent),
+                             { timeout: STEP_MS });
+  const session = await page.evaluate(async () => {
+    const id = RP.app.state.session.sessionId;
+    return (await (await fetch(`/v1/sessions/${id}?include_rows=true`)).json()).session;
+  });
+  check(session.rows === height && session.cols === width, "dropped maps: 6 x 8 session");
+  check(Math.abs(session.resolution - 0.05) < 1e-12 && session.originX === -1 && session.originY === 2,
+        "ROS resolution and origin passed to the session");
+  check(JSON.stringify(session.hypotheses[0].rows) === JSON.stringify(expectedRos),
+        "ROS pgm read with map_server's trinary rule: " + session.hypotheses[0].rows.join("|"));
+  check(JSON.stringify(session.hypotheses[1].rows) === JSON.stringify(expectedText),
+        "text rows with MovingAI characters: " + session.hypotheses[1].rows.join("|"));
+}
 
 async function run(browser) {
   const page = await browser.newPage();
@@ -109,6 +149,7 @@ async function run(browser) {
   // belief bars change.
   await page.screenshot({ path: path.join(out, "console.png"), fullPage: true });
   console.log("screenshot: " + path.join(out, "console.png"));
+  await dropRosAndText(page);
   check(pageErrors.length === 0, "no JavaScript errors: " + pageErrors.join("; "));
   check(foreign.length === 0, "nothing fetched from elsewhere: " + foreign.join(" "));
 }
