@@ -31,3 +31,14 @@ add_library(rescueplan_api STATIC
 add_library(rescueplan::api ALIAS rescueplan_api)
 target_include_directories(rescueplan_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/api/include)
 target_link_libraries(rescueplan_api PUBLIC rescueplan::core rescueplan::proto)
+
+# A descriptor set with every comment (source info) and its imports, for tools without server
+# reflection's gaps: `grpcurl -protoset rescueplan.protoset ... describe` shows the comments
+# (reflection carries none). The container installs it as /usr/share/rescueplan/rescueplan.protoset.
+set(RESCUEPLAN_PROTOSET ${CMAKE_CURRENT_BINARY_DIR}/rescueplan.protoset CACHE INTERNAL "")
+add_custom_command(OUTPUT ${RESCUEPLAN_PROTOSET}
+    COMMAND protobuf::protoc --include_source_info --include_imports
+      --descriptor_set_out=${RESCUEPLAN_PROTOSET} -I ${CMAKE_CURRENT_SOURCE_DIR} ${RESCUEPLAN_PROTOS}
+    DEPENDS ${RESCUEPLAN_PROTOS}
+    COMMENT "Writing rescueplan.protoset (descriptors with comments)")
+add_custom_target(rescueplan_protoset ALL DEPENDS ${RESCUEPLAN_PROTOSET})

@@ -10,7 +10,11 @@ packages=(
   libeigen3-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
   librsvg2-bin
   clang-14 libclang-rt-14-dev clang-format-14  # fuzzing (scripts/fuzz.sh), formatting
+  libcpp-httplib-dev libssl-dev openssl
 )
+# With --tests (scripts/test.sh), also what only the tests need: Debian's chromium for the
+# browser test (tests/browser), so `scripts/serve.sh` stays a light install.
+[ "${1:-}" = "--tests" ] && packages+=(chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
