@@ -1,10 +1,8 @@
-# One Google Benchmark program per *_bench.cpp. Not built under sanitizers.
+# One Google Benchmark program per benchmark file. Not built under sanitizers. Optimisation comes
+# from the build type (measure with a Release build).
 find_package(benchmark REQUIRED)
-file(GLOB RESCUEPLAN_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
-foreach(src ${RESCUEPLAN_BENCHES})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
+foreach(name astar_bench exact_bench fused_bench)
+  add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE rescueplan::core benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE RESCUEPLAN_TEST_DATA="${RESCUEPLAN_TEST_DATA_DIR}")
-  target_compile_options(${name} PRIVATE -O3)
 endforeach()

@@ -1,9 +1,27 @@
-# One GoogleTest executable per *_test.cpp file in this folder, each linked to the core only.
-# Files named *_slow_test.cpp get the CTest label "slow" (still run by CI).
-file(GLOB RESCUEPLAN_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-foreach(src ${RESCUEPLAN_CORE_TESTS})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(core_${name} ${src})
+# One GoogleTest executable per test file listed here, each linked to the core only.
+# Files named *_slow_test get the CTest label "slow" (still run by CI).
+set(RESCUEPLAN_CORE_TESTS
+  astar_property_test
+  astar_test
+  evaluate_test
+  exact_test
+  fused_astar_reference_test
+  fused_astar_test
+  grid_test
+  hypotheses_test
+  map_set_test
+  metrics_test
+  movingai_scen_slow_test
+  movingai_test
+  options_test
+  repair_test
+  rng_test
+  status_test
+  strategies_property_test
+  strategies_test
+)
+foreach(name ${RESCUEPLAN_CORE_TESTS})
+  add_executable(core_${name} ${name}.cpp)
   target_link_libraries(core_${name} PRIVATE rescueplan::core GTest::gtest_main)
   target_compile_definitions(core_${name} PRIVATE RESCUEPLAN_TEST_DATA="${RESCUEPLAN_TEST_DATA}")
   if(name MATCHES "_slow_test$")
