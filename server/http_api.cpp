@@ -21,16 +21,20 @@ grpc::Status Invalid(const std::string& message) {
   return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
 }
 
-bool IsBlank(const std::string& s) {
-  for (char c : s)
-    if (c != ' ' && c != '\t' && c != '\r' && c != '\n') return false;
-  return true;
+bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+
+// The index of the first non-space character at or after `i` (s.size() when none).
+std::size_t SkipSpace(const std::string& s, std::size_t i) {
+  while (i < s.size() && IsSpace(s[i])) ++i;
+  return i;
 }
+
+bool IsBlank(const std::string& s) { return SkipSpace(s, 0) == s.size(); }
 
 std::string Trim(const std::string& s) {
   std::size_t b = 0, e = s.size();
-  while (b < e && (s[b] == ' ' || s[b] == '\t' || s[b] == '\r' || s[b] == '\n')) ++b;
-  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r' || s[e - 1] == '\n')) --e;
+  while (b < e && IsSpace(s[b])) ++b;
+  while (e > b && IsSpace(s[e - 1])) --e;
   return s.substr(b, e - b);
 }
 
@@ -151,9 +155,10 @@ std::function<ApiReply(const ApiRequest&)> Upload(pb::PlannerService::Stub* stub
                                 &messages[k]);
       if (!s.ok()) return ErrorReply(s);
     }
-    ApiRequest first = in;
-    first.body.clear();
-    if (grpc::Status s = BuildRequest(first, &messages[0]); !s.ok()) return ErrorReply(s);
+    ApiRequest header;  // The request without its (possibly large) body.
+    header.query = in.query;
+    header.path_params = in.path_params;
+    if (grpc::Status s = BuildRequest(header, &messages[0]); !s.ok()) return ErrorReply(s);
     pb::UploadHypothesesResponse response;
     grpc::Status s = CallThroughGate(gate, in, [&](grpc::ClientContext* context) {
       auto writer = stub->UploadHypotheses(context, &response);
@@ -297,19 +302,24 @@ grpc::Status SetFieldFromText(const std::string& name, const std::string& text,
 
 grpc::Status SplitJsonArray(const std::string& body, std::vector<std::string>* elements) {
   elements->clear();
-  std::size_t i = 0;
-  while (i < body.size() && (body[i] == ' ' || body[i] == '\t' || body[i] == '\r' || body[i] == '\n'))
-    ++i;
+  const auto no_close = [] {
+    return Invalid("the request body is a JSON array without its closing ']'");
+  };
+  const auto text_after = [] {
+    return Invalid("the request body has text after its JSON array");
+  };
+  const auto end_of_array = [&](std::size_t close) {
+    return SkipSpace(body, close + 1) == body.size() ? grpc::Status::OK : text_after();
+  };
+  std::size_t i = SkipSpace(body, 0);
   if (i == body.size()) return grpc::Status::OK;
   if (body[i] != '[') {
     elements->push_back(body);
     return grpc::Status::OK;
   }
-  ++i;
-  if (IsBlank(body.substr(i)))
-    return Invalid("the request body is a JSON array without its closing ']'");
-  if (Trim(body.substr(i)).front() == ']' && IsBlank(Trim(body.substr(i)).substr(1)))
-    return grpc::Status::OK;  // [].
+  i = SkipSpace(body, i + 1);
+  if (i == body.size()) return no_close();
+  if (body[i] == ']') return end_of_array(i);  // [].
   std::size_t start = i;
   int depth = 0;
   bool in_string = false;
@@ -329,15 +339,11 @@ grpc::Status SplitJsonArray(const std::string& body, std::vector<std::string>* e
         return Invalid("body element " + std::to_string(elements->size()) +
                        " (0-based) of the JSON array is empty");
       elements->push_back(std::move(element));
-      if (c == ']') {
-        if (!IsBlank(body.substr(i + 1)))
-          return Invalid("the request body has text after its JSON array");
-        return grpc::Status::OK;
-      }
+      if (c == ']') return end_of_array(i);
       start = i + 1;
     }
   }
-  return Invalid("the request body is a JSON array without its closing ']'");
+  return no_close();
 }
 
 std::vector<ApiRoute> PlannerRoutes(pb::PlannerService::Stub* stub, CallGate* gate) {

@@ -129,7 +129,8 @@ void HttpGateway::Impl::RegisterConsole() {
     const ConsoleAsset* asset = FindConsoleAsset(path);
     if (asset == nullptr) {
       res.status = 404;
-      res.set_content(JsonErrorBody(404, grpc::StatusCode::NOT_FOUND, "no console file '" + path.substr(0, 80) + "'"),
+      res.set_content(JsonErrorBody(404, grpc::StatusCode::NOT_FOUND,
+                                    "no console file '" + path.substr(0, 80) + "'"),
                       "application/json");
       return;
     }
@@ -184,7 +185,8 @@ void HttpGateway::Impl::RegisterErrors() {
     if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
     std::string body;
     if (res.status == 404)
-      body = JsonErrorBody(404, grpc::StatusCode::NOT_FOUND, "no route " + req.method + " " + req.path.substr(0, 80));
+      body = JsonErrorBody(404, grpc::StatusCode::NOT_FOUND,
+                           "no route " + req.method + " " + req.path.substr(0, 80));
     else if (res.status == 413)
       body = JsonErrorBody(413, grpc::StatusCode::RESOURCE_EXHAUSTED,
                        "the request body is larger than " + std::to_string(limit) +
@@ -201,8 +203,9 @@ void HttpGateway::Impl::RegisterErrors() {
   http->set_exception_handler([](const httplib::Request&, httplib::Response& res,
                                  std::exception_ptr) {
     res.status = 500;
-    res.set_content(JsonErrorBody(500, grpc::StatusCode::INTERNAL, "internal error in the HTTP gateway"),
-                    "application/json");
+    res.set_content(
+        JsonErrorBody(500, grpc::StatusCode::INTERNAL, "internal error in the HTTP gateway"),
+        "application/json");
   });
   http->set_logger([](const httplib::Request& req, const httplib::Response& res) {
     spdlog::debug("http {} {} -> {}", req.method, req.path.substr(0, 120), res.status);

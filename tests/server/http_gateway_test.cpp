@@ -147,7 +147,8 @@ class GatewayFixture : public ServiceFixture {
   Reply Send(const std::string& method, const std::string& path, const std::string& body = "") {
     httplib::Result r = method == "GET"      ? client_->Get(path.c_str())
                         : method == "DELETE" ? client_->Delete(path.c_str())
-                                             : client_->Post(path.c_str(), body, "application/json");
+                                             : client_->Post(path.c_str(), body,
+                                                             "application/json");
     EXPECT_TRUE(r) << method << " " << path << ": " << httplib::to_string(r.error());
     if (!r) return {};
     return {r->status, r->body, r->get_header_value("Content-Type")};
