@@ -14,7 +14,9 @@ add_library(rescueplan_client_io STATIC
   io/cell_args.cpp
   io/manifest.cpp
   io/map_formats.cpp
-  io/path_file.cpp)
+  io/path_file.cpp
+  io/pgm.cpp
+  io/ros_yaml.cpp)
 target_include_directories(rescueplan_client_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rescueplan_client_io PUBLIC rescueplan::core rescueplan::proto
   PRIVATE yaml-cpp)

@@ -4,6 +4,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include "common.h"
+#include "rescueplan/core/cell_text.h"
 #include "table.h"
 
 namespace rescueplan::client {
@@ -13,9 +14,6 @@ namespace pb = rescueplan::v1;
 
 std::string F2(double v) { return Fixed(v, 2); }
 std::string F3(double v) { return Fixed(v, 3); }
-std::string CellText(const pb::Cell& c) {
-  return "(" + std::to_string(c.row()) + ", " + std::to_string(c.col()) + ")";
-}
 
 const char* RepairName(pb::RepairRule r) {
   return r == pb::REPAIR_RULE_REPLAN ? "replan" : "local";
@@ -109,7 +107,8 @@ std::string PrimaryBlock(const pb::StrategyReport& s) {
 std::string FormatPlanText(const pb::PlanResponse& r) {
   std::string out;
   out += "session " + r.session_id() + " (generation " + std::to_string(r.session_generation()) +
-         ")   start " + CellText(r.start()) + "   goal " + CellText(r.goal()) + "\n";
+         ")   start " + FormatCell(r.start().row(), r.start().col()) + "   goal " +
+         FormatCell(r.goal().row(), r.goal().col()) + "\n";
   out += std::string("repair ") + RepairName(r.repair()) + "   moves " +
          ConnectivityText(r.connectivity()) + "   heuristic " +
          HeuristicText(r.heuristic(), r.connectivity()) + "   corner cutting " +

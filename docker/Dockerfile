@@ -16,7 +16,7 @@ RUN apt-get update \
  && apt-get install -y --no-install-recommends \
       cmake ninja-build g++ pkg-config \
       libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler \
-      libeigen3-dev libspdlog-dev libcli11-dev \
+      libeigen3-dev libspdlog-dev libcli11-dev libyaml-cpp-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 # Only what the two binaries are built from (tests, benchmarks and docs stay out, so editing
@@ -42,7 +42,7 @@ ARG DEBIAN_FRONTEND=noninteractive
 # and reaps zombies, so `docker stop` shuts it down gracefully even without `docker run --init`.
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
-      libgrpc++1.51 libprotobuf32 libspdlog1.10 tini \
+      libgrpc++1.51 libprotobuf32 libspdlog1.10 libyaml-cpp0.7 tini \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin /var/log/apt /var/log/dpkg.log
 COPY --from=build /out/rescueplan-server /out/rescueplan /usr/local/bin/
 # The bundled scenarios (manifest + map files), for `rescueplan upload` inside the container and

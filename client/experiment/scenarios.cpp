@@ -25,6 +25,7 @@
 
 #include "io/manifest.h"
 #include "io/map_formats.h"
+#include "rescueplan/core/cell_text.h"
 #include "rescueplan/v1/manifest.pb.h"
 
 namespace rescueplan::client::experiment {
@@ -196,10 +197,6 @@ class PriorBuilder {
   double uncertain_count_ = 0;
 };
 
-std::string CellText(Cell c) {
-  return "(" + std::to_string(c.row) + ", " + std::to_string(c.col) + ")";
-}
-
 }  // namespace
 
 HypothesisPrior MakeObstaclePrior(const PriorParams& params, Rng& rng) {
@@ -268,7 +265,7 @@ Status CheckQueries(const Scenario& scenario) {
     Status s = ValidateRequest(scenario.maps, q.start, q.goal, SearchOptions());
     if (!s.ok())
       return Status(s.code(), "scenario \"" + scenario.name + "\" query \"" + q.name + "\" " +
-                                  CellText(q.start) + " -> " + CellText(q.goal) + ": " +
+                                  FormatCell(q.start) + " -> " + FormatCell(q.goal) + ": " +
                                   s.message());
   }
   return Status::Ok();

@@ -9,6 +9,7 @@
 #include "experiment/evaluation.h"
 #include "experiment/markdown.h"
 #include "io/map_formats.h"
+#include "rescueplan/core/cell_text.h"
 
 namespace rescueplan::client::experiment {
 namespace {
@@ -38,10 +39,6 @@ const double kPaperMapObs[3][3] = {
     {73.2996, 69.5914, kPaperFusedObs[2] - kPaperC[2]},  // map3
 };
 const char* const kPaperMapLw[3] = {"68.17 †", "69.8985 / 69.7569", "71.0553"};
-
-std::string CellText(Cell c) {
-  return "(" + std::to_string(c.row) + ", " + std::to_string(c.col) + ")";
-}
 
 std::string Pct(double v) { return Fixed(v, 2); }
 std::string Len(double v) { return Fixed(v, 4); }
@@ -112,13 +109,144 @@ std::string StrategyLine(const PlanReport& rep) {
 }
 
 std::string Header(const QueryRun& run) {
-  return "query \"" + run.query + "\" " + CellText(run.start) + " -> " + CellText(run.goal) +
+  return "query \"" + run.query + "\" " + FormatCell(run.start) + " -> " + FormatCell(run.goal) +
          ", repair = " + RepairRuleName(run.rule);
 }
 
+// Table 2: closeness per hypothesis on the base query.
+std::string RenderClosenessTable(const MapSet& maps, const QueryRun& base) {
+  const PlanReport& rep = base.report;
+  std::string out;
+  std::vector<std::string> pc, pcp;
+  for (int i = 0; i < 3; ++i) {
+    pc.push_back(Len(kPaperC[i]));
+    const double opt = kPaperFusedObs[i] - kPaperC[i];
+    pcp.push_back(Pct((1 - kPaperC[i] / opt) * 100) + " †");
+  }
+  out += "#### Table 2: closeness per hypothesis (" + Header(base) + ")\n\n";
+  out += ClosenessTable(maps, rep, pc, pcp, "96.41 (0.75)");
+  out += "\n" + StrategyLine(rep) + "\n";
+  out += "Paper: C_i 1.7574 / 2.9290 / 2.4853 m (stated); CP_i † = (1 - C_i / (L(obs_i) - "
+         "C_i)) x 100 from its stated obs lengths 67.1838 / 67.7696 / 72.0122 m.\n\n";
+  return out;
+}
+
+// Table 4: the penalty factors and the other strategies.
+std::string RenderGammaTable(const QueryRun& base) {
+  const PlanReport& rep = base.report;
+  std::string out = "#### Table 4: penalty factor gamma (" + Header(base) + ")\n\n";
+  MarkdownTable t({"strategy", "mean CP %", "std CP %", "L(P) m", "L_w m", "G %",
+                   "paper mean CP %", "paper std CP %"});
+  const double gammas[3] = {1.0, 1.2, 1.4};
+  for (int g = 0; g < 3; ++g) {
+    const StrategyResult* r = FindResult(rep, StrategyKind::kFused, 0, gammas[g]);
+    if (r && r->status.ok())
+      t.AddRow({r->label, Pct(r->closeness_mean), Pct(r->closeness_std), Len(r->planning_length),
+                Len(r->weighted_length), Pct(r->gap), Pct(kPaperGammaMean[g]),
+                Pct(kPaperGammaStd[g])});
+    else
+      t.AddRow({"fused(" + Fixed(gammas[g], 1) + ")", "no path", "", "", "", "",
+                Pct(kPaperGammaMean[g]), Pct(kPaperGammaStd[g])});
+  }
+  for (StrategyKind k : {StrategyKind::kOptimistic, StrategyKind::kPessimistic,
+                         StrategyKind::kExact, StrategyKind::kAuto}) {
+    const StrategyResult* r = FindResult(rep, k);
+    if (r && r->status.ok())
+      t.AddRow({r->label, Pct(r->closeness_mean), Pct(r->closeness_std), Len(r->planning_length),
+                Len(r->weighted_length), Pct(r->gap), "", ""});
+    else if (r)
+      t.AddRow({r->label, "no path", "", "", "", "", "", ""});
+  }
+  return out + t.Render() + "\n";
+}
+
+// Tables 5-10 for map k: obs_path lengths, then turning figures and CEV, fused(1.0) vs map k.
+std::string RenderMapComparison(const MapSet& maps, const QueryRun& base, int k) {
+  const PlanReport& rep = base.report;
+  std::string out;
+  const int table = 5 + 2 * k;
+  const std::string mk = "map" + std::to_string(k + 1);
+  LengthComparison lc = ComputeLengthComparison(maps, rep, k);
+  out += "#### Table " + std::to_string(table) + ": obs_path lengths, fused(1.0) vs " + mk +
+         "_planning_path (" + Header(base) + ")\n\n";
+  if (!lc.ok) return out + "fused(1.0) or " + mk + " has no path.\n\n";
+  MarkdownTable lt({"map", "w", "L(opt) m", "fused L(obs) m", mk + " L(obs) m",
+                    "paper fused m", "paper " + mk + " m"});
+  for (int i = 0; i < maps.size(); ++i) {
+    const double pm = i < 3 ? kPaperMapObs[k][i] : kNaN;
+    lt.AddRow({maps.hypothesis(i).name, Fixed(maps.weight(i), 2), Len(lc.opt_length[i]),
+               Len(lc.fused_length[i]), Len(lc.mapk_length[i]),
+               i < 3 ? Len(kPaperFusedObs[i]) : "",
+               std::isnan(pm) ? "not stated" : Len(pm) + (i == k || (k == 0 && i == 1) ? " †" : "")});
+  }
+  lt.AddRow({"L_w (Formula 9)", "", Len(rep.clairvoyant_bound) + " (B)", Len(lc.fused_lw),
+             Len(lc.mapk_lw), Len(kPaperFusedLw), kPaperMapLw[k]});
+  lt.AddRow({"R % (Formula 10)", "", "", Pct(lc.fused_r), Pct(lc.mapk_r), Pct(kPaperR[0]),
+             Pct(kPaperR[k + 1])});
+  lt.AddRow({"G %", "", "", Pct(lc.fused_g), Pct(lc.mapk_g), "", ""});
+  out += lt.Render() + "\n";
+
+  TurnComparison tc = ComputeTurnComparison(maps, rep, k);
+  out += "#### Table " + std::to_string(table + 1) + ": turning figures and CEV, fused(1.0) "
+         "vs " + mk + " (" + Header(base) + "; CEV min-max normalised over this table's " +
+         std::to_string(2 * maps.size()) + " obs_paths)\n\n";
+  MarkdownTable tt({"map", "fused T", "Z", "M deg", "S", "CEV", mk + " T", "Z", "M deg", "S",
+                    "CEV"});
+  for (int i = 0; i < maps.size(); ++i) {
+    const TurnStats& a = tc.fused[i];
+    const TurnStats& b = tc.mapk[i];
+    tt.AddRow({maps.hypothesis(i).name, std::to_string(a.turns), std::to_string(a.sharp_turns),
+               Fixed(a.angle_std, 2), std::to_string(a.consecutive_turns),
+               Fixed(tc.fused_cev[i], 3), std::to_string(b.turns),
+               std::to_string(b.sharp_turns), Fixed(b.angle_std, 2),
+               std::to_string(b.consecutive_turns), Fixed(tc.mapk_cev[i], 3)});
+  }
+  out += tt.Render();
+  out += "\nPaper (text only, no figures stated): the fused obs_path has the better "
+         "(lower) CEV in every map.\n\n";
+  return out;
+}
+
+// Table 11: redundancy of every planning path, then the summary of all strategies.
+std::string RenderRedundancyTable(const MapSet& maps, const QueryRun& base, RepairRule rule) {
+  const PlanReport& rep = base.report;
+  std::string out = "#### Table 11: redundancy R of every planning path (" + Header(base) + ")\n\n";
+  MarkdownTable rt({"strategy", "L(P) m", "L_w m", "R %", "G %", "paper R %"});
+  for (const StrategyResult* r : AllResults(rep)) {
+    std::string paper;
+    if (r->spec.kind == StrategyKind::kFused && std::fabs(r->spec.gamma - 1.0) < 1e-12)
+      paper = Pct(kPaperR[0]);
+    if (r->spec.kind == StrategyKind::kMapK && r->spec.map_index < 3)
+      paper = Pct(kPaperR[r->spec.map_index + 1]);
+    if (r->status.ok())
+      rt.AddRow({r->label, Len(r->planning_length), Len(r->weighted_length), Pct(r->redundancy),
+                 Pct(r->gap), paper});
+    else
+      rt.AddRow({r->label, "no path", "", "", "", paper});
+  }
+  out += rt.Render();
+  out += "\nR can be negative, and is 0 for the pessimistic path by construction (SPEC 6): a "
+         "low R is not a short drive. " + ExactNote(rule) + "\n\n";
+  out += "#### All strategies (" + Header(base) + ")\n\n" + RenderStrategySummary(maps, rep) + "\n";
+  return out;
+}
+
+// Table 3: closeness per hypothesis with start and goal swapped.
+std::string RenderSwappedTable(const MapSet& maps, const QueryRun& swapped) {
+  std::vector<std::string> pc = {"not stated", "not stated", "not stated"};
+  std::vector<std::string> pcp;
+  for (double v : kPaperSwappedCp) pcp.push_back(Pct(v));
+  std::string out =
+      "#### Table 3: closeness per hypothesis, swapped ends (" + Header(swapped) + ")\n\n";
+  out += ClosenessTable(maps, swapped.report, pc, pcp, "92.74 (2.02) †");
+  out += "\n" + StrategyLine(swapped.report);
+  out += "\nPaper's mean (std) † computed by us from its three stated CP values.\n\n";
+  return out;
+}
+
+// The base scenario's tables (2, 4-11, then 3), in the report's order.
 std::string RenderBase(const ScenarioRuns& set, RepairRule rule) {
   const MapSet& maps = set.scenario.maps;
-  std::string out;
   const QueryRun* base = nullptr;
   const QueryRun* swapped = nullptr;
   for (const QueryRun& r : set.runs) {
@@ -126,122 +254,14 @@ std::string RenderBase(const ScenarioRuns& set, RepairRule rule) {
     if (r.query == "base") base = &r;
     if (r.query == "swapped_ends") swapped = &r;
   }
+  std::string out;
   if (base) {
-    const PlanReport& rep = base->report;
-    std::vector<std::string> pc, pcp;
-    for (int i = 0; i < 3; ++i) {
-      pc.push_back(Len(kPaperC[i]));
-      const double opt = kPaperFusedObs[i] - kPaperC[i];
-      pcp.push_back(Pct((1 - kPaperC[i] / opt) * 100) + " †");
-    }
-    out += "#### Table 2: closeness per hypothesis (" + Header(*base) + ")\n\n";
-    out += ClosenessTable(maps, rep, pc, pcp, "96.41 (0.75)");
-    out += "\n" + StrategyLine(rep) + "\n";
-    out += "Paper: C_i 1.7574 / 2.9290 / 2.4853 m (stated); CP_i † = (1 - C_i / (L(obs_i) - "
-           "C_i)) x 100 from its stated obs lengths 67.1838 / 67.7696 / 72.0122 m.\n\n";
-
-    // Table 4: penalty factors.
-    out += "#### Table 4: penalty factor gamma (" + Header(*base) + ")\n\n";
-    MarkdownTable t({"strategy", "mean CP %", "std CP %", "L(P) m", "L_w m", "G %",
-                     "paper mean CP %", "paper std CP %"});
-    const double gammas[3] = {1.0, 1.2, 1.4};
-    for (int g = 0; g < 3; ++g) {
-      const StrategyResult* r = FindResult(rep, StrategyKind::kFused, 0, gammas[g]);
-      if (r && r->status.ok())
-        t.AddRow({r->label, Pct(r->closeness_mean), Pct(r->closeness_std), Len(r->planning_length),
-                  Len(r->weighted_length), Pct(r->gap), Pct(kPaperGammaMean[g]),
-                  Pct(kPaperGammaStd[g])});
-      else
-        t.AddRow({"fused(" + Fixed(gammas[g], 1) + ")", "no path", "", "", "", "",
-                  Pct(kPaperGammaMean[g]), Pct(kPaperGammaStd[g])});
-    }
-    for (StrategyKind k : {StrategyKind::kOptimistic, StrategyKind::kPessimistic,
-                           StrategyKind::kExact, StrategyKind::kAuto}) {
-      const StrategyResult* r = FindResult(rep, k);
-      if (r && r->status.ok())
-        t.AddRow({r->label, Pct(r->closeness_mean), Pct(r->closeness_std), Len(r->planning_length),
-                  Len(r->weighted_length), Pct(r->gap), "", ""});
-      else if (r)
-        t.AddRow({r->label, "no path", "", "", "", "", "", ""});
-    }
-    out += t.Render() + "\n";
-
-    // Tables 5-10.
-    for (int k = 0; k < maps.size() && k < 3; ++k) {
-      const int table = 5 + 2 * k;
-      const std::string mk = "map" + std::to_string(k + 1);
-      LengthComparison lc = ComputeLengthComparison(maps, rep, k);
-      out += "#### Table " + std::to_string(table) + ": obs_path lengths, fused(1.0) vs " + mk +
-             "_planning_path (" + Header(*base) + ")\n\n";
-      if (!lc.ok) {
-        out += "fused(1.0) or " + mk + " has no path.\n\n";
-        continue;
-      }
-      MarkdownTable lt({"map", "w", "L(opt) m", "fused L(obs) m", mk + " L(obs) m",
-                        "paper fused m", "paper " + mk + " m"});
-      for (int i = 0; i < maps.size(); ++i) {
-        const double pm = i < 3 ? kPaperMapObs[k][i] : kNaN;
-        lt.AddRow({maps.hypothesis(i).name, Fixed(maps.weight(i), 2), Len(lc.opt_length[i]),
-                   Len(lc.fused_length[i]), Len(lc.mapk_length[i]),
-                   i < 3 ? Len(kPaperFusedObs[i]) : "",
-                   std::isnan(pm) ? "not stated" : Len(pm) + (i == k || (k == 0 && i == 1) ? " †" : "")});
-      }
-      lt.AddRow({"L_w (Formula 9)", "", Len(rep.clairvoyant_bound) + " (B)", Len(lc.fused_lw),
-                 Len(lc.mapk_lw), Len(kPaperFusedLw), kPaperMapLw[k]});
-      lt.AddRow({"R % (Formula 10)", "", "", Pct(lc.fused_r), Pct(lc.mapk_r), Pct(kPaperR[0]),
-                 Pct(kPaperR[k + 1])});
-      lt.AddRow({"G %", "", "", Pct(lc.fused_g), Pct(lc.mapk_g), "", ""});
-      out += lt.Render() + "\n";
-
-      TurnComparison tc = ComputeTurnComparison(maps, rep, k);
-      out += "#### Table " + std::to_string(table + 1) + ": turning figures and CEV, fused(1.0) "
-             "vs " + mk + " (" + Header(*base) + "; CEV min-max normalised over this table's " +
-             std::to_string(2 * maps.size()) + " obs_paths)\n\n";
-      MarkdownTable tt({"map", "fused T", "Z", "M deg", "S", "CEV", mk + " T", "Z", "M deg", "S",
-                        "CEV"});
-      for (int i = 0; i < maps.size(); ++i) {
-        const TurnStats& a = tc.fused[i];
-        const TurnStats& b = tc.mapk[i];
-        tt.AddRow({maps.hypothesis(i).name, std::to_string(a.turns), std::to_string(a.sharp_turns),
-                   Fixed(a.angle_std, 2), std::to_string(a.consecutive_turns),
-                   Fixed(tc.fused_cev[i], 3), std::to_string(b.turns),
-                   std::to_string(b.sharp_turns), Fixed(b.angle_std, 2),
-                   std::to_string(b.consecutive_turns), Fixed(tc.mapk_cev[i], 3)});
-      }
-      out += tt.Render();
-      out += "\nPaper (text only, no figures stated): the fused obs_path has the better "
-             "(lower) CEV in every map.\n\n";
-    }
-
-    // Table 11.
-    out += "#### Table 11: redundancy R of every planning path (" + Header(*base) + ")\n\n";
-    MarkdownTable rt({"strategy", "L(P) m", "L_w m", "R %", "G %", "paper R %"});
-    for (const StrategyResult* r : AllResults(rep)) {
-      std::string paper;
-      if (r->spec.kind == StrategyKind::kFused && std::fabs(r->spec.gamma - 1.0) < 1e-12)
-        paper = Pct(kPaperR[0]);
-      if (r->spec.kind == StrategyKind::kMapK && r->spec.map_index < 3)
-        paper = Pct(kPaperR[r->spec.map_index + 1]);
-      if (r->status.ok())
-        rt.AddRow({r->label, Len(r->planning_length), Len(r->weighted_length), Pct(r->redundancy),
-                   Pct(r->gap), paper});
-      else
-        rt.AddRow({r->label, "no path", "", "", "", paper});
-    }
-    out += rt.Render();
-    out += "\nR can be negative, and is 0 for the pessimistic path by construction (SPEC 6): a "
-           "low R is not a short drive. " + ExactNote(rule) + "\n\n";
-    out += "#### All strategies (" + Header(*base) + ")\n\n" + RenderStrategySummary(maps, rep) + "\n";
+    out += RenderClosenessTable(maps, *base);
+    out += RenderGammaTable(*base);
+    for (int k = 0; k < maps.size() && k < 3; ++k) out += RenderMapComparison(maps, *base, k);
+    out += RenderRedundancyTable(maps, *base, rule);
   }
-  if (swapped) {
-    std::vector<std::string> pc = {"not stated", "not stated", "not stated"};
-    std::vector<std::string> pcp;
-    for (double v : kPaperSwappedCp) pcp.push_back(Pct(v));
-    out += "#### Table 3: closeness per hypothesis, swapped ends (" + Header(*swapped) + ")\n\n";
-    out += ClosenessTable(maps, swapped->report, pc, pcp, "92.74 (2.02) †");
-    out += "\n" + StrategyLine(swapped->report);
-    out += "\nPaper's mean (std) † computed by us from its three stated CP values.\n\n";
-  }
+  if (swapped) out += RenderSwappedTable(maps, *swapped);
   return out;
 }
 

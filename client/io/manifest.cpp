@@ -3,10 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include <google/protobuf/util/json_util.h>
 
 #include "io/map_formats.h"
+#include "rescueplan/core/cell_text.h"
 
 namespace rescueplan::client {
 namespace {
@@ -81,49 +83,107 @@ Result<Manifest> ParseManifestJson(const std::string& json, const std::string& n
   return manifest;
 }
 
-Result<MapSetInput> BuildMapSetInput(const Manifest& manifest, const std::string& base_dir,
-                                     const std::string& manifest_name, const std::string& json) {
-  if (manifest.hypotheses().empty())
-    return Status::InvalidArgument(Where(manifest_name, LineOf(json, "\"hypotheses\"")) +
-                                   "the manifest lists no hypotheses");
-  if (manifest.rows() < 0 || manifest.cols() < 0)
-    return Status::InvalidArgument(Where(manifest_name, LineOf(json, manifest.rows() < 0 ? "\"rows\"" : "\"cols\"")) +
-                                   "rows and cols must be > 0 (or 0 to take them from the maps)");
-  MapSetInput input;
-  input.rows = manifest.rows();
-  input.cols = manifest.cols();
-  input.normalise_weights = manifest.normalise_weights();
+namespace {
 
-  // Resolution and origin: the manifest's when set, else the first ROS map's, else defaults.
-  std::optional<double> resolution, origin_x, origin_y;
-  if (manifest.has_resolution()) resolution = manifest.resolution();
-  if (manifest.has_origin_x()) origin_x = manifest.origin_x();
-  if (manifest.has_origin_y()) origin_y = manifest.origin_y();
-  if (resolution && !(std::isfinite(*resolution) && *resolution > 0))
-    return Status::InvalidArgument(Where(manifest_name, LineOf(json, "\"resolution\"")) +
-                                   "resolution must be finite and > 0, got " +
-                                   std::to_string(*resolution));
-  std::string geometry_source = manifest_name;  // Who set the geometry, for mismatch messages.
+// Builds a MapSetInput from a parsed manifest in phases: the header (size, resolution), each
+// hypothesis' map, the fixed layer, then the geometry defaults. Errors name the manifest line.
+class MapSetInputBuilder {
+ public:
+  MapSetInputBuilder(const Manifest& manifest, const std::string& base_dir,
+                     const std::string& manifest_name, const std::string& json)
+      : manifest_(manifest), base_dir_(base_dir), name_(manifest_name), json_(json),
+        geometry_source_(manifest_name) {}
 
-  auto check_size = [&](const Grid& g, const std::string& what, const std::string& file,
-                        int line) -> Status {
-    if (input.rows == 0 && input.cols == 0) {
-      input.rows = g.rows();
-      input.cols = g.cols();
+  Status ReadHeader() {
+    if (manifest_.hypotheses().empty())
+      return Status::InvalidArgument(Where(name_, LineOf(json_, "\"hypotheses\"")) +
+                                     "the manifest lists no hypotheses");
+    if (manifest_.rows() < 0 || manifest_.cols() < 0)
+      return Status::InvalidArgument(
+          Where(name_, LineOf(json_, manifest_.rows() < 0 ? "\"rows\"" : "\"cols\"")) +
+          "rows and cols must be > 0 (or 0 to take them from the maps)");
+    input_.rows = manifest_.rows();
+    input_.cols = manifest_.cols();
+    input_.normalise_weights = manifest_.normalise_weights();
+    // Resolution and origin: the manifest's when set, else the first ROS map's, else defaults.
+    if (manifest_.has_resolution()) resolution_ = manifest_.resolution();
+    if (manifest_.has_origin_x()) origin_x_ = manifest_.origin_x();
+    if (manifest_.has_origin_y()) origin_y_ = manifest_.origin_y();
+    if (resolution_ && !(std::isfinite(*resolution_) && *resolution_ > 0))
+      return Status::InvalidArgument(Where(name_, LineOf(json_, "\"resolution\"")) +
+                                     "resolution must be finite and > 0, got " +
+                                     std::to_string(*resolution_));
+    return Status::Ok();
+  }
+
+  Status AddHypothesis(int i) {
+    const ManifestHypothesis& h = manifest_.hypotheses(i);
+    const std::string what = HypothesisLabel(i, h);
+    const int line = LineOf(json_, Quoted(h.file()));
+    if (h.file().empty())
+      return Status::InvalidArgument(Where(name_, 0) + what + " has no \"file\"");
+    Result<MapFileFormat> format = FormatOf(h);
+    if (!format.ok())
+      return Status::InvalidArgument(Where(name_, line) + what + ": " + format.status().message());
+    Result<Grid> grid = ReadChecked(h.file(), *format, what, line);
+    if (!grid.ok()) return grid.status();
+    input_.hypotheses.push_back(Hypothesis{h.name(), h.weight(), std::move(grid).value()});
+    return Status::Ok();
+  }
+
+  Status AddFixedLayer() {
+    if (manifest_.fixed_layer_file().empty()) return Status::Ok();
+    const int line = LineOf(json_, Quoted(manifest_.fixed_layer_file()));
+    Result<MapFileFormat> format = InferMapFormat(manifest_.fixed_layer_file());
+    if (!format.ok())
+      return Status::InvalidArgument(Where(name_, line) + "fixed layer: " +
+                                     format.status().message());
+    Result<Grid> grid = ReadChecked(manifest_.fixed_layer_file(), *format, "fixed layer", line);
+    if (!grid.ok()) return grid.status();
+    input_.fixed_layer = std::move(grid).value();
+    return Status::Ok();
+  }
+
+  MapSetInput Finish() {
+    input_.resolution = resolution_.value_or(1.0);
+    input_.origin_x = origin_x_.value_or(0.0);
+    input_.origin_y = origin_y_.value_or(0.0);
+    return std::move(input_);
+  }
+
+ private:
+  // Reads one map file and checks it against the size and ROS geometry seen so far.
+  Result<Grid> ReadChecked(const std::string& relative, MapFileFormat format,
+                           const std::string& what, int line) {
+    const std::string file = JoinPath(base_dir_, relative);
+    Result<LoadedMap> map = ReadMapFile(file, format);
+    if (!map.ok()) return map.status();
+    if (Status s = CheckSize(map->grid, what, file, line); !s.ok()) return s;
+    if (Status s = CheckRos(*map, what, file, line); !s.ok()) return s;
+    return std::move(map->grid);
+  }
+
+  // The first map sets rows/cols left 0 by the manifest; every other map must match.
+  Status CheckSize(const Grid& g, const std::string& what, const std::string& file, int line) {
+    if (input_.rows == 0 && input_.cols == 0) {
+      input_.rows = g.rows();
+      input_.cols = g.cols();
       return Status::Ok();
     }
-    if ((input.rows != 0 && g.rows() != input.rows) || (input.cols != 0 && g.cols() != input.cols))
-      return Status::InvalidArgument(Where(manifest_name, line) + what + ": map " + file + " is " +
+    if ((input_.rows != 0 && g.rows() != input_.rows) ||
+        (input_.cols != 0 && g.cols() != input_.cols))
+      return Status::InvalidArgument(Where(name_, line) + what + ": map " + file + " is " +
                                      std::to_string(g.rows()) + " rows x " +
                                      std::to_string(g.cols()) + " cols, expected " +
-                                     std::to_string(input.rows) + " x " +
-                                     std::to_string(input.cols));
-    if (input.rows == 0) input.rows = g.rows();
-    if (input.cols == 0) input.cols = g.cols();
+                                     std::to_string(input_.rows) + " x " +
+                                     std::to_string(input_.cols));
+    if (input_.rows == 0) input_.rows = g.rows();
+    if (input_.cols == 0) input_.cols = g.cols();
     return Status::Ok();
-  };
-  auto check_ros = [&](const LoadedMap& m, const std::string& what, const std::string& file,
-                       int line) -> Status {
+  }
+
+  // A ROS map's resolution and origin must agree with the manifest's or the first ROS map's.
+  Status CheckRos(const LoadedMap& m, const std::string& what, const std::string& file, int line) {
     if (!m.ros) return Status::Ok();
     auto agree = [&](std::optional<double>& slot, double v, const char* field) -> Status {
       if (!slot) {
@@ -131,57 +191,38 @@ Result<MapSetInput> BuildMapSetInput(const Manifest& manifest, const std::string
         return Status::Ok();
       }
       if (std::fabs(*slot - v) > 1e-9)
-        return Status::InvalidArgument(Where(manifest_name, line) + what + ": " + file + " has " +
-                                       field + " " + std::to_string(v) + ", but " +
-                                       geometry_source + " gives " + std::to_string(*slot));
+        return Status::InvalidArgument(Where(name_, line) + what + ": " + file + " has " + field +
+                                       " " + std::to_string(v) + ", but " + geometry_source_ +
+                                       " gives " + std::to_string(*slot));
       return Status::Ok();
     };
-    if (Status s = agree(resolution, m.ros->resolution, "resolution"); !s.ok()) return s;
-    if (Status s = agree(origin_x, m.ros->origin_x, "origin x"); !s.ok()) return s;
-    if (Status s = agree(origin_y, m.ros->origin_y, "origin y"); !s.ok()) return s;
-    if (!manifest.has_resolution() || !manifest.has_origin_x() || !manifest.has_origin_y())
-      geometry_source = file;
+    if (Status s = agree(resolution_, m.ros->resolution, "resolution"); !s.ok()) return s;
+    if (Status s = agree(origin_x_, m.ros->origin_x, "origin x"); !s.ok()) return s;
+    if (Status s = agree(origin_y_, m.ros->origin_y, "origin y"); !s.ok()) return s;
+    if (!manifest_.has_resolution() || !manifest_.has_origin_x() || !manifest_.has_origin_y())
+      geometry_source_ = file;
     return Status::Ok();
-  };
+  }
 
-  for (int i = 0; i < manifest.hypotheses_size(); ++i) {
-    const ManifestHypothesis& h = manifest.hypotheses(i);
-    const std::string what = HypothesisLabel(i, h);
-    const int line = LineOf(json, Quoted(h.file()));
-    if (h.file().empty())
-      return Status::InvalidArgument(Where(manifest_name, 0) + what + " has no \"file\"");
-    Result<MapFileFormat> format = FormatOf(h);
-    if (!format.ok())
-      return Status::InvalidArgument(Where(manifest_name, line) + what + ": " +
-                                     format.status().message());
-    const std::string file = JoinPath(base_dir, h.file());
-    Result<LoadedMap> map = ReadMapFile(file, *format);
-    if (!map.ok()) return Status(map.status().code(), map.status().message());
-    if (Status s = check_size(map->grid, what, file, line); !s.ok()) return s;
-    if (Status s = check_ros(*map, what, file, line); !s.ok()) return s;
-    Hypothesis hyp;
-    hyp.name = h.name();
-    hyp.weight = h.weight();
-    hyp.grid = std::move(map->grid);
-    input.hypotheses.push_back(std::move(hyp));
-  }
-  if (!manifest.fixed_layer_file().empty()) {
-    const int line = LineOf(json, Quoted(manifest.fixed_layer_file()));
-    Result<MapFileFormat> format = InferMapFormat(manifest.fixed_layer_file());
-    if (!format.ok())
-      return Status::InvalidArgument(Where(manifest_name, line) + "fixed layer: " +
-                                     format.status().message());
-    const std::string file = JoinPath(base_dir, manifest.fixed_layer_file());
-    Result<LoadedMap> map = ReadMapFile(file, *format);
-    if (!map.ok()) return map.status();
-    if (Status s = check_size(map->grid, "fixed layer", file, line); !s.ok()) return s;
-    if (Status s = check_ros(*map, "fixed layer", file, line); !s.ok()) return s;
-    input.fixed_layer = std::move(map->grid);
-  }
-  input.resolution = resolution.value_or(1.0);
-  input.origin_x = origin_x.value_or(0.0);
-  input.origin_y = origin_y.value_or(0.0);
-  return input;
+  const Manifest& manifest_;
+  const std::string& base_dir_;
+  const std::string& name_;
+  const std::string& json_;
+  MapSetInput input_;
+  std::optional<double> resolution_, origin_x_, origin_y_;
+  std::string geometry_source_;  // Who set the geometry, for mismatch messages.
+};
+
+}  // namespace
+
+Result<MapSetInput> BuildMapSetInput(const Manifest& manifest, const std::string& base_dir,
+                                     const std::string& manifest_name, const std::string& json) {
+  MapSetInputBuilder builder(manifest, base_dir, manifest_name, json);
+  if (Status s = builder.ReadHeader(); !s.ok()) return s;
+  for (int i = 0; i < manifest.hypotheses_size(); ++i)
+    if (Status s = builder.AddHypothesis(i); !s.ok()) return s;
+  if (Status s = builder.AddFixedLayer(); !s.ok()) return s;
+  return builder.Finish();
 }
 
 Result<std::vector<ManifestQueryInput>> ManifestQueries(const Manifest& manifest, int rows, int cols,
@@ -199,10 +240,10 @@ Result<std::vector<ManifestQueryInput>> ManifestQueries(const Manifest& manifest
     in.goal = {mq.goal().row(), mq.goal().col()};
     for (const auto& [label, cell] : {std::pair{"start", in.start}, std::pair{"goal", in.goal}}) {
       if (cell.row < 0 || cell.col < 0 || cell.row >= rows || cell.col >= cols)
-        return Status::InvalidArgument(manifest_name + ": " + what + ": " + label + " (" +
-                                       std::to_string(cell.row) + ", " + std::to_string(cell.col) +
-                                       ") is outside the " + std::to_string(rows) + " x " +
-                                       std::to_string(cols) + " grid");
+        return Status::InvalidArgument(manifest_name + ": " + what + ": " + label + " " +
+                                       FormatCell(cell) + " is outside the " +
+                                       std::to_string(rows) + " x " + std::to_string(cols) +
+                                       " grid");
     }
     if (mq.has_gamma()) {
       if (!std::isfinite(mq.gamma()) || mq.gamma() < 1)

@@ -42,6 +42,7 @@ struct PgmImage {
   std::vector<int> pixels;  // height * width, row-major.
 };
 // Parses P5 (binary, 1 or 2 bytes per sample) and P2 (plain). `name` prefixes error messages.
+// (pgm.cpp; the YAML and ReadRosMap are in ros_yaml.cpp.)
 Result<PgmImage> ParsePgm(const std::string& bytes, const std::string& name);
 
 // map_server's three modes (ROS wiki map_server, section "Value Interpretation").
@@ -63,10 +64,11 @@ struct RosMapMeta {
   double free_thresh = 0.196;     // occ < this is free.
   RosMapMode mode = RosMapMode::kTrinary;
 };
-// Parses the flat YAML mapping map_server reads: `key: value` lines, `#` comments, quoted or
-// plain scalars and `[x, y, yaw]` flow lists. Unknown keys are ignored (map_server ignores them
-// too); a missing `image`, `resolution` or `origin`, a bad number or a threshold outside [0, 1]
-// is an error naming the line.
+// Parses the YAML mapping map_server reads, with yaml-cpp as map_server does: so block or flow
+// style (`{image: m.pgm, ...}`, `origin: [x, y, yaw]` or a block list), quoted or plain scalars
+// and `#` comments behave as they do for ROS. Unknown keys are ignored (map_server ignores them
+// too); a syntax error, a missing `image`, `resolution` or `origin`, a bad number or a threshold
+// outside [0, 1] is an error naming the line.
 Result<RosMapMeta> ParseRosYaml(const std::string& text, const std::string& name);
 
 // map_server's OccupancyGrid value (-1 unknown, 0 free, 1..100 occupied) of one pixel.

@@ -6,6 +6,8 @@
 #include <limits>
 #include <string>
 
+#include "rescueplan/core/cell_text.h"
+
 namespace rescueplan {
 
 namespace {
@@ -98,11 +100,6 @@ inline E PopPos(std::vector<E>& heap, N* nodes) {
   }
   SiftUpPos(h, nodes, i, last);
   return top;
-}
-
-std::string CellText(const Grid& grid, int index) {
-  const Cell c = grid.CellOf(index);
-  return "(" + std::to_string(c.row) + ", " + std::to_string(c.col) + ")";
 }
 
 }  // namespace
@@ -211,7 +208,8 @@ Status AStar::Run(const Grid& grid, int start, int goal, const StopCheck& stop,
     }
   }
   *expansions = expanded;
-  return Status::NotFound("no path from " + CellText(grid, start) + " to " + CellText(grid, goal));
+  return Status::NotFound("no path from " + FormatCellIndex(start, grid.cols()) + " to " +
+                          FormatCellIndex(goal, grid.cols()));
 }
 
 Result<SearchResult> AStar::Search(const Grid& grid, int start, int goal,
@@ -235,8 +233,8 @@ Result<SearchResult> AStar::Search(const Grid& grid, int start, int goal,
     return result;
   }
   if (grid.Blocked(goal))
-    return Status::NotFound("no path from " + CellText(grid, start) + " to " +
-                            CellText(grid, goal) + ": the goal is blocked");
+    return Status::NotFound("no path from " + FormatCellIndex(start, grid.cols()) + " to " +
+                            FormatCellIndex(goal, grid.cols()) + ": the goal is blocked");
 
   Prepare(grid.size());
   const StopCheck& check = stop ? stop : kNeverStop;

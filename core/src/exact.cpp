@@ -35,6 +35,7 @@
 #include <string>
 
 #include "rescueplan/core/astar.h"
+#include "rescueplan/core/cell_text.h"
 #include "rescueplan/core/open_list.h"
 
 namespace rescueplan {
@@ -145,15 +146,7 @@ std::string HypothesisLabel(const MapSet& maps, int i) {
   return "hypothesis " + std::to_string(i) + " (" + maps.hypothesis(i).name + ")";
 }
 
-std::string CellLabel(const MapSet& maps, int index) {
-  // Appended piecewise: GCC 12 warns (-Wrestrict, a false positive) on "(" + to_string(...).
-  std::string s = "(";
-  s += std::to_string(index / maps.cols());
-  s += ", ";
-  s += std::to_string(index % maps.cols());
-  s += ")";
-  return s;
-}
+std::string CellLabel(const MapSet& maps, int index) { return FormatCellIndex(index, maps.cols()); }
 
 int BitWidth(std::uint64_t v) { return v == 0 ? 0 : 64 - std::countl_zero(v); }
 

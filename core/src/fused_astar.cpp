@@ -17,6 +17,8 @@
 #include <limits>
 #include <string>
 
+#include "rescueplan/core/cell_text.h"
+
 namespace rescueplan {
 namespace {
 
@@ -65,16 +67,6 @@ inline double WeightedSum(const double* w, const double* x, int n) {
   }
   for (; i < n; ++i) a0 += w[i] * x[i];
   return (a0 + a1) + (a2 + a3);
-}
-
-std::string CellText(int index, int cols) {
-  // Appending (rather than "(" + to_string(...)) avoids a GCC 12 -Wrestrict false positive.
-  std::string text = "(";
-  text += std::to_string(index / cols);
-  text += ", ";
-  text += std::to_string(index % cols);
-  text += ")";
-  return text;
 }
 
 // The closed marker in CellState::pos (a heap never holds 2^32 - 1 entries: cells <= 2^26).
@@ -391,8 +383,8 @@ Result<FusedResult> FusedAStar::Search(const MapSet& maps, int start, int goal,
   }
   if (status.code() == StatusCode::kNotFound) {
     return Status::NotFound(
-        "there is no fused planning path from " + CellText(start, cols) + " to " +
-        CellText(goal, cols) + ": the fused search (SPEC 4) ran out of cells after " +
+        "there is no fused planning path from " + FormatCellIndex(start, cols) + " to " +
+        FormatCellIndex(goal, cols) + ": the fused search (SPEC 4) ran out of cells after " +
         std::to_string(expansions) +
         " expansions; a random obstacle two or more cells thick in one hypothesis is impassable "
         "for it even when every hypothesis has a path");

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "rescueplan/core/cell_text.h"
+
 namespace rescueplan {
 
 std::string Grid::ToText() const {
@@ -14,19 +16,6 @@ std::string Grid::ToText() const {
   }
   return out;
 }
-
-namespace {
-
-// 0 free, 1 blocked, -1 unknown. MovingAI characters are accepted so a map can be pasted as is.
-int CellCharValue(char ch) {
-  switch (ch) {
-    case '.': case 'G': case 'S': return 0;
-    case '#': case '@': case 'O': case 'T': case 'W': return 1;
-    default: return -1;
-  }
-}
-
-}  // namespace
 
 Result<Grid> Grid::FromText(const std::vector<std::string>& rows) {
   if (rows.empty()) return Status::InvalidArgument("grid text has no rows");
@@ -53,7 +42,7 @@ Result<Grid> Grid::FromText(const std::vector<std::string>& rows) {
       if (v < 0) {
         return Status::InvalidArgument("grid text row " + std::to_string(r) + ", column " +
                                        std::to_string(c) + ": unknown character '" +
-                                       std::string(1, rows[r][c]) + "' (expected '.' or '#')");
+                                       std::string(1, rows[r][c]) + "' (expected " + AcceptedCellChars() + ")");
       }
       grid.SetBlocked(int(r), int(c), v == 1);
     }

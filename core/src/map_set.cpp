@@ -6,6 +6,7 @@
 #include <string>
 
 #include "rescueplan/core/astar.h"
+#include "rescueplan/core/cell_text.h"
 
 namespace rescueplan {
 
@@ -24,10 +25,6 @@ std::string Num(double v, int max_precision = 17) {
 
 std::string HypName(int i, const std::string& name) {
   return "hypothesis " + std::to_string(i) + " '" + name + "'";
-}
-
-std::string CellStr(Cell c) {
-  return "(" + std::to_string(c.row) + ", " + std::to_string(c.col) + ")";
 }
 
 }  // namespace
@@ -167,11 +164,11 @@ Status ValidateRequest(const MapSet& maps, Cell start, Cell goal, const SearchOp
       std::to_string(maps.rows()) + " x " + std::to_string(maps.cols()) + " grid";
   const Grid& g0 = maps.grid(0);
   if (!g0.Inside(start))
-    return Status::InvalidArgument("start " + CellStr(start) + " is outside the " + grid_size);
+    return Status::InvalidArgument("start " + FormatCell(start) + " is outside the " + grid_size);
   if (!g0.Inside(goal))
-    return Status::InvalidArgument("goal " + CellStr(goal) + " is outside the " + grid_size);
+    return Status::InvalidArgument("goal " + FormatCell(goal) + " is outside the " + grid_size);
   if (start == goal)
-    return Status::InvalidArgument("start and goal are the same cell " + CellStr(start));
+    return Status::InvalidArgument("start and goal are the same cell " + FormatCell(start));
   const int s = g0.Index(start), t = g0.Index(goal);
   // The lowest-index hypothesis in which the cell is blocked is named (the mask gives it at once).
   auto first_blocked = [&](int index) {
@@ -179,10 +176,10 @@ Status ValidateRequest(const MapSet& maps, Cell start, Cell goal, const SearchOp
     return m == 0 ? -1 : __builtin_ctzll(m);
   };
   if (int i = first_blocked(s); i >= 0)
-    return Status::FailedPrecondition("start " + CellStr(start) + " is blocked in " +
+    return Status::FailedPrecondition("start " + FormatCell(start) + " is blocked in " +
                                       HypName(i, maps.hypothesis(i).name));
   if (int i = first_blocked(t); i >= 0)
-    return Status::FailedPrecondition("goal " + CellStr(goal) + " is blocked in " +
+    return Status::FailedPrecondition("goal " + FormatCell(goal) + " is blocked in " +
                                       HypName(i, maps.hypothesis(i).name));
   AStar astar;
   std::vector<SearchResult> found;
@@ -194,8 +191,8 @@ Status ValidateRequest(const MapSet& maps, Cell start, Cell goal, const SearchOp
       continue;
     }
     if (r.status().code() == StatusCode::kNotFound)
-      return Status::FailedPrecondition("goal " + CellStr(goal) + " is not reachable from start " +
-                                        CellStr(start) + " in " +
+      return Status::FailedPrecondition("goal " + FormatCell(goal) + " is not reachable from start " +
+                                        FormatCell(start) + " in " +
                                         HypName(i, maps.hypothesis(i).name));
     return r.status();
   }

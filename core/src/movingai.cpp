@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "rescueplan/core/cell_text.h"
 #include "rescueplan/core/map_set.h"
 
 namespace rescueplan {
@@ -77,15 +78,6 @@ std::string Quote(std::string_view s) {
   return "'" + q + "'";
 }
 
-// 0 free, 1 blocked, -1 unknown (SPEC 3 / MovingAI: . G S free, @ O T W blocked).
-int MapCharValue(char ch) {
-  switch (ch) {
-    case '.': case 'G': case 'S': return 0;
-    case '@': case 'O': case 'T': case 'W': return 1;
-    default: return -1;
-  }
-}
-
 Result<std::string> ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status::InvalidArgument(path + ": cannot open file");
@@ -150,11 +142,12 @@ Result<Grid> ParseMovingAiMap(const std::string& text) {
                                      std::to_string(row.size()) + " characters, expected " +
                                      std::to_string(width));
     for (int c = 0; c < width; ++c) {
-      const int v = MapCharValue(row[c]);
+      const int v = CellCharValue(row[c], CellChars::kMovingAi);
       if (v < 0)
         return Status::InvalidArgument(Line(li) + "unknown map character " +
                                        Quote(row.substr(c, 1)) + " at column " +
-                                       std::to_string(c + 1));
+                                       std::to_string(c + 1) + " (a MovingAI map accepts " +
+                                       AcceptedCellChars(CellChars::kMovingAi) + ")");
       data[std::size_t(r) * width + c] = std::uint8_t(v);
     }
   }

@@ -6,19 +6,10 @@
 #include <string>
 #include <unordered_map>
 
+#include "rescueplan/core/cell_text.h"
+
 namespace rescueplan {
 namespace {
-
-std::string CellText(const Grid& grid, int index) {
-  const Cell c = grid.CellOf(index);
-  // Appending (rather than "(" + to_string(...)) avoids a GCC 12 -Wrestrict false positive.
-  std::string text = "(";
-  text += std::to_string(c.row);
-  text += ", ";
-  text += std::to_string(c.col);
-  text += ")";
-  return text;
-}
 
 bool StepLegal(const Grid& grid, int from, int to, bool allow_corner_cutting) {
   const Cell a = grid.CellOf(from), b = grid.CellOf(to);
@@ -39,10 +30,10 @@ Status CheckPlanningPath(const Grid& grid, const Path& path, const SearchOptions
                               " grid");
   }
   if (grid.Blocked(path.front()))
-    return Status::Internal("repair: the planning path starts at " + CellText(grid, path.front()) +
+    return Status::Internal("repair: the planning path starts at " + FormatCellIndex(path.front(), grid.cols()) +
                             ", which is blocked in this hypothesis");
   if (grid.Blocked(path.back()))
-    return Status::Internal("repair: the planning path ends at " + CellText(grid, path.back()) +
+    return Status::Internal("repair: the planning path ends at " + FormatCellIndex(path.back(), grid.cols()) +
                             ", which is blocked in this hypothesis");
   for (std::size_t j = 1; j < path.size(); ++j) {
     const Cell a = grid.CellOf(path[j - 1]), b = grid.CellOf(path[j]);
@@ -51,7 +42,7 @@ Status CheckPlanningPath(const Grid& grid, const Path& path, const SearchOptions
     const bool allowed = unit && (options.connectivity == Connectivity::kEight || dr == 0 || dc == 0);
     if (!allowed)
       return Status::Internal("repair: planning path step " + std::to_string(j) + " from " +
-                              CellText(grid, path[j - 1]) + " to " + CellText(grid, path[j]) +
+                              FormatCellIndex(path[j - 1], grid.cols()) + " to " + FormatCellIndex(path[j], grid.cols()) +
                               " is not a move of the " + ConnectivityName(options.connectivity) +
                               "-connected model");
   }
@@ -125,8 +116,8 @@ Result<RepairResult> RepairLocal(const Grid& grid, const Path& planning_path,
       Result<SearchResult> to_goal = Detour(grid, s, goal, options, workspace, stop);
       if (!to_goal.ok()) {
         if (to_goal.status().code() != StatusCode::kNotFound) return to_goal.status();
-        return Status::NotFound("repair: the goal " + CellText(grid, goal) +
-                                " cannot be reached from " + CellText(grid, s) +
+        return Status::NotFound("repair: the goal " + FormatCellIndex(goal, grid.cols()) +
+                                " cannot be reached from " + FormatCellIndex(s, grid.cols()) +
                                 " in this hypothesis");
       }
       next.insert(next.end(), to_goal->path.begin(), to_goal->path.end());
@@ -165,8 +156,8 @@ Result<RepairResult> RepairReplan(const Grid& grid, const Path& planning_path,
   Result<SearchResult> rest = Detour(grid, s, goal, options, workspace, stop);
   if (!rest.ok()) {
     if (rest.status().code() != StatusCode::kNotFound) return rest.status();
-    return Status::NotFound("repair: the goal " + CellText(grid, goal) +
-                            " cannot be reached from " + CellText(grid, s) + " in this hypothesis");
+    return Status::NotFound("repair: the goal " + FormatCellIndex(goal, grid.cols()) +
+                            " cannot be reached from " + FormatCellIndex(s, grid.cols()) + " in this hypothesis");
   }
   const double rest_length = PathLengthCells(rest->path, grid.cols());
   double d_s = rest_length;
@@ -174,7 +165,7 @@ Result<RepairResult> RepairReplan(const Grid& grid, const Path& planning_path,
     d_s = (*distance_to_goal)[s];
     // Both are optimal lengths of the same query; they may differ only by rounding.
     if (!(std::fabs(d_s - rest_length) <= 1e-6 * (1.0 + rest_length)))
-      return Status::Internal("repair: distance_to_goal at " + CellText(grid, s) + " is " +
+      return Status::Internal("repair: distance_to_goal at " + FormatCellIndex(s, grid.cols()) + " is " +
                               std::to_string(d_s) + " but A* found " + std::to_string(rest_length));
   }
   driven.insert(driven.end(), rest->path.begin() + 1, rest->path.end());

@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "rescueplan/core/astar.h"
+#include "rescueplan/core/cell_text.h"
 #include "rescueplan/core/exact.h"
 #include "rescueplan/core/fused_astar.h"
 #include "rescueplan/core/repair.h"
@@ -33,10 +34,6 @@ constexpr double kGammaEpsilon = 1e-12;
 
 bool AbortsPlan(const Status& s) {
   return s.code() == StatusCode::kDeadlineExceeded || s.code() == StatusCode::kCancelled;
-}
-
-std::string CellText(int cols, int index) {
-  return "(" + std::to_string(index / cols) + ", " + std::to_string(index % cols) + ")";
 }
 
 bool SameStrategy(const StrategySpec& a, const StrategySpec& b) {
@@ -205,8 +202,8 @@ class PlanContext {
                    spec.kind == StrategyKind::kPessimistic) {
           no_path = Status::NotFound(
               "no pessimistic path: with every random obstacle assumed blocked, the goal " +
-              CellText(maps_.cols(), goal_) + " cannot be reached from the start " +
-              CellText(maps_.cols(), start_));
+              FormatCellIndex(goal_, maps_.cols()) + " cannot be reached from the start " +
+              FormatCellIndex(start_, maps_.cols()));
         } else {
           if (AbortsPlan(r.status())) return r.status();
           // ValidateRequest proved map k (and so the optimistic world) connected.
@@ -524,7 +521,7 @@ Result<StrategyResult> EvaluatePath(const MapSet& maps, const Path& path, const 
                                      std::to_string(maps.rows()) + " x " +
                                      std::to_string(maps.cols()) + " grid");
   if (path.size() < 2)
-    return Status::InvalidArgument("path has 1 cell " + CellText(maps.cols(), path[0]) +
+    return Status::InvalidArgument("path has 1 cell " + FormatCellIndex(path[0], maps.cols()) +
                                    ": it needs at least 2 (start and goal)");
   const bool four = options.search.connectivity == Connectivity::kFour;
   for (std::size_t j = 1; j < path.size(); ++j) {
@@ -532,8 +529,8 @@ Result<StrategyResult> EvaluatePath(const MapSet& maps, const Path& path, const 
     const Cell b = fixed.CellOf(path[j]);
     const int dr = b.row - a.row, dc = b.col - a.col;
     const std::string step = "path step " + std::to_string(j) + " " +
-                             CellText(maps.cols(), path[j - 1]) + " -> " +
-                             CellText(maps.cols(), path[j]);
+                             FormatCellIndex(path[j - 1], maps.cols()) + " -> " +
+                             FormatCellIndex(path[j], maps.cols());
     if ((dr == 0 && dc == 0) || dr < -1 || dr > 1 || dc < -1 || dc > 1 ||
         (four && dr != 0 && dc != 0))
       return Status::InvalidArgument(step + " is not a move of the " +

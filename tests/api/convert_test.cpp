@@ -5,6 +5,7 @@
 
 #include "rescueplan/api/convert.h"
 #include "rescueplan/api/grpc_status.h"
+#include "rescueplan/core/cell_text.h"
 
 namespace rescueplan::api {
 namespace {
@@ -75,6 +76,22 @@ TEST(ConvertTest, CellLayerEncodings) {
   c->set_row(2);
   EXPECT_THAT(ToGrid(sparse, g, "fixed").status().message(), HasSubstr("outside"));
   EXPECT_TRUE(ToGrid(pb::CellLayer(), g, "fixed").ok());  // Empty: all free.
+}
+
+TEST(ConvertTest, BadRowCharacterNamesItAndEveryAcceptedOne) {
+  SessionGeometry g{1, 3};
+  pb::CellLayer rows;
+  rows.add_rows(".x#");
+  Result<Grid> bad = ToGrid(rows, g, "fixed");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(bad.status().message(), HasSubstr("fixed row 0 col 1"));
+  EXPECT_THAT(bad.status().message(), HasSubstr("'x'"));
+  EXPECT_THAT(bad.status().message(), HasSubstr(AcceptedCellChars()));
+  pb::CellLayer outside;
+  auto* c = outside.add_blocked_cells();
+  c->set_row(1);
+  c->set_col(2);
+  EXPECT_THAT(ToGrid(outside, g, "fixed").status().message(), HasSubstr("(row 1, col 2)"));
 }
 
 }  // namespace

@@ -128,7 +128,7 @@ TEST(LocalPlanTest, TableShowsHandDerivedFigures) {
   EXPECT_NE(r.out.find("opt lengths: open 6.00 wall_top 7.66 wall_bottom 7.66"), std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("clairvoyant bound B 6.83 m"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("start (2, 0)"), std::string::npos);
+  EXPECT_NE(r.out.find("start (row 2, col 0)"), std::string::npos);
   EXPECT_NE(r.out.find("strategy fused(1.0)"), std::string::npos) << r.out;
 }
 

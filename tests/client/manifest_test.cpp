@@ -112,7 +112,7 @@ TEST_F(ManifestFiles, ErrorsNameFileAndLine) {
       {"{\"hypotheses\": [{\"weight\": 1, \"file\": \"a.png\"}]}", "cannot tell the map format"},
       {"{\"hypotheses\": [{\"weight\": 1, \"file\": \"a.txt\"}],\n\"queries\": [{\"start\": "
        "{\"row\": 5, \"col\": 0}, \"goal\": {\"row\": 0, \"col\": 0}}]}",
-       "query 0: start (5, 0) is outside the 2 x 3 grid"},
+       "query 0: start (row 5, col 0) is outside the 2 x 3 grid"},
       {"{\"hypotheses\": [{\"weight\": 1, \"file\": \"a.txt\"}],\n\"queries\": [{\"start\": "
        "{\"row\": 1, \"col\": 0}, \"goal\": {\"row\": 0, \"col\": 0}, \"gamma\": 0.5}]}",
        "gamma must be finite and >= 1"},

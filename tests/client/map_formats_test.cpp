@@ -191,7 +191,8 @@ TEST_F(RosMapTest, BrokenYamlNamesTheLine) {
       {"image: ok.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 2\n", ":4: negate must be 0 or 1"},
       {"image: ok.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nfree_thresh: 1.5\n", ":4: free_thresh must be in [0, 1]"},
       {"image: ok.pgm\nresolution: -1\norigin: [0, 0, 0]\n", ":2: resolution must be > 0"},
-      {"image: ok.pgm\njust text\n", ":2: expected 'key: value'"},
+      // Not YAML (a list item inside the mapping): yaml-cpp's error, with its line.
+      {"image: ok.pgm\n- just text\n", ":2: not valid YAML"},
       {"image: missing.pgm\nresolution: 1\norigin: [0, 0, 0]\n", "missing.pgm: cannot open"},
   };
   for (std::size_t k = 0; k < cases.size(); ++k) {
@@ -203,6 +204,52 @@ TEST_F(RosMapTest, BrokenYamlNamesTheLine) {
     EXPECT_NE(m.status().message().find(cases[k].expect), std::string::npos)
         << "case " << k << ": " << m.status().message();
   }
+}
+
+// The YAML is read as YAML (yaml-cpp, like map_server): these spellings of the same map must all
+// give the same metadata and grid as the plain block style.
+TEST_F(RosMapTest, FlowStyleQuotingAndCommentsReadAsRosDoes) {
+  Write("q.pgm", P2(3, 2, 255, kPixels));
+  const std::vector<std::string> spellings = {
+      // Flow mapping on one line.
+      "{image: q.pgm, resolution: 0.05, origin: [-1.5, 2.0, 0.0], negate: 0}\n",
+      // Quoted scalars, single and double, and a quoted key.
+      "image: 'q.pgm'\n\"resolution\": \"0.05\"\norigin: [\"-1.5\", '2.0', 0]\nmode: \"trinary\"\n",
+      // Comments: whole lines, after values, and a '#' inside a quoted value is not one.
+      "# a map\nimage: q.pgm  # the image\nresolution: 0.05 # m/px\n"
+      "origin: [-1.5, 2.0, 0.0]  # lower-left\nlabel: \"room #3\"\n",
+      // Block-style list for origin, a document marker and an unknown key.
+      "---\nimage: q.pgm\nresolution: 0.05\norigin:\n  - -1.5\n  - 2.0\n  - 0.0\nextra: [1, 2]\n",
+  };
+  for (std::size_t k = 0; k < spellings.size(); ++k) {
+    Result<RosMap> m = ReadRosMap(Write("q" + std::to_string(k) + ".yaml", spellings[k]));
+    ASSERT_TRUE(m.ok()) << "spelling " << k << ": " << m.status().ToString();
+    EXPECT_EQ(Rows(m->grid), kTrinaryRows) << "spelling " << k;
+    EXPECT_DOUBLE_EQ(m->meta.resolution, 0.05) << "spelling " << k;
+    EXPECT_DOUBLE_EQ(m->meta.origin_x, -1.5) << "spelling " << k;
+    EXPECT_DOUBLE_EQ(m->meta.origin_y, 2.0) << "spelling " << k;
+    EXPECT_EQ(m->meta.image, "q.pgm") << "spelling " << k;
+  }
+  // A hand parser splitting at the first '#' or ':' would get these wrong.
+  Write("a#b.pgm", P2(3, 2, 255, kPixels));
+  Result<RosMap> hashed =
+      ReadRosMap(Write("h.yaml", "image: \"a#b.pgm\"\nresolution: 0.05\norigin: [0, 0, 0]\n"));
+  ASSERT_TRUE(hashed.ok()) << hashed.status().ToString();
+  EXPECT_EQ(hashed->meta.image, "a#b.pgm");
+  // A quoted number is still a number (map_server reads it with yaml-cpp's conversion), but a
+  // quoted word is not.
+  Result<RosMap> word =
+      ReadRosMap(Write("w2.yaml", "image: q.pgm\nresolution: 'fine'\norigin: [0, 0, 0]\n"));
+  ASSERT_FALSE(word.ok());
+  EXPECT_NE(word.status().message().find(":2: bad number for 'resolution'"), std::string::npos)
+      << word.status().message();
+  // Broken YAML syntax names the line.
+  Result<RosMap> broken =
+      ReadRosMap(Write("x.yaml", "image: q.pgm\nresolution: 0.05\norigin: [0, 0, 0\n"));
+  ASSERT_FALSE(broken.ok());
+  EXPECT_NE(broken.status().message().find("x.yaml:"), std::string::npos);
+  EXPECT_NE(broken.status().message().find("not valid YAML"), std::string::npos)
+      << broken.status().message();
 }
 
 TEST(TextRowsTest, ReadsRowsSkippingCommentsAndBlankLines) {

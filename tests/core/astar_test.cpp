@@ -200,7 +200,7 @@ TEST(AStarTest, NoPathIsNotFound) {
     auto r = astar.Search(g, g.Index(0, 0), g.Index(0, 2), Opts(Connectivity::kEight, cut));
     ASSERT_FALSE(r.ok());
     EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
-    EXPECT_NE(r.status().message().find("(0, 2)"), std::string::npos) << r.status().message();
+    EXPECT_NE(r.status().message().find("(row 0, col 2)"), std::string::npos) << r.status().message();
   }
   // A blocked goal is never reached.
   const Grid h = G({"..#"});

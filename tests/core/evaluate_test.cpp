@@ -105,17 +105,17 @@ TEST(EvaluatePathTest, MalformedPathsNameTheStep) {
   ExpectInvalid(maps, {}, "empty");
   ExpectInvalid(maps, {10}, "at least 2");
   // A gap: (2,0) -> (2,2) is two columns.
-  ExpectInvalid(maps, {10, 11, 13, 14}, "step 2 (2, 1) -> (2, 3)");
+  ExpectInvalid(maps, {10, 11, 13, 14}, "step 2 (row 2, col 1) -> (row 2, col 3)");
   ExpectInvalid(maps, {10, 11, 11, 12}, "step 2");  // a repeated cell is no move
   // Outside the grid.
   ExpectInvalid(maps, {10, 25}, "path cell 1 (index 25) is outside");
   ExpectInvalid(maps, {-3, 10}, "path cell 0");
   // Into the fixed obstacle (1,3) from (1,2).
-  ExpectInvalid(maps, {10, 6, 7, 8, 9, 14}, "step 3 (1, 2) -> (1, 3) enters a fixed obstacle");
+  ExpectInvalid(maps, {10, 6, 7, 8, 9, 14}, "step 3 (row 1, col 2) -> (row 1, col 3) enters a fixed obstacle");
   // A diagonal in the 4-connected model.
   PlanOptions four;
   four.search.connectivity = Connectivity::kFour;
-  ExpectInvalid(maps, {10, 16, 17, 18, 19, 14}, "step 1 (2, 0) -> (3, 1)", four);
+  ExpectInvalid(maps, {10, 16, 17, 18, 19, 14}, "step 1 (row 2, col 0) -> (row 3, col 1)", four);
 }
 
 TEST(EvaluatePathTest, CornerSqueezeBetweenFixedObstacles) {
@@ -127,7 +127,7 @@ TEST(EvaluatePathTest, CornerSqueezeBetweenFixedObstacles) {
   in.hypotheses = {{"only", 1.0, G({".#.", "#..", "..."})}};
   Result<MapSet> m = MapSet::Create(std::move(in));
   ASSERT_TRUE(m.ok());
-  ExpectInvalid(*m, {0, 4, 8}, "step 1 (0, 0) -> (1, 1)");
+  ExpectInvalid(*m, {0, 4, 8}, "step 1 (row 0, col 0) -> (row 1, col 1)");
   PlanOptions cut;
   cut.search.allow_corner_cutting = true;
   Result<StrategyResult> ev = EvaluatePath(*m, {0, 4, 8}, cut);

@@ -741,7 +741,7 @@ TEST(ExactPlanTest, RejectsBadInputWithClearMessages) {
   const Status blocked = code(8, 3);
   EXPECT_EQ(blocked.code(), StatusCode::kFailedPrecondition);
   EXPECT_NE(blocked.message().find("hypothesis 1 (h1)"), std::string::npos) << blocked.message();
-  EXPECT_NE(blocked.message().find("(0, 3)"), std::string::npos) << blocked.message();
+  EXPECT_NE(blocked.message().find("(row 0, col 3)"), std::string::npos) << blocked.message();
   // Goal (0,0) unreachable in hypothesis 2 "h2".
   const Status unreachable = code(11, 0);
   EXPECT_EQ(unreachable.code(), StatusCode::kFailedPrecondition);
@@ -757,7 +757,7 @@ TEST(ExactPlanTest, RejectsBadInputWithClearMessages) {
   for (int i = 0; i < 3; ++i) other.push_back(*DistanceField(maps.grid(i), 10, o));
   const Status other_goal = ExactPlan(maps, 8, 11, o, 100, &other).status();
   EXPECT_EQ(other_goal.code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(other_goal.message().find("hypothesis 0 (h0) is not to the goal (2, 3)"),
+  EXPECT_NE(other_goal.message().find("hypothesis 0 (h0) is not to the goal (row 2, col 3)"),
             std::string::npos)
       << other_goal.message();
 }

@@ -290,7 +290,7 @@ TEST(FusedAStarTest, TwoCellThickRandomObstacleMeansNoFusedPath) {
   EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
   EXPECT_NE(r.status().message().find("no fused planning path"), std::string::npos)
       << r.status().message();
-  EXPECT_NE(r.status().message().find("(1, 0)"), std::string::npos) << r.status().message();
+  EXPECT_NE(r.status().message().find("(row 1, col 0)"), std::string::npos) << r.status().message();
 
   // One cell thick in H1 is passable through the replacement (control case).
   MapSet thin = MakeMaps({{"......", ".####.", ".####.", "..##.."},

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "rescueplan/core/cell_text.h"
+
 namespace rescueplan::api {
 namespace {
 
@@ -11,13 +13,6 @@ std::string Num(double v) {
   std::ostringstream os;
   os << v;
   return os.str();
-}
-
-std::string CellText(int row, int col) {
-  // Built with append: GCC 12 warns falsely (-Wrestrict) on "(" + std::to_string(...).
-  std::string s = "(";
-  s.append(std::to_string(row)).append(", ").append(std::to_string(col)).append(")");
-  return s;
 }
 
 void FillTurns(const TurnStats& t, pb::TurnStats* out) {
@@ -41,7 +36,7 @@ Result<Cell> ResolveLocation(bool has_cell, const pb::Cell& cell, bool has_world
                              const std::string& field) {
   if (has_cell) {
     if (cell.row() < 0 || cell.col() < 0 || cell.row() >= maps.rows() || cell.col() >= maps.cols())
-      return Status::InvalidArgument(field + " " + CellText(cell.row(), cell.col()) +
+      return Status::InvalidArgument(field + " " + FormatCell(cell.row(), cell.col()) +
                                      " is outside the grid (" + std::to_string(maps.rows()) +
                                      " rows x " + std::to_string(maps.cols()) + " cols)");
     return Cell{cell.row(), cell.col()};
@@ -93,14 +88,6 @@ Status ToSessionGeometry(const pb::CreateSessionRequest& r, const Limits& limits
   return Status::Ok();
 }
 
-int CellCharValue(char c) {
-  switch (c) {
-    case '.': case 'G': case 'S': return 0;
-    case '#': case '@': case 'O': case 'T': case 'W': return 1;
-    default: return -1;
-  }
-}
-
 Result<Grid> ToGrid(const pb::CellLayer& layer, const SessionGeometry& g, const std::string& field) {
   Grid grid(g.rows, g.cols);
   const int used = (layer.rows_size() > 0) + (!layer.cells().empty()) + (layer.blocked_cells_size() > 0);
@@ -121,7 +108,8 @@ Result<Grid> ToGrid(const pb::CellLayer& layer, const SessionGeometry& g, const 
         if (v < 0)
           return Status::InvalidArgument(field + " row " + std::to_string(r) + " col " +
                                          std::to_string(c) + ": unknown character '" +
-                                         std::string(1, row[c]) + "' (use '.' free, '#' blocked)");
+                                         std::string(1, row[c]) + "' (use " +
+                                         AcceptedCellChars() + ")");
         grid.SetBlocked(r, c, v == 1);
       }
     }
@@ -135,7 +123,7 @@ Result<Grid> ToGrid(const pb::CellLayer& layer, const SessionGeometry& g, const 
       const pb::Cell& c = layer.blocked_cells(k);
       if (!grid.Inside(c.row(), c.col()))
         return Status::InvalidArgument(field + ".blocked_cells[" + std::to_string(k) + "] " +
-                                       CellText(c.row(), c.col()) + " is outside the grid");
+                                       FormatCell(c.row(), c.col()) + " is outside the grid");
       grid.SetBlocked(c.row(), c.col(), true);
     }
   }
@@ -242,7 +230,7 @@ Result<Path> ToPath(const google::protobuf::RepeatedPtrField<pb::Cell>& cells, c
     const pb::Cell& c = cells[k];
     if (c.row() < 0 || c.col() < 0 || c.row() >= maps.rows() || c.col() >= maps.cols())
       return Status::InvalidArgument(field + "[" + std::to_string(k) + "] " +
-                                     CellText(c.row(), c.col()) + " is outside the grid (" +
+                                     FormatCell(c.row(), c.col()) + " is outside the grid (" +
                                      std::to_string(maps.rows()) + " x " +
                                      std::to_string(maps.cols()) + ")");
     path.push_back(c.row() * maps.cols() + c.col());
@@ -291,7 +279,7 @@ Result<HypothesisPrior> ToPrior(const pb::GenerateHypothesesRequest& r, const Se
       const pb::Cell& c = o.cells(j);
       if (c.row() < 0 || c.col() < 0 || c.row() >= g.rows || c.col() >= g.cols)
         return Status::InvalidArgument(where + ".cells[" + std::to_string(j) + "] " +
-                                       CellText(c.row(), c.col()) + " is outside the grid");
+                                       FormatCell(c.row(), c.col()) + " is outside the grid");
       u.cells.push_back(c.row() * g.cols + c.col());
     }
     if (u.cells.empty())

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "rescueplan/api/convert.h"
+#include "rescueplan/core/cell_text.h"
 
 namespace rescueplan::api {
 
@@ -48,7 +49,7 @@ Status UploadAssembler::AddData(const google::protobuf::RepeatedPtrField<std::st
         return Status::InvalidArgument(where + ", row " + std::to_string(r) + ", col " +
                                        std::to_string(c) + ": unknown character '" +
                                        std::string(1, row[std::size_t(c)]) +
-                                       "' (use '.' free, '#' blocked)");
+                                       "' (use " + AcceptedCellChars() + ")");
       b->grid->SetBlocked(r, c, v == 1);
     }
     b->rows_done++;
@@ -73,9 +74,9 @@ Status UploadAssembler::AddData(const google::protobuf::RepeatedPtrField<std::st
   for (int k = 0; k < blocked.size(); ++k) {
     const pb::Cell& c = blocked[k];
     if (!b->grid->Inside(c.row(), c.col()))
-      return Status::InvalidArgument(where + ", blocked_cells[" + std::to_string(k) + "] (" +
-                                     std::to_string(c.row()) + ", " + std::to_string(c.col()) +
-                                     ") is outside the " + std::to_string(geometry_.rows) + " x " +
+      return Status::InvalidArgument(where + ", blocked_cells[" + std::to_string(k) + "] " +
+                                     FormatCell(c.row(), c.col()) + " is outside the " +
+                                     std::to_string(geometry_.rows) + " x " +
                                      std::to_string(cols) + " grid");
     b->grid->SetBlocked(c.row(), c.col(), true);
     b->sparse = true;

@@ -28,9 +28,6 @@ namespace pb = ::rescueplan::v1;
 Status ToSessionGeometry(const pb::CreateSessionRequest& request, const Limits& limits,
                          SessionGeometry* geometry, std::int64_t* ttl_s);
 
-// Text-row characters (SPEC 3's MovingAI set plus '#'): returns 0 free, 1 blocked, -1 unknown.
-int CellCharValue(char c);
-
 // A whole layer (GenerateHypotheses' fixed obstacles): empty means all free. `field` names it in
 // errors, e.g. "fixed".
 Result<Grid> ToGrid(const pb::CellLayer& layer, const SessionGeometry& geometry,
