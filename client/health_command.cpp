@@ -59,53 +59,52 @@ const char* ServingStatusName(int s) {
   }
 }
 
+struct HealthCommandOptions {
+  std::string address = DefaultAddress();
+  std::string service;
+  double timeout = 2;
+};
+
+int RunHealth(const HealthCommandOptions& o) {
+  grpc::GenericStub stub(MakeChannel(o.address));
+  grpc::ClientContext context;
+  SetTimeout(&context, o.timeout);
+  const std::string request_bytes = EncodeRequest(o.service);
+  grpc::Slice slice(request_bytes);
+  grpc::ByteBuffer request(&slice, 1);
+  grpc::ByteBuffer response;
+  std::promise<grpc::Status> done;
+  stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request,
+                 &response, [&done](grpc::Status s) { done.set_value(std::move(s)); });
+  const grpc::Status s = done.get_future().get();
+  if (!s.ok()) return ReportFailure("health", FromGrpc(s));
+  std::vector<grpc::Slice> slices;
+  std::string bytes;
+  if (response.Dump(&slices).ok())
+    for (const grpc::Slice& piece : slices)
+      bytes.append(reinterpret_cast<const char*>(piece.begin()), piece.size());
+  const int status = DecodeStatus(bytes);
+  if (status != 1) {
+    return ReportFailure(
+        "health", Failure{ServingStatusName(status), "server at " + o.address +
+                                                         " is not serving" +
+                                                         (o.service.empty() ? "" : " " + o.service)});
+  }
+  std::cout << "SERVING" << std::endl;
+  return kExitOk;
+}
+
 }  // namespace
 
 void AddHealthCommand(CLI::App& app, int* exit_code) {
-  struct Options {
-    std::string address = DefaultAddress();
-    std::string service;
-    double timeout = 2;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<HealthCommandOptions>();
   CLI::App* sub = app.add_subcommand(
       "health", "Exit 0 when the server answers SERVING to grpc.health.v1.Health/Check");
   sub->add_option("--address", o->address,
                   "Server address host:port (default $RESCUEPLAN_ADDRESS or 127.0.0.1:50051)");
   sub->add_option("--service", o->service, "Service name to ask about (default: the server)");
   sub->add_option("--timeout", o->timeout, "Deadline of the check, seconds (default 2)");
-  sub->callback([o, exit_code] {
-    grpc::GenericStub stub(MakeChannel(o->address));
-    grpc::ClientContext context;
-    SetTimeout(&context, o->timeout);
-    const std::string request_bytes = EncodeRequest(o->service);
-    grpc::Slice slice(request_bytes);
-    grpc::ByteBuffer request(&slice, 1);
-    grpc::ByteBuffer response;
-    std::promise<grpc::Status> done;
-    stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request,
-                   &response, [&done](grpc::Status s) { done.set_value(std::move(s)); });
-    const grpc::Status s = done.get_future().get();
-    if (!s.ok()) {
-      *exit_code = ReportFailure("health", FromGrpc(s));
-      return;
-    }
-    std::vector<grpc::Slice> slices;
-    std::string bytes;
-    if (response.Dump(&slices).ok())
-      for (const grpc::Slice& piece : slices)
-        bytes.append(reinterpret_cast<const char*>(piece.begin()), piece.size());
-    const int status = DecodeStatus(bytes);
-    if (status != 1) {
-      *exit_code = ReportFailure(
-          "health", Failure{ServingStatusName(status), "server at " + o->address +
-                                                           " is not serving" +
-                                                           (o->service.empty() ? "" : " " + o->service)});
-      return;
-    }
-    std::cout << "SERVING" << std::endl;
-    *exit_code = kExitOk;
-  });
+  sub->callback([o, exit_code] { *exit_code = RunHealth(*o); });
 }
 
 }  // namespace rescueplan::client

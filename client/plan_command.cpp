@@ -6,15 +6,33 @@
 #include "report.h"
 
 namespace rescueplan::client {
+namespace {
+
+struct PlanCommandOptions {
+  TargetOptions target;
+  PlanCliOptions plan;
+  bool json = false;
+  bool csv = false;
+};
+
+int RunPlan(const PlanCommandOptions& o) {
+  Target target;
+  if (Outcome bad = OpenTarget(o.target, &target)) return ReportFailure("plan", *bad);
+  Result<rescueplan::v1::PlanRequest> request = BuildPlanRequest(o.plan, target.queries);
+  if (!request.ok()) return ReportFailure("plan", FromStatus(request.status()));
+  rescueplan::v1::PlanResponse response;
+  if (Outcome bad = target.backend->Plan(*request, &response)) return ReportFailure("plan", *bad);
+  if (o.json) std::cout << ToJson(response);
+  else if (o.csv) std::cout << FormatPlanCsv(response);
+  else std::cout << FormatPlanText(response);
+  std::cout.flush();
+  return kExitOk;
+}
+
+}  // namespace
 
 void AddPlanCommand(CLI::App& app, int* exit_code) {
-  struct Options {
-    TargetOptions target;
-    PlanCliOptions plan;
-    bool json = false;
-    bool csv = false;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<PlanCommandOptions>();
   CLI::App* sub = app.add_subcommand(
       "plan",
       "Plan from start to goal on every hypothesis at once and print the paper's figures "
@@ -24,28 +42,7 @@ void AddPlanCommand(CLI::App& app, int* exit_code) {
   AddPlanOptions(sub, &o->plan, /*with_plan=*/true);
   auto* json = sub->add_flag("--json", o->json, "Print the PlanResponse as protobuf JSON");
   sub->add_flag("--csv", o->csv, "Print one CSV row per strategy and hypothesis")->excludes(json);
-  sub->callback([o, exit_code] {
-    Target target;
-    if (Outcome bad = OpenTarget(o->target, &target)) {
-      *exit_code = ReportFailure("plan", *bad);
-      return;
-    }
-    Result<rescueplan::v1::PlanRequest> request = BuildPlanRequest(o->plan, target.queries);
-    if (!request.ok()) {
-      *exit_code = ReportFailure("plan", FromStatus(request.status()));
-      return;
-    }
-    rescueplan::v1::PlanResponse response;
-    if (Outcome bad = target.backend->Plan(*request, &response)) {
-      *exit_code = ReportFailure("plan", *bad);
-      return;
-    }
-    if (o->json) std::cout << ToJson(response);
-    else if (o->csv) std::cout << FormatPlanCsv(response);
-    else std::cout << FormatPlanText(response);
-    std::cout.flush();
-    *exit_code = kExitOk;
-  });
+  sub->callback([o, exit_code] { *exit_code = RunPlan(*o); });
 }
 
 }  // namespace rescueplan::client

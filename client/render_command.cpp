@@ -17,20 +17,94 @@ bool EndsWithPng(const std::string& path) {
                               path.compare(path.size() - 4, 4, ".PNG") == 0);
 }
 
+struct RenderCliOptions {
+  TargetOptions target;
+  PlanCliOptions plan;
+  std::string output;
+  std::string plan_json;
+  bool maps_only = false;
+  std::string title;
+  double panel_pixels = 480;
+  int columns = 3;
+};
+
+// The plan to draw: a saved `plan --json` response, a fresh plan, or none (--maps-only).
+Outcome GetPlan(const RenderCliOptions& o, Target& target, rescueplan::v1::PlanResponse* response,
+                bool* have_plan) {
+  *have_plan = false;
+  if (!o.plan_json.empty()) {
+    Result<std::string> json = ReadWholeFile(o.plan_json);
+    if (!json.ok()) return FromStatus(json.status());
+    const auto s = google::protobuf::util::JsonStringToMessage(*json, response);
+    if (!s.ok())
+      return Failure{"INVALID_ARGUMENT",
+                     o.plan_json + ": not a plan response: " + std::string(s.message())};
+    *have_plan = true;
+  } else if (!o.maps_only) {
+    Result<rescueplan::v1::PlanRequest> request = BuildPlanRequest(o.plan, target.queries);
+    if (!request.ok()) return FromStatus(request.status());
+    if (Outcome bad = target.backend->Plan(*request, response)) return bad;
+    *have_plan = true;
+  }
+  return std::nullopt;
+}
+
+// A saved plan must fit the maps it is drawn on.
+Outcome CheckPlanFits(const MapSet& maps, const rescueplan::v1::PlanResponse& response) {
+  for (const auto* cell : {&response.start(), &response.goal()})
+    if (!maps.fixed().Inside(cell->row(), cell->col()))
+      return Failure{"INVALID_ARGUMENT", "the plan's start/goal is outside the " +
+                                             std::to_string(maps.rows()) + " x " +
+                                             std::to_string(maps.cols()) +
+                                             " maps (plan made on other maps?)"};
+  return std::nullopt;
+}
+
+// The heading: --title, else a one-line summary of the plan.
+std::string Title(const RenderCliOptions& o, const rescueplan::v1::PlanResponse* plan) {
+  if (!o.title.empty() || plan == nullptr) return o.title;
+  const auto& p = plan->primary();
+  return p.label() + ": L_p " + Fixed(p.summary().planning_length(), 2) + " m, L_w " +
+         Fixed(p.summary().weighted_length(), 2) + " m, B " +
+         Fixed(plan->clairvoyant_bound(), 2) + " m, G " + Fixed(p.summary().gap_percent(), 2) +
+         " %";
+}
+
+// SVG as it is, or PNG through a temporary SVG and rsvg-convert.
+Status WriteImage(const std::string& svg, const std::string& output) {
+  if (!EndsWithPng(output)) return WriteWholeFile(output, svg);
+  const std::string tmp = output + ".tmp.svg";
+  if (Status s = WriteWholeFile(tmp, svg); !s.ok()) return s;
+  const Status s = ConvertSvgToPng(tmp, output);
+  std::remove(tmp.c_str());
+  return s;
+}
+
+int RunRender(const RenderCliOptions& o) {
+  Target target;
+  if (Outcome bad = OpenTarget(o.target, &target)) return ReportFailure("render", *bad);
+  std::shared_ptr<const MapSet> maps;
+  if (Outcome bad = target.backend->Maps(&maps)) return ReportFailure("render", *bad);
+  rescueplan::v1::PlanResponse response;
+  bool have_plan = false;
+  if (Outcome bad = GetPlan(o, target, &response, &have_plan)) return ReportFailure("render", *bad);
+  if (have_plan)
+    if (Outcome bad = CheckPlanFits(*maps, response)) return ReportFailure("render", *bad);
+  const rescueplan::v1::PlanResponse* plan = have_plan ? &response : nullptr;
+  RenderOptions options;
+  options.panel_pixels = o.panel_pixels;
+  options.columns = o.columns;
+  options.title = Title(o, plan);
+  if (Status s = WriteImage(RenderSvg(*maps, plan, options), o.output); !s.ok())
+    return ReportFailure("render", FromStatus(s));
+  std::cout << "wrote " << o.output << " (" << maps->size() << " panels)" << std::endl;
+  return kExitOk;
+}
+
 }  // namespace
 
 void AddRenderCommand(CLI::App& app, int* exit_code) {
-  struct Options {
-    TargetOptions target;
-    PlanCliOptions plan;
-    std::string output;
-    std::string plan_json;
-    bool maps_only = false;
-    std::string title;
-    double panel_pixels = 480;
-    int columns = 3;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<RenderCliOptions>();
   CLI::App* sub = app.add_subcommand(
       "render",
       "Draw the hypotheses and a plan as the paper's figures: one panel per hypothesis with its "
@@ -46,87 +120,7 @@ void AddRenderCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--columns", o->columns, "Panels per row")->check(CLI::Range(1, 16));
   AddTargetOptions(sub, &o->target);
   AddPlanOptions(sub, &o->plan, /*with_plan=*/true);
-  sub->callback([o, exit_code] {
-    Target target;
-    if (Outcome bad = OpenTarget(o->target, &target)) {
-      *exit_code = ReportFailure("render", *bad);
-      return;
-    }
-    std::shared_ptr<const MapSet> maps;
-    if (Outcome bad = target.backend->Maps(&maps)) {
-      *exit_code = ReportFailure("render", *bad);
-      return;
-    }
-    rescueplan::v1::PlanResponse response;
-    bool have_plan = false;
-    if (!o->plan_json.empty()) {
-      Result<std::string> json = ReadWholeFile(o->plan_json);
-      if (!json.ok()) {
-        *exit_code = ReportFailure("render", FromStatus(json.status()));
-        return;
-      }
-      const auto s = google::protobuf::util::JsonStringToMessage(*json, &response);
-      if (!s.ok()) {
-        *exit_code = ReportFailure(
-            "render", Failure{"INVALID_ARGUMENT", o->plan_json + ": not a plan response: " +
-                                                      std::string(s.message())});
-        return;
-      }
-      have_plan = true;
-    } else if (!o->maps_only) {
-      Result<rescueplan::v1::PlanRequest> request = BuildPlanRequest(o->plan, target.queries);
-      if (!request.ok()) {
-        *exit_code = ReportFailure("render", FromStatus(request.status()));
-        return;
-      }
-      if (Outcome bad = target.backend->Plan(*request, &response)) {
-        *exit_code = ReportFailure("render", *bad);
-        return;
-      }
-      have_plan = true;
-    }
-    if (have_plan) {
-      for (const auto* cell : {&response.start(), &response.goal()})
-        if (!maps->fixed().Inside(cell->row(), cell->col())) {
-          *exit_code = ReportFailure(
-              "render", Failure{"INVALID_ARGUMENT",
-                                "the plan's start/goal is outside the " + std::to_string(maps->rows()) +
-                                    " x " + std::to_string(maps->cols()) +
-                                    " maps (plan made on other maps?)"});
-          return;
-        }
-    }
-    RenderOptions options;
-    options.panel_pixels = o->panel_pixels;
-    options.columns = o->columns;
-    options.title = o->title;
-    if (options.title.empty() && have_plan) {
-      const auto& p = response.primary();
-      options.title = p.label() + ": L_p " + Fixed(p.summary().planning_length(), 2) + " m, L_w " +
-                      Fixed(p.summary().weighted_length(), 2) + " m, B " +
-                      Fixed(response.clairvoyant_bound(), 2) + " m, G " +
-                      Fixed(p.summary().gap_percent(), 2) + " %";
-    }
-    const std::string svg = RenderSvg(*maps, have_plan ? &response : nullptr, options);
-    if (EndsWithPng(o->output)) {
-      const std::string tmp = o->output + ".tmp.svg";
-      if (Status s = WriteWholeFile(tmp, svg); !s.ok()) {
-        *exit_code = ReportFailure("render", FromStatus(s));
-        return;
-      }
-      const Status s = ConvertSvgToPng(tmp, o->output);
-      std::remove(tmp.c_str());
-      if (!s.ok()) {
-        *exit_code = ReportFailure("render", FromStatus(s));
-        return;
-      }
-    } else if (Status s = WriteWholeFile(o->output, svg); !s.ok()) {
-      *exit_code = ReportFailure("render", FromStatus(s));
-      return;
-    }
-    std::cout << "wrote " << o->output << " (" << maps->size() << " panels)" << std::endl;
-    *exit_code = kExitOk;
-  });
+  sub->callback([o, exit_code] { *exit_code = RunRender(*o); });
 }
 
 }  // namespace rescueplan::client

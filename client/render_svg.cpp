@@ -62,135 +62,165 @@ void Polyline(std::ostringstream& svg, const google::protobuf::RepeatedPtrField<
   svg << "\"/>\n";
 }
 
-}  // namespace
+// Legend entries: (label, kind, colour).
+struct LegendEntry {
+  std::string label;
+  int kind;  // 0 box, 1 line, 2 dashed line, 3 dot
+  std::string colour;
+};
 
-std::string RenderSvg(const MapSet& maps, const pb::PlanResponse* plan, const RenderOptions& o) {
-  const int n = maps.size();
-  const int rows = maps.rows(), cols = maps.cols();
-  const double s = std::min(16.0, o.panel_pixels / std::max(rows, cols));  // pixels per cell
-  const double pw = cols * s, ph = rows * s;
-  const double margin = 16, title_h = 22, gap = 18;
-  const int per_row = std::max(1, std::min(o.columns, n));
-  const int panel_rows = (n + per_row - 1) / per_row;
-  const double header_h = o.title.empty() ? 0 : 28;
-  const double line_w = std::max(1.0, s * 0.35);
+// Where everything goes, in pixels.
+struct Layout {
+  int n = 0, rows = 0, cols = 0;
+  double s = 0;        // Pixels per cell.
+  double pw = 0, ph = 0;  // Panel size.
+  double margin = 16, title_h = 22, gap = 18;
+  int per_row = 1, panel_rows = 1;
+  double header_h = 0;
+  double line_w = 1;
+  double width = 0, height = 0;
+  double panels_top = 0, legend_top = 0;
+  std::vector<std::pair<double, double>> legend_at;  // (x, y offset from legend_top)
+};
 
-  // Legend entries: (label, kind, colour).
-  struct Entry {
-    std::string label;
-    int kind;  // 0 box, 1 line, 2 dashed line, 3 dot
-    std::string colour;
-  };
-  std::vector<Entry> legend{{"fixed obstacle", 0, kFixedColour},
-                            {"random obstacle", 0, kRandomColour},
-                            {"free", 0, "#ffffff"},
-                            {"start", 3, kStartColour},
-                            {"goal", 3, kGoalColour}};
-  if (plan != nullptr) {
-    legend.push_back({"planning path " + plan->primary().label(), 2, kPlanningColour});
-    for (int i = 0; i < n; ++i) {
-      legend.push_back({"obs_path " + maps.hypothesis(i).name, 1, kObsColours[i % 8]});
-      legend.push_back({"opt_path " + maps.hypothesis(i).name, 1, kOptColours[i % 8]});
-    }
+std::vector<LegendEntry> Legend(const MapSet& maps, const pb::PlanResponse* plan) {
+  std::vector<LegendEntry> legend{{"fixed obstacle", 0, kFixedColour},
+                                  {"random obstacle", 0, kRandomColour},
+                                  {"free", 0, "#ffffff"},
+                                  {"start", 3, kStartColour},
+                                  {"goal", 3, kGoalColour}};
+  if (plan == nullptr) return legend;
+  legend.push_back({"planning path " + plan->primary().label(), 2, kPlanningColour});
+  for (int i = 0; i < maps.size(); ++i) {
+    legend.push_back({"obs_path " + maps.hypothesis(i).name, 1, kObsColours[i % 8]});
+    legend.push_back({"opt_path " + maps.hypothesis(i).name, 1, kOptColours[i % 8]});
   }
+  return legend;
+}
+
+Layout MakeLayout(const MapSet& maps, const std::vector<LegendEntry>& legend,
+                  const RenderOptions& o) {
+  Layout l;
+  l.n = maps.size();
+  l.rows = maps.rows();
+  l.cols = maps.cols();
+  l.s = std::min(16.0, o.panel_pixels / std::max(l.rows, l.cols));
+  l.pw = l.cols * l.s;
+  l.ph = l.rows * l.s;
+  l.per_row = std::max(1, std::min(o.columns, l.n));
+  l.panel_rows = (l.n + l.per_row - 1) / l.per_row;
+  l.header_h = o.title.empty() ? 0 : 28;
+  l.line_w = std::max(1.0, l.s * 0.35);
   // Legend entries flow left to right and wrap; widths estimated from the label length (about
   // 7.5 px per character at 13 px), so long labels never overlap.
   const double legend_item_h = 20;
-  const double width = std::max(2 * margin + per_row * pw + (per_row - 1) * gap, 480.0);
-  std::vector<std::pair<double, double>> legend_at;  // (x, y offset from legend_top)
-  {
-    double x = margin, y = 0;
-    for (const Entry& e : legend) {
-      const double w = 24 + 7.5 * double(e.label.size()) + 18;
-      if (x > margin && x + w > width - margin) {
-        x = margin;
-        y += legend_item_h;
-      }
-      legend_at.push_back({x, y});
-      x += w;
+  l.width = std::max(2 * l.margin + l.per_row * l.pw + (l.per_row - 1) * l.gap, 480.0);
+  double x = l.margin, y = 0;
+  for (const LegendEntry& e : legend) {
+    const double w = 24 + 7.5 * double(e.label.size()) + 18;
+    if (x > l.margin && x + w > l.width - l.margin) {
+      x = l.margin;
+      y += legend_item_h;
     }
+    l.legend_at.push_back({x, y});
+    x += w;
   }
-  const double legend_h = legend_at.empty() ? 0 : legend_at.back().second + legend_item_h;
-  const double panels_top = margin + header_h;
-  const double legend_top = panels_top + panel_rows * (title_h + ph) + (panel_rows - 1) * gap + gap;
-  const double height = legend_top + legend_h + margin;
+  const double legend_h = l.legend_at.empty() ? 0 : l.legend_at.back().second + legend_item_h;
+  l.panels_top = l.margin + l.header_h;
+  l.legend_top =
+      l.panels_top + l.panel_rows * (l.title_h + l.ph) + (l.panel_rows - 1) * l.gap + l.gap;
+  l.height = l.legend_top + legend_h + l.margin;
+  return l;
+}
 
-  std::ostringstream svg;
+void WriteHeader(std::ostringstream& svg, const Layout& l, const std::string& title) {
   svg << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      << "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" << N(width)
-      << "\" height=\"" << N(height) << "\" viewBox=\"0 0 " << N(width) << ' ' << N(height)
-      << "\" font-family=\"DejaVu Sans, Arial, sans-serif\" font-size=\"13\">\n"
+      << "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" << N(l.width)
+      << "\" height=\"" << N(l.height) << "\" viewBox=\"0 0 " << N(l.width) << ' '
+      << N(l.height) << "\" font-family=\"DejaVu Sans, Arial, sans-serif\" font-size=\"13\">\n"
       << "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
-  if (!o.title.empty())
-    svg << "<text x=\"" << N(margin) << "\" y=\"" << N(margin + 16) << "\" font-size=\"16\">"
-        << Escape(o.title) << "</text>\n";
+  if (!title.empty())
+    svg << "<text x=\"" << N(l.margin) << "\" y=\"" << N(l.margin + 16) << "\" font-size=\"16\">"
+        << Escape(title) << "</text>\n";
+}
 
-  for (int i = 0; i < n; ++i) {
-    const double x0 = margin + (i % per_row) * (pw + gap);
-    const double ty = panels_top + (i / per_row) * (title_h + ph + gap);
-    const double y0 = ty + title_h;
-    const Hypothesis& h = maps.hypothesis(i);
-    svg << "<g class=\"panel\" id=\"panel-" << (i + 1) << "\">\n";
-    std::string title = h.name + "  (w = " + Fixed(h.weight, 3) + ")";
-    if (plan != nullptr && i < plan->primary().hypotheses_size() && plan->primary().has_path())
-      title += "  obs " + Fixed(plan->primary().hypotheses(i).obs_length(), 2) + " m, opt " +
-               Fixed(plan->primary().hypotheses(i).opt_length(), 2) + " m";
-    svg << "<text x=\"" << N(x0) << "\" y=\"" << N(ty + 15) << "\">" << Escape(title)
-        << "</text>\n";
-    svg << "<rect x=\"" << N(x0) << "\" y=\"" << N(y0) << "\" width=\"" << N(pw) << "\" height=\""
-        << N(ph) << "\" fill=\"#ffffff\" stroke=\"#444444\" stroke-width=\"1\"/>\n";
-    // Obstacles as horizontal runs of one kind (1 fixed, 2 random present here); crisp edges so
-    // neighbouring runs show no anti-aliased seams.
-    const Grid& g = h.grid;
-    svg << "<g shape-rendering=\"crispEdges\">\n";
-    for (int r = 0; r < rows; ++r) {
-      int c = 0;
-      while (c < cols) {
-        const int idx = g.Index(r, c);
-        const int kind = !g.Blocked(idx) ? 0 : (maps.fixed().Blocked(idx) ? 1 : 2);
-        int e = c + 1;
-        while (e < cols) {
-          const int j = g.Index(r, e);
-          const int k2 = !g.Blocked(j) ? 0 : (maps.fixed().Blocked(j) ? 1 : 2);
-          if (k2 != kind) break;
-          ++e;
-        }
-        if (kind != 0)
-          svg << "<rect x=\"" << N(x0 + c * s) << "\" y=\"" << N(y0 + r * s) << "\" width=\""
-              << N((e - c) * s) << "\" height=\"" << N(s) << "\" fill=\""
-              << (kind == 1 ? kFixedColour : kRandomColour) << "\"/>\n";
-        c = e;
-      }
+// 0 free, 1 fixed obstacle, 2 random obstacle present in `g`.
+int CellKind(const MapSet& maps, const Grid& g, int idx) {
+  return !g.Blocked(idx) ? 0 : (maps.fixed().Blocked(idx) ? 1 : 2);
+}
+
+// Obstacles as horizontal runs of one kind; crisp edges so neighbouring runs show no
+// anti-aliased seams.
+void WriteObstacles(std::ostringstream& svg, const MapSet& maps, const Grid& g, const Layout& l,
+                    double x0, double y0) {
+  svg << "<g shape-rendering=\"crispEdges\">\n";
+  for (int r = 0; r < l.rows; ++r) {
+    int c = 0;
+    while (c < l.cols) {
+      const int kind = CellKind(maps, g, g.Index(r, c));
+      int e = c + 1;
+      while (e < l.cols && CellKind(maps, g, g.Index(r, e)) == kind) ++e;
+      if (kind != 0)
+        svg << "<rect x=\"" << N(x0 + c * l.s) << "\" y=\"" << N(y0 + r * l.s) << "\" width=\""
+            << N((e - c) * l.s) << "\" height=\"" << N(l.s) << "\" fill=\""
+            << (kind == 1 ? kFixedColour : kRandomColour) << "\"/>\n";
+      c = e;
     }
-    svg << "</g>\n";
-    if (plan != nullptr) {
-      if (i < plan->hypotheses_size())
-        Polyline(svg, plan->hypotheses(i).opt_path(), x0, y0, s, kOptColours[i % 8], line_w, false,
-                 "opt-path");
-      if (i < plan->primary().hypotheses_size())
-        Polyline(svg, plan->primary().hypotheses(i).obs_path(), x0, y0, s, kObsColours[i % 8],
-                 line_w, false, "obs-path");
-      Polyline(svg, plan->primary().planning_path(), x0, y0, s, kPlanningColour, line_w * 0.8, true,
-               "planning-path");
-      const double rad = std::max(2.5, s * 0.6);
-      for (const auto& [cell, colour] : {std::pair{&plan->start(), kStartColour},
-                                         std::pair{&plan->goal(), kGoalColour}})
-        svg << "<circle cx=\"" << N(x0 + (cell->col() + 0.5) * s) << "\" cy=\""
-            << N(y0 + (cell->row() + 0.5) * s) << "\" r=\"" << N(rad) << "\" fill=\"" << colour
-            << "\" stroke=\"#ffffff\" stroke-width=\"1\"/>\n";
-    }
-    svg << "</g>\n";
   }
+  svg << "</g>\n";
+}
 
+// Hypothesis i's opt and obs paths, the planning path, start and goal.
+void WritePlanOverlay(std::ostringstream& svg, const pb::PlanResponse& plan, int i,
+                      const Layout& l, double x0, double y0) {
+  if (i < plan.hypotheses_size())
+    Polyline(svg, plan.hypotheses(i).opt_path(), x0, y0, l.s, kOptColours[i % 8], l.line_w, false,
+             "opt-path");
+  if (i < plan.primary().hypotheses_size())
+    Polyline(svg, plan.primary().hypotheses(i).obs_path(), x0, y0, l.s, kObsColours[i % 8],
+             l.line_w, false, "obs-path");
+  Polyline(svg, plan.primary().planning_path(), x0, y0, l.s, kPlanningColour, l.line_w * 0.8, true,
+           "planning-path");
+  const double rad = std::max(2.5, l.s * 0.6);
+  for (const auto& [cell, colour] :
+       {std::pair{&plan.start(), kStartColour}, std::pair{&plan.goal(), kGoalColour}})
+    svg << "<circle cx=\"" << N(x0 + (cell->col() + 0.5) * l.s) << "\" cy=\""
+        << N(y0 + (cell->row() + 0.5) * l.s) << "\" r=\"" << N(rad) << "\" fill=\"" << colour
+        << "\" stroke=\"#ffffff\" stroke-width=\"1\"/>\n";
+}
+
+void WritePanel(std::ostringstream& svg, const MapSet& maps, const pb::PlanResponse* plan, int i,
+                const Layout& l) {
+  const double x0 = l.margin + (i % l.per_row) * (l.pw + l.gap);
+  const double ty = l.panels_top + (i / l.per_row) * (l.title_h + l.ph + l.gap);
+  const double y0 = ty + l.title_h;
+  const Hypothesis& h = maps.hypothesis(i);
+  svg << "<g class=\"panel\" id=\"panel-" << (i + 1) << "\">\n";
+  std::string title = h.name + "  (w = " + Fixed(h.weight, 3) + ")";
+  if (plan != nullptr && i < plan->primary().hypotheses_size() && plan->primary().has_path())
+    title += "  obs " + Fixed(plan->primary().hypotheses(i).obs_length(), 2) + " m, opt " +
+             Fixed(plan->primary().hypotheses(i).opt_length(), 2) + " m";
+  svg << "<text x=\"" << N(x0) << "\" y=\"" << N(ty + 15) << "\">" << Escape(title)
+      << "</text>\n";
+  svg << "<rect x=\"" << N(x0) << "\" y=\"" << N(y0) << "\" width=\"" << N(l.pw)
+      << "\" height=\"" << N(l.ph) << "\" fill=\"#ffffff\" stroke=\"#444444\" stroke-width=\"1\"/>\n";
+  WriteObstacles(svg, maps, h.grid, l, x0, y0);
+  if (plan != nullptr) WritePlanOverlay(svg, *plan, i, l, x0, y0);
+  svg << "</g>\n";
+}
+
+void WriteLegend(std::ostringstream& svg, const std::vector<LegendEntry>& legend,
+                 const Layout& l) {
   svg << "<g class=\"legend\">\n";
   for (std::size_t k = 0; k < legend.size(); ++k) {
-    const double x = legend_at[k].first;
-    const double y = legend_top + legend_at[k].second;
-    const Entry& e = legend[k];
+    const double x = l.legend_at[k].first;
+    const double y = l.legend_top + l.legend_at[k].second;
+    const LegendEntry& e = legend[k];
     switch (e.kind) {
       case 0:
-        svg << "<rect x=\"" << N(x) << "\" y=\"" << N(y + 3) << "\" width=\"14\" height=\"14\" fill=\""
-            << e.colour << "\" stroke=\"#444444\" stroke-width=\"1\"/>\n";
+        svg << "<rect x=\"" << N(x) << "\" y=\"" << N(y + 3)
+            << "\" width=\"14\" height=\"14\" fill=\"" << e.colour
+            << "\" stroke=\"#444444\" stroke-width=\"1\"/>\n";
         break;
       case 1:
       case 2:
@@ -205,7 +235,19 @@ std::string RenderSvg(const MapSet& maps, const pb::PlanResponse* plan, const Re
     svg << "<text x=\"" << N(x + 24) << "\" y=\"" << N(y + 15) << "\">" << Escape(e.label)
         << "</text>\n";
   }
-  svg << "</g>\n</svg>\n";
+  svg << "</g>\n";
+}
+
+}  // namespace
+
+std::string RenderSvg(const MapSet& maps, const pb::PlanResponse* plan, const RenderOptions& o) {
+  const std::vector<LegendEntry> legend = Legend(maps, plan);
+  const Layout layout = MakeLayout(maps, legend, o);
+  std::ostringstream svg;
+  WriteHeader(svg, layout, o.title);
+  for (int i = 0; i < maps.size(); ++i) WritePanel(svg, maps, plan, i, layout);
+  WriteLegend(svg, legend, layout);
+  svg << "</svg>\n";
   return svg.str();
 }
 

@@ -135,17 +135,39 @@ Outcome UploadMapSource(const std::shared_ptr<grpc::Channel>& channel, const Map
   return std::nullopt;
 }
 
+namespace {
+
+struct UploadCommandOptions {
+  std::string address = DefaultAddress();
+  std::string session;
+  bool append = false;
+  std::uint32_t ttl = 0;
+  double timeout = 60;
+  bool no_progress = false;
+  MapSourceOptions source;
+};
+
+int RunUpload(const UploadCommandOptions& o) {
+  Result<MapSource> source = LoadMapSource(o.source);
+  if (!source.ok()) return ReportFailure("upload", FromStatus(source.status()));
+  UploadSettings settings;
+  settings.session_id = o.session;
+  settings.append = o.append;
+  settings.ttl_seconds = o.ttl;
+  settings.timeout_seconds = o.timeout;
+  settings.progress = !o.no_progress && isatty(STDERR_FILENO) != 0;
+  UploadResult result;
+  if (Outcome bad = UploadMapSource(MakeChannel(o.address), *source, settings, &result)) {
+    return ReportFailure("upload", *bad);
+  }
+  std::cout << result.session_id << std::endl;
+  return kExitOk;
+}
+
+}  // namespace
+
 void AddUploadCommand(CLI::App& app, int* exit_code) {
-  struct Options {
-    std::string address = DefaultAddress();
-    std::string session;
-    bool append = false;
-    std::uint32_t ttl = 0;
-    double timeout = 60;
-    bool no_progress = false;
-    MapSourceOptions source;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<UploadCommandOptions>();
   CLI::App* sub = app.add_subcommand(
       "upload",
       "Create a session (or use --session) and stream hypotheses into it from map files; prints "
@@ -158,26 +180,7 @@ void AddUploadCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--timeout", o->timeout, "Deadline of each call, seconds");
   sub->add_flag("--no-progress", o->no_progress, "Never draw the progress bar");
   AddMapSourceOptions(sub, &o->source);
-  sub->callback([o, exit_code] {
-    Result<MapSource> source = LoadMapSource(o->source);
-    if (!source.ok()) {
-      *exit_code = ReportFailure("upload", FromStatus(source.status()));
-      return;
-    }
-    UploadSettings settings;
-    settings.session_id = o->session;
-    settings.append = o->append;
-    settings.ttl_seconds = o->ttl;
-    settings.timeout_seconds = o->timeout;
-    settings.progress = !o->no_progress && isatty(STDERR_FILENO) != 0;
-    UploadResult result;
-    if (Outcome bad = UploadMapSource(MakeChannel(o->address), *source, settings, &result)) {
-      *exit_code = ReportFailure("upload", *bad);
-      return;
-    }
-    std::cout << result.session_id << std::endl;
-    *exit_code = kExitOk;
-  });
+  sub->callback([o, exit_code] { *exit_code = RunUpload(*o); });
 }
 
 }  // namespace rescueplan::client
