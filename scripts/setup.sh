@@ -8,6 +8,7 @@ packages=(
   cmake ninja-build g++ pkg-config
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libeigen3-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
+  libyaml-cpp-dev
   librsvg2-bin
   clang-14 libclang-rt-14-dev clang-format-14  # fuzzing (scripts/fuzz.sh), formatting
   libcpp-httplib-dev libssl-dev openssl

@@ -6,6 +6,7 @@
 #include <limits>
 #include <string>
 
+#include "rescueplan/core/cell_text.h"
 #include "search_heap.h"
 
 namespace rescueplan {
@@ -28,11 +29,6 @@ const StopCheck kNeverStop = [] { return Status::Ok(); };
 
 using detail::CellEntry;
 using detail::CostKey;
-
-std::string CellText(const Grid& grid, int index) {
-  const Cell c = grid.CellOf(index);
-  return "(" + std::to_string(c.row) + ", " + std::to_string(c.col) + ")";
-}
 
 }  // namespace
 
@@ -168,7 +164,8 @@ Status AStar::Workspace::Run(const Grid& grid, CellIndex start, CellIndex goal,
     }
   }
   *expansions = expanded;
-  return Status::NotFound("no path from " + CellText(grid, start) + " to " + CellText(grid, goal));
+  return Status::NotFound("no path from " + FormatCellIndex(start, grid.cols()) + " to " +
+                          FormatCellIndex(goal, grid.cols()));
 }
 
 Result<SearchResult> AStar::Search(const Grid& grid, CellIndex start, CellIndex goal,
@@ -192,8 +189,8 @@ Result<SearchResult> AStar::Search(const Grid& grid, CellIndex start, CellIndex 
     return result;
   }
   if (grid.Blocked(goal))
-    return Status::NotFound("no path from " + CellText(grid, start) + " to " +
-                            CellText(grid, goal) + ": the goal is blocked");
+    return Status::NotFound("no path from " + FormatCellIndex(start, grid.cols()) + " to " +
+                            FormatCellIndex(goal, grid.cols()) + ": the goal is blocked");
 
   Workspace& ws = *ws_;
   ws.Prepare(grid.size());

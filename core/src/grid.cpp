@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "rescueplan/core/cell_text.h"
+
 namespace rescueplan {
 
 namespace {
@@ -50,19 +52,6 @@ std::string Grid::ToText() const {
   return out;
 }
 
-namespace {
-
-// 0 free, 1 blocked, -1 unknown. MovingAI characters are accepted so a map can be pasted as is.
-int CellCharValue(char ch) {
-  switch (ch) {
-    case '.': case 'G': case 'S': return 0;
-    case '#': case '@': case 'O': case 'T': case 'W': return 1;
-    default: return -1;
-  }
-}
-
-}  // namespace
-
 Result<Grid> Grid::FromText(const std::vector<std::string>& rows) {
   if (rows.empty()) return Status::InvalidArgument("grid text has no rows");
   // A trailing '\r' (text written on Windows) is not a cell.
@@ -88,7 +77,7 @@ Result<Grid> Grid::FromText(const std::vector<std::string>& rows) {
       if (v < 0) {
         return Status::InvalidArgument("grid text row " + std::to_string(r) + ", column " +
                                        std::to_string(c) + ": unknown character '" +
-                                       std::string(1, rows[r][c]) + "' (expected '.' or '#')");
+                                       std::string(1, rows[r][c]) + "' (expected " + AcceptedCellChars() + ")");
       }
       grid.SetBlocked(int(r), int(c), v == 1);
     }
