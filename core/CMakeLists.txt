@@ -3,6 +3,7 @@
 add_library(rescueplan_core STATIC
   src/astar.cpp
   src/belief.cpp
+  src/cell_text.cpp
   src/exact.cpp
   src/fused_astar.cpp
   src/goal_fields.cpp

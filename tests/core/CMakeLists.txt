@@ -4,6 +4,7 @@ set(RESCUEPLAN_CORE_TESTS
   astar_property_test
   astar_test
   belief_test
+  cell_text_test
   concurrent_plan_test
   evaluate_test
   exact_test
