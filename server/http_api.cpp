@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <limits>
 
-#include "proto_convert.h"
+#include "rescueplan/api/grpc_status.h"
 
 namespace rescueplan::server {
 namespace {
@@ -209,7 +209,7 @@ std::string JsonErrorBody(int http_status, grpc::StatusCode code, const std::str
   google::protobuf::Struct error;
   auto& fields = *error.mutable_fields();
   fields["code"].set_number_value(http_status);
-  fields["status"] = StringValue(GrpcCodeName(code));
+  fields["status"] = StringValue(api::GrpcCodeName(code));
   fields["message"] = StringValue(message);
   google::protobuf::Struct body;
   *(*body.mutable_fields())["error"].mutable_struct_value() = std::move(error);

@@ -5,9 +5,9 @@
 
 # --- What the targets link: the one place to update when code moves between libraries -------
 # (the matching headers are named in fuzz_api.h). The client library holds the map and manifest
-# readers; the server library the API conversions and the upload assembler.
-set(RESCUEPLAN_FUZZ_READERS_LIB rescueplan_client_lib)
-set(RESCUEPLAN_FUZZ_API_LIB rescueplan_server_lib)
+# readers (client/io); the API library the conversions and the upload assembler.
+set(RESCUEPLAN_FUZZ_READERS_LIB rescueplan_client_io)
+set(RESCUEPLAN_FUZZ_API_LIB rescueplan_api)
 # fuzz_api.h includes both sides' headers, so every target links both.
 set(RESCUEPLAN_FUZZ_LIBS rescueplan::core ${RESCUEPLAN_FUZZ_READERS_LIB} ${RESCUEPLAN_FUZZ_API_LIB})
 set(RESCUEPLAN_FUZZ_TARGETS movingai_map movingai_scen ros_map manifest upload convert)

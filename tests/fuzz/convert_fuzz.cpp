@@ -47,7 +47,7 @@ void CheckResult(const StrategyResult& r) {
   FUZZ_CHECK(int(r.per_hypothesis.size()) == Maps().size());
 }
 
-void CreateSession(const std::string& bytes, const api::ConvertLimits& limits) {
+void CreateSession(const std::string& bytes, const api::Limits& limits) {
   pb::CreateSessionRequest request;
   if (!request.ParseFromString(bytes)) return;
   api::SessionGeometry geometry;
@@ -59,7 +59,7 @@ void CreateSession(const std::string& bytes, const api::ConvertLimits& limits) {
   FUZZ_CHECK(ttl > 0 && ttl <= limits.max_ttl_s);
 }
 
-void PlanCall(const std::string& bytes, const api::ConvertLimits& limits) {
+void PlanCall(const std::string& bytes, const api::Limits& limits) {
   pb::PlanRequest request;
   if (!request.ParseFromString(bytes)) return;
   Result<PlanRequest> plan = api::ToPlanRequest(request, Maps(), limits);
@@ -76,7 +76,7 @@ void PlanCall(const std::string& bytes, const api::ConvertLimits& limits) {
   api::FillPlanResponse(*report, Maps(), request.omit_paths(), &response);
 }
 
-void EvaluateCall(const std::string& bytes, const api::ConvertLimits& limits) {
+void EvaluateCall(const std::string& bytes, const api::Limits& limits) {
   pb::EvaluatePathRequest request;
   if (!request.ParseFromString(bytes)) return;
   Result<Path> path = api::ToPath(request.path(), Maps(), "path");
@@ -92,7 +92,7 @@ void EvaluateCall(const std::string& bytes, const api::ConvertLimits& limits) {
   api::FillStrategyReport(*result, Maps(), {}, 0.0, request.omit_paths(), &report);
 }
 
-void GenerateCall(const std::string& bytes, const api::ConvertLimits& limits) {
+void GenerateCall(const std::string& bytes, const api::Limits& limits) {
   pb::GenerateHypothesesRequest request;
   if (!request.ParseFromString(bytes)) return;
   (void)api::ToGrid(request.fixed(), Geometry(), "fixed");
@@ -111,7 +111,7 @@ void GenerateCall(const std::string& bytes, const api::ConvertLimits& limits) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
-  api::ConvertLimits limits;
+  api::Limits limits;
   limits.max_cells = 1 << 20;
   limits.max_exact_states = 200'000;  // Keeps the exact strategy's workspace small.
   const std::string bytes = fuzz::AsString(data + 1, size - 1);

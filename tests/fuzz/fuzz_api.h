@@ -26,14 +26,14 @@
 #include "rescueplan/core/stop.h"
 
 // --- Project headers under test (update here when they move) -------------------------------
-#include "manifest.h"          // client: ParseManifestJson, BuildMapSetInput, ManifestQueries
-#include "map_formats.h"       // client: ParsePgm, ParseRosYaml, ReadRosMap, ParseTextRows
-#include "proto_convert.h"     // API: To* conversions and Fill* responses
-#include "upload_assembler.h"  // API: UploadAssembler
+#include "io/manifest.h"                    // client io: ParseManifestJson, ManifestQueries
+#include "io/map_formats.h"                 // client io: ParsePgm, ParseRosYaml, ReadRosMap
+#include "rescueplan/api/convert.h"         // API: To* conversions and Fill* responses
+#include "rescueplan/api/upload_assembler.h"  // API: UploadAssembler
 
 namespace rescueplan::fuzz {
 
-namespace api = ::rescueplan::server;    // ToPlanRequest, ToSessionGeometry, UploadAssembler, ...
+namespace api = ::rescueplan::api;       // ToPlanRequest, ToSessionGeometry, UploadAssembler, ...
 namespace io = ::rescueplan::client;     // The map and manifest readers.
 namespace pb = ::rescueplan::v1;
 

@@ -1,7 +1,7 @@
 // Status and Result: how the core reports failure. Nothing in core/ throws across its API;
 // every fallible call returns a Status (or a Result<T>) whose code classifies the failure and
 // whose message names the bad field, hypothesis or cell. The service maps codes to gRPC status
-// codes in exactly one place (server/proto_convert).
+// codes in exactly one place (proto/api: api::ToGrpcStatus).
 //
 // Both are [[nodiscard]]: a dropped Status is a dropped error. Reading the value of a Result
 // that holds an error is a bug; it prints the status to stderr and aborts in every build type
