@@ -1,5 +1,5 @@
 // The server's own synchronisation without gRPC in the way: many threads on one SessionStore
-// (writers taking the session's writer mutex as the service does, readers, deleters, the sweeper)
+// (writers going through SessionStore::Update as the service does, readers, deleters, the sweeper)
 // and on one WorkerPool (submitters racing Stop). Checked for results here, and for data races in
 // the ThreadSanitizer build (tests/CMakeLists.txt, RESCUEPLAN_TSAN_SERVER_TESTS), where gRPC's
 // uninstrumented threads cannot hide or fake a report.
@@ -11,7 +11,7 @@
 #include <thread>
 #include <vector>
 
-#include "session_store.h"
+#include "memory_session_store.h"
 #include "worker_pool.h"
 
 namespace rescueplan::server {
@@ -28,7 +28,10 @@ std::shared_ptr<const MapSet> Maps(int hypotheses) {
 }
 
 TEST(StoreConcurrencyTest, WritersReadersAndDeletersKeepOneConsistentState) {
-  SessionStore store(SessionLimits{64, 1 << 24});
+  api::Limits limits;
+  limits.max_sessions = 64;
+  limits.max_memory_bytes = 1 << 24;
+  MemorySessionStore store(limits);
   store.StartSweeper(std::chrono::milliseconds(1));
   auto shared = store.Create("shared", {4, 4}, 600);
   ASSERT_TRUE(shared.ok());
@@ -36,16 +39,15 @@ TEST(StoreConcurrencyTest, WritersReadersAndDeletersKeepOneConsistentState) {
   constexpr int kWriters = 3, kCommits = 40, kReaders = 3, kReads = 200, kChurn = 40;
   std::atomic<int> unexpected{0};
   std::vector<std::thread> threads;
-  // Writers: the service's commit sequence (writer mutex, read the generation, commit).
+  // Writers: the service's one write path (Update: writer lock and generation check inside).
   for (int w = 0; w < kWriters; ++w)
     threads.emplace_back([&, w] {
       for (int i = 0; i < kCommits; ++i) {
-        Result<SessionSnapshot> cur = store.Get(id);
-        if (!cur.ok()) { ++unexpected; continue; }
-        std::lock_guard<std::mutex> writer(*cur->writer);
-        Result<SessionSnapshot> now = store.Get(id);
-        if (!now.ok() || !store.Commit(id, now->generation, Maps(1 + (w + i) % 3)).ok())
-          ++unexpected;
+        Result<SessionSnapshot> done =
+            store.Update(id, [&](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> {
+              return Maps(1 + (w + i) % 3);
+            });
+        if (!done.ok()) ++unexpected;
       }
     });
   // Readers: every snapshot is whole (a map set with 1..3 hypotheses once committed).
@@ -65,7 +67,9 @@ TEST(StoreConcurrencyTest, WritersReadersAndDeletersKeepOneConsistentState) {
     for (int i = 0; i < kChurn; ++i) {
       auto s = store.Create("churn", {4, 4}, i % 2 ? 600 : 0);
       if (!s.ok()) { ++unexpected; continue; }
-      (void)store.Commit(s->id, 0, Maps(2));
+      (void)store.Update(s->id, [](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> {
+        return Maps(2);
+      });
       if (i % 2) (void)store.Delete(s->id);
     }
   });
