@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The README's test command, and what CI runs: installs what is missing, builds, and runs every
-# test, first in a Release build, then again under AddressSanitizer + UndefinedBehaviorSanitizer.
-# Not yet in this command (issue 10): the ThreadSanitizer build (cmake -DRESCUEPLAN_TSAN=ON,
-# target rescueplan_tsan_tests) and the libFuzzer targets (scripts/fuzz.sh); both exist and run
-# by hand, and join this command once they are verified on the merged tree within CI's time.
+# test, first in a Release build, then again under AddressSanitizer + UndefinedBehaviorSanitizer,
+# then the threaded tests (store, pool, concurrent plans) under ThreadSanitizer.
+# Not yet in this command (issue 10): the libFuzzer stage (scripts/fuzz.sh). It builds and runs,
+# and on the merged tree its manifest target fails a round-trip check (see issue 10's note); it
+# joins this command once that is fixed.
 # The container smoke test (docker/ci-smoke.sh) runs when CI=true or RESCUEPLAN_DOCKER_TEST=1:
 # it starts its own Docker daemon, which is too invasive to do on a developer's machine by default.
 set -euo pipefail
@@ -29,6 +30,16 @@ cmake --build build/asan -j "$jobs"
 step "sanitizer tests"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   RESCUEPLAN_SANITIZED=1 ctest --test-dir build/asan --output-on-failure -j "$jobs"
+
+step "ThreadSanitizer build (server and core concurrency tests only)"
+# Debian's gRPC and absl are not built with TSan: tests/tsan.supp names the races reported
+# inside them (never in project code), each with the reason it is a false report.
+cmake -S . -B build/tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRESCUEPLAN_TSAN=ON \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DRESCUEPLAN_BUILD_BENCH=OFF >/dev/null
+cmake --build build/tsan -j "$jobs" --target rescueplan_tsan_tests
+step "ThreadSanitizer tests"
+TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$(pwd)/tests/tsan.supp" \
+  RESCUEPLAN_SANITIZED=1 ctest --test-dir build/tsan --output-on-failure -j "$jobs"
 
 if [ "${CI:-}" = "true" ] || [ "${RESCUEPLAN_DOCKER_TEST:-}" = "1" ]; then
   if [ -f docker/ci-smoke.sh ]; then
