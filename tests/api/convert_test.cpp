@@ -21,6 +21,7 @@ TEST(GrpcStatusTest, StatusMappingIsOneToOne) {
       {StatusCode::kDeadlineExceeded, grpc::StatusCode::DEADLINE_EXCEEDED},
       {StatusCode::kCancelled, grpc::StatusCode::CANCELLED},
       {StatusCode::kInternal, grpc::StatusCode::INTERNAL},
+      {StatusCode::kUnavailable, grpc::StatusCode::UNAVAILABLE},
   };
   for (const auto& [core, grpc_code] : table) {
     grpc::Status st = ToGrpcStatus(Status(core, "why"));

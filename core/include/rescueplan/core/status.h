@@ -23,6 +23,7 @@ enum class StatusCode {
   kDeadlineExceeded,     // The stop check reported that the deadline passed.
   kCancelled,            // The stop check reported that the caller went away.
   kInternal,             // A bug: an invariant of the core does not hold.
+  kUnavailable,          // A service the caller depends on (the session store) is unreachable.
 };
 
 // Short upper-case name of a code, e.g. "INVALID_ARGUMENT".
@@ -41,6 +42,7 @@ class Status {
   static Status DeadlineExceeded(std::string m) { return {StatusCode::kDeadlineExceeded, std::move(m)}; }
   static Status Cancelled(std::string m) { return {StatusCode::kCancelled, std::move(m)}; }
   static Status Internal(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
+  static Status Unavailable(std::string m) { return {StatusCode::kUnavailable, std::move(m)}; }
 
   bool ok() const { return code_ == StatusCode::kOk; }
   StatusCode code() const { return code_; }

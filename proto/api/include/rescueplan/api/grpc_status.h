@@ -17,6 +17,7 @@ namespace rescueplan::api {
 //   kNotFound -> NOT_FOUND (unknown session; no path, with a message saying so)
 //   kResourceExhausted -> RESOURCE_EXHAUSTED (limits)
 //   kDeadlineExceeded -> DEADLINE_EXCEEDED, kCancelled -> CANCELLED, kInternal -> INTERNAL.
+//   kUnavailable -> UNAVAILABLE (the session store is unreachable; retry later)
 grpc::Status ToGrpcStatus(const Status& status);
 // Upper-case name of a gRPC code ("INVALID_ARGUMENT"), for logs and the client's error line.
 const char* GrpcCodeName(grpc::StatusCode code);
