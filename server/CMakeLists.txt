@@ -1,19 +1,28 @@
 # rescueplan-server: the gRPC planning service. Everything but main.cpp goes into
 # rescueplan_server_lib so the in-process tests (tests/server) run the very same service. The RPC
 # bodies and conversions are rescueplan_api's (proto/api); this folder holds the transport:
-# reactors, the session store, the worker pool, flags, health and reflection.
+# reactors, the session stores (memory, SQLite, Redis), the worker pool, flags, health and
+# reflection.
 find_package(gRPC CONFIG REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Protobuf REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 
 add_library(rescueplan_server_lib STATIC
   config.cpp
   memory_budget.cpp
   memory_session_store.cpp
   planner_service.cpp
+  redis_session_store.cpp
   server.cpp
+  session_codec.cpp
+  sqlite_session_store.cpp
+  store_common.cpp
+  store_factory.cpp
   worker_pool.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/grpc/health/v1/health.proto)
 # Only the descriptor of grpc.health.v1 is needed (for reflection; see health.proto).
@@ -25,7 +34,8 @@ target_include_directories(rescueplan_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_D
   PRIVATE ${RESCUEPLAN_SERVER_GEN})
 target_link_libraries(rescueplan_server_lib PUBLIC
   rescueplan::api rescueplan::core rescueplan::proto gRPC::grpc++ gRPC::grpc++_reflection
-  spdlog::spdlog CLI11::CLI11 Threads::Threads)
+  spdlog::spdlog CLI11::CLI11 Threads::Threads
+  PRIVATE PkgConfig::SQLITE3 PkgConfig::HIREDIS)
 
 add_executable(rescueplan-server main.cpp)
 target_link_libraries(rescueplan-server PRIVATE rescueplan_server_lib)

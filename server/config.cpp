@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "rescueplan/core/map_set.h"
+#include "store_factory.h"
 
 namespace rescueplan::server {
 
@@ -19,13 +20,19 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
   CLI::App app{
       "rescueplan-server: the multi-map planning service (gRPC, package rescueplan.v1).\n"
       "Every flag can also be set by the environment variable shown after it; a flag on the\n"
-      "command line wins. Sessions live in memory only.",
+      "command line wins. Sessions live in memory unless --store names SQLite or Redis.",
       "rescueplan-server"};
   app.set_version_flag("--version", "rescueplan-server 0.1.0");
   app.add_option("--listen", c.listen, "host:port to listen on (port 0: pick a free port)")
       ->envname("RESCUEPLAN_LISTEN")->capture_default_str();
   app.add_option("--port-file", c.port_file, "write the bound port to this file once listening")
       ->envname("RESCUEPLAN_PORT_FILE");
+  app.add_option("--store", c.store,
+                 "where sessions live: memory, sqlite:PATH or redis://HOST:PORT[/DB]")
+      ->envname("RESCUEPLAN_STORE")->capture_default_str();
+  app.add_option("--store-probe-interval-ms", c.store_probe_interval_ms,
+                 "period of the session-store health probe, milliseconds")
+      ->envname("RESCUEPLAN_STORE_PROBE_INTERVAL_MS")->capture_default_str();
   app.add_option("--max-cells", c.limits.max_cells, "most cells (rows * cols) of one session's grid")
       ->envname("RESCUEPLAN_MAX_CELLS")->capture_default_str();
   app.add_option("--max-hypotheses", c.limits.max_hypotheses, "most hypotheses per session (1..64)")
@@ -90,6 +97,9 @@ Status ValidateConfig(const ServerConfig& c) {
   };
   if (c.listen.empty() || c.listen.find(':') == std::string::npos)
     return bad("--listen", "host:port", "'" + c.listen + "'");
+  if (Result<StoreSpec> store = ParseStoreSpec(c.store); !store.ok()) return store.status();
+  if (c.store_probe_interval_ms < 1)
+    return bad("--store-probe-interval-ms", ">= 1", c.store_probe_interval_ms);
   if (c.limits.max_cells < 1 || c.limits.max_cells > api::kMaxAddressableCells)
     return bad("--max-cells",
                "in 1.." + std::to_string(api::kMaxAddressableCells) +

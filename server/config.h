@@ -23,6 +23,13 @@ struct ServerConfig {
   // listens: tests start the server on port 0 and read it back.
   std::string port_file;
 
+  // Where sessions live: "memory" (the default; lost on exit), "sqlite:PATH" (one durable file,
+  // one server) or "redis://HOST:PORT[/DB]" (shared by replicas). See store_factory.h.
+  std::string store = "memory";
+  // Period of the session-store health probe, milliseconds: the health service reports
+  // NOT_SERVING while the store cannot be reached. Default 1,000.
+  std::int64_t store_probe_interval_ms = 1'000;
+
   // What requests may ask for: --max-cells, --max-hypotheses, --max-sessions,
   // --max-memory-bytes, --max-exact-states, --default-plan-ms, --max-plan-ms, --session-ttl-s
   // (limits.default_ttl_s) and --max-session-ttl-s (limits.max_ttl_s). The defaults are

@@ -202,8 +202,8 @@ Status MemorySessionStore::Delete(const std::string& id) {
   return Status::Ok();
 }
 
-std::vector<SessionSnapshot> MemorySessionStore::List(const std::string& after, int limit,
-                                                      std::string* next) {
+Result<std::vector<SessionSnapshot>> MemorySessionStore::List(const std::string& after, int limit,
+                                                              std::string* next) {
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
   SweepLocked(now);

@@ -37,9 +37,10 @@ class MemorySessionStore final : public SessionStore {
   Result<SessionSnapshot> Get(const std::string& id) override;
   Result<SessionSnapshot> Update(const std::string& id, const BuildFn& build) override;
   Status Delete(const std::string& id) override;
-  std::vector<SessionSnapshot> List(const std::string& after, int limit,
-                                    std::string* next) override;
+  Result<std::vector<SessionSnapshot>> List(const std::string& after, int limit,
+                                            std::string* next) override;
   int SweepExpired() override;
+  Status Ping() override { return Status::Ok(); }
   int session_count() const override;
   std::int64_t memory_bytes() const override;
 

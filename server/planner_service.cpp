@@ -7,7 +7,6 @@
 #include <optional>
 #include <thread>
 
-#include "memory_session_store.h"
 #include "rescueplan/api/grpc_status.h"
 #include "rescueplan/api/upload_assembler.h"
 
@@ -47,12 +46,6 @@ int WorkerCount(const ServerConfig& c) {
   return hw == 0 ? 2 : int(hw);
 }
 
-std::unique_ptr<SessionStore> MakeStore(const ServerConfig& c) {
-  auto store = std::make_unique<MemorySessionStore>(c.limits);
-  store->StartSweeper(std::chrono::milliseconds(c.sweep_interval_ms));
-  return store;
-}
-
 // Response fields only the server knows (the client's --local leaves them unset).
 void StampServerTime(pb::PlanResponse* response, SteadyClock::time_point start) {
   response->set_server_seconds(SecondsSince(start));
@@ -78,8 +71,8 @@ void LogRpc(const char* method, const std::string& session, const grpc::Status& 
   }
 }
 
-PlannerService::PlannerService(const ServerConfig& config)
-    : config_(config), store_(MakeStore(config)), pool_(WorkerCount(config), config.max_queued_jobs) {}
+PlannerService::PlannerService(const ServerConfig& config, std::unique_ptr<SessionStore> store)
+    : config_(config), store_(std::move(store)), pool_(WorkerCount(config), config.max_queued_jobs) {}
 
 PlannerService::~PlannerService() { StopWorkers(); }
 
@@ -169,13 +162,17 @@ grpc::ServerUnaryReactor* PlannerService::ListSessions(grpc::CallbackServerConte
   auto* reactor = context->DefaultReactor();
   CallLog log{"ListSessions", "", SteadyClock::now()};
   Result<int> size = api::ToPageSize(*request);
+  Status status = size.status();
   if (size.ok()) {
     std::string next;
-    for (const SessionSnapshot& s : store_->List(request->page_token(), *size, &next))
-      api::FillSessionInfo(s, false, response->add_sessions());
-    response->set_next_page_token(next);
+    Result<std::vector<SessionSnapshot>> page = store_->List(request->page_token(), *size, &next);
+    status = page.status();
+    if (page.ok()) {
+      for (const SessionSnapshot& s : *page) api::FillSessionInfo(s, false, response->add_sessions());
+      response->set_next_page_token(next);
+    }
   }
-  FinishUnary(reactor, log.session, log.method, log.start, api::ToGrpcStatus(size.status()));
+  FinishUnary(reactor, log.session, log.method, log.start, api::ToGrpcStatus(status));
   return reactor;
 }
 

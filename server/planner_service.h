@@ -34,7 +34,8 @@ namespace pb = ::rescueplan::v1;
 
 class PlannerService final : public pb::PlannerService::CallbackService {
  public:
-  explicit PlannerService(const ServerConfig& config);
+  // Serves sessions from `store` (see MakeSessionStore).
+  PlannerService(const ServerConfig& config, std::unique_ptr<SessionStore> store);
   ~PlannerService() override;
 
   grpc::ServerUnaryReactor* CreateSession(grpc::CallbackServerContext* context,

@@ -2,10 +2,15 @@
 // grpc.health.v1.Health service and server reflection (so grpcurl and reflection clients work
 // without the .proto). main() and the in-process tests use the same class.
 //
+// It opens the session store --store names. A background probe pings the store every
+// --store-probe-interval-ms: while the store cannot be reached the health service reports
+// NOT_SERVING (calls fail with UNAVAILABLE meanwhile), and SERVING again once it is back.
+//
 // Thread-safety: Start, Shutdown and Wait from one controlling thread; the server itself serves
 // calls from gRPC's threads.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <memory>
 #include <string>
@@ -15,13 +20,15 @@
 #include "config.h"
 #include "planner_service.h"
 #include "rescueplan/core/status.h"
+#include "store_common.h"
 
 namespace rescueplan::server {
 
 class PlannerServer {
  public:
-  // Validates the config, binds, starts serving. kFailedPrecondition when the address cannot be
-  // bound (in use, bad host).
+  // Validates the config, opens the store, binds, starts serving. kFailedPrecondition when the
+  // address cannot be bound (in use, bad host); the store's error when it cannot be opened (a
+  // Redis store opens even while Redis is down: the server then starts NOT_SERVING).
   static Result<std::unique_ptr<PlannerServer>> Start(const ServerConfig& config);
   ~PlannerServer();  // Shuts down at once if Shutdown was not called.
 
@@ -37,11 +44,16 @@ class PlannerServer {
   void Shutdown(std::chrono::milliseconds grace);
 
   PlannerService& service() { return *service_; }
+  // Whether the last store probe reached the store.
+  bool store_reachable() const { return store_reachable_.load(); }
   grpc::Server& grpc_server() { return *server_; }
 
  private:
   PlannerServer() = default;
+  void ProbeStore();
   std::unique_ptr<PlannerService> service_;
+  PeriodicThread probe_;
+  std::atomic<bool> store_reachable_{true};
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
   std::string address_;

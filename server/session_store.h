@@ -1,12 +1,16 @@
-// SessionStore: where the server keeps sessions, as an interface so that other backends (SQLite,
-// Redis) can sit behind the same calls; MemorySessionStore (memory_session_store.h) is the
-// in-memory one. A session has a fixed grid geometry and, once an upload or a generation
+// SessionStore: where the server keeps sessions, as an interface with three backends behind the
+// same calls (chosen by --store, see MakeSessionStore in store_factory.h): MemorySessionStore
+// (memory_session_store.h), SqliteSessionStore (sqlite_session_store.h, durable on one machine)
+// and RedisSessionStore (redis_session_store.h, shared by replicas). The durable ones persist a
+// session in the form of session_codec.h. A session has a fixed grid geometry and, once an upload or a generation
 // succeeded, an immutable map set with its cell counts. Callers get snapshots (api::
 // SessionSnapshot): a plan runs on the std::shared_ptr<const MapSet> it copied out, so a later
 // upload or delete never disturbs it.
 //
 // Errors use core Status codes (kNotFound for an unknown or expired id, kResourceExhausted for a
-// limit); the service maps them to gRPC with api::ToGrpcStatus.
+// limit, kUnavailable when a durable backend cannot be reached: then nothing changed); the service
+// maps them to gRPC with api::ToGrpcStatus. Every backend passes the same contract test suite
+// (tests/server/store_contract_test.cpp).
 //
 // Thread-safety: every method of every implementation is safe to call from many threads at once.
 // Update may block (it waits for the session's other writer and runs `build`): call it from a
@@ -48,23 +52,29 @@ class SessionStore {
   // runs on the calling thread; its error is returned and nothing changes. Its map set is stored
   // with its cell counts (computed here, once) and the generation goes up by one, if the session
   // still exists (kNotFound otherwise), the memory limit allows it (kResourceExhausted, nothing
-  // changes) and no other writer moved the generation (kFailedPrecondition; cannot happen while
-  // every writer uses Update).
+  // changes) and no other writer moved the generation. Within one process writers never race;
+  // when another replica moved the generation (Redis), Update runs `build` again on the newer
+  // state (a few times, then kFailedPrecondition), so no replica's update is lost.
   virtual Result<SessionSnapshot> Update(const std::string& id, const BuildFn& build) = 0;
 
   // kNotFound when unknown or expired.
   virtual Status Delete(const std::string& id) = 0;
 
-  // Up to `limit` live sessions with id > `after`, in id order. *next is the last id returned
-  // when more follow, else empty.
-  virtual std::vector<SessionSnapshot> List(const std::string& after, int limit,
-                                            std::string* next) = 0;
+  // Up to `limit` live sessions with id > `after`, in id order (not touched). *next is the last
+  // id returned when more follow, else empty.
+  virtual Result<std::vector<SessionSnapshot>> List(const std::string& after, int limit,
+                                                    std::string* next) = 0;
 
-  // Deletes every expired session; returns how many.
+  // Deletes every expired session; returns how many (0 when the backend is unreachable).
   virtual int SweepExpired() = 0;
 
+  // OK when the backend answers (the health probe); kUnavailable with the reason otherwise.
+  virtual Status Ping() = 0;
+
+  // Live sessions, and the sum of MapSet::MemoryBytes over their map sets (-1 when a durable
+  // backend cannot be reached). Tests and logs only.
   virtual int session_count() const = 0;
-  virtual std::int64_t memory_bytes() const = 0;  // Sum of MapSet::MemoryBytes over sessions.
+  virtual std::int64_t memory_bytes() const = 0;
 };
 
 }  // namespace rescueplan::server

@@ -1,0 +1,164 @@
+// The Lua scripts of RedisSessionStore. Each runs atomically inside Redis, so a check and the
+// change it guards (the generation check and the commit, the session limit and the insert, the
+// memory limit and the new map set) can never interleave with another replica's.
+//
+// Keys, under a prefix P (ARGV[1], "rp:" by default):
+//   P s:<id>  hash: head (codec record), maps (bit-packed map set, absent when none), gen, exp
+//             (absolute expiry, Unix ms), ttl (ms); a Redis expiry of ttl, renewed on each touch
+//   P ids     sorted set of every session id, all scores 0: lexicographic order for paging
+//   P bytes   hash id -> MapSet::MemoryBytes of its map set (outlives an expired session key,
+//             so the total can be corrected when the key is gone)
+//   P total   the sum of P bytes
+// Times come from the caller (ARGV), so tests can drive them; Redis' own expiry removes keys
+// nobody touched for ttl, and `prune` then drops them from the index and the total.
+//
+// Results are arrays whose first element is a code: 0 ok, 1 unknown, 2 expired, 3 generation
+// moved, 4 memory limit, 5 session limit, 6 id collision.
+//
+// Thread-safety: constants.
+#pragma once
+
+namespace rescueplan::server::redis_lua {
+
+// Helpers prepended to every script.
+inline constexpr const char* kPrelude = R"lua(
+local P = ARGV[1]
+local function drop(id)
+  redis.call('DEL', P .. 's:' .. id)
+  redis.call('ZREM', P .. 'ids', id)
+  local b = redis.call('HGET', P .. 'bytes', id)
+  if b then
+    redis.call('HDEL', P .. 'bytes', id)
+    redis.call('DECRBY', P .. 'total', b)
+  end
+end
+-- Drops the session when its key is gone or its expiry passed; true when it did.
+local function dead(id, now)
+  local exp = redis.call('HGET', P .. 's:' .. id, 'exp')
+  if exp and tonumber(exp) > now then return false end
+  drop(id)
+  return true
+end
+local function prune(now)
+  local n = 0
+  for _, id in ipairs(redis.call('ZRANGE', P .. 'ids', 0, -1)) do
+    if dead(id, now) then n = n + 1 end
+  end
+  return n
+end
+-- 1 unknown, 2 expired (the id is still indexed: it existed and nobody deleted it).
+local function gone(id, now)
+  local indexed = redis.call('ZSCORE', P .. 'ids', id)
+  dead(id, now)
+  if indexed then return 2 end
+  return 1
+end
+local function total() return tonumber(redis.call('GET', P .. 'total') or '0') end
+)lua";
+
+// ARGV: P, id, head, now, ttl_ms, max_sessions.  -> {0, exp} | {5, count} | {6}
+inline constexpr const char* kCreate = R"lua(
+local id, head, now, ttl, max = ARGV[2], ARGV[3], tonumber(ARGV[4]), tonumber(ARGV[5]), tonumber(ARGV[6])
+if redis.call('ZCARD', P .. 'ids') >= max then prune(now) end
+local count = redis.call('ZCARD', P .. 'ids')
+if count >= max then return {5, count} end
+local k = P .. 's:' .. id
+if redis.call('EXISTS', k) == 1 or redis.call('ZSCORE', P .. 'ids', id) then return {6} end
+local exp = now + ttl
+redis.call('HSET', k, 'head', head, 'gen', 0, 'exp', exp, 'ttl', ttl)
+redis.call('PEXPIRE', k, ttl)
+redis.call('ZADD', P .. 'ids', 0, id)
+redis.call('HSET', P .. 'bytes', id, 0)
+return {0, exp}
+)lua";
+
+// ARGV: P, id, now, cached generation ('' for none), touch (1 or 0).
+// -> {0, head, gen, exp, maps or nil (nil also when gen equals the cached one)} | {1} | {2}
+inline constexpr const char* kGet = R"lua(
+local id, now, cached, touch = ARGV[2], tonumber(ARGV[3]), ARGV[4], ARGV[5] == '1'
+local k = P .. 's:' .. id
+local v = redis.call('HMGET', k, 'head', 'gen', 'exp', 'ttl')
+if not v[1] then return {gone(id, now)} end
+if tonumber(v[3]) <= now then drop(id) return {2} end
+local exp = tonumber(v[3])
+if touch then
+  exp = now + tonumber(v[4])
+  redis.call('HSET', k, 'exp', exp)
+  redis.call('PEXPIRE', k, v[4])
+end
+local maps = false
+if v[2] ~= cached and v[2] ~= '0' then maps = redis.call('HGET', k, 'maps') end
+return {0, v[1], v[2], exp, maps}
+)lua";
+
+// ARGV: P, id, now, expected gen, head, maps ('' for none), map bytes, max bytes.
+// -> {0, gen, exp} | {1} | {2} | {3, gen} | {4, bytes held by the other sessions}
+inline constexpr const char* kCommit = R"lua(
+local id, now, expected, head, maps = ARGV[2], tonumber(ARGV[3]), ARGV[4], ARGV[5], ARGV[6]
+local bytes, max = tonumber(ARGV[7]), tonumber(ARGV[8])
+local k = P .. 's:' .. id
+local v = redis.call('HMGET', k, 'gen', 'exp', 'ttl')
+if not v[1] then return {gone(id, now)} end
+if tonumber(v[2]) <= now then drop(id) return {2} end
+if v[1] ~= expected then return {3, v[1]} end
+local old = tonumber(redis.call('HGET', P .. 'bytes', id) or '0')
+if total() - old + bytes > max then prune(now) end
+if total() - old + bytes > max then return {4, total() - old} end
+local gen = tonumber(v[1]) + 1
+local exp = now + tonumber(v[3])
+redis.call('HSET', k, 'head', head, 'gen', gen, 'exp', exp)
+if maps == '' then redis.call('HDEL', k, 'maps') else redis.call('HSET', k, 'maps', maps) end
+redis.call('PEXPIRE', k, v[3])
+redis.call('HSET', P .. 'bytes', id, bytes)
+redis.call('INCRBY', P .. 'total', bytes - old)
+return {0, gen, exp}
+)lua";
+
+// ARGV: P, id, now.  -> {0} | {1} | {2}
+inline constexpr const char* kDelete = R"lua(
+local id, now = ARGV[2], tonumber(ARGV[3])
+local exp = redis.call('HGET', P .. 's:' .. id, 'exp')
+if not exp then return {gone(id, now)} end
+drop(id)
+if tonumber(exp) <= now then return {2} end
+return {0}
+)lua";
+
+// ARGV: P, after ('' for the start), limit, now.
+// -> {more (0/1), id, head, gen, exp, id, head, gen, exp, ...} of up to `limit` live sessions.
+inline constexpr const char* kList = R"lua(
+local after, limit, now = ARGV[2], tonumber(ARGV[3]), tonumber(ARGV[4])
+local out, found = {0}, 0
+local from = '-'
+if after ~= '' then from = '(' .. after end
+while found <= limit do
+  local ids = redis.call('ZRANGEBYLEX', P .. 'ids', from, '+', 'LIMIT', 0, limit + 1)
+  if #ids == 0 then break end
+  for _, id in ipairs(ids) do
+    if not dead(id, now) then
+      found = found + 1
+      if found > limit then out[1] = 1 break end
+      local v = redis.call('HMGET', P .. 's:' .. id, 'head', 'gen', 'exp')
+      table.insert(out, id)
+      table.insert(out, v[1])
+      table.insert(out, v[2])
+      table.insert(out, tonumber(v[3]))
+    end
+  end
+  from = '(' .. ids[#ids]
+end
+return out
+)lua";
+
+// ARGV: P, now.  -> number of sessions dropped
+inline constexpr const char* kSweep = R"lua(
+return prune(tonumber(ARGV[2]))
+)lua";
+
+// ARGV: P, now.  -> {live sessions, total map bytes}
+inline constexpr const char* kStats = R"lua(
+prune(tonumber(ARGV[2]))
+return {redis.call('ZCARD', P .. 'ids'), total()}
+)lua";
+
+}  // namespace rescueplan::server::redis_lua

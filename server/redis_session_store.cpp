@@ -1,0 +1,343 @@
+// Sessions in Redis, one atomic Lua script per operation (see redis_session_store.h).
+#include "redis_session_store.h"
+
+#include <hiredis/hiredis.h>
+
+#include <charconv>
+#include <optional>
+
+#include "redis_scripts.h"
+
+namespace rescueplan::server {
+namespace {
+
+using Value = RedisSessionStore::Value;
+
+timeval Millis(int ms) {
+  timeval tv;
+  tv.tv_sec = ms / 1000;
+  tv.tv_usec = (ms % 1000) * 1000;
+  return tv;
+}
+
+Value Copy(const redisReply* r) {
+  Value v;
+  switch (r->type) {
+    case REDIS_REPLY_STRING: v.type = Value::Type::kString; break;
+    case REDIS_REPLY_STATUS: v.type = Value::Type::kStatus; break;
+    case REDIS_REPLY_ERROR: v.type = Value::Type::kError; break;
+    case REDIS_REPLY_INTEGER: v.type = Value::Type::kInteger; break;
+    case REDIS_REPLY_ARRAY: v.type = Value::Type::kArray; break;
+    default: v.type = Value::Type::kNil; break;
+  }
+  if (r->str) v.str.assign(r->str, r->len);
+  v.integer = r->integer;
+  for (std::size_t i = 0; i < r->elements; ++i) v.elements.push_back(Copy(r->element[i]));
+  return v;
+}
+
+std::uint64_t ToU64(const std::string& s) {
+  std::uint64_t v = 0;
+  std::from_chars(s.data(), s.data() + s.size(), v);
+  return v;
+}
+
+Status Expiry(const std::string& id) {
+  return Status::NotFound("session '" + id + "' expired (idle longer than its TTL)");
+}
+
+// Codes 1 and 2 of every script (see redis_scripts.h).
+Status Gone(long long code, const std::string& id, bool during_call) {
+  if (code == 2) return Expiry(id);
+  return Status::NotFound("unknown session '" + id + "'" +
+                          (during_call ? " (deleted or expired during the call)" : ""));
+}
+
+}  // namespace
+
+RedisSessionStore::RedisSessionStore(Options options, const api::Limits& limits)
+    : options_(std::move(options)),
+      url_("redis://" + options_.host + ":" + std::to_string(options_.port) + "/" +
+           std::to_string(options_.db)),
+      max_sessions_(limits.max_sessions),
+      max_memory_bytes_(limits.max_memory_bytes),
+      cache_(limits.max_memory_bytes) {}
+
+RedisSessionStore::~RedisSessionStore() {
+  sweeper_.Stop();
+  for (redisContext* c : idle_) redisFree(c);
+}
+
+Status RedisSessionStore::Unavailable(const std::string& why) const {
+  return Status::Unavailable("the session store " + url_ + " is unreachable: " + why +
+                             "; nothing was changed, retry later");
+}
+
+Status RedisSessionStore::ReplyError(const std::string& message) const {
+  // Redis is up but cannot serve: still loading its data, a read-only replica, out of memory.
+  for (const char* busy : {"LOADING", "READONLY", "MASTERDOWN", "BUSY", "TRYAGAIN"})
+    if (message.rfind(busy, 0) == 0) return Unavailable(message);
+  if (message.rfind("OOM", 0) == 0)
+    return Status::ResourceExhausted("the session store " + url_ + " is out of memory: " + message);
+  return Status::Internal("the session store " + url_ + " answered with an error: " + message);
+}
+
+Result<redisContext*> RedisSessionStore::Connect() const {
+  {
+    std::lock_guard<std::mutex> lock(pool_mu_);
+    if (!idle_.empty()) {
+      redisContext* c = idle_.back();
+      idle_.pop_back();
+      return c;
+    }
+  }
+  redisContext* c = redisConnectWithTimeout(options_.host.c_str(), options_.port,
+                                            Millis(options_.connect_timeout_ms));
+  if (!c) return Unavailable("cannot allocate a connection");
+  if (c->err) {
+    const std::string why = c->errstr;
+    redisFree(c);
+    return Unavailable(why);
+  }
+  redisSetTimeout(c, Millis(options_.command_timeout_ms));
+  if (options_.db != 0) {
+    const std::string db = std::to_string(options_.db);
+    auto* r = static_cast<redisReply*>(redisCommand(c, "SELECT %s", db.c_str()));
+    const bool ok = r && r->type == REDIS_REPLY_STATUS;
+    const std::string why = r && r->str ? std::string(r->str, r->len) : std::string(c->errstr);
+    if (r) freeReplyObject(r);
+    if (!ok) {
+      redisFree(c);
+      return Status::Unavailable("the session store " + url_ + " refused SELECT: " + why);
+    }
+  }
+  return c;
+}
+
+void RedisSessionStore::Release(redisContext* c, bool broken) const {
+  if (!broken) {
+    std::lock_guard<std::mutex> lock(pool_mu_);
+    if (int(idle_.size()) < options_.max_idle_connections) {
+      idle_.push_back(c);
+      return;
+    }
+  }
+  redisFree(c);
+}
+
+Result<Value> RedisSessionStore::Command(const std::vector<std::string>& args) const {
+  Result<redisContext*> c = Connect();
+  if (!c.ok()) return c.status();
+  std::vector<const char*> argv;
+  std::vector<std::size_t> lens;
+  for (const std::string& a : args) {
+    argv.push_back(a.data());
+    lens.push_back(a.size());
+  }
+  auto* reply = static_cast<redisReply*>(
+      redisCommandArgv(*c, int(argv.size()), argv.data(), lens.data()));
+  if (!reply) {
+    // A broken connection may be an old one Redis closed (a restart): try once on a fresh one.
+    const std::string why = (*c)->errstr;
+    Release(*c, true);
+    return Unavailable(why);
+  }
+  Value v = Copy(reply);
+  freeReplyObject(reply);
+  Release(*c, false);
+  if (v.type == Value::Type::kError) return ReplyError(v.str);
+  return v;
+}
+
+Result<Value> RedisSessionStore::Script(const char* body, std::vector<std::string> args) const {
+  std::vector<std::string> all = {"EVAL", std::string(redis_lua::kPrelude) + body, "0",
+                                  options_.key_prefix};
+  for (std::string& a : args) all.push_back(std::move(a));
+  Result<Value> v = Command(all);
+  // An idle pooled connection that Redis dropped fails once; the retry uses a new one.
+  if (!v.ok() && v.status().code() == StatusCode::kUnavailable) v = Command(all);
+  if (v.ok() && (v->type != Value::Type::kArray || v->elements.empty()) &&
+      v->type != Value::Type::kInteger)
+    return Status::Internal("the session store " + url_ + " gave a malformed script reply");
+  return v;
+}
+
+Result<SessionSnapshot> RedisSessionStore::Decode(const std::string& id, const Value& head,
+                                                  const Value& gen, std::int64_t expires_ms,
+                                                  const Value& maps) {
+  SessionSnapshot s;
+  if (Status st = DecodeSessionHead(head.str, &s); !st.ok())
+    return Status::Internal("session '" + id + "': " + st.message());
+  if (s.generation != ToU64(gen.str))
+    return Status::Internal("session '" + id + "': the stored generation " + gen.str +
+                            " differs from its record's " + std::to_string(s.generation));
+  s.id = id;
+  s.expires_unix_ms = expires_ms;
+  if (!s.counts) return s;
+  if (maps.type == Value::Type::kString) {
+    Result<std::shared_ptr<const MapSet>> decoded = DecodeMapSet(maps.str, s.geometry);
+    if (!decoded.ok()) return Status::Internal("session '" + id + "': " + decoded.status().message());
+    s.maps = *decoded;
+    cache_.Put(id, s.generation, s.maps);
+  } else {
+    s.maps = cache_.Find(id, s.generation);  // Null when evicted meanwhile: the caller re-reads.
+  }
+  return s;
+}
+
+Result<SessionSnapshot> RedisSessionStore::Create(std::string label, SessionGeometry geometry,
+                                                  std::int64_t ttl_s) {
+  SessionSnapshot s;
+  s.label = std::move(label);
+  s.geometry = geometry;
+  s.ttl_s = ttl_s;
+  s.created_unix_ms = WallClockUnixMs();
+  const EncodedSession record = EncodeSession(s);
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    s.id = RandomSessionId();
+    Result<Value> r = Script(redis_lua::kCreate,
+                             {s.id, record.head, std::to_string(Now()), std::to_string(ttl_s * 1000),
+                              std::to_string(max_sessions_)});
+    if (!r.ok()) return r.status();
+    const long long code = r->elements[0].integer;
+    if (code == 6) continue;  // Id collision: draw again.
+    if (code == 5)
+      return Status::ResourceExhausted("session limit reached: " + std::to_string(max_sessions_) +
+                                       " sessions exist (server flag --max-sessions); delete one");
+    s.expires_unix_ms = r->elements.at(1).integer;
+    return s;
+  }
+  return Status::Internal("could not draw a fresh session id");
+}
+
+Result<SessionSnapshot> RedisSessionStore::Fetch(const std::string& id, bool touch) {
+  // Naming the cached generation, the script sends the map set only when it moved. Should the
+  // entry be evicted in between, the second attempt asks for the map set unconditionally.
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const std::optional<std::uint64_t> cached = attempt == 0 ? cache_.GenerationOf(id) : std::nullopt;
+    Result<Value> r = Script(redis_lua::kGet, {id, std::to_string(Now()),
+                                               cached ? std::to_string(*cached) : std::string(),
+                                               touch ? "1" : "0"});
+    if (!r.ok()) return r.status();
+    const std::vector<Value>& e = r->elements;
+    if (e[0].integer != 0) return Gone(e[0].integer, id, false);
+    if (e.size() < 5) return Status::Internal("the session store " + url_ + " gave a short reply");
+    Result<SessionSnapshot> s = Decode(id, e[1], e[2], e[3].integer, e[4]);
+    if (!s.ok() || !s->counts || s->maps) return s;
+  }
+  return Status::Internal("session '" + id + "': its map set could not be read");
+}
+
+Result<SessionSnapshot> RedisSessionStore::Get(const std::string& id) { return Fetch(id, true); }
+
+Result<SessionSnapshot> RedisSessionStore::Update(const std::string& id, const BuildFn& build) {
+  std::shared_ptr<std::mutex> writer = writers_.For(id);
+  std::lock_guard<std::mutex> turn(*writer);
+  for (int attempt = 0; attempt < kUpdateAttempts; ++attempt) {
+    Result<SessionSnapshot> current = Get(id);
+    if (!current.ok()) return current.status();
+    Result<std::shared_ptr<const MapSet>> maps = build(*current);
+    if (!maps.ok()) return maps.status();
+    bool moved = false;
+    Result<SessionSnapshot> done = CommitOnce(id, *current, std::move(maps).value(), &moved);
+    if (!moved) return done;
+  }
+  return Status::FailedPrecondition("session '" + id + "' was changed by other replicas " +
+                                    std::to_string(kUpdateAttempts) +
+                                    " times during this update; retry");
+}
+
+Result<SessionSnapshot> RedisSessionStore::CommitOnce(const std::string& id,
+                                                      const SessionSnapshot& current,
+                                                      std::shared_ptr<const MapSet> maps,
+                                                      bool* moved) {
+  SessionSnapshot next = current;
+  next.maps = std::move(maps);
+  next.counts = next.maps ? std::make_shared<const api::CellCounts>(api::CountCells(*next.maps))
+                          : nullptr;
+  next.generation = current.generation + 1;
+  const EncodedSession record = EncodeSession(next);
+  Result<Value> r = Script(redis_lua::kCommit,
+                           {id, std::to_string(Now()), std::to_string(current.generation),
+                            record.head, record.maps, std::to_string(record.map_bytes),
+                            std::to_string(max_memory_bytes_)});
+  if (!r.ok()) return r.status();
+  const std::vector<Value>& e = r->elements;
+  switch (e[0].integer) {
+    case 0:
+      next.expires_unix_ms = e.at(2).integer;
+      cache_.Put(id, next.generation, next.maps);
+      return next;
+    case 1:
+    case 2:
+      cache_.Erase(id);
+      return Gone(e[0].integer, id, true);
+    case 3:
+      *moved = true;
+      return Status::FailedPrecondition("session '" + id + "' changed during the call");
+    case 4:
+      return Status::ResourceExhausted(
+          "session memory limit: the new map set needs " + std::to_string(record.map_bytes) +
+          " bytes, " + std::to_string(e.at(1).integer) + " of " +
+          std::to_string(max_memory_bytes_) +
+          " bytes are held by other map sets (server flag --max-memory-bytes)");
+    default:
+      return Status::Internal("the session store " + url_ + " gave an unknown commit result");
+  }
+}
+
+Status RedisSessionStore::Delete(const std::string& id) {
+  Result<Value> r = Script(redis_lua::kDelete, {id, std::to_string(Now())});
+  if (!r.ok()) return r.status();
+  cache_.Erase(id);
+  const long long code = r->elements[0].integer;
+  return code == 0 ? Status::Ok() : Gone(code, id, false);
+}
+
+Result<std::vector<SessionSnapshot>> RedisSessionStore::List(const std::string& after, int limit,
+                                                             std::string* next) {
+  next->clear();
+  Result<Value> r = Script(redis_lua::kList, {after, std::to_string(limit), std::to_string(Now())});
+  if (!r.ok()) return r.status();
+  const std::vector<Value>& e = r->elements;
+  std::vector<SessionSnapshot> out;
+  for (std::size_t i = 1; i + 3 < e.size(); i += 4) {
+    const std::string& id = e[i].str;
+    Result<SessionSnapshot> s = Decode(id, e[i + 1], e[i + 2], e[i + 3].integer, Value());
+    if (s.ok() && s->counts && !s->maps) {
+      s = Fetch(id, false);  // The map set is not cached: read head and maps together.
+      if (!s.ok() && s.status().code() == StatusCode::kNotFound) continue;  // Gone meanwhile.
+    }
+    if (!s.ok()) return s.status();
+    out.push_back(std::move(s).value());
+  }
+  if (!e.empty() && e[0].integer == 1 && !out.empty()) *next = out.back().id;
+  return out;
+}
+
+int RedisSessionStore::SweepExpired() {
+  Result<Value> r = Script(redis_lua::kSweep, {std::to_string(Now())});
+  return r.ok() ? int(r->integer) : 0;
+}
+
+void RedisSessionStore::StartSweeper(std::chrono::milliseconds interval) {
+  sweeper_.Start(interval, [this] { SweepExpired(); });
+}
+
+Status RedisSessionStore::Ping() {
+  Result<Value> r = Command({"PING"});
+  if (!r.ok()) r = Command({"PING"});  // A stale pooled connection fails once.
+  return r.status();
+}
+
+int RedisSessionStore::session_count() const {
+  Result<Value> r = Script(redis_lua::kStats, {std::to_string(Now())});
+  return r.ok() ? int(r->elements[0].integer) : -1;
+}
+
+std::int64_t RedisSessionStore::memory_bytes() const {
+  Result<Value> r = Script(redis_lua::kStats, {std::to_string(Now())});
+  return r.ok() && r->elements.size() > 1 ? r->elements[1].integer : -1;
+}
+
+}  // namespace rescueplan::server

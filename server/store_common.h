@@ -1,0 +1,93 @@
+// Parts shared by the durable session stores (SQLite, Redis): random session ids, the per-session
+// writer locks that make Update calls of one process take turns, the in-memory cache of decoded
+// map sets keyed by (id, generation), and a periodic background thread (expiry sweeps, health
+// probes).
+//
+// Thread-safety: every class here is safe to use from many threads at once.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <string>
+#include <thread>
+
+#include "rescueplan/core/map_set.h"
+
+namespace rescueplan::server {
+
+// 128 bits from std::random_device (the OS entropy source on Linux) as 32 hex digits: ids are
+// capabilities, so they must not be guessable from other ids.
+std::string RandomSessionId();
+
+// The current wall-clock time in Unix milliseconds (what the durable stores keep expiries in).
+std::int64_t WallClockUnixMs();
+
+// One mutex per session id, alive while someone holds or waits for it.
+class WriterLocks {
+ public:
+  std::shared_ptr<std::mutex> For(const std::string& id);
+
+ private:
+  std::mutex mu_;
+  std::map<std::string, std::weak_ptr<std::mutex>> locks_;
+};
+
+// Decoded map sets by session id, each with the generation it belongs to. A plan keeps its own
+// shared_ptr, so evicting or replacing an entry never disturbs it. Holds at most `limit_bytes`
+// (MapSet::MemoryBytes); the least recently used entries go first.
+class MapSetCache {
+ public:
+  explicit MapSetCache(std::int64_t limit_bytes) : limit_(limit_bytes) {}
+
+  // The map set of `id` at exactly `generation`, or null.
+  std::shared_ptr<const MapSet> Find(const std::string& id, std::uint64_t generation);
+  // The generation cached for `id`, if any.
+  std::optional<std::uint64_t> GenerationOf(const std::string& id) const;
+  // Stores `maps` as `id`'s map set at `generation` unless a newer generation is cached.
+  void Put(const std::string& id, std::uint64_t generation, std::shared_ptr<const MapSet> maps);
+  void Erase(const std::string& id);
+  std::int64_t bytes() const;
+  int size() const;
+
+ private:
+  struct Entry {
+    std::uint64_t generation = 0;
+    std::shared_ptr<const MapSet> maps;
+    std::int64_t bytes = 0;
+    std::uint64_t last_use = 0;
+  };
+  void EvictLocked();
+
+  const std::int64_t limit_;
+  mutable std::mutex mu_;
+  std::map<std::string, Entry> entries_;
+  std::int64_t bytes_ = 0;
+  std::uint64_t clock_ = 0;
+};
+
+// Calls `fn` every `interval` on its own thread until Stop() or destruction.
+class PeriodicThread {
+ public:
+  PeriodicThread() = default;
+  ~PeriodicThread() { Stop(); }
+  PeriodicThread(const PeriodicThread&) = delete;
+  PeriodicThread& operator=(const PeriodicThread&) = delete;
+
+  void Start(std::chrono::milliseconds interval, std::function<void()> fn);
+  void Stop();  // Waits for a running `fn` to return. Idempotent.
+
+ private:
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
+}  // namespace rescueplan::server
