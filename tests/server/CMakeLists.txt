@@ -5,11 +5,14 @@ set(RESCUEPLAN_SERVER_TESTS
   health_reflection_test
   memory_budget_test
   service_test
+  session_codec_test
+  store_contract_test
   units_test
   upload_test)
 foreach(name ${RESCUEPLAN_SERVER_TESTS})
   add_executable(server_${name} ${name}.cpp)
-  target_include_directories(server_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(server_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+    ${PROJECT_SOURCE_DIR}/tests/support)
   target_link_libraries(server_${name} PRIVATE rescueplan_server_lib GTest::gmock GTest::gtest_main)
   gtest_discover_tests(server_${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS server TIMEOUT 600)
 endforeach()

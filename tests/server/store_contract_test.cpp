@@ -1,0 +1,315 @@
+// The session-store contract: one typed test suite that every backend (memory, SQLite, Redis)
+// passes. Time is driven by a test clock (no sleeps); Redis runs on a private redis-server on a
+// free loopback port (store_backends.h).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <set>
+#include <thread>
+
+#include "store_backends.h"
+
+namespace rescueplan::server::testing {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::MatchesRegex;
+
+SessionStore::BuildFn Store(std::shared_ptr<const MapSet> maps) {
+  return [maps](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> { return maps; };
+}
+
+template <class Backend>
+class StoreContractTest : public ::testing::Test {
+ protected:
+  std::unique_ptr<SessionStore> Make(int sessions = 10, std::int64_t bytes = 1 << 20) {
+    limits_ = StoreLimits(sessions, bytes);
+    return backend_.Make(limits_, &clock_);
+  }
+  // The same backing state through a new store (SQLite: the old one must be closed first).
+  std::unique_ptr<SessionStore> Reopen(std::unique_ptr<SessionStore>* old) {
+    old->reset();
+    return backend_.Make(limits_, &clock_);
+  }
+
+  Backend backend_;
+  TestClock clock_;
+  api::Limits limits_;
+};
+
+using Backends = ::testing::Types<MemoryBackend, SqliteBackend, RedisBackend>;
+class BackendNames {
+ public:
+  template <typename T>
+  static std::string GetName(int) {
+    if (std::is_same_v<T, MemoryBackend>) return "Memory";
+    if (std::is_same_v<T, SqliteBackend>) return "Sqlite";
+    return "Redis";
+  }
+};
+TYPED_TEST_SUITE(StoreContractTest, Backends, BackendNames);
+
+TYPED_TEST(StoreContractTest, CreateGivesAFreshRandomIdAndKeepsTheGeometry) {
+  auto store = this->Make();
+  ASSERT_NE(store, nullptr);
+  auto a = store->Create("alpha", SmallGeometry(), 30);
+  auto b = store->Create("beta", SmallGeometry(), 30);
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  EXPECT_THAT(a->id, MatchesRegex("[0-9a-f]{32}"));
+  EXPECT_NE(a->id, b->id);
+  EXPECT_EQ(a->generation, 0u);
+  EXPECT_EQ(a->maps, nullptr);
+  auto got = store->Get(a->id);
+  ASSERT_TRUE(got.ok()) << got.status().ToString();
+  EXPECT_EQ(got->label, "alpha");
+  EXPECT_EQ(got->geometry.rows, 4);
+  EXPECT_EQ(got->geometry.cols, 5);
+  EXPECT_EQ(got->geometry.resolution, 0.5);
+  EXPECT_EQ(got->geometry.origin_x, 1.5);
+  EXPECT_EQ(got->geometry.origin_y, -2.0);
+  EXPECT_EQ(got->ttl_s, 30);
+  EXPECT_EQ(got->created_unix_ms, a->created_unix_ms);
+  EXPECT_EQ(got->maps, nullptr);
+  EXPECT_EQ(got->counts, nullptr);
+  EXPECT_EQ(store->session_count(), 2);
+  EXPECT_EQ(store->Get("0123456789abcdef0123456789abcdef").status().code(), StatusCode::kNotFound);
+  EXPECT_TRUE(store->Ping().ok());
+}
+
+TYPED_TEST(StoreContractTest, UpdateCommitsAMapSetAndMovesTheGenerationByOne) {
+  auto store = this->Make();
+  auto a = store->Create("a", SmallGeometry(), 60);
+  ASSERT_TRUE(a.ok());
+  auto c1 = store->Update(a->id, Store(SmallMaps(2)));
+  ASSERT_TRUE(c1.ok()) << c1.status().ToString();
+  EXPECT_EQ(c1->generation, 1u);
+  ASSERT_NE(c1->counts, nullptr);
+  EXPECT_EQ(c1->counts->fixed_cells, 1);   // (3, 4) in both.
+  EXPECT_EQ(c1->counts->random_cells, 2);  // (0, 0) and (1, 1).
+  EXPECT_EQ(c1->counts->blocked_cells, (std::vector<std::int64_t>{2, 2}));
+  auto got = store->Get(a->id);
+  ASSERT_TRUE(got.ok());
+  EXPECT_EQ(got->generation, 1u);
+  ASSERT_NE(got->maps, nullptr);
+  ExpectSameMaps(*got->maps, *SmallMaps(2));
+  EXPECT_EQ(got->counts->blocked_cells, c1->counts->blocked_cells);
+  // The next writer sees generation 1 and its map set; its error changes nothing.
+  std::uint64_t seen = 99;
+  int seen_maps = 0;
+  auto failed = store->Update(a->id, [&](const SessionSnapshot& cur) -> Result<std::shared_ptr<const MapSet>> {
+    seen = cur.generation;
+    seen_maps = cur.maps ? cur.maps->size() : 0;
+    return Status::InvalidArgument("the build failed");
+  });
+  EXPECT_EQ(seen, 1u);
+  EXPECT_EQ(seen_maps, 2);
+  EXPECT_EQ(failed.status().code(), StatusCode::kInvalidArgument);
+  auto c2 = store->Update(a->id, Store(SmallMaps(3, 1)));
+  ASSERT_TRUE(c2.ok());
+  EXPECT_EQ(c2->generation, 2u);
+  ExpectSameMaps(*store->Get(a->id)->maps, *SmallMaps(3, 1));
+  EXPECT_EQ(store->Update("ffffffffffffffffffffffffffffffff", Store(SmallMaps(1))).status().code(),
+            StatusCode::kNotFound);
+}
+
+TYPED_TEST(StoreContractTest, MemoryLimitRefusesAMapSetAndKeepsTheOldOne) {
+  auto store = this->Make(10, std::int64_t(SmallMaps(2)->MemoryBytes()));
+  auto a = store->Create("a", SmallGeometry(), 60);
+  ASSERT_TRUE(store->Update(a->id, Store(SmallMaps(2))).ok());
+  EXPECT_EQ(store->memory_bytes(), std::int64_t(SmallMaps(2)->MemoryBytes()));
+  auto big = store->Update(a->id, Store(SmallMaps(3)));
+  EXPECT_EQ(big.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_THAT(big.status().message(), HasSubstr("--max-memory-bytes"));
+  auto still = store->Get(a->id);
+  EXPECT_EQ(still->generation, 1u);
+  EXPECT_EQ(still->maps->size(), 2);
+  // A second session cannot take what the first holds.
+  auto b = store->Create("b", SmallGeometry(), 60);
+  EXPECT_EQ(store->Update(b->id, Store(SmallMaps(1))).status().code(),
+            StatusCode::kResourceExhausted);
+  // Once the first is deleted, its bytes are free again.
+  ASSERT_TRUE(store->Delete(a->id).ok());
+  EXPECT_EQ(store->memory_bytes(), 0);
+  EXPECT_TRUE(store->Update(b->id, Store(SmallMaps(2))).ok());
+}
+
+TYPED_TEST(StoreContractTest, SessionCountIsBoundedAndExpiredSessionsMakeRoom) {
+  auto store = this->Make(2);
+  auto a = store->Create("a", SmallGeometry(), 5);
+  ASSERT_TRUE(store->Create("b", SmallGeometry(), 60).ok());
+  auto c = store->Create("c", SmallGeometry(), 60);
+  EXPECT_EQ(c.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_THAT(c.status().message(), HasSubstr("--max-sessions"));
+  this->clock_.Advance(std::chrono::seconds(6));  // "a" expired: its place is free.
+  EXPECT_TRUE(store->Create("c", SmallGeometry(), 60).ok());
+  EXPECT_EQ(store->Get(a->id).status().code(), StatusCode::kNotFound);
+}
+
+TYPED_TEST(StoreContractTest, IdleTtlExpiresAndEveryAccessRenewsIt) {
+  auto store = this->Make();
+  auto a = store->Create("a", SmallGeometry(), 10);
+  ASSERT_TRUE(a.ok());
+  ASSERT_TRUE(store->Update(a->id, Store(SmallMaps(1))).ok());
+  this->clock_.Advance(std::chrono::seconds(9));
+  auto renewed = store->Get(a->id);  // Renews: idle time starts again.
+  ASSERT_TRUE(renewed.ok()) << renewed.status().ToString();
+  if (TypeParam::kDurable) EXPECT_EQ(renewed->expires_unix_ms, this->clock_.unix_ms + 10'000);
+  this->clock_.Advance(std::chrono::seconds(9));
+  EXPECT_TRUE(store->Get(a->id).ok());
+  this->clock_.Advance(std::chrono::seconds(10));
+  auto gone = store->Get(a->id);
+  EXPECT_EQ(gone.status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(gone.status().message(), HasSubstr("expired"));
+  EXPECT_EQ(store->Update(a->id, Store(SmallMaps(1))).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(store->session_count(), 0);
+  EXPECT_EQ(store->memory_bytes(), 0);
+}
+
+TYPED_TEST(StoreContractTest, SweepRemovesOnlyExpiredSessionsAndFreesTheirMemory) {
+  auto store = this->Make();
+  auto a = store->Create("a", SmallGeometry(), 5);
+  auto b = store->Create("b", SmallGeometry(), 50);
+  ASSERT_TRUE(store->Update(a->id, Store(SmallMaps(2))).ok());
+  ASSERT_TRUE(store->Update(b->id, Store(SmallMaps(3))).ok());
+  this->clock_.Advance(std::chrono::seconds(6));
+  EXPECT_EQ(store->SweepExpired(), 1);
+  EXPECT_EQ(store->session_count(), 1);
+  EXPECT_EQ(store->memory_bytes(), std::int64_t(SmallMaps(3)->MemoryBytes()));
+  EXPECT_TRUE(store->Get(b->id).ok());
+  EXPECT_EQ(store->SweepExpired(), 0);
+}
+
+TYPED_TEST(StoreContractTest, ListPagesThroughLiveSessionsInIdOrder) {
+  auto store = this->Make(20);
+  std::set<std::string> ids;
+  for (int i = 0; i < 7; ++i) {
+    auto s = store->Create("s" + std::to_string(i), SmallGeometry(), i == 6 ? 5 : 60);
+    ASSERT_TRUE(s.ok());
+    ids.insert(s->id);
+    if (i == 0) ASSERT_TRUE(store->Update(s->id, Store(SmallMaps(2))).ok());
+  }
+  std::string short_lived;
+  for (const std::string& id : ids)
+    if (store->Get(id)->label == "s6") short_lived = id;
+  this->clock_.Advance(std::chrono::seconds(6));  // s6 expired: never listed.
+  ids.erase(short_lived);
+  std::vector<std::string> seen;
+  std::string token;
+  int pages = 0;
+  do {
+    std::string next;
+    auto page = store->List(token, 4, &next);
+    ASSERT_TRUE(page.ok()) << page.status().ToString();
+    ASSERT_LE(int(page->size()), 4);
+    for (const SessionSnapshot& s : *page) {
+      seen.push_back(s.id);
+      if (s.label == "s0") {
+        ASSERT_NE(s.maps, nullptr);
+        EXPECT_EQ(s.maps->size(), 2);
+      }
+    }
+    token = next;
+  } while (!token.empty() && ++pages < 10);
+  EXPECT_EQ(seen, std::vector<std::string>(ids.begin(), ids.end()));  // Sorted, each once.
+  std::string next = "x";
+  auto after_last = store->List(*ids.rbegin(), 4, &next);
+  ASSERT_TRUE(after_last.ok());
+  EXPECT_TRUE(after_last->empty());
+  EXPECT_TRUE(next.empty());
+}
+
+TYPED_TEST(StoreContractTest, DeleteRemovesOnceAndAnUpdateRacingItFindsNothing) {
+  auto store = this->Make();
+  auto a = store->Create("a", SmallGeometry(), 60);
+  ASSERT_TRUE(store->Delete(a->id).ok());
+  EXPECT_EQ(store->Delete(a->id).code(), StatusCode::kNotFound);
+  EXPECT_EQ(store->Get(a->id).status().code(), StatusCode::kNotFound);
+  auto b = store->Create("b", SmallGeometry(), 60);
+  auto done = store->Update(b->id, [&](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> {
+    EXPECT_TRUE(store->Delete(b->id).ok());
+    return SmallMaps(1);
+  });
+  EXPECT_EQ(done.status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(done.status().message(), HasSubstr("deleted or expired during the call"));
+  EXPECT_EQ(store->session_count(), 0);
+  EXPECT_EQ(store->memory_bytes(), 0);
+}
+
+TYPED_TEST(StoreContractTest, ConcurrentAppendsAreNeverLost) {
+  auto store = this->Make();
+  auto a = store->Create("a", SmallGeometry(), 60);
+  ASSERT_TRUE(a.ok());
+  constexpr int kThreads = 4, kEach = 12;  // 48 hypotheses, under the limit of 64.
+  std::vector<std::thread> threads;
+  std::atomic<int> failures{0};
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&] {
+      for (int i = 0; i < kEach; ++i) {
+        auto r = store->Update(a->id, [](const SessionSnapshot& cur) -> Result<std::shared_ptr<const MapSet>> {
+          return SmallMaps(cur.maps ? cur.maps->size() + 1 : 1);
+        });
+        if (!r.ok()) ++failures;
+        if (!store->Get(a->id).ok()) ++failures;
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(failures.load(), 0);
+  auto end = store->Get(a->id);
+  ASSERT_TRUE(end.ok());
+  EXPECT_EQ(end->generation, std::uint64_t(kThreads * kEach));
+  EXPECT_EQ(end->maps->size(), kThreads * kEach);
+}
+
+TYPED_TEST(StoreContractTest, ADurableStoreReopensWithEverySessionIntact) {
+  if (!TypeParam::kDurable) GTEST_SKIP() << "the memory store keeps nothing across restarts";
+  auto store = this->Make();
+  auto a = store->Create("kept", SmallGeometry(), 60);
+  auto empty = store->Create("empty", SmallGeometry(), 60);
+  ASSERT_TRUE(store->Update(a->id, Store(SmallMaps(2))).ok());
+  auto before = store->Update(a->id, Store(SmallMaps(3, 2)));
+  ASSERT_TRUE(before.ok());
+  this->clock_.Advance(std::chrono::seconds(20));  // Down for 20 s: the TTL runs on.
+  store = this->Reopen(&store);
+  ASSERT_NE(store, nullptr);
+  EXPECT_EQ(store->session_count(), 2);
+  EXPECT_EQ(store->memory_bytes(), std::int64_t(before->maps->MemoryBytes()));
+  std::string next;
+  auto listed = store->List("", 10, &next);
+  ASSERT_TRUE(listed.ok());
+  ASSERT_EQ(listed->size(), 2u);
+  for (const SessionSnapshot& s : *listed) {
+    if (s.id == a->id) EXPECT_EQ(s.expires_unix_ms, before->expires_unix_ms);  // Not touched.
+    if (s.id == empty->id) EXPECT_EQ(s.maps, nullptr);
+  }
+  auto after = store->Get(a->id);
+  ASSERT_TRUE(after.ok()) << after.status().ToString();
+  EXPECT_EQ(after->label, "kept");
+  EXPECT_EQ(after->generation, 2u);
+  EXPECT_EQ(after->created_unix_ms, before->created_unix_ms);
+  ExpectSameMaps(*after->maps, *before->maps);
+  EXPECT_EQ(after->counts->blocked_cells, before->counts->blocked_cells);
+  // 60 s TTL, 20 s of it spent while down: it expires 40 s after the restart.
+  this->clock_.Advance(std::chrono::seconds(41));
+  EXPECT_EQ(store->Get(empty->id).status().code(), StatusCode::kNotFound);
+}
+
+TYPED_TEST(StoreContractTest, PlanSnapshotsShareOneDecodedMapSetPerGeneration) {
+  auto store = this->Make();
+  auto a = store->Create("a", SmallGeometry(), 60);
+  ASSERT_TRUE(store->Update(a->id, Store(SmallMaps(2))).ok());
+  if (TypeParam::kDurable) store = this->Reopen(&store);  // Start from a cold cache.
+  auto first = store->Get(a->id);
+  auto second = store->Get(a->id);
+  ASSERT_TRUE(first.ok() && second.ok());
+  EXPECT_EQ(first->maps.get(), second->maps.get());  // Decoded once, not per call.
+  ASSERT_TRUE(store->Update(a->id, Store(SmallMaps(3))).ok());
+  auto third = store->Get(a->id);
+  EXPECT_NE(third->maps.get(), first->maps.get());
+  EXPECT_EQ(third->maps->size(), 3);
+  EXPECT_EQ(first->maps->size(), 2);  // An old snapshot is never disturbed.
+}
+
+}  // namespace
+}  // namespace rescueplan::server::testing
