@@ -1,5 +1,7 @@
 # End-to-end tests against the real rescueplan-server binary (127.0.0.1:0, --port-file).
 # - e2e_server_e2e_test: C++ client over TCP, answers checked against the core library.
+# - e2e_sqlite_store_e2e_test / e2e_redis_store_e2e_test: --store sqlite: and redis:// under
+#   kill -9, restarts and two replicas behind a round-robin channel.
 # - e2e_reflection_client: a Node.js client that has never seen the .proto
 #   (@grpc/grpc-js + grpc-js-reflection-client, npm-installed by the script into the build dir)
 #   runs the README's grpcurl request bodies. Skips (code 77) only when node or npm is missing.
@@ -14,6 +16,19 @@ if(TARGET rescueplan-server)
     RESCUEPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(e2e_server_e2e_test rescueplan-server)
   gtest_discover_tests(e2e_server_e2e_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS e2e TIMEOUT 600)
+
+  # The durable stores through the real binary: SQLite killed and restarted, Redis replicas.
+  foreach(name sqlite_store_e2e_test redis_store_e2e_test)
+    add_executable(e2e_${name} ${name}.cpp)
+    target_include_directories(e2e_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+      ${PROJECT_SOURCE_DIR}/tests/support)
+    target_link_libraries(e2e_${name} PRIVATE rescueplan::proto gRPC::grpc++ GTest::gmock
+      GTest::gtest_main)
+    target_compile_definitions(e2e_${name} PRIVATE
+      RESCUEPLAN_SERVER_BIN="$<TARGET_FILE:rescueplan-server>")
+    add_dependencies(e2e_${name} rescueplan-server)
+    gtest_discover_tests(e2e_${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS e2e TIMEOUT 300)
+  endforeach()
 
   add_test(NAME e2e_reflection_client
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reflection_client.sh
