@@ -115,14 +115,18 @@ Result<redisContext*> RedisSessionStore::Connect() const {
 }
 
 void RedisSessionStore::Release(redisContext* c, bool broken) const {
-  if (!broken) {
+  std::vector<redisContext*> stale;
+  {
     std::lock_guard<std::mutex> lock(pool_mu_);
-    if (int(idle_.size()) < options_.max_idle_connections) {
+    if (!broken && int(idle_.size()) < options_.max_idle_connections) {
       idle_.push_back(c);
       return;
     }
+    // One broken connection means Redis went away: the idle ones are as dead.
+    if (broken) stale.swap(idle_);
   }
   redisFree(c);
+  for (redisContext* s : stale) redisFree(s);
 }
 
 Result<Value> RedisSessionStore::Command(const std::vector<std::string>& args) const {
@@ -137,7 +141,6 @@ Result<Value> RedisSessionStore::Command(const std::vector<std::string>& args) c
   auto* reply = static_cast<redisReply*>(
       redisCommandArgv(*c, int(argv.size()), argv.data(), lens.data()));
   if (!reply) {
-    // A broken connection may be an old one Redis closed (a restart): try once on a fresh one.
     const std::string why = (*c)->errstr;
     Release(*c, true);
     return Unavailable(why);

@@ -4,6 +4,7 @@ set(RESCUEPLAN_SERVER_TESTS
   concurrency_test
   health_reflection_test
   memory_budget_test
+  redis_store_test
   service_test
   session_codec_test
   store_contract_test
