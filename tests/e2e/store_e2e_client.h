@@ -151,7 +151,8 @@ inline int HealthStatus(const std::shared_ptr<grpc::Channel>& channel) {
   grpc::CompletionQueue cq;
   grpc::ClientContext ctx;
   SetDeadline(&ctx, 5);
-  grpc::ByteBuffer request;  // The empty message.
+  grpc::Slice empty("");
+  grpc::ByteBuffer request(&empty, 1);  // The empty message (a default ByteBuffer is invalid).
   auto call = stub.PrepareUnaryCall(&ctx, "/grpc.health.v1.Health/Check", request, &cq);
   call->StartCall();
   grpc::ByteBuffer response;
