@@ -16,7 +16,7 @@ RUN apt-get update \
  && apt-get install -y --no-install-recommends \
       cmake ninja-build g++ pkg-config \
       libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler \
-      libeigen3-dev libspdlog-dev libcli11-dev \
+      libeigen3-dev libspdlog-dev libcli11-dev libsqlite3-dev libhiredis-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 # Only what the two binaries are built from (tests, benchmarks and docs stay out, so editing
@@ -38,11 +38,12 @@ RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release \
 FROM debian:bookworm-slim
 ARG DEBIAN_FRONTEND=noninteractive
 # Runtime libraries of the binaries (libgrpc++1.51 brings libgrpc29, absl, c-ares, re2, ssl and
-# zlib; libspdlog1.10 brings libfmt9) and tini, a tiny init that forwards SIGTERM to the server
-# and reaps zombies, so `docker stop` shuts it down gracefully even without `docker run --init`.
+# zlib; libspdlog1.10 brings libfmt9; libsqlite3-0 and libhiredis0.14 serve --store) and tini, a
+# tiny init that forwards SIGTERM to the server and reaps zombies, so `docker stop` shuts it down
+# gracefully even without `docker run --init`.
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
-      libgrpc++1.51 libprotobuf32 libspdlog1.10 tini \
+      libgrpc++1.51 libprotobuf32 libspdlog1.10 libsqlite3-0 libhiredis0.14 tini \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin /var/log/apt /var/log/dpkg.log
 COPY --from=build /out/rescueplan-server /out/rescueplan /usr/local/bin/
 # The bundled scenarios (manifest + map files), for `rescueplan upload` inside the container and

@@ -13,7 +13,10 @@
 #   6. runs docker/compose.yaml's smoke profile: the server with its health check and a one-shot
 #      smoke service that waits for service_healthy, uploads the bundled scenario and plans
 #      through the compose network; the smoke service's exit code is the result;
-#   7. always (trap on EXIT) tears down: containers, networks, images, the daemon (by PID), its
+#   7. runs the compose "scale" profile: Redis, two replicas sharing it, nginx (grpc_pass) in
+#      front, and a one-shot scale-smoke service that uploads through one replica, plans through
+#      the other and through the balancer; its exit code is the result;
+#   8. always (trap on EXIT) tears down: containers, networks, images, the daemon (by PID), its
 #      containerd and shims, its mounts, its bridges and iptables chains, its state directory.
 # Every wait is bounded. Needs root (dockerd); re-runs itself under sudo when not root.
 #
@@ -43,7 +46,7 @@ die() { log "FAIL: $*"; exit 1; }
 
 # Timeouts, seconds. The image build is by far the longest step (compiling under load).
 T_APT=600 T_DAEMON=60 T_DEBOOTSTRAP=900 T_BUILD=${RESCUEPLAN_DOCKER_BUILD_TIMEOUT:-2400} T_HEALTHY=90 T_RPC=60 T_STOP=30 \
-  T_COMPOSE=300 T_CMD=120
+  T_COMPOSE=300 T_CMD=120 T_SCALE_BUILD=600
 
 DOCKER=/usr/bin/docker     # Debian's 20.10 client: its BuildKit needs no buildx plugin
 COMPOSE=/usr/bin/docker-compose
@@ -129,7 +132,7 @@ teardown() {
   if daemon_alive; then
     if [ "$COMPOSE_UP" = 1 ]; then
       timeout "$T_COMPOSE" "$COMPOSE" -f docker/compose.yaml -p "$PROJECT" --profile smoke \
-        down --volumes --remove-orphans --timeout 15 >/dev/null 2>&1
+        --profile scale down --volumes --remove-orphans --timeout 15 >/dev/null 2>&1
     fi
     ids=$(timeout "$T_CMD" "$DOCKER" ps -aq 2>/dev/null)
     [ -z "$ids" ] || timeout "$T_CMD" "$DOCKER" rm -f $ids >/dev/null 2>&1
@@ -437,4 +440,32 @@ COMPOSE_UP=0
 COMPOSE_S=$((SECONDS - t0))
 log "compose smoke test passed in ${COMPOSE_S}s (server exited 0 on stop)"
 
-log "summary: image $((size / 1000000)) MB; build ${BUILD_S}s; healthy ${HEALTHY_S}s; stop ${STOP_S}s; compose ${COMPOSE_S}s"
+# ---------------------------------------------------------------------------------------------
+log "step 7: docker-compose scale profile (Redis + two replicas + nginx grpc_pass)"
+t0=$SECONDS
+for target in redis balancer; do
+  if ! timeout "$T_SCALE_BUILD" "$DOCKER" build --progress=plain -f docker/Dockerfile.scale \
+      --target "$target" --build-arg "RESCUEPLAN_IMAGE=$IMAGE" -t "rescueplan-$target:latest" \
+      docker >"$STATE/build-$target.log" 2>&1; then
+    tail -n 40 "$STATE/build-$target.log" | sed 's/^/    | /'
+    die "image rescueplan-$target failed to build (or timed out after ${T_SCALE_BUILD}s)"
+  fi
+done
+log "built rescueplan-redis and rescueplan-balancer in $((SECONDS - t0))s"
+export RESCUEPLAN_SCALE_PORT=0
+COMPOSE_UP=1
+set +e
+timeout "$T_COMPOSE" "$COMPOSE" -f docker/compose.yaml -p "$PROJECT" --profile scale up \
+  --no-build --no-color --exit-code-from scale-smoke scale-smoke >"$STATE/compose-scale.log" 2>&1
+code=$?
+set -e
+sed 's/^/    | /' "$STATE/compose-scale.log" | tail -n 60
+[ "$code" = 0 ] || die "compose scale-smoke exited $code (124 = timed out after ${T_COMPOSE}s)"
+grep -q "planned through replica2" "$STATE/compose-scale.log" || die "scale-smoke did not plan through replica2"
+timeout "$T_COMPOSE" "$COMPOSE" -f docker/compose.yaml -p "$PROJECT" --profile scale \
+  down --volumes --remove-orphans --timeout 15 >/dev/null 2>&1
+COMPOSE_UP=0
+SCALE_S=$((SECONDS - t0))
+log "compose scale profile passed in ${SCALE_S}s"
+
+log "summary: image $((size / 1000000)) MB; build ${BUILD_S}s; healthy ${HEALTHY_S}s; stop ${STOP_S}s; compose ${COMPOSE_S}s; scale ${SCALE_S}s"

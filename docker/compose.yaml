@@ -5,6 +5,14 @@
 #   docker-compose -f docker/compose.yaml --profile smoke up --exit-code-from smoke
 #                                                        # + the one-shot smoke test
 #
+# The "scale" profile: two replicas sharing one Redis behind nginx (grpc_pass), on
+# 127.0.0.1:${RESCUEPLAN_SCALE_PORT:-50052}. Build its two extra images first:
+#   docker build -f docker/Dockerfile.scale --target redis -t rescueplan-redis docker
+#   docker build -f docker/Dockerfile.scale --target balancer -t rescueplan-balancer docker
+#   docker-compose -f docker/compose.yaml --profile scale up -d balancer
+#   docker-compose -f docker/compose.yaml --profile scale up --exit-code-from scale-smoke scale-smoke
+# Naming a service starts only it and what it depends on, so the single-node `server` stays out.
+#
 # Build the image with `docker build` first: compose v1 would build without BuildKit (or, with
 # COMPOSE_DOCKER_CLI_BUILD=1, through whatever `docker` is first on PATH).
 # Variables: RESCUEPLAN_IMAGE (default rescueplan:latest), RESCUEPLAN_PORT (host port on
@@ -62,3 +70,104 @@ services:
     cap_drop: [ALL]
     security_opt: ["no-new-privileges:true"]
     restart: "no"
+
+  # --- profile "scale": replicas sharing Redis behind a gRPC-aware balancer -----------------
+  redis:
+    image: ${RESCUEPLAN_REDIS_IMAGE:-rescueplan-redis:latest}
+    profiles: ["scale"]
+    build:
+      context: .
+      dockerfile: Dockerfile.scale
+      target: redis
+    volumes:
+      - redis-data:/data
+    read_only: true
+    cap_drop: [ALL]
+    security_opt: ["no-new-privileges:true"]
+    restart: unless-stopped
+
+  replica1:
+    image: ${RESCUEPLAN_IMAGE:-rescueplan:latest}
+    profiles: ["scale"]
+    depends_on:
+      redis:
+        condition: service_healthy
+    environment:
+      RESCUEPLAN_LISTEN: 0.0.0.0:50051
+      RESCUEPLAN_STORE: redis://redis:6379/0
+    healthcheck: &replica_health
+      test: ["CMD", "rescueplan", "health", "--address", "127.0.0.1:50051", "--timeout", "3"]
+      interval: 2s
+      timeout: 4s
+      retries: 15
+      start_period: 5s
+    stop_grace_period: 15s
+    read_only: true
+    cap_drop: [ALL]
+    security_opt: ["no-new-privileges:true"]
+    restart: unless-stopped
+
+  replica2:
+    image: ${RESCUEPLAN_IMAGE:-rescueplan:latest}
+    profiles: ["scale"]
+    depends_on:
+      redis:
+        condition: service_healthy
+    environment:
+      RESCUEPLAN_LISTEN: 0.0.0.0:50051
+      RESCUEPLAN_STORE: redis://redis:6379/0
+    healthcheck: *replica_health
+    stop_grace_period: 15s
+    read_only: true
+    cap_drop: [ALL]
+    security_opt: ["no-new-privileges:true"]
+    restart: unless-stopped
+
+  balancer:
+    image: ${RESCUEPLAN_BALANCER_IMAGE:-rescueplan-balancer:latest}
+    profiles: ["scale"]
+    build:
+      context: .
+      dockerfile: Dockerfile.scale
+      target: balancer
+    depends_on:
+      replica1:
+        condition: service_healthy
+      replica2:
+        condition: service_healthy
+    ports:
+      - "127.0.0.1:${RESCUEPLAN_SCALE_PORT:-50052}:50051"
+    tmpfs: [/tmp]
+    read_only: true
+    cap_drop: [ALL]
+    security_opt: ["no-new-privileges:true"]
+    restart: unless-stopped
+
+  # One-shot check of the scale profile: uploads through replica1, plans through replica2 (they
+  # share Redis), then plans several times through the balancer (round robin over both).
+  scale-smoke:
+    image: ${RESCUEPLAN_IMAGE:-rescueplan:latest}
+    profiles: ["scale"]
+    depends_on:
+      balancer:
+        condition: service_healthy
+    entrypoint: ["/bin/sh", "-ec"]
+    command:
+      - |
+        cd /usr/share/rescueplan/scenarios/base
+        rescueplan health --address balancer:50051 --timeout 10
+        session=$$(rescueplan upload --address replica1:50051 --manifest manifest.json --no-progress --timeout 30)
+        echo "scale-smoke: uploaded scenarios/base through replica1 into session $$session"
+        rescueplan plan --address replica2:50051 --session "$$session" --start 44,4 --goal 5,48 --timeout 60
+        echo "scale-smoke: planned through replica2"
+        for i in 1 2 3 4; do
+          rescueplan plan --address balancer:50051 --session "$$session" --start 44,4 --goal 5,48 --timeout 60 >/dev/null
+        done
+        echo "scale-smoke: 4 plans through the balancer ok"
+    read_only: true
+    cap_drop: [ALL]
+    security_opt: ["no-new-privileges:true"]
+    restart: "no"
+
+volumes:
+  redis-data:

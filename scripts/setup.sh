@@ -7,6 +7,7 @@ packages=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libeigen3-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
   librsvg2-bin
+  libsqlite3-dev libhiredis-dev redis-server
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -43,3 +43,8 @@ target_link_libraries(rescueplan-server PRIVATE rescueplan_server_lib)
 # A small loopback benchmark of the whole service (not a test; figures in docs/performance.md).
 add_executable(rescueplan-service-bench service_bench.cpp)
 target_link_libraries(rescueplan-service-bench PRIVATE rescueplan_server_lib)
+
+# What each session store costs per upload and per Plan, and throughput with one or two replicas
+# (not a test; usage at the top of store_bench.cpp; figures in docs/performance.md).
+add_executable(rescueplan-store-bench store_bench.cpp)
+target_link_libraries(rescueplan-store-bench PRIVATE rescueplan_server_lib)
