@@ -13,6 +13,9 @@ void AddAllCommands(CLI::App& app, int* exit_code) {
   AddRenderCommand(app, exit_code);
   AddHealthCommand(app, exit_code);
   AddScenCommand(app, exit_code);
+  // Every subcommand that talks to a server also takes the token and TLS options.
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+    if (sub->get_option_no_throw("--address") != nullptr) AddConnectionOptions(sub);
 }
 
 int RunClient(CLI::App& app, int argc, char** argv, const int* exit_code) {

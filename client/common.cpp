@@ -4,8 +4,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <iostream>
 #include <sstream>
+
+#include <grpcpp/support/client_interceptor.h>
 
 #include "map_formats.h"
 #include "rescueplan/api/grpc_status.h"
@@ -38,13 +41,88 @@ std::string DefaultAddress() {
   return "127.0.0.1:50051";
 }
 
+ConnectionOptions& Connection() {
+  static ConnectionOptions options;
+  return options;
+}
+
+void AddConnectionOptions(CLI::App* sub) {
+  ConnectionOptions& o = Connection();
+  sub->add_option("--token", o.token,
+                  "Bearer token sent on every call (default $RESCUEPLAN_TOKEN)")
+      ->envname("RESCUEPLAN_TOKEN");
+  sub->add_option("--tls-ca-file", o.tls_ca_file,
+                  "PEM CA certificate of the server: speak TLS (default $RESCUEPLAN_TLS_CA_FILE)")
+      ->envname("RESCUEPLAN_TLS_CA_FILE")->check(CLI::ExistingFile);
+  // Not RESCUEPLAN_TLS_CERT_FILE / _KEY_FILE: those are the server's own certificate, and a
+  // container runs the health-check client with the server's environment.
+  sub->add_option("--tls-cert-file", o.tls_cert_file,
+                  "PEM client certificate for mutual TLS (default $RESCUEPLAN_CLIENT_CERT_FILE)")
+      ->envname("RESCUEPLAN_CLIENT_CERT_FILE")->check(CLI::ExistingFile);
+  sub->add_option("--tls-key-file", o.tls_key_file,
+                  "PEM key of --tls-cert-file (default $RESCUEPLAN_CLIENT_KEY_FILE)")
+      ->envname("RESCUEPLAN_CLIENT_KEY_FILE")->check(CLI::ExistingFile);
+}
+
+namespace {
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Adds `authorization: Bearer <token>` to every call of a channel: call credentials would do it
+// only over TLS, and a loopback server with tokens is plaintext.
+class TokenInterceptor final : public grpc::experimental::Interceptor {
+ public:
+  explicit TokenInterceptor(const std::string& header) : header_(header) {}
+  void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
+    if (methods->QueryInterceptionHookPoint(
+            grpc::experimental::InterceptionHookPoints::PRE_SEND_INITIAL_METADATA))
+      methods->GetSendInitialMetadata()->insert({"authorization", header_});
+    methods->Proceed();
+  }
+
+ private:
+  const std::string& header_;
+};
+
+class TokenInterceptorFactory final
+    : public grpc::experimental::ClientInterceptorFactoryInterface {
+ public:
+  explicit TokenInterceptorFactory(std::string token) : header_("Bearer " + std::move(token)) {}
+  grpc::experimental::Interceptor* CreateClientInterceptor(
+      grpc::experimental::ClientRpcInfo*) override {
+    return new TokenInterceptor(header_);
+  }
+
+ private:
+  const std::string header_;  // Outlives the interceptors: the channel owns this factory.
+};
+
+}  // namespace
+
 std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address) {
   grpc::ChannelArguments args;
   // Plan responses carry every path of every baseline; a 512 x 512 map needs more than gRPC's
   // 4 MiB default.
   args.SetMaxReceiveMessageSize(256 * 1024 * 1024);
   args.SetMaxSendMessageSize(64 * 1024 * 1024);
-  return grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+  const ConnectionOptions& o = Connection();
+  std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
+  if (!o.tls_ca_file.empty()) {
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = ReadFile(o.tls_ca_file);
+    if (!o.tls_cert_file.empty()) ssl.pem_cert_chain = ReadFile(o.tls_cert_file);
+    if (!o.tls_key_file.empty()) ssl.pem_private_key = ReadFile(o.tls_key_file);
+    credentials = grpc::SslCredentials(ssl);
+  }
+  std::vector<std::unique_ptr<grpc::experimental::ClientInterceptorFactoryInterface>> interceptors;
+  if (!o.token.empty()) interceptors.push_back(std::make_unique<TokenInterceptorFactory>(o.token));
+  return grpc::experimental::CreateCustomChannelWithInterceptors(address, credentials, args,
+                                                                 std::move(interceptors));
 }
 
 void SetTimeout(grpc::ClientContext* context, double seconds) {

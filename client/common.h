@@ -44,8 +44,23 @@ int ReportFailure(const std::string& command, const Failure& failure);
 
 // RESCUEPLAN_ADDRESS when set and non-empty, else 127.0.0.1:50051.
 std::string DefaultAddress();
-// An insecure channel (the service listens on loopback or inside a container network) that
-// accepts large responses (paths of big maps).
+
+// How every channel of this run reaches the server besides its address: a bearer token sent as
+// `authorization: Bearer <token>` on every call, and TLS (on when tls_ca_file is set; a client
+// certificate for mutual TLS when tls_cert_file / tls_key_file are set). One per process, set by
+// the command line before any channel is made (the client is single-threaded).
+struct ConnectionOptions {
+  std::string token;          // --token, $RESCUEPLAN_TOKEN.
+  std::string tls_ca_file;    // --tls-ca-file, $RESCUEPLAN_TLS_CA_FILE: PEM CA of the server.
+  std::string tls_cert_file;  // --tls-cert-file, $RESCUEPLAN_CLIENT_CERT_FILE: PEM client cert.
+  std::string tls_key_file;   // --tls-key-file, $RESCUEPLAN_CLIENT_KEY_FILE: its PEM key.
+};
+ConnectionOptions& Connection();
+// Adds --token and the --tls-* options to `sub` (AddAllCommands does it for every subcommand
+// with an --address).
+void AddConnectionOptions(CLI::App* sub);
+// A channel to `address` with Connection()'s token and TLS (plaintext without --tls-ca-file)
+// that accepts large responses (paths of big maps).
 std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address);
 // Sets the call deadline `seconds` from now (no deadline when seconds <= 0).
 void SetTimeout(grpc::ClientContext* context, double seconds);

@@ -6,7 +6,7 @@ packages=(
   cmake ninja-build g++ pkg-config
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libeigen3-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
-  librsvg2-bin
+  librsvg2-bin libssl-dev openssl
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -7,13 +7,17 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Protobuf REQUIRED)
+find_package(OpenSSL REQUIRED)
 
 add_library(rescueplan_server_lib STATIC
+  auth.cpp
   config.cpp
   memory_budget.cpp
   memory_session_store.cpp
   planner_service.cpp
   server.cpp
+  tls.cpp
+  upload_reactor.cpp
   worker_pool.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/grpc/health/v1/health.proto)
 # Only the descriptor of grpc.health.v1 is needed (for reflection; see health.proto).
@@ -25,7 +29,7 @@ target_include_directories(rescueplan_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_D
   PRIVATE ${RESCUEPLAN_SERVER_GEN})
 target_link_libraries(rescueplan_server_lib PUBLIC
   rescueplan::api rescueplan::core rescueplan::proto gRPC::grpc++ gRPC::grpc++_reflection
-  spdlog::spdlog CLI11::CLI11 Threads::Threads)
+  spdlog::spdlog CLI11::CLI11 Threads::Threads OpenSSL::Crypto OpenSSL::SSL)
 
 add_executable(rescueplan-server main.cpp)
 target_link_libraries(rescueplan-server PRIVATE rescueplan_server_lib)

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <sstream>
 
@@ -66,6 +67,21 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
   app.add_option("--log-level", c.log_level,
                  "trace, debug, info, warn, error, critical or off")
       ->envname("RESCUEPLAN_LOG_LEVEL")->capture_default_str();
+  app.add_option("--auth-tokens-file", c.auth_tokens_file,
+                 "lines 'SHA256_HEX TENANT': calls need 'authorization: Bearer <token>'")
+      ->envname("RESCUEPLAN_AUTH_TOKENS_FILE");
+  app.add_option("--tls-cert-file", c.tls_cert_file, "PEM server certificate chain (enables TLS)")
+      ->envname("RESCUEPLAN_TLS_CERT_FILE");
+  app.add_option("--tls-key-file", c.tls_key_file, "PEM private key of --tls-cert-file")
+      ->envname("RESCUEPLAN_TLS_KEY_FILE");
+  app.add_option("--tls-client-ca-file", c.tls_client_ca_file,
+                 "PEM CA bundle: clients must present a certificate it signed (mutual TLS)")
+      ->envname("RESCUEPLAN_TLS_CLIENT_CA_FILE");
+  app.add_option("--reflection", c.reflection, "serve gRPC server reflection (true/false)")
+      ->envname("RESCUEPLAN_REFLECTION")->capture_default_str();
+  app.add_flag("--allow-insecure", c.allow_insecure,
+               "allow a non-loopback --listen without TLS and tokens")
+      ->envname("RESCUEPLAN_ALLOW_INSECURE");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -117,6 +133,39 @@ Status ValidateConfig(const ServerConfig& c) {
   for (const char* l : kLevels) known = known || c.log_level == l;
   if (!known) return bad("--log-level", "one of trace/debug/info/warn/error/critical/off",
                          "'" + c.log_level + "'");
+  return ValidateSecurity(c);
+}
+
+bool IsLoopbackListen(const std::string& listen) {
+  const std::size_t colon = listen.rfind(':');
+  std::string host = colon == std::string::npos ? listen : listen.substr(0, colon);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']')
+    host = host.substr(1, host.size() - 2);
+  if (host == "localhost" || host == "::1") return true;
+  // 127.0.0.0/8, written as a dotted quad.
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  char tail = 0;
+  if (std::sscanf(host.c_str(), "%u.%u.%u.%u%c", &a, &b, &c, &d, &tail) == 4)
+    return a == 127 && b < 256 && c < 256 && d < 256;
+  return false;
+}
+
+Status ValidateSecurity(const ServerConfig& c) {
+  if (c.tls_cert_file.empty() != c.tls_key_file.empty())
+    return Status::InvalidArgument("--tls-cert-file and --tls-key-file go together: give both or "
+                                   "neither");
+  const bool tls = !c.tls_cert_file.empty();
+  if (!c.tls_client_ca_file.empty() && !tls)
+    return Status::InvalidArgument("--tls-client-ca-file needs --tls-cert-file and --tls-key-file");
+  const bool tokens = !c.auth_tokens_file.empty();
+  if (!IsLoopbackListen(c.listen) && !(tls && tokens) && !c.allow_insecure)
+    return Status::InvalidArgument(
+        "--listen " + c.listen + " is not a loopback address, and the server would run " +
+        std::string(tls ? "" : "without TLS (--tls-cert-file, --tls-key-file)") +
+        (tls || tokens ? "" : " and ") +
+        std::string(tokens ? "" : "without tokens (--auth-tokens-file)") +
+        ": anyone who reaches the port could read and change every session. Configure both, "
+        "or pass --allow-insecure to accept that");
   return Status::Ok();
 }
 

@@ -43,14 +43,36 @@ struct ServerConfig {
   double shutdown_grace_s = 10.0;
   // spdlog level: trace, debug, info, warn, error, critical, off. Default info.
   std::string log_level = "info";
+
+  // Security (README "Security"). Tokens file: one `SHA256_HEX TENANT` line per token (see
+  // auth.h); empty: no tokens, one anonymous tenant. Default empty.
+  std::string auth_tokens_file;
+  // PEM server certificate chain and private key: both or neither; when set the server speaks
+  // TLS only. Default empty (plaintext).
+  std::string tls_cert_file;
+  std::string tls_key_file;
+  // PEM CA bundle: when set, clients must present a certificate it signed (mutual TLS). Needs
+  // the two above. Default empty.
+  std::string tls_client_ca_file;
+  // Serve gRPC server reflection (grpcurl without the .proto). Default true.
+  bool reflection = true;
+  // Allow a non-loopback --listen without TLS and tokens (an exposed plaintext, unauthenticated
+  // server). Default false: such a server refuses to start.
+  bool allow_insecure = false;
 };
+
+// True when `listen`'s host is a loopback address (127.0.0.0/8, ::1, localhost).
+bool IsLoopbackListen(const std::string& listen);
 
 // Parses argv (and the environment). On --help / --version, prints to stdout, sets *exit_now and
 // returns OK. kInvalidArgument names the bad flag.
 Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool* exit_now,
                    int* exit_code);
 
-// Checks the ranges of every field (kInvalidArgument naming the flag).
+// Checks the ranges of every field (kInvalidArgument naming the flag), then ValidateSecurity.
 Status ValidateConfig(const ServerConfig& config);
+// The TLS flags' pairing, and the safe default: a non-loopback --listen needs TLS and tokens
+// unless --allow-insecure (the message names --allow-insecure). Files are read in Start.
+Status ValidateSecurity(const ServerConfig& config);
 
 }  // namespace rescueplan::server

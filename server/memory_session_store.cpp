@@ -3,6 +3,8 @@
 
 #include <cstdio>
 
+#include "rescueplan/api/safe_text.h"
+
 namespace rescueplan::server {
 namespace {
 
@@ -11,15 +13,22 @@ std::int64_t UnixMs(std::chrono::system_clock::time_point t) {
 }
 
 Status Expiry(const std::string& id) {
-  return Status::NotFound("session '" + id + "' expired (idle longer than its TTL)");
+  return Status::NotFound("session " + api::Quoted(id) + " expired (idle longer than its TTL)");
+}
+
+// The one answer for an id the caller may not see: unknown, or another tenant's.
+Status Unknown(const std::string& id) {
+  return Status::NotFound("unknown session " + api::Quoted(id));
 }
 
 }  // namespace
 
 MemorySessionStore::MemorySessionStore(const api::Limits& limits,
-                                       std::function<Clock::time_point()> now)
+                                       std::function<Clock::time_point()> now,
+                                       MemoryBudget* budget)
     : max_sessions_(limits.max_sessions),
-      max_memory_bytes_(limits.max_memory_bytes),
+      own_budget_(budget ? nullptr : std::make_unique<MemoryBudget>(limits.max_memory_bytes)),
+      budget_(budget ? budget : own_budget_.get()),
       now_(std::move(now)) {}
 
 MemorySessionStore::~MemorySessionStore() {
@@ -43,6 +52,7 @@ SessionSnapshot MemorySessionStore::SnapshotLocked(const std::string& id, const 
                                                    Clock::time_point now) const {
   SessionSnapshot s;
   s.id = id;
+  s.tenant = e.tenant;
   s.label = e.label;
   s.geometry = e.geometry;
   s.maps = e.maps;
@@ -58,11 +68,11 @@ SessionSnapshot MemorySessionStore::SnapshotLocked(const std::string& id, const 
 }
 
 std::map<std::string, MemorySessionStore::Entry>::iterator MemorySessionStore::FindLiveLocked(
-    const std::string& id, Clock::time_point now, Status* why) {
+    const std::string& tenant, const std::string& id, Clock::time_point now, Status* why) {
   auto it = sessions_.find(id);
-  if (it == sessions_.end()) {
-    *why = Status::NotFound("unknown session '" + id + "'");
-    return it;
+  if (it == sessions_.end() || it->second.tenant != tenant) {
+    *why = Unknown(id);
+    return sessions_.end();
   }
   if (Expired(it->second, now)) {
     EraseLocked(it);
@@ -104,8 +114,8 @@ std::string MemorySessionStore::NewIdLocked() {
   }
 }
 
-Result<SessionSnapshot> MemorySessionStore::Create(std::string label, SessionGeometry geometry,
-                                                   std::int64_t ttl_s) {
+Result<SessionSnapshot> MemorySessionStore::Create(const std::string& tenant, std::string label,
+                                                   SessionGeometry geometry, std::int64_t ttl_s) {
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
   if (int(sessions_.size()) >= max_sessions_) SweepLocked(now);
@@ -114,6 +124,7 @@ Result<SessionSnapshot> MemorySessionStore::Create(std::string label, SessionGeo
                                      " sessions exist (server flag --max-sessions); delete one");
   const std::string id = NewIdLocked();
   Entry e;
+  e.tenant = tenant;
   e.label = std::move(label);
   e.geometry = geometry;
   e.ttl_s = ttl_s;
@@ -125,40 +136,43 @@ Result<SessionSnapshot> MemorySessionStore::Create(std::string label, SessionGeo
   return SnapshotLocked(id, it->second, now);
 }
 
-Result<SessionSnapshot> MemorySessionStore::Get(const std::string& id) {
+Result<SessionSnapshot> MemorySessionStore::Get(const std::string& tenant, const std::string& id) {
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
   Status why;
-  auto it = FindLiveLocked(id, now, &why);
+  auto it = FindLiveLocked(tenant, id, now, &why);
   if (it == sessions_.end()) return why;
   it->second.last_access = now;
   return SnapshotLocked(id, it->second, now);
 }
 
-Result<std::shared_ptr<std::mutex>> MemorySessionStore::WriterOf(const std::string& id) {
+Result<std::shared_ptr<std::mutex>> MemorySessionStore::WriterOf(const std::string& tenant,
+                                                                 const std::string& id) {
   std::lock_guard<std::mutex> lock(mu_);
   Status why;
-  auto it = FindLiveLocked(id, Now(), &why);
+  auto it = FindLiveLocked(tenant, id, Now(), &why);
   if (it == sessions_.end()) return why;
   return it->second.writer;
 }
 
-Result<SessionSnapshot> MemorySessionStore::Update(const std::string& id, const BuildFn& build) {
-  Result<std::shared_ptr<std::mutex>> writer = WriterOf(id);
+Result<SessionSnapshot> MemorySessionStore::Update(const std::string& tenant,
+                                                   const std::string& id, const BuildFn& build) {
+  Result<std::shared_ptr<std::mutex>> writer = WriterOf(tenant, id);
   if (!writer.ok()) return writer.status();
   // Writers of one session take turns, so the generation cannot move between the read below and
   // the commit, and `build` always sees the latest map set.
   std::lock_guard<std::mutex> turn(**writer);
-  Result<SessionSnapshot> current = Get(id);
+  Result<SessionSnapshot> current = Get(tenant, id);
   if (!current.ok()) return current.status();
   Result<std::shared_ptr<const MapSet>> maps = build(*current);
   if (!maps.ok()) return maps.status();
   std::shared_ptr<const api::CellCounts> counts;
   if (*maps) counts = std::make_shared<const api::CellCounts>(api::CountCells(**maps));
-  return Commit(id, current->generation, std::move(maps).value(), std::move(counts));
+  return Commit(tenant, id, current->generation, std::move(maps).value(), std::move(counts));
 }
 
-Result<SessionSnapshot> MemorySessionStore::Commit(const std::string& id,
+Result<SessionSnapshot> MemorySessionStore::Commit(const std::string& tenant,
+                                                   const std::string& id,
                                                    std::uint64_t expected_generation,
                                                    std::shared_ptr<const MapSet> maps,
                                                    std::shared_ptr<const api::CellCounts> counts) {
@@ -166,24 +180,25 @@ Result<SessionSnapshot> MemorySessionStore::Commit(const std::string& id,
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
   auto it = sessions_.find(id);
-  if (it == sessions_.end())
-    return Status::NotFound("unknown session '" + id + "' (deleted or expired during the call)");
+  if (it == sessions_.end() || it->second.tenant != tenant)
+    return Status::NotFound("unknown session " + api::Quoted(id) +
+                            " (deleted or expired during the call)");
   if (Expired(it->second, now)) {
     EraseLocked(it);
     return Expiry(id);
   }
   Entry& e = it->second;
   if (e.generation != expected_generation)
-    return Status::FailedPrecondition("session '" + id + "' changed during the call (generation " +
+    return Status::FailedPrecondition("session " + api::Quoted(id) +
+                                      " changed during the call (generation " +
                                       std::to_string(expected_generation) + " -> " +
                                       std::to_string(e.generation) + "); retry");
-  const std::int64_t new_total = total_bytes_ - e.bytes + bytes;
-  if (new_total > max_memory_bytes_)
-    return Status::ResourceExhausted(
-        "session memory limit: the new map set needs " + std::to_string(bytes) + " bytes, " +
-        std::to_string(total_bytes_ - e.bytes) + " of " + std::to_string(max_memory_bytes_) +
-        " bytes are held by other map sets (server flag --max-memory-bytes)");
-  total_bytes_ = new_total;
+  // The old map set stays counted until its last holder (this entry, or a running plan) lets go.
+  Result<Reservation> charge =
+      budget_->Reserve(bytes, "the new map set of session " + api::Quoted(id));
+  if (!charge.ok()) return charge.status();
+  total_bytes_ += bytes - e.bytes;
+  if (maps) maps = Attach(std::move(maps), std::move(charge).value());
   e.maps = std::move(maps);
   e.counts = std::move(counts);
   e.bytes = bytes;
@@ -192,17 +207,18 @@ Result<SessionSnapshot> MemorySessionStore::Commit(const std::string& id,
   return SnapshotLocked(id, e, now);
 }
 
-Status MemorySessionStore::Delete(const std::string& id) {
+Status MemorySessionStore::Delete(const std::string& tenant, const std::string& id) {
   std::lock_guard<std::mutex> lock(mu_);
   auto it = sessions_.find(id);
-  if (it == sessions_.end()) return Status::NotFound("unknown session '" + id + "'");
+  if (it == sessions_.end() || it->second.tenant != tenant) return Unknown(id);
   const bool expired = Expired(it->second, Now());
   EraseLocked(it);
   if (expired) return Expiry(id);
   return Status::Ok();
 }
 
-std::vector<SessionSnapshot> MemorySessionStore::List(const std::string& after, int limit,
+std::vector<SessionSnapshot> MemorySessionStore::List(const std::string& tenant,
+                                                      const std::string& after, int limit,
                                                       std::string* next) {
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
@@ -210,9 +226,14 @@ std::vector<SessionSnapshot> MemorySessionStore::List(const std::string& after, 
   std::vector<SessionSnapshot> out;
   next->clear();
   auto it = after.empty() ? sessions_.begin() : sessions_.upper_bound(after);
-  for (; it != sessions_.end() && int(out.size()) < limit; ++it)
+  for (; it != sessions_.end(); ++it) {
+    if (it->second.tenant != tenant) continue;
+    if (int(out.size()) == limit) {  // One more of the tenant's follows: there is a next page.
+      *next = out.back().id;
+      break;
+    }
     out.push_back(SnapshotLocked(it->first, it->second, now));
-  if (it != sessions_.end() && !out.empty()) *next = out.back().id;
+  }
   return out;
 }
 

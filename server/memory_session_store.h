@@ -1,7 +1,10 @@
 // MemorySessionStore: the SessionStore kept in this process's memory. Sessions expire after ttl
 // seconds without a call touching them: lazily on access and by a periodic sweep (StartSweeper).
-// The bytes of all map sets together are bounded (MapSet::MemoryBytes); so is the number of
-// sessions.
+// Every stored map set is charged to the server's MemoryBudget (MapSet::MemoryBytes) at commit,
+// and the charge is attached to the map set itself: a map set replaced or deleted while a plan
+// still holds it stays counted until the plan lets go. A replacing commit therefore needs room
+// for the old and the new map set at once (both are in memory until the swap). The number of
+// sessions is bounded too.
 //
 // Thread-safety: as SessionStore. One mutex guards the map; it is never held while a map set is
 // built, counted or planned on. Each session has its own writer mutex, held by Update around
@@ -16,6 +19,7 @@
 #include <random>
 #include <thread>
 
+#include "memory_budget.h"
 #include "rescueplan/api/limits.h"
 #include "session_store.h"
 
@@ -24,21 +28,24 @@ namespace rescueplan::server {
 class MemorySessionStore final : public SessionStore {
  public:
   using Clock = std::chrono::steady_clock;
-  // Enforces limits.max_sessions and limits.max_memory_bytes. `now` lets tests drive time; by
-  // default the steady clock.
+  // Enforces limits.max_sessions, and charges map sets to `budget` (the server's; when null, a
+  // budget of its own of limits.max_memory_bytes). `now` lets tests drive time; by default the
+  // steady clock.
   explicit MemorySessionStore(const api::Limits& limits,
-                              std::function<Clock::time_point()> now = nullptr);
+                              std::function<Clock::time_point()> now = nullptr,
+                              MemoryBudget* budget = nullptr);
   ~MemorySessionStore() override;  // Stops the sweeper.
   MemorySessionStore(const MemorySessionStore&) = delete;
   MemorySessionStore& operator=(const MemorySessionStore&) = delete;
 
-  Result<SessionSnapshot> Create(std::string label, SessionGeometry geometry,
-                                 std::int64_t ttl_s) override;
-  Result<SessionSnapshot> Get(const std::string& id) override;
-  Result<SessionSnapshot> Update(const std::string& id, const BuildFn& build) override;
-  Status Delete(const std::string& id) override;
-  std::vector<SessionSnapshot> List(const std::string& after, int limit,
-                                    std::string* next) override;
+  Result<SessionSnapshot> Create(const std::string& tenant, std::string label,
+                                 SessionGeometry geometry, std::int64_t ttl_s) override;
+  Result<SessionSnapshot> Get(const std::string& tenant, const std::string& id) override;
+  Result<SessionSnapshot> Update(const std::string& tenant, const std::string& id,
+                                 const BuildFn& build) override;
+  Status Delete(const std::string& tenant, const std::string& id) override;
+  std::vector<SessionSnapshot> List(const std::string& tenant, const std::string& after,
+                                    int limit, std::string* next) override;
   int SweepExpired() override;
   int session_count() const override;
   std::int64_t memory_bytes() const override;
@@ -48,6 +55,7 @@ class MemorySessionStore final : public SessionStore {
 
  private:
   struct Entry {
+    std::string tenant;
     std::string label;
     SessionGeometry geometry;
     std::shared_ptr<const MapSet> maps;
@@ -61,23 +69,27 @@ class MemorySessionStore final : public SessionStore {
   };
 
   // The writer mutex of a live session (kNotFound otherwise).
-  Result<std::shared_ptr<std::mutex>> WriterOf(const std::string& id);
+  Result<std::shared_ptr<std::mutex>> WriterOf(const std::string& tenant, const std::string& id);
   // Stores `maps` if the generation is still `expected_generation` (see Update).
-  Result<SessionSnapshot> Commit(const std::string& id, std::uint64_t expected_generation,
+  Result<SessionSnapshot> Commit(const std::string& tenant, const std::string& id,
+                                 std::uint64_t expected_generation,
                                  std::shared_ptr<const MapSet> maps,
                                  std::shared_ptr<const api::CellCounts> counts);
   Clock::time_point Now() const;
   bool Expired(const Entry& e, Clock::time_point now) const;
   SessionSnapshot SnapshotLocked(const std::string& id, const Entry& e, Clock::time_point now) const;
-  // Finds a live session (erasing it when expired); sessions_.end() when there is none, *why says.
-  std::map<std::string, Entry>::iterator FindLiveLocked(const std::string& id,
+  // Finds a live session of `tenant` (erasing it when expired); sessions_.end() when there is
+  // none, *why says (another tenant's session reads exactly as an unknown id).
+  std::map<std::string, Entry>::iterator FindLiveLocked(const std::string& tenant,
+                                                        const std::string& id,
                                                         Clock::time_point now, Status* why);
   void EraseLocked(std::map<std::string, Entry>::iterator it);
   int SweepLocked(Clock::time_point now);
   std::string NewIdLocked();
 
   const int max_sessions_;
-  const std::int64_t max_memory_bytes_;
+  std::unique_ptr<MemoryBudget> own_budget_;  // Only when no budget was given.
+  MemoryBudget* budget_;
   std::function<Clock::time_point()> now_;
   mutable std::mutex mu_;
   std::map<std::string, Entry> sessions_;  // Ordered by id, for ListSessions paging.

@@ -4,37 +4,24 @@
 
 #include <spdlog/spdlog.h>
 
-#include <optional>
+#include <exception>
 #include <thread>
 
 #include "memory_session_store.h"
 #include "rescueplan/api/grpc_status.h"
-#include "rescueplan/api/upload_assembler.h"
+#include "rescueplan/api/memory_estimate.h"
+#include "rescueplan/api/safe_text.h"
 
 namespace rescueplan::server {
 
 using SteadyClock = std::chrono::steady_clock;
 
-// What one call logs when it finishes.
-struct PlannerService::CallLog {
-  const char* method;
-  std::string session;
-  SteadyClock::time_point start;
-};
-
 namespace {
 
-void FinishUnary(grpc::ServerUnaryReactor* reactor, const std::string& session,
-                 const char* method, SteadyClock::time_point start, const grpc::Status& st) {
-  LogRpc(method, session, st, start);
+void FinishUnary(grpc::ServerUnaryReactor* reactor, const PlannerService::CallLog& log,
+                 const grpc::Status& st) {
+  LogRpc(log.method, log.tenant, log.session, st, log.start);
   reactor->Finish(st);
-}
-
-Status Busy(const WorkerPool& pool) {
-  return Status::ResourceExhausted("the server is busy: " + std::to_string(pool.threads()) +
-                                   " workers are running and " +
-                                   std::to_string(pool.max_queued()) +
-                                   " jobs are queued (--max-queued-jobs); retry later");
 }
 
 double SecondsSince(SteadyClock::time_point t) {
@@ -47,8 +34,8 @@ int WorkerCount(const ServerConfig& c) {
   return hw == 0 ? 2 : int(hw);
 }
 
-std::unique_ptr<SessionStore> MakeStore(const ServerConfig& c) {
-  auto store = std::make_unique<MemorySessionStore>(c.limits);
+std::unique_ptr<SessionStore> MakeStore(const ServerConfig& c, MemoryBudget* budget) {
+  auto store = std::make_unique<MemorySessionStore>(c.limits, nullptr, budget);
   store->StartSweeper(std::chrono::milliseconds(c.sweep_interval_ms));
   return store;
 }
@@ -61,32 +48,38 @@ void StampServerTime(pb::EvaluatePathResponse*, SteadyClock::time_point) {}
 
 }  // namespace
 
-void LogRpc(const char* method, const std::string& session, const grpc::Status& status,
-            SteadyClock::time_point start) {
+void LogRpc(const char* method, const std::string& tenant, const std::string& session,
+            const grpc::Status& status, SteadyClock::time_point start) {
   const double ms = SecondsSince(start) * 1e3;
   const char* code = api::GrpcCodeName(status.error_code());
-  const std::string sid = session.empty() ? "-" : session;
+  // Tenants come from the tokens file (a checked character set); ids from the request.
+  const std::string who = tenant.empty() ? "-" : tenant;
+  const std::string sid = session.empty() ? "-" : api::Quoted(session);
   if (status.ok()) {
-    spdlog::info("rpc {} session={} status={} {:.3f} ms", method, sid, code, ms);
+    spdlog::info("rpc {} tenant={} session={} status={} {:.3f} ms", method, who, sid, code, ms);
   } else if (status.error_code() == grpc::StatusCode::INTERNAL ||
              status.error_code() == grpc::StatusCode::UNKNOWN) {
-    spdlog::error("rpc {} session={} status={} {:.3f} ms: {}", method, sid, code, ms,
-                  status.error_message());
+    spdlog::error("rpc {} tenant={} session={} status={} {:.3f} ms: {}", method, who, sid, code,
+                  ms, status.error_message());
   } else {
-    spdlog::info("rpc {} session={} status={} {:.3f} ms: {}", method, sid, code, ms,
-                 status.error_message());
+    spdlog::info("rpc {} tenant={} session={} status={} {:.3f} ms: {}", method, who, sid, code,
+                 ms, status.error_message());
   }
 }
 
-PlannerService::PlannerService(const ServerConfig& config)
-    : config_(config), store_(MakeStore(config)), pool_(WorkerCount(config), config.max_queued_jobs) {}
+PlannerService::PlannerService(const ServerConfig& config, Authenticator auth)
+    : config_(config),
+      auth_(std::move(auth)),
+      budget_(config.limits.max_memory_bytes),
+      store_(MakeStore(config, &budget_)),
+      pool_(WorkerCount(config), config.max_queued_jobs) {}
 
 PlannerService::~PlannerService() { StopWorkers(); }
 
 void PlannerService::StopWorkers() { pool_.Stop(); }
 
 StopCheck PlannerService::MakeStopCheck(grpc::CallbackServerContext* context,
-                                        std::int64_t budget_ms) {
+                                        std::int64_t budget_ms, const char* budget_hint) {
   const auto steady_now = SteadyClock::now();
   const auto budget = std::chrono::milliseconds(budget_ms);
   SteadyClock::time_point deadline = steady_now + budget;
@@ -99,13 +92,13 @@ StopCheck PlannerService::MakeStopCheck(grpc::CallbackServerContext* context,
     deadline = steady_now + std::chrono::duration_cast<SteadyClock::duration>(call_deadline - sys_now);
     by_call = true;
   }
-  return [context, deadline, by_call, budget_ms]() -> Status {
+  return [context, deadline, by_call, budget_ms, budget_hint]() -> Status {
     if (SteadyClock::now() >= deadline) {
       if (by_call)
         return Status::DeadlineExceeded("the call's deadline passed; the search was stopped");
       return Status::DeadlineExceeded("the time budget of " + std::to_string(budget_ms) +
-                                      " ms passed; the search was stopped (raise time_limit_ms, "
-                                      "up to the server's --max-plan-ms)");
+                                      " ms passed; the search was stopped (" +
+                                      std::string(budget_hint) + ")");
     }
     if (context->IsCancelled())
       return Status::Cancelled("the client cancelled the call; the search was stopped");
@@ -113,15 +106,56 @@ StopCheck PlannerService::MakeStopCheck(grpc::CallbackServerContext* context,
   };
 }
 
-Result<SessionSnapshot> PlannerService::RequireSession(const std::string& id) {
+Result<std::string> PlannerService::Authenticate(grpc::CallbackServerContext* context) const {
+  return auth_.Authenticate(context->client_metadata());
+}
+
+Result<SessionSnapshot> PlannerService::RequireSession(const std::string& tenant,
+                                                       const std::string& id) {
   if (Status s = api::RequireSessionId(id); !s.ok()) return s;
-  return store_->Get(id);
+  return store_->Get(tenant, id);
+}
+
+Status PlannerService::Busy() const {
+  return Status::ResourceExhausted("the server is busy: " + std::to_string(pool_.threads()) +
+                                   " workers are running and " +
+                                   std::to_string(pool_.max_queued()) +
+                                   " jobs are queued (--max-queued-jobs); retry later");
+}
+
+Result<std::shared_ptr<Reservation>> PlannerService::Charge(std::int64_t bytes,
+                                                            const std::string& what) {
+  Result<Reservation> r = budget_.Reserve(bytes, what);
+  if (!r.ok()) return r.status();
+  return std::make_shared<Reservation>(std::move(r).value());
+}
+
+Status PlannerService::CheckRowsFit(const api::SessionGeometry& g, int hypotheses) const {
+  const std::int64_t bytes = api::EstimateRowsBytes(g.rows, g.cols, hypotheses);
+  if (bytes <= config_.max_message_bytes) return Status::Ok();
+  return Status::ResourceExhausted(
+      "include_rows: the text rows of " + std::to_string(hypotheses) + " hypotheses of " +
+      std::to_string(g.rows) + " x " + std::to_string(g.cols) + " cells make a response of about " +
+      std::to_string(bytes) + " bytes, above the server's message limit of " +
+      std::to_string(config_.max_message_bytes) +
+      " bytes (--max-message-bytes); ask without include_rows");
 }
 
 template <class Job>
 void PlannerService::Submit(grpc::ServerUnaryReactor* reactor, const CallLog& log, Job job) {
-  if (!pool_.TrySubmit(std::move(job)))
-    FinishUnary(reactor, log.session, log.method, log.start, api::ToGrpcStatus(Busy(pool_)));
+  // Jobs finish their reactor as their last step, so an exception always comes before it.
+  auto guarded = [reactor, log, job = std::move(job)]() mutable {
+    try {
+      job();
+    } catch (const std::exception& e) {
+      FinishUnary(reactor, log,
+                  api::ToGrpcStatus(Status::Internal(std::string("the server failed: ") +
+                                                     e.what())));
+    } catch (...) {
+      FinishUnary(reactor, log, api::ToGrpcStatus(Status::Internal("the server failed")));
+    }
+  };
+  if (!pool_.TrySubmit(std::move(guarded))) FinishUnary(reactor, log, api::ToGrpcStatus(Busy()));
 }
 
 // --- Sessions -------------------------------------------------------------------------------
@@ -132,12 +166,16 @@ grpc::ServerUnaryReactor* PlannerService::CreateSession(grpc::CallbackServerCont
   auto* reactor = context->DefaultReactor();
   CallLog log{"CreateSession", "", SteadyClock::now()};
   auto finish = [&](const Status& s) {
-    FinishUnary(reactor, log.session, log.method, log.start, api::ToGrpcStatus(s));
+    FinishUnary(reactor, log, api::ToGrpcStatus(s));
     return reactor;
   };
+  Result<std::string> tenant = Authenticate(context);
+  if (!tenant.ok()) return finish(tenant.status());
+  log.tenant = *tenant;
   Result<api::CreateSessionCall> call = api::PrepareCreateSession(*request, config_.limits);
   if (!call.ok()) return finish(call.status());
-  Result<SessionSnapshot> snap = store_->Create(call->label, call->geometry, call->ttl_s);
+  Result<SessionSnapshot> snap =
+      store_->Create(log.tenant, call->label, call->geometry, call->ttl_s);
   if (!snap.ok()) return finish(snap.status());
   log.session = snap->id;
   api::FillSessionInfo(*snap, false, response->mutable_session());
@@ -149,16 +187,30 @@ grpc::ServerUnaryReactor* PlannerService::GetSession(grpc::CallbackServerContext
                                                      pb::GetSessionResponse* response) {
   auto* reactor = context->DefaultReactor();
   CallLog log{"GetSession", request->session_id(), SteadyClock::now()};
-  Result<SessionSnapshot> snap = RequireSession(request->session_id());
-  if (!snap.ok() || !request->include_rows() || !snap->maps) {
-    if (snap.ok()) api::FillSessionInfo(*snap, false, response->mutable_session());
-    FinishUnary(reactor, log.session, log.method, log.start, api::ToGrpcStatus(snap.status()));
+  auto finish = [&](const Status& s) {
+    FinishUnary(reactor, log, api::ToGrpcStatus(s));
     return reactor;
+  };
+  Result<std::string> tenant = Authenticate(context);
+  if (!tenant.ok()) return finish(tenant.status());
+  log.tenant = *tenant;
+  Result<SessionSnapshot> snap = RequireSession(log.tenant, request->session_id());
+  if (!snap.ok()) return finish(snap.status());
+  if (!request->include_rows() || !snap->maps) {  // O(hypotheses): the counts are kept.
+    api::FillSessionInfo(*snap, false, response->mutable_session());
+    return finish(Status::Ok());
   }
-  // The rows are O(cells) to write out: a worker does it.
-  Submit(reactor, log, [reactor, log, response, snap = *snap]() {
+  // The rows are O(cells) to write out: check they fit one message, charge them, and let a
+  // worker write them.
+  if (Status s = CheckRowsFit(snap->geometry, snap->maps->size()); !s.ok()) return finish(s);
+  Result<std::shared_ptr<Reservation>> rows = Charge(
+      api::EstimateRowsBytes(snap->geometry.rows, snap->geometry.cols, snap->maps->size()),
+      "the text rows of session " + api::Quoted(snap->id));
+  if (!rows.ok()) return finish(rows.status());
+  Submit(reactor, log, [reactor, log, response, snap = *snap, rows = *rows]() {
     api::FillSessionInfo(snap, true, response->mutable_session());
-    FinishUnary(reactor, log.session, log.method, log.start, grpc::Status::OK);
+    rows->Release();  // Before Finish: the client may look at the budget as soon as it answers.
+    FinishUnary(reactor, log, grpc::Status::OK);
   });
   return reactor;
 }
@@ -168,15 +220,21 @@ grpc::ServerUnaryReactor* PlannerService::ListSessions(grpc::CallbackServerConte
                                                        pb::ListSessionsResponse* response) {
   auto* reactor = context->DefaultReactor();
   CallLog log{"ListSessions", "", SteadyClock::now()};
+  auto finish = [&](const Status& s) {
+    FinishUnary(reactor, log, api::ToGrpcStatus(s));
+    return reactor;
+  };
+  Result<std::string> tenant = Authenticate(context);
+  if (!tenant.ok()) return finish(tenant.status());
+  log.tenant = *tenant;
   Result<int> size = api::ToPageSize(*request);
-  if (size.ok()) {
-    std::string next;
-    for (const SessionSnapshot& s : store_->List(request->page_token(), *size, &next))
-      api::FillSessionInfo(s, false, response->add_sessions());
-    response->set_next_page_token(next);
-  }
-  FinishUnary(reactor, log.session, log.method, log.start, api::ToGrpcStatus(size.status()));
-  return reactor;
+  if (!size.ok()) return finish(size.status());
+  if (Status s = api::ToPageToken(*request); !s.ok()) return finish(s);
+  std::string next;
+  for (const SessionSnapshot& s : store_->List(log.tenant, request->page_token(), *size, &next))
+    api::FillSessionInfo(s, false, response->add_sessions());
+  response->set_next_page_token(next);
+  return finish(Status::Ok());
 }
 
 grpc::ServerUnaryReactor* PlannerService::DeleteSession(grpc::CallbackServerContext* context,
@@ -184,89 +242,13 @@ grpc::ServerUnaryReactor* PlannerService::DeleteSession(grpc::CallbackServerCont
                                                         pb::DeleteSessionResponse* response) {
   auto* reactor = context->DefaultReactor();
   CallLog log{"DeleteSession", request->session_id(), SteadyClock::now()};
-  Status s = api::RequireSessionId(request->session_id());
-  if (s.ok()) s = store_->Delete(request->session_id());
+  Result<std::string> tenant = Authenticate(context);
+  if (tenant.ok()) log.tenant = *tenant;
+  Status s = tenant.ok() ? api::RequireSessionId(request->session_id()) : tenant.status();
+  if (s.ok()) s = store_->Delete(log.tenant, request->session_id());
   if (s.ok()) response->set_session_id(request->session_id());
-  FinishUnary(reactor, log.session, log.method, log.start, api::ToGrpcStatus(s));
+  FinishUnary(reactor, log, api::ToGrpcStatus(s));
   return reactor;
-}
-
-// --- Upload ---------------------------------------------------------------------------------
-
-// Reads the stream message by message into an api::UploadAssembler; at the end of the stream the
-// commit (api::BuildUploadedMapSet inside SessionStore::Update) runs on a worker. On any error it
-// finishes at once; the session is untouched because nothing was committed.
-class PlannerService::UploadReactor final
-    : public grpc::ServerReadReactor<pb::UploadHypothesesRequest> {
- public:
-  UploadReactor(PlannerService* service, grpc::CallbackServerContext* context,
-                pb::UploadHypothesesResponse* response)
-      : service_(service), context_(context), response_(response),
-        log_{"UploadHypotheses", "", SteadyClock::now()} {
-    StartRead(&message_);
-  }
-
-  void OnReadDone(bool ok) override {
-    if (!ok) {  // End of stream, or the call broke.
-      EndOfStream();
-      return;
-    }
-    if (!upload_) {
-      log_.session = message_.session_id();
-      Result<SessionSnapshot> snap = service_->RequireSession(message_.session_id());
-      if (!snap.ok()) return Fail(snap.status());
-      upload_.emplace(snap->id, snap->geometry, service_->config_.limits.max_hypotheses,
-                      service_->config_.limits.max_memory_bytes);
-    }
-    if (Status s = upload_->Add(message_); !s.ok()) return Fail(s);
-    StartRead(&message_);
-  }
-
-  void OnDone() override { delete this; }
-
- private:
-  void EndOfStream() {
-    if (context_->IsCancelled())
-      return Fail(Status::Cancelled("the client cancelled the upload; the session is unchanged"));
-    if (!upload_)
-      return Fail(Status::InvalidArgument("the upload stream was empty (the first message must "
-                                          "carry session_id)"));
-    if (Status s = upload_->Finish(); !s.ok()) return Fail(s);
-    if (!service_->pool_.TrySubmit([this] { Commit(); })) Fail(Busy(service_->pool_));
-  }
-
-  void Commit() {
-    const api::Limits& limits = service_->config_.limits;
-    Result<SessionSnapshot> snap = service_->store_->Update(
-        log_.session,
-        [&](const SessionSnapshot& current) -> Result<std::shared_ptr<const MapSet>> {
-          Result<MapSet> maps = api::BuildUploadedMapSet(*upload_, current, limits);
-          if (!maps.ok()) return maps.status();
-          return std::make_shared<const MapSet>(std::move(maps).value());
-        });
-    if (!snap.ok()) return Fail(snap.status());
-    api::FillSessionInfo(*snap, false, response_->mutable_session());
-    response_->set_hypotheses_received(upload_->hypothesis_count());
-    response_->set_messages_received(upload_->messages());
-    Done(grpc::Status::OK);
-  }
-  void Fail(const Status& s) { Done(api::ToGrpcStatus(s)); }
-  void Done(const grpc::Status& st) {
-    LogRpc(log_.method, log_.session, st, log_.start);
-    Finish(st);  // OnDone (and delete) may follow at once: touch nothing after this.
-  }
-
-  PlannerService* service_;
-  grpc::CallbackServerContext* context_;
-  pb::UploadHypothesesResponse* response_;
-  CallLog log_;
-  pb::UploadHypothesesRequest message_;
-  std::optional<api::UploadAssembler> upload_;
-};
-
-grpc::ServerReadReactor<pb::UploadHypothesesRequest>* PlannerService::UploadHypotheses(
-    grpc::CallbackServerContext* context, pb::UploadHypothesesResponse* response) {
-  return new UploadReactor(this, context, response);
 }
 
 // --- Generate -------------------------------------------------------------------------------
@@ -277,53 +259,77 @@ grpc::ServerUnaryReactor* PlannerService::GenerateHypotheses(
   auto* reactor = context->DefaultReactor();
   CallLog log{"GenerateHypotheses", request->session_id(), SteadyClock::now()};
   auto fail = [&](const Status& s) {
-    FinishUnary(reactor, log.session, log.method, log.start, api::ToGrpcStatus(s));
+    FinishUnary(reactor, log, api::ToGrpcStatus(s));
     return reactor;
   };
-  Result<SessionSnapshot> snap = RequireSession(request->session_id());
+  Result<std::string> tenant = Authenticate(context);
+  if (!tenant.ok()) return fail(tenant.status());
+  log.tenant = *tenant;
+  Result<SessionSnapshot> snap = RequireSession(log.tenant, request->session_id());
   if (!snap.ok()) return fail(snap.status());
   Result<api::GenerateCall> call = api::PrepareGenerate(*request, snap->geometry, config_.limits);
   if (!call.ok()) return fail(call.status());
-  StopCheck stop = MakeStopCheck(context, call->budget_ms);
-  Submit(reactor, log, [this, reactor, log, request, response, stop,
+  if (request->include_rows())
+    if (Status s = CheckRowsFit(snap->geometry, call->options.clusters); !s.ok()) return fail(s);
+  // The sample pool and the new map set, charged before the first draw.
+  Result<std::shared_ptr<Reservation>> pool = Charge(
+      api::EstimateGenerateBytes(*call),
+      "GenerateHypotheses (" + std::to_string(call->options.samples) + " samples on a " +
+          std::to_string(snap->geometry.rows) + " x " + std::to_string(snap->geometry.cols) +
+          " grid)");
+  if (!pool.ok())
+    return fail(Status(pool.status().code(), pool.status().message() +
+                                                 "; draw fewer samples or cover fewer cells"));
+  StopCheck stop = MakeStopCheck(context, call->budget_ms,
+                                 "generation has the server's --default-plan-ms");
+  Submit(reactor, log, [this, reactor, log, request, response, stop, pool = *pool,
                         call = std::move(call).value()]() {
     // Generate first, then take the session's writer turn only for the swap.
     Result<MapSet> maps = api::RunGenerate(call, stop);
-    if (!maps.ok())
-      return FinishUnary(reactor, log.session, log.method, log.start,
-                         api::ToGrpcStatus(maps.status()));
+    if (!maps.ok()) return FinishUnary(reactor, log, api::ToGrpcStatus(maps.status()));
     auto shared = std::make_shared<const MapSet>(std::move(maps).value());
+    pool->Release();  // The store charges the map set itself at commit.
     Result<SessionSnapshot> done = store_->Update(
-        log.session,
+        log.tenant, log.session,
         [&](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> { return shared; });
     if (done.ok()) api::FillSessionInfo(*done, request->include_rows(), response->mutable_session());
-    FinishUnary(reactor, log.session, log.method, log.start, api::ToGrpcStatus(done.status()));
+    FinishUnary(reactor, log, api::ToGrpcStatus(done.status()));
   });
   return reactor;
 }
 
 // --- Plan and EvaluatePath ------------------------------------------------------------------
 
-template <class Request, class Response, class Prepare, class Run>
+template <class Request, class Response, class Prepare, class Estimate, class Run>
 grpc::ServerUnaryReactor* PlannerService::RunOnMaps(const char* method,
                                                     grpc::CallbackServerContext* context,
                                                     const Request* request, Response* response,
-                                                    Prepare prepare, Run run) {
+                                                    Prepare prepare, Estimate estimate, Run run) {
   auto* reactor = context->DefaultReactor();
   CallLog log{method, request->session_id(), SteadyClock::now()};
   auto fail = [&](const Status& s) {
-    FinishUnary(reactor, log.session, log.method, log.start, api::ToGrpcStatus(s));
+    FinishUnary(reactor, log, api::ToGrpcStatus(s));
     return reactor;
   };
-  Result<SessionSnapshot> snap = RequireSession(request->session_id());
+  Result<std::string> tenant = Authenticate(context);
+  if (!tenant.ok()) return fail(tenant.status());
+  log.tenant = *tenant;
+  Result<SessionSnapshot> snap = RequireSession(log.tenant, request->session_id());
   if (!snap.ok()) return fail(snap.status());
   if (Status s = api::RequireMaps(*snap); !s.ok()) return fail(s);
   auto call = prepare(*request, *snap->maps, config_.limits);
   if (!call.ok()) return fail(call.status());
+  // The searches' workspaces and distance fields, charged before the search starts.
+  Result<std::shared_ptr<Reservation>> workspace =
+      Charge(estimate(*call, *snap->maps), std::string(method) + " on session " +
+                                               api::Quoted(snap->id) + " (search workspaces)");
+  if (!workspace.ok()) return fail(workspace.status());
   StopCheck stop = MakeStopCheck(context, call->budget_ms);
-  // The job runs on the snapshot's map set: uploads or deletes meanwhile do not disturb it.
+  // The job runs on the snapshot's map set: uploads or deletes meanwhile do not disturb it (and
+  // it stays charged to the budget while the job holds it).
   Submit(reactor, log, [reactor, log, request, response, stop, run, maps = snap->maps,
-                        generation = snap->generation, call = std::move(call).value()]() {
+                        workspace = *workspace, generation = snap->generation,
+                        call = std::move(call).value()]() {
     Status s = stop();
     if (s.ok()) s = run(call, *maps, request->omit_paths(), stop, response);
     if (s.ok()) {
@@ -331,7 +337,8 @@ grpc::ServerUnaryReactor* PlannerService::RunOnMaps(const char* method,
       response->set_session_generation(generation);
       StampServerTime(response, log.start);
     }
-    FinishUnary(reactor, log.session, log.method, log.start, api::ToGrpcStatus(s));
+    workspace->Release();  // Before Finish: the search is over.
+    FinishUnary(reactor, log, api::ToGrpcStatus(s));
   });
   return reactor;
 }
@@ -339,14 +346,15 @@ grpc::ServerUnaryReactor* PlannerService::RunOnMaps(const char* method,
 grpc::ServerUnaryReactor* PlannerService::Plan(grpc::CallbackServerContext* context,
                                                const pb::PlanRequest* request,
                                                pb::PlanResponse* response) {
-  return RunOnMaps("Plan", context, request, response, api::PreparePlan, api::RunPlan);
+  return RunOnMaps("Plan", context, request, response, api::PreparePlan, api::EstimatePlanBytes,
+                   api::RunPlan);
 }
 
 grpc::ServerUnaryReactor* PlannerService::EvaluatePath(grpc::CallbackServerContext* context,
                                                        const pb::EvaluatePathRequest* request,
                                                        pb::EvaluatePathResponse* response) {
   return RunOnMaps("EvaluatePath", context, request, response, api::PrepareEvaluate,
-                   api::RunEvaluate);
+                   api::EstimateEvaluateBytes, api::RunEvaluate);
 }
 
 }  // namespace rescueplan::server

@@ -1,6 +1,6 @@
 // PlannerService: the rescueplan.v1.PlannerService implementation, a `final` callback service in
 // the style of gRPC's route_guide. Unary handlers use context->DefaultReactor() and Finish once;
-// UploadHypotheses is a ServerReadReactor.
+// UploadHypotheses is a ServerReadReactor on raw bytes (upload_reactor.cpp).
 //
 // The reactors are thin: find the session, call the RPC body in rescueplan_api (api/handlers.h:
 // Prepare... on the callback thread, Run... on the WorkerPool), log one line, Finish. Fast calls
@@ -8,6 +8,9 @@
 // generation, upload commits, GetSession with rows) runs on a bounded WorkerPool and finishes its
 // reactor from there. Every search polls a StopCheck wired to the call's deadline, the request's
 // time budget and context->IsCancelled(). Statuses are mapped in one place (api::ToGrpcStatus).
+//
+// Every RPC first authenticates the call (auth.h: its `authorization` metadata names the caller's
+// tenant; UNAUTHENTICATED otherwise) and then sees only that tenant's sessions.
 //
 // Thread-safety: gRPC calls the handlers from many threads at once; all shared state lives in the
 // SessionStore and the WorkerPool, which are thread-safe. Callback threads never block: they
@@ -21,7 +24,9 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include "auth.h"
 #include "config.h"
+#include "memory_budget.h"
 #include "rescueplan/api/handlers.h"
 #include "rescueplan/core/stop.h"
 #include "rescueplan/v1/planner.grpc.pb.h"
@@ -32,16 +37,21 @@ namespace rescueplan::server {
 
 namespace pb = ::rescueplan::v1;
 
-class PlannerService final : public pb::PlannerService::CallbackService {
+class PlannerService final
+    : public pb::PlannerService::WithRawCallbackMethod_UploadHypotheses<
+          pb::PlannerService::CallbackService> {
  public:
-  explicit PlannerService(const ServerConfig& config);
+  // `auth`: the token table (default: none, every caller is the anonymous tenant).
+  explicit PlannerService(const ServerConfig& config, Authenticator auth = Authenticator());
   ~PlannerService() override;
 
   grpc::ServerUnaryReactor* CreateSession(grpc::CallbackServerContext* context,
                                           const pb::CreateSessionRequest* request,
                                           pb::CreateSessionResponse* response) override;
-  grpc::ServerReadReactor<pb::UploadHypothesesRequest>* UploadHypotheses(
-      grpc::CallbackServerContext* context, pb::UploadHypothesesResponse* response) override;
+    // Raw bytes (WithRawCallbackMethod): the reactor parses each message itself, so a message that
+  // does not parse fails the stream instead of reading as its clean end (upload_reactor.cpp).
+  grpc::ServerReadReactor<grpc::ByteBuffer>* UploadHypotheses(
+      grpc::CallbackServerContext* context, grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* GenerateHypotheses(grpc::CallbackServerContext* context,
                                                const pb::GenerateHypothesesRequest* request,
                                                pb::GenerateHypothesesResponse* response) override;
@@ -68,33 +78,60 @@ class PlannerService final : public pb::PlannerService::CallbackService {
   const api::Limits& limits() const { return config_.limits; }
   int workers() const { return pool_.threads(); }
 
+  // What one call logs when it finishes.
+  struct CallLog {
+    const char* method;
+    std::string session;  // As the request gave it (quoted and bounded when logged).
+    std::chrono::steady_clock::time_point start;
+    std::string tenant = {};  // Set once the call is authenticated.
+  };
+
   // A stop check for one call: DEADLINE_EXCEEDED once the sooner of the call's deadline and
-  // `budget_ms` from now passed, CANCELLED once the client went away. Public for tests.
-  static StopCheck MakeStopCheck(grpc::CallbackServerContext* context, std::int64_t budget_ms);
+  // `budget_ms` from now passed, CANCELLED once the client went away. `budget_hint` says how to
+  // get a larger budget (default: the request's time_limit_ms). Public for tests.
+  static StopCheck MakeStopCheck(
+      grpc::CallbackServerContext* context, std::int64_t budget_ms,
+      const char* budget_hint = "raise time_limit_ms, up to the server's --max-plan-ms");
+
+  // The one count of the bytes requests make the server hold (--max-memory-bytes).
+  MemoryBudget& budget() { return budget_; }
 
  private:
   class UploadReactor;
   friend class UploadReactor;
-  struct CallLog;
 
-  // The session for `id` (kInvalidArgument when empty, kNotFound when unknown).
-  Result<SessionSnapshot> RequireSession(const std::string& id);
-  // Plan and EvaluatePath: the session's map set, Prepare on this thread, Run on a worker.
-  template <class Request, class Response, class Prepare, class Run>
+  // The caller's tenant (kUnauthenticated when the token is missing or wrong).
+  Result<std::string> Authenticate(grpc::CallbackServerContext* context) const;
+  // The session `id` of `tenant` (kInvalidArgument when malformed, kNotFound when unknown or
+  // another tenant's).
+  Result<SessionSnapshot> RequireSession(const std::string& tenant, const std::string& id);
+  // Plan and EvaluatePath: the session's map set, Prepare on this thread, the workspaces
+  // (Estimate) charged to the budget, Run on a worker.
+  template <class Request, class Response, class Prepare, class Estimate, class Run>
   grpc::ServerUnaryReactor* RunOnMaps(const char* method, grpc::CallbackServerContext* context,
                                       const Request* request, Response* response,
-                                      Prepare prepare, Run run);
-  // Submits `job` to the pool, or finishes the call with RESOURCE_EXHAUSTED when it is full.
+                                      Prepare prepare, Estimate estimate, Run run);
+  // Submits `job` to the pool, or finishes the call with RESOURCE_EXHAUSTED when it is full. An
+  // exception escaping `job` finishes the call with INTERNAL (the process goes on).
   template <class Job>
   void Submit(grpc::ServerUnaryReactor* reactor, const CallLog& log, Job job);
+  // RESOURCE_EXHAUSTED: the pool's queue is full.
+  Status Busy() const;
+  // Charges `bytes` for `what` to the budget, shared so that a copyable job can hold it.
+  Result<std::shared_ptr<Reservation>> Charge(std::int64_t bytes, const std::string& what);
+  // RESOURCE_EXHAUSTED when text rows of `hypotheses` grids would not fit in one message.
+  Status CheckRowsFit(const api::SessionGeometry& geometry, int hypotheses) const;
 
   const ServerConfig config_;
+  const Authenticator auth_;
+  MemoryBudget budget_;  // Before store_ and pool_: outlives every map set and job.
   std::unique_ptr<SessionStore> store_;
   WorkerPool pool_;
 };
 
-// One line per RPC: "rpc Plan session=<id> status=OK 12.3 ms [message]".
-void LogRpc(const char* method, const std::string& session, const grpc::Status& status,
-            std::chrono::steady_clock::time_point start);
+// One line per RPC: "rpc Plan tenant=<t> session='<id>' status=OK 12.3 ms [message]". The id is
+// the request's, quoted and bounded (api::Quoted); the tenant is "-" when anonymous or unknown.
+void LogRpc(const char* method, const std::string& tenant, const std::string& session,
+            const grpc::Status& status, std::chrono::steady_clock::time_point start);
 
 }  // namespace rescueplan::server

@@ -1,36 +1,86 @@
-// Server assembly: listening port, message limits, health, reflection, the planner service.
+// Server assembly: listening port and credentials, message limits, health, reflection, the
+// planner service and its token check.
 #include "server.h"
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <grpcpp/impl/server_builder_option.h>
 
 #include <cmath>
 
 #include "grpc/health/v1/health.pb.h"
+#include "rescueplan/api/safe_text.h"
+#include "tls.h"
 
 namespace rescueplan::server {
+namespace {
+
+// Server reflection for one builder, on or off. Linking grpc++_reflection registers its plugin
+// process-wide at static initialisation, for every builder; this option removes it from a
+// builder when --reflection=false, and adds it when the static registration did not happen.
+class ReflectionOption final : public grpc::ServerBuilderOption {
+ public:
+  explicit ReflectionOption(bool enabled) : enabled_(enabled) {}
+  void UpdateArguments(grpc::ChannelArguments*) override {}
+  void UpdatePlugins(std::vector<std::unique_ptr<grpc::ServerBuilderPlugin>>* plugins) override {
+    grpc::reflection::ProtoServerReflectionPlugin probe;
+    const std::string name = probe.name();
+    bool present = false;
+    for (auto it = plugins->begin(); it != plugins->end();) {
+      if ((*it)->name() == name && (!enabled_ || present)) {
+        it = plugins->erase(it);  // Off, or a second copy.
+      } else {
+        present = present || (*it)->name() == name;
+        ++it;
+      }
+    }
+    if (enabled_ && !present)
+      plugins->push_back(std::make_unique<grpc::reflection::ProtoServerReflectionPlugin>());
+  }
+
+ private:
+  const bool enabled_;
+};
+
+Result<Authenticator> LoadAuthenticator(const ServerConfig& config) {
+  if (config.auth_tokens_file.empty()) return Authenticator();
+  return Authenticator::FromFile(config.auth_tokens_file);
+}
+
+}  // namespace
 
 Result<std::unique_ptr<PlannerServer>> PlannerServer::Start(const ServerConfig& config) {
   if (Status s = ValidateConfig(config); !s.ok()) return s;
+  Result<Authenticator> auth = LoadAuthenticator(config);
+  if (!auth.ok()) return auth.status();
+  Result<std::shared_ptr<grpc::ServerCredentials>> credentials = MakeServerCredentials(config);
+  if (!credentials.ok()) return credentials.status();
   std::unique_ptr<PlannerServer> self(new PlannerServer());
-  self->service_ = std::make_unique<PlannerService>(config);
+  self->service_ = std::make_unique<PlannerService>(config, std::move(auth).value());
 
   // Touch the health descriptor so the linker keeps health.pb.o (its static initialiser puts
   // grpc.health.v1 into the generated pool, where reflection finds it for grpcurl).
   (void)grpc::health::v1::HealthCheckResponse::descriptor();
-  // Both are process-wide switches that must be set before the builder is made.
+  // A process-wide switch that must be set before the builder is made.
   grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
 
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(config.listen, grpc::InsecureServerCredentials(), &self->port_);
+  builder.AddListeningPort(config.listen, *credentials, &self->port_);
+  // No port sharing: with SO_REUSEPORT a second server on a used port would silently take part
+  // of the traffic (clients then miss sessions that exist). Without it, binding fails.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.SetMaxReceiveMessageSize(config.max_message_bytes);
   builder.SetMaxSendMessageSize(config.max_message_bytes);
+  builder.SetOption(std::make_unique<ReflectionOption>(config.reflection));
   builder.RegisterService(self->service_.get());
   self->server_ = builder.BuildAndStart();
   if (!self->server_ || self->port_ == 0)
-    return Status::FailedPrecondition("could not listen on '" + config.listen +
-                                      "' (address in use, or a bad host:port?)");
+    return Status::FailedPrecondition("could not listen on " + api::Quoted(config.listen, 200) +
+                                      ": the address is in use (another server on this port?) "
+                                      "or not a valid host:port of this machine");
+  // Health answers for the whole server ("") and for the planning service by name.
+  if (auto* health = self->server_->GetHealthCheckService())
+    health->SetServingStatus(pb::PlannerService::service_full_name(), true);
   const std::size_t colon = config.listen.rfind(':');
   self->address_ = config.listen.substr(0, colon) + ":" + std::to_string(self->port_);
   return self;

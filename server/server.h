@@ -1,6 +1,8 @@
 // PlannerServer: builds and runs the gRPC server around PlannerService, with the standard
-// grpc.health.v1.Health service and server reflection (so grpcurl and reflection clients work
-// without the .proto). main() and the in-process tests use the same class.
+// grpc.health.v1.Health service (serving "" and "rescueplan.v1.PlannerService"; never behind the
+// token check) and, unless --reflection=false, server reflection (so grpcurl and reflection
+// clients work without the .proto). Plaintext or TLS (tls.h), tokens (auth.h), no port sharing.
+// main() and the in-process tests use the same class.
 //
 // Thread-safety: Start, Shutdown and Wait from one controlling thread; the server itself serves
 // calls from gRPC's threads.
@@ -20,8 +22,9 @@ namespace rescueplan::server {
 
 class PlannerServer {
  public:
-  // Validates the config, binds, starts serving. kFailedPrecondition when the address cannot be
-  // bound (in use, bad host).
+  // Validates the config, reads the tokens and TLS files (kInvalidArgument naming the flag, file
+  // and line), binds, starts serving. kFailedPrecondition when the address cannot be bound (in
+  // use, bad host).
   static Result<std::unique_ptr<PlannerServer>> Start(const ServerConfig& config);
   ~PlannerServer();  // Shuts down at once if Shutdown was not called.
 

@@ -5,6 +5,10 @@
 // SessionSnapshot): a plan runs on the std::shared_ptr<const MapSet> it copied out, so a later
 // upload or delete never disturbs it.
 //
+// Every session belongs to the tenant that created it (server/auth.h). Every call but Create takes
+// the caller's tenant: another tenant's session is kNotFound with exactly the message of an
+// unknown id (the id is not confirmed), and List shows the caller's own sessions only.
+//
 // Errors use core Status codes (kNotFound for an unknown or expired id, kResourceExhausted for a
 // limit); the service maps them to gRPC with api::ToGrpcStatus.
 //
@@ -35,13 +39,14 @@ class SessionStore {
 
   virtual ~SessionStore() = default;
 
-  // A new empty session with a fresh 128-bit random id (32 hex digits).
+  // A new empty session of `tenant` with a fresh 128-bit random id (32 hex digits).
   // kResourceExhausted when the session limit is reached.
-  virtual Result<SessionSnapshot> Create(std::string label, SessionGeometry geometry,
-                                         std::int64_t ttl_s) = 0;
+  virtual Result<SessionSnapshot> Create(const std::string& tenant, std::string label,
+                                         SessionGeometry geometry, std::int64_t ttl_s) = 0;
 
-  // The session, touched (its idle TTL restarts). kNotFound when unknown or expired.
-  virtual Result<SessionSnapshot> Get(const std::string& id) = 0;
+  // The session, touched (its idle TTL restarts). kNotFound when unknown, expired or another
+  // tenant's.
+  virtual Result<SessionSnapshot> Get(const std::string& tenant, const std::string& id) = 0;
 
   // THE way to change a session. Writers of one session take turns (a per-session writer lock),
   // so `build` sees the latest state and an append always extends the latest map set. `build`
@@ -50,15 +55,16 @@ class SessionStore {
   // still exists (kNotFound otherwise), the memory limit allows it (kResourceExhausted, nothing
   // changes) and no other writer moved the generation (kFailedPrecondition; cannot happen while
   // every writer uses Update).
-  virtual Result<SessionSnapshot> Update(const std::string& id, const BuildFn& build) = 0;
+  virtual Result<SessionSnapshot> Update(const std::string& tenant, const std::string& id,
+                                         const BuildFn& build) = 0;
 
-  // kNotFound when unknown or expired.
-  virtual Status Delete(const std::string& id) = 0;
+  // kNotFound when unknown, expired or another tenant's.
+  virtual Status Delete(const std::string& tenant, const std::string& id) = 0;
 
-  // Up to `limit` live sessions with id > `after`, in id order. *next is the last id returned
-  // when more follow, else empty.
-  virtual std::vector<SessionSnapshot> List(const std::string& after, int limit,
-                                            std::string* next) = 0;
+  // Up to `limit` live sessions of `tenant` with id > `after`, in id order. *next is the last id
+  // returned when more follow, else empty.
+  virtual std::vector<SessionSnapshot> List(const std::string& tenant, const std::string& after,
+                                            int limit, std::string* next) = 0;
 
   // Deletes every expired session; returns how many.
   virtual int SweepExpired() = 0;

@@ -1,6 +1,10 @@
 // Bounded worker pool for CPU-bound service work.
 #include "worker_pool.h"
 
+#include <spdlog/spdlog.h>
+
+#include <exception>
+
 namespace rescueplan::server {
 
 WorkerPool::WorkerPool(int threads, int max_queued) : max_queued_(max_queued) {
@@ -41,7 +45,15 @@ void WorkerPool::Run() {
       job = std::move(queue_.front());
       queue_.pop_front();
     }
-    job();
+    // The service's jobs catch their own exceptions and fail their call; this is the last guard
+    // so that a job that does not can never end the process.
+    try {
+      job();
+    } catch (const std::exception& e) {
+      spdlog::error("a worker job threw: {}", e.what());
+    } catch (...) {
+      spdlog::error("a worker job threw a non-standard exception");
+    }
   }
 }
 

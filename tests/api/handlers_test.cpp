@@ -66,7 +66,15 @@ TEST(FillSessionInfoTest, ReportsTheCountsKeptInTheSnapshot) {
 
 TEST(HandlersTest, SessionChecksNameWhatIsMissing) {
   EXPECT_EQ(RequireSessionId("").code(), StatusCode::kInvalidArgument);
-  EXPECT_TRUE(RequireSessionId("abc").ok());
+  EXPECT_TRUE(RequireSessionId("0123456789abcdef0123456789abcdef").ok());
+  // Ids are 32 lower-case hex digits (issue 10); anything else is refused, quoted and bounded.
+  EXPECT_THAT(RequireSessionId("a\nb").message(), HasSubstr("'a\\nb'"));
+  EXPECT_THAT(RequireSessionId("a\nb").message(), HasSubstr("'a\\nb'"));
+  EXPECT_EQ(RequireSessionId("0123456789ABCDEF0123456789ABCDEF").code(),
+            StatusCode::kInvalidArgument);
+  const std::string huge(1 << 20, 'x');
+  EXPECT_LT(RequireSessionId(huge).message().size(), 120u);
+  EXPECT_THAT(RequireSessionId("a\nb").message(), HasSubstr("'a\\nb'"));
   SessionSnapshot empty;
   empty.id = "abc";
   EXPECT_EQ(RequireMaps(empty).code(), StatusCode::kFailedPrecondition);

@@ -15,6 +15,18 @@ if(TARGET rescueplan-server)
   add_dependencies(e2e_server_e2e_test rescueplan-server)
   gtest_discover_tests(e2e_server_e2e_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS e2e TIMEOUT 600)
 
+  # TLS, mutual TLS, tokens, tenants, the non-loopback refusal, no port sharing, the client's
+  # --token / --tls-* (certificates made with the openssl command at test time).
+  add_executable(e2e_security_e2e_test security_e2e_test.cpp)
+  target_include_directories(e2e_security_e2e_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(e2e_security_e2e_test PRIVATE rescueplan::proto gRPC::grpc++
+    GTest::gmock GTest::gtest_main)
+  target_compile_definitions(e2e_security_e2e_test PRIVATE
+    RESCUEPLAN_SERVER_BIN="$<TARGET_FILE:rescueplan-server>"
+    RESCUEPLAN_CLIENT_BIN="$<TARGET_FILE:rescueplan>")
+  add_dependencies(e2e_security_e2e_test rescueplan-server rescueplan)
+  gtest_discover_tests(e2e_security_e2e_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS e2e TIMEOUT 600)
+
   add_test(NAME e2e_reflection_client
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reflection_client.sh
       $<TARGET_FILE:rescueplan-server> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/node)

@@ -1,9 +1,12 @@
 # In-process service tests: one GoogleTest executable per file, linked to the server library
 # (the very code rescueplan-server runs). Servers listen on 127.0.0.1:0 only.
 set(RESCUEPLAN_SERVER_TESTS
+  auth_test
+  bad_input_test
   concurrency_test
   health_reflection_test
   memory_budget_test
+  memory_limit_test
   service_test
   units_test
   upload_test)

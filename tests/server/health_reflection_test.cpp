@@ -8,26 +8,17 @@
 #include <google/protobuf/unknown_field_set.h>
 #include <grpcpp/generic/generic_stub.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <cstdio>
+
+#include "generic_call.h"
 #include "service_fixture.h"
 
 namespace rescueplan::server::testing {
 namespace {
 
 using namespace std::chrono_literals;
-
-std::string ToBytes(const grpc::ByteBuffer& buffer) {
-  std::vector<grpc::Slice> slices;
-  std::string out;
-  if (!buffer.Dump(&slices).ok()) return out;
-  for (const auto& s : slices) out.append(reinterpret_cast<const char*>(s.begin()), s.size());
-  return out;
-}
-
-grpc::ByteBuffer FromBytes(const std::string& bytes) {
-  grpc::Slice slice(bytes);
-  return grpc::ByteBuffer(&slice, 1);
-}
 
 // A length-delimited field `number` holding `value` (protobuf wire format).
 std::string LengthDelimited(int number, const std::string& value) {
@@ -41,46 +32,11 @@ std::string LengthDelimited(int number, const std::string& value) {
   return out + value;
 }
 
-class CompletionWaiter {
- public:
-  explicit CompletionWaiter(grpc::CompletionQueue* cq) : cq_(cq) {}
-  // Waits (bounded) for the event `tag`; returns its ok flag, or false on a timeout.
-  bool Wait(std::intptr_t tag) {
-    void* got = nullptr;
-    bool ok = false;
-    const auto r = cq_->AsyncNext(&got, &ok, std::chrono::system_clock::now() + 20s);
-    return r == grpc::CompletionQueue::GOT_EVENT && got == reinterpret_cast<void*>(tag) && ok;
-  }
-
- private:
-  grpc::CompletionQueue* cq_;
-};
-
-void Drain(grpc::CompletionQueue* cq) {
-  cq->Shutdown();
-  void* tag;
-  bool ok;
-  while (cq->Next(&tag, &ok)) {
-  }
-}
-
 class HealthReflectionTest : public ServiceFixture {
  protected:
   // One unary call by method name with raw request bytes.
   grpc::Status Unary(const std::string& method, const std::string& request, std::string* response) {
-    grpc::GenericStub stub(channel_);
-    grpc::CompletionQueue cq;
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx, 20s);
-    auto call = stub.PrepareUnaryCall(&ctx, method, FromBytes(request), &cq);
-    call->StartCall();
-    grpc::ByteBuffer out;
-    grpc::Status status;
-    call->Finish(&out, &status, reinterpret_cast<void*>(1));
-    CompletionWaiter(&cq).Wait(1);
-    Drain(&cq);
-    *response = ToBytes(out);
-    return status;
+    return RawUnary(channel_, method, request, response);
   }
 
   // One request on a bidi stream, its one response.
@@ -121,6 +77,56 @@ TEST_F(HealthReflectionTest, HealthReportsServing) {
   ASSERT_EQ(fields.field_count(), 1);
   EXPECT_EQ(fields.field(0).number(), 1);
   EXPECT_EQ(fields.field(0).varint(), 1u);  // SERVING.
+}
+
+TEST_F(HealthReflectionTest, HealthAnswersForThePlannerServiceByName) {
+  // HealthCheckRequest{service = "rescueplan.v1.PlannerService"} (field 1).
+  std::string response;
+  grpc::Status st =
+      Unary("/grpc.health.v1.Health/Check", LengthDelimited(1, "rescueplan.v1.PlannerService"),
+            &response);
+  ASSERT_TRUE(st.ok()) << st.error_message();
+  google::protobuf::UnknownFieldSet fields;
+  ASSERT_TRUE(fields.ParseFromString(response));
+  ASSERT_EQ(fields.field_count(), 1);
+  EXPECT_EQ(fields.field(0).varint(), 1u);  // SERVING.
+  // An unknown service name is still NOT_FOUND (the standard's answer).
+  st = Unary("/grpc.health.v1.Health/Check", LengthDelimited(1, "no.such.Service"), &response);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::NOT_FOUND);
+}
+
+TEST_F(HealthReflectionTest, ReflectionOffAnswersUnimplementedAndHealthStaysOpen) {
+  StopServer();
+  ServerConfig c = TestConfig();
+  c.reflection = false;
+  StartServer(c);
+  std::string response;
+  grpc::Status st = BidiOnce("/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+                             LengthDelimited(7, "*"), &response);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::UNIMPLEMENTED);
+  EXPECT_TRUE(Unary("/grpc.health.v1.Health/Check", "", &response).ok());
+}
+
+TEST_F(HealthReflectionTest, HealthNeedsNoTokenWhenTheServiceDoes) {
+  StopServer();
+  char path[] = "/tmp/rescueplan-tokens-XXXXXX";
+  const int fd = mkstemp(path);
+  ASSERT_GE(fd, 0);
+  const std::string line =
+      "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad alpha\n";  // "abc"
+  ASSERT_EQ(::write(fd, line.data(), line.size()), ssize_t(line.size()));
+  ::close(fd);
+  ServerConfig c = TestConfig();
+  c.auth_tokens_file = path;
+  StartServer(c);
+  std::remove(path);
+  std::string response;
+  EXPECT_TRUE(Unary("/grpc.health.v1.Health/Check", "", &response).ok());
+  pb::ListSessionsResponse listed;
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx);
+  EXPECT_EQ(stub_->ListSessions(&ctx, pb::ListSessionsRequest(), &listed).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
 }
 
 TEST_F(HealthReflectionTest, ReflectionListsTheServiceAndServesItsDescriptor) {

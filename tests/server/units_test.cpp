@@ -41,14 +41,14 @@ SessionStore::BuildFn Store(std::shared_ptr<const MapSet> maps) {
 TEST(SessionStoreTest, IdleTtlExpiresAndAccessRenewsIt) {
   MemorySessionStore::Clock::time_point now{};
   MemorySessionStore store(StoreLimits(10, 1 << 20), [&] { return now; });
-  auto a = store.Create("a", {4, 4}, 10);
+  auto a = store.Create("", "a", {4, 4}, 10);
   ASSERT_TRUE(a.ok());
   now += std::chrono::seconds(9);
-  EXPECT_TRUE(store.Get(a->id).ok());  // Renews: idle time starts again.
+  EXPECT_TRUE(store.Get("", a->id).ok());  // Renews: idle time starts again.
   now += std::chrono::seconds(9);
-  EXPECT_TRUE(store.Get(a->id).ok());
+  EXPECT_TRUE(store.Get("", a->id).ok());
   now += std::chrono::seconds(10);
-  auto gone = store.Get(a->id);
+  auto gone = store.Get("", a->id);
   EXPECT_EQ(gone.status().code(), StatusCode::kNotFound);
   EXPECT_THAT(gone.status().message(), HasSubstr("expired"));
   EXPECT_EQ(store.session_count(), 0);
@@ -57,22 +57,22 @@ TEST(SessionStoreTest, IdleTtlExpiresAndAccessRenewsIt) {
 TEST(SessionStoreTest, SweepRemovesOnlyExpiredSessionsAndFreesMemory) {
   MemorySessionStore::Clock::time_point now{};
   MemorySessionStore store(StoreLimits(10, 1 << 20), [&] { return now; });
-  auto a = store.Create("a", {4, 4}, 5);
-  auto b = store.Create("b", {4, 4}, 50);
-  ASSERT_TRUE(store.Update(a->id, Store(SmallMaps(2))).ok());
-  ASSERT_TRUE(store.Update(b->id, Store(SmallMaps(3))).ok());
+  auto a = store.Create("", "a", {4, 4}, 5);
+  auto b = store.Create("", "b", {4, 4}, 50);
+  ASSERT_TRUE(store.Update("", a->id, Store(SmallMaps(2))).ok());
+  ASSERT_TRUE(store.Update("", b->id, Store(SmallMaps(3))).ok());
   const std::int64_t bytes_b = std::int64_t(SmallMaps(3)->MemoryBytes());
   now += std::chrono::seconds(6);
   EXPECT_EQ(store.SweepExpired(), 1);
   EXPECT_EQ(store.session_count(), 1);
   EXPECT_EQ(store.memory_bytes(), bytes_b);
-  EXPECT_TRUE(store.Get(b->id).ok());
+  EXPECT_TRUE(store.Get("", b->id).ok());
 }
 
 TEST(SessionStoreTest, UpdateSeesTheLatestStateAndChecksMemory) {
   MemorySessionStore store(StoreLimits(10, std::int64_t(SmallMaps(2)->MemoryBytes())));
-  auto a = store.Create("a", {4, 4}, 60);
-  auto c1 = store.Update(a->id, Store(SmallMaps(2)));
+  auto a = store.Create("", "a", {4, 4}, 60);
+  auto c1 = store.Update("", a->id, Store(SmallMaps(2)));
   ASSERT_TRUE(c1.ok());
   EXPECT_EQ(c1->generation, 1u);
   // The counts are computed once, at the update: 4 x 4 free grids.
@@ -81,7 +81,7 @@ TEST(SessionStoreTest, UpdateSeesTheLatestStateAndChecksMemory) {
   // The next writer sees generation 1 and the map set just stored.
   std::uint64_t seen = 99;
   int seen_maps = 0;
-  auto c2 = store.Update(a->id, [&](const SessionSnapshot& cur) -> Result<std::shared_ptr<const MapSet>> {
+  auto c2 = store.Update("", a->id, [&](const SessionSnapshot& cur) -> Result<std::shared_ptr<const MapSet>> {
     seen = cur.generation;
     seen_maps = cur.maps ? cur.maps->size() : 0;
     return Status::InvalidArgument("the build failed");
@@ -90,19 +90,19 @@ TEST(SessionStoreTest, UpdateSeesTheLatestStateAndChecksMemory) {
   EXPECT_EQ(seen_maps, 2);
   EXPECT_EQ(c2.status().code(), StatusCode::kInvalidArgument);  // The build's error, unchanged.
   // Three hypotheses need more bytes than the limit: refused, the old map set stays.
-  auto big = store.Update(a->id, Store(SmallMaps(3)));
+  auto big = store.Update("", a->id, Store(SmallMaps(3)));
   EXPECT_EQ(big.status().code(), StatusCode::kResourceExhausted);
-  auto still = store.Get(a->id);
+  auto still = store.Get("", a->id);
   EXPECT_EQ(still->generation, 1u);
   EXPECT_EQ(still->maps->size(), 2);
-  EXPECT_EQ(store.Update("nope", Store(SmallMaps(1))).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(store.Update("", "nope", Store(SmallMaps(1))).status().code(), StatusCode::kNotFound);
 }
 
 TEST(SessionStoreTest, SessionDeletedDuringAnUpdateIsNotFoundAndFreesNothingTwice) {
   MemorySessionStore store(StoreLimits(10, 1 << 20));
-  auto a = store.Create("a", {4, 4}, 60);
-  auto done = store.Update(a->id, [&](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> {
-    EXPECT_TRUE(store.Delete(a->id).ok());
+  auto a = store.Create("", "a", {4, 4}, 60);
+  auto done = store.Update("", a->id, [&](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> {
+    EXPECT_TRUE(store.Delete("", a->id).ok());
     return SmallMaps(1);
   });
   EXPECT_EQ(done.status().code(), StatusCode::kNotFound);
@@ -113,9 +113,9 @@ TEST(SessionStoreTest, SessionDeletedDuringAnUpdateIsNotFoundAndFreesNothingTwic
 
 TEST(SessionStoreTest, SessionCountIsBounded) {
   MemorySessionStore store(StoreLimits(2, 1 << 20));
-  ASSERT_TRUE(store.Create("a", {4, 4}, 60).ok());
-  ASSERT_TRUE(store.Create("b", {4, 4}, 60).ok());
-  EXPECT_EQ(store.Create("c", {4, 4}, 60).status().code(), StatusCode::kResourceExhausted);
+  ASSERT_TRUE(store.Create("", "a", {4, 4}, 60).ok());
+  ASSERT_TRUE(store.Create("", "b", {4, 4}, 60).ok());
+  EXPECT_EQ(store.Create("", "c", {4, 4}, 60).status().code(), StatusCode::kResourceExhausted);
 }
 
 TEST(ConfigTest, FlagsAndEnvironmentVariables) {

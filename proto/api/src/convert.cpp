@@ -3,6 +3,9 @@
 
 #include <cmath>
 #include <sstream>
+#include <string_view>
+
+#include "rescueplan/api/safe_text.h"
 
 namespace rescueplan::api {
 namespace {
@@ -47,6 +50,11 @@ Result<Cell> ResolveLocation(bool has_cell, const pb::Cell& cell, bool has_world
     return Cell{cell.row(), cell.col()};
   }
   if (has_world) {
+    if (!std::isfinite(world.x()) || !std::isfinite(world.y()) ||
+        std::fabs(world.x()) > kMaxAbsWorld || std::fabs(world.y()) > kMaxAbsWorld)
+      return Status::InvalidArgument(field + "_world x and y must be finite with |x|, |y| <= "
+                                     "1e+12 m, got (" + Num(world.x()) + ", " + Num(world.y()) +
+                                     ")");
     Cell c;
     if (!maps.CellAt(world.x(), world.y(), &c)) {
       const double w = maps.cols() * maps.resolution(), h = maps.rows() * maps.resolution();
@@ -64,6 +72,18 @@ Result<Cell> ResolveLocation(bool has_cell, const pb::Cell& cell, bool has_world
 
 }  // namespace
 
+Status CheckName(const std::string& name, const std::string& field) {
+  if (name.size() > kMaxNameBytes)
+    return Status::InvalidArgument(field + " is " + std::to_string(name.size()) +
+                                   " bytes, at most " + std::to_string(kMaxNameBytes) +
+                                   " are allowed: " + Quoted(name));
+  for (char c : name)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      return Status::InvalidArgument(field + " must not hold control characters: " +
+                                     Quoted(name));
+  return Status::Ok();
+}
+
 Status ToSessionGeometry(const pb::CreateSessionRequest& r, const Limits& limits,
                          SessionGeometry* g, std::int64_t* ttl_s) {
   if (r.rows() < 1) return Status::InvalidArgument("rows must be >= 1, got " + std::to_string(r.rows()));
@@ -75,12 +95,16 @@ Status ToSessionGeometry(const pb::CreateSessionRequest& r, const Limits& limits
                                      " cells is above the server's limit of " +
                                      std::to_string(limits.max_cells) + " cells (--max-cells)");
   const double res = r.resolution() == 0 ? 1.0 : r.resolution();
-  if (!std::isfinite(res) || res <= 0)
-    return Status::InvalidArgument("resolution must be finite and > 0 metres per cell, got " +
-                                   Num(r.resolution()));
-  if (!std::isfinite(r.origin_x()) || !std::isfinite(r.origin_y()))
-    return Status::InvalidArgument("origin_x and origin_y must be finite");
-  if (r.label().size() > 256)
+  if (!std::isfinite(res) || res < kMinResolution || res > kMaxResolution)
+    return Status::InvalidArgument("resolution must be finite and in [1e-06, 1e+06] metres per "
+                                   "cell (0 means 1.0), got " + Num(r.resolution()));
+  if (!std::isfinite(r.origin_x()) || std::fabs(r.origin_x()) > kMaxAbsOrigin)
+    return Status::InvalidArgument("origin_x must be finite with |origin_x| <= 1e+09 m, got " +
+                                   Num(r.origin_x()));
+  if (!std::isfinite(r.origin_y()) || std::fabs(r.origin_y()) > kMaxAbsOrigin)
+    return Status::InvalidArgument("origin_y must be finite with |origin_y| <= 1e+09 m, got " +
+                                   Num(r.origin_y()));
+  if (r.label().size() > kMaxLabelBytes)
     return Status::InvalidArgument("label is " + std::to_string(r.label().size()) +
                                    " bytes, at most 256 are allowed");
   const std::int64_t ttl = r.ttl_seconds() == 0 ? limits.default_ttl_s : r.ttl_seconds();
@@ -120,8 +144,9 @@ Result<Grid> ToGrid(const pb::CellLayer& layer, const SessionGeometry& g, const 
         const int v = CellCharValue(row[c]);
         if (v < 0)
           return Status::InvalidArgument(field + " row " + std::to_string(r) + " col " +
-                                         std::to_string(c) + ": unknown character '" +
-                                         std::string(1, row[c]) + "' (use '.' free, '#' blocked)");
+                                         std::to_string(c) + ": unknown character " +
+                                         Quoted(std::string_view(&row[c], 1)) +
+                                         " (use '.' free, '#' blocked)");
         grid.SetBlocked(r, c, v == 1);
       }
     }
@@ -145,9 +170,9 @@ Result<Grid> ToGrid(const pb::CellLayer& layer, const SessionGeometry& g, const 
 Result<PlanOptions> ToPlanOptions(const pb::PlanOptions& o, const Limits& limits) {
   PlanOptions out;
   out.gamma = o.gamma() == 0 ? 1.0 : o.gamma();
-  if (!std::isfinite(out.gamma) || out.gamma < 1)
-    return Status::InvalidArgument("options.gamma must be finite and >= 1 (0 means 1.0), got " +
-                                   Num(o.gamma()));
+  if (!std::isfinite(out.gamma) || out.gamma < 1 || out.gamma > kMaxGamma)
+    return Status::InvalidArgument("options.gamma must be finite and in [1, 1000] (0 means 1.0), "
+                                   "got " + Num(o.gamma()));
   switch (o.connectivity()) {
     case pb::CONNECTIVITY_UNSPECIFIED:
     case pb::CONNECTIVITY_EIGHT: out.search.connectivity = Connectivity::kEight; break;
@@ -216,6 +241,9 @@ Result<PlanRequest> ToPlanRequest(const pb::PlanRequest& r, const MapSet& maps,
     case pb::STRATEGY_OPTIMISTIC: out.strategy.kind = StrategyKind::kOptimistic; break;
     case pb::STRATEGY_PESSIMISTIC: out.strategy.kind = StrategyKind::kPessimistic; break;
     case pb::STRATEGY_EXACT: out.strategy.kind = StrategyKind::kExact; break;
+    case pb::STRATEGY_EVALUATED:
+      return Status::InvalidArgument("strategy STRATEGY_EVALUATED only labels EvaluatePath "
+                                     "responses; ask for a search strategy");
     default:
       return Status::InvalidArgument("strategy: unknown value " + std::to_string(int(r.strategy())));
   }
@@ -236,6 +264,10 @@ Result<PlanRequest> ToPlanRequest(const pb::PlanRequest& r, const MapSet& maps,
 
 Result<Path> ToPath(const google::protobuf::RepeatedPtrField<pb::Cell>& cells, const MapSet& maps,
                     const std::string& field) {
+  if (std::size_t(cells.size()) > maps.cells())
+    return Status::InvalidArgument(field + " has " + std::to_string(cells.size()) +
+                                   " cells, more than the grid's " + std::to_string(maps.cells()) +
+                                   " (rows * cols is the most a path may list)");
   Path path;
   path.reserve(cells.size());
   for (int k = 0; k < cells.size(); ++k) {
@@ -266,7 +298,8 @@ Result<HypothesisPrior> ToPrior(const pb::GenerateHypothesesRequest& r, const Se
   for (int k = 0; k < r.obstacles_size(); ++k) {
     const pb::UncertainObstacle& o = r.obstacles(k);
     const std::string where = "obstacles[" + std::to_string(k) + "]" +
-                              (o.name().empty() ? "" : " ('" + o.name() + "')");
+                              (o.name().empty() ? "" : " (" + Quoted(o.name()) + ")");
+    if (Status s = CheckName(o.name(), where + ".name"); !s.ok()) return s;
     if (!std::isfinite(o.probability()) || o.probability() < 0 || o.probability() > 1)
       return Status::InvalidArgument(where + ".probability must be in [0, 1], got " +
                                      Num(o.probability()));
@@ -308,11 +341,16 @@ Result<GeneratorOptions> ToGeneratorOptions(const pb::GenerateHypothesesRequest&
   if (r.clusters() != 0) o.clusters = r.clusters();
   if (r.max_iterations() != 0) o.max_iterations = r.max_iterations();
   o.seed = r.seed();
-  if (o.samples < 1) return Status::InvalidArgument("samples must be >= 1, got " + std::to_string(o.samples));
+  if (o.samples < 1 || o.samples > kMaxGeneratorSamples)
+    return Status::InvalidArgument("samples must be in 1.." + std::to_string(kMaxGeneratorSamples) +
+                                   " (0 means 200), got " + std::to_string(o.samples));
   if (o.clusters < 1 || o.clusters > kMaxHypotheses)
-    return Status::InvalidArgument("clusters must be in 1..64, got " + std::to_string(o.clusters));
-  if (o.max_iterations < 1)
-    return Status::InvalidArgument("max_iterations must be >= 1, got " + std::to_string(o.max_iterations));
+    return Status::InvalidArgument("clusters must be in 1..64 (0 means 3), got " +
+                                   std::to_string(o.clusters));
+  if (o.max_iterations < 1 || o.max_iterations > kMaxGeneratorIterations)
+    return Status::InvalidArgument("max_iterations must be in 1.." +
+                                   std::to_string(kMaxGeneratorIterations) + " (0 means 50), got " +
+                                   std::to_string(o.max_iterations));
   if (o.clusters > limits.max_hypotheses)
     return Status::ResourceExhausted("clusters " + std::to_string(o.clusters) +
                                      " is above the server's limit of " +

@@ -1,12 +1,11 @@
 // The RPC bodies shared by the server's reactors and the client's --local mode (see handlers.h).
 #include "rescueplan/api/handlers.h"
 
+#include "rescueplan/api/safe_text.h"
+
 namespace rescueplan::api {
 
-Status RequireSessionId(const std::string& id) {
-  if (id.empty()) return Status::InvalidArgument("session_id is required");
-  return Status::Ok();
-}
+Status RequireSessionId(const std::string& id) { return CheckSessionId(id, "session_id"); }
 
 Status RequireMaps(const SessionSnapshot& session) {
   if (session.maps) return Status::Ok();
@@ -29,6 +28,13 @@ Result<int> ToPageSize(const pb::ListSessionsRequest& request) {
     return Status::InvalidArgument("page_size must be in 0..1000, got " +
                                    std::to_string(request.page_size()));
   return size;
+}
+
+Status ToPageToken(const pb::ListSessionsRequest& request) {
+  if (request.page_token().empty()) return Status::Ok();
+  if (IsSessionId(request.page_token())) return Status::Ok();
+  return Status::InvalidArgument("page_token must be empty or the next_page_token of a previous "
+                                 "page (a session id), got " + Quoted(request.page_token()));
 }
 
 Result<PlanCall> PreparePlan(const pb::PlanRequest& request, const MapSet& maps,
@@ -70,6 +76,9 @@ Status RunEvaluate(const EvaluateCall& call, const MapSet& maps, bool omit_paths
   if (!result.ok()) return result.status();
   FillStrategyReport(*result, maps, {}, ClairvoyantBound(maps, *result), omit_paths,
                      response->mutable_evaluation());
+  // No search ran: the path is the client's, so neither a strategy nor a gamma produced it.
+  response->mutable_evaluation()->set_strategy(pb::STRATEGY_EVALUATED);
+  response->mutable_evaluation()->set_gamma(0.0);
   response->set_seconds(result->seconds);
   return Status::Ok();
 }

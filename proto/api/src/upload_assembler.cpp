@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "rescueplan/api/convert.h"
+#include "rescueplan/api/safe_text.h"
 
 namespace rescueplan::api {
 
@@ -17,7 +18,7 @@ UploadAssembler::UploadAssembler(std::string session_id, SessionGeometry geometr
 std::string UploadAssembler::HypothesisWhere(int index) const {
   std::string s = "hypothesis " + std::to_string(index);
   if (index < int(hypotheses_.size()) && !hypotheses_[std::size_t(index)].name.empty())
-    s += " ('" + hypotheses_[std::size_t(index)].name + "')";
+    s += " (" + Quoted(hypotheses_[std::size_t(index)].name) + ")";
   return s;
 }
 
@@ -46,9 +47,9 @@ Status UploadAssembler::AddData(const google::protobuf::RepeatedPtrField<std::st
       const int v = CellCharValue(row[std::size_t(c)]);
       if (v < 0)
         return Status::InvalidArgument(where + ", row " + std::to_string(r) + ", col " +
-                                       std::to_string(c) + ": unknown character '" +
-                                       std::string(1, row[std::size_t(c)]) +
-                                       "' (use '.' free, '#' blocked)");
+                                       std::to_string(c) + ": unknown character " +
+                                       Quoted(std::string_view(&row[std::size_t(c)], 1)) +
+                                       " (use '.' free, '#' blocked)");
       b->grid->SetBlocked(r, c, v == 1);
     }
     b->rows_done++;
@@ -91,6 +92,13 @@ Status UploadAssembler::Complete(const Building& b, const std::string& where) co
   return Status::Ok();
 }
 
+std::int64_t UploadAssembler::GridBytesFor(const pb::UploadHypothesesRequest& m) const {
+  const std::int64_t cells = std::int64_t(geometry_.rows) * geometry_.cols;
+  if (m.has_hypothesis() && !m.hypothesis().continuation()) return cells;
+  if (m.has_fixed_layer() && !m.fixed_layer().continuation()) return cells;
+  return 0;
+}
+
 Status UploadAssembler::Add(const pb::UploadHypothesesRequest& m) {
   const int index = messages_++;
   const std::string msg = "upload message " + std::to_string(index) + " (0-based)";
@@ -106,8 +114,8 @@ Status UploadAssembler::Add(const pb::UploadHypothesesRequest& m) {
     normalise_ = m.normalise_weights();
   } else {
     if (!m.session_id().empty() && m.session_id() != session_id_)
-      return Status::InvalidArgument(msg + ": session_id '" + m.session_id() +
-                                     "' differs from the stream's '" + session_id_ + "'");
+      return Status::InvalidArgument(msg + ": session_id " + Quoted(m.session_id()) +
+                                     " differs from the stream's " + Quoted(session_id_));
     if (m.mode() != pb::UPLOAD_MODE_UNSPECIFIED && m.mode() != mode_)
       return Status::InvalidArgument(msg + ": mode differs from the first message's");
   }
@@ -127,10 +135,12 @@ Status UploadAssembler::Add(const pb::UploadHypothesesRequest& m) {
         return Status::ResourceExhausted(msg + ": the upload would buffer more than " +
                                          std::to_string(max_bytes_) +
                                          " bytes of grids (--max-memory-bytes)");
-      if (!std::isfinite(h.weight()) || h.weight() <= 0)
-        return Status::InvalidArgument(msg + ", hypothesis " + std::to_string(hypothesis_count()) +
-                                       (h.name().empty() ? "" : " ('" + h.name() + "')") +
-                                       ": weight must be finite and > 0, got " +
+      const std::string hyp_where = msg + ", hypothesis " + std::to_string(hypothesis_count());
+      if (Status s = CheckName(h.name(), hyp_where + ": name"); !s.ok()) return s;
+      if (!std::isfinite(h.weight()) || h.weight() <= 0 || h.weight() > kMaxWeight)
+        return Status::InvalidArgument(hyp_where +
+                                       (h.name().empty() ? "" : " (" + Quoted(h.name()) + ")") +
+                                       ": weight must be finite and in (0, 1e+06], got " +
                                        std::to_string(h.weight()));
       Hypothesis hyp;
       hyp.name = h.name();
@@ -145,8 +155,8 @@ Status UploadAssembler::Add(const pb::UploadHypothesesRequest& m) {
                                              "in this stream (set continuation = false to start one)");
       const Hypothesis& cur = hypotheses_.back();
       if (!h.name().empty() && h.name() != cur.name)
-        return Status::InvalidArgument(msg + ": continuation chunk names '" + h.name() +
-                                       "' but continues " + HypothesisWhere(hypothesis_count() - 1));
+        return Status::InvalidArgument(msg + ": continuation chunk names " + Quoted(h.name()) +
+                                       " but continues " + HypothesisWhere(hypothesis_count() - 1));
       if (h.weight() != 0 && h.weight() != cur.weight)
         return Status::InvalidArgument(msg + ": continuation chunk sets a different weight for " +
                                        HypothesisWhere(hypothesis_count() - 1));
@@ -194,6 +204,20 @@ Status UploadAssembler::Finish() {
   return Status::Ok();
 }
 
+Status CheckUploadedCount(const UploadAssembler& upload, const SessionSnapshot& current,
+                          const Limits& limits) {
+  const bool append = upload.mode() == pb::UPLOAD_MODE_APPEND;
+  const int existing = append && current.maps ? current.maps->size() : 0;
+  const int total = existing + upload.hypothesis_count();
+  if (total <= limits.max_hypotheses) return Status::Ok();
+  return Status::ResourceExhausted("the session would hold " + std::to_string(total) +
+                                   " hypotheses (" + std::to_string(existing) + " + " +
+                                   std::to_string(upload.hypothesis_count()) +
+                                   " uploaded), above the server's limit of " +
+                                   std::to_string(limits.max_hypotheses) +
+                                   " (--max-hypotheses); the session is unchanged");
+}
+
 Result<MapSet> BuildUploadedMapSet(UploadAssembler& upload, const SessionSnapshot& current,
                                    const Limits& limits) {
   const bool append = upload.mode() == pb::UPLOAD_MODE_APPEND;
@@ -204,21 +228,23 @@ Result<MapSet> BuildUploadedMapSet(UploadAssembler& upload, const SessionSnapsho
   in.origin_x = current.geometry.origin_x;
   in.origin_y = current.geometry.origin_y;
   in.normalise_weights = upload.normalise_weights();
+  if (Status s = CheckUploadedCount(upload, current, limits); !s.ok()) return s;
   int existing = 0;
   if (append && current.maps) {
     in.hypotheses = current.maps->hypotheses();  // Their grids already hold the old fixed layer.
     existing = int(in.hypotheses.size());
   }
-  const int total = existing + upload.hypothesis_count();
-  if (total > limits.max_hypotheses)
-    return Status::ResourceExhausted("the session would hold " + std::to_string(total) +
-                                     " hypotheses (" + std::to_string(existing) + " + " +
-                                     std::to_string(upload.hypothesis_count()) +
-                                     " uploaded), above the server's limit of " +
-                                     std::to_string(limits.max_hypotheses) +
-                                     " (--max-hypotheses); the session is unchanged");
-  for (Hypothesis& h : upload.hypotheses()) in.hypotheses.push_back(h);
+  // Moved, not copied: the upload's buffers become the new map set's (one copy of each grid).
+  for (Hypothesis& h : upload.hypotheses()) in.hypotheses.push_back(std::move(h));
   if (upload.has_fixed_layer()) in.fixed_layer = upload.fixed_layer();
+  if (append && current.maps) {
+    // The session's fixed obstacles stay fixed: OR them into the appended hypotheses too (the old
+    // ones hold them already), so fixed_cells never drops because of an append.
+    const Grid& old_fixed = current.maps->fixed();
+    if (in.fixed_layer.size() == 0) in.fixed_layer = Grid(in.rows, in.cols);
+    for (std::size_t i = 0; i < old_fixed.size(); ++i)
+      if (old_fixed.Blocked(int(i))) in.fixed_layer.SetBlocked(int(i), true);
+  }
   Result<MapSet> maps = MapSet::Create(std::move(in));
   if (!maps.ok()) {
     std::string msg = maps.status().message();

@@ -23,6 +23,8 @@ enum class StatusCode {
   kDeadlineExceeded,     // The stop check reported that the deadline passed.
   kCancelled,            // The stop check reported that the caller went away.
   kInternal,             // A bug: an invariant of the core does not hold.
+  kUnauthenticated,      // The caller gave no valid credentials (the service's token check;
+                         // the core itself never returns it).
 };
 
 // Short upper-case name of a code, e.g. "INVALID_ARGUMENT".
@@ -41,6 +43,7 @@ class Status {
   static Status DeadlineExceeded(std::string m) { return {StatusCode::kDeadlineExceeded, std::move(m)}; }
   static Status Cancelled(std::string m) { return {StatusCode::kCancelled, std::move(m)}; }
   static Status Internal(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
+  static Status Unauthenticated(std::string m) { return {StatusCode::kUnauthenticated, std::move(m)}; }
 
   bool ok() const { return code_ == StatusCode::kOk; }
   StatusCode code() const { return code_; }

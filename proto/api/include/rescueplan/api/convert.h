@@ -28,6 +28,10 @@ namespace pb = ::rescueplan::v1;
 Status ToSessionGeometry(const pb::CreateSessionRequest& request, const Limits& limits,
                          SessionGeometry* geometry, std::int64_t* ttl_s);
 
+// Hypothesis and obstacle names: at most kMaxNameBytes bytes, no control characters (they appear
+// in messages). kInvalidArgument naming `field`.
+Status CheckName(const std::string& name, const std::string& field);
+
 // Text-row characters (SPEC 3's MovingAI set plus '#'): returns 0 free, 1 blocked, -1 unknown.
 int CellCharValue(char c);
 

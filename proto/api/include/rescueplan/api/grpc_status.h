@@ -16,7 +16,8 @@ namespace rescueplan::api {
 //                          hypothesis, session without hypotheses)
 //   kNotFound -> NOT_FOUND (unknown session; no path, with a message saying so)
 //   kResourceExhausted -> RESOURCE_EXHAUSTED (limits)
-//   kDeadlineExceeded -> DEADLINE_EXCEEDED, kCancelled -> CANCELLED, kInternal -> INTERNAL.
+//   kDeadlineExceeded -> DEADLINE_EXCEEDED, kCancelled -> CANCELLED, kInternal -> INTERNAL,
+//   kUnauthenticated -> UNAUTHENTICATED (missing or wrong token).
 grpc::Status ToGrpcStatus(const Status& status);
 // Upper-case name of a gRPC code ("INVALID_ARGUMENT"), for logs and the client's error line.
 const char* GrpcCodeName(grpc::StatusCode code);

@@ -24,7 +24,7 @@
 
 namespace rescueplan::api {
 
-// kInvalidArgument "session_id is required" when empty.
+// kInvalidArgument naming session_id unless it is 32 lower-case hex digits (api/safe_text.h).
 Status RequireSessionId(const std::string& id);
 // kFailedPrecondition when the session has no map set yet (says how to get one).
 Status RequireMaps(const SessionSnapshot& session);
@@ -40,6 +40,9 @@ Result<CreateSessionCall> PrepareCreateSession(const pb::CreateSessionRequest& r
 
 // ListSessions: the page size (0 means 100; 1..1000 allowed).
 Result<int> ToPageSize(const pb::ListSessionsRequest& request);
+// ListSessions: the page token is empty or a session id (a previous page's next_page_token);
+// anything else is kInvalidArgument naming page_token.
+Status ToPageToken(const pb::ListSessionsRequest& request);
 
 // Plan.
 struct PlanCall {

@@ -16,6 +16,18 @@ namespace rescueplan::api {
 // Most cells a grid may have: a cell index is a 32-bit int (row * cols + col).
 inline constexpr std::int64_t kMaxAddressableCells = std::numeric_limits<std::int32_t>::max();
 
+// Fixed bounds of request fields (documented in planner.proto; not server flags). They keep every
+// figure the planner computes finite: a resolution of 1e308 m made lengths infinite.
+inline constexpr double kMinResolution = 1e-6;  // Metres per cell, CreateSession.resolution.
+inline constexpr double kMaxResolution = 1e6;
+inline constexpr double kMaxAbsOrigin = 1e9;    // |origin_x|, |origin_y|, metres.
+inline constexpr double kMaxAbsWorld = 1e12;    // |x|, |y| of a WorldPoint, metres.
+inline constexpr double kMaxGamma = 1000;       // PlanOptions.gamma in [1, kMaxGamma].
+inline constexpr double kMaxWeight = 1e6;       // HypothesisChunk.weight in (0, kMaxWeight].
+inline constexpr std::size_t kMaxLabelBytes = 256;  // CreateSession.label.
+inline constexpr std::size_t kMaxNameBytes = 64;    // Hypothesis and obstacle names.
+inline constexpr int kMaxGeneratorIterations = 10'000;  // GenerateHypotheses.max_iterations.
+
 struct Limits {
   // Most cells (rows * cols) of one session's grid (2048 x 2048), at most kMaxAddressableCells.
   std::int64_t max_cells = 4'194'304;

@@ -36,6 +36,9 @@ CellCounts CountCells(const MapSet& maps);
 // A consistent copy of one session's state at one moment.
 struct SessionSnapshot {
   std::string id;
+  // The tenant that created the session (server/auth.h); "" when the server runs without a
+  // tokens file (one anonymous tenant). Only that tenant ever sees the session.
+  std::string tenant;
   std::string label;
   SessionGeometry geometry;
   std::shared_ptr<const MapSet> maps;         // Null until the first successful commit.

@@ -30,6 +30,9 @@ class UploadAssembler {
   UploadAssembler(const UploadAssembler&) = delete;
   UploadAssembler& operator=(const UploadAssembler&) = delete;
 
+  // Bytes of grid buffer that Add(message) would allocate: one grid when the message starts a
+  // hypothesis or the fixed layer, else 0. The server charges them to its budget before Add.
+  std::int64_t GridBytesFor(const ::rescueplan::v1::UploadHypothesesRequest& message) const;
   // Consumes the next stream message (the first one included; its header fields are read here).
   Status Add(const ::rescueplan::v1::UploadHypothesesRequest& message);
 
@@ -76,9 +79,16 @@ class UploadAssembler {
 };
 
 // The map set a finished upload gives the session whose current state is `current`: the uploaded
-// hypotheses (after the session's own in append mode), the fixed layer OR-ed in. Errors
+// hypotheses (after the session's own in append mode), the fixed layer OR-ed in (in append mode
+// the session's fixed obstacles too, so they stay fixed). The uploaded grids are moved into the
+// result (one copy of each grid in memory), so once past the hypothesis-limit check the upload's
+// hypotheses are consumed: call it once per upload. Errors
 // (kResourceExhausted past max_hypotheses, the core's MapSet::Create errors) end with "the
 // session is unchanged". Pure: runs on a worker, inside the store's Update.
+// kResourceExhausted (naming --max-hypotheses) when the session would hold more hypotheses than
+// the limits allow after this upload. BuildUploadedMapSet checks it first.
+Status CheckUploadedCount(const UploadAssembler& upload, const SessionSnapshot& current,
+                          const Limits& limits);
 Result<MapSet> BuildUploadedMapSet(UploadAssembler& upload, const SessionSnapshot& current,
                                    const Limits& limits);
 

@@ -1,0 +1,352 @@
+// A table of bad requests over every RPC (issue 10): each must fail with the right code and a
+// message naming the field at fault, and leave the stored session exactly as it was (generation,
+// hypotheses, weights, rows, fixed layer). The session holds two hypotheses and an explicit fixed
+// cell, so an append that dropped the fixed layer or a half-committed upload would show.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+
+#include "generic_call.h"
+#include "service_fixture.h"
+
+namespace rescueplan::server::testing {
+namespace {
+
+using ::testing::HasSubstr;
+using Code = grpc::StatusCode;
+
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+const double kInf = std::numeric_limits<double>::infinity();
+
+struct BadCase {
+  std::string name;
+  Code code;
+  std::string field;  // A substring of the message naming the field or limit at fault.
+  std::function<grpc::Status()> call;
+};
+
+class BadInputTest : public ServiceFixture {
+ protected:
+  void SetUp() override {
+    ServerConfig c = TestConfig();
+    c.limits.max_hypotheses = 4;
+    c.limits.max_cells = 10'000;
+    c.limits.max_memory_bytes = 8 << 20;
+    StartServer(c);
+    id_ = CreateSession();
+    auto msgs = Messages(id_, DefaultHypotheses());
+    pb::UploadHypothesesRequest fixed;
+    *fixed.mutable_fixed_layer()->add_blocked_cells() = MakeCell(9, 9);
+    msgs.push_back(fixed);
+    pb::UploadHypothesesResponse resp;
+    ASSERT_TRUE(UploadMessages(msgs, &resp).ok());
+    ASSERT_EQ(resp.session().fixed_cells(), 9);  // The wall's 8 cells and (9,9).
+  }
+
+  // Runs the case on a fresh context with the default deadline.
+  template <class Request, class Response, class Method>
+  grpc::Status Call(Method method, const Request& request) {
+    Response response;
+    grpc::ClientContext ctx;
+    SetDeadline(&ctx);
+    return ((*stub_).*method)(&ctx, request, &response);
+  }
+
+  grpc::Status CreateWith(const std::function<void(pb::CreateSessionRequest*)>& edit) {
+    pb::CreateSessionRequest r;
+    r.set_rows(10);
+    r.set_cols(10);
+    edit(&r);
+    return Call<pb::CreateSessionRequest, pb::CreateSessionResponse>(
+        &pb::PlannerService::Stub::CreateSession, r);
+  }
+  grpc::Status GetWith(const std::string& id) {
+    pb::GetSessionRequest r;
+    r.set_session_id(id);
+    return Call<pb::GetSessionRequest, pb::GetSessionResponse>(
+        &pb::PlannerService::Stub::GetSession, r);
+  }
+  grpc::Status DeleteWith(const std::string& id) {
+    pb::DeleteSessionRequest r;
+    r.set_session_id(id);
+    return Call<pb::DeleteSessionRequest, pb::DeleteSessionResponse>(
+        &pb::PlannerService::Stub::DeleteSession, r);
+  }
+  grpc::Status ListWith(int size, const std::string& token) {
+    pb::ListSessionsRequest r;
+    r.set_page_size(size);
+    r.set_page_token(token);
+    return Call<pb::ListSessionsRequest, pb::ListSessionsResponse>(
+        &pb::PlannerService::Stub::ListSessions, r);
+  }
+  grpc::Status PlanWith(const std::function<void(pb::PlanRequest*)>& edit) {
+    pb::PlanRequest r = PlanRequestFor(id_, 0, 0, 0, 9);
+    edit(&r);
+    return Call<pb::PlanRequest, pb::PlanResponse>(&pb::PlannerService::Stub::Plan, r);
+  }
+  grpc::Status EvaluateWith(const std::function<void(pb::EvaluatePathRequest*)>& edit) {
+    pb::EvaluatePathRequest r;
+    r.set_session_id(id_);
+    for (int c = 0; c < 5; ++c) *r.add_path() = MakeCell(9, c);  // A legal straight path.
+    edit(&r);
+    return Call<pb::EvaluatePathRequest, pb::EvaluatePathResponse>(
+        &pb::PlannerService::Stub::EvaluatePath, r);
+  }
+  grpc::Status GenerateWith(const std::function<void(pb::GenerateHypothesesRequest*)>& edit) {
+    pb::GenerateHypothesesRequest r;
+    r.set_session_id(id_);
+    pb::UncertainObstacle* o = r.add_obstacles();
+    o->set_probability(0.5);
+    *o->add_cells() = MakeCell(8, 5);
+    edit(&r);
+    return Call<pb::GenerateHypothesesRequest, pb::GenerateHypothesesResponse>(
+        &pb::PlannerService::Stub::GenerateHypotheses, r);
+  }
+  // A one-hypothesis upload whose messages `edit` changes (edit may add messages).
+  grpc::Status UploadWith(const std::function<void(std::vector<pb::UploadHypothesesRequest>*)>& edit,
+                          pb::UploadMode mode = pb::UPLOAD_MODE_REPLACE) {
+    auto msgs = Messages(id_, {{"N", 1.0, WallRows(false, false)}}, mode, true);
+    edit(&msgs);
+    return UploadMessages(msgs);
+  }
+
+  std::vector<BadCase> Cases();
+  std::string id_;
+};
+
+std::vector<BadCase> BadInputTest::Cases() {
+  using R = pb::CreateSessionRequest;
+  using P = pb::PlanRequest;
+  using E = pb::EvaluatePathRequest;
+  using G = pb::GenerateHypothesesRequest;
+  using M = std::vector<pb::UploadHypothesesRequest>;
+  const std::string huge_id(10 << 20, 'a');
+  const std::string other = "0123456789abcdef0123456789abcdef";  // Valid, but nobody's.
+  const auto rows = WallRows(false, false);
+  std::vector<BadCase> t = {
+      // CreateSession.
+      {"rows 0", Code::INVALID_ARGUMENT, "rows", [=] { return CreateWith([](R* r) { r->set_rows(0); }); }},
+      {"rows -3", Code::INVALID_ARGUMENT, "rows", [=] { return CreateWith([](R* r) { r->set_rows(-3); }); }},
+      {"cols 0", Code::INVALID_ARGUMENT, "cols", [=] { return CreateWith([](R* r) { r->set_cols(0); }); }},
+      {"too many cells", Code::RESOURCE_EXHAUSTED, "--max-cells", [=] { return CreateWith([](R* r) { r->set_rows(1000); r->set_cols(1000); }); }},
+      {"resolution -1", Code::INVALID_ARGUMENT, "resolution", [=] { return CreateWith([](R* r) { r->set_resolution(-1); }); }},
+      {"resolution 1e308", Code::INVALID_ARGUMENT, "resolution", [=] { return CreateWith([](R* r) { r->set_resolution(1e308); }); }},
+      {"resolution 5e-324", Code::INVALID_ARGUMENT, "resolution", [=] { return CreateWith([](R* r) { r->set_resolution(5e-324); }); }},
+      {"resolution NaN", Code::INVALID_ARGUMENT, "resolution", [=] { return CreateWith([](R* r) { r->set_resolution(kNaN); }); }},
+      {"resolution inf", Code::INVALID_ARGUMENT, "resolution", [=] { return CreateWith([](R* r) { r->set_resolution(kInf); }); }},
+      {"origin_x NaN", Code::INVALID_ARGUMENT, "origin_x", [=] { return CreateWith([](R* r) { r->set_origin_x(kNaN); }); }},
+      {"origin_x 2e9", Code::INVALID_ARGUMENT, "origin_x", [=] { return CreateWith([](R* r) { r->set_origin_x(2e9); }); }},
+      {"origin_y -2e9", Code::INVALID_ARGUMENT, "origin_y", [=] { return CreateWith([](R* r) { r->set_origin_y(-2e9); }); }},
+      {"label 300 bytes", Code::INVALID_ARGUMENT, "label", [=] { return CreateWith([](R* r) { r->set_label(std::string(300, 'x')); }); }},
+      {"ttl above max", Code::INVALID_ARGUMENT, "ttl_seconds", [=] { return CreateWith([](R* r) { r->set_ttl_seconds(10'000'000); }); }},
+      // GetSession, DeleteSession, ListSessions.
+      {"get empty id", Code::INVALID_ARGUMENT, "session_id", [=] { return GetWith(""); }},
+      {"get short id", Code::INVALID_ARGUMENT, "session_id", [=] { return GetWith("abc"); }},
+      {"get upper-case id", Code::INVALID_ARGUMENT, "session_id", [=] { return GetWith("0123456789ABCDEF0123456789ABCDEF"); }},
+      {"get id with newline", Code::INVALID_ARGUMENT, "session_id", [=] { return GetWith(id_.substr(0, 31) + "\n"); }},
+      {"get 10 MiB id", Code::INVALID_ARGUMENT, "session_id", [=] { return GetWith(huge_id); }},
+      {"get unknown id", Code::NOT_FOUND, "unknown session", [=] { return GetWith(other); }},
+      {"delete empty id", Code::INVALID_ARGUMENT, "session_id", [=] { return DeleteWith(""); }},
+      {"delete bad id", Code::INVALID_ARGUMENT, "session_id", [=] { return DeleteWith(id_ + "0"); }},
+      {"delete unknown id", Code::NOT_FOUND, "unknown session", [=] { return DeleteWith(other); }},
+      {"list page_size -1", Code::INVALID_ARGUMENT, "page_size", [=] { return ListWith(-1, ""); }},
+      {"list page_size 1001", Code::INVALID_ARGUMENT, "page_size", [=] { return ListWith(1001, ""); }},
+      {"list page_token garbage", Code::INVALID_ARGUMENT, "page_token", [=] { return ListWith(10, "garbage"); }},
+      {"list page_token control", Code::INVALID_ARGUMENT, "page_token", [=] { return ListWith(10, std::string("\x01\x02", 2)); }},
+      // UploadHypotheses.
+      {"upload no session_id", Code::INVALID_ARGUMENT, "session_id", [=] { return UploadWith([](M* m) { (*m)[0].clear_session_id(); }); }},
+      {"upload bad session_id", Code::INVALID_ARGUMENT, "session_id", [=] { return UploadWith([](M* m) { (*m)[0].set_session_id("xyz"); }); }},
+      {"upload unknown session", Code::NOT_FOUND, "unknown session", [=] { return UploadWith([=](M* m) { (*m)[0].set_session_id(other); }); }},
+      {"upload mode 99", Code::INVALID_ARGUMENT, "mode", [=] { return UploadWith([](M* m) { (*m)[0].set_mode(pb::UploadMode(99)); }); }},
+      {"upload weight 0", Code::INVALID_ARGUMENT, "weight", [=] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(0); }); }},
+      {"upload weight -1", Code::INVALID_ARGUMENT, "weight", [=] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(-1); }); }},
+      {"upload weight NaN", Code::INVALID_ARGUMENT, "weight", [=] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(kNaN); }); }},
+      {"upload weight inf", Code::INVALID_ARGUMENT, "weight", [=] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(kInf); }); }},
+      {"upload weight 1e7", Code::INVALID_ARGUMENT, "weight", [=] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(1e7); }); }},
+      {"upload weights sum 0.9", Code::INVALID_ARGUMENT, "sum", [=] { return UploadWith([](M* m) { (*m)[0].set_normalise_weights(false); (*m)[0].mutable_hypothesis()->set_weight(0.9); }); }},
+      {"upload name 65 bytes", Code::INVALID_ARGUMENT, "name", [=] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_name(std::string(65, 'n')); }); }},
+      {"upload name newline", Code::INVALID_ARGUMENT, "name", [=] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_name("a\nINFO forged"); }); }},
+      {"upload too few rows", Code::INVALID_ARGUMENT, "rows received", [=] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->mutable_rows()->RemoveLast(); }); }},
+      {"upload row too long", Code::INVALID_ARGUMENT, "row 0", [=] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_rows(0, "..........."); }); }},
+      {"upload bad character", Code::INVALID_ARGUMENT, "unknown character", [=] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_rows(2, "..x......."); }); }},
+      {"upload control character", Code::INVALID_ARGUMENT, "\\x07", [=] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_rows(2, std::string("..\a.......")); }); }},
+      {"upload rows and cells", Code::INVALID_ARGUMENT, "rows or cells", [=] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_cells(std::string(100, '\0')); }); }},
+      {"upload cells not whole rows", Code::INVALID_ARGUMENT, "cells has", [=] { return UploadWith([](M* m) { auto* h = (*m)[0].mutable_hypothesis(); h->clear_rows(); h->set_cells(std::string(15, '\0')); }); }},
+      {"upload too many cells", Code::INVALID_ARGUMENT, "cells bring", [=] { return UploadWith([](M* m) { auto* h = (*m)[0].mutable_hypothesis(); h->clear_rows(); h->set_cells(std::string(110, '\0')); }); }},
+      {"upload blocked cell outside", Code::INVALID_ARGUMENT, "blocked_cells[0]", [=] { return UploadWith([](M* m) { auto* h = (*m)[0].mutable_hypothesis(); h->clear_rows(); *h->add_blocked_cells() = MakeCell(10, 0); }); }},
+      {"upload dense then sparse", Code::INVALID_ARGUMENT, "mixes", [=] { return UploadWith([](M* m) { pb::UploadHypothesesRequest c; c.mutable_hypothesis()->set_continuation(true); *c.mutable_hypothesis()->add_blocked_cells() = MakeCell(1, 1); m->push_back(c); }); }},
+      {"upload continuation first", Code::INVALID_ARGUMENT, "continuation", [=] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_continuation(true); }); }},
+      {"upload continuation weight", Code::INVALID_ARGUMENT, "different weight", [=] { return UploadWith([](M* m) { auto* h = (*m)[0].mutable_hypothesis(); h->mutable_rows()->RemoveLast(); pb::UploadHypothesesRequest c; c.mutable_hypothesis()->set_continuation(true); c.mutable_hypothesis()->set_weight(0.5); c.mutable_hypothesis()->add_rows(".........."); m->push_back(c); }); }},
+      {"upload continuation name", Code::INVALID_ARGUMENT, "continuation chunk names", [=] { return UploadWith([](M* m) { auto* h = (*m)[0].mutable_hypothesis(); h->mutable_rows()->RemoveLast(); pb::UploadHypothesesRequest c; c.mutable_hypothesis()->set_continuation(true); c.mutable_hypothesis()->set_name("other"); c.mutable_hypothesis()->add_rows(".........."); m->push_back(c); }); }},
+      {"upload two fixed layers", Code::INVALID_ARGUMENT, "second fixed layer", [=] { return UploadWith([](M* m) { pb::UploadHypothesesRequest f; *f.mutable_fixed_layer()->add_blocked_cells() = MakeCell(1, 1); m->push_back(f); m->push_back(f); }); }},
+      {"upload fixed continuation alone", Code::INVALID_ARGUMENT, "fixed_layer continuation", [=] { return UploadWith([](M* m) { pb::UploadHypothesesRequest f; f.mutable_fixed_layer()->set_continuation(true); m->push_back(f); }); }},
+      {"upload fixed short", Code::INVALID_ARGUMENT, "fixed_layer", [=] { return UploadWith([](M* m) { pb::UploadHypothesesRequest f; f.mutable_fixed_layer()->add_rows(".........."); m->push_back(f); }); }},
+      {"upload later session_id", Code::INVALID_ARGUMENT, "session_id", [=] { return UploadWith([=](M* m) { auto more = Messages(id_, {{"O", 1.0, rows}}); more[0].set_session_id(other); more[0].clear_mode(); m->push_back(more[0]); }); }},
+      {"upload later mode", Code::INVALID_ARGUMENT, "mode differs", [=] { return UploadWith([=](M* m) { auto more = Messages("", {{"O", 1.0, rows}}); more[0].set_mode(pb::UPLOAD_MODE_APPEND); m->push_back(more[0]); }); }},
+      {"upload no hypothesis", Code::INVALID_ARGUMENT, "no hypothesis", [=] { return UploadWith([](M* m) { (*m)[0].clear_hypothesis(); }); }},
+      {"upload too many hypotheses", Code::RESOURCE_EXHAUSTED, "--max-hypotheses", [=] { return UploadWith([=](M* m) { for (int i = 0; i < 4; ++i) m->push_back(Messages("", {{"X", 1.0, rows}})[0]); }); }},
+      {"append past max hypotheses", Code::RESOURCE_EXHAUSTED, "--max-hypotheses", [=] { return UploadWith([=](M* m) { for (int i = 0; i < 2; ++i) m->push_back(Messages("", {{"X", 1.0, rows}})[0]); }, pb::UPLOAD_MODE_APPEND); }},
+      {"upload unparsable message", Code::INVALID_ARGUMENT, "upload message 1", [=] {
+         auto msgs = Messages(id_, {{"a", 0.5, rows}, {"b", 0.5, rows}}, pb::UPLOAD_MODE_REPLACE);
+         std::string response;
+         return RawStream(channel_, "/rescueplan.v1.PlannerService/UploadHypotheses",
+                          {msgs[0].SerializeAsString(), std::string("\xff\xff\xff", 3),
+                           msgs[1].SerializeAsString()}, &response); }},
+      {"upload empty stream", Code::INVALID_ARGUMENT, "empty", [=] { return UploadMessages({}); }},
+      // GenerateHypotheses.
+      {"generate bad id", Code::INVALID_ARGUMENT, "session_id", [=] { return GenerateWith([](G* r) { r->set_session_id("nope"); }); }},
+      {"generate unknown id", Code::NOT_FOUND, "unknown session", [=] { return GenerateWith([=](G* r) { r->set_session_id(other); }); }},
+      {"generate samples -1", Code::INVALID_ARGUMENT, "samples", [=] { return GenerateWith([](G* r) { r->set_samples(-1); }); }},
+      {"generate samples 100001", Code::INVALID_ARGUMENT, "samples", [=] { return GenerateWith([](G* r) { r->set_samples(100'001); }); }},
+      {"generate clusters -1", Code::INVALID_ARGUMENT, "clusters", [=] { return GenerateWith([](G* r) { r->set_clusters(-1); }); }},
+      {"generate clusters 65", Code::INVALID_ARGUMENT, "clusters", [=] { return GenerateWith([](G* r) { r->set_clusters(65); }); }},
+      {"generate clusters above limit", Code::RESOURCE_EXHAUSTED, "--max-hypotheses", [=] { return GenerateWith([](G* r) { r->set_clusters(5); }); }},
+      {"generate max_iterations -1", Code::INVALID_ARGUMENT, "max_iterations", [=] { return GenerateWith([](G* r) { r->set_max_iterations(-1); }); }},
+      {"generate max_iterations 10001", Code::INVALID_ARGUMENT, "max_iterations", [=] { return GenerateWith([](G* r) { r->set_max_iterations(10'001); }); }},
+      {"generate probability 1.5", Code::INVALID_ARGUMENT, "probability", [=] { return GenerateWith([](G* r) { r->mutable_obstacles(0)->set_probability(1.5); }); }},
+      {"generate probability NaN", Code::INVALID_ARGUMENT, "probability", [=] { return GenerateWith([](G* r) { r->mutable_obstacles(0)->set_probability(kNaN); }); }},
+      {"generate obstacle without cells", Code::INVALID_ARGUMENT, "covers no cell", [=] { return GenerateWith([](G* r) { r->mutable_obstacles(0)->clear_cells(); }); }},
+      {"generate rectangle outside", Code::INVALID_ARGUMENT, "rectangles[0]", [=] { return GenerateWith([](G* r) { auto* q = r->mutable_obstacles(0)->add_rectangles(); q->set_row(8); q->set_col(8); q->set_height(3); q->set_width(1); }); }},
+      {"generate empty rectangle", Code::INVALID_ARGUMENT, "rectangles[0]", [=] { return GenerateWith([](G* r) { auto* q = r->mutable_obstacles(0)->add_rectangles(); q->set_height(0); q->set_width(1); }); }},
+      {"generate cell outside", Code::INVALID_ARGUMENT, "cells[1]", [=] { return GenerateWith([](G* r) { *r->mutable_obstacles(0)->add_cells() = MakeCell(0, -1); }); }},
+      {"generate obstacle name newline", Code::INVALID_ARGUMENT, "name", [=] { return GenerateWith([](G* r) { r->mutable_obstacles(0)->set_name("x\ny"); }); }},
+      {"generate fixed rows count", Code::INVALID_ARGUMENT, "fixed", [=] { return GenerateWith([](G* r) { r->mutable_fixed()->add_rows(".........."); }); }},
+      {"generate fixed bad char", Code::INVALID_ARGUMENT, "fixed row 3", [=] { return GenerateWith([](G* r) { for (int i = 0; i < 10; ++i) r->mutable_fixed()->add_rows(i == 3 ? "...?......" : ".........."); }); }},
+      {"generate fixed cells size", Code::INVALID_ARGUMENT, "fixed.cells", [=] { return GenerateWith([](G* r) { r->mutable_fixed()->set_cells(std::string(99, '\0')); }); }},
+      {"generate fixed two encodings", Code::INVALID_ARGUMENT, "fixed", [=] { return GenerateWith([](G* r) { r->mutable_fixed()->set_cells(std::string(100, '\0')); *r->mutable_fixed()->add_blocked_cells() = MakeCell(0, 0); }); }},
+      {"generate fixed blocked outside", Code::INVALID_ARGUMENT, "fixed.blocked_cells[0]", [=] { return GenerateWith([](G* r) { *r->mutable_fixed()->add_blocked_cells() = MakeCell(0, 10); }); }},
+      {"generate sample pool over budget", Code::RESOURCE_EXHAUSTED, "--max-memory-bytes", [=] { return GenerateWith([](G* r) {
+         r->clear_obstacles();
+         for (int k = 0; k < 60; ++k) { auto* o = r->add_obstacles(); o->set_probability(0.5); *o->add_cells() = MakeCell(k / 10, k % 10); }
+         r->set_samples(100'000); }); }},
+      // Plan.
+      {"plan bad id", Code::INVALID_ARGUMENT, "session_id", [=] { return PlanWith([](P* r) { r->set_session_id(std::string(40, 'z')); }); }},
+      {"plan unknown id", Code::NOT_FOUND, "unknown session", [=] { return PlanWith([=](P* r) { r->set_session_id(other); }); }},
+      {"plan no start", Code::INVALID_ARGUMENT, "start is required", [=] { return PlanWith([](P* r) { r->clear_start(); }); }},
+      {"plan no goal", Code::INVALID_ARGUMENT, "goal is required", [=] { return PlanWith([](P* r) { r->clear_goal(); }); }},
+      {"plan start outside", Code::INVALID_ARGUMENT, "start (10, 0)", [=] { return PlanWith([](P* r) { *r->mutable_start() = MakeCell(10, 0); }); }},
+      {"plan goal negative", Code::INVALID_ARGUMENT, "goal (-1, 9)", [=] { return PlanWith([](P* r) { *r->mutable_goal() = MakeCell(-1, 9); }); }},
+      {"plan start_world NaN", Code::INVALID_ARGUMENT, "start_world", [=] { return PlanWith([](P* r) { r->mutable_start_world()->set_x(kNaN); }); }},
+      {"plan start_world 1e300", Code::INVALID_ARGUMENT, "start_world", [=] { return PlanWith([](P* r) { r->mutable_start_world()->set_y(1e300); }); }},
+      {"plan goal_world outside", Code::INVALID_ARGUMENT, "goal_world", [=] { return PlanWith([](P* r) { r->mutable_goal_world()->set_x(50); r->mutable_goal_world()->set_y(5); }); }},
+      {"plan gamma 0.5", Code::INVALID_ARGUMENT, "options.gamma", [=] { return PlanWith([](P* r) { r->mutable_options()->set_gamma(0.5); }); }},
+      {"plan gamma NaN", Code::INVALID_ARGUMENT, "options.gamma", [=] { return PlanWith([](P* r) { r->mutable_options()->set_gamma(kNaN); }); }},
+      {"plan gamma 2000", Code::INVALID_ARGUMENT, "options.gamma", [=] { return PlanWith([](P* r) { r->mutable_options()->set_gamma(2000); }); }},
+      {"plan connectivity 9", Code::INVALID_ARGUMENT, "options.connectivity", [=] { return PlanWith([](P* r) { r->mutable_options()->set_connectivity(pb::Connectivity(9)); }); }},
+      {"plan heuristic 9", Code::INVALID_ARGUMENT, "options.heuristic", [=] { return PlanWith([](P* r) { r->mutable_options()->set_heuristic(pb::Heuristic(9)); }); }},
+      {"plan repair 9", Code::INVALID_ARGUMENT, "options.repair", [=] { return PlanWith([](P* r) { r->mutable_options()->set_repair(pb::RepairRule(9)); }); }},
+      {"plan exact budget above max", Code::INVALID_ARGUMENT, "exact_state_budget", [=] { return PlanWith([](P* r) { r->mutable_options()->set_exact_state_budget(1ull << 40); }); }},
+      {"plan strategy 42", Code::INVALID_ARGUMENT, "strategy", [=] { return PlanWith([](P* r) { r->set_strategy(pb::Strategy(42)); }); }},
+      {"plan strategy evaluated", Code::INVALID_ARGUMENT, "STRATEGY_EVALUATED", [=] { return PlanWith([](P* r) { r->set_strategy(pb::STRATEGY_EVALUATED); }); }},
+      {"plan map_index out of range", Code::INVALID_ARGUMENT, "map_index", [=] { return PlanWith([](P* r) { r->set_strategy(pb::STRATEGY_MAP_K); r->set_map_index(2); }); }},
+      {"plan map_index without map_k", Code::INVALID_ARGUMENT, "map_index", [=] { return PlanWith([](P* r) { r->set_map_index(1); }); }},
+      {"plan time_limit above max", Code::INVALID_ARGUMENT, "time_limit_ms", [=] { return PlanWith([](P* r) { r->set_time_limit_ms(400'000); }); }},
+      {"plan start on the wall", Code::FAILED_PRECONDITION, "start", [=] { return PlanWith([](P* r) { *r->mutable_start() = MakeCell(3, 5); }); }},
+      {"plan goal on the fixed cell", Code::FAILED_PRECONDITION, "goal", [=] { return PlanWith([](P* r) { *r->mutable_goal() = MakeCell(9, 9); }); }},
+      // EvaluatePath.
+      {"evaluate bad id", Code::INVALID_ARGUMENT, "session_id", [=] { return EvaluateWith([](E* r) { r->set_session_id("\x1b[31m"); }); }},
+      {"evaluate unknown id", Code::NOT_FOUND, "unknown session", [=] { return EvaluateWith([=](E* r) { r->set_session_id(other); }); }},
+      {"evaluate one cell", Code::INVALID_ARGUMENT, "path needs at least 2", [=] { return EvaluateWith([](E* r) { r->mutable_path()->DeleteSubrange(1, 4); }); }},
+      {"evaluate cell outside", Code::INVALID_ARGUMENT, "path[5]", [=] { return EvaluateWith([](E* r) { *r->add_path() = MakeCell(9, 10); }); }},
+      {"evaluate jump", Code::INVALID_ARGUMENT, "path", [=] { return EvaluateWith([](E* r) { *r->add_path() = MakeCell(9, 7); }); }},
+      {"evaluate path longer than the grid", Code::INVALID_ARGUMENT, "path has 101 cells", [=] { return EvaluateWith([](E* r) { r->clear_path(); for (int i = 0; i < 101; ++i) *r->add_path() = MakeCell(9, i % 2); }); }},
+      {"evaluate gamma 0.5", Code::INVALID_ARGUMENT, "options.gamma", [=] { return EvaluateWith([](E* r) { r->mutable_options()->set_gamma(0.5); }); }},
+      {"evaluate repair 7", Code::INVALID_ARGUMENT, "options.repair", [=] { return EvaluateWith([](E* r) { r->mutable_options()->set_repair(pb::RepairRule(7)); }); }},
+      {"evaluate time_limit above max", Code::INVALID_ARGUMENT, "time_limit_ms", [=] { return EvaluateWith([](E* r) { r->set_time_limit_ms(400'000); }); }},
+  };
+  return t;
+}
+
+TEST_F(BadInputTest, EveryBadRequestFailsNamingTheFieldAndChangesNothing) {
+  const std::string before = StoredState(id_);
+  const int sessions = server_->service().store().session_count();
+  const std::int64_t bytes = server_->service().store().memory_bytes();
+  const std::vector<BadCase> cases = Cases();
+  ASSERT_GE(cases.size(), 80u);
+  for (const BadCase& c : cases) {
+    SCOPED_TRACE(c.name);
+    grpc::Status st = c.call();
+    EXPECT_EQ(st.error_code(), c.code) << st.error_message();
+    EXPECT_THAT(st.error_message(), HasSubstr(c.field));
+    // Bounded however long the input was, and never a raw control character.
+    EXPECT_LT(st.error_message().size(), 600u);
+    for (char ch : st.error_message()) EXPECT_GE(static_cast<unsigned char>(ch), 0x20);
+    EXPECT_EQ(StoredState(id_), before);
+    EXPECT_EQ(server_->service().store().session_count(), sessions);
+    EXPECT_EQ(server_->service().store().memory_bytes(), bytes);
+    // Nothing stays charged to the memory budget but the stored map set.
+    EXPECT_EQ(server_->service().budget().used(), bytes);
+  }
+}
+
+TEST_F(BadInputTest, AppendKeepsTheFixedLayerInTheAppendedHypotheses) {
+  pb::UploadHypothesesResponse resp;
+  grpc::Status st = Upload(id_, {{"C", 1.0, WallRows(false, false)}}, pb::UPLOAD_MODE_APPEND,
+                           true, &resp);
+  ASSERT_TRUE(st.ok()) << st.error_message();
+  ASSERT_EQ(resp.session().hypotheses_size(), 3);
+  EXPECT_EQ(resp.session().fixed_cells(), 9);
+  // The appended hypothesis carries the fixed cell (9,9) although its rows left it free.
+  pb::GetSessionResponse got;
+  ASSERT_TRUE(Get(id_, &got, true).ok());
+  EXPECT_EQ(got.session().hypotheses(2).rows(9)[9], '#');
+}
+
+TEST_F(BadInputTest, AnUnparsableMessageCommitsNothingEvenWithValidOnesAround) {
+  // [hypothesis a, 3 unparsable bytes, hypothesis b]: once the typed reader took the bad bytes
+  // for the end of the stream and committed `a` alone with its weight renormalised.
+  const std::string before = StoredState(id_);
+  auto msgs = Messages(id_, {{"a", 1.0, WallRows(false, false)}, {"b", 1.0, WallRows(false, true)}},
+                       pb::UPLOAD_MODE_REPLACE, true);
+  std::string response;
+  grpc::Status st = RawStream(channel_, "/rescueplan.v1.PlannerService/UploadHypotheses",
+                              {msgs[0].SerializeAsString(), std::string("\x0a\xff\xff", 3),
+                               msgs[1].SerializeAsString()},
+                              &response);
+  EXPECT_EQ(st.error_code(), Code::INVALID_ARGUMENT);
+  EXPECT_THAT(st.error_message(), HasSubstr("not a valid UploadHypothesesRequest"));
+  EXPECT_EQ(StoredState(id_), before);
+  // The same stream without the bad bytes commits both (the raw path itself works).
+  st = RawStream(channel_, "/rescueplan.v1.PlannerService/UploadHypotheses",
+                 {msgs[0].SerializeAsString(), msgs[1].SerializeAsString()}, &response);
+  ASSERT_TRUE(st.ok()) << st.error_message();
+  pb::UploadHypothesesResponse parsed;
+  ASSERT_TRUE(parsed.ParseFromString(response));
+  EXPECT_EQ(parsed.hypotheses_received(), 2);
+  EXPECT_EQ(parsed.session().hypotheses_size(), 2);
+}
+
+TEST_F(BadInputTest, RowsOverTheMessageLimitAreRefusedUpFront) {
+  StopServer();
+  ServerConfig c = TestConfig();
+  c.max_message_bytes = 4096;
+  StartServer(c);
+  const std::string id = CreateSession(60, 60);
+  std::vector<std::string> rows(60, std::string(60, '.'));
+  ASSERT_TRUE(Upload(id, {{"a", 0.5, rows}, {"b", 0.5, rows}}).ok());
+  pb::GetSessionResponse got;
+  grpc::Status st = Get(id, &got, true);
+  EXPECT_EQ(st.error_code(), Code::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(st.error_message(), HasSubstr("--max-message-bytes"));
+  EXPECT_THAT(st.error_message(), HasSubstr("include_rows"));
+  EXPECT_TRUE(Get(id, &got, false).ok());
+}
+
+TEST_F(BadInputTest, EvaluatedPathsAreNotLabelledAsAFusedSearch) {
+  pb::EvaluatePathRequest r;
+  r.set_session_id(id_);
+  for (int c = 0; c < 5; ++c) *r.add_path() = MakeCell(9, c);
+  pb::EvaluatePathResponse resp;
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx);
+  ASSERT_TRUE(stub_->EvaluatePath(&ctx, r, &resp).ok());
+  EXPECT_EQ(resp.evaluation().strategy(), pb::STRATEGY_EVALUATED);
+  EXPECT_EQ(resp.evaluation().gamma(), 0.0);
+  EXPECT_EQ(resp.evaluation().label(), "evaluated");
+}
+
+}  // namespace
+}  // namespace rescueplan::server::testing

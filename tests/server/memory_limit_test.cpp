@@ -1,0 +1,199 @@
+// The one memory budget (--max-memory-bytes) against the requests that once ran past it
+// (issue 10), scaled down to a 64 MiB budget: each must be refused with RESOURCE_EXHAUSTED
+// naming the limit before it allocates its bulk, and this process's peak RSS (VmHWM, reset
+// before each case) must stay below what it was idle plus the limit plus a small slack for
+// gRPC's own buffers. Also: a map set replaced while a plan still holds it stays counted.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <future>
+#include <thread>
+
+#include "memory_session_store.h"
+#include "service_fixture.h"
+
+namespace rescueplan::server::testing {
+namespace {
+
+using ::testing::HasSubstr;
+
+constexpr std::int64_t kLimit = std::int64_t(64) << 20;
+constexpr std::int64_t kSlack = std::int64_t(24) << 20;  // gRPC buffers, allocator slack.
+
+// A field of /proc/self/status in bytes ("VmRSS", "VmHWM").
+std::int64_t StatusBytes(const std::string& field) {
+  std::ifstream in("/proc/self/status");
+  std::string key;
+  while (in >> key) {
+    if (key == field + ":") {
+      std::int64_t kb = 0;
+      in >> kb;
+      return kb * 1024;
+    }
+    std::string rest;
+    std::getline(in, rest);
+  }
+  return -1;
+}
+
+// Resets VmHWM to the current RSS (Linux: "5" to clear_refs).
+bool ResetPeak() {
+  std::ofstream out("/proc/self/clear_refs");
+  out << "5";
+  return bool(out);
+}
+
+class MemoryLimitTest : public ServiceFixture {
+ protected:
+  void SetUp() override {
+    ServerConfig c = TestConfig();
+    c.limits.max_memory_bytes = kLimit;
+    StartServer(c);
+  }
+
+  // Starts measuring: the idle RSS, and the peak from now on.
+  void BeginMeasure() {
+    ASSERT_TRUE(ResetPeak()) << "cannot reset VmHWM";
+    idle_ = StatusBytes("VmRSS");
+    ASSERT_GT(idle_, 0);
+  }
+  void ExpectPeakBelowLimit() {
+    // Under AddressSanitizer RSS is the sanitizer's (shadow memory, quarantine), not the
+    // server's: the codes and the budget are still checked, the RSS bound only here.
+    if (std::getenv("RESCUEPLAN_SANITIZED") != nullptr) return;
+    const std::int64_t peak = StatusBytes("VmHWM");
+    EXPECT_LT(peak, idle_ + kLimit + kSlack)
+        << "peak RSS " << peak << " bytes, idle " << idle_ << " bytes";
+  }
+
+  // A hypothesis given as sparse cells: a few bytes on the wire, a whole grid on the server.
+  static pb::UploadHypothesesRequest Sparse(const std::string& id, int k) {
+    pb::UploadHypothesesRequest m;
+    if (!id.empty()) {
+      m.set_session_id(id);
+      m.set_normalise_weights(true);
+    }
+    m.mutable_hypothesis()->set_name("h" + std::to_string(k));
+    m.mutable_hypothesis()->set_weight(1.0);
+    *m.mutable_hypothesis()->add_blocked_cells() = MakeCell(k, k);
+    return m;
+  }
+
+  std::int64_t idle_ = 0;
+};
+
+TEST_F(MemoryLimitTest, AHugeSamplePoolIsRefusedBeforeTheFirstDraw) {
+  const std::string id = CreateSession(512, 512);
+  pb::GenerateHypothesesRequest r;
+  r.set_session_id(id);
+  r.set_samples(2500);
+  for (int k = 0; k < 16; ++k) {  // 16 obstacles of 128 x 128 tile the whole grid.
+    pb::UncertainObstacle* o = r.add_obstacles();
+    o->set_probability(0.5);
+    pb::CellRectangle* rect = o->add_rectangles();
+    rect->set_row(128 * (k / 4));
+    rect->set_col(128 * (k % 4));
+    rect->set_height(128);
+    rect->set_width(128);
+  }
+  BeginMeasure();
+  pb::GenerateHypothesesResponse resp;
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx);
+  grpc::Status st = stub_->GenerateHypotheses(&ctx, r, &resp);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(st.error_message(), HasSubstr("--max-memory-bytes"));
+  EXPECT_THAT(st.error_message(), HasSubstr("2500 samples"));
+  EXPECT_THAT(st.error_message(), ::testing::Not(HasSubstr("time_limit_ms")));
+  ExpectPeakBelowLimit();
+  EXPECT_EQ(server_->service().budget().used(), 0);
+}
+
+TEST_F(MemoryLimitTest, ConcurrentUploadsAreRefusedAtTheMessageThatWouldPassTheBudget) {
+  // Six uploads of four 2048 x 2048 grids each (16 MiB per upload, 96 MiB together) from
+  // messages of a few bytes.
+  std::vector<std::string> ids;
+  for (int u = 0; u < 6; ++u) ids.push_back(CreateSession(2048, 2048));
+  BeginMeasure();
+  std::vector<std::future<grpc::Status>> uploads;
+  for (int u = 0; u < 6; ++u)
+    uploads.push_back(std::async(std::launch::async, [this, id = ids[std::size_t(u)]] {
+      std::vector<pb::UploadHypothesesRequest> msgs;
+      for (int k = 0; k < 4; ++k) msgs.push_back(Sparse(k == 0 ? id : "", k));
+      return UploadMessages(msgs);
+    }));
+  int ok = 0, refused = 0;
+  for (auto& f : uploads) {
+    grpc::Status st = f.get();
+    if (st.ok()) ++ok;
+    if (st.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) {
+      ++refused;
+      EXPECT_THAT(st.error_message(), HasSubstr("--max-memory-bytes"));
+      EXPECT_THAT(st.error_message(), HasSubstr("upload message"));
+    }
+    EXPECT_TRUE(st.ok() || st.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED)
+        << st.error_message();
+  }
+  EXPECT_GE(refused, 1);
+  EXPECT_EQ(ok + refused, 6);
+  ExpectPeakBelowLimit();
+  EXPECT_LE(server_->service().budget().used(), kLimit);
+  EXPECT_EQ(server_->service().budget().used(), server_->service().store().memory_bytes());
+}
+
+TEST_F(MemoryLimitTest, AnExactPlanWhoseDistanceFieldsDoNotFitIsRefusedBeforeTheSearch) {
+  // 32 hypotheses of 512 x 512: an 8 MiB map set, but 32 distance fields of 2 MiB each and the
+  // exact strategy's states do not fit the rest of the budget.
+  const std::string id = CreateSession(512, 512);
+  std::vector<pb::UploadHypothesesRequest> msgs;
+  for (int k = 0; k < 32; ++k) msgs.push_back(Sparse(k == 0 ? id : "", k + 1));
+  ASSERT_TRUE(UploadMessages(msgs).ok());
+  const std::int64_t stored = server_->service().budget().used();
+  EXPECT_GT(stored, 8 << 20);
+  BeginMeasure();
+  pb::PlanRequest req = PlanRequestFor(id, 0, 0, 511, 511);
+  req.set_strategy(pb::STRATEGY_EXACT);
+  pb::PlanResponse resp;
+  grpc::Status st = Plan(req, &resp);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(st.error_message(), HasSubstr("--max-memory-bytes"));
+  EXPECT_THAT(st.error_message(), HasSubstr("search workspaces"));
+  ExpectPeakBelowLimit();
+  EXPECT_EQ(server_->service().budget().used(), stored);
+  // A plain A* plan on one hypothesis fits and runs.
+  req.set_strategy(pb::STRATEGY_MAP_K);
+  EXPECT_TRUE(Plan(req, &resp).ok());
+  EXPECT_EQ(server_->service().budget().used(), stored);
+}
+
+TEST(MemoryBudgetStoreTest, AReplacedMapSetStaysCountedWhileSomethingHoldsIt) {
+  MemoryBudget budget(1 << 20);
+  MemorySessionStore store(api::Limits{}, nullptr, &budget);
+  auto a = store.Create("", "a", {4, 4}, 60);
+  auto maps = [](int n) {
+    MapSetInput in;
+    in.rows = in.cols = 4;
+    for (int i = 0; i < n; ++i) in.hypotheses.push_back({"h", 1.0 / n, Grid(4, 4)});
+    return std::make_shared<const MapSet>(std::move(MapSet::Create(in)).value());
+  };
+  auto put = [&](std::shared_ptr<const MapSet> m) {
+    return store.Update("", a->id, [m](const SessionSnapshot&)
+                                       -> Result<std::shared_ptr<const MapSet>> { return m; });
+  };
+  ASSERT_TRUE(put(maps(1)).ok());
+  const std::int64_t one = budget.used();
+  EXPECT_GT(one, 0);
+  std::shared_ptr<const MapSet> held = store.Get("", a->id)->maps;  // A "running plan".
+  ASSERT_TRUE(put(maps(2)).ok());
+  const std::int64_t two = store.memory_bytes();
+  EXPECT_EQ(budget.used(), one + two);  // The replaced one is still held, so still counted.
+  held.reset();
+  EXPECT_EQ(budget.used(), two);
+  ASSERT_TRUE(store.Delete("", a->id).ok());
+  EXPECT_EQ(budget.used(), 0);
+}
+
+}  // namespace
+}  // namespace rescueplan::server::testing
