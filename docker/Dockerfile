@@ -1,7 +1,13 @@
 # rescueplan container image: the gRPC planning server and the command-line client.
 #
 #   docker build -f docker/Dockerfile -t rescueplan .          (context: the repository root)
-#   docker run --rm -p 127.0.0.1:50051:50051 rescueplan
+#   docker run --rm -p 127.0.0.1:50051:50051 -v "$PWD/secrets:/etc/rescueplan:ro" rescueplan
+#
+# The server in the image is exposed (it listens on every interface), so it speaks TLS and needs
+# a bearer token: mount a directory at /etc/rescueplan holding tls/server.pem, tls/server.key
+# (a certificate valid for 127.0.0.1, which the health check uses, and for the names clients
+# use), tls/ca.pem (the CA that signed it, for the health check) and tokens.txt (lines
+# `SHA256_HEX TENANT`; README "Security"). Without them it refuses to start.
 #
 # Two stages so the image carries no compiler: "build" has Debian 12's -dev packages and compiles
 # the two binaries; the runtime stage is debian:bookworm-slim with only the shared libraries they
@@ -16,7 +22,7 @@ RUN apt-get update \
  && apt-get install -y --no-install-recommends \
       cmake ninja-build g++ pkg-config \
       libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler \
-      libeigen3-dev libspdlog-dev libcli11-dev \
+      libeigen3-dev libspdlog-dev libcli11-dev libssl-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 # Only what the two binaries are built from (tests, benchmarks and docs stay out, so editing
@@ -38,11 +44,12 @@ RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release \
 FROM debian:bookworm-slim
 ARG DEBIAN_FRONTEND=noninteractive
 # Runtime libraries of the binaries (libgrpc++1.51 brings libgrpc29, absl, c-ares, re2, ssl and
-# zlib; libspdlog1.10 brings libfmt9) and tini, a tiny init that forwards SIGTERM to the server
+# zlib; libssl3 is OpenSSL for the token hashes and PEM checks; libspdlog1.10 brings libfmt9) and
+# tini, a tiny init that forwards SIGTERM to the server
 # and reaps zombies, so `docker stop` shuts it down gracefully even without `docker run --init`.
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
-      libgrpc++1.51 libprotobuf32 libspdlog1.10 tini \
+      libgrpc++1.51 libprotobuf32 libspdlog1.10 libssl3 tini \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin /var/log/apt /var/log/dpkg.log
 COPY --from=build /out/rescueplan-server /out/rescueplan /usr/local/bin/
 # The bundled scenarios (manifest + map files), for `rescueplan upload` inside the container and
@@ -62,10 +69,16 @@ WORKDIR /usr/share/rescueplan
 # Inside the container the server listens on every interface: publish the port to choose who can
 # reach it (e.g. -p 127.0.0.1:50051:50051). The health check reads the port from
 # RESCUEPLAN_LISTEN, so change the port through that variable rather than the --listen flag.
+# TLS and tokens are on: the files come from the volume at /etc/rescueplan (see the top).
+# RESCUEPLAN_TLS_CA_FILE is the client's: the health check below verifies the server with it.
 ENV RESCUEPLAN_LISTEN=0.0.0.0:50051 \
-    RESCUEPLAN_LOG_LEVEL=info
+    RESCUEPLAN_LOG_LEVEL=info \
+    RESCUEPLAN_TLS_CERT_FILE=/etc/rescueplan/tls/server.pem \
+    RESCUEPLAN_TLS_KEY_FILE=/etc/rescueplan/tls/server.key \
+    RESCUEPLAN_AUTH_TOKENS_FILE=/etc/rescueplan/tokens.txt \
+    RESCUEPLAN_TLS_CA_FILE=/etc/rescueplan/tls/ca.pem
 EXPOSE 50051
-# SERVING from grpc.health.v1 over loopback. Docker 20.10 runs the first probe one interval after
+# SERVING from grpc.health.v1 over loopback, through TLS (health needs no token). Docker 20.10 runs the first probe one interval after
 # start, so the interval is short enough for `depends_on: service_healthy` to be quick.
 HEALTHCHECK --interval=5s --timeout=4s --start-period=10s --retries=3 \
   CMD rescueplan health --timeout 3 --address "127.0.0.1:${RESCUEPLAN_LISTEN##*:}" || exit 1

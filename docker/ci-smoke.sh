@@ -7,9 +7,12 @@
 #   3. makes debian:bookworm and debian:bookworm-slim from Debian's mirror with debootstrap
 #      (the root file system tarballs are cached in build/docker-cache/ for re-runs);
 #   4. builds docker/Dockerfile with BuildKit, reports the build time and the image size;
-#   5. runs the image on 127.0.0.1:<ephemeral port>, waits for its HEALTHCHECK, checks health,
-#      uploads the smoke map set and plans through the mapped port with the host-built client,
-#      then stops it with SIGTERM and checks that it exits 0 in time;
+#   5. makes a CA, a server certificate (localhost, server, 127.0.0.1) and a token with openssl,
+#      runs the image with them on 127.0.0.1:<ephemeral port>, waits for its HEALTHCHECK (TLS),
+#      checks health, checks that a call without the token is refused (UNAUTHENTICATED) and a
+#      plaintext call fails, uploads the smoke map set and plans through the mapped port with the
+#      host-built client over TLS with the token, then stops it with SIGTERM and checks that it
+#      exits 0 in time;
 #   6. runs docker/compose.yaml's smoke profile: the server with its health check and a one-shot
 #      smoke service that waits for service_healthy, uploads the bundled scenario and plans
 #      through the compose network; the smoke service's exit code is the result;
@@ -22,7 +25,8 @@
 #                            there if missing)
 #   RESCUEPLAN_DOCKER_CACHE  where the debootstrap tarballs are cached (default build/docker-cache)
 #   RESCUEPLAN_DOCKER_REFRESH=1  ignore the cached tarballs and debootstrap again
-#   RESCUEPLAN_DEBIAN_MIRROR mirror for debootstrap and the images (default http://deb.debian.org/debian)
+#   RESCUEPLAN_DEBIAN_MIRROR mirror for debootstrap and the images (default: the first Debian
+#                            mirror of this machine's apt sources, else http://deb.debian.org/debian)
 #   RESCUEPLAN_BUILD_JOBS    compile jobs inside the image build (default: nproc)
 #   RESCUEPLAN_DOCKER_BUILD_TIMEOUT  seconds the image build may take (default 2400: a guard
 #                            against hangs; a loaded 2-core machine took 1635 s)
@@ -51,7 +55,15 @@ DOCKERD=/usr/sbin/dockerd
 IMAGE=rescueplan:latest
 CONTAINER=rescueplan-ci-server
 PROJECT=rescueplan-ci
-MIRROR=${RESCUEPLAN_DEBIAN_MIRROR:-http://deb.debian.org/debian}
+# The machine's own Debian mirror (apt sources, one-line or deb822 format), so the script follows
+# whatever mirror the machine uses.
+apt_mirror() {
+  grep -hsE '^[[:space:]]*(deb[[:space:]]|URIs:)' /etc/apt/sources.list /etc/apt/sources.list.d/*.list \
+      /etc/apt/sources.list.d/*.sources |
+    grep -oE 'https?://[^[:space:]]+' | grep -v -- '-security' | head -n 1 | sed 's:/*$::'
+}
+MIRROR=${RESCUEPLAN_DEBIAN_MIRROR:-$(apt_mirror)}
+MIRROR=${MIRROR:-http://deb.debian.org/debian}
 SECURITY_MIRROR=${MIRROR%/debian}/debian-security
 CACHE=${RESCUEPLAN_DOCKER_CACHE:-$ROOT/build/docker-cache}
 CLIENT=${RESCUEPLAN_CLIENT:-$ROOT/build/release/client/rescueplan}
@@ -193,7 +205,7 @@ run_logged() {
 # ---------------------------------------------------------------------------------------------
 log "step 1: packages"
 missing=()
-for p in docker.io docker-compose debootstrap iptables; do
+for p in docker.io docker-compose debootstrap iptables openssl; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -gt 0 ]; then
@@ -385,25 +397,62 @@ wait_healthy() {
   timeout 10 "$DOCKER" inspect -f '{{json .State.Health}}' "$name" 2>&1 | sed 's/^/    | /'
   return 1
 }
+# TLS material and a token, made now: a CA, a server certificate for the names the host client
+# (127.0.0.1, localhost) and the compose smoke service (server) use, and tokens.txt with the
+# token's SHA-256. The container runs as uid 10001, so the files are world-readable inside this
+# run's private state directory (mode 0700 above them).
+SECRETS=$STATE/secrets
+mkdir -p "$SECRETS/tls"
+chmod 700 "$STATE"
+(
+  cd "$SECRETS/tls"
+  K=(-newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes)
+  openssl req -x509 "${K[@]}" -keyout ca.key -out ca.pem -days 2 -subj /CN=rescueplan-ci-ca
+  openssl req "${K[@]}" -keyout server.key -out server.csr -subj /CN=server
+  printf 'subjectAltName=DNS:server,DNS:localhost,IP:127.0.0.1\n' >san.ext
+  openssl x509 -req -in server.csr -CA ca.pem -CAkey ca.key -CAcreateserial -out server.pem \
+    -days 2 -extfile san.ext
+  rm -f ca.key server.csr san.ext ca.srl
+) >"$STATE/openssl.log" 2>&1 || { sed 's/^/    | /' "$STATE/openssl.log"; die "openssl failed"; }
+TOKEN=$(openssl rand -hex 24)
+printf '# made by docker/ci-smoke.sh\n%s ci\n' "$(printf %s "$TOKEN" | sha256sum | cut -d' ' -f1)" \
+  >"$SECRETS/tokens.txt"
+chmod -R a+rX "$SECRETS"
+CA=$SECRETS/tls/ca.pem
+log "made a CA, a server certificate and a token in $SECRETS"
+
 t0=$SECONDS
 timeout "$T_CMD" "$DOCKER" run -d --name "$CONTAINER" -p 127.0.0.1:0:50051 \
-  -e RESCUEPLAN_LOG_LEVEL=info "$IMAGE" >/dev/null
+  -v "$SECRETS:/etc/rescueplan:ro" -e RESCUEPLAN_LOG_LEVEL=info "$IMAGE" >/dev/null
 wait_healthy "$CONTAINER" || die "the container did not become healthy"
 HEALTHY_S=$((SECONDS - t0))
 ADDR=$(timeout 10 "$DOCKER" port "$CONTAINER" 50051/tcp | grep -m1 '^127\.0\.0\.1:') || die "no mapped port"
 log "healthy after ${HEALTHY_S}s; published on $ADDR"
 
-timeout "$T_RPC" "$CLIENT" health --address "$ADDR" || die "host health check of $ADDR failed"
-log "host health check: SERVING"
-timeout "$T_RPC" "$CLIENT" upload --address "$ADDR" --manifest "$SMOKE_MANIFEST" --no-progress \
-  >"$STATE/upload.out" 2>"$STATE/upload.err" ||
+timeout "$T_RPC" "$CLIENT" health --address "$ADDR" --tls-ca-file "$CA" ||
+  die "host health check of $ADDR (TLS) failed"
+log "host health check over TLS: SERVING"
+# Refused: without the token, and in plaintext.
+if timeout "$T_RPC" "$CLIENT" upload --address "$ADDR" --tls-ca-file "$CA" \
+    --manifest "$SMOKE_MANIFEST" --no-progress >/dev/null 2>"$STATE/refused.err"; then
+  die "an upload without the token was accepted"
+fi
+grep -q UNAUTHENTICATED "$STATE/refused.err" ||
+  { sed 's/^/    | /' "$STATE/refused.err"; die "a call without the token failed, but not as UNAUTHENTICATED"; }
+if timeout "$T_RPC" "$CLIENT" upload --address "$ADDR" --token "$TOKEN" \
+    --manifest "$SMOKE_MANIFEST" --no-progress >/dev/null 2>&1; then
+  die "a plaintext upload was accepted by the TLS server"
+fi
+log "without the token: UNAUTHENTICATED; in plaintext: refused"
+timeout "$T_RPC" "$CLIENT" upload --address "$ADDR" --tls-ca-file "$CA" --token "$TOKEN" \
+  --manifest "$SMOKE_MANIFEST" --no-progress >"$STATE/upload.out" 2>"$STATE/upload.err" ||
   { sed 's/^/    | /' "$STATE/upload.out" "$STATE/upload.err"; die "upload through $ADDR failed"; }
 SESSION=$(tail -n 1 "$STATE/upload.out")
 [ -n "$SESSION" ] || die "upload printed no session id"
 log "uploaded docker/smoke/manifest.json into session $SESSION"
 # The smoke manifest's query "across": (4,1) to (4,10) past one wall segment or two.
-timeout "$T_RPC" "$CLIENT" plan --address "$ADDR" --session "$SESSION" \
-  --start 4,1 --goal 4,10 >"$STATE/plan.out" 2>&1 ||
+timeout "$T_RPC" "$CLIENT" plan --address "$ADDR" --tls-ca-file "$CA" --token "$TOKEN" \
+  --session "$SESSION" --start 4,1 --goal 4,10 >"$STATE/plan.out" 2>&1 ||
   { sed 's/^/    | /' "$STATE/plan.out"; die "plan through $ADDR failed"; }
 sed 's/^/    | /' "$STATE/plan.out"
 log "upload + plan through $ADDR: ok"
@@ -420,7 +469,7 @@ timeout "$T_CMD" "$DOCKER" rm "$CONTAINER" >/dev/null
 # ---------------------------------------------------------------------------------------------
 log "step 6: docker-compose smoke test (server + one-shot smoke service)"
 t0=$SECONDS
-export RESCUEPLAN_IMAGE=$IMAGE RESCUEPLAN_PORT=0
+export RESCUEPLAN_IMAGE=$IMAGE RESCUEPLAN_PORT=0 RESCUEPLAN_SECRETS=$SECRETS RESCUEPLAN_TOKEN=$TOKEN
 COMPOSE_UP=1
 set +e
 timeout "$T_COMPOSE" "$COMPOSE" -f docker/compose.yaml -p "$PROJECT" --profile smoke up \
