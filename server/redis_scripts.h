@@ -4,11 +4,17 @@
 //
 // Keys, under a prefix P (ARGV[1], "rp:" by default):
 //   P s:<id>  hash: head (codec record), maps (bit-packed map set, absent when none), gen, exp
-//             (absolute expiry, Unix ms), ttl (ms); a Redis expiry of ttl, renewed on each touch
-//   P ids     sorted set of every session id, all scores 0: lexicographic order for paging
-//   P bytes   hash id -> MapSet::MemoryBytes of its map set (outlives an expired session key,
-//             so the total can be corrected when the key is gone)
+//             (absolute expiry, Unix ms), ttl (ms), tenant; a Redis expiry of ttl, renewed on
+//             each touch
+//   P ids     sorted set of every session id, all scores 0 (the session count, pruning)
+//   P t:<tenant>  sorted set of the tenant's session ids, all scores 0: lexicographic order for
+//             paging ListSessions
+//   P tenant  hash id -> tenant, P bytes  hash id -> MapSet::MemoryBytes of its map set (both
+//             outlive an expired session key, so the indexes and the total can be corrected
+//             when the key is gone)
 //   P total   the sum of P bytes
+// Every script but Sweep takes the caller's tenant as ARGV[2]; another tenant's session answers
+// exactly as an unknown id (code 1), untouched.
 // Times come from the caller (ARGV), so tests can drive them; Redis' own expiry removes keys
 // nobody touched for ttl, and `prune` then drops them from the index and the total.
 //
@@ -26,6 +32,11 @@ local P = ARGV[1]
 local function drop(id)
   redis.call('DEL', P .. 's:' .. id)
   redis.call('ZREM', P .. 'ids', id)
+  local t = redis.call('HGET', P .. 'tenant', id)
+  if t then
+    redis.call('ZREM', P .. 't:' .. t, id)
+    redis.call('HDEL', P .. 'tenant', id)
+  end
   local b = redis.call('HGET', P .. 'bytes', id)
   if b then
     redis.call('HDEL', P .. 'bytes', id)
@@ -46,39 +57,45 @@ local function prune(now)
   end
   return n
 end
--- 1 unknown, 2 expired (the id is still indexed: it existed and nobody deleted it).
-local function gone(id, now)
-  local indexed = redis.call('ZSCORE', P .. 'ids', id)
+-- For a session key that is gone: 2 expired (the caller's id is still indexed: it existed and
+-- nobody deleted it), else 1 unknown.
+local function gone(id, now, tenant)
+  local owner = redis.call('HGET', P .. 'tenant', id)
   dead(id, now)
-  if indexed then return 2 end
+  if owner == tenant then return 2 end
   return 1
 end
 local function total() return tonumber(redis.call('GET', P .. 'total') or '0') end
 )lua";
 
-// ARGV: P, id, head, now, ttl_ms, max_sessions.  -> {0, exp} | {5, count} | {6}
+// ARGV: P, tenant, id, head, now, ttl_ms, max_sessions.  -> {0, exp} | {5, count} | {6}
 inline constexpr const char* kCreate = R"lua(
-local id, head, now, ttl, max = ARGV[2], ARGV[3], tonumber(ARGV[4]), tonumber(ARGV[5]), tonumber(ARGV[6])
+local T, id, head = ARGV[2], ARGV[3], ARGV[4]
+local now, ttl, max = tonumber(ARGV[5]), tonumber(ARGV[6]), tonumber(ARGV[7])
 if redis.call('ZCARD', P .. 'ids') >= max then prune(now) end
 local count = redis.call('ZCARD', P .. 'ids')
 if count >= max then return {5, count} end
 local k = P .. 's:' .. id
 if redis.call('EXISTS', k) == 1 or redis.call('ZSCORE', P .. 'ids', id) then return {6} end
 local exp = now + ttl
-redis.call('HSET', k, 'head', head, 'gen', 0, 'exp', exp, 'ttl', ttl)
+redis.call('HSET', k, 'head', head, 'gen', 0, 'exp', exp, 'ttl', ttl, 'tenant', T)
 redis.call('PEXPIRE', k, ttl)
 redis.call('ZADD', P .. 'ids', 0, id)
+redis.call('ZADD', P .. 't:' .. T, 0, id)
+redis.call('HSET', P .. 'tenant', id, T)
 redis.call('HSET', P .. 'bytes', id, 0)
 return {0, exp}
 )lua";
 
-// ARGV: P, id, now, cached generation ('' for none), touch (1 or 0).
-// -> {0, head, gen, exp, maps or nil (nil also when gen equals the cached one)} | {1} | {2}
+// ARGV: P, tenant, id, now, cached generation ('' for none), touch (1 or 0).
+// -> {0, head, gen, exp, maps or nil (nil also when gen equals the cached one), map bytes} | {1}
+//    | {2}
 inline constexpr const char* kGet = R"lua(
-local id, now, cached, touch = ARGV[2], tonumber(ARGV[3]), ARGV[4], ARGV[5] == '1'
+local T, id, now, cached, touch = ARGV[2], ARGV[3], tonumber(ARGV[4]), ARGV[5], ARGV[6] == '1'
 local k = P .. 's:' .. id
-local v = redis.call('HMGET', k, 'head', 'gen', 'exp', 'ttl')
-if not v[1] then return {gone(id, now)} end
+local v = redis.call('HMGET', k, 'head', 'gen', 'exp', 'ttl', 'tenant')
+if not v[1] then return {gone(id, now, T)} end
+if v[5] ~= T then return {1} end
 if tonumber(v[3]) <= now then drop(id) return {2} end
 local exp = tonumber(v[3])
 if touch then
@@ -88,17 +105,18 @@ if touch then
 end
 local maps = false
 if v[2] ~= cached and v[2] ~= '0' then maps = redis.call('HGET', k, 'maps') end
-return {0, v[1], v[2], exp, maps}
+return {0, v[1], v[2], exp, maps, tonumber(redis.call('HGET', P .. 'bytes', id) or '0')}
 )lua";
 
-// ARGV: P, id, now, expected gen, head, maps ('' for none), map bytes, max bytes.
+// ARGV: P, tenant, id, now, expected gen, head, maps ('' for none), map bytes, max bytes.
 // -> {0, gen, exp} | {1} | {2} | {3, gen} | {4, bytes held by the other sessions}
 inline constexpr const char* kCommit = R"lua(
-local id, now, expected, head, maps = ARGV[2], tonumber(ARGV[3]), ARGV[4], ARGV[5], ARGV[6]
-local bytes, max = tonumber(ARGV[7]), tonumber(ARGV[8])
+local T, id, now, expected, head, maps = ARGV[2], ARGV[3], tonumber(ARGV[4]), ARGV[5], ARGV[6], ARGV[7]
+local bytes, max = tonumber(ARGV[8]), tonumber(ARGV[9])
 local k = P .. 's:' .. id
-local v = redis.call('HMGET', k, 'gen', 'exp', 'ttl')
-if not v[1] then return {gone(id, now)} end
+local v = redis.call('HMGET', k, 'gen', 'exp', 'ttl', 'tenant')
+if not v[1] then return {gone(id, now, T)} end
+if v[4] ~= T then return {1} end
 if tonumber(v[2]) <= now then drop(id) return {2} end
 if v[1] ~= expected then return {3, v[1]} end
 local old = tonumber(redis.call('HGET', P .. 'bytes', id) or '0')
@@ -114,25 +132,28 @@ redis.call('INCRBY', P .. 'total', bytes - old)
 return {0, gen, exp}
 )lua";
 
-// ARGV: P, id, now.  -> {0} | {1} | {2}
+// ARGV: P, tenant, id, now.  -> {0} | {1} | {2}
 inline constexpr const char* kDelete = R"lua(
-local id, now = ARGV[2], tonumber(ARGV[3])
-local exp = redis.call('HGET', P .. 's:' .. id, 'exp')
-if not exp then return {gone(id, now)} end
+local T, id, now = ARGV[2], ARGV[3], tonumber(ARGV[4])
+local v = redis.call('HMGET', P .. 's:' .. id, 'exp', 'tenant')
+local exp = v[1]
+if not exp then return {gone(id, now, T)} end
+if v[2] ~= T then return {1} end
 drop(id)
 if tonumber(exp) <= now then return {2} end
 return {0}
 )lua";
 
-// ARGV: P, after ('' for the start), limit, now.
-// -> {more (0/1), id, head, gen, exp, id, head, gen, exp, ...} of up to `limit` live sessions.
+// ARGV: P, tenant, after ('' for the start), limit, now.
+// -> {more (0/1), id, head, gen, exp, id, head, gen, exp, ...} of up to `limit` live sessions of
+// the tenant.
 inline constexpr const char* kList = R"lua(
-local after, limit, now = ARGV[2], tonumber(ARGV[3]), tonumber(ARGV[4])
+local T, after, limit, now = ARGV[2], ARGV[3], tonumber(ARGV[4]), tonumber(ARGV[5])
 local out, found = {0}, 0
 local from = '-'
 if after ~= '' then from = '(' .. after end
 while found <= limit do
-  local ids = redis.call('ZRANGEBYLEX', P .. 'ids', from, '+', 'LIMIT', 0, limit + 1)
+  local ids = redis.call('ZRANGEBYLEX', P .. 't:' .. T, from, '+', 'LIMIT', 0, limit + 1)
   if #ids == 0 then break end
   for _, id in ipairs(ids) do
     if not dead(id, now) then

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "redis_scripts.h"
+#include "rescueplan/api/safe_text.h"
 
 namespace rescueplan::server {
 namespace {
@@ -43,25 +44,26 @@ std::uint64_t ToU64(const std::string& s) {
 }
 
 Status Expiry(const std::string& id) {
-  return Status::NotFound("session '" + id + "' expired (idle longer than its TTL)");
+  return Status::NotFound("session " + api::Quoted(id) + " expired (idle longer than its TTL)");
 }
 
-// Codes 1 and 2 of every script (see redis_scripts.h).
+// Codes 1 and 2 of every script (see redis_scripts.h); 1 is also another tenant's session.
 Status Gone(long long code, const std::string& id, bool during_call) {
   if (code == 2) return Expiry(id);
-  return Status::NotFound("unknown session '" + id + "'" +
+  return Status::NotFound("unknown session " + api::Quoted(id) +
                           (during_call ? " (deleted or expired during the call)" : ""));
 }
 
 }  // namespace
 
-RedisSessionStore::RedisSessionStore(Options options, const api::Limits& limits)
+RedisSessionStore::RedisSessionStore(Options options, const api::Limits& limits,
+                                     MemoryBudget* budget)
     : options_(std::move(options)),
       url_("redis://" + options_.host + ":" + std::to_string(options_.port) + "/" +
            std::to_string(options_.db)),
       max_sessions_(limits.max_sessions),
       max_memory_bytes_(limits.max_memory_bytes),
-      cache_(limits.max_memory_bytes) {}
+      cache_(limits.max_memory_bytes, budget) {}
 
 RedisSessionStore::~RedisSessionStore() {
   sweeper_.Stop();
@@ -167,20 +169,24 @@ Result<Value> RedisSessionStore::Script(const char* body, std::vector<std::strin
 
 Result<SessionSnapshot> RedisSessionStore::Decode(const std::string& id, const Value& head,
                                                   const Value& gen, std::int64_t expires_ms,
-                                                  const Value& maps) {
+                                                  const Value& maps, std::int64_t map_bytes) {
   SessionSnapshot s;
   if (Status st = DecodeSessionHead(head.str, &s); !st.ok())
-    return Status::Internal("session '" + id + "': " + st.message());
+    return Status::Internal("session " + api::Quoted(id) + ": " + st.message());
   if (s.generation != ToU64(gen.str))
-    return Status::Internal("session '" + id + "': the stored generation " + gen.str +
+    return Status::Internal("session " + api::Quoted(id) + ": the stored generation " + gen.str +
                             " differs from its record's " + std::to_string(s.generation));
   s.id = id;
   s.expires_unix_ms = expires_ms;
   if (!s.counts) return s;
   if (maps.type == Value::Type::kString) {
+    Result<Reservation> charge =
+        cache_.Charge(map_bytes, "the map set of session " + api::Quoted(id));
+    if (!charge.ok()) return charge.status();
     Result<std::shared_ptr<const MapSet>> decoded = DecodeMapSet(maps.str, s.geometry);
-    if (!decoded.ok()) return Status::Internal("session '" + id + "': " + decoded.status().message());
-    s.maps = *decoded;
+    if (!decoded.ok())
+      return Status::Internal("session " + api::Quoted(id) + ": " + decoded.status().message());
+    s.maps = Attach(std::move(decoded).value(), std::move(charge).value());
     cache_.Put(id, s.generation, s.maps);
   } else {
     s.maps = cache_.Find(id, s.generation);  // Null when evicted meanwhile: the caller re-reads.
@@ -188,9 +194,10 @@ Result<SessionSnapshot> RedisSessionStore::Decode(const std::string& id, const V
   return s;
 }
 
-Result<SessionSnapshot> RedisSessionStore::Create(std::string label, SessionGeometry geometry,
-                                                  std::int64_t ttl_s) {
+Result<SessionSnapshot> RedisSessionStore::Create(const std::string& tenant, std::string label,
+                                                  SessionGeometry geometry, std::int64_t ttl_s) {
   SessionSnapshot s;
+  s.tenant = tenant;
   s.label = std::move(label);
   s.geometry = geometry;
   s.ttl_s = ttl_s;
@@ -199,7 +206,7 @@ Result<SessionSnapshot> RedisSessionStore::Create(std::string label, SessionGeom
   for (int attempt = 0; attempt < 4; ++attempt) {
     s.id = RandomSessionId();
     Result<Value> r = Script(redis_lua::kCreate,
-                             {s.id, record.head, std::to_string(Now()), std::to_string(ttl_s * 1000),
+                             {tenant, s.id, record.head, std::to_string(Now()), std::to_string(ttl_s * 1000),
                               std::to_string(max_sessions_)});
     if (!r.ok()) return r.status();
     const long long code = r->elements[0].integer;
@@ -213,31 +220,35 @@ Result<SessionSnapshot> RedisSessionStore::Create(std::string label, SessionGeom
   return Status::Internal("could not draw a fresh session id");
 }
 
-Result<SessionSnapshot> RedisSessionStore::Fetch(const std::string& id, bool touch) {
+Result<SessionSnapshot> RedisSessionStore::Fetch(const std::string& tenant, const std::string& id,
+                                                 bool touch) {
   // Naming the cached generation, the script sends the map set only when it moved. Should the
   // entry be evicted in between, the second attempt asks for the map set unconditionally.
   for (int attempt = 0; attempt < 2; ++attempt) {
     const std::optional<std::uint64_t> cached = attempt == 0 ? cache_.GenerationOf(id) : std::nullopt;
-    Result<Value> r = Script(redis_lua::kGet, {id, std::to_string(Now()),
+    Result<Value> r = Script(redis_lua::kGet, {tenant, id, std::to_string(Now()),
                                                cached ? std::to_string(*cached) : std::string(),
                                                touch ? "1" : "0"});
     if (!r.ok()) return r.status();
     const std::vector<Value>& e = r->elements;
     if (e[0].integer != 0) return Gone(e[0].integer, id, false);
-    if (e.size() < 5) return Status::Internal("the session store " + url_ + " gave a short reply");
-    Result<SessionSnapshot> s = Decode(id, e[1], e[2], e[3].integer, e[4]);
+    if (e.size() < 6) return Status::Internal("the session store " + url_ + " gave a short reply");
+    Result<SessionSnapshot> s = Decode(id, e[1], e[2], e[3].integer, e[4], e[5].integer);
     if (!s.ok() || !s->counts || s->maps) return s;
   }
-  return Status::Internal("session '" + id + "': its map set could not be read");
+  return Status::Internal("session " + api::Quoted(id) + ": its map set could not be read");
 }
 
-Result<SessionSnapshot> RedisSessionStore::Get(const std::string& id) { return Fetch(id, true); }
+Result<SessionSnapshot> RedisSessionStore::Get(const std::string& tenant, const std::string& id) {
+  return Fetch(tenant, id, true);
+}
 
-Result<SessionSnapshot> RedisSessionStore::Update(const std::string& id, const BuildFn& build) {
+Result<SessionSnapshot> RedisSessionStore::Update(const std::string& tenant, const std::string& id,
+                                                  const BuildFn& build) {
   std::shared_ptr<std::mutex> writer = writers_.For(id);
   std::lock_guard<std::mutex> turn(*writer);
   for (int attempt = 0; attempt < kUpdateAttempts; ++attempt) {
-    Result<SessionSnapshot> current = Get(id);
+    Result<SessionSnapshot> current = Get(tenant, id);
     if (!current.ok()) return current.status();
     Result<std::shared_ptr<const MapSet>> maps = build(*current);
     if (!maps.ok()) return maps.status();
@@ -245,7 +256,7 @@ Result<SessionSnapshot> RedisSessionStore::Update(const std::string& id, const B
     Result<SessionSnapshot> done = CommitOnce(id, *current, std::move(maps).value(), &moved);
     if (!moved) return done;
   }
-  return Status::FailedPrecondition("session '" + id + "' was changed by other replicas " +
+  return Status::FailedPrecondition("session " + api::Quoted(id) + " was changed by other replicas " +
                                     std::to_string(kUpdateAttempts) +
                                     " times during this update; retry");
 }
@@ -260,8 +271,16 @@ Result<SessionSnapshot> RedisSessionStore::CommitOnce(const std::string& id,
                           : nullptr;
   next.generation = current.generation + 1;
   const EncodedSession record = EncodeSession(next);
+  // In memory once committed (the cache): charged now, so a refusal changes nothing.
+  if (next.maps) {
+    Result<Reservation> charge =
+        cache_.Charge(record.map_bytes, "the new map set of session " + api::Quoted(id));
+    if (!charge.ok()) return charge.status();
+    next.maps = Attach(std::move(next.maps), std::move(charge).value());
+  }
   Result<Value> r = Script(redis_lua::kCommit,
-                           {id, std::to_string(Now()), std::to_string(current.generation),
+                           {current.tenant, id, std::to_string(Now()),
+                            std::to_string(current.generation),
                             record.head, record.maps, std::to_string(record.map_bytes),
                             std::to_string(max_memory_bytes_)});
   if (!r.ok()) return r.status();
@@ -277,7 +296,7 @@ Result<SessionSnapshot> RedisSessionStore::CommitOnce(const std::string& id,
       return Gone(e[0].integer, id, true);
     case 3:
       *moved = true;
-      return Status::FailedPrecondition("session '" + id + "' changed during the call");
+      return Status::FailedPrecondition("session " + api::Quoted(id) + " changed during the call");
     case 4:
       return Status::ResourceExhausted(
           "session memory limit: the new map set needs " + std::to_string(record.map_bytes) +
@@ -289,26 +308,28 @@ Result<SessionSnapshot> RedisSessionStore::CommitOnce(const std::string& id,
   }
 }
 
-Status RedisSessionStore::Delete(const std::string& id) {
-  Result<Value> r = Script(redis_lua::kDelete, {id, std::to_string(Now())});
+Status RedisSessionStore::Delete(const std::string& tenant, const std::string& id) {
+  Result<Value> r = Script(redis_lua::kDelete, {tenant, id, std::to_string(Now())});
   if (!r.ok()) return r.status();
-  cache_.Erase(id);
   const long long code = r->elements[0].integer;
+  if (code != 1) cache_.Erase(id);  // Not another tenant's: it is gone.
   return code == 0 ? Status::Ok() : Gone(code, id, false);
 }
 
-Result<std::vector<SessionSnapshot>> RedisSessionStore::List(const std::string& after, int limit,
+Result<std::vector<SessionSnapshot>> RedisSessionStore::List(const std::string& tenant,
+                                                             const std::string& after, int limit,
                                                              std::string* next) {
   next->clear();
-  Result<Value> r = Script(redis_lua::kList, {after, std::to_string(limit), std::to_string(Now())});
+  Result<Value> r = Script(redis_lua::kList,
+                           {tenant, after, std::to_string(limit), std::to_string(Now())});
   if (!r.ok()) return r.status();
   const std::vector<Value>& e = r->elements;
   std::vector<SessionSnapshot> out;
   for (std::size_t i = 1; i + 3 < e.size(); i += 4) {
     const std::string& id = e[i].str;
-    Result<SessionSnapshot> s = Decode(id, e[i + 1], e[i + 2], e[i + 3].integer, Value());
+    Result<SessionSnapshot> s = Decode(id, e[i + 1], e[i + 2], e[i + 3].integer, Value(), 0);
     if (s.ok() && s->counts && !s->maps) {
-      s = Fetch(id, false);  // The map set is not cached: read head and maps together.
+      s = Fetch(tenant, id, false);  // The map set is not cached: read head and maps together.
       if (!s.ok() && s.status().code() == StatusCode::kNotFound) continue;  // Gone meanwhile.
     }
     if (!s.ok()) return s.status();

@@ -49,19 +49,22 @@ class RedisSessionStore final : public SessionStore {
     std::function<std::int64_t()> now;
   };
 
-  // Connects lazily: a store made while Redis is down works once Redis is up.
-  RedisSessionStore(Options options, const api::Limits& limits);
+  // Connects lazily: a store made while Redis is down works once Redis is up. Decoded and
+  // committed map sets are charged to `budget` (null: one of its own of
+  // limits.max_memory_bytes), as the memory store's are.
+  RedisSessionStore(Options options, const api::Limits& limits, MemoryBudget* budget = nullptr);
   ~RedisSessionStore() override;
   RedisSessionStore(const RedisSessionStore&) = delete;
   RedisSessionStore& operator=(const RedisSessionStore&) = delete;
 
-  Result<SessionSnapshot> Create(std::string label, SessionGeometry geometry,
-                                 std::int64_t ttl_s) override;
-  Result<SessionSnapshot> Get(const std::string& id) override;
-  Result<SessionSnapshot> Update(const std::string& id, const BuildFn& build) override;
-  Status Delete(const std::string& id) override;
-  Result<std::vector<SessionSnapshot>> List(const std::string& after, int limit,
-                                            std::string* next) override;
+  Result<SessionSnapshot> Create(const std::string& tenant, std::string label,
+                                 SessionGeometry geometry, std::int64_t ttl_s) override;
+  Result<SessionSnapshot> Get(const std::string& tenant, const std::string& id) override;
+  Result<SessionSnapshot> Update(const std::string& tenant, const std::string& id,
+                                 const BuildFn& build) override;
+  Status Delete(const std::string& tenant, const std::string& id) override;
+  Result<std::vector<SessionSnapshot>> List(const std::string& tenant, const std::string& after,
+                                            int limit, std::string* next) override;
   int SweepExpired() override;
   Status Ping() override;
   int session_count() const override;
@@ -93,12 +96,14 @@ class RedisSessionStore final : public SessionStore {
 
   std::int64_t Now() const { return options_.now ? options_.now() : WallClockUnixMs(); }
   // A snapshot from a Get/List script's head, generation, expiry and (maybe) maps.
+  // `map_bytes`: what the map set is charged when it has to be decoded.
   Result<SessionSnapshot> Decode(const std::string& id, const Value& head, const Value& gen,
-                                 std::int64_t expires_ms, const Value& maps);
+                                 std::int64_t expires_ms, const Value& maps,
+                                 std::int64_t map_bytes);
   // One commit attempt; *moved when another writer moved the generation first.
   Result<SessionSnapshot> CommitOnce(const std::string& id, const SessionSnapshot& current,
                                      std::shared_ptr<const MapSet> maps, bool* moved);
-  Result<SessionSnapshot> Fetch(const std::string& id, bool touch);
+  Result<SessionSnapshot> Fetch(const std::string& tenant, const std::string& id, bool touch);
 
   const Options options_;
   const std::string url_;

@@ -1,6 +1,8 @@
 // PlannerServer: builds and runs the gRPC server around PlannerService, with the standard
-// grpc.health.v1.Health service and server reflection (so grpcurl and reflection clients work
-// without the .proto). main() and the in-process tests use the same class.
+// grpc.health.v1.Health service (serving "" and "rescueplan.v1.PlannerService"; never behind the
+// token check) and, unless --reflection=false, server reflection (so grpcurl and reflection
+// clients work without the .proto). Plaintext or TLS (tls.h), tokens (auth.h), no port sharing.
+// main() and the in-process tests use the same class.
 //
 // It opens the session store --store names. A background probe pings the store every
 // --store-probe-interval-ms: while the store cannot be reached the health service reports
@@ -26,9 +28,10 @@ namespace rescueplan::server {
 
 class PlannerServer {
  public:
-  // Validates the config, opens the store, binds, starts serving. kFailedPrecondition when the
-  // address cannot be bound (in use, bad host); the store's error when it cannot be opened (a
-  // Redis store opens even while Redis is down: the server then starts NOT_SERVING).
+  // Validates the config, reads the tokens and TLS files (kInvalidArgument naming the flag, file
+  // and line), opens the store, binds, starts serving. kFailedPrecondition when the address
+  // cannot be bound (in use, bad host); the store's error when it cannot be opened (a Redis store
+  // opens even while Redis is down: the server then starts NOT_SERVING).
   static Result<std::unique_ptr<PlannerServer>> Start(const ServerConfig& config);
   ~PlannerServer();  // Shuts down at once if Shutdown was not called.
 

@@ -97,6 +97,7 @@ void UnpackBits(std::string_view bits, Grid* grid) {
 
 void EncodeHead(const api::SessionSnapshot& s, Writer* w) {
   w->U8(kHeadVersion);
+  w->Str(s.tenant);
   w->Str(s.label);
   w->U32(std::uint32_t(s.geometry.rows));
   w->U32(std::uint32_t(s.geometry.cols));
@@ -148,6 +149,7 @@ Status DecodeSessionHead(std::string_view head, api::SessionSnapshot* out) {
   if (r.ok() && version != kHeadVersion)
     return Corrupt("head version " + std::to_string(version) + " is not known to this build (" +
                    std::to_string(kHeadVersion) + ")");
+  out->tenant = r.Str();
   out->label = r.Str();
   out->geometry.rows = int(r.U32());
   out->geometry.cols = int(r.U32());

@@ -1,7 +1,7 @@
 // Session codec: THE stored form of one session record, shared by the durable stores (SQLite and
 // Redis), so a new field of the session is one edit here. A record is two byte strings:
-//   head: a version byte, then label, geometry, TTL, creation time, generation and cell counts:
-//         O(hypotheses) bytes, read on every call;
+//   head: a version byte, then tenant, label, geometry, TTL, creation time, generation and cell
+//         counts: O(hypotheses) bytes, read on every call;
 //   maps: a version byte, then per hypothesis its name, weight and its cells bit-packed (one bit
 //         per cell, row-major, least significant bit first): read only when a process has not
 //         yet decoded this generation of the session.

@@ -7,6 +7,10 @@
 // SessionSnapshot): a plan runs on the std::shared_ptr<const MapSet> it copied out, so a later
 // upload or delete never disturbs it.
 //
+// Every session belongs to the tenant that created it (server/auth.h). Every call but Create takes
+// the caller's tenant: another tenant's session is kNotFound with exactly the message of an
+// unknown id (the id is not confirmed), and List shows the caller's own sessions only.
+//
 // Errors use core Status codes (kNotFound for an unknown or expired id, kResourceExhausted for a
 // limit, kUnavailable when a durable backend cannot be reached: then nothing changed); the service
 // maps them to gRPC with api::ToGrpcStatus. Every backend passes the same contract test suite
@@ -39,13 +43,14 @@ class SessionStore {
 
   virtual ~SessionStore() = default;
 
-  // A new empty session with a fresh 128-bit random id (32 hex digits).
+  // A new empty session of `tenant` with a fresh 128-bit random id (32 hex digits).
   // kResourceExhausted when the session limit is reached.
-  virtual Result<SessionSnapshot> Create(std::string label, SessionGeometry geometry,
-                                         std::int64_t ttl_s) = 0;
+  virtual Result<SessionSnapshot> Create(const std::string& tenant, std::string label,
+                                         SessionGeometry geometry, std::int64_t ttl_s) = 0;
 
-  // The session, touched (its idle TTL restarts). kNotFound when unknown or expired.
-  virtual Result<SessionSnapshot> Get(const std::string& id) = 0;
+  // The session, touched (its idle TTL restarts). kNotFound when unknown, expired or another
+  // tenant's.
+  virtual Result<SessionSnapshot> Get(const std::string& tenant, const std::string& id) = 0;
 
   // THE way to change a session. Writers of one session take turns (a per-session writer lock),
   // so `build` sees the latest state and an append always extends the latest map set. `build`
@@ -55,14 +60,16 @@ class SessionStore {
   // changes) and no other writer moved the generation. Within one process writers never race;
   // when another replica moved the generation (Redis), Update runs `build` again on the newer
   // state (a few times, then kFailedPrecondition), so no replica's update is lost.
-  virtual Result<SessionSnapshot> Update(const std::string& id, const BuildFn& build) = 0;
+  virtual Result<SessionSnapshot> Update(const std::string& tenant, const std::string& id,
+                                         const BuildFn& build) = 0;
 
-  // kNotFound when unknown or expired.
-  virtual Status Delete(const std::string& id) = 0;
+  // kNotFound when unknown, expired or another tenant's.
+  virtual Status Delete(const std::string& tenant, const std::string& id) = 0;
 
-  // Up to `limit` live sessions with id > `after`, in id order (not touched). *next is the last
-  // id returned when more follow, else empty.
-  virtual Result<std::vector<SessionSnapshot>> List(const std::string& after, int limit,
+  // Up to `limit` live sessions of `tenant` with id > `after`, in id order (not touched). *next
+  // is the last id returned when more follow, else empty.
+  virtual Result<std::vector<SessionSnapshot>> List(const std::string& tenant,
+                                                    const std::string& after, int limit,
                                                     std::string* next) = 0;
 
   // Deletes every expired session; returns how many (0 when the backend is unreachable).

@@ -6,6 +6,8 @@
 #include <optional>
 #include <vector>
 
+#include "rescueplan/api/safe_text.h"
+
 namespace rescueplan::server {
 namespace {
 
@@ -18,11 +20,13 @@ constexpr std::int64_t kTouchGranularityMs = 1000;
 const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS sessions (
   id TEXT PRIMARY KEY,
+  tenant TEXT NOT NULL,
   generation INTEGER NOT NULL,
   expires_ms INTEGER NOT NULL,
   map_bytes INTEGER NOT NULL,
   head BLOB NOT NULL);
 CREATE INDEX IF NOT EXISTS sessions_by_expiry ON sessions(expires_ms);
+CREATE INDEX IF NOT EXISTS sessions_by_tenant ON sessions(tenant, id);
 CREATE TABLE IF NOT EXISTS map_sets (
   id TEXT PRIMARY KEY,
   data BLOB NOT NULL);
@@ -65,10 +69,11 @@ class Stmt {
 bool Done(int rc) { return rc == SQLITE_DONE || rc == SQLITE_ROW; }
 
 Status Expiry(const std::string& id) {
-  return Status::NotFound("session '" + id + "' expired (idle longer than its TTL)");
+  return Status::NotFound("session " + api::Quoted(id) + " expired (idle longer than its TTL)");
 }
 
-Status Unknown(const std::string& id) { return Status::NotFound("unknown session '" + id + "'"); }
+// The one answer for an id the caller may not see: unknown, or another tenant's.
+Status Unknown(const std::string& id) { return Status::NotFound("unknown session " + api::Quoted(id)); }
 
 }  // namespace
 
@@ -106,7 +111,8 @@ class SqliteTx {
 
 Result<std::unique_ptr<SqliteSessionStore>> SqliteSessionStore::Open(const std::string& path,
                                                                      const api::Limits& limits,
-                                                                     WallClock now) {
+                                                                     WallClock now,
+                                                                     MemoryBudget* budget) {
   sqlite3* db = nullptr;
   const int rc = sqlite3_open_v2(path.c_str(), &db,
                                  SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
@@ -117,16 +123,17 @@ Result<std::unique_ptr<SqliteSessionStore>> SqliteSessionStore::Open(const std::
     return Status::Unavailable("cannot open the session store 'sqlite:" + path + "': " + why);
   }
   std::unique_ptr<SqliteSessionStore> store(
-      new SqliteSessionStore(db, path, limits, now ? std::move(now) : WallClock(WallClockUnixMs)));
+      new SqliteSessionStore(db, path, limits, now ? std::move(now) : WallClock(WallClockUnixMs),
+                             budget));
   if (Status s = store->Init(); !s.ok()) return s;
   return store;
 }
 
 SqliteSessionStore::SqliteSessionStore(sqlite3* db, std::string path, const api::Limits& limits,
-                                       WallClock now)
+                                       WallClock now, MemoryBudget* budget)
     : db_(db), path_(std::move(path)), max_sessions_(limits.max_sessions),
       max_memory_bytes_(limits.max_memory_bytes), now_(std::move(now)),
-      cache_(limits.max_memory_bytes) {}
+      cache_(limits.max_memory_bytes, budget) {}
 
 SqliteSessionStore::~SqliteSessionStore() {
   sweeper_.Stop();
@@ -193,13 +200,15 @@ Status SqliteSessionStore::Init() {
   return Status::Ok();
 }
 
-Result<SqliteSessionStore::Row> SqliteSessionStore::ReadLiveLocked(const std::string& id,
+Result<SqliteSessionStore::Row> SqliteSessionStore::ReadLiveLocked(const std::string& tenant,
+                                                                    const std::string& id,
                                                                     std::int64_t now) {
-  Stmt q(db_, "SELECT generation, expires_ms, map_bytes, head FROM sessions WHERE id = ?");
+  Stmt q(db_, "SELECT generation, expires_ms, map_bytes, head, tenant FROM sessions WHERE id = ?");
   q.Text(1, id);
   const int rc = q.Step();
   if (rc == SQLITE_DONE) return Unknown(id);
-  if (rc != SQLITE_ROW) return Error(rc, "cannot read session '" + id + "'");
+  if (rc != SQLITE_ROW) return Error(rc, "cannot read session " + api::Quoted(id));
+  if (q.ColBytes(4) != tenant) return Unknown(id);  // Not even its expiry is revealed.
   Row row;
   row.id = id;
   row.generation = std::uint64_t(q.ColInt(0));
@@ -220,7 +229,7 @@ Result<SqliteSessionStore::Row> SqliteSessionStore::ReadLiveLocked(const std::st
       Stmt m(db_, "SELECT data FROM map_sets WHERE id = ?");
       m.Text(1, id);
       const int mrc = m.Step();
-      if (mrc != SQLITE_ROW) return Error(mrc, "cannot read the map set of session '" + id + "'");
+      if (mrc != SQLITE_ROW) return Error(mrc, "cannot read the map set of session " + api::Quoted(id));
       row.maps = m.ColBytes(0);
     }
   }
@@ -229,9 +238,9 @@ Result<SqliteSessionStore::Row> SqliteSessionStore::ReadLiveLocked(const std::st
 
 Status SqliteSessionStore::DeleteLocked(const std::string& id) {
   Stmt m(db_, "DELETE FROM map_sets WHERE id = ?");
-  if (int rc = m.Text(1, id).Step(); rc != SQLITE_DONE) return Error(rc, "cannot delete '" + id + "'");
+  if (int rc = m.Text(1, id).Step(); rc != SQLITE_DONE) return Error(rc, "cannot delete " + api::Quoted(id));
   Stmt s(db_, "DELETE FROM sessions WHERE id = ?");
-  if (int rc = s.Text(1, id).Step(); rc != SQLITE_DONE) return Error(rc, "cannot delete '" + id + "'");
+  if (int rc = s.Text(1, id).Step(); rc != SQLITE_DONE) return Error(rc, "cannot delete " + api::Quoted(id));
   return Status::Ok();
 }
 
@@ -248,7 +257,7 @@ Status SqliteSessionStore::TouchLocked(Row* row, std::int64_t now) {
   if (expires - row->expires_ms < kTouchGranularityMs) return Status::Ok();
   Stmt u(db_, "UPDATE sessions SET expires_ms = ? WHERE id = ?");
   if (int rc = u.Int(1, expires).Text(2, row->id).Step(); rc != SQLITE_DONE)
-    return Error(rc, "cannot renew the TTL of session '" + row->id + "'");
+    return Error(rc, "cannot renew the TTL of session " + api::Quoted(row->id));
   row->expires_ms = expires;
   return Status::Ok();
 }
@@ -257,7 +266,7 @@ Result<SessionSnapshot> SqliteSessionStore::Load(const Row& row) {
   SessionSnapshot s;
   if (Status st = DecodeSessionHead(row.head, &s); !st.ok()) return st;
   if (s.generation != row.generation)
-    return Status::Internal("session '" + row.id + "': the stored generation " +
+    return Status::Internal("session " + api::Quoted(row.id) + ": the stored generation " +
                             std::to_string(row.generation) + " differs from its record's " +
                             std::to_string(s.generation));
   s.id = row.id;
@@ -265,17 +274,22 @@ Result<SessionSnapshot> SqliteSessionStore::Load(const Row& row) {
   if (row.generation == 0 || !s.counts) return s;
   s.maps = row.cached;
   if (!s.maps) {
+    Result<Reservation> charge =
+        cache_.Charge(row.map_bytes, "the map set of session " + api::Quoted(row.id));
+    if (!charge.ok()) return charge.status();
     Result<std::shared_ptr<const MapSet>> maps = DecodeMapSet(*row.maps, s.geometry);
-    if (!maps.ok()) return Status::Internal("session '" + row.id + "': " + maps.status().message());
-    s.maps = *maps;
+    if (!maps.ok())
+      return Status::Internal("session " + api::Quoted(row.id) + ": " + maps.status().message());
+    s.maps = Attach(std::move(maps).value(), std::move(charge).value());
     cache_.Put(row.id, row.generation, s.maps);
   }
   return s;
 }
 
-Result<SessionSnapshot> SqliteSessionStore::Create(std::string label, SessionGeometry geometry,
-                                                   std::int64_t ttl_s) {
+Result<SessionSnapshot> SqliteSessionStore::Create(const std::string& tenant, std::string label,
+                                                   SessionGeometry geometry, std::int64_t ttl_s) {
   SessionSnapshot s;
+  s.tenant = tenant;
   s.label = std::move(label);
   s.geometry = geometry;
   s.ttl_s = ttl_s;
@@ -290,9 +304,10 @@ Result<SessionSnapshot> SqliteSessionStore::Create(std::string label, SessionGeo
   s.expires_unix_ms = now + ttl_s * 1000;
   for (int attempt = 0;; ++attempt) {
     s.id = RandomSessionId();
-    Stmt ins(db_, "INSERT INTO sessions (id, generation, expires_ms, map_bytes, head) "
-                  "VALUES (?, 0, ?, 0, ?)");
-    const int rc = ins.Text(1, s.id).Int(2, s.expires_unix_ms).Blob(3, record.head).Step();
+    Stmt ins(db_, "INSERT INTO sessions (id, tenant, generation, expires_ms, map_bytes, head) "
+                  "VALUES (?, ?, 0, ?, 0, ?)");
+    ins.Text(1, s.id).Text(2, tenant).Int(3, s.expires_unix_ms);
+    const int rc = ins.Blob(4, record.head).Step();
     if (rc == SQLITE_DONE) break;
     if ((rc & 0xff) != SQLITE_CONSTRAINT || attempt == 3) return Error(rc, "cannot create a session");
   }
@@ -300,12 +315,12 @@ Result<SessionSnapshot> SqliteSessionStore::Create(std::string label, SessionGeo
   return s;
 }
 
-Result<SessionSnapshot> SqliteSessionStore::Get(const std::string& id) {
+Result<SessionSnapshot> SqliteSessionStore::Get(const std::string& tenant, const std::string& id) {
   Row row;
   {
     std::lock_guard<std::mutex> lock(mu_);
     const std::int64_t now = Now();
-    Result<Row> r = ReadLiveLocked(id, now);
+    Result<Row> r = ReadLiveLocked(tenant, id, now);
     if (!r.ok()) return r.status();
     row = std::move(r).value();
     if (Status s = TouchLocked(&row, now); !s.ok()) return s;
@@ -313,10 +328,11 @@ Result<SessionSnapshot> SqliteSessionStore::Get(const std::string& id) {
   return Load(row);
 }
 
-Result<SessionSnapshot> SqliteSessionStore::Update(const std::string& id, const BuildFn& build) {
+Result<SessionSnapshot> SqliteSessionStore::Update(const std::string& tenant, const std::string& id,
+                                                   const BuildFn& build) {
   std::shared_ptr<std::mutex> writer = writers_.For(id);
   std::lock_guard<std::mutex> turn(*writer);
-  Result<SessionSnapshot> current = Get(id);
+  Result<SessionSnapshot> current = Get(tenant, id);
   if (!current.ok()) return current.status();
   Result<std::shared_ptr<const MapSet>> maps = build(*current);
   if (!maps.ok()) return maps.status();
@@ -333,16 +349,24 @@ Result<SessionSnapshot> SqliteSessionStore::Commit(const std::string& id,
                           : nullptr;
   next.generation = current.generation + 1;
   const EncodedSession record = EncodeSession(next);
+  // In memory once committed (the cache): charged now, so a refusal changes nothing.
+  if (next.maps) {
+    Result<Reservation> charge =
+        cache_.Charge(record.map_bytes, "the new map set of session " + api::Quoted(id));
+    if (!charge.ok()) return charge.status();
+    next.maps = Attach(std::move(next.maps), std::move(charge).value());
+  }
 
   std::lock_guard<std::mutex> lock(mu_);
   const std::int64_t now = Now();
   SqliteTx tx(db_);
   if (tx.begin_rc() != SQLITE_OK) return Error(tx.begin_rc(), "cannot start the commit");
-  Stmt q(db_, "SELECT generation, expires_ms, map_bytes FROM sessions WHERE id = ?");
+  Stmt q(db_, "SELECT generation, expires_ms, map_bytes, tenant FROM sessions WHERE id = ?");
   const int rc = q.Text(1, id).Step();
-  if (rc == SQLITE_DONE)
-    return Status::NotFound("unknown session '" + id + "' (deleted or expired during the call)");
-  if (rc != SQLITE_ROW) return Error(rc, "cannot read session '" + id + "'");
+  if (rc == SQLITE_DONE || (rc == SQLITE_ROW && q.ColBytes(3) != current.tenant))
+    return Status::NotFound("unknown session " + api::Quoted(id) +
+                            " (deleted or expired during the call)");
+  if (rc != SQLITE_ROW) return Error(rc, "cannot read session " + api::Quoted(id));
   const std::uint64_t generation = std::uint64_t(q.ColInt(0));
   const std::int64_t old_bytes = q.ColInt(2);
   if (q.ColInt(1) <= now) {
@@ -352,7 +376,7 @@ Result<SessionSnapshot> SqliteSessionStore::Commit(const std::string& id,
     return Expiry(id);
   }
   if (generation != current.generation)
-    return Status::FailedPrecondition("session '" + id + "' changed during the call (generation " +
+    return Status::FailedPrecondition("session " + api::Quoted(id) + " changed during the call (generation " +
                                       std::to_string(current.generation) + " -> " +
                                       std::to_string(generation) + "); retry");
   const std::int64_t others = total_bytes_ - old_bytes;
@@ -366,35 +390,36 @@ Result<SessionSnapshot> SqliteSessionStore::Commit(const std::string& id,
               "WHERE id = ?");
   u.Int(1, std::int64_t(next.generation)).Int(2, next.expires_unix_ms).Int(3, record.map_bytes);
   if (int c = u.Blob(4, record.head).Text(5, id).Step(); c != SQLITE_DONE)
-    return Error(c, "cannot store session '" + id + "'");
+    return Error(c, "cannot store session " + api::Quoted(id));
   Stmt m(db_, next.maps ? "INSERT OR REPLACE INTO map_sets (id, data) VALUES (?, ?)"
                         : "DELETE FROM map_sets WHERE id = ?");
   m.Text(1, id);
   if (next.maps) m.Blob(2, record.maps);
-  if (int c = m.Step(); c != SQLITE_DONE) return Error(c, "cannot store the map set of '" + id + "'");
-  if (int c = tx.Commit(); c != SQLITE_OK) return Error(c, "cannot commit session '" + id + "'");
+  if (int c = m.Step(); c != SQLITE_DONE) return Error(c, "cannot store the map set of " + api::Quoted(id));
+  if (int c = tx.Commit(); c != SQLITE_OK) return Error(c, "cannot commit session " + api::Quoted(id));
   total_bytes_ = others + record.map_bytes;
   cache_.Put(id, next.generation, next.maps);
   return next;
 }
 
-Status SqliteSessionStore::Delete(const std::string& id) {
+Status SqliteSessionStore::Delete(const std::string& tenant, const std::string& id) {
   std::lock_guard<std::mutex> lock(mu_);
   SqliteTx tx(db_);
   if (tx.begin_rc() != SQLITE_OK) return Error(tx.begin_rc(), "cannot start the delete");
-  Stmt q(db_, "SELECT expires_ms, map_bytes FROM sessions WHERE id = ?");
+  Stmt q(db_, "SELECT expires_ms, map_bytes, tenant FROM sessions WHERE id = ?");
   const int rc = q.Text(1, id).Step();
-  if (rc == SQLITE_DONE) return Unknown(id);
-  if (rc != SQLITE_ROW) return Error(rc, "cannot read session '" + id + "'");
+  if (rc == SQLITE_DONE || (rc == SQLITE_ROW && q.ColBytes(2) != tenant)) return Unknown(id);
+  if (rc != SQLITE_ROW) return Error(rc, "cannot read session " + api::Quoted(id));
   const bool expired = q.ColInt(0) <= Now();
   const std::int64_t bytes = q.ColInt(1);
   if (Status s = DeleteLocked(id); !s.ok()) return s;
-  if (int c = tx.Commit(); c != SQLITE_OK) return Error(c, "cannot delete session '" + id + "'");
+  if (int c = tx.Commit(); c != SQLITE_OK) return Error(c, "cannot delete session " + api::Quoted(id));
   ForgetLocked(id, bytes);
   return expired ? Expiry(id) : Status::Ok();
 }
 
-Result<std::vector<SessionSnapshot>> SqliteSessionStore::List(const std::string& after, int limit,
+Result<std::vector<SessionSnapshot>> SqliteSessionStore::List(const std::string& tenant,
+                                                              const std::string& after, int limit,
                                                               std::string* next) {
   next->clear();
   std::vector<Row> rows;
@@ -403,8 +428,9 @@ Result<std::vector<SessionSnapshot>> SqliteSessionStore::List(const std::string&
     std::lock_guard<std::mutex> lock(mu_);
     const std::int64_t now = Now();
     SweepLocked(now);
-    Stmt q(db_, "SELECT id FROM sessions WHERE id > ? AND expires_ms > ? ORDER BY id LIMIT ?");
-    q.Text(1, after).Int(2, now).Int(3, std::int64_t(limit) + 1);
+    Stmt q(db_, "SELECT id FROM sessions WHERE tenant = ? AND id > ? AND expires_ms > ? "
+                "ORDER BY id LIMIT ?");
+    q.Text(1, tenant).Text(2, after).Int(3, now).Int(4, std::int64_t(limit) + 1);
     std::vector<std::string> ids;
     int rc;
     while ((rc = q.Step()) == SQLITE_ROW) ids.push_back(q.ColBytes(0));
@@ -412,7 +438,7 @@ Result<std::vector<SessionSnapshot>> SqliteSessionStore::List(const std::string&
     more = int(ids.size()) > limit;
     if (more) ids.pop_back();
     for (const std::string& id : ids) {
-      Result<Row> row = ReadLiveLocked(id, now);
+      Result<Row> row = ReadLiveLocked(tenant, id, now);
       if (!row.ok()) return row.status();
       rows.push_back(std::move(row).value());
     }

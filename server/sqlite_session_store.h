@@ -4,7 +4,7 @@
 // acknowledged change survives kill -9; with journal_mode=WAL and synchronous=FULL the commit also
 // fsyncs the WAL, so it survives a power loss too (docs/decisions.md, "Session stores").
 //
-// Layout: table `sessions` (id, generation, absolute expiry in wall-clock Unix ms, map bytes,
+// Layout: table `sessions` (id, tenant, generation, absolute expiry in wall-clock Unix ms, map bytes,
 // head record) and table `map_sets` (id, bit-packed map set), both in the codec's form
 // (session_codec.h). The expiry is absolute, so after a restart a session has what was left of its
 // TTL minus the downtime. A touch is written only when it moves the expiry by >= 1 s (a Plan at
@@ -41,20 +41,24 @@ class SqliteSessionStore final : public SessionStore {
 
   // Opens (creating when missing) the store at `path`. kUnavailable when the file cannot be
   // opened or is locked by another process; kInternal when it is not a rescueplan store.
+  // Decoded and committed map sets are charged to `budget` (null: one of its own of
+  // limits.max_memory_bytes), as the memory store's are.
   static Result<std::unique_ptr<SqliteSessionStore>> Open(const std::string& path,
                                                           const api::Limits& limits,
-                                                          WallClock now = nullptr);
+                                                          WallClock now = nullptr,
+                                                          MemoryBudget* budget = nullptr);
   ~SqliteSessionStore() override;
   SqliteSessionStore(const SqliteSessionStore&) = delete;
   SqliteSessionStore& operator=(const SqliteSessionStore&) = delete;
 
-  Result<SessionSnapshot> Create(std::string label, SessionGeometry geometry,
-                                 std::int64_t ttl_s) override;
-  Result<SessionSnapshot> Get(const std::string& id) override;
-  Result<SessionSnapshot> Update(const std::string& id, const BuildFn& build) override;
-  Status Delete(const std::string& id) override;
-  Result<std::vector<SessionSnapshot>> List(const std::string& after, int limit,
-                                            std::string* next) override;
+  Result<SessionSnapshot> Create(const std::string& tenant, std::string label,
+                                 SessionGeometry geometry, std::int64_t ttl_s) override;
+  Result<SessionSnapshot> Get(const std::string& tenant, const std::string& id) override;
+  Result<SessionSnapshot> Update(const std::string& tenant, const std::string& id,
+                                 const BuildFn& build) override;
+  Status Delete(const std::string& tenant, const std::string& id) override;
+  Result<std::vector<SessionSnapshot>> List(const std::string& tenant, const std::string& after,
+                                            int limit, std::string* next) override;
   int SweepExpired() override;
   Status Ping() override;
   int session_count() const override;
@@ -67,12 +71,14 @@ class SqliteSessionStore final : public SessionStore {
 
  private:
   struct Row;  // One `sessions` row.
-  SqliteSessionStore(sqlite3* db, std::string path, const api::Limits& limits, WallClock now);
+  SqliteSessionStore(sqlite3* db, std::string path, const api::Limits& limits, WallClock now,
+                     MemoryBudget* budget);
 
   Status Init();
   std::int64_t Now() const { return now_(); }
-  // The session as stored (no touch), or kNotFound ("unknown" / "expired", deleting it then).
-  Result<Row> ReadLiveLocked(const std::string& id, std::int64_t now);
+  // The session as stored (no touch), or kNotFound ("unknown" / "expired", deleting it then);
+  // another tenant's session reads as unknown.
+  Result<Row> ReadLiveLocked(const std::string& tenant, const std::string& id, std::int64_t now);
   Status TouchLocked(Row* row, std::int64_t now);
   // The decoded snapshot of `row`, its map set from the cache or the file.
   Result<SessionSnapshot> Load(const Row& row);

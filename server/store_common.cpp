@@ -37,6 +37,31 @@ std::shared_ptr<std::mutex> WriterLocks::For(const std::string& id) {
   return m;
 }
 
+MapSetCache::MapSetCache(std::int64_t limit_bytes, MemoryBudget* budget)
+    : limit_(limit_bytes),
+      own_budget_(budget ? nullptr : std::make_unique<MemoryBudget>(limit_bytes)),
+      budget_(budget ? budget : own_budget_.get()) {}
+
+Result<Reservation> MapSetCache::Charge(std::int64_t bytes, const std::string& what) {
+  for (;;) {
+    Result<Reservation> r = budget_->Reserve(bytes, what);
+    if (r.ok() || !EvictOldest()) return r;
+  }
+}
+
+bool MapSetCache::EvictOldest() {
+  std::shared_ptr<const MapSet> dropped;  // Released (and uncharged) outside the lock.
+  std::lock_guard<std::mutex> lock(mu_);
+  if (entries_.empty()) return false;
+  auto oldest = entries_.begin();
+  for (auto it = entries_.begin(); it != entries_.end(); ++it)
+    if (it->second.last_use < oldest->second.last_use) oldest = it;
+  bytes_ -= oldest->second.bytes;
+  dropped = std::move(oldest->second.maps);
+  entries_.erase(oldest);
+  return true;
+}
+
 std::shared_ptr<const MapSet> MapSetCache::Find(const std::string& id, std::uint64_t generation) {
   std::lock_guard<std::mutex> lock(mu_);
   auto it = entries_.find(id);

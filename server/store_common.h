@@ -18,6 +18,7 @@
 #include <string>
 #include <thread>
 
+#include "memory_budget.h"
 #include "rescueplan/core/map_set.h"
 
 namespace rescueplan::server {
@@ -42,9 +43,18 @@ class WriterLocks {
 // Decoded map sets by session id, each with the generation it belongs to. A plan keeps its own
 // shared_ptr, so evicting or replacing an entry never disturbs it. Holds at most `limit_bytes`
 // (MapSet::MemoryBytes); the least recently used entries go first.
+//
+// Every map set a durable store holds in memory is charged to the server's MemoryBudget first
+// (Charge), the charge attached to the map set (memory_budget.h: Attach), so it stays counted
+// while a plan still holds an evicted or replaced one.
 class MapSetCache {
  public:
-  explicit MapSetCache(std::int64_t limit_bytes) : limit_(limit_bytes) {}
+  // `budget` may be null: then the cache makes one of its own of `limit_bytes`.
+  MapSetCache(std::int64_t limit_bytes, MemoryBudget* budget);
+
+  // Reserves `bytes` for `what`; when the budget is short, evicts cached map sets (oldest first)
+  // and tries again. kResourceExhausted (the budget's message) when even that is not enough.
+  Result<Reservation> Charge(std::int64_t bytes, const std::string& what);
 
   // The map set of `id` at exactly `generation`, or null.
   std::shared_ptr<const MapSet> Find(const std::string& id, std::uint64_t generation);
@@ -64,8 +74,11 @@ class MapSetCache {
     std::uint64_t last_use = 0;
   };
   void EvictLocked();
+  bool EvictOldest();  // False when nothing is left to evict.
 
   const std::int64_t limit_;
+  std::unique_ptr<MemoryBudget> own_budget_;
+  MemoryBudget* budget_;
   mutable std::mutex mu_;
   std::map<std::string, Entry> entries_;
   std::int64_t bytes_ = 0;

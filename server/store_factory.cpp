@@ -59,15 +59,16 @@ Result<StoreSpec> ParseStoreSpec(const std::string& spec) {
 
 Result<std::unique_ptr<SessionStore>> MakeSessionStore(const StoreSpec& spec,
                                                        const api::Limits& limits,
-                                                       std::chrono::milliseconds sweep_interval) {
+                                                       std::chrono::milliseconds sweep_interval,
+                                                       MemoryBudget* budget) {
   switch (spec.kind) {
     case StoreSpec::Kind::kMemory: {
-      auto store = std::make_unique<MemorySessionStore>(limits);
+      auto store = std::make_unique<MemorySessionStore>(limits, nullptr, budget);
       store->StartSweeper(sweep_interval);
       return std::unique_ptr<SessionStore>(std::move(store));
     }
     case StoreSpec::Kind::kSqlite: {
-      Result<std::unique_ptr<SqliteSessionStore>> store = SqliteSessionStore::Open(spec.path, limits);
+      Result<std::unique_ptr<SqliteSessionStore>> store = SqliteSessionStore::Open(spec.path, limits, nullptr, budget);
       if (!store.ok()) return store.status();
       (*store)->StartSweeper(sweep_interval);
       return std::unique_ptr<SessionStore>(std::move(store).value());
@@ -77,7 +78,7 @@ Result<std::unique_ptr<SessionStore>> MakeSessionStore(const StoreSpec& spec,
       options.host = spec.host;
       options.port = spec.port;
       options.db = spec.db;
-      auto store = std::make_unique<RedisSessionStore>(options, limits);
+      auto store = std::make_unique<RedisSessionStore>(options, limits, budget);
       store->StartSweeper(sweep_interval);
       return std::unique_ptr<SessionStore>(std::move(store));
     }

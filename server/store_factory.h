@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "memory_budget.h"
 #include "rescueplan/api/limits.h"
 #include "rescueplan/core/status.h"
 #include "session_store.h"
@@ -26,11 +27,13 @@ struct StoreSpec {
 // kInvalidArgument naming --store and the accepted forms.
 Result<StoreSpec> ParseStoreSpec(const std::string& spec);
 
-// Opens the store with its expiry sweep running every `sweep_interval`. kUnavailable when a
-// SQLite file cannot be opened; a Redis store is made even while Redis is down (its calls and
-// Ping return kUnavailable until it is back).
+// Opens the store with its expiry sweep running every `sweep_interval`, charging the map sets it
+// holds in memory to `budget` (the server's; null: the store's own of limits.max_memory_bytes).
+// kUnavailable when a SQLite file cannot be opened; a Redis store is made even while Redis is
+// down (its calls and Ping return kUnavailable until it is back).
 Result<std::unique_ptr<SessionStore>> MakeSessionStore(const StoreSpec& spec,
                                                        const api::Limits& limits,
-                                                       std::chrono::milliseconds sweep_interval);
+                                                       std::chrono::milliseconds sweep_interval,
+                                                       MemoryBudget* budget = nullptr);
 
 }  // namespace rescueplan::server
