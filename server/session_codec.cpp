@@ -9,6 +9,7 @@ namespace {
 
 constexpr std::uint8_t kHeadVersion = 1;
 constexpr std::uint8_t kMapsVersion = 1;
+constexpr std::uint8_t kBeliefVersion = 1;
 
 class Writer {
  public:
@@ -206,6 +207,51 @@ Result<std::shared_ptr<const MapSet>> DecodeMapSet(std::string_view maps,
   Result<MapSet> set = MapSet::Create(std::move(in));
   if (!set.ok()) return Corrupt("the map set does not validate: " + set.status().message());
   return std::shared_ptr<const MapSet>(std::make_shared<const MapSet>(std::move(set).value()));
+}
+
+std::string EncodeBelief(const Belief& belief) {
+  Writer w;
+  w.U8(kBeliefVersion);
+  w.F64(belief.mismatch_factor());
+  const std::vector<std::int8_t>& overlay = belief.overlay();
+  w.U64(overlay.size());
+  std::string packed((overlay.size() + 3) / 4, '\0');
+  for (std::size_t i = 0; i < overlay.size(); ++i) {
+    const unsigned code = overlay[i] < 0 ? 0u : overlay[i] == 0 ? 1u : 2u;
+    packed[i >> 2] = char(std::uint8_t(packed[i >> 2]) | (code << (2 * (i & 3))));
+  }
+  w.Bytes(packed);
+  return w.Take();
+}
+
+Result<Belief> DecodeBelief(std::string_view data, std::shared_ptr<const MapSet> prior) {
+  if (!prior) return Corrupt("a belief without its map set");
+  Reader r(data);
+  const std::uint8_t version = r.U8();
+  if (r.ok() && version != kBeliefVersion)
+    return Corrupt("belief version " + std::to_string(version) + " is not known to this build");
+  const double eps = r.F64();
+  const std::uint64_t cells = r.U64();
+  if (!r.ok() || cells != prior->cells())
+    return Corrupt("the belief covers " + std::to_string(cells) + " cells, its map set " +
+                   std::to_string(prior->cells()));
+  std::string_view packed = r.Bytes((cells + 3) / 4);
+  if (!r.ok()) return Corrupt("the belief is truncated");
+  if (!r.AtEnd()) return Corrupt("the belief has trailing bytes");
+  Observation known;
+  const int cols = prior->cols();
+  for (std::size_t i = 0; i < cells; ++i) {
+    const unsigned code = (std::uint8_t(packed[i >> 2]) >> (2 * (i & 3))) & 3u;
+    if (code == 3) return Corrupt("the belief has a bad cell value");
+    const Cell c{int(i) / cols, int(i) % cols};
+    if (code == 1) known.free_cells.push_back(c);
+    if (code == 2) known.blocked_cells.push_back(c);
+  }
+  Result<Belief> belief = Belief::Create(std::move(prior), eps);
+  if (!belief.ok()) return Corrupt("the belief does not validate: " + belief.status().message());
+  if (Result<ObserveResult> o = belief->Observe(known); !o.ok())
+    return Corrupt("the belief does not replay: " + o.status().message());
+  return belief;
 }
 
 }  // namespace rescueplan::server

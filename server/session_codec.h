@@ -20,6 +20,7 @@
 #include <string_view>
 
 #include "rescueplan/api/session.h"
+#include "rescueplan/core/belief.h"
 #include "rescueplan/core/map_set.h"
 #include "rescueplan/core/status.h"
 
@@ -42,5 +43,13 @@ Status DecodeSessionHead(std::string_view head, api::SessionSnapshot* out);
 // The map set of a record whose head decoded to `geometry`. kInternal when corrupt.
 Result<std::shared_ptr<const MapSet>> DecodeMapSet(std::string_view maps,
                                                    const api::SessionGeometry& geometry);
+
+// A mission belief (core/belief.h) over a session's map set: a version byte, the mismatch factor
+// eps and the known overlay packed 2 bits per cell (0 unknown, 1 free, 2 blocked). The posterior
+// counts are not stored: decoding replays the known cells onto `prior`, which gives the same
+// overlay, counts and weights (Belief::generation() restarts; the session's belief generation is
+// the store's to keep). kInternal when corrupt or of another grid size.
+std::string EncodeBelief(const Belief& belief);
+Result<Belief> DecodeBelief(std::string_view data, std::shared_ptr<const MapSet> prior);
 
 }  // namespace rescueplan::server

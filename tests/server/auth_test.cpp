@@ -186,15 +186,18 @@ TEST(TenantStoreTest, AnotherTenantsSessionIsUnknownAndUnlisted) {
   EXPECT_EQ(foreign.status().message(), unknown);
   EXPECT_EQ(store.Delete("bravo", a->id).code(), StatusCode::kNotFound);
   EXPECT_EQ(store.Update("bravo", a->id, [](const SessionSnapshot&)
-                             -> Result<std::shared_ptr<const MapSet>> { return nullptr; })
+                             -> Result<std::shared_ptr<const MapSet>> {
+                  return std::shared_ptr<const MapSet>();
+                })
                 .status()
                 .code(),
             StatusCode::kNotFound);
   EXPECT_TRUE(store.Get("alpha", a->id).ok());  // Untouched by bravo's attempts.
   std::string next;
-  std::vector<SessionSnapshot> listed = store.List("bravo", "", 100, &next);
-  ASSERT_EQ(listed.size(), 1u);
-  EXPECT_EQ(listed[0].id, b->id);
+  Result<std::vector<SessionSnapshot>> listed = store.List("bravo", "", 100, &next);
+  ASSERT_TRUE(listed.ok());
+  ASSERT_EQ(listed->size(), 1u);
+  EXPECT_EQ((*listed)[0].id, b->id);
   EXPECT_EQ(next, "");
 }
 
@@ -210,7 +213,9 @@ TEST(TenantStoreTest, PagesCountOnlyTheCallersSessions) {
   std::string token;
   for (int page = 0; page < 10; ++page) {  // Bounded: 6 sessions in pages of 4 take 2 pages.
     std::string next;
-    for (const SessionSnapshot& s : store.List("me", token, 4, &next)) seen.push_back(s.id);
+    Result<std::vector<SessionSnapshot>> listed = store.List("me", token, 4, &next);
+    ASSERT_TRUE(listed.ok());
+    for (const SessionSnapshot& s : *listed) seen.push_back(s.id);
     if (next.empty()) break;
     token = next;
   }

@@ -13,6 +13,14 @@ namespace {
 
 using ::testing::HasSubstr;
 
+std::shared_ptr<const MapSet> SmallMapsOfSize(int rows, int cols) {
+  MapSetInput in;
+  in.rows = rows;
+  in.cols = cols;
+  in.hypotheses.push_back({"only", 1.0, Grid(rows, cols)});
+  return std::make_shared<const MapSet>(std::move(MapSet::Create(in)).value());
+}
+
 SessionSnapshot Sample(std::shared_ptr<const MapSet> maps) {
   SessionSnapshot s;
   s.id = "not-encoded";
@@ -93,6 +101,36 @@ TEST(SessionCodecTest, AnUnknownVersionOrABadWeightIsNamed) {
   auto m = DecodeMapSet(maps, SmallGeometry());
   EXPECT_EQ(m.status().code(), StatusCode::kInternal);
   EXPECT_THAT(m.status().message(), HasSubstr("weight"));
+}
+
+TEST(SessionCodecTest, ABeliefDecodesToTheSameOverlayCountsAndPosterior) {
+  auto prior = SmallMaps(4, 1);
+  auto belief = Belief::Create(prior, 0.2);
+  ASSERT_TRUE(belief.ok());
+  Observation o;
+  o.free_cells = {{0, 1}, {2, 2}};
+  o.blocked_cells = {{1, 2}, {3, 4}};
+  o.patches.push_back({{1, 0}, {{0, -1, 1}}});  // (1, 2) blocked again: allowed.
+  ASSERT_TRUE(belief->Observe(o).ok());
+  const std::string data = EncodeBelief(*belief);
+  EXPECT_LE(data.size(), 1u + 8 + 8 + 5);  // 20 cells: 5 bytes of 2-bit codes.
+  auto back = DecodeBelief(data, prior);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->overlay(), belief->overlay());
+  EXPECT_EQ(back->known_cells(), belief->known_cells());
+  EXPECT_EQ(back->mismatch_factor(), 0.2);
+  for (int i = 0; i < prior->size(); ++i) {
+    EXPECT_EQ(back->wrong(i), belief->wrong(i)) << i;
+    EXPECT_EQ(back->right(i), belief->right(i)) << i;
+  }
+  EXPECT_EQ(back->PosteriorWeights(), belief->PosteriorWeights());
+  // Another grid, a cut or a bad code: an error, never a wrong belief.
+  EXPECT_EQ(DecodeBelief(data, SmallMapsOfSize(3, 3)).status().code(), StatusCode::kInternal);
+  EXPECT_EQ(DecodeBelief(data.substr(0, data.size() - 1), prior).status().code(),
+            StatusCode::kInternal);
+  std::string bad = data;
+  bad.back() = char(0xff);
+  EXPECT_EQ(DecodeBelief(bad, prior).status().code(), StatusCode::kInternal);
 }
 
 }  // namespace
