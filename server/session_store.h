@@ -59,7 +59,8 @@ class SessionStore {
   // still exists (kNotFound otherwise), the memory limit allows it (kResourceExhausted, nothing
   // changes) and no other writer moved the generation. Within one process writers never race;
   // when another replica moved the generation (Redis), Update runs `build` again on the newer
-  // state (a few times, then kFailedPrecondition), so no replica's update is lost.
+  // state (a few times, then kFailedPrecondition), so no replica's update is lost. A `build` that
+  // cannot run twice (it consumed its input) returns kFailedPrecondition when called again.
   virtual Result<SessionSnapshot> Update(const std::string& tenant, const std::string& id,
                                          const BuildFn& build) = 0;
 

@@ -121,9 +121,18 @@ class PlannerService::UploadReactor final : public grpc::ServerReadReactor<grpc:
   void Commit() {
     const api::Limits& limits = service_->config_.limits;
     const int received = upload_->hypothesis_count();
+    bool built = false;
     Result<SessionSnapshot> snap = service_->store_->Update(
         log_.tenant, log_.session,
         [&](const SessionSnapshot& current) -> Result<std::shared_ptr<const MapSet>> {
+          // The first build moves the upload's grids into the map set, so it cannot run again
+          // (a Redis store reruns `build` when another replica committed meanwhile).
+          if (built)
+            return Status::FailedPrecondition(
+                "session " + api::Quoted(log_.session) +
+                " was changed through another replica during this upload; nothing was stored, "
+                "upload again");
+          built = true;
           // The new map set beyond the grids already charged (they move into it).
           const int existing = upload_->mode() == pb::UPLOAD_MODE_APPEND && current.maps
                                    ? current.maps->size() : 0;

@@ -66,10 +66,20 @@ TEST_F(SqliteStoreE2eTest, KillNineThenRestartKeepsEveryAcknowledgedSession) {
       more[0].name = "late";
       st = Upload(stub_.get(), id, more, true, &e.generation);
       ASSERT_TRUE(st.ok()) << st.error_message();
+      // An append ORs the session's fixed obstacles (blocked in every hypothesis) into the new one.
+      for (int r = 0; r < kRows; ++r)
+        for (int c = 0; c < kCols; ++c) {
+          bool fixed = true;
+          for (const auto& h : e.maps) fixed = fixed && h.rows[r][c] == '#';
+          if (fixed) more[0].rows[r][c] = '#';
+        }
       e.maps.push_back(more[0]);
       EXPECT_EQ(e.generation, 2u);
     }
     ASSERT_TRUE(PlanCorners(stub_.get(), id, kRows, kCols, &e.plan).ok());
+    pb::SessionInfo stored;
+    ASSERT_TRUE(GetSession(stub_.get(), id, &stored).ok());
+    ASSERT_EQ(RowsOf(stored), RowsOf(e.maps)) << "before the kill";
   }
   std::vector<pb::SessionInfo> before;
   ASSERT_TRUE(ListAll(stub_.get(), &before).ok());
