@@ -186,7 +186,9 @@ TEST(TenantStoreTest, AnotherTenantsSessionIsUnknownAndUnlisted) {
   EXPECT_EQ(foreign.status().message(), unknown);
   EXPECT_EQ(store.Delete("bravo", a->id).code(), StatusCode::kNotFound);
   EXPECT_EQ(store.Update("bravo", a->id, [](const SessionSnapshot&)
-                             -> Result<std::shared_ptr<const MapSet>> { return nullptr; })
+                             -> Result<std::shared_ptr<const MapSet>> {
+                             return std::shared_ptr<const MapSet>();
+                           })
                 .status()
                 .code(),
             StatusCode::kNotFound);

@@ -101,8 +101,9 @@ TEST_F(HealthReflectionTest, ReflectionOffAnswersUnimplementedAndHealthStaysOpen
   c.reflection = false;
   StartServer(c);
   std::string response;
-  grpc::Status st = BidiOnce("/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
-                             LengthDelimited(7, "*"), &response);
+  grpc::Status st = RawStream(channel_,
+                              "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+                              {LengthDelimited(7, "*")}, &response);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::UNIMPLEMENTED);
   EXPECT_TRUE(Unary("/grpc.health.v1.Health/Check", "", &response).ok());
 }

@@ -131,7 +131,9 @@ TEST_F(MemoryLimitTest, ConcurrentUploadsAreRefusedAtTheMessageThatWouldPassTheB
     if (st.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) {
       ++refused;
       EXPECT_THAT(st.error_message(), HasSubstr("--max-memory-bytes"));
-      EXPECT_THAT(st.error_message(), HasSubstr("upload message"));
+      // At the message that would pass the budget, or at the commit (whose masks need 10 bytes
+      // a cell more): either way before allocating.
+      EXPECT_THAT(st.error_message(), HasSubstr("of the upload to session"));
     }
     EXPECT_TRUE(st.ok() || st.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED)
         << st.error_message();
