@@ -71,7 +71,7 @@ class SecurityE2eTest : public ::testing::Test {
         "printf '# test tokens\\n%s alpha\\n%s bravo\\n'"
         "  $(printf %s '" + kTokenA + "' | sha256sum | cut -d' ' -f1)"
         "  $(printf %s '" + kTokenB + "' | sha256sum | cut -d' ' -f1) > tokens.txt;"
-        "printf 'type octile\\nheight 4\\nwidth 4\\nmap\\n....\\n.##.\\n....\\n....\\n' > tiny.map";
+        "printf 'type octile\\nheight 4\\nwidth 4\\nmap\\n....\\n.@@.\\n....\\n....\\n' > tiny.map";
     std::string out;
     ASSERT_EQ(Shell(script, &out), 0) << out;
   }
