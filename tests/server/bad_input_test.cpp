@@ -335,6 +335,16 @@ TEST_F(BadInputTest, RowsOverTheMessageLimitAreRefusedUpFront) {
   EXPECT_TRUE(Get(id, &got, false).ok());
 }
 
+TEST_F(BadInputTest, RandomBytesAsAUnaryRequestGetGrpcsOwnAnswer) {
+  // The README's status table says what gRPC C++ answers before any service code runs.
+  const std::string before = StoredState(id_);
+  std::string response;
+  grpc::Status st = RawUnary(channel_, "/rescueplan.v1.PlannerService/Plan",
+                             std::string("\xff\xfe\x01\x02\x03", 5), &response);
+  EXPECT_EQ(st.error_code(), Code::UNIMPLEMENTED) << st.error_message();
+  EXPECT_EQ(StoredState(id_), before);
+}
+
 TEST_F(BadInputTest, EvaluatedPathsAreNotLabelledAsAFusedSearch) {
   pb::EvaluatePathRequest r;
   r.set_session_id(id_);

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cstdlib>
+#include <stdexcept>
 
 #include "config.h"
 #include "memory_session_store.h"
@@ -175,6 +176,18 @@ TEST(WorkerPoolTest, RunsEveryAcceptedJobAndRefusesWhenFull) {
   EXPECT_EQ(ran.load(), accepted);
   EXPECT_LT(accepted, 100);  // A queue of 4 cannot take 100 jobs submitted at once.
   EXPECT_GE(accepted, 4);
+}
+
+TEST(WorkerPoolTest, AJobThatThrowsDoesNotEndTheProcessOrItsWorker) {
+  std::atomic<int> ran{0};
+  {
+    WorkerPool pool(1, 8);  // One worker: the job after the throwing ones runs on the same thread.
+    ASSERT_TRUE(pool.TrySubmit([] { throw std::runtime_error("a bug in a job"); }));
+    ASSERT_TRUE(pool.TrySubmit([] { throw 42; }));
+    ASSERT_TRUE(pool.TrySubmit([&] { ran++; }));
+    pool.Stop();
+  }
+  EXPECT_EQ(ran.load(), 1);
 }
 
 }  // namespace
