@@ -180,11 +180,12 @@ TEST(ServerE2eTest, BaseScenarioPlanMatchesTheCoreLibraryThenSigtermExitsZero) {
     }
   }
 
-  // The service's log: the start-up line with the bound address and one line per RPC.
+  // The service's log: the start-up line with the bound address and one line per RPC (tenant
+  // "-" without a tokens file; the session id quoted, as every user string in the log is).
   const std::string log = server.Log();
   EXPECT_THAT(log, HasSubstr("rescueplan-server listening on " + server.address()));
-  EXPECT_THAT(log, HasSubstr("rpc Plan session=" + id + " status=OK"));
-  EXPECT_THAT(log, HasSubstr("rpc UploadHypotheses session=" + id + " status=OK"));
+  EXPECT_THAT(log, HasSubstr("rpc Plan tenant=- session='" + id + "' status=OK"));
+  EXPECT_THAT(log, HasSubstr("rpc UploadHypotheses tenant=- session='" + id + "' status=OK"));
 
   EXPECT_EQ(server.Stop(SIGTERM), 0) << server.Log();
   if (::testing::Test::HasFailure() || std::getenv("RESCUEPLAN_E2E_LOG")) std::cerr << server.Log();
