@@ -187,8 +187,8 @@ TEST(TenantStoreTest, AnotherTenantsSessionIsUnknownAndUnlisted) {
   EXPECT_EQ(store.Delete("bravo", a->id).code(), StatusCode::kNotFound);
   EXPECT_EQ(store.Update("bravo", a->id, [](const SessionSnapshot&)
                              -> Result<std::shared_ptr<const MapSet>> {
-                  return std::shared_ptr<const MapSet>();
-                })
+                             return std::shared_ptr<const MapSet>();
+                           })
                 .status()
                 .code(),
             StatusCode::kNotFound);
