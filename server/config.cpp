@@ -4,10 +4,12 @@
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <sstream>
 
 #include "rescueplan/core/map_set.h"
+#include "store_factory.h"
 
 namespace rescueplan::server {
 
@@ -19,7 +21,7 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
   CLI::App app{
       "rescueplan-server: the multi-map planning service (gRPC, package rescueplan.v1).\n"
       "Every flag can also be set by the environment variable shown after it; a flag on the\n"
-      "command line wins. Sessions live in memory only.",
+      "command line wins. Sessions live in memory unless --store names SQLite or Redis.",
       "rescueplan-server"};
   app.set_version_flag("--version", "rescueplan-server 0.1.0");
   app.add_option("--listen", c.listen, "host:port to listen on (port 0: pick a free port)")
@@ -32,6 +34,12 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
   app.add_option("--http-port-file", c.http_port_file,
                  "write the bound HTTP port to this file once listening")
       ->envname("RESCUEPLAN_HTTP_PORT_FILE");
+  app.add_option("--store", c.store,
+                 "where sessions live: memory, sqlite:PATH or redis://HOST:PORT[/DB]")
+      ->envname("RESCUEPLAN_STORE")->capture_default_str();
+  app.add_option("--store-probe-interval-ms", c.store_probe_interval_ms,
+                 "period of the session-store health probe, milliseconds")
+      ->envname("RESCUEPLAN_STORE_PROBE_INTERVAL_MS")->capture_default_str();
   app.add_option("--max-cells", c.limits.max_cells, "most cells (rows * cols) of one session's grid")
       ->envname("RESCUEPLAN_MAX_CELLS")->capture_default_str();
   app.add_option("--max-hypotheses", c.limits.max_hypotheses, "most hypotheses per session (1..64)")
@@ -72,6 +80,21 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
   app.add_option("--log-level", c.log_level,
                  "trace, debug, info, warn, error, critical or off")
       ->envname("RESCUEPLAN_LOG_LEVEL")->capture_default_str();
+  app.add_option("--auth-tokens-file", c.auth_tokens_file,
+                 "lines 'SHA256_HEX TENANT': calls need 'authorization: Bearer <token>'")
+      ->envname("RESCUEPLAN_AUTH_TOKENS_FILE");
+  app.add_option("--tls-cert-file", c.tls_cert_file, "PEM server certificate chain (enables TLS)")
+      ->envname("RESCUEPLAN_TLS_CERT_FILE");
+  app.add_option("--tls-key-file", c.tls_key_file, "PEM private key of --tls-cert-file")
+      ->envname("RESCUEPLAN_TLS_KEY_FILE");
+  app.add_option("--tls-client-ca-file", c.tls_client_ca_file,
+                 "PEM CA bundle: clients must present a certificate it signed (mutual TLS)")
+      ->envname("RESCUEPLAN_TLS_CLIENT_CA_FILE");
+  app.add_option("--reflection", c.reflection, "serve gRPC server reflection (true/false)")
+      ->envname("RESCUEPLAN_REFLECTION")->capture_default_str();
+  app.add_flag("--allow-insecure", c.allow_insecure,
+               "allow a non-loopback --listen without TLS and tokens")
+      ->envname("RESCUEPLAN_ALLOW_INSECURE");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -98,6 +121,9 @@ Status ValidateConfig(const ServerConfig& c) {
     return bad("--listen", "host:port", "'" + c.listen + "'");
   if (!c.http_listen.empty() && c.http_listen.find(':') == std::string::npos)
     return bad("--http-listen", "host:port or empty", "'" + c.http_listen + "'");
+  if (Result<StoreSpec> store = ParseStoreSpec(c.store); !store.ok()) return store.status();
+  if (c.store_probe_interval_ms < 1)
+    return bad("--store-probe-interval-ms", ">= 1", c.store_probe_interval_ms);
   if (c.limits.max_cells < 1 || c.limits.max_cells > api::kMaxAddressableCells)
     return bad("--max-cells",
                "in 1.." + std::to_string(api::kMaxAddressableCells) +
@@ -125,6 +151,47 @@ Status ValidateConfig(const ServerConfig& c) {
   for (const char* l : kLevels) known = known || c.log_level == l;
   if (!known) return bad("--log-level", "one of trace/debug/info/warn/error/critical/off",
                          "'" + c.log_level + "'");
+  return ValidateSecurity(c);
+}
+
+bool IsLoopbackListen(const std::string& listen) {
+  const std::size_t colon = listen.rfind(':');
+  std::string host = colon == std::string::npos ? listen : listen.substr(0, colon);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']')
+    host = host.substr(1, host.size() - 2);
+  if (host == "localhost" || host == "::1") return true;
+  // 127.0.0.0/8, written as a dotted quad.
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  char tail = 0;
+  if (std::sscanf(host.c_str(), "%u.%u.%u.%u%c", &a, &b, &c, &d, &tail) == 4)
+    return a == 127 && b < 256 && c < 256 && d < 256;
+  return false;
+}
+
+Status ValidateSecurity(const ServerConfig& c) {
+  if (c.tls_cert_file.empty() != c.tls_key_file.empty())
+    return Status::InvalidArgument("--tls-cert-file and --tls-key-file go together: give both or "
+                                   "neither");
+  const bool tls = !c.tls_cert_file.empty();
+  if (!c.tls_client_ca_file.empty() && !tls)
+    return Status::InvalidArgument("--tls-client-ca-file needs --tls-cert-file and --tls-key-file");
+  const bool tokens = !c.auth_tokens_file.empty();
+  if (!IsLoopbackListen(c.listen) && !(tls && tokens) && !c.allow_insecure)
+    return Status::InvalidArgument(
+        "--listen " + c.listen + " is not a loopback address, and the server would run " +
+        std::string(tls ? "" : "without TLS (--tls-cert-file, --tls-key-file)") +
+        (tls || tokens ? "" : " and ") +
+        std::string(tokens ? "" : "without tokens (--auth-tokens-file)") +
+        ": anyone who reaches the port could read and change every session. Configure both, "
+        "or pass --allow-insecure to accept that");
+  // The HTTP gateway reaches the same sessions, so the same rule holds for --http-listen.
+  if (!c.http_listen.empty() && !IsLoopbackListen(c.http_listen) && !(tls && tokens) &&
+      !c.allow_insecure)
+    return Status::InvalidArgument(
+        "--http-listen " + c.http_listen + " is not a loopback address, and the HTTP API would " +
+        "run without TLS and tokens (--tls-cert-file, --tls-key-file, --auth-tokens-file): " +
+        "anyone who reaches the port could read and change every session. Configure them, or " +
+        "pass --allow-insecure to accept that");
   return Status::Ok();
 }
 

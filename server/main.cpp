@@ -77,6 +77,10 @@ int main(int argc, char** argv) {
   if (!config.http_listen.empty()) {
     rescueplan::server::HttpGatewayOptions options;
     options.listen = config.http_listen;
+    // The gateway serves HTTPS with the server's own certificate, key and client CA (mTLS).
+    options.tls_cert_file = config.tls_cert_file;
+    options.tls_key_file = config.tls_key_file;
+    options.tls_client_ca_file = config.tls_client_ca_file;
     options.max_body_bytes = std::size_t(config.max_message_bytes);
     options.max_message_bytes = config.max_message_bytes;
     auto started = rescueplan::server::HttpGateway::Start(options, (*server)->grpc_server());

@@ -101,7 +101,7 @@ async function run(browser) {
   await page.click("#upload-btn");
   await page.waitForFunction(() => document.getElementById("err-hyp-1").textContent !== "", { timeout: STEP_MS });
   const weightError = await textOf(page, "#err-hyp-1");
-  check(/INVALID_ARGUMENT/.test(weightError) && /weight must be finite and > 0/.test(weightError),
+  check(/INVALID_ARGUMENT/.test(weightError) && /weight must be finite and in \(0, /.test(weightError),
         `bad weight shown beside hypothesis 1: "${weightError}"`);
   check(await textOf(page, "#err-upload") === "", "nothing in the general upload error");
 

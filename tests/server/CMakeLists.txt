@@ -1,11 +1,17 @@
 # In-process service tests: one GoogleTest executable per file, linked to the server library
 # (the very code rescueplan-server runs). Servers listen on 127.0.0.1:0 only.
 set(RESCUEPLAN_SERVER_TESTS
+  auth_test
+  bad_input_test
   concurrency_test
   health_reflection_test
   memory_budget_test
+  memory_limit_test
+  redis_store_test
   service_test
+  session_codec_test
   store_concurrency_test
+  store_contract_test
   units_test
   upload_test)
 foreach(name ${RESCUEPLAN_SERVER_TESTS})
@@ -13,7 +19,8 @@ foreach(name ${RESCUEPLAN_SERVER_TESTS})
     continue()
   endif()
   add_executable(server_${name} ${name}.cpp)
-  target_include_directories(server_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(server_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+    ${PROJECT_SOURCE_DIR}/tests/support)
   target_link_libraries(server_${name} PRIVATE rescueplan_server_lib GTest::gmock GTest::gtest_main)
   gtest_discover_tests(server_${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS server TIMEOUT 600)
 endforeach()

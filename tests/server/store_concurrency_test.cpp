@@ -27,13 +27,16 @@ std::shared_ptr<const MapSet> Maps(int hypotheses) {
   return std::make_shared<const MapSet>(std::move(m).value());
 }
 
+// Every session belongs to one tenant (server/auth.h); this test needs only one.
+const std::string kTenant = "t";
+
 TEST(StoreConcurrencyTest, WritersReadersAndDeletersKeepOneConsistentState) {
   api::Limits limits;
   limits.max_sessions = 64;
   limits.max_memory_bytes = 1 << 24;
   MemorySessionStore store(limits);
   store.StartSweeper(std::chrono::milliseconds(1));
-  auto shared = store.Create("shared", {4, 4}, 600);
+  auto shared = store.Create(kTenant, "shared", {4, 4}, 600);
   ASSERT_TRUE(shared.ok());
   const std::string id = shared->id;
   constexpr int kWriters = 3, kCommits = 40, kReaders = 3, kReads = 200, kChurn = 40;
@@ -44,7 +47,7 @@ TEST(StoreConcurrencyTest, WritersReadersAndDeletersKeepOneConsistentState) {
     threads.emplace_back([&, w] {
       for (int i = 0; i < kCommits; ++i) {
         Result<SessionSnapshot> done =
-            store.Update(id, [&](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> {
+            store.Update(kTenant, id, [&](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> {
               return Maps(1 + (w + i) % 3);
             });
         if (!done.ok()) ++unexpected;
@@ -54,34 +57,36 @@ TEST(StoreConcurrencyTest, WritersReadersAndDeletersKeepOneConsistentState) {
   for (int r = 0; r < kReaders; ++r)
     threads.emplace_back([&] {
       for (int i = 0; i < kReads; ++i) {
-        Result<SessionSnapshot> s = store.Get(id);
+        Result<SessionSnapshot> s = store.Get(kTenant, id);
         if (!s.ok()) { ++unexpected; continue; }
         if (s->generation > 0 && (!s->maps || s->maps->size() < 1 || s->maps->size() > 3))
           ++unexpected;
         std::string next;
-        (void)store.List("", 10, &next);
+        (void)store.List(kTenant, "", 10, &next);
       }
     });
   // Churn: other sessions created, filled, deleted; short-lived ones left to the sweeper.
   threads.emplace_back([&] {
     for (int i = 0; i < kChurn; ++i) {
-      auto s = store.Create("churn", {4, 4}, i % 2 ? 600 : 0);
+      auto s = store.Create(kTenant, "churn", {4, 4}, i % 2 ? 600 : 0);
       if (!s.ok()) { ++unexpected; continue; }
-      (void)store.Update(s->id, [](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> {
+      (void)store.Update(kTenant, s->id, [](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> {
         return Maps(2);
       });
-      if (i % 2) (void)store.Delete(s->id);
+      if (i % 2) (void)store.Delete(kTenant, s->id);
     }
   });
   for (std::thread& t : threads) t.join();
   EXPECT_EQ(unexpected.load(), 0);
-  Result<SessionSnapshot> last = store.Get(id);
+  Result<SessionSnapshot> last = store.Get(kTenant, id);
   ASSERT_TRUE(last.ok());
   EXPECT_EQ(last->generation, std::uint64_t(kWriters * kCommits));
   // The byte count is the sum over the sessions still alive.
   std::int64_t sum = 0;
   std::string next;
-  for (const SessionSnapshot& s : store.List("", 64, &next))
+  Result<std::vector<SessionSnapshot>> alive = store.List(kTenant, "", 64, &next);
+  ASSERT_TRUE(alive.ok());
+  for (const SessionSnapshot& s : *alive)
     if (s.maps) sum += std::int64_t(s.maps->MemoryBytes());
   EXPECT_EQ(store.memory_bytes(), sum);
 }

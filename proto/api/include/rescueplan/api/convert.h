@@ -28,6 +28,10 @@ namespace pb = ::rescueplan::v1;
 Status ToSessionGeometry(const pb::CreateSessionRequest& request, const Limits& limits,
                          SessionGeometry* geometry, std::int64_t* ttl_s);
 
+// Hypothesis and obstacle names: at most kMaxNameBytes bytes, no control characters (they appear
+// in messages). kInvalidArgument naming `field`.
+Status CheckName(const std::string& name, const std::string& field);
+
 // A whole layer (GenerateHypotheses' fixed obstacles): empty means all free. `field` names it in
 // errors, e.g. "fixed".
 Result<Grid> ToGrid(const pb::CellLayer& layer, const SessionGeometry& geometry,
