@@ -1,10 +1,8 @@
 #!/usr/bin/env bash
 # The README's test command, and what CI runs: installs what is missing, builds, and runs every
 # test, first in a Release build, then again under AddressSanitizer + UndefinedBehaviorSanitizer,
-# then the threaded tests (store, pool, concurrent plans) under ThreadSanitizer.
-# Not yet in this command (issue 10): the libFuzzer stage (scripts/fuzz.sh). It builds and runs,
-# and on the merged tree its manifest target fails a round-trip check (see issue 10's note); it
-# joins this command once that is fixed.
+# then the threaded tests (store, pool, concurrent plans) under ThreadSanitizer, then every
+# libFuzzer target for a bounded time (scripts/fuzz.sh, clang-14; RESCUEPLAN_FUZZ_SECONDS each).
 # The container smoke test (docker/ci-smoke.sh) runs when CI=true or RESCUEPLAN_DOCKER_TEST=1:
 # it starts its own Docker daemon, which is too invasive to do on a developer's machine by default.
 set -euo pipefail
@@ -40,6 +38,9 @@ cmake --build build/tsan -j "$jobs" --target rescueplan_tsan_tests
 step "ThreadSanitizer tests"
 TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$(pwd)/tests/tsan.supp" \
   RESCUEPLAN_SANITIZED=1 ctest --test-dir build/tsan --output-on-failure -j "$jobs"
+
+step "fuzzing (libFuzzer, ${RESCUEPLAN_FUZZ_SECONDS:-60} s per target)"
+bash scripts/fuzz.sh
 
 if [ "${CI:-}" = "true" ] || [ "${RESCUEPLAN_DOCKER_TEST:-}" = "1" ]; then
   if [ -f docker/ci-smoke.sh ]; then

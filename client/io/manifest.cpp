@@ -5,6 +5,8 @@
 #include <cmath>
 #include <optional>
 
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/message.h>
 #include <google/protobuf/util/json_util.h>
 
 #include "io/map_formats.h"
@@ -47,6 +49,35 @@ Result<MapFileFormat> FormatOf(const ManifestHypothesis& h) {
   }
 }
 
+// Replaces every -0.0 in the message's double fields by +0.0. Protobuf's JSON printer writes -0.0
+// as "-0", which its parser reads back as +0.0, so without this a manifest the client wrote would
+// not read back as the same message (found by tests/fuzz/manifest_fuzz.cpp). The two zeros are the
+// same origin, weight or gamma, so nothing is lost.
+void CanonicaliseZeros(google::protobuf::Message* message) {
+  using google::protobuf::FieldDescriptor;
+  const google::protobuf::Descriptor* d = message->GetDescriptor();
+  const google::protobuf::Reflection* r = message->GetReflection();
+  for (int i = 0; i < d->field_count(); ++i) {
+    const FieldDescriptor* f = d->field(i);
+    if (f->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE) {
+      if (f->is_repeated()) {
+        for (int k = 0; k < r->FieldSize(*message, f); ++k)
+          CanonicaliseZeros(r->MutableRepeatedMessage(message, f, k));
+      } else if (r->HasField(*message, f)) {
+        CanonicaliseZeros(r->MutableMessage(message, f));
+      }
+    } else if (f->cpp_type() == FieldDescriptor::CPPTYPE_DOUBLE) {
+      if (f->is_repeated()) {
+        for (int k = 0; k < r->FieldSize(*message, f); ++k)
+          if (r->GetRepeatedDouble(*message, f, k) == 0.0) r->SetRepeatedDouble(message, f, k, 0.0);
+      } else if ((!f->has_presence() || r->HasField(*message, f)) &&
+                 r->GetDouble(*message, f) == 0.0) {
+        r->SetDouble(message, f, 0.0);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 Result<Manifest> ParseManifestJson(const std::string& json, const std::string& name) {
@@ -80,6 +111,7 @@ Result<Manifest> ParseManifestJson(const std::string& json, const std::string& n
       if (c == '\n') c = ' ';
     return Status::InvalidArgument(Where(name, line) + "invalid manifest JSON: " + message);
   }
+  CanonicaliseZeros(&manifest);
   return manifest;
 }
 

@@ -2,6 +2,8 @@
 // naming the file and line, and the writer round trip.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "cli_runner.h"
 #include "io/manifest.h"
 #include "io/map_formats.h"
@@ -160,6 +162,24 @@ TEST_F(ManifestFiles, WriterRoundTrips) {
   EXPECT_DOUBLE_EQ(back->input.origin_x, 1.5);
   EXPECT_DOUBLE_EQ(back->input.origin_y, 0.0);
   EXPECT_DOUBLE_EQ(*back->queries[0].gamma, 1.4);
+}
+
+// Found by the manifest fuzzer: protobuf prints -0.0 as "-0" and reads that back as +0.0, so the
+// reader canonicalises negative zeros and what the writer prints reads back as the same message.
+TEST(ManifestTest, NegativeZerosReadBackUnchanged) {
+  const std::string json =
+      R"({"originX": -0.0, "originY": -0.0, "hypotheses": [{"weight": -0.0, "file": "a.txt"}],)"
+      R"( "queries": [{"start": {}, "goal": {"row": 1}, "gamma": -0.0}]})";
+  Result<rescueplan::v1::Manifest> m = ParseManifestJson(json, "m.json");
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  EXPECT_FALSE(std::signbit(m->origin_x()));
+  EXPECT_FALSE(std::signbit(m->origin_y()));
+  EXPECT_FALSE(std::signbit(m->hypotheses(0).weight()));
+  EXPECT_FALSE(std::signbit(m->queries(0).gamma()));
+  EXPECT_TRUE(m->has_origin_y());  // Set to zero, not cleared.
+  Result<rescueplan::v1::Manifest> again = ParseManifestJson(FormatManifestJson(*m), "again.json");
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_EQ(again->SerializeAsString(), m->SerializeAsString());
 }
 
 }  // namespace
