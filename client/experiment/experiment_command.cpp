@@ -9,6 +9,7 @@
 #include <string>
 
 #include "experiment/markdown.h"
+#include "experiment/missions.h"
 #include "experiment/report.h"
 #include "experiment/scenarios.h"
 #include "experiment/suite.h"
@@ -60,6 +61,8 @@ struct Options {
   std::string repair = "both";
   std::string out;
   SuiteOptions suite;
+  MissionSuiteOptions missions;
+  std::string figure;  // Mission figure SVG ("" = next to --out as experiments_mission.svg).
 };
 
 void AddSuiteFlags(CLI::App* c, Options* o) {
@@ -71,6 +74,49 @@ void AddSuiteFlags(CLI::App* c, Options* o) {
   c->add_option("--max-side", o->suite.max_side, "Largest grid side")->capture_default_str();
   c->add_option("--samples", o->suite.samples, "Generator samples M per scenario")
       ->capture_default_str();
+}
+
+void AddMissionFlags(CLI::App* c, Options* o, const std::string& prefix) {
+  c->add_option(prefix + "count", o->missions.count, "Mission scenarios (>= 1)")
+      ->capture_default_str();
+  c->add_option(prefix + "seed", o->missions.seed, "Mission suite seed")->capture_default_str();
+  c->add_option("--figure", o->figure,
+                "Mission figure SVG (default: experiments_mission.svg next to --out; '-' for none)");
+}
+
+std::string MissionCommandFlags(const MissionSuiteOptions& m, const std::string& prefix) {
+  return " " + prefix + "count " + std::to_string(m.count) + " " + prefix + "seed " +
+         std::to_string(m.seed);
+}
+
+// Runs the mission suite, writes its figure and returns its Markdown section.
+std::string MissionSection(const Options& o, const std::string& what) {
+  MissionSuiteOptions mo = o.missions;
+  mo.threads = o.suite.threads;
+  if (isatty(STDERR_FILENO))
+    mo.progress = [](int done, int count) {
+      if (done % 10 == 0 || done == count)
+        std::fprintf(stderr, "\rmissions: %d/%d scenarios%s", done, count, done == count ? "\n" : "");
+    };
+  Result<MissionSuiteResult> r = RunMissionSuite(mo);
+  if (!r.ok()) Fail(what, r.status());
+  std::string figure = o.figure, link;
+  if (figure.empty() && !o.out.empty() && o.out != "-") {
+    const auto slash = o.out.rfind('/');
+    figure = (slash == std::string::npos ? "" : o.out.substr(0, slash + 1)) + "experiments_mission.svg";
+  }
+  if (!figure.empty() && figure != "-") {
+    int sc = 0, radius = 0, variant = 0;
+    PickFigureMission(*r, &sc, &radius, &variant);
+    Result<std::string> svg = RenderFigureMission(mo, sc, radius, variant);
+    if (!svg.ok()) Fail(what, svg.status());
+    Status s = WriteWholeFile(figure, *svg);
+    if (!s.ok()) Fail(what, s);
+    std::cerr << "wrote " << figure << "\n";
+    const auto slash = figure.rfind('/');
+    link = slash == std::string::npos ? figure : figure.substr(slash + 1);
+  }
+  return RenderMissionSection(*r, link);
 }
 
 }  // namespace
@@ -119,12 +165,28 @@ void AddExperimentCommand(CLI::App& app) {
            opts->out, "suite");
   });
 
+  CLI::App* missions = exp->add_subcommand(
+      "missions", "Run the closed-loop mission experiment (issue 11) and print its section");
+  missions->add_option("--count", opts->missions.count, "Mission scenarios (>= 1)")
+      ->capture_default_str();
+  missions->add_option("--seed", opts->missions.seed, "Mission suite seed")->capture_default_str();
+  missions->add_option("--threads", opts->suite.threads, "Worker threads (results do not depend on it)")
+      ->capture_default_str();
+  missions->add_option("--figure", opts->figure, "Also write the mission figure to this SVG file");
+  missions->add_option("--out", opts->out, "Write the Markdown here instead of stdout");
+  missions->callback([opts]() {
+    Options o = *opts;
+    if (o.figure.empty()) o.figure = "-";
+    Output(MissionSection(o, "missions"), opts->out, "missions");
+  });
+
   CLI::App* report = exp->add_subcommand(
       "report", "Write docs/experiments.md: the paper's tables, the suite and what they say");
   report->add_option("--scenarios", opts->scenarios, "Folder holding base/, large/, six/")
       ->capture_default_str();
   report->add_option("--out", opts->out, "Report file (stdout when omitted)");
   AddSuiteFlags(report, opts.get());
+  AddMissionFlags(report, opts.get(), "--mission-");
   report->callback([opts]() {
     Result<PaperResults> paper =
         RunPaperExperiments(opts->scenarios, {RepairRule::kLocal, RepairRule::kReplan});
@@ -143,7 +205,10 @@ void AddExperimentCommand(CLI::App& app) {
       in.command += " --min-side " + std::to_string(so.min_side) + " --max-side " +
                     std::to_string(so.max_side);
     if (so.samples != 100) in.command += " --samples " + std::to_string(so.samples);
-    Output(RenderReport(in, *paper, *s), opts->out, "report");
+    in.command += MissionCommandFlags(opts->missions, "--mission-");
+    if (!opts->figure.empty()) in.command += " --figure " + opts->figure;
+    const std::string missions = MissionSection(*opts, "report");
+    Output(RenderReport(in, *paper, *s) + missions, opts->out, "report");
   });
 }
 

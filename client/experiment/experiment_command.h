@@ -4,7 +4,9 @@
 //   rescueplan experiment make-scenarios --out scenarios
 //   rescueplan experiment paper --scenarios scenarios [--repair local|replan|both]
 //   rescueplan experiment suite --count 1000 --seed 2025 [--threads 2]
+//   rescueplan experiment missions --count 300 --seed 2026 [--figure FILE]
 //   rescueplan experiment report --scenarios scenarios --out docs/experiments.md
+//       [--mission-count 300 --mission-seed 2026 --figure FILE]
 //
 // Each prints Markdown (or writes --out) and returns normally (exit code 0); on failure it prints
 // one line to stderr ("rescueplan experiment paper: NOT_FOUND: ...") and exits with code 1.
