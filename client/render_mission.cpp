@@ -167,7 +167,9 @@ Result<std::string> RenderMissionSvg(const MissionDrawing& d, double pixels) {
   const double margin = 16, title_h = d.title.empty() ? 0 : 26;
   const double x0 = margin, y0 = margin + title_h;
   const int legend_lines = 3;  // Up to six entries in two columns.
-  const double width = std::max(x0 + cols * s + margin, 2 * margin + 600);
+  // 15 px sans-serif averages under 8 px per character: room for the title.
+  const double width = std::max({x0 + cols * s + margin, 2 * margin + 600,
+                                 2 * margin + 8.0 * double(d.title.size())});
   const double height = y0 + rows * s + 14 + legend_lines * 18 + margin;
   std::ostringstream svg;
   svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << N(width) << "\" height=\""

@@ -285,8 +285,10 @@ void PickFigureMission(const MissionSuiteResult& res, int* scenario, int* radius
   *variant = 4;  // exact, soft
   *scenario = 0;
   const int slot = MissionSlot(res.options, kTruthFresh, ri, *variant);
+  const int ref = MissionSlot(res.options, kTruthFresh, ri, 0);
   for (const MissionScenarioOutcome& s : res.scenarios)
-    if (s.missions[slot].deaths >= 2) {
+    if (s.missions[slot].deaths >= 2 &&
+        std::fabs(s.missions[slot].excess - s.missions[ref].excess) > kCostEpsilon) {
       *scenario = s.index;
       return;
     }

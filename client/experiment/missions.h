@@ -121,8 +121,9 @@ Result<MissionSuiteResult> RunMissionSuite(const MissionSuiteOptions& options);
 // The summary row of one (truth, radius, variant) from the per-mission outcomes.
 MissionRow SummariseRow(const MissionSuiteResult& result, int truth, int radius_index, int variant);
 
-// The figure's mission: the first scenario (index order) with a fresh truth in which at least two
-// hypotheses died under soft exact at the middle radius; scenario 0 when none. Sets `*scenario`,
+// The figure's mission: the first scenario (index order) whose fresh-truth mission under soft
+// exact at the middle radius saw at least two hypotheses die and drove a different length from
+// FREESPACE's; scenario 0 when none. Sets `*scenario`,
 // `*radius`, `*variant` (index into MissionVariants()).
 void PickFigureMission(const MissionSuiteResult& result, int* scenario, int* radius, int* variant);
 

@@ -112,7 +112,25 @@ std::string RadiusClaims(const View& w) {
     out += std::string(r ? "," : "") + " radius " + std::to_string(o.radii[r]) + " " +
            Fixed(w.Mean(kTruthFresh, int(r), kVFree) - w.Mean(kTruthFresh, int(r), kVExact), 1) +
            " points";
-  out += ". A longer sensor range leaves less to guess, so FREESPACE itself improves.\n";
+  bool falls = true;
+  for (std::size_t r = 1; r < o.radii.size(); ++r)
+    falls &= w.Mean(kTruthFresh, int(r), kVFree) < w.Mean(kTruthFresh, int(r) - 1, kVFree);
+  out += std::string(". FREESPACE's own mean ") +
+         (falls ? "falls as the radius grows" : "does **not** fall steadily with the radius") +
+         " (a longer sensor range leaves less to guess).\n";
+  out += "- **Soft against hard elimination** (fresh truth, mean soft / eps 0):";
+  for (std::size_t r = 0; r < o.radii.size(); ++r) {
+    const int ri = int(r);
+    out += std::string(r ? ";" : "") + " radius " + std::to_string(o.radii[r]) + ": most likely " +
+           Fixed(w.Mean(kTruthFresh, ri, kVLikely), 1) + " / " +
+           Fixed(w.Mean(kTruthFresh, ri, kVLikelyHard), 1) + " %, exact " +
+           Fixed(w.Mean(kTruthFresh, ri, kVExact), 1) + " / " +
+           Fixed(w.Mean(kTruthFresh, ri, kVExactHard), 1) + " %, hard missions with fallback plans " +
+           std::to_string(w.Row(kTruthFresh, ri, kVExactHard).with_belief_fallback) + " of " +
+           std::to_string(w.Row(kTruthFresh, ri, kVExactHard).missions);
+  }
+  out += ". With a fresh truth hard elimination usually contradicts every hypothesis and then "
+         "plans on the known world, which is FREESPACE.\n";
   int differ = 0, total = 0, bound = 0;
   for (const MissionScenarioOutcome& s : w.res.scenarios)
     for (int t = 0; t < kTruthSourceCount; ++t)
@@ -203,6 +221,48 @@ std::string Tables(const View& w) {
   return out;
 }
 
+// The short paragraph: how many of the prototype's directions hold, and the scale.
+std::string Overall(const View& w) {
+  const int r1 = RadiusIndex(w.res.options, 1), r4 = RadiusIndex(w.res.options, 4);
+  if (r1 < 0) return "";
+  const int a = kTruthFromHypotheses, b = kTruthFresh;
+  std::vector<std::pair<const char*, bool>> checks = {
+      {"belief strategies beat FREESPACE with the truth among the hypotheses",
+       w.Mean(a, r1, kVLikely) < w.Mean(a, r1, kVFree) &&
+           w.Mean(a, r1, kVFused) < w.Mean(a, r1, kVFree) &&
+           w.Mean(a, r1, kVExact) < w.Mean(a, r1, kVFree)},
+      {"exact is the best soft strategy with the truth among the hypotheses",
+       w.Mean(a, r1, kVExact) <= std::min({w.Mean(a, r1, kVLikely), w.Mean(a, r1, kVFused),
+                                           w.Mean(a, r1, kVPess)})},
+      {"soft exact beats FREESPACE with a fresh truth",
+       w.Mean(b, r1, kVExact) < w.Mean(b, r1, kVFree)},
+      {"soft beats hard elimination for most likely and exact with a fresh truth",
+       w.Mean(b, r1, kVLikely) < w.Mean(b, r1, kVLikelyHard) &&
+           w.Mean(b, r1, kVExact) < w.Mean(b, r1, kVExactHard)},
+  };
+  if (r4 >= 0)
+    checks.push_back({"soft exact beats FREESPACE at radius 4 with a fresh truth",
+                      w.Mean(b, r4, kVExact) < w.Mean(b, r4, kVFree)});
+  int held = 0;
+  std::string yes, no;
+  for (const auto& [what, ok] : checks) {
+    held += ok;
+    (ok ? yes : no) += std::string((ok ? yes : no).empty() ? "" : "; ") + what;
+  }
+  std::string out = "In short: " + std::to_string(held) + " of " + std::to_string(checks.size()) +
+                    " of the prototype's directions hold at radius 1" +
+                    (r4 >= 0 ? " (and 4)" : "") + " here" + (yes.empty() ? "" : " (" + yes + ")");
+  out += no.empty() ? ". " : "; these do **not**: " + no + ". ";
+  out += "Our excesses are smaller throughout (FREESPACE " + P(w.Mean(b, r1, kVFree)) +
+         " against the prototype's 27.3 % with a fresh truth at radius 1), so the gains are smaller "
+         "in points too. Two differences we know of, neither tested on its own: our radius 1 sees "
+         "all 8 neighbours where the prototype's bump sensor saw less, and our priors are "
+         "obstacle-level (whole rubble rectangles and wall continuations) with fixed walls known "
+         "to every strategy, FREESPACE included. Against FREESPACE mission by mission, every soft "
+         "strategy still loses a sizeable minority of missions (the tables' \"worse\" column).\n\n";
+  return out;
+}
+
 }  // namespace
 
 std::string RenderMissionSection(const MissionSuiteResult& res, const std::string& figure) {
@@ -219,14 +279,14 @@ std::string RenderMissionSection(const MissionSuiteResult& res, const std::strin
     out += FreshClaims(w, r1);
   }
   out += RadiusClaims(w);
-  out += "\n";
+  out += "\n" + Overall(w);
   if (!figure.empty()) {
     int sc = 0, radius = 0, variant = 0;
     PickFigureMission(res, &sc, &radius, &variant);
     out += "### One mission\n\n![A mission](" + figure + ")\n\nScenario " + std::to_string(sc) +
            ", fresh truth, radius " + std::to_string(radius) + ", " +
            MissionVariants()[variant].label + " (the first scenario in which at least two "
-           "hypotheses died in that mission). Drawn with `rescueplan render`'s mission drawing; "
+           "hypotheses died in that mission and it drove a different length from FREESPACE). Drawn with `rescueplan render`'s mission drawing; "
            "`rescueplan experiment missions --figure FILE` makes it again.\n\n";
   }
   out += "### Mission tables\n\n" + Tables(w);
@@ -241,11 +301,14 @@ Result<std::string> RenderFigureMission(const MissionSuiteOptions& options, int 
   Result<MissionResult> m =
       SimulateMission(MissionInputFor(*c, kTruthFresh, radius, v, /*record_trace=*/true));
   if (!m.ok()) return m.status();
+  Result<MissionResult> f = SimulateMission(
+      MissionInputFor(*c, kTruthFresh, radius, MissionVariants()[0], /*record_trace=*/false));
+  if (!f.ok()) return f.status();
   MissionDrawing d = MissionDrawingOf(c->maps.get(), c->truth[kTruthFresh], c->start, c->goal, *m);
   d.title = "Mission " + std::to_string(scenario) + ": fresh truth, radius " +
             std::to_string(radius) + ", " + v.label + ", driven / optimal " + Fixed(m->ratio, 3) +
-            ", " + std::to_string(m->deaths.size()) + " of " + std::to_string(c->maps->size()) +
-            " hypotheses died";
+            " (FREESPACE " + Fixed(f->ratio, 3) + "), " + std::to_string(m->deaths.size()) +
+            " of " + std::to_string(c->maps->size()) + " hypotheses died";
   return RenderMissionSvg(d);
 }
 
