@@ -129,8 +129,8 @@ std::string RadiusClaims(const View& w) {
            std::to_string(w.Row(kTruthFresh, ri, kVExactHard).with_belief_fallback) + " of " +
            std::to_string(w.Row(kTruthFresh, ri, kVExactHard).missions);
   }
-  out += ". With a fresh truth hard elimination usually contradicts every hypothesis and then "
-         "plans on the known world, which is FREESPACE.\n";
+  out += ". Once every hypothesis is contradicted, a hard mission plans on the known world, which "
+         "is what FREESPACE plans on.\n";
   int differ = 0, total = 0, bound = 0;
   for (const MissionScenarioOutcome& s : w.res.scenarios)
     for (int t = 0; t < kTruthSourceCount; ++t)
@@ -258,8 +258,18 @@ std::string Overall(const View& w) {
          "in points too. Two differences we know of, neither tested on its own: our radius 1 sees "
          "all 8 neighbours where the prototype's bump sensor saw less, and our priors are "
          "obstacle-level (whole rubble rectangles and wall continuations) with fixed walls known "
-         "to every strategy, FREESPACE included. Against FREESPACE mission by mission, every soft "
-         "strategy still loses a sizeable minority of missions (the tables' \"worse\" column).\n\n";
+         "to every strategy, FREESPACE included. ";
+  int lo = 1 << 30, hi = -1, n = 0;
+  for (int t = 0; t < kTruthSourceCount; ++t)
+    for (int r = 0; r < int(w.res.options.radii.size()); ++r)
+      for (int v : {kVLikely, kVPess, kVFused, kVExact, kVAuto}) {
+        lo = std::min(lo, w.Row(t, r, v).losses);
+        hi = std::max(hi, w.Row(t, r, v).losses);
+        n = w.Row(t, r, v).missions;
+      }
+  out += "Mission by mission, a soft strategy ends worse than FREESPACE in " + std::to_string(lo) +
+         "-" + std::to_string(hi) + " of " + std::to_string(n) +
+         " missions per table (the tables' \"worse\" column).\n\n";
   return out;
 }
 
