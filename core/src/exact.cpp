@@ -159,10 +159,41 @@ int BitWidth(std::uint64_t v) { return v == 0 ? 0 : 64 - std::countl_zero(v); }
 
 }  // namespace
 
+namespace {
+
+// ExactPlan with the fields by pointer (null: compute them).
+Result<ExactResult> ExactPlanImpl(const MapSet& maps, int start, int goal,
+                                  const SearchOptions& options, std::uint64_t state_budget,
+                                  const std::vector<const std::vector<double>*>* distance_fields,
+                                  const StopCheck& stop);
+
+}  // namespace
+
 Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const SearchOptions& options,
                               std::uint64_t state_budget,
                               const std::vector<std::vector<double>>* distance_fields,
                               const StopCheck& stop) {
+  if (distance_fields == nullptr)
+    return ExactPlanImpl(maps, start, goal, options, state_budget, nullptr, stop);
+  std::vector<const std::vector<double>*> pointers;
+  pointers.reserve(distance_fields->size());
+  for (const std::vector<double>& f : *distance_fields) pointers.push_back(&f);
+  return ExactPlanImpl(maps, start, goal, options, state_budget, &pointers, stop);
+}
+
+Result<ExactResult> ExactPlanWithFields(
+    const MapSet& maps, int start, int goal, const SearchOptions& options,
+    std::uint64_t state_budget, const std::vector<const std::vector<double>*>& distance_fields,
+    const StopCheck& stop) {
+  return ExactPlanImpl(maps, start, goal, options, state_budget, &distance_fields, stop);
+}
+
+namespace {
+
+Result<ExactResult> ExactPlanImpl(const MapSet& maps, int start, int goal,
+                                  const SearchOptions& options, std::uint64_t state_budget,
+                                  const std::vector<const std::vector<double>*>* distance_fields,
+                                  const StopCheck& stop) {
   // Input checks first, so nothing is computed for a bad request.
   const int n_hyp = maps.size();
   if (n_hyp < 1) return Status::FailedPrecondition("exact search: the map set has no hypotheses");
@@ -189,18 +220,18 @@ Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const Sea
                                      std::to_string(distance_fields->size()) +
                                      " fields for " + std::to_string(n_hyp) + " hypotheses");
     for (int i = 0; i < n_hyp; ++i) {
-      if (int((*distance_fields)[i].size()) != cells)
+      if (int((*(*distance_fields)[i]).size()) != cells)
         return Status::InvalidArgument("exact search: distance field of " +
                                        HypothesisLabel(maps, i) + " has " +
-                                       std::to_string((*distance_fields)[i].size()) +
+                                       std::to_string((*(*distance_fields)[i]).size()) +
                                        " cells, the grid " + std::to_string(cells));
       // A field to another goal would make the heuristic wrong and the answer silently not
       // optimal; d_i(goal) = 0 catches the likely mistake cheaply.
-      if ((*distance_fields)[i][goal] != 0.0)
+      if ((*(*distance_fields)[i])[goal] != 0.0)
         return Status::InvalidArgument("exact search: distance field of " +
                                        HypothesisLabel(maps, i) + " is not to the goal " +
                                        CellLabel(maps, goal) + " (its value there is " +
-                                       std::to_string((*distance_fields)[i][goal]) + ")");
+                                       std::to_string((*(*distance_fields)[i])[goal]) + ")");
     }
   }
   for (int i = 0; i < n_hyp; ++i) {
@@ -215,6 +246,7 @@ Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const Sea
 
   // d_i: one Dijkstra from the goal per hypothesis (moves are symmetric), unless given.
   std::vector<std::vector<double>> own_fields;
+  std::vector<const std::vector<double>*> own_pointers;
   if (distance_fields == nullptr) {
     own_fields.reserve(n_hyp);
     for (int i = 0; i < n_hyp; ++i) {
@@ -222,7 +254,8 @@ Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const Sea
       if (!d.ok()) return d.status();
       own_fields.push_back(std::move(d).value());
     }
-    distance_fields = &own_fields;
+    for (const std::vector<double>& f : own_fields) own_pointers.push_back(&f);
+    distance_fields = &own_pointers;
   }
   thread_local Workspace ws;
   // Trimmed on every exit, so an early return after a large search gives its memory back too.
@@ -236,7 +269,7 @@ Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const Sea
   dist.assign(n_hyp, nullptr);
   weight.assign(n_hyp, 0.0);
   for (int i = 0; i < n_hyp; ++i) {
-    dist[i] = (*distance_fields)[i].data();
+    dist[i] = (*(*distance_fields)[i]).data();
     weight[i] = maps.weight(i);
     if (!std::isfinite(dist[i][start]))
       return Status::FailedPrecondition("exact search: goal " + CellLabel(maps, goal) +
@@ -378,5 +411,7 @@ Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const Sea
   std::reverse(result.planning_path.begin(), result.planning_path.end());
   return result;
 }
+
+}  // namespace
 
 }  // namespace rescueplan

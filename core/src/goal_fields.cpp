@@ -305,7 +305,9 @@ Status BeliefFields::Update(const Belief& belief, const std::vector<CellChange>&
   for (int i = 0; i < size(); ++i) {
     std::vector<int> changed;
     for (const CellChange& ch : changes) {
-      const bool now = ch.after == CellKnowledge::kBlocked;
+      // A cell that became unknown again (a reset followed) takes the hypothesis' own value.
+      const bool now = ch.after == CellKnowledge::kUnknown ? maps.grid(i).Blocked(ch.index)
+                                                           : ch.after == CellKnowledge::kBlocked;
       if (grids_[i].Blocked(ch.index) != now) {
         grids_[i].SetBlocked(ch.index, now);
         changed.push_back(ch.index);

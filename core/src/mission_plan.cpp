@@ -159,11 +159,8 @@ Result<Path> CandidatePath(PlanContext& ctx, const MissionStrategy& s,
     }
     case MissionStrategyKind::kExact: {
       if (Status st = EnsureFields(ctx, fields); !st.ok()) return st;
-      std::vector<std::vector<double>> copy;  // ExactPlan takes the fields by value layout
-      copy.reserve(ctx.d.size());
-      for (const std::vector<double>* f : ctx.d) copy.push_back(*f);
-      Result<ExactResult> r = ExactPlan(m, ctx.robot, ctx.goal, so,
-                                        ctx.options.exact_state_budget, &copy, ctx.stop);
+      Result<ExactResult> r = ExactPlanWithFields(m, ctx.robot, ctx.goal, so,
+                                                  ctx.options.exact_state_budget, ctx.d, ctx.stop);
       if (!r.ok()) return r.status();
       return std::move(r->planning_path);
     }
@@ -329,6 +326,11 @@ Result<MissionPlan> PlanUnderBelief(const Belief& belief, Cell robot_cell, Cell 
                   {}, {}, AStar()};
   MissionPlan plan;
   plan.belief_fallback = ctx.bms.fallback;
+  plan.fallback_reason = ctx.bms.fallback_reason;
+  plan.use = ctx.bms.use;
+  plan.weights.assign(std::size_t(belief.prior().size()), 0.0);
+  for (std::size_t k = 0; k < ctx.bms.source.size(); ++k)
+    plan.weights[std::size_t(ctx.bms.source[k])] = ctx.bms.maps.weight(int(k));
   if (ctx.bms.fallback) {
     // Every strategy reduces to A* on the known world when no hypothesis is usable.
     Result<SearchResult> r = ctx.astar.Search(ctx.bms.maps.grid(0), ctx.robot, ctx.goal,

@@ -40,4 +40,11 @@ Result<ExactResult> ExactPlan(const MapSet& maps, int start, int goal, const Sea
                               const std::vector<std::vector<double>>* distance_fields = nullptr,
                               const StopCheck& stop = NeverStop());
 
+// The same with the fields given by pointer (one per hypothesis, none null), so a caller that
+// keeps fields elsewhere (the mission loop's BeliefFields) need not copy them.
+Result<ExactResult> ExactPlanWithFields(
+    const MapSet& maps, int start, int goal, const SearchOptions& options,
+    std::uint64_t state_budget, const std::vector<const std::vector<double>*>& distance_fields,
+    const StopCheck& stop = NeverStop());
+
 }  // namespace rescueplan

@@ -81,7 +81,8 @@ class BeliefFields {
                                      const StopCheck& stop = NeverStop());
 
   // Brings the grids and fields in step with `belief` after the Observe calls whose `changes`
-  // are given (in order; several calls' changes may be concatenated). Only hypotheses whose
+  // are given (in order; several calls' changes may be concatenated; a change to kUnknown, as
+  // after Reset, restores the hypothesis' own value). Only hypotheses whose
   // effective grid changed are repaired. kFailedPrecondition when `belief` is not the one these
   // fields follow (other map set size or hypothesis count); after a stop-check status, rebuild.
   Status Update(const Belief& belief, const std::vector<CellChange>& changes,

@@ -85,6 +85,9 @@ struct MissionPlan {
   bool strategy_fallback = false;  // The requested strategy had no path; another planned.
   bool belief_fallback = false;    // No usable hypothesis: planned on the known world.
   std::string auto_pick;     // For kAuto: the chosen candidate's label.
+  std::string fallback_reason;     // Why belief_fallback, in words (else empty).
+  std::vector<HypothesisUse> use;  // Per prior hypothesis: how it took part (BeliefMapSet::use).
+  std::vector<double> weights;     // Per prior hypothesis: effective weight (0 unless used).
 };
 
 // Plans from `robot` to `goal` under `belief`. `fields` (optional, kept in step with the belief
