@@ -26,6 +26,7 @@ add_library(rescueplan_api STATIC
   api/src/convert.cpp
   api/src/grpc_status.cpp
   api/src/handlers.cpp
+  api/src/mission.cpp
   api/src/session.cpp
   api/src/upload_assembler.cpp)
 add_library(rescueplan::api ALIAS rescueplan_api)

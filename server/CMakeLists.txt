@@ -13,7 +13,10 @@ add_library(rescueplan_server_lib STATIC
   memory_budget.cpp
   memory_session_store.cpp
   planner_service.cpp
+  planner_service_mission.cpp
+  replan_cache.cpp
   server.cpp
+  session_events.cpp
   worker_pool.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/grpc/health/v1/health.proto)
 # Only the descriptor of grpc.health.v1 is needed (for reflection; see health.proto).

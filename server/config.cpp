@@ -63,6 +63,15 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
   app.add_option("--shutdown-grace-s", c.shutdown_grace_s,
                  "on SIGTERM/SIGINT, seconds in-flight calls may run before they are cancelled")
       ->envname("RESCUEPLAN_SHUTDOWN_GRACE_S")->capture_default_str();
+  app.add_option("--max-observed-cells", c.limits.max_observed_cells,
+                 "most cells one session's belief may know (Observe past it: RESOURCE_EXHAUSTED)")
+      ->envname("RESCUEPLAN_MAX_OBSERVED_CELLS")->capture_default_str();
+  app.add_option("--watch-queue-events", c.watch_queue_events,
+                 "most events a WatchSession subscriber may have waiting before it is ended")
+      ->envname("RESCUEPLAN_WATCH_QUEUE_EVENTS")->capture_default_str();
+  app.add_option("--replan-cache-entries", c.replan_cache_entries,
+                 "most entries of the fast-replanning cache (0: off)")
+      ->envname("RESCUEPLAN_REPLAN_CACHE_ENTRIES")->capture_default_str();
   app.add_option("--log-level", c.log_level,
                  "trace, debug, info, warn, error, critical or off")
       ->envname("RESCUEPLAN_LOG_LEVEL")->capture_default_str();
@@ -112,6 +121,11 @@ Status ValidateConfig(const ServerConfig& c) {
   if (c.max_queued_jobs < 1) return bad("--max-queued-jobs", ">= 1", c.max_queued_jobs);
   if (!std::isfinite(c.shutdown_grace_s) || c.shutdown_grace_s < 0)
     return bad("--shutdown-grace-s", "finite and >= 0", c.shutdown_grace_s);
+  if (c.limits.max_observed_cells < 1)
+    return bad("--max-observed-cells", ">= 1", c.limits.max_observed_cells);
+  if (c.watch_queue_events < 1) return bad("--watch-queue-events", ">= 1", c.watch_queue_events);
+  if (c.replan_cache_entries < 0)
+    return bad("--replan-cache-entries", ">= 0", c.replan_cache_entries);
   static const char* kLevels[] = {"trace", "debug", "info", "warn", "error", "critical", "off"};
   bool known = false;
   for (const char* l : kLevels) known = known || c.log_level == l;

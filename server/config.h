@@ -25,7 +25,8 @@ struct ServerConfig {
 
   // What requests may ask for: --max-cells, --max-hypotheses, --max-sessions,
   // --max-memory-bytes, --max-exact-states, --default-plan-ms, --max-plan-ms, --session-ttl-s
-  // (limits.default_ttl_s) and --max-session-ttl-s (limits.max_ttl_s). The defaults are
+  // (limits.default_ttl_s), --max-session-ttl-s (limits.max_ttl_s) and --max-observed-cells.
+  // The defaults are
   // api::Limits' (the one place they are defined).
   api::Limits limits;
   // Largest gRPC message the server receives or sends, bytes. Default 64 MiB.
@@ -43,6 +44,13 @@ struct ServerConfig {
   double shutdown_grace_s = 10.0;
   // spdlog level: trace, debug, info, warn, error, critical, off. Default info.
   std::string log_level = "info";
+  // Most events one WatchSession subscriber may have waiting; one more ends its stream with
+  // RESOURCE_EXHAUSTED. Default 64.
+  int watch_queue_events = 64;
+  // Most entries of the fast-replanning cache (per session, goal and move model distance fields
+  // under a belief; their bytes are also reserved from the memory budget). 0 turns it off.
+  // Default 16.
+  int replan_cache_entries = 16;
 };
 
 // Parses argv (and the environment). On --help / --version, prints to stdout, sets *exit_now and

@@ -48,6 +48,9 @@ SessionSnapshot MemorySessionStore::SnapshotLocked(const std::string& id, const 
   s.maps = e.maps;
   s.counts = e.counts;
   s.generation = e.generation;
+  s.belief = e.belief;
+  s.mismatch_factor = e.mismatch_factor;
+  s.belief_generation = e.belief_generation;
   s.ttl_s = e.ttl_s;
   s.created_unix_ms = e.created_unix_ms;
   // Wall-clock expiry: now (system) plus the steady-clock time left.
@@ -65,7 +68,7 @@ std::map<std::string, MemorySessionStore::Entry>::iterator MemorySessionStore::F
     return it;
   }
   if (Expired(it->second, now)) {
-    EraseLocked(it);
+    ExpireLocked(it);
     *why = Expiry(id);
     return sessions_.end();
   }
@@ -77,12 +80,27 @@ void MemorySessionStore::EraseLocked(std::map<std::string, Entry>::iterator it) 
   sessions_.erase(it);
 }
 
+void MemorySessionStore::ExpireLocked(std::map<std::string, Entry>::iterator it) {
+  if (on_expired_) expired_.push_back(it->first);
+  EraseLocked(it);
+}
+
+void MemorySessionStore::NotifyExpired() {
+  if (!on_expired_) return;
+  std::vector<std::string> ids;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    ids.swap(expired_);
+  }
+  for (const std::string& id : ids) on_expired_(id);
+}
+
 int MemorySessionStore::SweepLocked(Clock::time_point now) {
   int n = 0;
   for (auto it = sessions_.begin(); it != sessions_.end();) {
     if (Expired(it->second, now)) {
       auto dead = it++;
-      EraseLocked(dead);
+      ExpireLocked(dead);
       ++n;
     } else {
       ++it;
@@ -105,7 +123,11 @@ std::string MemorySessionStore::NewIdLocked() {
 }
 
 Result<SessionSnapshot> MemorySessionStore::Create(std::string label, SessionGeometry geometry,
-                                                   std::int64_t ttl_s) {
+                                                   std::int64_t ttl_s, double mismatch_factor) {
+  struct Notify {
+    MemorySessionStore* store;
+    ~Notify() { store->NotifyExpired(); }
+  } notify{this};
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
   if (int(sessions_.size()) >= max_sessions_) SweepLocked(now);
@@ -117,6 +139,7 @@ Result<SessionSnapshot> MemorySessionStore::Create(std::string label, SessionGeo
   e.label = std::move(label);
   e.geometry = geometry;
   e.ttl_s = ttl_s;
+  e.mismatch_factor = mismatch_factor;
   e.created_unix_ms = UnixMs(std::chrono::system_clock::now());
   e.last_access = now;
   e.writer = std::make_shared<std::mutex>();
@@ -126,21 +149,29 @@ Result<SessionSnapshot> MemorySessionStore::Create(std::string label, SessionGeo
 }
 
 Result<SessionSnapshot> MemorySessionStore::Get(const std::string& id) {
-  std::lock_guard<std::mutex> lock(mu_);
-  const auto now = Now();
   Status why;
-  auto it = FindLiveLocked(id, now, &why);
-  if (it == sessions_.end()) return why;
-  it->second.last_access = now;
-  return SnapshotLocked(id, it->second, now);
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    const auto now = Now();
+    auto it = FindLiveLocked(id, now, &why);
+    if (it != sessions_.end()) {
+      it->second.last_access = now;
+      return SnapshotLocked(id, it->second, now);
+    }
+  }
+  NotifyExpired();
+  return why;
 }
 
 Result<std::shared_ptr<std::mutex>> MemorySessionStore::WriterOf(const std::string& id) {
-  std::lock_guard<std::mutex> lock(mu_);
   Status why;
-  auto it = FindLiveLocked(id, Now(), &why);
-  if (it == sessions_.end()) return why;
-  return it->second.writer;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = FindLiveLocked(id, Now(), &why);
+    if (it != sessions_.end()) return it->second.writer;
+  }
+  NotifyExpired();
+  return why;
 }
 
 Result<SessionSnapshot> MemorySessionStore::Update(const std::string& id, const BuildFn& build) {
@@ -151,59 +182,84 @@ Result<SessionSnapshot> MemorySessionStore::Update(const std::string& id, const 
   std::lock_guard<std::mutex> turn(**writer);
   Result<SessionSnapshot> current = Get(id);
   if (!current.ok()) return current.status();
-  Result<std::shared_ptr<const MapSet>> maps = build(*current);
-  if (!maps.ok()) return maps.status();
+  Result<api::SessionChange> change = build(*current);
+  if (!change.ok()) return change.status();
+  if (!change->maps && !change->change_belief) return current;
   std::shared_ptr<const api::CellCounts> counts;
-  if (*maps) counts = std::make_shared<const api::CellCounts>(api::CountCells(**maps));
-  return Commit(id, current->generation, std::move(maps).value(), std::move(counts));
+  if (change->maps) counts = std::make_shared<const api::CellCounts>(api::CountCells(*change->maps));
+  Result<SessionSnapshot> done = Commit(*current, *change, std::move(counts));
+  NotifyExpired();
+  if (done.ok() && change->on_commit) change->on_commit(*done);
+  return done;
 }
 
-Result<SessionSnapshot> MemorySessionStore::Commit(const std::string& id,
-                                                   std::uint64_t expected_generation,
-                                                   std::shared_ptr<const MapSet> maps,
+Result<SessionSnapshot> MemorySessionStore::Commit(const SessionSnapshot& current,
+                                                   api::SessionChange& change,
                                                    std::shared_ptr<const api::CellCounts> counts) {
-  const std::int64_t bytes = maps ? std::int64_t(maps->MemoryBytes()) : 0;
+  const std::string& id = current.id;
+  // The belief is dropped with a new map set.
+  const bool new_maps = change.maps != nullptr;
+  std::shared_ptr<const MapSet> maps = new_maps ? change.maps : current.maps;
+  std::shared_ptr<const api::BeliefState> belief = new_maps ? nullptr : change.belief;
+  const std::int64_t bytes = (maps ? std::int64_t(maps->MemoryBytes()) : 0) +
+                             (belief ? belief->MemoryBytes() : 0);
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
   auto it = sessions_.find(id);
   if (it == sessions_.end())
     return Status::NotFound("unknown session '" + id + "' (deleted or expired during the call)");
   if (Expired(it->second, now)) {
-    EraseLocked(it);
+    ExpireLocked(it);
     return Expiry(id);
   }
   Entry& e = it->second;
-  if (e.generation != expected_generation)
+  if (e.generation != current.generation || e.belief_generation != current.belief_generation)
     return Status::FailedPrecondition("session '" + id + "' changed during the call (generation " +
-                                      std::to_string(expected_generation) + " -> " +
+                                      std::to_string(current.generation) + " -> " +
                                       std::to_string(e.generation) + "); retry");
   const std::int64_t new_total = total_bytes_ - e.bytes + bytes;
   if (new_total > max_memory_bytes_)
     return Status::ResourceExhausted(
-        "session memory limit: the new map set needs " + std::to_string(bytes) + " bytes, " +
-        std::to_string(total_bytes_ - e.bytes) + " of " + std::to_string(max_memory_bytes_) +
-        " bytes are held by other map sets (server flag --max-memory-bytes)");
+        "session memory limit: the session's new state needs " + std::to_string(bytes) +
+        " bytes, " + std::to_string(total_bytes_ - e.bytes) + " of " +
+        std::to_string(max_memory_bytes_) +
+        " bytes are held by other sessions (server flag --max-memory-bytes)");
   total_bytes_ = new_total;
-  e.maps = std::move(maps);
-  e.counts = std::move(counts);
   e.bytes = bytes;
-  e.generation += 1;
+  if (new_maps) {
+    e.maps = std::move(maps);
+    e.counts = std::move(counts);
+    e.generation += 1;
+  } else {
+    e.mismatch_factor = change.mismatch_factor;
+  }
+  e.belief = std::move(belief);
+  e.belief_generation += 1;
   e.last_access = now;
   return SnapshotLocked(id, e, now);
 }
 
 Status MemorySessionStore::Delete(const std::string& id) {
-  std::lock_guard<std::mutex> lock(mu_);
-  auto it = sessions_.find(id);
-  if (it == sessions_.end()) return Status::NotFound("unknown session '" + id + "'");
-  const bool expired = Expired(it->second, Now());
-  EraseLocked(it);
-  if (expired) return Expiry(id);
-  return Status::Ok();
+  bool expired = false;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = sessions_.find(id);
+    if (it == sessions_.end()) return Status::NotFound("unknown session '" + id + "'");
+    expired = Expired(it->second, Now());
+    if (expired) ExpireLocked(it);
+    else EraseLocked(it);
+  }
+  if (!expired) return Status::Ok();
+  NotifyExpired();
+  return Expiry(id);
 }
 
 std::vector<SessionSnapshot> MemorySessionStore::List(const std::string& after, int limit,
                                                       std::string* next) {
+  struct Notify {
+    MemorySessionStore* store;
+    ~Notify() { store->NotifyExpired(); }
+  } notify{this};
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
   SweepLocked(now);
@@ -217,8 +273,13 @@ std::vector<SessionSnapshot> MemorySessionStore::List(const std::string& after, 
 }
 
 int MemorySessionStore::SweepExpired() {
-  std::lock_guard<std::mutex> lock(mu_);
-  return SweepLocked(Now());
+  int n = 0;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    n = SweepLocked(Now());
+  }
+  NotifyExpired();
+  return n;
 }
 
 void MemorySessionStore::StartSweeper(std::chrono::milliseconds interval) {

@@ -32,8 +32,8 @@ class MemorySessionStore final : public SessionStore {
   MemorySessionStore(const MemorySessionStore&) = delete;
   MemorySessionStore& operator=(const MemorySessionStore&) = delete;
 
-  Result<SessionSnapshot> Create(std::string label, SessionGeometry geometry,
-                                 std::int64_t ttl_s) override;
+  Result<SessionSnapshot> Create(std::string label, SessionGeometry geometry, std::int64_t ttl_s,
+                                 double mismatch_factor = kDefaultMismatchFactor) override;
   Result<SessionSnapshot> Get(const std::string& id) override;
   Result<SessionSnapshot> Update(const std::string& id, const BuildFn& build) override;
   Status Delete(const std::string& id) override;
@@ -46,6 +46,12 @@ class MemorySessionStore final : public SessionStore {
   // Starts a thread calling SweepExpired every `interval` until destruction.
   void StartSweeper(std::chrono::milliseconds interval);
 
+  // Called with the id of every session this store erased because it expired (by the sweep or
+  // lazily), after the store's lock is released. Set before the store is shared.
+  void SetExpiryListener(std::function<void(const std::string&)> listener) {
+    on_expired_ = std::move(listener);
+  }
+
  private:
   struct Entry {
     std::string label;
@@ -54,6 +60,9 @@ class MemorySessionStore final : public SessionStore {
     std::shared_ptr<const api::CellCounts> counts;
     std::int64_t bytes = 0;
     std::uint64_t generation = 0;
+    std::shared_ptr<const api::BeliefState> belief;
+    double mismatch_factor = kDefaultMismatchFactor;
+    std::uint64_t belief_generation = 0;
     std::int64_t ttl_s = 0;
     std::int64_t created_unix_ms = 0;
     Clock::time_point last_access;
@@ -62,9 +71,8 @@ class MemorySessionStore final : public SessionStore {
 
   // The writer mutex of a live session (kNotFound otherwise).
   Result<std::shared_ptr<std::mutex>> WriterOf(const std::string& id);
-  // Stores `maps` if the generation is still `expected_generation` (see Update).
-  Result<SessionSnapshot> Commit(const std::string& id, std::uint64_t expected_generation,
-                                 std::shared_ptr<const MapSet> maps,
+  // Stores `change` if the generations are still `current`'s (see Update).
+  Result<SessionSnapshot> Commit(const SessionSnapshot& current, api::SessionChange& change,
                                  std::shared_ptr<const api::CellCounts> counts);
   Clock::time_point Now() const;
   bool Expired(const Entry& e, Clock::time_point now) const;
@@ -73,6 +81,10 @@ class MemorySessionStore final : public SessionStore {
   std::map<std::string, Entry>::iterator FindLiveLocked(const std::string& id,
                                                         Clock::time_point now, Status* why);
   void EraseLocked(std::map<std::string, Entry>::iterator it);
+  // Erases an expired session and remembers its id for the expiry listener.
+  void ExpireLocked(std::map<std::string, Entry>::iterator it);
+  // Tells the listener about the sessions ExpireLocked erased. Call without mu_.
+  void NotifyExpired();
   int SweepLocked(Clock::time_point now);
   std::string NewIdLocked();
 
@@ -83,6 +95,8 @@ class MemorySessionStore final : public SessionStore {
   std::map<std::string, Entry> sessions_;  // Ordered by id, for ListSessions paging.
   std::int64_t total_bytes_ = 0;
   std::random_device random_;  // Guarded by mu_ (not guaranteed thread-safe).
+  std::vector<std::string> expired_;  // Guarded by mu_: erased, listener not yet told.
+  std::function<void(const std::string&)> on_expired_;
 
   std::mutex sweep_mu_;
   std::condition_variable sweep_cv_;

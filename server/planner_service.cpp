@@ -9,37 +9,13 @@
 
 #include "memory_session_store.h"
 #include "rescueplan/api/grpc_status.h"
+#include "rescueplan/api/mission.h"
 #include "rescueplan/api/upload_assembler.h"
+#include "service_util.h"
 
 namespace rescueplan::server {
 
-using SteadyClock = std::chrono::steady_clock;
-
-// What one call logs when it finishes.
-struct PlannerService::CallLog {
-  const char* method;
-  std::string session;
-  SteadyClock::time_point start;
-};
-
 namespace {
-
-void FinishUnary(grpc::ServerUnaryReactor* reactor, const std::string& session,
-                 const char* method, SteadyClock::time_point start, const grpc::Status& st) {
-  LogRpc(method, session, st, start);
-  reactor->Finish(st);
-}
-
-Status Busy(const WorkerPool& pool) {
-  return Status::ResourceExhausted("the server is busy: " + std::to_string(pool.threads()) +
-                                   " workers are running and " +
-                                   std::to_string(pool.max_queued()) +
-                                   " jobs are queued (--max-queued-jobs); retry later");
-}
-
-double SecondsSince(SteadyClock::time_point t) {
-  return std::chrono::duration<double>(SteadyClock::now() - t).count();
-}
 
 int WorkerCount(const ServerConfig& c) {
   if (c.workers > 0) return c.workers;
@@ -47,8 +23,10 @@ int WorkerCount(const ServerConfig& c) {
   return hw == 0 ? 2 : int(hw);
 }
 
-std::unique_ptr<SessionStore> MakeStore(const ServerConfig& c) {
+std::unique_ptr<SessionStore> MakeStore(const ServerConfig& c,
+                                        std::function<void(const std::string&)> on_expired) {
   auto store = std::make_unique<MemorySessionStore>(c.limits);
+  store->SetExpiryListener(std::move(on_expired));
   store->StartSweeper(std::chrono::milliseconds(c.sweep_interval_ms));
   return store;
 }
@@ -79,9 +57,19 @@ void LogRpc(const char* method, const std::string& session, const grpc::Status& 
 }
 
 PlannerService::PlannerService(const ServerConfig& config)
-    : config_(config), store_(MakeStore(config)), pool_(WorkerCount(config), config.max_queued_jobs) {}
+    : config_(config),
+      budget_(config.limits.max_memory_bytes),
+      cache_(&budget_, config.replan_cache_entries),
+      store_(MakeStore(config,
+                       [this](const std::string& id) {
+                         OnSessionGone(id, pb::WATCH_END_REASON_SESSION_EXPIRED);
+                       })),
+      pool_(WorkerCount(config), config.max_queued_jobs) {}
 
-PlannerService::~PlannerService() { StopWorkers(); }
+PlannerService::~PlannerService() {
+  EndWatches();
+  StopWorkers();
+}
 
 void PlannerService::StopWorkers() { pool_.Stop(); }
 
@@ -118,12 +106,6 @@ Result<SessionSnapshot> PlannerService::RequireSession(const std::string& id) {
   return store_->Get(id);
 }
 
-template <class Job>
-void PlannerService::Submit(grpc::ServerUnaryReactor* reactor, const CallLog& log, Job job) {
-  if (!pool_.TrySubmit(std::move(job)))
-    FinishUnary(reactor, log.session, log.method, log.start, api::ToGrpcStatus(Busy(pool_)));
-}
-
 // --- Sessions -------------------------------------------------------------------------------
 
 grpc::ServerUnaryReactor* PlannerService::CreateSession(grpc::CallbackServerContext* context,
@@ -137,7 +119,8 @@ grpc::ServerUnaryReactor* PlannerService::CreateSession(grpc::CallbackServerCont
   };
   Result<api::CreateSessionCall> call = api::PrepareCreateSession(*request, config_.limits);
   if (!call.ok()) return finish(call.status());
-  Result<SessionSnapshot> snap = store_->Create(call->label, call->geometry, call->ttl_s);
+  Result<SessionSnapshot> snap =
+      store_->Create(call->label, call->geometry, call->ttl_s, call->mismatch_factor);
   if (!snap.ok()) return finish(snap.status());
   log.session = snap->id;
   api::FillSessionInfo(*snap, false, response->mutable_session());
@@ -150,14 +133,19 @@ grpc::ServerUnaryReactor* PlannerService::GetSession(grpc::CallbackServerContext
   auto* reactor = context->DefaultReactor();
   CallLog log{"GetSession", request->session_id(), SteadyClock::now()};
   Result<SessionSnapshot> snap = RequireSession(request->session_id());
-  if (!snap.ok() || !request->include_rows() || !snap->maps) {
+  const bool rows = request->include_rows(), known_rows = request->include_known_rows();
+  if (!snap.ok() || !(rows || known_rows) || !snap->maps) {
     if (snap.ok()) api::FillSessionInfo(*snap, false, response->mutable_session());
     FinishUnary(reactor, log.session, log.method, log.start, api::ToGrpcStatus(snap.status()));
     return reactor;
   }
   // The rows are O(cells) to write out: a worker does it.
-  Submit(reactor, log, [reactor, log, response, snap = *snap]() {
-    api::FillSessionInfo(snap, true, response->mutable_session());
+  Submit(reactor, log, [reactor, log, response, rows, known_rows, snap = *snap]() {
+    api::FillSessionInfo(snap, rows, response->mutable_session());
+    if (known_rows) {
+      response->mutable_session()->clear_belief();
+      api::FillBeliefInfo(snap, true, response->mutable_session()->mutable_belief());
+    }
     FinishUnary(reactor, log.session, log.method, log.start, grpc::Status::OK);
   });
   return reactor;
@@ -186,7 +174,10 @@ grpc::ServerUnaryReactor* PlannerService::DeleteSession(grpc::CallbackServerCont
   CallLog log{"DeleteSession", request->session_id(), SteadyClock::now()};
   Status s = api::RequireSessionId(request->session_id());
   if (s.ok()) s = store_->Delete(request->session_id());
-  if (s.ok()) response->set_session_id(request->session_id());
+  if (s.ok()) {
+    response->set_session_id(request->session_id());
+    OnSessionGone(request->session_id(), pb::WATCH_END_REASON_SESSION_DELETED);
+  }
   FinishUnary(reactor, log.session, log.method, log.start, api::ToGrpcStatus(s));
   return reactor;
 }
@@ -238,11 +229,13 @@ class PlannerService::UploadReactor final
   void Commit() {
     const api::Limits& limits = service_->config_.limits;
     Result<SessionSnapshot> snap = service_->store_->Update(
-        log_.session,
-        [&](const SessionSnapshot& current) -> Result<std::shared_ptr<const MapSet>> {
+        log_.session, [&](const SessionSnapshot& current) -> Result<api::SessionChange> {
           Result<MapSet> maps = api::BuildUploadedMapSet(*upload_, current, limits);
           if (!maps.ok()) return maps.status();
-          return std::make_shared<const MapSet>(std::move(maps).value());
+          api::SessionChange change =
+              api::SessionChange::ReplaceMaps(std::make_shared<const MapSet>(std::move(maps).value()));
+          change.on_commit = [this](const SessionSnapshot& c) { service_->OnMapSetCommitted(c); };
+          return change;
         });
     if (!snap.ok()) return Fail(snap.status());
     api::FillSessionInfo(*snap, false, response_->mutable_session());
@@ -293,9 +286,12 @@ grpc::ServerUnaryReactor* PlannerService::GenerateHypotheses(
       return FinishUnary(reactor, log.session, log.method, log.start,
                          api::ToGrpcStatus(maps.status()));
     auto shared = std::make_shared<const MapSet>(std::move(maps).value());
-    Result<SessionSnapshot> done = store_->Update(
-        log.session,
-        [&](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> { return shared; });
+    Result<SessionSnapshot> done =
+        store_->Update(log.session, [&](const SessionSnapshot&) -> Result<api::SessionChange> {
+          api::SessionChange change = api::SessionChange::ReplaceMaps(shared);
+          change.on_commit = [this](const SessionSnapshot& c) { OnMapSetCommitted(c); };
+          return change;
+        });
     if (done.ok()) api::FillSessionInfo(*done, request->include_rows(), response->mutable_session());
     FinishUnary(reactor, log.session, log.method, log.start, api::ToGrpcStatus(done.status()));
   });
@@ -339,6 +335,12 @@ grpc::ServerUnaryReactor* PlannerService::RunOnMaps(const char* method,
 grpc::ServerUnaryReactor* PlannerService::Plan(grpc::CallbackServerContext* context,
                                                const pb::PlanRequest* request,
                                                pb::PlanResponse* response) {
+  // A session with a belief plans under it unless the request asks for the prior.
+  if (!request->use_prior()) {
+    Result<SessionSnapshot> snap = RequireSession(request->session_id());
+    if (snap.ok() && snap->belief && snap->maps)
+      return PlanOnBelief(context, request, response, *snap);
+  }
   return RunOnMaps("Plan", context, request, response, api::PreparePlan, api::RunPlan);
 }
 

@@ -46,6 +46,7 @@ void PlannerServer::Shutdown(std::chrono::milliseconds grace) {
   if (shut_down_ || !server_) return;
   shut_down_ = true;
   if (auto* health = server_->GetHealthCheckService()) health->Shutdown();
+  service_->EndWatches();
   server_->Shutdown(std::chrono::system_clock::now() + grace);
   server_->Wait();
   service_->StopWorkers();

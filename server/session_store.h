@@ -30,26 +30,32 @@ using api::SessionSnapshot;
 
 class SessionStore {
  public:
-  // Builds a session's next map set from its current state (an upload, a generation).
-  using BuildFn = std::function<Result<std::shared_ptr<const MapSet>>(const SessionSnapshot&)>;
+  // Builds a session's next state from its current one: a new map set (an upload, a generation)
+  // or a new belief (Observe, ResetBelief); see api::SessionChange.
+  using BuildFn = std::function<Result<api::SessionChange>(const SessionSnapshot&)>;
 
   virtual ~SessionStore() = default;
 
   // A new empty session with a fresh 128-bit random id (32 hex digits).
   // kResourceExhausted when the session limit is reached.
+  // `mismatch_factor`: the session's eps, in [0, 1) (validated by the caller).
   virtual Result<SessionSnapshot> Create(std::string label, SessionGeometry geometry,
-                                         std::int64_t ttl_s) = 0;
+                                         std::int64_t ttl_s,
+                                         double mismatch_factor = kDefaultMismatchFactor) = 0;
 
   // The session, touched (its idle TTL restarts). kNotFound when unknown or expired.
   virtual Result<SessionSnapshot> Get(const std::string& id) = 0;
 
-  // THE way to change a session. Writers of one session take turns (a per-session writer lock),
-  // so `build` sees the latest state and an append always extends the latest map set. `build`
-  // runs on the calling thread; its error is returned and nothing changes. Its map set is stored
-  // with its cell counts (computed here, once) and the generation goes up by one, if the session
-  // still exists (kNotFound otherwise), the memory limit allows it (kResourceExhausted, nothing
-  // changes) and no other writer moved the generation (kFailedPrecondition; cannot happen while
-  // every writer uses Update).
+  // THE way to change a session (its map set and its belief). Writers of one session take turns
+  // (a per-session writer lock), so `build` sees the latest state and an append always extends
+  // the latest map set. `build` runs on the calling thread; its error is returned and nothing
+  // changes. A new map set is stored with its cell counts (computed here, once) and the
+  // generation goes up by one (the belief is dropped, its generation +1); a new belief moves the
+  // belief generation by one. Either happens if the session still exists (kNotFound otherwise),
+  // the memory limit allows it (kResourceExhausted, nothing changes) and no other writer moved
+  // the generations (kFailedPrecondition; cannot happen while every writer uses Update). The
+  // change's on_commit runs after the commit, still in the writer's turn. An empty change
+  // returns the current snapshot.
   virtual Result<SessionSnapshot> Update(const std::string& id, const BuildFn& build) = 0;
 
   // kNotFound when unknown or expired.
@@ -64,7 +70,8 @@ class SessionStore {
   virtual int SweepExpired() = 0;
 
   virtual int session_count() const = 0;
-  virtual std::int64_t memory_bytes() const = 0;  // Sum of MapSet::MemoryBytes over sessions.
+  // Sum of MapSet::MemoryBytes and BeliefState::MemoryBytes over sessions.
+  virtual std::int64_t memory_bytes() const = 0;
 };
 
 }  // namespace rescueplan::server

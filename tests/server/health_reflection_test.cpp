@@ -162,7 +162,7 @@ TEST_F(HealthReflectionTest, ReflectionListsTheServiceAndServesItsDescriptor) {
     EXPECT_EQ(file.package(), "rescueplan.v1");
     ASSERT_EQ(file.service_size(), 1);
     EXPECT_EQ(file.service(0).name(), "PlannerService");
-    EXPECT_EQ(file.service(0).method_size(), 8);
+    EXPECT_EQ(file.service(0).method_size(), 12);  // 8 session and planning RPCs + the 4 of the mission loop.
     found = true;
   }
   EXPECT_TRUE(found);

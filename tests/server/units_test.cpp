@@ -35,7 +35,9 @@ api::Limits StoreLimits(int sessions, std::int64_t bytes) {
 
 // An Update that stores `maps` whatever the session holds.
 SessionStore::BuildFn Store(std::shared_ptr<const MapSet> maps) {
-  return [maps](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> { return maps; };
+  return [maps](const SessionSnapshot&) -> Result<api::SessionChange> {
+    return api::SessionChange::ReplaceMaps(maps);
+  };
 }
 
 TEST(SessionStoreTest, IdleTtlExpiresAndAccessRenewsIt) {
@@ -81,7 +83,7 @@ TEST(SessionStoreTest, UpdateSeesTheLatestStateAndChecksMemory) {
   // The next writer sees generation 1 and the map set just stored.
   std::uint64_t seen = 99;
   int seen_maps = 0;
-  auto c2 = store.Update(a->id, [&](const SessionSnapshot& cur) -> Result<std::shared_ptr<const MapSet>> {
+  auto c2 = store.Update(a->id, [&](const SessionSnapshot& cur) -> Result<api::SessionChange> {
     seen = cur.generation;
     seen_maps = cur.maps ? cur.maps->size() : 0;
     return Status::InvalidArgument("the build failed");
@@ -101,9 +103,9 @@ TEST(SessionStoreTest, UpdateSeesTheLatestStateAndChecksMemory) {
 TEST(SessionStoreTest, SessionDeletedDuringAnUpdateIsNotFoundAndFreesNothingTwice) {
   MemorySessionStore store(StoreLimits(10, 1 << 20));
   auto a = store.Create("a", {4, 4}, 60);
-  auto done = store.Update(a->id, [&](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> {
+  auto done = store.Update(a->id, [&](const SessionSnapshot&) -> Result<api::SessionChange> {
     EXPECT_TRUE(store.Delete(a->id).ok());
-    return SmallMaps(1);
+    return api::SessionChange::ReplaceMaps(SmallMaps(1));
   });
   EXPECT_EQ(done.status().code(), StatusCode::kNotFound);
   EXPECT_THAT(done.status().message(), HasSubstr("deleted or expired during the call"));

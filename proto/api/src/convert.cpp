@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "rescueplan/api/mission.h"
+
 namespace rescueplan::api {
 namespace {
 
@@ -19,6 +21,8 @@ std::string CellText(int row, int col) {
   s.append(std::to_string(row)).append(", ").append(std::to_string(col)).append(")");
   return s;
 }
+
+}  // namespace
 
 void FillTurns(const TurnStats& t, pb::TurnStats* out) {
   out->set_turns(t.turns);
@@ -62,7 +66,6 @@ Result<Cell> ResolveLocation(bool has_cell, const pb::Cell& cell, bool has_world
                                  "_world as a point in metres)");
 }
 
-}  // namespace
 
 Status ToSessionGeometry(const pb::CreateSessionRequest& r, const Limits& limits,
                          SessionGeometry* g, std::int64_t* ttl_s) {
@@ -216,10 +219,18 @@ Result<PlanRequest> ToPlanRequest(const pb::PlanRequest& r, const MapSet& maps,
     case pb::STRATEGY_OPTIMISTIC: out.strategy.kind = StrategyKind::kOptimistic; break;
     case pb::STRATEGY_PESSIMISTIC: out.strategy.kind = StrategyKind::kPessimistic; break;
     case pb::STRATEGY_EXACT: out.strategy.kind = StrategyKind::kExact; break;
+    // On the prior (no belief, or use_prior) the mission strategies are SPEC 7's own.
+    case pb::STRATEGY_FREESPACE: out.strategy.kind = StrategyKind::kOptimistic; break;
+    case pb::STRATEGY_MOST_LIKELY: out.strategy.kind = StrategyKind::kMapK; break;
     default:
       return Status::InvalidArgument("strategy: unknown value " + std::to_string(int(r.strategy())));
   }
-  if (out.strategy.kind == StrategyKind::kMapK) {
+  if (r.strategy() == pb::STRATEGY_MOST_LIKELY) {
+    if (r.map_index() != 0)
+      return Status::InvalidArgument("map_index is only meaningful with STRATEGY_MAP_K");
+    for (int i = 1; i < maps.size(); ++i)  // The heaviest hypothesis, ties to the lower index.
+      if (maps.weight(i) > maps.weight(out.strategy.map_index)) out.strategy.map_index = i;
+  } else if (out.strategy.kind == StrategyKind::kMapK) {
     if (r.map_index() < 0 || r.map_index() >= maps.size())
       return Status::InvalidArgument("map_index " + std::to_string(r.map_index()) +
                                      " is out of range: the session has " +
@@ -352,6 +363,8 @@ void FillSessionInfo(const SessionSnapshot& s, bool include_rows, pb::SessionInf
   out->set_ttl_seconds(std::uint32_t(s.ttl_s));
   out->set_created_unix_ms(s.created_unix_ms);
   out->set_expires_unix_ms(s.expires_unix_ms);
+  out->set_mismatch_factor(s.mismatch_factor);
+  FillBeliefInfo(s, false, out->mutable_belief());
   if (!s.maps) return;
   const MapSet& maps = *s.maps;
   out->set_memory_bytes(std::int64_t(maps.MemoryBytes()));

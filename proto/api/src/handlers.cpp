@@ -1,6 +1,8 @@
 // The RPC bodies shared by the server's reactors and the client's --local mode (see handlers.h).
 #include "rescueplan/api/handlers.h"
 
+#include "rescueplan/api/mission.h"
+
 namespace rescueplan::api {
 
 Status RequireSessionId(const std::string& id) {
@@ -20,6 +22,11 @@ Result<CreateSessionCall> PrepareCreateSession(const pb::CreateSessionRequest& r
   CreateSessionCall call;
   call.label = request.label();
   if (Status s = ToSessionGeometry(request, limits, &call.geometry, &call.ttl_s); !s.ok()) return s;
+  if (request.has_mismatch_factor()) {
+    if (Status s = CheckMismatchFactor(request.mismatch_factor(), "mismatch_factor"); !s.ok())
+      return s;
+    call.mismatch_factor = request.mismatch_factor();
+  }
   return call;
 }
 

@@ -19,3 +19,12 @@ CellCounts CountCells(const MapSet& maps) {
 }
 
 }  // namespace rescueplan::api
+
+namespace rescueplan::api {
+
+std::int64_t BeliefState::MemoryBytes() const {
+  return std::int64_t(belief.overlay().size()) +
+         std::int64_t(2 * sizeof(int)) * belief.prior().size();
+}
+
+}  // namespace rescueplan::api

@@ -65,6 +65,15 @@ void FillStrategyReport(const StrategyResult& result, const MapSet& maps,
 void FillPlanResponse(const PlanReport& report, const MapSet& maps, bool omit_paths,
                       pb::PlanResponse* out);
 
+// A location given as a cell or a world point (the cell containing it), named `field` in errors
+// ("start", "goal", "robot": the world form is `field`_world). kInvalidArgument when outside or
+// neither is given.
+Result<Cell> ResolveLocation(bool has_cell, const pb::Cell& cell, bool has_world,
+                             const pb::WorldPoint& world, const MapSet& maps,
+                             const std::string& field);
+void FillPath(const Path& path, int cols, google::protobuf::RepeatedPtrField<pb::Cell>* out);
+void FillTurns(const TurnStats& t, pb::TurnStats* out);
+
 pb::Cell ToProtoCell(Cell c);
 pb::Strategy ToProtoStrategy(StrategyKind kind);
 

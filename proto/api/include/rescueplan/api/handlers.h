@@ -34,6 +34,7 @@ struct CreateSessionCall {
   std::string label;
   SessionGeometry geometry;
   std::int64_t ttl_s = 0;
+  double mismatch_factor = kDefaultMismatchFactor;  // eps of the session's belief.
 };
 Result<CreateSessionCall> PrepareCreateSession(const pb::CreateSessionRequest& request,
                                                const Limits& limits);

@@ -35,6 +35,10 @@ struct Limits {
   std::int64_t default_ttl_s = 3600;
   // Largest TTL a session may ask for, seconds (one day).
   std::int64_t max_ttl_s = 86'400;
+  // Most cells one session's belief may know (observed free or blocked); an Observe past it fails
+  // with kResourceExhausted and changes nothing. The default is max_cells' default: a mission may
+  // come to know a whole grid of the largest default size.
+  std::int64_t max_observed_cells = 4'194'304;
 };
 
 }  // namespace rescueplan::api
