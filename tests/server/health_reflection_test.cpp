@@ -162,7 +162,8 @@ TEST_F(HealthReflectionTest, ReflectionListsTheServiceAndServesItsDescriptor) {
     EXPECT_EQ(file.package(), "rescueplan.v1");
     ASSERT_EQ(file.service_size(), 1);
     EXPECT_EQ(file.service(0).name(), "PlannerService");
-    EXPECT_EQ(file.service(0).method_size(), 12);  // 8 session and planning RPCs + the 4 of the mission loop.
+    // 8 session and planning RPCs and the 4 of the mission loop (issue 11).
+    EXPECT_EQ(file.service(0).method_size(), 12);
     found = true;
   }
   EXPECT_TRUE(found);
