@@ -13,6 +13,8 @@ void AddAllCommands(CLI::App& app, int* exit_code) {
   AddRenderCommand(app, exit_code);
   AddHealthCommand(app, exit_code);
   AddScenCommand(app, exit_code);
+  AddSimulateCommand(app, exit_code);
+  AddObserveCommand(app, exit_code);
 }
 
 int RunClient(CLI::App& app, int argc, char** argv, const int* exit_code) {

@@ -16,6 +16,8 @@ void AddEvaluateCommand(CLI::App& app, int* exit_code);  // evaluate_command.cpp
 void AddRenderCommand(CLI::App& app, int* exit_code);    // render_command.cpp
 void AddHealthCommand(CLI::App& app, int* exit_code);    // health_command.cpp
 void AddScenCommand(CLI::App& app, int* exit_code);      // scen_command.cpp
+void AddSimulateCommand(CLI::App& app, int* exit_code);  // mission_commands.cpp
+void AddObserveCommand(CLI::App& app, int* exit_code);   // mission_commands.cpp
 
 // Registers every subcommand above (main.cpp adds `experiment` separately).
 void AddAllCommands(CLI::App& app, int* exit_code);

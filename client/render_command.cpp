@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "map_formats.h"
+#include "mission_cli.h"
 #include "plan_options.h"
 #include "render_svg.h"
 
@@ -25,6 +26,8 @@ void AddRenderCommand(CLI::App& app, int* exit_code) {
     PlanCliOptions plan;
     std::string output;
     std::string plan_json;
+    std::string mission_json;
+    std::string truth;
     bool maps_only = false;
     std::string title;
     double panel_pixels = 480;
@@ -39,6 +42,10 @@ void AddRenderCommand(CLI::App& app, int* exit_code) {
       ->required();
   sub->add_option("--plan-json", o->plan_json,
                   "Draw this saved `plan --json` response instead of planning again");
+  sub->add_option("--mission-json", o->mission_json,
+                  "Draw this saved `simulate --json` mission instead (needs --truth; the "
+                  "hypotheses are drawn faintly when --manifest/--map/--session is given)");
+  sub->add_option("--truth", o->truth, "With --mission-json: the true map the mission ran in");
   sub->add_flag("--maps-only", o->maps_only, "Draw only the hypotheses, no plan");
   sub->add_option("--title", o->title, "Heading above the panels (default: a plan summary)");
   sub->add_option("--panel-pixels", o->panel_pixels, "Longest side of one panel, pixels")
@@ -47,6 +54,10 @@ void AddRenderCommand(CLI::App& app, int* exit_code) {
   AddTargetOptions(sub, &o->target);
   AddPlanOptions(sub, &o->plan, /*with_plan=*/true);
   sub->callback([o, exit_code] {
+    if (!o->mission_json.empty()) {
+      *exit_code = RenderMissionJson(o->target, o->mission_json, o->truth, o->output, o->title);
+      return;
+    }
     Target target;
     if (Outcome bad = OpenTarget(o->target, &target)) {
       *exit_code = ReportFailure("render", *bad);
