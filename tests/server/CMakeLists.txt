@@ -4,9 +4,12 @@ set(RESCUEPLAN_SERVER_TESTS
   concurrency_test
   health_reflection_test
   memory_budget_test
+  mission_service_test
+  replan_cache_test
   service_test
   units_test
-  upload_test)
+  upload_test
+  watch_test)
 foreach(name ${RESCUEPLAN_SERVER_TESTS})
   add_executable(server_${name} ${name}.cpp)
   target_include_directories(server_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
