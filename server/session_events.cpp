@@ -7,9 +7,9 @@ namespace rescueplan::server {
 
 // --- QueuedSubscriber -------------------------------------------------------------------------
 
-bool QueuedSubscriber::Enqueue(EventPtr event) {
+QueuedSubscriber::Offer QueuedSubscriber::Enqueue(EventPtr event) {
   std::lock_guard<std::mutex> lock(mu_);
-  if (ending_ || finished_) return false;
+  if (ending_ || finished_) return Offer::kRefused;
   if (queue_.size() >= bound_) {
     // Falling behind: drop what is queued and end (after the write in flight, if any).
     queue_.clear();
@@ -18,10 +18,10 @@ bool QueuedSubscriber::Enqueue(EventPtr event) {
                                "the subscriber fell behind: more than " + std::to_string(bound_) +
                                    " events were waiting (server flag --watch-queue-events); "
                                    "watch again to resume from the current state");
-    return false;
+    return Offer::kOverflow;
   }
   queue_.push_back(std::move(event));
-  return true;
+  return Offer::kQueued;
 }
 
 QueuedSubscriber::Action QueuedSubscriber::NextLocked() {
@@ -142,7 +142,7 @@ std::uint64_t SessionEventHub::Publish(const std::string& session, pb::SessionEv
     if (shared->has_belief_changed()) topic.last_belief = shared;
     // Enqueued under the hub's lock, so every subscriber's queue is in sequence order.
     for (const auto& s : topic.subscribers) {
-      s->Enqueue(shared);
+      if (s->Enqueue(shared) == QueuedSubscriber::Offer::kOverflow) ++overflows_;
       to_pump.push_back(s);  // Also an overflowed one: Pump starts its Finish.
     }
   }
@@ -182,6 +182,11 @@ void SessionEventHub::Shutdown() {
   for (const auto& s : subs)
     s->End(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"), nullptr,
            /*drain=*/false);
+}
+
+std::uint64_t SessionEventHub::overflows() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return overflows_;
 }
 
 std::size_t SessionEventHub::subscriber_count() const {

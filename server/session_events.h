@@ -42,9 +42,13 @@ class QueuedSubscriber {
   QueuedSubscriber(const QueuedSubscriber&) = delete;
   QueuedSubscriber& operator=(const QueuedSubscriber&) = delete;
 
-  // A new event (the hub calls Enqueue under its lock, then Pump without it). Enqueue returns
-  // false when the subscriber is ending or ended.
-  bool Enqueue(EventPtr event);
+  enum class Offer {
+    kQueued,    // Will be written.
+    kOverflow,  // The queue was full: the subscriber now ends with RESOURCE_EXHAUSTED.
+    kRefused,   // The subscriber is ending or ended already.
+  };
+  // A new event (the hub calls Enqueue under its lock, then Pump without it).
+  Offer Enqueue(EventPtr event);
   // Starts the next write or the Finish if one is due (no lock held while calling the hooks).
   void Pump();
   // Ends the stream with `status`: with `drain`, the queued events and `last` (if any) are
@@ -101,6 +105,8 @@ class SessionEventHub {
   void Shutdown();
 
   std::size_t subscriber_count() const;
+  // Subscribers ended for falling behind, since the hub was made.
+  std::uint64_t overflows() const;
 
  private:
   struct Topic {
@@ -111,6 +117,7 @@ class SessionEventHub {
   mutable std::mutex mu_;
   std::map<std::string, Topic> topics_;
   bool shut_down_ = false;
+  std::uint64_t overflows_ = 0;
 };
 
 }  // namespace rescueplan::server
