@@ -36,3 +36,7 @@ target_link_libraries(rescueplan-server PRIVATE rescueplan_server_lib)
 # A small loopback benchmark of the whole service (not a test; figures in docs/performance.md).
 add_executable(rescueplan-service-bench service_bench.cpp)
 target_link_libraries(rescueplan-service-bench PRIVATE rescueplan_server_lib)
+
+# The issue 11 replanning targets in-process (Observe + replan and Plan with a warm cache).
+add_executable(rescueplan-mission-bench mission_bench.cpp)
+target_link_libraries(rescueplan-mission-bench PRIVATE rescueplan_server_lib)
