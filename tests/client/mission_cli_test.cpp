@@ -244,6 +244,19 @@ TEST(SimulateLocalTest, SvgAndRenderFromTheSavedJson) {
                      "render", "INVALID_ARGUMENT");
 }
 
+TEST(ExperimentMissionsTest, CommandWritesTheSectionAndTheFigure) {
+  const std::string dir = TempDir();
+  RunResult r = Cli({"experiment", "missions", "--count", "2", "--seed", "5", "--threads", "2",
+                     "--figure", dir + "/f.svg"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("## Missions", 0), 0u) << r.out.substr(0, 200);
+  EXPECT_NE(r.out.find("2 scenarios, mission seed 5"), std::string::npos);
+  EXPECT_NE(r.out.find("![A mission](f.svg)"), std::string::npos);
+  EXPECT_EQ(Slurp(dir + "/f.svg").rfind("<svg", 0), 0u);
+  ExpectOneErrorLine(Cli({"experiment", "missions", "--count", "0"}), "experiment missions",
+                     "INVALID_ARGUMENT");
+}
+
 // ------------------------------------------------------------------------------------------
 // observe --local
 
