@@ -1,7 +1,7 @@
 // MemorySessionStore: the SessionStore kept in this process's memory. Sessions expire after ttl
-// seconds without a call touching them: lazily on access and by a periodic sweep (StartSweeper).
-// The bytes of all map sets together are bounded (MapSet::MemoryBytes); so is the number of
-// sessions.
+// seconds without a call touching them: lazily on access and by a periodic sweep (StartSweeper);
+// an expiry listener hears of each. The bytes of all map sets and beliefs together are bounded
+// (MapSet::MemoryBytes, BeliefState::MemoryBytes); so is the number of sessions.
 //
 // Thread-safety: as SessionStore. One mutex guards the map; it is never held while a map set is
 // built, counted or planned on. Each session has its own writer mutex, held by Update around

@@ -131,7 +131,9 @@ std::uint64_t SessionEventHub::Publish(const std::string& session, pb::SessionEv
   std::uint64_t sequence = 0;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    Topic& topic = topics_[session];
+    auto it = topics_.find(session);
+    if (it == topics_.end()) return 0;  // Never watched (or closed): nobody to tell.
+    Topic& topic = it->second;
     sequence = ++topic.sequence;
     event.set_session_id(session);
     event.set_sequence(sequence);

@@ -1,8 +1,9 @@
 // Session events for WatchSession (issue 11): a small per-session hub that Observe, ResetBelief
 // and map-set commits publish to, and the bounded per-subscriber queue that feeds one stream.
 //
-// Events of one session get consecutive sequence numbers (from 1) in the order they are
-// published, and every subscriber receives them in that order. A subscriber holds at most
+// Events of one session get consecutive sequence numbers (from 1, counted from the session's
+// first subscription: events of a session nobody ever watched are dropped at once) in the order
+// they are published, and every subscriber receives them in that order. A subscriber holds at most
 // `bound` events not yet handed to gRPC (the one being written does not count); one more and it
 // is ended with RESOURCE_EXHAUSTED, so a console that does not keep up never makes the server
 // buffer without bound or slows the publishers (they never wait for a subscriber).
@@ -96,7 +97,8 @@ class SessionEventHub {
   // Removes it (no-op when already gone).
   void Unsubscribe(const std::string& session, const QueuedSubscriber* subscriber);
   // Stamps session_id, sequence and unix_ms, and hands the event to every subscriber of the
-  // session. Returns the sequence given. Never blocks on a subscriber.
+  // session. Returns the sequence given (0: the session was never watched, or is closed; the
+  // event is dropped). Never blocks on a subscriber.
   std::uint64_t Publish(const std::string& session, pb::SessionEvent event);
   // The session is gone: every subscriber gets an `ended` event with `reason` after what it has
   // queued, then OK; the session's sequence is forgotten.

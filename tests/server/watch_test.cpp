@@ -5,6 +5,7 @@
 
 #include <thread>
 
+#include "memory_session_store.h"
 #include "mission_fixture.h"
 #include "session_events.h"
 
@@ -17,12 +18,16 @@ using ::testing::HasSubstr;
 class FakeSubscriber final : public QueuedSubscriber {
  public:
   explicit FakeSubscriber(std::size_t bound) : QueuedSubscriber(bound) {}
-  std::vector<std::uint64_t> written;  // Sequences, in write order.
+  std::vector<std::uint64_t> written;      // Sequences, in write order.
+  std::vector<std::uint64_t> generations;  // Their belief generations.
   int finishes = 0;
   grpc::Status status;
 
  protected:
-  void DoWrite(const pb::SessionEvent& e) override { written.push_back(e.sequence()); }
+  void DoWrite(const pb::SessionEvent& e) override {
+    written.push_back(e.sequence());
+    generations.push_back(e.belief_changed().belief().generation());
+  }
   void DoFinish(const grpc::Status& s) override {
     ++finishes;
     status = s;
@@ -76,12 +81,16 @@ TEST(SessionEventHubTest, ASubscriberThatNeverCompletesAWriteIsEndedAtTheBound) 
 
 TEST(SessionEventHubTest, CurrentStateComesFirstAndShutdownEndsEveryone) {
   SessionEventHub hub;
-  hub.Publish("s", BeliefEvent(7));
-  hub.Publish("s", pb::SessionEvent());  // Not a belief event: the current state stays gen 7.
+  EXPECT_EQ(hub.Publish("s", BeliefEvent(1)), 0u);  // Nobody ever watched "s": dropped.
+  auto first = std::make_shared<FakeSubscriber>(8);
+  ASSERT_TRUE(hub.Subscribe("s", first, nullptr));
+  EXPECT_EQ(hub.Publish("s", BeliefEvent(7)), 1u);
+  EXPECT_EQ(hub.Publish("s", pb::SessionEvent()), 2u);  // Not a belief event: current stays 7.
   auto sub = std::make_shared<FakeSubscriber>(4);
   pb::SessionEvent stale = BeliefEvent(3);  // Read before subscribing: older than what was sent.
   ASSERT_TRUE(hub.Subscribe("s", sub, &stale));
   ASSERT_EQ(sub->written, (std::vector<std::uint64_t>{2}));  // The latest sequence so far.
+  EXPECT_EQ(sub->generations, (std::vector<std::uint64_t>{7}));  // Not the stale 3.
   hub.Publish("s", BeliefEvent(8));
   sub->WriteDone(true);
   EXPECT_EQ(sub->written, (std::vector<std::uint64_t>{2, 3}));
@@ -93,6 +102,28 @@ TEST(SessionEventHubTest, CurrentStateComesFirstAndShutdownEndsEveryone) {
   EXPECT_EQ(sub->status.error_code(), grpc::StatusCode::UNAVAILABLE);
   EXPECT_EQ(sub->written.size(), 2u);  // Shutdown drops what was queued.
   EXPECT_FALSE(hub.Subscribe("s", std::make_shared<FakeSubscriber>(4), nullptr));
+}
+
+// The store tells its listener about every session it erases for expiry (so the service ends
+// their watches and drops their cached fields), lazily or by the sweep, but not about deletes.
+TEST(SessionExpiryTest, TheListenerHearsEveryExpiredSessionOnce) {
+  MemorySessionStore::Clock::time_point now{};
+  MemorySessionStore store(api::Limits(), [&] { return now; });
+  std::vector<std::string> heard;
+  store.SetExpiryListener([&](const std::string& id) { heard.push_back(id); });
+  auto a = store.Create("a", {4, 4}, 10);
+  auto b = store.Create("b", {4, 4}, 20);
+  auto c = store.Create("c", {4, 4}, 10);
+  ASSERT_TRUE(a.ok() && b.ok() && c.ok());
+  ASSERT_TRUE(store.Delete(c->id).ok());
+  now += std::chrono::seconds(15);
+  EXPECT_EQ(store.Get(a->id).status().code(), StatusCode::kNotFound);  // Lazily.
+  EXPECT_EQ(heard, (std::vector<std::string>{a->id}));
+  now += std::chrono::seconds(10);
+  EXPECT_EQ(store.SweepExpired(), 1);  // By the sweep.
+  EXPECT_EQ(heard, (std::vector<std::string>{a->id, b->id}));
+  EXPECT_EQ(store.SweepExpired(), 0);
+  EXPECT_EQ(heard.size(), 2u);
 }
 
 class WatchTest : public MissionFixture {
@@ -207,10 +238,9 @@ TEST_F(WatchTest, SubscriberThatDoesNotReadIsEndedWithResourceExhausted) {
   for (; published < 2000 && server_->service().events().overflows() == 0; ++published)
     server_->service().events().Publish(id, big);
   ASSERT_EQ(server_->service().events().overflows(), 1u) << "after " << published << " events";
-  // Now read what was sent: consecutive events from the first published after subscribing (the
-  // upload's event came before), then RESOURCE_EXHAUSTED.
+  // Now read what was sent: consecutive events from 1, then RESOURCE_EXHAUSTED.
   pb::SessionEvent e;
-  std::uint64_t expected = 2;
+  std::uint64_t expected = 1;
   int read = 0;
   while (read < published && reader->Read(&e)) {
     EXPECT_EQ(e.sequence(), expected++);
