@@ -13,7 +13,10 @@ add_library(rescueplan_server_lib STATIC
   memory_budget.cpp
   memory_session_store.cpp
   planner_service.cpp
+  planner_service_mission.cpp
+  replan_cache.cpp
   server.cpp
+  session_events.cpp
   worker_pool.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/grpc/health/v1/health.proto)
 # Only the descriptor of grpc.health.v1 is needed (for reflection; see health.proto).
@@ -50,3 +53,7 @@ target_link_libraries(rescueplan-server PRIVATE rescueplan_server_lib)
 # A small loopback benchmark of the whole service (not a test; figures in docs/performance.md).
 add_executable(rescueplan-service-bench service_bench.cpp)
 target_link_libraries(rescueplan-service-bench PRIVATE rescueplan_server_lib)
+
+# The issue 11 replanning targets in-process (Observe + replan and Plan with a warm cache).
+add_executable(rescueplan-mission-bench mission_bench.cpp)
+target_link_libraries(rescueplan-mission-bench PRIVATE rescueplan_server_lib)

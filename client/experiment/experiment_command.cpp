@@ -8,6 +8,7 @@
 #include <string>
 
 #include "experiment/markdown.h"
+#include "experiment/missions.h"
 #include "experiment/report.h"
 #include "experiment/scenarios.h"
 #include "experiment/suite.h"
@@ -63,6 +64,8 @@ struct Options {
   std::string repair = "both";
   std::string out;
   SuiteOptions suite;
+  MissionSuiteOptions missions;
+  std::string figure;  // Mission figure SVG ("" = next to --out as experiments_mission.svg).
 };
 
 void AddSuiteFlags(CLI::App* c, Options* o) {
@@ -74,6 +77,60 @@ void AddSuiteFlags(CLI::App* c, Options* o) {
   c->add_option("--max-side", o->suite.max_side, "Largest grid side")->capture_default_str();
   c->add_option("--samples", o->suite.samples, "Generator samples M per scenario")
       ->capture_default_str();
+}
+
+void AddMissionFlags(CLI::App* c, Options* o, const std::string& prefix) {
+  c->add_option(prefix + "count", o->missions.count, "Mission scenarios (>= 1)")
+      ->capture_default_str();
+  c->add_option(prefix + "seed", o->missions.seed, "Mission suite seed")->capture_default_str();
+  c->add_option("--figure", o->figure,
+                "Mission figure SVG (default: experiments_mission.svg next to --out; '-' for none)");
+}
+
+std::string MissionCommandFlags(const MissionSuiteOptions& m, const std::string& prefix) {
+  return " " + prefix + "count " + std::to_string(m.count) + " " + prefix + "seed " +
+         std::to_string(m.seed);
+}
+
+// Where the mission figure goes: --figure, else experiments_mission.svg next to --out ("" or
+// "-": none).
+std::string FigurePath(const Options& o) {
+  if (!o.figure.empty() || o.out.empty() || o.out == "-") return o.figure;
+  const auto slash = o.out.rfind('/');
+  return (slash == std::string::npos ? "" : o.out.substr(0, slash + 1)) + "experiments_mission.svg";
+}
+
+// Runs the mission suite, writes its figure and returns its Markdown section.
+Result<std::string> MissionSection(const Options& o) {
+  MissionSuiteOptions mo = o.missions;
+  mo.threads = o.suite.threads;
+  if (isatty(STDERR_FILENO))
+    mo.progress = [](int done, int count) {
+      if (done % 10 == 0 || done == count)
+        std::fprintf(stderr, "\rmissions: %d/%d scenarios%s", done, count, done == count ? "\n" : "");
+    };
+  Result<MissionSuiteResult> r = RunMissionSuite(mo);
+  if (!r.ok()) return r.status();
+  const std::string figure = FigurePath(o);
+  std::string link;
+  if (!figure.empty() && figure != "-") {
+    int sc = 0, radius = 0, variant = 0;
+    PickFigureMission(*r, &sc, &radius, &variant);
+    Result<std::string> svg = RenderFigureMission(mo, sc, radius, variant);
+    if (!svg.ok()) return svg.status();
+    if (Status s = WriteWholeFile(figure, *svg); !s.ok()) return s;
+    std::cerr << "wrote " << figure << "\n";
+    const auto slash = figure.rfind('/');
+    link = slash == std::string::npos ? figure : figure.substr(slash + 1);
+  }
+  return RenderMissionSection(*r, link);
+}
+
+int RunMissions(Options o) {
+  if (o.figure.empty()) o.figure = "-";
+  Result<std::string> section = MissionSection(o);
+  if (!section.ok()) return Fail("missions", section.status());
+  return Output(*section, o.out, "missions");
 }
 
 int RunMakeScenarios(const Options& o) {
@@ -110,6 +167,8 @@ std::string ReportCommandLine(const Options& o, const SuiteOptions& so) {
     command += " --min-side " + std::to_string(so.min_side) + " --max-side " +
                std::to_string(so.max_side);
   if (so.samples != 100) command += " --samples " + std::to_string(so.samples);
+  command += MissionCommandFlags(o.missions, "--mission-");
+  if (!o.figure.empty()) command += " --figure " + o.figure;
   return command;
 }
 
@@ -125,7 +184,9 @@ int RunReport(const Options& o) {
   in.scenarios_dir = o.scenarios;
   in.suite = so;
   in.command = ReportCommandLine(o, so);
-  return Output(RenderReport(in, *paper, *s), o.out, "report");
+  Result<std::string> missions = MissionSection(o);
+  if (!missions.ok()) return Fail("report", missions.status());
+  return Output(RenderReport(in, *paper, *s) + *missions, o.out, "report");
 }
 
 }  // namespace
@@ -157,12 +218,24 @@ void AddExperimentCommand(CLI::App& app, int* exit_code) {
   suite->add_option("--out", opts->out, "Write the Markdown here instead of stdout");
   suite->callback([opts, exit_code]() { *exit_code = RunSuiteCommand(*opts); });
 
+  CLI::App* missions = exp->add_subcommand(
+      "missions", "Run the closed-loop mission experiment (issue 11) and print its section");
+  missions->add_option("--count", opts->missions.count, "Mission scenarios (>= 1)")
+      ->capture_default_str();
+  missions->add_option("--seed", opts->missions.seed, "Mission suite seed")->capture_default_str();
+  missions->add_option("--threads", opts->suite.threads, "Worker threads (results do not depend on it)")
+      ->capture_default_str();
+  missions->add_option("--figure", opts->figure, "Also write the mission figure to this SVG file");
+  missions->add_option("--out", opts->out, "Write the Markdown here instead of stdout");
+  missions->callback([opts, exit_code]() { *exit_code = RunMissions(*opts); });
+
   CLI::App* report = exp->add_subcommand(
       "report", "Write docs/experiments.md: the paper's tables, the suite and what they say");
   report->add_option("--scenarios", opts->scenarios, "Folder holding base/, large/, six/")
       ->capture_default_str();
   report->add_option("--out", opts->out, "Report file (stdout when omitted)");
   AddSuiteFlags(report, opts.get());
+  AddMissionFlags(report, opts.get(), "--mission-");
   report->callback([opts, exit_code]() { *exit_code = RunReport(*opts); });
 }
 

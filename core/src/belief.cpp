@@ -7,15 +7,13 @@
 #include <string>
 #include <utility>
 
+#include "rescueplan/core/cell_text.h"
+
 namespace rescueplan {
 
 namespace {
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
-
-std::string CellText(Cell c) {
-  return "(" + std::to_string(c.row) + ", " + std::to_string(c.col) + ")";
-}
 
 Status CheckEps(double eps) {
   if (!std::isfinite(eps) || eps < 0 || eps >= 1)
@@ -34,7 +32,7 @@ struct Observed {
 Status CheckInside(const MapSet& maps, Cell c, const char* list, std::size_t k) {
   if (c.row < 0 || c.col < 0 || c.row >= maps.rows() || c.col >= maps.cols())
     return Status::InvalidArgument(std::string(list) + "[" + std::to_string(k) + "] cell " +
-                                   CellText(c) + " is outside the " +
+                                   FormatCell(c) + " is outside the " +
                                    std::to_string(maps.rows()) + " x " +
                                    std::to_string(maps.cols()) + " grid");
   return Status::Ok();
@@ -66,8 +64,8 @@ Status Collect(const MapSet& maps, const Observation& obs, std::vector<Observed>
         if ((v != 0 && v != 1) || !inside) {
           const std::string where = "patches[" + std::to_string(p) + "] row " +
                                     std::to_string(j) + " value " + std::to_string(k) +
-                                    " (cell (" + std::to_string(r) + ", " + std::to_string(c) +
-                                    "))";
+                                    " (cell (row " + std::to_string(r) + ", col " +
+                                    std::to_string(c) + "))";
           if (v != 0 && v != 1)
             return Status::InvalidArgument(where + " is " + std::to_string(int(v)) +
                                            "; values are 0 free, 1 blocked, -1 not observed");
@@ -92,7 +90,7 @@ Status Deduplicate(const MapSet& maps, std::vector<Observed>* cells) {
     const Observed o = (*cells)[k];
     if (out > 0 && (*cells)[out - 1].index == o.index) {
       if ((*cells)[out - 1].value != o.value)
-        return Status::InvalidArgument("cell " + CellText(Cell{o.index / maps.cols(),
+        return Status::InvalidArgument("cell " + FormatCell(Cell{o.index / maps.cols(),
                                                                 o.index % maps.cols()}) +
                                        " is observed both free and blocked in one observation");
       continue;

@@ -145,6 +145,9 @@ struct Workspace {
   }
 };
 
+// The distance fields as the search reads them: one pointer per hypothesis, none null.
+using FieldPointers = std::vector<const std::vector<double>*>;
+
 std::string HypothesisLabel(const MapSet& maps, int i) {
   return "hypothesis " + std::to_string(i) + " (" + maps.hypothesis(i).name + ")";
 }
@@ -155,8 +158,7 @@ int BitWidth(std::uint64_t v) { return v == 0 ? 0 : 64 - std::countl_zero(v); }
 
 // Phase 1: every input check, so nothing is computed for a bad request.
 Status ValidateInput(const MapSet& maps, CellIndex start, CellIndex goal,
-                     std::uint64_t state_budget,
-                     const std::vector<std::vector<double>>* distance_fields) {
+                     std::uint64_t state_budget, const FieldPointers* distance_fields) {
   const int n_hyp = maps.size();
   if (n_hyp < 1) return Status::FailedPrecondition("exact search: the map set has no hypotheses");
   if (n_hyp > kMaxHypotheses)
@@ -182,18 +184,22 @@ Status ValidateInput(const MapSet& maps, CellIndex start, CellIndex goal,
                                      std::to_string(distance_fields->size()) +
                                      " fields for " + std::to_string(n_hyp) + " hypotheses");
     for (int i = 0; i < n_hyp; ++i) {
-      if (std::int64_t((*distance_fields)[i].size()) != cells)
+      if ((*distance_fields)[i] == nullptr)
+        return Status::InvalidArgument("exact search: distance field of " +
+                                       HypothesisLabel(maps, i) + " is null");
+      const std::vector<double>& field = *(*distance_fields)[i];
+      if (std::int64_t(field.size()) != cells)
         return Status::InvalidArgument("exact search: distance field of " +
                                        HypothesisLabel(maps, i) + " has " +
-                                       std::to_string((*distance_fields)[i].size()) +
+                                       std::to_string(field.size()) +
                                        " cells, the grid " + std::to_string(cells));
       // A field to another goal would make the heuristic wrong and the answer silently not
       // optimal; d_i(goal) = 0 catches the likely mistake cheaply.
-      if ((*distance_fields)[i][goal] != 0.0)
+      if (field[goal] != 0.0)
         return Status::InvalidArgument("exact search: distance field of " +
                                        HypothesisLabel(maps, i) + " is not to the goal " +
                                        CellLabel(maps, goal) + " (its value there is " +
-                                       std::to_string((*distance_fields)[i][goal]) + ")");
+                                       std::to_string(field[goal]) + ")");
     }
   }
   for (int i = 0; i < n_hyp; ++i) {
@@ -386,22 +392,22 @@ ExactResult RebuildPath(const Workspace& ws, std::uint32_t goal_slot, std::uint6
   return result;
 }
 
-}  // namespace
-
-Result<ExactResult> ExactPlan(const MapSet& maps, CellIndex start, CellIndex goal,
-                              const SearchOptions& options, std::uint64_t state_budget,
-                              const std::vector<std::vector<double>>* distance_fields,
-                              const StopCheck& stop) {
+// ExactPlan with the fields by pointer (null: compute them here).
+Result<ExactResult> ExactPlanImpl(const MapSet& maps, CellIndex start, CellIndex goal,
+                                  const SearchOptions& options, std::uint64_t state_budget,
+                                  const FieldPointers* distance_fields, const StopCheck& stop) {
   if (Status s = ValidateInput(maps, start, goal, state_budget, distance_fields); !s.ok())
     return s;
   const StopCheck& check = stop ? stop : kNeverStop;
   if (Status s = check(); !s.ok()) return s;
 
   std::vector<std::vector<double>> own_fields;
+  FieldPointers own_pointers;
   if (distance_fields == nullptr) {
     if (Status s = ComputeDistanceFields(maps, goal, options, check, &own_fields); !s.ok())
       return s;
-    distance_fields = &own_fields;
+    for (const std::vector<double>& f : own_fields) own_pointers.push_back(&f);
+    distance_fields = &own_pointers;
   }
   thread_local Workspace ws;
   // Trimmed on every exit, so an early return after a large search gives its memory back too.
@@ -414,7 +420,7 @@ Result<ExactResult> ExactPlan(const MapSet& maps, CellIndex start, CellIndex goa
   ws.dist.assign(n_hyp, nullptr);
   ws.weight.assign(n_hyp, 0.0);
   for (int i = 0; i < n_hyp; ++i) {
-    ws.dist[i] = (*distance_fields)[i].data();
+    ws.dist[i] = (*distance_fields)[i]->data();
     ws.weight[i] = maps.weight(i);
     if (!std::isfinite(ws.dist[i][start]))
       return Status::FailedPrecondition("exact search: goal " + CellLabel(maps, goal) +
@@ -426,6 +432,27 @@ Result<ExactResult> ExactPlan(const MapSet& maps, CellIndex start, CellIndex goa
   Result<std::uint32_t> goal_slot = search.Run(start, goal);
   if (!goal_slot.ok()) return goal_slot.status();
   return RebuildPath(ws, *goal_slot, search.expansions());
+}
+
+}  // namespace
+
+Result<ExactResult> ExactPlan(const MapSet& maps, CellIndex start, CellIndex goal,
+                              const SearchOptions& options, std::uint64_t state_budget,
+                              const std::vector<std::vector<double>>* distance_fields,
+                              const StopCheck& stop) {
+  if (distance_fields == nullptr)
+    return ExactPlanImpl(maps, start, goal, options, state_budget, nullptr, stop);
+  FieldPointers pointers;
+  pointers.reserve(distance_fields->size());
+  for (const std::vector<double>& f : *distance_fields) pointers.push_back(&f);
+  return ExactPlanImpl(maps, start, goal, options, state_budget, &pointers, stop);
+}
+
+Result<ExactResult> ExactPlanWithFields(const MapSet& maps, CellIndex start, CellIndex goal,
+                                        const SearchOptions& options, std::uint64_t state_budget,
+                                        const std::vector<const std::vector<double>*>& distance_fields,
+                                        const StopCheck& stop) {
+  return ExactPlanImpl(maps, start, goal, options, state_budget, &distance_fields, stop);
 }
 
 }  // namespace rescueplan

@@ -8,16 +8,13 @@
 #include <utility>
 
 #include "rescueplan/core/astar.h"
+#include "rescueplan/core/cell_text.h"
 
 namespace rescueplan {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-std::string CellText(Cell c) {
-  return "(" + std::to_string(c.row) + ", " + std::to_string(c.col) + ")";
-}
 
 // Whether every cell strictly between `a` and `b` on the Bresenham line is free in `truth`.
 bool LineOfSight(const Grid& truth, Cell a, Cell b) {
@@ -49,13 +46,13 @@ Status ValidateMission(const MissionInput& in) {
                                    std::to_string(m.rows()) + " x " + std::to_string(m.cols()));
   const std::string size = std::to_string(m.rows()) + " x " + std::to_string(m.cols());
   if (!in.truth.Inside(in.start))
-    return Status::InvalidArgument("start " + CellText(in.start) + " is outside the " + size +
+    return Status::InvalidArgument("start " + FormatCell(in.start) + " is outside the " + size +
                                    " grid");
   if (!in.truth.Inside(in.goal))
-    return Status::InvalidArgument("goal " + CellText(in.goal) + " is outside the " + size +
+    return Status::InvalidArgument("goal " + FormatCell(in.goal) + " is outside the " + size +
                                    " grid");
   if (in.start == in.goal)
-    return Status::InvalidArgument("start equals goal " + CellText(in.goal));
+    return Status::InvalidArgument("start equals goal " + FormatCell(in.goal));
   if (in.sensor.radius < 1)
     return Status::InvalidArgument("sensor radius must be >= 1 cell, got " +
                                    std::to_string(in.sensor.radius));
@@ -70,10 +67,10 @@ Status ValidateMission(const MissionInput& in) {
                                    std::to_string(in.strategy.gamma));
   if (Status s = ValidateOptions(in.options); !s.ok()) return s;
   if (in.truth.Blocked(in.start.row, in.start.col))
-    return Status::FailedPrecondition("start " + CellText(in.start) +
+    return Status::FailedPrecondition("start " + FormatCell(in.start) +
                                       " is blocked in the true map");
   if (in.truth.Blocked(in.goal.row, in.goal.col))
-    return Status::FailedPrecondition("goal " + CellText(in.goal) + " is blocked in the true map");
+    return Status::FailedPrecondition("goal " + FormatCell(in.goal) + " is blocked in the true map");
   return Status::Ok();
 }
 
@@ -208,7 +205,7 @@ Status Mission::Run(MissionResult* out) {
       if (Status s = Replan(); !s.ok()) return s;
       ++out->replans;
       if (!NextStepKnownLegal())
-        return Status::Internal("mission: the new plan's first step from " + CellText(robot_) +
+        return Status::Internal("mission: the new plan's first step from " + FormatCell(robot_) +
                                 " is not known to be legal");
     }
     robot_ = CellOf(plan_.path[++pos_]);
@@ -254,9 +251,9 @@ Result<MissionResult> SimulateMission(const MissionInput& input, const StopCheck
   Result<SearchResult> opt = astar.Search(input.truth, start, goal, input.options.search, stop);
   if (!opt.ok()) {
     if (opt.status().code() != StatusCode::kNotFound) return opt.status();
-    return Status::FailedPrecondition("goal " + CellText(input.goal) +
+    return Status::FailedPrecondition("goal " + FormatCell(input.goal) +
                                       " cannot be reached from the start " +
-                                      CellText(input.start) + " in the true map");
+                                      FormatCell(input.start) + " in the true map");
   }
   Result<Belief> belief = Belief::Create(input.maps, input.mismatch_factor);
   if (!belief.ok()) return belief.status();

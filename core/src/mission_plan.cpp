@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "rescueplan/core/astar.h"
+#include "rescueplan/core/cell_text.h"
 #include "rescueplan/core/exact.h"
 #include "rescueplan/core/fused_astar.h"
 #include "rescueplan/core/mission.h"
@@ -18,10 +19,6 @@ namespace rescueplan {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-std::string CellText(Cell c) {
-  return "(" + std::to_string(c.row) + ", " + std::to_string(c.col) + ")";
-}
 
 std::string GammaText(double gamma) {
   char buf[32];
@@ -39,16 +36,16 @@ Status CheckEnds(const Belief& belief, Cell robot, Cell goal) {
   };
   const std::string size = std::to_string(maps.rows()) + " x " + std::to_string(maps.cols());
   if (!inside(robot))
-    return Status::InvalidArgument("robot cell " + CellText(robot) + " is outside the " + size +
+    return Status::InvalidArgument("robot cell " + FormatCell(robot) + " is outside the " + size +
                                    " grid");
   if (!inside(goal))
-    return Status::InvalidArgument("goal " + CellText(goal) + " is outside the " + size + " grid");
+    return Status::InvalidArgument("goal " + FormatCell(goal) + " is outside the " + size + " grid");
   if (robot == goal)
-    return Status::InvalidArgument("robot cell equals the goal " + CellText(goal));
+    return Status::InvalidArgument("robot cell equals the goal " + FormatCell(goal));
   if (belief.Known(robot.row * maps.cols() + robot.col) == CellKnowledge::kBlocked)
-    return Status::FailedPrecondition("robot cell " + CellText(robot) + " is known blocked");
+    return Status::FailedPrecondition("robot cell " + FormatCell(robot) + " is known blocked");
   if (belief.Known(goal.row * maps.cols() + goal.col) == CellKnowledge::kBlocked)
-    return Status::FailedPrecondition("goal " + CellText(goal) + " is known blocked");
+    return Status::FailedPrecondition("goal " + FormatCell(goal) + " is known blocked");
   return Status::Ok();
 }
 
@@ -68,9 +65,9 @@ Result<SearchResult> KnownWorldPath(const Belief& belief, int robot, int goal,
     if (r.status().code() != StatusCode::kNotFound) return r.status();
   }
   const int cols = belief.prior().cols();
-  return Status::FailedPrecondition("goal " + CellText(Cell{goal / cols, goal % cols}) +
+  return Status::FailedPrecondition("goal " + FormatCell(Cell{goal / cols, goal % cols}) +
                                     " cannot be reached from the robot cell " +
-                                    CellText(Cell{robot / cols, robot % cols}) +
+                                    FormatCell(Cell{robot / cols, robot % cols}) +
                                     " even with every unknown cell free");
 }
 
@@ -160,11 +157,8 @@ Result<Path> CandidatePath(PlanContext& ctx, const MissionStrategy& s,
     }
     case MissionStrategyKind::kExact: {
       if (Status st = EnsureFields(ctx, fields); !st.ok()) return st;
-      std::vector<std::vector<double>> copy;  // ExactPlan takes the fields by value layout
-      copy.reserve(ctx.d.size());
-      for (const std::vector<double>* f : ctx.d) copy.push_back(*f);
-      Result<ExactResult> r = ExactPlan(m, ctx.robot, ctx.goal, so,
-                                        ctx.options.exact_state_budget, &copy, ctx.stop);
+      Result<ExactResult> r = ExactPlanWithFields(m, ctx.robot, ctx.goal, so,
+                                                  ctx.options.exact_state_budget, ctx.d, ctx.stop);
       if (!r.ok()) return r.status();
       return std::move(r->planning_path);
     }
@@ -331,6 +325,11 @@ Result<MissionPlan> PlanUnderBelief(const Belief& belief, Cell robot_cell, Cell 
                   {}, {}, AStar()};
   MissionPlan plan;
   plan.belief_fallback = ctx.bms.fallback;
+  plan.fallback_reason = ctx.bms.fallback_reason;
+  plan.use = ctx.bms.use;
+  plan.weights.assign(std::size_t(belief.prior().size()), 0.0);
+  for (std::size_t k = 0; k < ctx.bms.source.size(); ++k)
+    plan.weights[std::size_t(ctx.bms.source[k])] = ctx.bms.maps.weight(int(k));
   if (ctx.bms.fallback) {
     // Every strategy reduces to A* on the known world when no hypothesis is usable.
     Result<SearchResult> r = ctx.astar.Search(ctx.bms.maps.grid(0), ctx.robot, ctx.goal,

@@ -4,7 +4,9 @@
 set(RESCUEPLAN_CLIENT_TESTS
   cli_test
   manifest_test
-  map_formats_test)
+  map_formats_test
+  mission_cli_test
+  render_mission_test)
 foreach(name ${RESCUEPLAN_CLIENT_TESTS})
   add_executable(client_${name} ${name}.cpp)
   target_link_libraries(client_${name} PRIVATE rescueplan_client_lib GTest::gmock GTest::gtest_main)

@@ -203,7 +203,7 @@ TEST(BeliefObserve, OutsideCellIsInvalidAndChangesNothing) {
   Result<ObserveResult> r = b.Observe(FreeBlocked({{0, 0}}, {{0, 3}, {1, 0}}));
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(r.status().message().find("blocked_cells[1] cell (1, 0) is outside"),
+  EXPECT_NE(r.status().message().find("blocked_cells[1] cell (row 1, col 0) is outside"),
             std::string::npos)
       << r.status().message();
   ExpectUnchanged(copy, b);
@@ -211,7 +211,7 @@ TEST(BeliefObserve, OutsideCellIsInvalidAndChangesNothing) {
   o.patches.push_back({{0, 2}, {{0, 0, 0}}});
   r = b.Observe(o);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.status().message().find("(0, 4)"), std::string::npos) << r.status().message();
+  EXPECT_NE(r.status().message().find("(row 0, col 4)"), std::string::npos) << r.status().message();
   ExpectUnchanged(copy, b);
   o.patches[0] = {{-1, 0}, {{0}}};
   EXPECT_EQ(b.Observe(o).status().code(), StatusCode::kInvalidArgument);
@@ -231,7 +231,7 @@ TEST(BeliefObserve, ContradictionInOneCallIsInvalidAndNamesTheCell) {
   Result<ObserveResult> r = b.Observe(o);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(r.status().message().find("cell (0, 3) is observed both free and blocked"),
+  EXPECT_NE(r.status().message().find("cell (row 0, col 3) is observed both free and blocked"),
             std::string::npos)
       << r.status().message();
   ExpectUnchanged(copy, b);
@@ -348,7 +348,7 @@ TEST(BeliefOverlay, PlanRequestErrors) {
   EXPECT_EQ(BuildBeliefMapSet(b, {0, 0}, {0, 0}, o).status().code(), StatusCode::kInvalidArgument);
   Result<BeliefMapSet> r = BuildBeliefMapSet(b, {0, 0}, {0, 4}, o);
   EXPECT_EQ(r.status().code(), StatusCode::kFailedPrecondition);
-  EXPECT_NE(r.status().message().find("goal (0, 4) is known blocked"), std::string::npos);
+  EXPECT_NE(r.status().message().find("goal (row 0, col 4) is known blocked"), std::string::npos);
   MissionStrategy bad{MissionStrategyKind::kFused, 0.5};
   EXPECT_EQ(PlanUnderBelief(b, {0, 0}, {2, 4}, bad, PlanOptions()).status().code(),
             StatusCode::kInvalidArgument);

@@ -3,11 +3,16 @@
 set(RESCUEPLAN_SERVER_TESTS
   concurrency_test
   health_reflection_test
+  http_gateway_test
   memory_budget_test
+  mission_service_test
+  plan_note_test
+  replan_cache_test
   service_test
   store_concurrency_test
   units_test
-  upload_test)
+  upload_test
+  watch_test)
 foreach(name ${RESCUEPLAN_SERVER_TESTS})
   if(RESCUEPLAN_TSAN AND NOT name IN_LIST RESCUEPLAN_TSAN_SERVER_TESTS)
     continue()

@@ -11,6 +11,7 @@
 
 #include "http_api.h"
 #include "http_gateway.h"
+#include "rescueplan/api/grpc_status.h"
 #include "service_fixture.h"
 
 namespace rescueplan::server::testing {
@@ -40,7 +41,7 @@ TEST(HttpStatusFromGrpc, FollowsGoogleApiConventions) {
       {C::DATA_LOSS, 500},
   };
   for (const auto& [code, http] : table)
-    EXPECT_EQ(HttpStatusFromGrpc(code), http) << GrpcCodeName(code);
+    EXPECT_EQ(HttpStatusFromGrpc(code), http) << api::GrpcCodeName(code);
 }
 
 TEST(JsonErrorBody, HasCodeStatusAndEscapedMessage) {

@@ -44,8 +44,8 @@ TEST(StoreConcurrencyTest, WritersReadersAndDeletersKeepOneConsistentState) {
     threads.emplace_back([&, w] {
       for (int i = 0; i < kCommits; ++i) {
         Result<SessionSnapshot> done =
-            store.Update(id, [&](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> {
-              return Maps(1 + (w + i) % 3);
+            store.Update(id, [&](const SessionSnapshot&) -> Result<api::SessionChange> {
+              return api::SessionChange::ReplaceMaps(Maps(1 + (w + i) % 3));
             });
         if (!done.ok()) ++unexpected;
       }
@@ -67,8 +67,8 @@ TEST(StoreConcurrencyTest, WritersReadersAndDeletersKeepOneConsistentState) {
     for (int i = 0; i < kChurn; ++i) {
       auto s = store.Create("churn", {4, 4}, i % 2 ? 600 : 0);
       if (!s.ok()) { ++unexpected; continue; }
-      (void)store.Update(s->id, [](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> {
-        return Maps(2);
+      (void)store.Update(s->id, [](const SessionSnapshot&) -> Result<api::SessionChange> {
+        return api::SessionChange::ReplaceMaps(Maps(2));
       });
       if (i % 2) (void)store.Delete(s->id);
     }
