@@ -350,8 +350,7 @@ std::vector<ApiRoute> PlannerRoutes(pb::PlannerService::Stub* stub, CallGate* ga
   using S = pb::PlannerService::Stub;
   const std::string svc = "rescueplan.v1.PlannerService/";
   const std::string one = "/v1/sessions/{session_id}";
-  // One line per RPC. Mission RPCs (Observe, SimulateMission, ...) join here once the proto has
-  // them, e.g. {"POST", one + ":observe", svc + "Observe", Unary(stub, &S::Observe, gate)}.
+  // One line per RPC. WatchSession (a server stream) has no route: HTTP clients poll GetSession.
   return {
       {"POST", "/v1/sessions", svc + "CreateSession", Unary(stub, &S::CreateSession, gate)},
       {"GET", "/v1/sessions", svc + "ListSessions", Unary(stub, &S::ListSessions, gate)},
@@ -362,6 +361,9 @@ std::vector<ApiRoute> PlannerRoutes(pb::PlannerService::Stub* stub, CallGate* ga
        Unary(stub, &S::GenerateHypotheses, gate)},
       {"POST", one + ":plan", svc + "Plan", Unary(stub, &S::Plan, gate)},
       {"POST", one + ":evaluate", svc + "EvaluatePath", Unary(stub, &S::EvaluatePath, gate)},
+      {"POST", one + ":observe", svc + "Observe", Unary(stub, &S::Observe, gate)},
+      {"POST", one + ":resetBelief", svc + "ResetBelief", Unary(stub, &S::ResetBelief, gate)},
+      {"POST", one + ":simulate", svc + "SimulateMission", Unary(stub, &S::SimulateMission, gate)},
   };
 }
 

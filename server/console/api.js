@@ -49,7 +49,7 @@ RP.api = (function () {
     deleteSession: (id) => call("DELETE", sessionPath(id)),
     upload: (id, messages) => call("POST", sessionPath(id) + "/hypotheses", messages),
     plan: (id, req) => call("POST", sessionPath(id) + ":plan", req),
-    // Only when the server lists the route (GET /v1/capabilities); see app.js observeCell.
+    // Shown only when the server lists the route (GET /v1/capabilities); see app.js observeCell.
     observe: (id, req) => call("POST", sessionPath(id) + ":observe", req),
   };
 })();

@@ -13,6 +13,7 @@ RP.app = (function () {
     marks: { start: null, goal: null },
     plan: null,        // The last PlanResponse
     capabilities: [],  // Route paths the server offers (GET /v1/capabilities)
+    posterior: null,   // {sessionId, generation, hypotheses} of the last Observe
   };
 
   // --- errors next to their field ---------------------------------------------------------
@@ -174,16 +175,18 @@ RP.app = (function () {
     renderAll();
   }
 
-  // Observe (issue 11): shown only when the server lists the :observe route.
-  // TODO(observe): check the request shape against ObserveRequest once it is in planner.proto.
+  // Observe (issue 11): shown only when the server lists the :observe route. The robot stands at
+  // the start mark (else at the observed cell); the posterior is kept for this session's map set.
   async function observeCell() {
     clearErrors();
     if (!state.session || !state.observeAt) return showError(new Error("click a cell to observe"), "err-observe");
     const key = $("observe-kind").value === "blocked" ? "blocked_cells" : "free_cells";
     try {
       const resp = await RP.api.observe(state.session.sessionId,
-                                        { position: state.marks.start || state.observeAt, [key]: [state.observeAt] });
-      if (resp.belief) renderBelief(resp.belief.hypotheses || resp.belief);
+                                        { robot: state.marks.start || state.observeAt, [key]: [state.observeAt] });
+      state.posterior = { sessionId: resp.sessionId, generation: resp.sessionGeneration,
+                          hypotheses: (resp.belief && resp.belief.hypotheses) || [] };
+      renderBelief(state.posterior.hypotheses);
     } catch (e) {
       showError(e, "err-observe");
     }
@@ -251,7 +254,10 @@ RP.app = (function () {
         `${state.session.randomCells} random obstacle cells` : "not uploaded";
     $("plan-note").textContent = state.plan && state.plan.note ? state.plan.note : "";
     renderMetrics();
-    if (weights) renderBelief(weights); else $("belief").replaceChildren();
+    const p = state.posterior;
+    const posterior = p && state.session && p.sessionId === state.session.sessionId &&
+                      String(p.generation) === String(state.session.generation) ? p.hypotheses : null;
+    if (posterior || weights) renderBelief(posterior || weights); else $("belief").replaceChildren();
   }
 
   // --- wiring -----------------------------------------------------------------------------

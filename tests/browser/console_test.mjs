@@ -2,10 +2,12 @@
 // running rescueplan-server: opens two MovingAI maps through the page's file input, shows a bad
 // weight's message beside that weight, uploads, clicks start and goal, shows the start == goal
 // message beside start, plans, and checks that the drawn planning path has as many cells as the
-// server's response, saves a screenshot, then drops a ROS .yaml + .pgm pair and a text-rows file on
+// server's response, observes a cell the two maps disagree on and checks the belief bars show the
+// posterior, saves a screenshot, then drops a ROS .yaml + .pgm pair and a text-rows file on
 // the page and checks the rows the session got. Started by console_test.sh (it owns the server).
 // Usage: node console_test.mjs CONSOLE_URL SOURCE_DIR OUT_DIR CHROMIUM
 import puppeteer from "puppeteer-core";
+import fs from "node:fs";
 import path from "node:path";
 
 const [url, src, out, chromium] = process.argv.slice(2);
@@ -26,6 +28,16 @@ async function clickCell(page, panel, row, col) {
     return { left: r.left, top: r.top, w: r.width / cols, h: r.height / rows };
   });
   await page.mouse.click(box.left + (col + 0.5) * box.w, box.top + (row + 0.5) * box.h);
+}
+
+// The first cell (row-major) blocked in MovingAI map `a` and free in map `b` (same size).
+function firstBlockedFree(a, b) {
+  const rows = (file) => fs.readFileSync(file, "utf8").split(/\r?\n/).slice(4);
+  const ra = rows(a), rb = rows(b);
+  for (let r = 0; r < ra.length; ++r)
+    for (let c = 0; c < ra[r].length; ++c)
+      if ("@OTW".includes(ra[r][c]) && ".GS".includes((rb[r] || "")[c])) return { row: r, col: c };
+  throw new Error(`no cell blocked in ${a} and free in ${b}`);
 }
 
 async function setWeight(page, index, value) {
@@ -88,7 +100,7 @@ async function run(browser) {
   page.on("request", (r) => { if (!r.url().startsWith(origin)) foreign.push(r.url()); });
   await page.goto(url, { waitUntil: "load", timeout: STEP_MS });
   await page.waitForSelector("body[data-ready=true]", { timeout: STEP_MS });
-  check(await page.$eval("#observe-section", (e) => e.hidden), "observe control hidden (no :observe route)");
+  check(!(await page.$eval("#observe-section", (e) => e.hidden)), "observe control shown (the server lists :observe)");
 
   // Two maps through the file input.
   const input = await page.$("#file-input");
@@ -145,8 +157,26 @@ async function run(browser) {
   const rows = await page.$$eval("#metrics tbody tr", (r) => r.length);
   check(rows === 1 + response.baselines.length, `metrics table: primary and ${response.baselines.length} baselines`);
   check(await textOf(page, "#err-start") === "" && await textOf(page, "#err-plan") === "", "errors cleared");
-  // TODO(observe): once the server has Observe, observe a blocked cell here and check the
-  // belief bars change.
+
+  // Observe from the start cell a cell blocked in map 1 and free in map 2: at eps 0.1 the bars
+  // move from the prior 2/3, 1/3 to 2/3 * 0.9 and 1/3 * 0.1, normalised.
+  const seen = firstBlockedFree(path.join(src, "scenarios/base/map1.map"), path.join(src, "scenarios/base/map2.map"));
+  await page.click("input[name=click][value=observe]");
+  await clickCell(page, 1, seen.row, seen.col);
+  check(await textOf(page, "#observe-cell") === `(row ${seen.row}, col ${seen.col})`, "observed cell set by a click");
+  const observed = page.waitForResponse((r) => r.url().endsWith(":observe") && r.request().method() === "POST",
+                                        { timeout: STEP_MS });
+  await page.click("#observe-btn");
+  const observation = await (await observed).json();
+  check(observation.belief && observation.belief.active, "Observe answered with an active belief");
+  const w1 = (2 / 3) * 0.9 / ((2 / 3) * 0.9 + (1 / 3) * 0.1);
+  await page.waitForFunction((w) => Math.abs(Number(document.querySelector(".belief-value").textContent) - w) < 1e-3,
+                             { timeout: STEP_MS }, w1);
+  const posterior = await page.$$eval(".belief-value", (v) => v.map((e) => Number(e.textContent)));
+  check(Math.abs(posterior[0] - w1) < 1e-3 && Math.abs(posterior[1] - (1 - w1)) < 1e-3,
+        `belief bars show the posterior ${w1.toFixed(3)}, ${(1 - w1).toFixed(3)}: ${posterior}`);
+  check(await textOf(page, "#err-observe") === "", "no observe error");
+  await page.click("input[name=click][value=start]");
   await page.screenshot({ path: path.join(out, "console.png"), fullPage: true });
   console.log("screenshot: " + path.join(out, "console.png"));
   await dropRosAndText(page);

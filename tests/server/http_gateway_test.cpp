@@ -310,6 +310,32 @@ TEST_F(GatewayFixture, ErrorsKeepTheServiceCodeAndMessage) {
   EXPECT_NE(ErrorMessage(no_route).find("no route GET /v2/nothing"), std::string::npos);
 }
 
+TEST_F(GatewayFixture, ObserveAndResetBeliefRoutes) {
+  const std::string id = CreateViaHttp();
+  ASSERT_EQ(Send("POST", "/v1/sessions/" + id + "/hypotheses", UploadBody()).status, 200);
+  Reply seen = Send("POST", "/v1/sessions/" + id + ":observe",
+                    R"({"robot": {"row": 0, "col": 0}, "free_cells": [{"row": 0, "col": 1}]})");
+  ASSERT_EQ(seen.status, 200) << seen.body;
+  pb::ObserveResponse observed;
+  ASSERT_TRUE(JsonStringToMessage(seen.body, &observed).ok()) << seen.body;
+  EXPECT_TRUE(observed.belief().active());
+  EXPECT_EQ(observed.belief().known_free_cells(), 2);  // The robot's cell and (0, 1).
+
+  Reply outside = Send("POST", "/v1/sessions/" + id + ":observe",
+                       R"({"robot": {"row": 0, "col": 0}, "free_cells": [{"row": 10, "col": 0}]})");
+  EXPECT_EQ(outside.status, 400);
+  EXPECT_EQ(ErrorStatus(outside), "INVALID_ARGUMENT");
+  EXPECT_NE(ErrorMessage(outside).find("free_cells[0] (row 10, col 0) is outside"),
+            std::string::npos)
+      << outside.body;
+
+  Reply reset = Send("POST", "/v1/sessions/" + id + ":resetBelief", "{}");
+  ASSERT_EQ(reset.status, 200) << reset.body;
+  pb::GetSessionResponse info;
+  ASSERT_TRUE(Get(id, &info).ok());
+  EXPECT_FALSE(info.session().belief().active());
+}
+
 TEST_F(GatewayFixture, HealthCapabilitiesAndConsole) {
   Reply health = Send("GET", "/healthz");
   EXPECT_EQ(health.status, 200);
@@ -320,12 +346,16 @@ TEST_F(GatewayFixture, HealthCapabilitiesAndConsole) {
   google::protobuf::Struct parsed;
   ASSERT_TRUE(JsonStringToMessage(caps.body, &parsed).ok()) << caps.body;
   const auto& routes = parsed.fields().at("routes").list_value().values();
-  EXPECT_EQ(routes.size(), 8);
-  bool plan = false;
-  for (const auto& r : routes)
-    plan = plan || r.struct_value().fields().at("path").string_value() ==
-                       "/v1/sessions/{session_id}:plan";
+  // Every PlannerService RPC but the WatchSession stream.
+  EXPECT_EQ(routes.size(), 11);
+  bool plan = false, observe = false;
+  for (const auto& r : routes) {
+    const std::string& p = r.struct_value().fields().at("path").string_value();
+    plan = plan || p == "/v1/sessions/{session_id}:plan";
+    observe = observe || p == "/v1/sessions/{session_id}:observe";
+  }
   EXPECT_TRUE(plan) << caps.body;
+  EXPECT_TRUE(observe) << caps.body;
 
   httplib::Result page = client_->Get("/");
   ASSERT_TRUE(page);
