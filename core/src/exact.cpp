@@ -450,7 +450,7 @@ Result<ExactResult> ExactPlan(const MapSet& maps, CellIndex start, CellIndex goa
 
 Result<ExactResult> ExactPlanWithFields(const MapSet& maps, CellIndex start, CellIndex goal,
                                         const SearchOptions& options, std::uint64_t state_budget,
-                                        const std::vector<const std::vector<double>*>& distance_fields,
+                                        const FieldPointers& distance_fields,
                                         const StopCheck& stop) {
   return ExactPlanImpl(maps, start, goal, options, state_budget, &distance_fields, stop);
 }
