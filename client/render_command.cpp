@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "io/map_formats.h"
+#include "mission_cli.h"
 #include "plan_options.h"
 #include "render_svg.h"
 
@@ -22,6 +23,8 @@ struct RenderCliOptions {
   PlanCliOptions plan;
   std::string output;
   std::string plan_json;
+  std::string mission_json;
+  std::string truth;
   bool maps_only = false;
   std::string title;
   double panel_pixels = 480;
@@ -81,6 +84,8 @@ Status WriteImage(const std::string& svg, const std::string& output) {
 }
 
 int RunRender(const RenderCliOptions& o) {
+  if (!o.mission_json.empty())
+    return RenderMissionJson(o.target, o.mission_json, o.truth, o.output, o.title);
   Target target;
   if (Outcome bad = OpenTarget(o.target, &target)) return ReportFailure("render", *bad);
   std::shared_ptr<const MapSet> maps;
@@ -113,6 +118,10 @@ void AddRenderCommand(CLI::App& app, int* exit_code) {
       ->required();
   sub->add_option("--plan-json", o->plan_json,
                   "Draw this saved `plan --json` response instead of planning again");
+  sub->add_option("--mission-json", o->mission_json,
+                  "Draw this saved `simulate --json` mission instead (needs --truth; the "
+                  "hypotheses are drawn faintly when --manifest/--map/--session is given)");
+  sub->add_option("--truth", o->truth, "With --mission-json: the true map the mission ran in");
   sub->add_flag("--maps-only", o->maps_only, "Draw only the hypotheses, no plan");
   sub->add_option("--title", o->title, "Heading above the panels (default: a plan summary)");
   sub->add_option("--panel-pixels", o->panel_pixels, "Longest side of one panel, pixels")

@@ -27,6 +27,7 @@ add_library(rescueplan_api STATIC
   api/src/grpc_status.cpp
   api/src/handlers.cpp
   api/src/memory_estimate.cpp
+  api/src/mission.cpp
   api/src/safe_text.cpp
   api/src/session.cpp
   api/src/upload_assembler.cpp)

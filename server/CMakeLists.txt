@@ -19,9 +19,12 @@ add_library(rescueplan_server_lib STATIC
   memory_budget.cpp
   memory_session_store.cpp
   planner_service.cpp
+  planner_service_mission.cpp
   redis_session_store.cpp
+  replan_cache.cpp
   server.cpp
   session_codec.cpp
+  session_events.cpp
   sqlite_session_store.cpp
   store_common.cpp
   store_factory.cpp
@@ -69,3 +72,7 @@ target_link_libraries(rescueplan-service-bench PRIVATE rescueplan_server_lib)
 # (not a test; usage at the top of store_bench.cpp; figures in docs/performance.md).
 add_executable(rescueplan-store-bench store_bench.cpp)
 target_link_libraries(rescueplan-store-bench PRIVATE rescueplan_server_lib)
+
+# The issue 11 replanning targets in-process (Observe + replan and Plan with a warm cache).
+add_executable(rescueplan-mission-bench mission_bench.cpp)
+target_link_libraries(rescueplan-mission-bench PRIVATE rescueplan_server_lib)

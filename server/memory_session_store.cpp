@@ -58,6 +58,9 @@ SessionSnapshot MemorySessionStore::SnapshotLocked(const std::string& id, const 
   s.maps = e.maps;
   s.counts = e.counts;
   s.generation = e.generation;
+  s.belief = e.belief;
+  s.mismatch_factor = e.mismatch_factor;
+  s.belief_generation = e.belief_generation;
   s.ttl_s = e.ttl_s;
   s.created_unix_ms = e.created_unix_ms;
   // Wall-clock expiry: now (system) plus the steady-clock time left.
@@ -75,7 +78,7 @@ std::map<std::string, MemorySessionStore::Entry>::iterator MemorySessionStore::F
     return sessions_.end();
   }
   if (Expired(it->second, now)) {
-    EraseLocked(it);
+    ExpireLocked(it);
     *why = Expiry(id);
     return sessions_.end();
   }
@@ -87,12 +90,34 @@ void MemorySessionStore::EraseLocked(std::map<std::string, Entry>::iterator it) 
   sessions_.erase(it);
 }
 
+void MemorySessionStore::ExpireLocked(std::map<std::string, Entry>::iterator it) {
+  if (on_expired_) expired_.push_back(it->first);
+  EraseLocked(it);
+}
+
+void MemorySessionStore::SetExpiryListener(std::function<void(const std::string&)> listener) {
+  std::lock_guard<std::mutex> lock(mu_);
+  on_expired_ = std::move(listener);
+}
+
+void MemorySessionStore::NotifyExpired() {
+  std::function<void(const std::string&)> listener;
+  std::vector<std::string> ids;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!on_expired_ || expired_.empty()) return;
+    listener = on_expired_;
+    ids.swap(expired_);
+  }
+  for (const std::string& id : ids) listener(id);
+}
+
 int MemorySessionStore::SweepLocked(Clock::time_point now) {
   int n = 0;
   for (auto it = sessions_.begin(); it != sessions_.end();) {
     if (Expired(it->second, now)) {
       auto dead = it++;
-      EraseLocked(dead);
+      ExpireLocked(dead);
       ++n;
     } else {
       ++it;
@@ -115,7 +140,12 @@ std::string MemorySessionStore::NewIdLocked() {
 }
 
 Result<SessionSnapshot> MemorySessionStore::Create(const std::string& tenant, std::string label,
-                                                   SessionGeometry geometry, std::int64_t ttl_s) {
+                                                   SessionGeometry geometry, std::int64_t ttl_s,
+                                                   double mismatch_factor) {
+  struct Notify {
+    MemorySessionStore* store;
+    ~Notify() { store->NotifyExpired(); }
+  } notify{this};
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
   if (int(sessions_.size()) >= max_sessions_) SweepLocked(now);
@@ -128,6 +158,7 @@ Result<SessionSnapshot> MemorySessionStore::Create(const std::string& tenant, st
   e.label = std::move(label);
   e.geometry = geometry;
   e.ttl_s = ttl_s;
+  e.mismatch_factor = mismatch_factor;
   e.created_unix_ms = UnixMs(std::chrono::system_clock::now());
   e.last_access = now;
   e.writer = std::make_shared<std::mutex>();
@@ -137,22 +168,30 @@ Result<SessionSnapshot> MemorySessionStore::Create(const std::string& tenant, st
 }
 
 Result<SessionSnapshot> MemorySessionStore::Get(const std::string& tenant, const std::string& id) {
-  std::lock_guard<std::mutex> lock(mu_);
-  const auto now = Now();
   Status why;
-  auto it = FindLiveLocked(tenant, id, now, &why);
-  if (it == sessions_.end()) return why;
-  it->second.last_access = now;
-  return SnapshotLocked(id, it->second, now);
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    const auto now = Now();
+    auto it = FindLiveLocked(tenant, id, now, &why);
+    if (it != sessions_.end()) {
+      it->second.last_access = now;
+      return SnapshotLocked(id, it->second, now);
+    }
+  }
+  NotifyExpired();
+  return why;
 }
 
 Result<std::shared_ptr<std::mutex>> MemorySessionStore::WriterOf(const std::string& tenant,
                                                                  const std::string& id) {
-  std::lock_guard<std::mutex> lock(mu_);
   Status why;
-  auto it = FindLiveLocked(tenant, id, Now(), &why);
-  if (it == sessions_.end()) return why;
-  return it->second.writer;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = FindLiveLocked(tenant, id, Now(), &why);
+    if (it != sessions_.end()) return it->second.writer;
+  }
+  NotifyExpired();
+  return why;
 }
 
 Result<SessionSnapshot> MemorySessionStore::Update(const std::string& tenant,
@@ -164,19 +203,30 @@ Result<SessionSnapshot> MemorySessionStore::Update(const std::string& tenant,
   std::lock_guard<std::mutex> turn(**writer);
   Result<SessionSnapshot> current = Get(tenant, id);
   if (!current.ok()) return current.status();
-  Result<std::shared_ptr<const MapSet>> maps = build(*current);
-  if (!maps.ok()) return maps.status();
+  Result<api::SessionChange> change = build(*current);
+  if (!change.ok()) return change.status();
+  if (!change->maps && !change->change_belief) return current;
   std::shared_ptr<const api::CellCounts> counts;
-  if (*maps) counts = std::make_shared<const api::CellCounts>(api::CountCells(**maps));
-  return Commit(tenant, id, current->generation, std::move(maps).value(), std::move(counts));
+  if (change->maps) counts = std::make_shared<const api::CellCounts>(api::CountCells(*change->maps));
+  Result<SessionSnapshot> done = Commit(tenant, *current, *change, std::move(counts));
+  NotifyExpired();
+  if (done.ok() && change->on_commit) change->on_commit(*done);
+  return done;
 }
 
 Result<SessionSnapshot> MemorySessionStore::Commit(const std::string& tenant,
-                                                   const std::string& id,
-                                                   std::uint64_t expected_generation,
-                                                   std::shared_ptr<const MapSet> maps,
+                                                   const SessionSnapshot& current,
+                                                   api::SessionChange& change,
                                                    std::shared_ptr<const api::CellCounts> counts) {
-  const std::int64_t bytes = maps ? std::int64_t(maps->MemoryBytes()) : 0;
+  const std::string& id = current.id;
+  // The belief is dropped with a new map set.
+  const bool new_maps = change.maps != nullptr;
+  std::shared_ptr<const MapSet> maps = new_maps ? change.maps : current.maps;
+  std::shared_ptr<const api::BeliefState> belief = new_maps ? nullptr : change.belief;
+  const std::int64_t bytes = (maps ? std::int64_t(maps->MemoryBytes()) : 0) +
+                             (belief ? belief->MemoryBytes() : 0);
+  const std::int64_t new_bytes = (new_maps ? std::int64_t(maps->MemoryBytes()) : 0) +
+                                 (belief ? belief->MemoryBytes() : 0);
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
   auto it = sessions_.find(id);
@@ -184,42 +234,64 @@ Result<SessionSnapshot> MemorySessionStore::Commit(const std::string& tenant,
     return Status::NotFound("unknown session " + api::Quoted(id) +
                             " (deleted or expired during the call)");
   if (Expired(it->second, now)) {
-    EraseLocked(it);
+    ExpireLocked(it);
     return Expiry(id);
   }
   Entry& e = it->second;
-  if (e.generation != expected_generation)
+  if (e.generation != current.generation || e.belief_generation != current.belief_generation)
     return Status::FailedPrecondition("session " + api::Quoted(id) +
                                       " changed during the call (generation " +
-                                      std::to_string(expected_generation) + " -> " +
+                                      std::to_string(current.generation) + " -> " +
                                       std::to_string(e.generation) + "); retry");
-  // The old map set stays counted until its last holder (this entry, or a running plan) lets go.
+  // Only the new part is charged: a new map set (the belief goes with the old one), or a new
+  // belief on the map set already counted. The charge is attached to that new object, so a
+  // replaced map set or belief stays counted until its last holder (this entry, or a running
+  // plan) lets go.
   Result<Reservation> charge =
-      budget_->Reserve(bytes, "the new map set of session " + api::Quoted(id));
+      budget_->Reserve(new_bytes, "the new state of session " + api::Quoted(id));
   if (!charge.ok()) return charge.status();
   total_bytes_ += bytes - e.bytes;
-  if (maps) maps = Attach(std::move(maps), std::move(charge).value());
-  e.maps = std::move(maps);
-  e.counts = std::move(counts);
+  if (new_maps) {
+    maps = Attach(std::move(maps), std::move(charge).value());
+  } else if (belief) {
+    belief = Attach(std::move(belief), std::move(charge).value());
+  }
   e.bytes = bytes;
-  e.generation += 1;
+  if (new_maps) {
+    e.maps = std::move(maps);
+    e.counts = std::move(counts);
+    e.generation += 1;
+  } else {
+    e.mismatch_factor = change.mismatch_factor;
+  }
+  e.belief = std::move(belief);
+  e.belief_generation += 1;
   e.last_access = now;
   return SnapshotLocked(id, e, now);
 }
 
 Status MemorySessionStore::Delete(const std::string& tenant, const std::string& id) {
-  std::lock_guard<std::mutex> lock(mu_);
-  auto it = sessions_.find(id);
-  if (it == sessions_.end() || it->second.tenant != tenant) return Unknown(id);
-  const bool expired = Expired(it->second, Now());
-  EraseLocked(it);
-  if (expired) return Expiry(id);
-  return Status::Ok();
+  bool expired = false;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = sessions_.find(id);
+    if (it == sessions_.end() || it->second.tenant != tenant) return Unknown(id);
+    expired = Expired(it->second, Now());
+    if (expired) ExpireLocked(it);
+    else EraseLocked(it);
+  }
+  if (!expired) return Status::Ok();
+  NotifyExpired();
+  return Expiry(id);
 }
 
 Result<std::vector<SessionSnapshot>> MemorySessionStore::List(const std::string& tenant,
                                                               const std::string& after, int limit,
                                                               std::string* next) {
+  struct Notify {
+    MemorySessionStore* store;
+    ~Notify() { store->NotifyExpired(); }
+  } notify{this};
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
   SweepLocked(now);
@@ -238,8 +310,13 @@ Result<std::vector<SessionSnapshot>> MemorySessionStore::List(const std::string&
 }
 
 int MemorySessionStore::SweepExpired() {
-  std::lock_guard<std::mutex> lock(mu_);
-  return SweepLocked(Now());
+  int n = 0;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    n = SweepLocked(Now());
+  }
+  NotifyExpired();
+  return n;
 }
 
 void MemorySessionStore::StartSweeper(std::chrono::milliseconds interval) {

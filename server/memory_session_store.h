@@ -1,10 +1,10 @@
 // MemorySessionStore: the SessionStore kept in this process's memory. Sessions expire after ttl
-// seconds without a call touching them: lazily on access and by a periodic sweep (StartSweeper).
-// Every stored map set is charged to the server's MemoryBudget (MapSet::MemoryBytes) at commit,
-// and the charge is attached to the map set itself: a map set replaced or deleted while a plan
-// still holds it stays counted until the plan lets go. A replacing commit therefore needs room
-// for the old and the new map set at once (both are in memory until the swap). The number of
-// sessions is bounded too.
+// seconds without a call touching them: lazily on access and by a periodic sweep (StartSweeper);
+// an expiry listener hears of each. Every stored map set and belief is charged to the server's
+// MemoryBudget (MapSet::MemoryBytes, BeliefState::MemoryBytes) at commit, and the charge is
+// attached to the object itself: a map set replaced or deleted while a plan still holds it stays
+// counted until the plan lets go. A replacing commit therefore needs room for the old and the new
+// map set at once (both are in memory until the swap). The number of sessions is bounded too.
 //
 // Thread-safety: as SessionStore. One mutex guards the map; it is never held while a map set is
 // built, counted or planned on. Each session has its own writer mutex, held by Update around
@@ -39,7 +39,8 @@ class MemorySessionStore final : public SessionStore {
   MemorySessionStore& operator=(const MemorySessionStore&) = delete;
 
   Result<SessionSnapshot> Create(const std::string& tenant, std::string label,
-                                 SessionGeometry geometry, std::int64_t ttl_s) override;
+                                 SessionGeometry geometry, std::int64_t ttl_s,
+                                 double mismatch_factor = kDefaultMismatchFactor) override;
   Result<SessionSnapshot> Get(const std::string& tenant, const std::string& id) override;
   Result<SessionSnapshot> Update(const std::string& tenant, const std::string& id,
                                  const BuildFn& build) override;
@@ -54,6 +55,10 @@ class MemorySessionStore final : public SessionStore {
   // Starts a thread calling SweepExpired every `interval` until destruction.
   void StartSweeper(std::chrono::milliseconds interval);
 
+  // Called with the id of every session this store erased because it expired (by the sweep or
+  // lazily), after the store's lock is released. May be set while the sweeper runs.
+  void SetExpiryListener(std::function<void(const std::string&)> listener) override;
+
  private:
   struct Entry {
     std::string tenant;
@@ -63,6 +68,9 @@ class MemorySessionStore final : public SessionStore {
     std::shared_ptr<const api::CellCounts> counts;
     std::int64_t bytes = 0;
     std::uint64_t generation = 0;
+    std::shared_ptr<const api::BeliefState> belief;
+    double mismatch_factor = kDefaultMismatchFactor;
+    std::uint64_t belief_generation = 0;
     std::int64_t ttl_s = 0;
     std::int64_t created_unix_ms = 0;
     Clock::time_point last_access;
@@ -71,10 +79,9 @@ class MemorySessionStore final : public SessionStore {
 
   // The writer mutex of a live session (kNotFound otherwise).
   Result<std::shared_ptr<std::mutex>> WriterOf(const std::string& tenant, const std::string& id);
-  // Stores `maps` if the generation is still `expected_generation` (see Update).
-  Result<SessionSnapshot> Commit(const std::string& tenant, const std::string& id,
-                                 std::uint64_t expected_generation,
-                                 std::shared_ptr<const MapSet> maps,
+  // Stores `change` if the generations are still `current`'s (see Update).
+  Result<SessionSnapshot> Commit(const std::string& tenant, const SessionSnapshot& current,
+                                 api::SessionChange& change,
                                  std::shared_ptr<const api::CellCounts> counts);
   Clock::time_point Now() const;
   bool Expired(const Entry& e, Clock::time_point now) const;
@@ -85,6 +92,10 @@ class MemorySessionStore final : public SessionStore {
                                                         const std::string& id,
                                                         Clock::time_point now, Status* why);
   void EraseLocked(std::map<std::string, Entry>::iterator it);
+  // Erases an expired session and remembers its id for the expiry listener.
+  void ExpireLocked(std::map<std::string, Entry>::iterator it);
+  // Tells the listener about the sessions ExpireLocked erased. Call without mu_.
+  void NotifyExpired();
   int SweepLocked(Clock::time_point now);
   std::string NewIdLocked();
 
@@ -96,6 +107,8 @@ class MemorySessionStore final : public SessionStore {
   std::map<std::string, Entry> sessions_;  // Ordered by id, for ListSessions paging.
   std::int64_t total_bytes_ = 0;
   std::random_device random_;  // Guarded by mu_ (not guaranteed thread-safe).
+  std::vector<std::string> expired_;  // Guarded by mu_: erased, listener not yet told.
+  std::function<void(const std::string&)> on_expired_;
 
   std::mutex sweep_mu_;
   std::condition_variable sweep_cv_;

@@ -10,23 +10,13 @@
 #include "memory_session_store.h"
 #include "rescueplan/api/grpc_status.h"
 #include "rescueplan/api/memory_estimate.h"
+#include "rescueplan/api/mission.h"
 #include "rescueplan/api/safe_text.h"
+#include "service_util.h"
 
 namespace rescueplan::server {
 
-using SteadyClock = std::chrono::steady_clock;
-
 namespace {
-
-void FinishUnary(grpc::ServerUnaryReactor* reactor, const PlannerService::CallLog& log,
-                 const grpc::Status& st) {
-  LogRpc(log.method, log.tenant, log.session, st, log.start);
-  reactor->Finish(st);
-}
-
-double SecondsSince(SteadyClock::time_point t) {
-  return std::chrono::duration<double>(SteadyClock::now() - t).count();
-}
 
 int WorkerCount(const ServerConfig& c) {
   if (c.workers > 0) return c.workers;
@@ -72,10 +62,19 @@ PlannerService::PlannerService(const ServerConfig& config, Authenticator auth,
     : config_(config),
       auth_(std::move(auth)),
       budget_(config.limits.max_memory_bytes),
+      cache_(&budget_, config.replan_cache_entries),
       store_(make_store ? make_store(&budget_) : MakeStore(config, &budget_)),
-      pool_(WorkerCount(config), config.max_queued_jobs) {}
+      pool_(WorkerCount(config), config.max_queued_jobs) {
+  if (store_)
+    store_->SetExpiryListener([this](const std::string& id) {
+      OnSessionGone(id, pb::WATCH_END_REASON_SESSION_EXPIRED);
+    });
+}
 
-PlannerService::~PlannerService() { StopWorkers(); }
+PlannerService::~PlannerService() {
+  EndWatches();
+  StopWorkers();
+}
 
 void PlannerService::StopWorkers() { pool_.Stop(); }
 
@@ -142,23 +141,6 @@ Status PlannerService::CheckRowsFit(const api::SessionGeometry& g, int hypothese
       " bytes (--max-message-bytes); ask without include_rows");
 }
 
-template <class Job>
-void PlannerService::Submit(grpc::ServerUnaryReactor* reactor, const CallLog& log, Job job) {
-  // Jobs finish their reactor as their last step, so an exception always comes before it.
-  auto guarded = [reactor, log, job = std::move(job)]() mutable {
-    try {
-      job();
-    } catch (const std::exception& e) {
-      FinishUnary(reactor, log,
-                  api::ToGrpcStatus(Status::Internal(std::string("the server failed: ") +
-                                                     e.what())));
-    } catch (...) {
-      FinishUnary(reactor, log, api::ToGrpcStatus(Status::Internal("the server failed")));
-    }
-  };
-  if (!pool_.TrySubmit(std::move(guarded))) FinishUnary(reactor, log, api::ToGrpcStatus(Busy()));
-}
-
 // --- Sessions -------------------------------------------------------------------------------
 
 grpc::ServerUnaryReactor* PlannerService::CreateSession(grpc::CallbackServerContext* context,
@@ -176,7 +158,7 @@ grpc::ServerUnaryReactor* PlannerService::CreateSession(grpc::CallbackServerCont
   Result<api::CreateSessionCall> call = api::PrepareCreateSession(*request, config_.limits);
   if (!call.ok()) return finish(call.status());
   Result<SessionSnapshot> snap =
-      store_->Create(log.tenant, call->label, call->geometry, call->ttl_s);
+      store_->Create(log.tenant, call->label, call->geometry, call->ttl_s, call->mismatch_factor);
   if (!snap.ok()) return finish(snap.status());
   log.session = snap->id;
   api::FillSessionInfo(*snap, false, response->mutable_session());
@@ -197,20 +179,30 @@ grpc::ServerUnaryReactor* PlannerService::GetSession(grpc::CallbackServerContext
   log.tenant = *tenant;
   Result<SessionSnapshot> snap = RequireSession(log.tenant, request->session_id());
   if (!snap.ok()) return finish(snap.status());
-  if (!request->include_rows() || !snap->maps) {  // O(hypotheses): the counts are kept.
+  const bool rows = request->include_rows(), known_rows = request->include_known_rows();
+  if (!(rows || known_rows) || !snap->maps) {  // O(hypotheses): the counts are kept.
     api::FillSessionInfo(*snap, false, response->mutable_session());
     return finish(Status::Ok());
   }
   // The rows are O(cells) to write out: check they fit one message, charge them, and let a
   // worker write them.
-  if (Status s = CheckRowsFit(snap->geometry, snap->maps->size()); !s.ok()) return finish(s);
-  Result<std::shared_ptr<Reservation>> rows = Charge(
-      api::EstimateRowsBytes(snap->geometry.rows, snap->geometry.cols, snap->maps->size()),
+  if (rows) {
+    if (Status s = CheckRowsFit(snap->geometry, snap->maps->size()); !s.ok()) return finish(s);
+  }
+  Result<std::shared_ptr<Reservation>> charge = Charge(
+      (rows ? api::EstimateRowsBytes(snap->geometry.rows, snap->geometry.cols, snap->maps->size())
+            : 0) +
+          (known_rows ? api::EstimateRowsBytes(snap->geometry.rows, snap->geometry.cols, 1) : 0),
       "the text rows of session " + api::Quoted(snap->id));
-  if (!rows.ok()) return finish(rows.status());
-  Submit(reactor, log, [reactor, log, response, snap = *snap, rows = *rows]() {
-    api::FillSessionInfo(snap, true, response->mutable_session());
-    rows->Release();  // Before Finish: the client may look at the budget as soon as it answers.
+  if (!charge.ok()) return finish(charge.status());
+  Submit(reactor, log, [reactor, log, response, rows, known_rows, snap = *snap,
+                        charge = *charge]() {
+    api::FillSessionInfo(snap, rows, response->mutable_session());
+    if (known_rows) {
+      response->mutable_session()->clear_belief();
+      api::FillBeliefInfo(snap, true, response->mutable_session()->mutable_belief());
+    }
+    charge->Release();  // Before Finish: the client may look at the budget as soon as it answers.
     FinishUnary(reactor, log, grpc::Status::OK);
   });
   return reactor;
@@ -249,7 +241,10 @@ grpc::ServerUnaryReactor* PlannerService::DeleteSession(grpc::CallbackServerCont
   if (tenant.ok()) log.tenant = *tenant;
   Status s = tenant.ok() ? api::RequireSessionId(request->session_id()) : tenant.status();
   if (s.ok()) s = store_->Delete(log.tenant, request->session_id());
-  if (s.ok()) response->set_session_id(request->session_id());
+  if (s.ok()) {
+    response->set_session_id(request->session_id());
+    OnSessionGone(request->session_id(), pb::WATCH_END_REASON_SESSION_DELETED);
+  }
   FinishUnary(reactor, log, api::ToGrpcStatus(s));
   return reactor;
 }
@@ -293,8 +288,11 @@ grpc::ServerUnaryReactor* PlannerService::GenerateHypotheses(
     auto shared = std::make_shared<const MapSet>(std::move(maps).value());
     pool->Release();  // The store charges the map set itself at commit.
     Result<SessionSnapshot> done = store_->Update(
-        log.tenant, log.session,
-        [&](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> { return shared; });
+        log.tenant, log.session, [&](const SessionSnapshot&) -> Result<api::SessionChange> {
+          api::SessionChange change = api::SessionChange::ReplaceMaps(shared);
+          change.on_commit = [this](const SessionSnapshot& c) { OnMapSetCommitted(c); };
+          return change;
+        });
     if (done.ok()) api::FillSessionInfo(*done, request->include_rows(), response->mutable_session());
     FinishUnary(reactor, log, api::ToGrpcStatus(done.status()));
   });
@@ -349,6 +347,15 @@ grpc::ServerUnaryReactor* PlannerService::RunOnMaps(const char* method,
 grpc::ServerUnaryReactor* PlannerService::Plan(grpc::CallbackServerContext* context,
                                                const pb::PlanRequest* request,
                                                pb::PlanResponse* response) {
+  // A session with a belief plans under it unless the request asks for the prior.
+  if (!request->use_prior()) {
+    Result<std::string> tenant = Authenticate(context);
+    if (tenant.ok()) {
+      Result<SessionSnapshot> snap = RequireSession(*tenant, request->session_id());
+      if (snap.ok() && snap->belief && snap->maps)
+        return PlanOnBelief(context, request, response, *snap);
+    }
+  }
   return RunOnMaps("Plan", context, request, response, api::PreparePlan, api::EstimatePlanBytes,
                    api::RunPlan);
 }

@@ -3,7 +3,9 @@
 // memory limit and the new map set) can never interleave with another replica's.
 //
 // Keys, under a prefix P (ARGV[1], "rp:" by default):
-//   P s:<id>  hash: head (codec record), maps (bit-packed map set, absent when none), gen, exp
+//   P s:<id>  hash: head (codec record), maps (bit-packed map set, absent when none), belief (the
+//             mission belief's codec record, absent when none), gen (map set generation), bgen
+//             (belief generation; absent reads as 0), exp
 //             (absolute expiry, Unix ms), ttl (ms), tenant; a Redis expiry of ttl, renewed on
 //             each touch
 //   P ids     sorted set of every session id, all scores 0 (the session count, pruning)
@@ -87,13 +89,15 @@ redis.call('HSET', P .. 'bytes', id, 0)
 return {0, exp}
 )lua";
 
-// ARGV: P, tenant, id, now, cached generation ('' for none), touch (1 or 0).
-// -> {0, head, gen, exp, maps or nil (nil also when gen equals the cached one), map bytes} | {1}
-//    | {2}
+// ARGV: P, tenant, id, now, cached generation ('' for none), touch (1 or 0), cached belief
+// generation ('' for none).
+// -> {0, head, gen, exp, maps or nil (nil also when gen equals the cached one), map bytes,
+//    belief or nil (nil also when bgen equals the cached one), bgen} | {1} | {2}
 inline constexpr const char* kGet = R"lua(
 local T, id, now, cached, touch = ARGV[2], ARGV[3], tonumber(ARGV[4]), ARGV[5], ARGV[6] == '1'
+local bcached = ARGV[7]
 local k = P .. 's:' .. id
-local v = redis.call('HMGET', k, 'head', 'gen', 'exp', 'ttl', 'tenant')
+local v = redis.call('HMGET', k, 'head', 'gen', 'exp', 'ttl', 'tenant', 'bgen')
 if not v[1] then return {gone(id, now, T)} end
 if v[5] ~= T then return {1} end
 if tonumber(v[3]) <= now then drop(id) return {2} end
@@ -105,27 +109,38 @@ if touch then
 end
 local maps = false
 if v[2] ~= cached and v[2] ~= '0' then maps = redis.call('HGET', k, 'maps') end
-return {0, v[1], v[2], exp, maps, tonumber(redis.call('HGET', P .. 'bytes', id) or '0')}
+local bgen = v[6] or '0'
+local belief = false
+if bgen ~= bcached then belief = redis.call('HGET', k, 'belief') end
+return {0, v[1], v[2], exp, maps, tonumber(redis.call('HGET', P .. 'bytes', id) or '0'), belief,
+        bgen}
 )lua";
 
-// ARGV: P, tenant, id, now, expected gen, head, maps ('' for none), map bytes, max bytes.
+// ARGV: P, tenant, id, now, expected gen, expected bgen, head, what ('maps': a new map set, gen
+// + 1; 'belief': the map set stays), maps ('' for none), belief ('' for none), bytes of the
+// session (map set and belief), max bytes. Either way bgen + 1.
 // -> {0, gen, exp} | {1} | {2} | {3, gen} | {4, bytes held by the other sessions}
 inline constexpr const char* kCommit = R"lua(
-local T, id, now, expected, head, maps = ARGV[2], ARGV[3], tonumber(ARGV[4]), ARGV[5], ARGV[6], ARGV[7]
-local bytes, max = tonumber(ARGV[8]), tonumber(ARGV[9])
+local T, id, now, expected, ebgen = ARGV[2], ARGV[3], tonumber(ARGV[4]), ARGV[5], ARGV[6]
+local head, what, maps, belief = ARGV[7], ARGV[8], ARGV[9], ARGV[10]
+local bytes, max = tonumber(ARGV[11]), tonumber(ARGV[12])
 local k = P .. 's:' .. id
-local v = redis.call('HMGET', k, 'gen', 'exp', 'ttl', 'tenant')
+local v = redis.call('HMGET', k, 'gen', 'exp', 'ttl', 'tenant', 'bgen')
 if not v[1] then return {gone(id, now, T)} end
 if v[4] ~= T then return {1} end
 if tonumber(v[2]) <= now then drop(id) return {2} end
-if v[1] ~= expected then return {3, v[1]} end
+if v[1] ~= expected or (v[5] or '0') ~= ebgen then return {3, v[1]} end
 local old = tonumber(redis.call('HGET', P .. 'bytes', id) or '0')
 if total() - old + bytes > max then prune(now) end
 if total() - old + bytes > max then return {4, total() - old} end
-local gen = tonumber(v[1]) + 1
+local gen = tonumber(v[1])
+if what == 'maps' then gen = gen + 1 end
 local exp = now + tonumber(v[3])
-redis.call('HSET', k, 'head', head, 'gen', gen, 'exp', exp)
-if maps == '' then redis.call('HDEL', k, 'maps') else redis.call('HSET', k, 'maps', maps) end
+redis.call('HSET', k, 'head', head, 'gen', gen, 'exp', exp, 'bgen', tonumber(v[5] or '0') + 1)
+if what == 'maps' then
+  if maps == '' then redis.call('HDEL', k, 'maps') else redis.call('HSET', k, 'maps', maps) end
+end
+if belief == '' then redis.call('HDEL', k, 'belief') else redis.call('HSET', k, 'belief', belief) end
 redis.call('PEXPIRE', k, v[3])
 redis.call('HSET', P .. 'bytes', id, bytes)
 redis.call('INCRBY', P .. 'total', bytes - old)
@@ -145,8 +160,8 @@ return {0}
 )lua";
 
 // ARGV: P, tenant, after ('' for the start), limit, now.
-// -> {more (0/1), id, head, gen, exp, id, head, gen, exp, ...} of up to `limit` live sessions of
-// the tenant.
+// -> {more (0/1), id, head, gen, exp, bgen, id, head, gen, exp, bgen, ...} of up to `limit` live
+// sessions of the tenant.
 inline constexpr const char* kList = R"lua(
 local T, after, limit, now = ARGV[2], ARGV[3], tonumber(ARGV[4]), tonumber(ARGV[5])
 local out, found = {0}, 0
@@ -159,11 +174,12 @@ while found <= limit do
     if not dead(id, now) then
       found = found + 1
       if found > limit then out[1] = 1 break end
-      local v = redis.call('HMGET', P .. 's:' .. id, 'head', 'gen', 'exp')
+      local v = redis.call('HMGET', P .. 's:' .. id, 'head', 'gen', 'exp', 'bgen')
       table.insert(out, id)
       table.insert(out, v[1])
       table.insert(out, v[2])
       table.insert(out, tonumber(v[3]))
+      table.insert(out, v[4] or '0')
     end
   end
   from = '(' .. ids[#ids]

@@ -169,7 +169,8 @@ Result<Value> RedisSessionStore::Script(const char* body, std::vector<std::strin
 
 Result<SessionSnapshot> RedisSessionStore::Decode(const std::string& id, const Value& head,
                                                   const Value& gen, std::int64_t expires_ms,
-                                                  const Value& maps, std::int64_t map_bytes) {
+                                                  const Value& maps, std::int64_t map_bytes,
+                                                  const Value& belief, bool belief_sent) {
   SessionSnapshot s;
   if (Status st = DecodeSessionHead(head.str, &s); !st.ok())
     return Status::Internal("session " + api::Quoted(id) + ": " + st.message());
@@ -191,13 +192,50 @@ Result<SessionSnapshot> RedisSessionStore::Decode(const std::string& id, const V
   } else {
     s.maps = cache_.Find(id, s.generation);  // Null when evicted meanwhile: the caller re-reads.
   }
+  if (belief.type == Value::Type::kString && s.maps) {
+    Result<std::shared_ptr<const api::BeliefState>> decoded =
+        DecodeBeliefState(belief.str, s.maps, s.generation);
+    if (!decoded.ok())
+      return Status::Internal("session " + api::Quoted(id) + ": " + decoded.status().message());
+    Result<Reservation> charge =
+        cache_.Charge((*decoded)->MemoryBytes(), "the belief of session " + api::Quoted(id));
+    if (!charge.ok()) return charge.status();
+    s.belief = Attach(std::move(decoded).value(), std::move(charge).value());
+    CacheBelief(id, s.belief_generation, s.belief);
+  } else if (auto cached = CachedBelief(id); cached && cached->first == s.belief_generation) {
+    s.belief = cached->second;
+  } else if (belief_sent) {
+    CacheBelief(id, s.belief_generation, nullptr);  // The script looked: there is none.
+  }
   return s;
 }
 
+std::optional<std::pair<std::uint64_t, std::shared_ptr<const api::BeliefState>>>
+RedisSessionStore::CachedBelief(const std::string& id) const {
+  std::lock_guard<std::mutex> lock(belief_mu_);
+  auto it = beliefs_.find(id);
+  if (it == beliefs_.end()) return std::nullopt;
+  return it->second;
+}
+
+void RedisSessionStore::EraseBelief(const std::string& id) {
+  std::lock_guard<std::mutex> lock(belief_mu_);
+  beliefs_.erase(id);
+}
+
+void RedisSessionStore::CacheBelief(const std::string& id, std::uint64_t belief_generation,
+                                    std::shared_ptr<const api::BeliefState> state) {
+  std::lock_guard<std::mutex> lock(belief_mu_);
+  auto& slot = beliefs_[id];
+  if (slot.first <= belief_generation) slot = {belief_generation, std::move(state)};
+}
+
 Result<SessionSnapshot> RedisSessionStore::Create(const std::string& tenant, std::string label,
-                                                  SessionGeometry geometry, std::int64_t ttl_s) {
+                                                  SessionGeometry geometry, std::int64_t ttl_s,
+                                                  double mismatch_factor) {
   SessionSnapshot s;
   s.tenant = tenant;
+  s.mismatch_factor = mismatch_factor;
   s.label = std::move(label);
   s.geometry = geometry;
   s.ttl_s = ttl_s;
@@ -226,14 +264,19 @@ Result<SessionSnapshot> RedisSessionStore::Fetch(const std::string& tenant, cons
   // entry be evicted in between, the second attempt asks for the map set unconditionally.
   for (int attempt = 0; attempt < 2; ++attempt) {
     const std::optional<std::uint64_t> cached = attempt == 0 ? cache_.GenerationOf(id) : std::nullopt;
+    const auto belief = attempt == 0 ? CachedBelief(id) : std::nullopt;
     Result<Value> r = Script(redis_lua::kGet, {tenant, id, std::to_string(Now()),
                                                cached ? std::to_string(*cached) : std::string(),
-                                               touch ? "1" : "0"});
+                                               touch ? "1" : "0",
+                                               belief ? std::to_string(belief->first) : std::string()});
     if (!r.ok()) return r.status();
     const std::vector<Value>& e = r->elements;
     if (e[0].integer != 0) return Gone(e[0].integer, id, false);
-    if (e.size() < 6) return Status::Internal("the session store " + url_ + " gave a short reply");
-    Result<SessionSnapshot> s = Decode(id, e[1], e[2], e[3].integer, e[4], e[5].integer);
+    if (e.size() < 8) return Status::Internal("the session store " + url_ + " gave a short reply");
+    // The script sends the belief unless its generation is the cached one.
+    const bool belief_sent = !belief || e[7].str != std::to_string(belief->first);
+    Result<SessionSnapshot> s =
+        Decode(id, e[1], e[2], e[3].integer, e[4], e[5].integer, e[6], belief_sent);
     if (!s.ok() || !s->counts || s->maps) return s;
   }
   return Status::Internal("session " + api::Quoted(id) + ": its map set could not be read");
@@ -250,10 +293,12 @@ Result<SessionSnapshot> RedisSessionStore::Update(const std::string& tenant, con
   for (int attempt = 0; attempt < kUpdateAttempts; ++attempt) {
     Result<SessionSnapshot> current = Get(tenant, id);
     if (!current.ok()) return current.status();
-    Result<std::shared_ptr<const MapSet>> maps = build(*current);
-    if (!maps.ok()) return maps.status();
+    Result<api::SessionChange> change = build(*current);
+    if (!change.ok()) return change.status();
+    if (!change->maps && !change->change_belief) return current;
     bool moved = false;
-    Result<SessionSnapshot> done = CommitOnce(id, *current, std::move(maps).value(), &moved);
+    Result<SessionSnapshot> done = CommitOnce(id, *current, *change, &moved);
+    if (done.ok() && change->on_commit) change->on_commit(*done);  // Still in the writer's turn.
     if (!moved) return done;
   }
   return Status::FailedPrecondition("session " + api::Quoted(id) + " was changed by other replicas " +
@@ -263,46 +308,64 @@ Result<SessionSnapshot> RedisSessionStore::Update(const std::string& tenant, con
 
 Result<SessionSnapshot> RedisSessionStore::CommitOnce(const std::string& id,
                                                       const SessionSnapshot& current,
-                                                      std::shared_ptr<const MapSet> maps,
+                                                      const api::SessionChange& change,
                                                       bool* moved) {
+  // A new map set drops the belief; either change moves the belief generation.
+  const bool new_maps = change.maps != nullptr;
   SessionSnapshot next = current;
-  next.maps = std::move(maps);
-  next.counts = next.maps ? std::make_shared<const api::CellCounts>(api::CountCells(*next.maps))
-                          : nullptr;
-  next.generation = current.generation + 1;
+  if (new_maps) {
+    next.maps = change.maps;
+    next.counts = std::make_shared<const api::CellCounts>(api::CountCells(*next.maps));
+    next.generation = current.generation + 1;
+    next.belief = nullptr;
+  } else {
+    next.belief = change.belief;
+    next.mismatch_factor = change.mismatch_factor;
+  }
+  next.belief_generation = current.belief_generation + 1;
   const EncodedSession record = EncodeSession(next);
+  const std::int64_t bytes = record.map_bytes + record.belief_bytes;
   // In memory once committed (the cache): charged now, so a refusal changes nothing.
-  if (next.maps) {
+  if (new_maps) {
     Result<Reservation> charge =
         cache_.Charge(record.map_bytes, "the new map set of session " + api::Quoted(id));
     if (!charge.ok()) return charge.status();
     next.maps = Attach(std::move(next.maps), std::move(charge).value());
+  } else if (next.belief) {
+    Result<Reservation> charge =
+        cache_.Charge(record.belief_bytes, "the new belief of session " + api::Quoted(id));
+    if (!charge.ok()) return charge.status();
+    next.belief = Attach(std::move(next.belief), std::move(charge).value());
   }
   Result<Value> r = Script(redis_lua::kCommit,
                            {current.tenant, id, std::to_string(Now()),
                             std::to_string(current.generation),
-                            record.head, record.maps, std::to_string(record.map_bytes),
+                            std::to_string(current.belief_generation), record.head,
+                            new_maps ? "maps" : "belief", new_maps ? record.maps : std::string(),
+                            record.belief, std::to_string(bytes),
                             std::to_string(max_memory_bytes_)});
   if (!r.ok()) return r.status();
   const std::vector<Value>& e = r->elements;
   switch (e[0].integer) {
     case 0:
       next.expires_unix_ms = e.at(2).integer;
-      cache_.Put(id, next.generation, next.maps);
+      if (new_maps) cache_.Put(id, next.generation, next.maps);
+      CacheBelief(id, next.belief_generation, next.belief);
       return next;
     case 1:
     case 2:
       cache_.Erase(id);
+      EraseBelief(id);
       return Gone(e[0].integer, id, true);
     case 3:
       *moved = true;
       return Status::FailedPrecondition("session " + api::Quoted(id) + " changed during the call");
     case 4:
       return Status::ResourceExhausted(
-          "session memory limit: the new map set needs " + std::to_string(record.map_bytes) +
+          "session memory limit: the session's new state needs " + std::to_string(bytes) +
           " bytes, " + std::to_string(e.at(1).integer) + " of " +
           std::to_string(max_memory_bytes_) +
-          " bytes are held by other map sets (server flag --max-memory-bytes)");
+          " bytes are held by other sessions (server flag --max-memory-bytes)");
     default:
       return Status::Internal("the session store " + url_ + " gave an unknown commit result");
   }
@@ -312,7 +375,10 @@ Status RedisSessionStore::Delete(const std::string& tenant, const std::string& i
   Result<Value> r = Script(redis_lua::kDelete, {tenant, id, std::to_string(Now())});
   if (!r.ok()) return r.status();
   const long long code = r->elements[0].integer;
-  if (code != 1) cache_.Erase(id);  // Not another tenant's: it is gone.
+  if (code != 1) {  // Not another tenant's: it is gone.
+    cache_.Erase(id);
+    EraseBelief(id);
+  }
   return code == 0 ? Status::Ok() : Gone(code, id, false);
 }
 
@@ -325,10 +391,13 @@ Result<std::vector<SessionSnapshot>> RedisSessionStore::List(const std::string& 
   if (!r.ok()) return r.status();
   const std::vector<Value>& e = r->elements;
   std::vector<SessionSnapshot> out;
-  for (std::size_t i = 1; i + 3 < e.size(); i += 4) {
+  for (std::size_t i = 1; i + 4 < e.size(); i += 5) {
     const std::string& id = e[i].str;
-    Result<SessionSnapshot> s = Decode(id, e[i + 1], e[i + 2], e[i + 3].integer, Value(), 0);
-    if (s.ok() && s->counts && !s->maps) {
+    Result<SessionSnapshot> s =
+        Decode(id, e[i + 1], e[i + 2], e[i + 3].integer, Value(), 0, Value(), false);
+    const auto belief = CachedBelief(id);
+    const bool belief_cached = belief && std::to_string(belief->first) == e[i + 4].str;
+    if (s.ok() && s->counts && (!s->maps || !belief_cached)) {
       s = Fetch(tenant, id, false);  // The map set is not cached: read head and maps together.
       if (!s.ok() && s.status().code() == StatusCode::kNotFound) continue;  // Gone meanwhile.
     }

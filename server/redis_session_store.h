@@ -20,7 +20,9 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
+#include <optional>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -58,7 +60,8 @@ class RedisSessionStore final : public SessionStore {
   RedisSessionStore& operator=(const RedisSessionStore&) = delete;
 
   Result<SessionSnapshot> Create(const std::string& tenant, std::string label,
-                                 SessionGeometry geometry, std::int64_t ttl_s) override;
+                                 SessionGeometry geometry, std::int64_t ttl_s,
+                                 double mismatch_factor = kDefaultMismatchFactor) override;
   Result<SessionSnapshot> Get(const std::string& tenant, const std::string& id) override;
   Result<SessionSnapshot> Update(const std::string& tenant, const std::string& id,
                                  const BuildFn& build) override;
@@ -97,12 +100,20 @@ class RedisSessionStore final : public SessionStore {
   std::int64_t Now() const { return options_.now ? options_.now() : WallClockUnixMs(); }
   // A snapshot from a Get/List script's head, generation, expiry and (maybe) maps.
   // `map_bytes`: what the map set is charged when it has to be decoded.
+  // `belief`: the belief record when the script sent it (else the cached belief of the head's
+  // belief generation is used, or none).
   Result<SessionSnapshot> Decode(const std::string& id, const Value& head, const Value& gen,
                                  std::int64_t expires_ms, const Value& maps,
-                                 std::int64_t map_bytes);
-  // One commit attempt; *moved when another writer moved the generation first.
+                                 std::int64_t map_bytes, const Value& belief, bool belief_sent);
+  // One commit attempt; *moved when another writer moved a generation first.
   Result<SessionSnapshot> CommitOnce(const std::string& id, const SessionSnapshot& current,
-                                     std::shared_ptr<const MapSet> maps, bool* moved);
+                                     const api::SessionChange& change, bool* moved);
+  // The decoded belief cached for `id`: its belief generation and the state (null: no belief).
+  std::optional<std::pair<std::uint64_t, std::shared_ptr<const api::BeliefState>>> CachedBelief(
+      const std::string& id) const;
+  void CacheBelief(const std::string& id, std::uint64_t belief_generation,
+                   std::shared_ptr<const api::BeliefState> state);
+  void EraseBelief(const std::string& id);
   Result<SessionSnapshot> Fetch(const std::string& tenant, const std::string& id, bool touch);
 
   const Options options_;
@@ -113,6 +124,8 @@ class RedisSessionStore final : public SessionStore {
   mutable std::vector<redisContext*> idle_;
   WriterLocks writers_;
   MapSetCache cache_;
+  mutable std::mutex belief_mu_;  // Guards beliefs_.
+  std::map<std::string, std::pair<std::uint64_t, std::shared_ptr<const api::BeliefState>>> beliefs_;
   PeriodicThread sweeper_;
 };
 

@@ -128,6 +128,7 @@ void PlannerServer::Shutdown(std::chrono::milliseconds grace) {
   shut_down_ = true;
   probe_.Stop();
   if (auto* health = server_->GetHealthCheckService()) health->Shutdown();
+  service_->EndWatches();
   server_->Shutdown(std::chrono::system_clock::now() + grace);
   server_->Wait();
   service_->StopWorkers();

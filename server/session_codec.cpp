@@ -7,7 +7,9 @@
 namespace rescueplan::server {
 namespace {
 
-constexpr std::uint8_t kHeadVersion = 1;
+// Version 2 added the mismatch factor and the belief generation (version 1 heads still read,
+// with the default factor and belief generation = generation).
+constexpr std::uint8_t kHeadVersion = 2;
 constexpr std::uint8_t kMapsVersion = 1;
 constexpr std::uint8_t kBeliefVersion = 1;
 
@@ -108,6 +110,8 @@ void EncodeHead(const api::SessionSnapshot& s, Writer* w) {
   w->I64(s.ttl_s);
   w->I64(s.created_unix_ms);
   w->U64(s.generation);
+  w->F64(s.mismatch_factor);
+  w->U64(s.belief_generation);
   const bool has_maps = s.maps != nullptr;
   w->U8(has_maps ? 1 : 0);
   if (!has_maps) return;
@@ -141,13 +145,17 @@ EncodedSession EncodeSession(const api::SessionSnapshot& s) {
     out.maps = EncodeMaps(*s.maps);
     out.map_bytes = std::int64_t(s.maps->MemoryBytes());
   }
+  if (s.maps && s.belief) {
+    out.belief = EncodeBelief(s.belief->belief);
+    out.belief_bytes = s.belief->MemoryBytes();
+  }
   return out;
 }
 
 Status DecodeSessionHead(std::string_view head, api::SessionSnapshot* out) {
   Reader r(head);
   const std::uint8_t version = r.U8();
-  if (r.ok() && version != kHeadVersion)
+  if (r.ok() && version != kHeadVersion && version != 1)
     return Corrupt("head version " + std::to_string(version) + " is not known to this build (" +
                    std::to_string(kHeadVersion) + ")");
   out->tenant = r.Str();
@@ -160,6 +168,9 @@ Status DecodeSessionHead(std::string_view head, api::SessionSnapshot* out) {
   out->ttl_s = r.I64();
   out->created_unix_ms = r.I64();
   out->generation = r.U64();
+  out->mismatch_factor = version >= 2 ? r.F64() : kDefaultMismatchFactor;
+  out->belief_generation = version >= 2 ? r.U64() : out->generation;
+  out->belief = nullptr;
   out->counts = nullptr;
   if (r.U8() == 1) {
     auto counts = std::make_shared<api::CellCounts>();
@@ -252,6 +263,17 @@ Result<Belief> DecodeBelief(std::string_view data, std::shared_ptr<const MapSet>
   if (Result<ObserveResult> o = belief->Observe(known); !o.ok())
     return Corrupt("the belief does not replay: " + o.status().message());
   return belief;
+}
+
+Result<std::shared_ptr<const api::BeliefState>> DecodeBeliefState(
+    std::string_view data, std::shared_ptr<const MapSet> maps, std::uint64_t map_generation) {
+  Result<Belief> belief = DecodeBelief(data, std::move(maps));
+  if (!belief.ok()) return belief.status();
+  auto state = std::make_shared<api::BeliefState>();
+  state->map_generation = map_generation;
+  for (std::int8_t v : belief->overlay()) state->known_blocked += v > 0;
+  state->belief = std::move(belief).value();
+  return std::shared_ptr<const api::BeliefState>(std::move(state));
 }
 
 }  // namespace rescueplan::server

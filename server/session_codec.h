@@ -30,6 +30,8 @@ struct EncodedSession {
   std::string head;
   std::string maps;            // Empty when the session has no map set.
   std::int64_t map_bytes = 0;  // MapSet::MemoryBytes of the map set (0 when none).
+  std::string belief;             // EncodeBelief of the session's belief; empty when none.
+  std::int64_t belief_bytes = 0;  // BeliefState::MemoryBytes of it (0 when none).
 };
 
 // Everything of `s` but id and expires_unix_ms.
@@ -51,5 +53,9 @@ Result<std::shared_ptr<const MapSet>> DecodeMapSet(std::string_view maps,
 // the store's to keep). kInternal when corrupt or of another grid size.
 std::string EncodeBelief(const Belief& belief);
 Result<Belief> DecodeBelief(std::string_view data, std::shared_ptr<const MapSet> prior);
+// The session's belief state from EncodeBelief's bytes over `maps` (map set generation
+// `map_generation`): the belief and its count of known blocked cells.
+Result<std::shared_ptr<const api::BeliefState>> DecodeBeliefState(
+    std::string_view data, std::shared_ptr<const MapSet> maps, std::uint64_t map_generation);
 
 }  // namespace rescueplan::server

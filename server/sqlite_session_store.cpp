@@ -30,6 +30,9 @@ CREATE INDEX IF NOT EXISTS sessions_by_tenant ON sessions(tenant, id);
 CREATE TABLE IF NOT EXISTS map_sets (
   id TEXT PRIMARY KEY,
   data BLOB NOT NULL);
+CREATE TABLE IF NOT EXISTS beliefs (
+  id TEXT PRIMARY KEY,
+  data BLOB NOT NULL);
 )sql";
 
 // A prepared statement, finalised on destruction.
@@ -85,6 +88,7 @@ struct SqliteSessionStore::Row {
   std::string head;
   std::shared_ptr<const MapSet> cached;  // From the cache, when it had this generation.
   std::optional<std::string> maps;       // Read from the file when the cache did not have it.
+  std::string belief;                    // The `beliefs` row's data; empty when none.
 };
 
 // One write transaction (BEGIN IMMEDIATE): rolled back unless Commit succeeded.
@@ -232,11 +236,19 @@ Result<SqliteSessionStore::Row> SqliteSessionStore::ReadLiveLocked(const std::st
       if (mrc != SQLITE_ROW) return Error(mrc, "cannot read the map set of session " + api::Quoted(id));
       row.maps = m.ColBytes(0);
     }
+    Stmt b(db_, "SELECT data FROM beliefs WHERE id = ?");
+    b.Text(1, id);
+    const int brc = b.Step();
+    if (brc == SQLITE_ROW) row.belief = b.ColBytes(0);
+    else if (brc != SQLITE_DONE)
+      return Error(brc, "cannot read the belief of session " + api::Quoted(id));
   }
   return row;
 }
 
 Status SqliteSessionStore::DeleteLocked(const std::string& id) {
+  Stmt b(db_, "DELETE FROM beliefs WHERE id = ?");
+  if (int rc = b.Text(1, id).Step(); rc != SQLITE_DONE) return Error(rc, "cannot delete " + api::Quoted(id));
   Stmt m(db_, "DELETE FROM map_sets WHERE id = ?");
   if (int rc = m.Text(1, id).Step(); rc != SQLITE_DONE) return Error(rc, "cannot delete " + api::Quoted(id));
   Stmt s(db_, "DELETE FROM sessions WHERE id = ?");
@@ -248,6 +260,7 @@ void SqliteSessionStore::ForgetLocked(const std::string& id, std::int64_t map_by
   count_ -= 1;
   total_bytes_ -= map_bytes;
   cache_.Erase(id);
+  beliefs_.erase(id);
 }
 
 Status SqliteSessionStore::TouchLocked(Row* row, std::int64_t now) {
@@ -283,13 +296,41 @@ Result<SessionSnapshot> SqliteSessionStore::Load(const Row& row) {
     s.maps = Attach(std::move(maps).value(), std::move(charge).value());
     cache_.Put(row.id, row.generation, s.maps);
   }
+  Result<std::shared_ptr<const api::BeliefState>> belief = LoadBelief(row.id, s, row.belief);
+  if (!belief.ok()) return belief.status();
+  s.belief = std::move(belief).value();
   return s;
 }
 
+Result<std::shared_ptr<const api::BeliefState>> SqliteSessionStore::LoadBelief(
+    const std::string& id, const SessionSnapshot& s, const std::string& data) {
+  if (data.empty()) return std::shared_ptr<const api::BeliefState>();
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = beliefs_.find(id);
+    if (it != beliefs_.end() && it->second.first == s.belief_generation) return it->second.second;
+  }
+  Result<std::shared_ptr<const api::BeliefState>> decoded =
+      DecodeBeliefState(data, s.maps, s.generation);
+  if (!decoded.ok())
+    return Status::Internal("session " + api::Quoted(id) + ": " + decoded.status().message());
+  Result<Reservation> charge =
+      cache_.Charge((*decoded)->MemoryBytes(), "the belief of session " + api::Quoted(id));
+  if (!charge.ok()) return charge.status();
+  std::shared_ptr<const api::BeliefState> state =
+      Attach(std::move(decoded).value(), std::move(charge).value());
+  std::lock_guard<std::mutex> lock(mu_);
+  auto& slot = beliefs_[id];
+  if (slot.first <= s.belief_generation) slot = {s.belief_generation, state};
+  return state;
+}
+
 Result<SessionSnapshot> SqliteSessionStore::Create(const std::string& tenant, std::string label,
-                                                   SessionGeometry geometry, std::int64_t ttl_s) {
+                                                   SessionGeometry geometry, std::int64_t ttl_s,
+                                                   double mismatch_factor) {
   SessionSnapshot s;
   s.tenant = tenant;
+  s.mismatch_factor = mismatch_factor;
   s.label = std::move(label);
   s.geometry = geometry;
   s.ttl_s = ttl_s;
@@ -334,34 +375,51 @@ Result<SessionSnapshot> SqliteSessionStore::Update(const std::string& tenant, co
   std::lock_guard<std::mutex> turn(*writer);
   Result<SessionSnapshot> current = Get(tenant, id);
   if (!current.ok()) return current.status();
-  Result<std::shared_ptr<const MapSet>> maps = build(*current);
-  if (!maps.ok()) return maps.status();
-  return Commit(id, *current, std::move(maps).value());
+  Result<api::SessionChange> change = build(*current);
+  if (!change.ok()) return change.status();
+  if (!change->maps && !change->change_belief) return current;
+  Result<SessionSnapshot> done = Commit(id, *current, *change);
+  if (done.ok() && change->on_commit) change->on_commit(*done);  // Still in the writer's turn.
+  return done;
 }
 
 Result<SessionSnapshot> SqliteSessionStore::Commit(const std::string& id,
                                                    const SessionSnapshot& current,
-                                                   std::shared_ptr<const MapSet> maps) {
-  // Everything O(cells) happens before the connection is locked.
+                                                   const api::SessionChange& change) {
+  // Everything O(cells) happens before the connection is locked. A new map set drops the
+  // belief; either change moves the belief generation.
+  const bool new_maps = change.maps != nullptr;
   SessionSnapshot next = current;
-  next.maps = std::move(maps);
-  next.counts = next.maps ? std::make_shared<const api::CellCounts>(api::CountCells(*next.maps))
-                          : nullptr;
-  next.generation = current.generation + 1;
+  if (new_maps) {
+    next.maps = change.maps;
+    next.counts = std::make_shared<const api::CellCounts>(api::CountCells(*next.maps));
+    next.generation = current.generation + 1;
+    next.belief = nullptr;
+  } else {
+    next.belief = change.belief;
+    next.mismatch_factor = change.mismatch_factor;
+  }
+  next.belief_generation = current.belief_generation + 1;
   const EncodedSession record = EncodeSession(next);
+  const std::int64_t bytes = record.map_bytes + record.belief_bytes;
   // In memory once committed (the cache): charged now, so a refusal changes nothing.
-  if (next.maps) {
+  if (new_maps) {
     Result<Reservation> charge =
         cache_.Charge(record.map_bytes, "the new map set of session " + api::Quoted(id));
     if (!charge.ok()) return charge.status();
     next.maps = Attach(std::move(next.maps), std::move(charge).value());
+  } else if (next.belief) {
+    Result<Reservation> charge =
+        cache_.Charge(record.belief_bytes, "the new belief of session " + api::Quoted(id));
+    if (!charge.ok()) return charge.status();
+    next.belief = Attach(std::move(next.belief), std::move(charge).value());
   }
 
   std::lock_guard<std::mutex> lock(mu_);
   const std::int64_t now = Now();
   SqliteTx tx(db_);
   if (tx.begin_rc() != SQLITE_OK) return Error(tx.begin_rc(), "cannot start the commit");
-  Stmt q(db_, "SELECT generation, expires_ms, map_bytes, tenant FROM sessions WHERE id = ?");
+  Stmt q(db_, "SELECT generation, expires_ms, map_bytes, tenant, head FROM sessions WHERE id = ?");
   const int rc = q.Text(1, id).Step();
   if (rc == SQLITE_DONE || (rc == SQLITE_ROW && q.ColBytes(3) != current.tenant))
     return Status::NotFound("unknown session " + api::Quoted(id) +
@@ -375,30 +433,39 @@ Result<SessionSnapshot> SqliteSessionStore::Commit(const std::string& id,
     ForgetLocked(id, old_bytes);
     return Expiry(id);
   }
-  if (generation != current.generation)
+  SessionSnapshot stored;
+  if (Status s = DecodeSessionHead(q.ColBytes(4), &stored); !s.ok()) return s;
+  if (generation != current.generation || stored.belief_generation != current.belief_generation)
     return Status::FailedPrecondition("session " + api::Quoted(id) + " changed during the call (generation " +
                                       std::to_string(current.generation) + " -> " +
                                       std::to_string(generation) + "); retry");
   const std::int64_t others = total_bytes_ - old_bytes;
-  if (others + record.map_bytes > max_memory_bytes_)
+  if (others + bytes > max_memory_bytes_)
     return Status::ResourceExhausted(
-        "session memory limit: the new map set needs " + std::to_string(record.map_bytes) +
+        "session memory limit: the session's new state needs " + std::to_string(bytes) +
         " bytes, " + std::to_string(others) + " of " + std::to_string(max_memory_bytes_) +
-        " bytes are held by other map sets (server flag --max-memory-bytes)");
+        " bytes are held by other sessions (server flag --max-memory-bytes)");
   next.expires_unix_ms = now + next.ttl_s * 1000;
   Stmt u(db_, "UPDATE sessions SET generation = ?, expires_ms = ?, map_bytes = ?, head = ? "
               "WHERE id = ?");
-  u.Int(1, std::int64_t(next.generation)).Int(2, next.expires_unix_ms).Int(3, record.map_bytes);
+  u.Int(1, std::int64_t(next.generation)).Int(2, next.expires_unix_ms).Int(3, bytes);
   if (int c = u.Blob(4, record.head).Text(5, id).Step(); c != SQLITE_DONE)
     return Error(c, "cannot store session " + api::Quoted(id));
-  Stmt m(db_, next.maps ? "INSERT OR REPLACE INTO map_sets (id, data) VALUES (?, ?)"
-                        : "DELETE FROM map_sets WHERE id = ?");
-  m.Text(1, id);
-  if (next.maps) m.Blob(2, record.maps);
-  if (int c = m.Step(); c != SQLITE_DONE) return Error(c, "cannot store the map set of " + api::Quoted(id));
+  if (new_maps) {  // A belief change leaves the map set's row alone.
+    Stmt m(db_, "INSERT OR REPLACE INTO map_sets (id, data) VALUES (?, ?)");
+    if (int c = m.Text(1, id).Blob(2, record.maps).Step(); c != SQLITE_DONE)
+      return Error(c, "cannot store the map set of " + api::Quoted(id));
+  }
+  Stmt b(db_, next.belief ? "INSERT OR REPLACE INTO beliefs (id, data) VALUES (?, ?)"
+                          : "DELETE FROM beliefs WHERE id = ?");
+  b.Text(1, id);
+  if (next.belief) b.Blob(2, record.belief);
+  if (int c = b.Step(); c != SQLITE_DONE) return Error(c, "cannot store the belief of " + api::Quoted(id));
   if (int c = tx.Commit(); c != SQLITE_OK) return Error(c, "cannot commit session " + api::Quoted(id));
-  total_bytes_ = others + record.map_bytes;
-  cache_.Put(id, next.generation, next.maps);
+  total_bytes_ = others + bytes;
+  if (new_maps) cache_.Put(id, next.generation, next.maps);
+  if (next.belief) beliefs_[id] = {next.belief_generation, next.belief};
+  else beliefs_.erase(id);
   return next;
 }
 

@@ -4,9 +4,10 @@
 // acknowledged change survives kill -9; with journal_mode=WAL and synchronous=FULL the commit also
 // fsyncs the WAL, so it survives a power loss too (docs/decisions.md, "Session stores").
 //
-// Layout: table `sessions` (id, tenant, generation, absolute expiry in wall-clock Unix ms, map bytes,
-// head record) and table `map_sets` (id, bit-packed map set), both in the codec's form
-// (session_codec.h). The expiry is absolute, so after a restart a session has what was left of its
+// Layout: table `sessions` (id, tenant, generation, absolute expiry in wall-clock Unix ms, bytes of
+// the map set and belief, head record), table `map_sets` (id, bit-packed map set) and table
+// `beliefs` (id, the mission belief's known overlay, 2 bits per cell), all in the codec's form
+// (session_codec.h). An observation rewrites the head and the belief, never the map set. The expiry is absolute, so after a restart a session has what was left of its
 // TTL minus the downtime. A touch is written only when it moves the expiry by >= 1 s (a Plan at
 // 100 Hz does not fsync 100 times a second); so after a crash an expiry may be up to 1 s earlier.
 //
@@ -21,6 +22,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -52,7 +54,8 @@ class SqliteSessionStore final : public SessionStore {
   SqliteSessionStore& operator=(const SqliteSessionStore&) = delete;
 
   Result<SessionSnapshot> Create(const std::string& tenant, std::string label,
-                                 SessionGeometry geometry, std::int64_t ttl_s) override;
+                                 SessionGeometry geometry, std::int64_t ttl_s,
+                                 double mismatch_factor = kDefaultMismatchFactor) override;
   Result<SessionSnapshot> Get(const std::string& tenant, const std::string& id) override;
   Result<SessionSnapshot> Update(const std::string& tenant, const std::string& id,
                                  const BuildFn& build) override;
@@ -83,7 +86,12 @@ class SqliteSessionStore final : public SessionStore {
   // The decoded snapshot of `row`, its map set from the cache or the file.
   Result<SessionSnapshot> Load(const Row& row);
   Result<SessionSnapshot> Commit(const std::string& id, const SessionSnapshot& current,
-                                 std::shared_ptr<const MapSet> maps);
+                                 const api::SessionChange& change);
+  // The session's belief (null when none) at `s`'s generations: the cached copy or decoded
+  // from `data`.
+  Result<std::shared_ptr<const api::BeliefState>> LoadBelief(const std::string& id,
+                                                             const SessionSnapshot& s,
+                                                             const std::string& data);
   // The SQL of deleting a session (inside the caller's transaction) ...
   Status DeleteLocked(const std::string& id);
   // ... and, once that committed, the counters and the cache.
@@ -102,6 +110,8 @@ class SqliteSessionStore final : public SessionStore {
   std::int64_t total_bytes_ = 0;  // Sum of their map_bytes.
   WriterLocks writers_;
   MapSetCache cache_;
+  // Decoded beliefs by session id with the belief generation they belong to (guarded by mu_).
+  std::map<std::string, std::pair<std::uint64_t, std::shared_ptr<const api::BeliefState>>> beliefs_;
   PeriodicThread sweeper_;
 };
 

@@ -124,7 +124,7 @@ class PlannerService::UploadReactor final : public grpc::ServerReadReactor<grpc:
     bool built = false;
     Result<SessionSnapshot> snap = service_->store_->Update(
         log_.tenant, log_.session,
-        [&](const SessionSnapshot& current) -> Result<std::shared_ptr<const MapSet>> {
+        [&](const SessionSnapshot& current) -> Result<api::SessionChange> {
           // The first build moves the upload's grids into the map set, so it cannot run again
           // (a Redis store reruns `build` when another replica committed meanwhile).
           if (built)
@@ -148,7 +148,10 @@ class PlannerService::UploadReactor final : public grpc::ServerReadReactor<grpc:
           if (!maps.ok()) return maps.status();
           // The store charges the finished map set itself when it stores it.
           reservation_.Release();
-          return std::make_shared<const MapSet>(std::move(maps).value());
+          api::SessionChange change = api::SessionChange::ReplaceMaps(
+              std::make_shared<const MapSet>(std::move(maps).value()));
+          change.on_commit = [this](const SessionSnapshot& c) { service_->OnMapSetCommitted(c); };
+          return change;
         });
     if (!snap.ok()) return Fail(snap.status());
     pb::UploadHypothesesResponse response;

@@ -121,7 +121,7 @@ TEST(SimulateMission, RejectsBadInput) {
   in.truth.SetBlocked(1, 4, true);
   Result<MissionResult> r = SimulateMission(in);
   EXPECT_EQ(r.status().code(), StatusCode::kFailedPrecondition);
-  EXPECT_NE(r.status().message().find("goal (1, 4) is blocked in the true map"), std::string::npos);
+  EXPECT_NE(r.status().message().find("goal (row 1, col 4) is blocked in the true map"), std::string::npos);
   in = SmallInput();
   for (int row = 0; row < 3; ++row) in.truth.SetBlocked(row, 2, true);
   r = SimulateMission(in);

@@ -2,6 +2,7 @@
 # suite, called in-process through rescueplan_experiment (no server, no gRPC).
 # RESCUEPLAN_SOURCE_DIR lets the tests compare against the committed scenarios/ files.
 set(RESCUEPLAN_EXPERIMENT_TESTS
+  missions_test
   scenarios_test
   suite_test
   tables_test)

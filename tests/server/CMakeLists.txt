@@ -5,15 +5,20 @@ set(RESCUEPLAN_SERVER_TESTS
   bad_input_test
   concurrency_test
   health_reflection_test
+  http_gateway_test
   memory_budget_test
   memory_limit_test
+  mission_service_test
+  plan_note_test
   redis_store_test
+  replan_cache_test
   service_test
   session_codec_test
   store_concurrency_test
   store_contract_test
   units_test
-  upload_test)
+  upload_test
+  watch_test)
 foreach(name ${RESCUEPLAN_SERVER_TESTS})
   if(RESCUEPLAN_TSAN AND NOT name IN_LIST RESCUEPLAN_TSAN_SERVER_TESTS)
     continue()

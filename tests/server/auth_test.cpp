@@ -211,8 +211,8 @@ TEST(TenantStoreTest, AnotherTenantsSessionIsUnknownAndUnlisted) {
   EXPECT_EQ(foreign.status().message(), unknown);
   EXPECT_EQ(store.Delete("bravo", a->id).code(), StatusCode::kNotFound);
   EXPECT_EQ(store.Update("bravo", a->id, [](const SessionSnapshot&)
-                             -> Result<std::shared_ptr<const MapSet>> {
-                             return std::shared_ptr<const MapSet>();
+                             -> Result<api::SessionChange> {
+                             return api::SessionChange();
                            })
                 .status()
                 .code(),

@@ -182,7 +182,9 @@ TEST(MemoryBudgetStoreTest, AReplacedMapSetStaysCountedWhileSomethingHoldsIt) {
   };
   auto put = [&](std::shared_ptr<const MapSet> m) {
     return store.Update("", a->id, [m](const SessionSnapshot&)
-                                       -> Result<std::shared_ptr<const MapSet>> { return m; });
+                                       -> Result<api::SessionChange> {
+      return api::SessionChange::ReplaceMaps(m);
+    });
   };
   ASSERT_TRUE(put(maps(1)).ok());
   const std::int64_t one = budget.used();

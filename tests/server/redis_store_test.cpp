@@ -19,8 +19,8 @@ const std::string kT;
 using ::testing::HasSubstr;
 
 SessionStore::BuildFn AddOne() {
-  return [](const SessionSnapshot& cur) -> Result<std::shared_ptr<const MapSet>> {
-    return SmallMaps(cur.maps ? cur.maps->size() + 1 : 1);
+  return [](const SessionSnapshot& cur) -> Result<api::SessionChange> {
+    return api::SessionChange::ReplaceMaps(SmallMaps(cur.maps ? cur.maps->size() + 1 : 1));
   };
 }
 

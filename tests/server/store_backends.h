@@ -73,10 +73,15 @@ inline void ExpectSameMaps(const MapSet& a, const MapSet& b) {
 
 struct MemoryBackend {
   static constexpr bool kDurable = false;
-  std::unique_ptr<SessionStore> Make(const api::Limits& limits, TestClock* clock) {
-    return std::make_unique<MemorySessionStore>(limits, [clock] {
-      return MemorySessionStore::Clock::time_point{} + std::chrono::milliseconds(clock->unix_ms.load());
-    });
+  std::unique_ptr<SessionStore> Make(const api::Limits& limits, TestClock* clock,
+                                     MemoryBudget* budget = nullptr) {
+    return std::make_unique<MemorySessionStore>(
+        limits,
+        [clock] {
+          return MemorySessionStore::Clock::time_point{} +
+                 std::chrono::milliseconds(clock->unix_ms.load());
+        },
+        budget);
   }
 };
 
@@ -90,8 +95,10 @@ struct SqliteBackend {
     if (!dir_.empty()) std::filesystem::remove_all(dir_);
   }
   std::string path() const { return dir_ + "/sessions.db"; }
-  std::unique_ptr<SessionStore> Make(const api::Limits& limits, TestClock* clock) {
-    auto store = SqliteSessionStore::Open(path(), limits, [clock] { return clock->unix_ms.load(); });
+  std::unique_ptr<SessionStore> Make(const api::Limits& limits, TestClock* clock,
+                                     MemoryBudget* budget = nullptr) {
+    auto store = SqliteSessionStore::Open(path(), limits, [clock] { return clock->unix_ms.load(); },
+                                          budget);
     EXPECT_TRUE(store.ok()) << store.status().ToString();
     if (!store.ok()) return nullptr;
     return std::move(store).value();
@@ -125,8 +132,9 @@ class RedisBackend {
     if (clock) o.now = [clock] { return clock->unix_ms.load(); };
     return o;
   }
-  std::unique_ptr<SessionStore> Make(const api::Limits& limits, TestClock* clock) {
-    return std::make_unique<RedisSessionStore>(Options(clock), limits);
+  std::unique_ptr<SessionStore> Make(const api::Limits& limits, TestClock* clock,
+                                     MemoryBudget* budget = nullptr) {
+    return std::make_unique<RedisSessionStore>(Options(clock), limits, budget);
   }
 
  private:

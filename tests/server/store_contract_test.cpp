@@ -20,22 +20,28 @@ using ::testing::HasSubstr;
 using ::testing::MatchesRegex;
 
 SessionStore::BuildFn Store(std::shared_ptr<const MapSet> maps) {
-  return [maps](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> { return maps; };
+  return [maps](const SessionSnapshot&) -> Result<api::SessionChange> {
+    return api::SessionChange::ReplaceMaps(maps);
+  };
 }
 
 template <class Backend>
 class StoreContractTest : public ::testing::Test {
  protected:
+  // Each store charges a budget of its own limit that outlives it, as the server's does (map sets
+  // a test still holds keep their charge after the store is gone).
   std::unique_ptr<SessionStore> Make(int sessions = 10, std::int64_t bytes = 1 << 20) {
     limits_ = StoreLimits(sessions, bytes);
-    return backend_.Make(limits_, &clock_);
+    budgets_.push_back(std::make_unique<MemoryBudget>(bytes));
+    return backend_.Make(limits_, &clock_, budgets_.back().get());
   }
   // The same backing state through a new store (SQLite: the old one must be closed first).
   std::unique_ptr<SessionStore> Reopen(std::unique_ptr<SessionStore>* old) {
     old->reset();
-    return backend_.Make(limits_, &clock_);
+    return backend_.Make(limits_, &clock_, budgets_.back().get());
   }
 
+  std::vector<std::unique_ptr<MemoryBudget>> budgets_;  // First: destroyed last.
   Backend backend_;
   TestClock clock_;
   api::Limits limits_;
@@ -101,7 +107,7 @@ TYPED_TEST(StoreContractTest, UpdateCommitsAMapSetAndMovesTheGenerationByOne) {
   // The next writer sees generation 1 and its map set; its error changes nothing.
   std::uint64_t seen = 99;
   int seen_maps = 0;
-  auto failed = store->Update(kT, a->id, [&](const SessionSnapshot& cur) -> Result<std::shared_ptr<const MapSet>> {
+  auto failed = store->Update(kT, a->id, [&](const SessionSnapshot& cur) -> Result<api::SessionChange> {
     seen = cur.generation;
     seen_maps = cur.maps ? cur.maps->size() : 0;
     return Status::InvalidArgument("the build failed");
@@ -232,9 +238,9 @@ TYPED_TEST(StoreContractTest, DeleteRemovesOnceAndAnUpdateRacingItFindsNothing) 
   EXPECT_EQ(store->Delete(kT, a->id).code(), StatusCode::kNotFound);
   EXPECT_EQ(store->Get(kT, a->id).status().code(), StatusCode::kNotFound);
   auto b = store->Create(kT, "b", SmallGeometry(), 60);
-  auto done = store->Update(kT, b->id, [&](const SessionSnapshot&) -> Result<std::shared_ptr<const MapSet>> {
+  auto done = store->Update(kT, b->id, [&](const SessionSnapshot&) -> Result<api::SessionChange> {
     EXPECT_TRUE(store->Delete(kT, b->id).ok());
-    return SmallMaps(1);
+    return api::SessionChange::ReplaceMaps(SmallMaps(1));
   });
   EXPECT_EQ(done.status().code(), StatusCode::kNotFound);
   EXPECT_THAT(done.status().message(), HasSubstr("deleted or expired during the call"));
@@ -286,8 +292,8 @@ TYPED_TEST(StoreContractTest, ConcurrentAppendsAreNeverLost) {
   for (int t = 0; t < kThreads; ++t) {
     threads.emplace_back([&] {
       for (int i = 0; i < kEach; ++i) {
-        auto r = store->Update(kT, a->id, [](const SessionSnapshot& cur) -> Result<std::shared_ptr<const MapSet>> {
-          return SmallMaps(cur.maps ? cur.maps->size() + 1 : 1);
+        auto r = store->Update(kT, a->id, [](const SessionSnapshot& cur) -> Result<api::SessionChange> {
+          return api::SessionChange::ReplaceMaps(SmallMaps(cur.maps ? cur.maps->size() + 1 : 1));
         });
         if (!r.ok()) ++failures;
         if (!store->Get(kT, a->id).ok()) ++failures;
@@ -333,6 +339,80 @@ TYPED_TEST(StoreContractTest, ADurableStoreReopensWithEverySessionIntact) {
   // 60 s TTL, 20 s of it spent while down: it expires 40 s after the restart.
   this->clock_.Advance(std::chrono::seconds(41));
   EXPECT_EQ(store->Get(kT, empty->id).status().code(), StatusCode::kNotFound);
+}
+
+// A mission belief (Observe, ResetBelief) is a change of its own: it keeps the map set and its
+// generation, moves the belief generation, and a durable store brings it back after a restart
+// with the same overlay, posterior and mismatch factor. A new map set drops it.
+TYPED_TEST(StoreContractTest, BeliefChangesKeepTheMapSetAndSurviveAReopen) {
+  auto store = this->Make();
+  auto a = store->Create(kT, "mission", SmallGeometry(), 60, 0.25);
+  ASSERT_TRUE(a.ok());
+  EXPECT_EQ(a->mismatch_factor, 0.25);
+  auto filled = store->Update(kT, a->id, Store(SmallMaps(2)));
+  ASSERT_TRUE(filled.ok());
+  Result<Belief> belief = Belief::Create(filled->maps, 0.25);
+  ASSERT_TRUE(belief.ok());
+  Observation seen;
+  seen.free_cells = {{0, 0}, {2, 2}};
+  seen.blocked_cells = {{1, 1}};
+  ASSERT_TRUE(belief->Observe(seen).ok());
+  auto state = std::make_shared<api::BeliefState>();
+  state->belief = *belief;
+  state->map_generation = filled->generation;
+  state->known_blocked = 1;
+  auto observed = store->Update(kT, a->id, [&](const SessionSnapshot&) -> Result<api::SessionChange> {
+    api::SessionChange change;
+    change.change_belief = true;
+    change.belief = state;
+    change.mismatch_factor = 0.25;
+    return change;
+  });
+  ASSERT_TRUE(observed.ok()) << observed.status().ToString();
+  EXPECT_EQ(observed->generation, filled->generation);  // The map set did not change.
+  EXPECT_EQ(observed->belief_generation, filled->belief_generation + 1);
+  ASSERT_NE(observed->belief, nullptr);
+  if (TypeParam::kDurable) store = this->Reopen(&store);
+  ASSERT_NE(store, nullptr);
+  auto back = store->Get(kT, a->id);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->generation, observed->generation);
+  EXPECT_EQ(back->belief_generation, observed->belief_generation);
+  EXPECT_EQ(back->mismatch_factor, 0.25);
+  ExpectSameMaps(*back->maps, *SmallMaps(2));
+  ASSERT_NE(back->belief, nullptr);
+  EXPECT_EQ(back->belief->belief.overlay(), belief->overlay());
+  EXPECT_EQ(back->belief->belief.PosteriorWeights(), belief->PosteriorWeights());
+  EXPECT_EQ(back->belief->known_blocked, 1);
+  EXPECT_EQ(back->belief->map_generation, back->generation);
+  // ResetBelief: no belief, one more belief generation; still so after a reopen.
+  auto reset = store->Update(kT, a->id, [&](const SessionSnapshot& cur) -> Result<api::SessionChange> {
+    api::SessionChange change;
+    change.change_belief = true;
+    change.mismatch_factor = cur.mismatch_factor;
+    return change;
+  });
+  ASSERT_TRUE(reset.ok());
+  EXPECT_EQ(reset->belief, nullptr);
+  if (TypeParam::kDurable) store = this->Reopen(&store);
+  auto cleared = store->Get(kT, a->id);
+  ASSERT_TRUE(cleared.ok());
+  EXPECT_EQ(cleared->belief, nullptr);
+  EXPECT_EQ(cleared->belief_generation, observed->belief_generation + 1);
+  // A belief again, then a new map set: the belief goes with the old map set.
+  ASSERT_TRUE(store->Update(kT, a->id, [&](const SessionSnapshot&) -> Result<api::SessionChange> {
+    api::SessionChange change;
+    change.change_belief = true;
+    change.belief = state;
+    change.mismatch_factor = 0.25;
+    return change;
+  }).ok());
+  auto replaced = store->Update(kT, a->id, Store(SmallMaps(3)));
+  ASSERT_TRUE(replaced.ok());
+  EXPECT_EQ(replaced->belief, nullptr);
+  EXPECT_EQ(replaced->generation, filled->generation + 1);
+  if (TypeParam::kDurable) store = this->Reopen(&store);
+  EXPECT_EQ(store->Get(kT, a->id)->belief, nullptr);
 }
 
 TYPED_TEST(StoreContractTest, PlanSnapshotsShareOneDecodedMapSetPerGeneration) {

@@ -7,6 +7,7 @@
 
 #include "rescueplan/api/safe_text.h"
 
+#include "rescueplan/api/mission.h"
 #include "rescueplan/core/cell_text.h"
 
 namespace rescueplan::api {
@@ -17,6 +18,8 @@ std::string Num(double v) {
   os << v;
   return os.str();
 }
+
+}  // namespace
 
 void FillTurns(const TurnStats& t, pb::TurnStats* out) {
   out->set_turns(t.turns);
@@ -65,7 +68,6 @@ Result<Cell> ResolveLocation(bool has_cell, const pb::Cell& cell, bool has_world
                                  "_world as a point in metres)");
 }
 
-}  // namespace
 
 Status CheckName(const std::string& name, const std::string& field) {
   if (name.size() > kMaxNameBytes)
@@ -231,10 +233,18 @@ Result<PlanRequest> ToPlanRequest(const pb::PlanRequest& r, const MapSet& maps,
     case pb::STRATEGY_EVALUATED:
       return Status::InvalidArgument("strategy STRATEGY_EVALUATED only labels EvaluatePath "
                                      "responses; ask for a search strategy");
+    // On the prior (no belief, or use_prior) the mission strategies are SPEC 7's own.
+    case pb::STRATEGY_FREESPACE: out.strategy.kind = StrategyKind::kOptimistic; break;
+    case pb::STRATEGY_MOST_LIKELY: out.strategy.kind = StrategyKind::kMapK; break;
     default:
       return Status::InvalidArgument("strategy: unknown value " + std::to_string(int(r.strategy())));
   }
-  if (out.strategy.kind == StrategyKind::kMapK) {
+  if (r.strategy() == pb::STRATEGY_MOST_LIKELY) {
+    if (r.map_index() != 0)
+      return Status::InvalidArgument("map_index is only meaningful with STRATEGY_MAP_K");
+    for (int i = 1; i < maps.size(); ++i)  // The heaviest hypothesis, ties to the lower index.
+      if (maps.weight(i) > maps.weight(out.strategy.map_index)) out.strategy.map_index = i;
+  } else if (out.strategy.kind == StrategyKind::kMapK) {
     if (r.map_index() < 0 || r.map_index() >= maps.size())
       return Status::InvalidArgument("map_index " + std::to_string(r.map_index()) +
                                      " is out of range: the session has " +
@@ -377,6 +387,8 @@ void FillSessionInfo(const SessionSnapshot& s, bool include_rows, pb::SessionInf
   out->set_ttl_seconds(std::uint32_t(s.ttl_s));
   out->set_created_unix_ms(s.created_unix_ms);
   out->set_expires_unix_ms(s.expires_unix_ms);
+  out->set_mismatch_factor(s.mismatch_factor);
+  FillBeliefInfo(s, false, out->mutable_belief());
   if (!s.maps) return;
   const MapSet& maps = *s.maps;
   out->set_memory_bytes(std::int64_t(maps.MemoryBytes()));

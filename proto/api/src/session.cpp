@@ -18,4 +18,9 @@ CellCounts CountCells(const MapSet& maps) {
   return out;
 }
 
+std::int64_t BeliefState::MemoryBytes() const {
+  return std::int64_t(belief.overlay().size()) +
+         std::int64_t(2 * sizeof(int)) * belief.prior().size();
+}
+
 }  // namespace rescueplan::api

@@ -1,0 +1,51 @@
+// Small helpers shared by the PlannerService reactor files (planner_service.cpp,
+// planner_service_mission.cpp, upload_reactor.cpp): finishing a unary call with its log line,
+// the time since a call started, and Submit (a job on the worker pool, or RESOURCE_EXHAUSTED
+// when the pool is full; an exception escaping the job finishes the call with INTERNAL).
+//
+// Thread-safety: free functions; Submit is as safe as WorkerPool::TrySubmit.
+#pragma once
+
+#include <chrono>
+#include <exception>
+#include <string>
+#include <utility>
+
+#include <grpcpp/grpcpp.h>
+
+#include "planner_service.h"
+#include "rescueplan/api/grpc_status.h"
+#include "worker_pool.h"
+
+namespace rescueplan::server {
+
+using SteadyClock = std::chrono::steady_clock;
+
+inline void FinishUnary(grpc::ServerUnaryReactor* reactor, const PlannerService::CallLog& log,
+                        const grpc::Status& st) {
+  LogRpc(log.method, log.tenant, log.session, st, log.start);
+  reactor->Finish(st);
+}
+
+inline double SecondsSince(SteadyClock::time_point t) {
+  return std::chrono::duration<double>(SteadyClock::now() - t).count();
+}
+
+template <class Job>
+void PlannerService::Submit(grpc::ServerUnaryReactor* reactor, const CallLog& log, Job job) {
+  // Jobs finish their reactor as their last step, so an exception always comes before it.
+  auto guarded = [reactor, log, job = std::move(job)]() mutable {
+    try {
+      job();
+    } catch (const std::exception& e) {
+      FinishUnary(reactor, log,
+                  api::ToGrpcStatus(Status::Internal(std::string("the server failed: ") +
+                                                     e.what())));
+    } catch (...) {
+      FinishUnary(reactor, log, api::ToGrpcStatus(Status::Internal("the server failed")));
+    }
+  };
+  if (!pool_.TrySubmit(std::move(guarded))) FinishUnary(reactor, log, api::ToGrpcStatus(Busy()));
+}
+
+}  // namespace rescueplan::server
