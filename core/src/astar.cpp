@@ -8,31 +8,44 @@
 
 #include "rescueplan/core/cell_text.h"
 #include "search_heap.h"
+#include "step_cost.h"
 
 namespace rescueplan {
 
 namespace {
 
-// h(n) exactly as HeuristicDistance computes it, so that every strategy of a report sees
-// bit-identical f values and breaks ties the same way (SPEC 3).
+using detail::CellEntry;
+using detail::CostKey;
+using detail::kDiagonalKey;
+using detail::kStraightKey;
+
+// Open-list keys (SPEC 3; docs/decisions.md, "Single-map search"). With the move-model
+// heuristic f and h are exact StepKey values (g is a sum of step keys, h the key of the octile or
+// Manhattan distance), so every tie is a real tie and the tie rule decides it. The Euclidean
+// heuristic is irrational, so there f and h are doubles compared by bit pattern: h =
+// sqrt(dr^2 + dc^2) and f = g / kStraightKey + h, both functions of the exact step counts, so
+// equal costs still give equal keys; g itself is compared exactly in both cases.
+struct Keys {
+  std::uint64_t f, h;
+};
 template <bool kEight, bool kEuclid>
-inline double H(int dr, int dc) {
+inline Keys OpenKeys(std::uint64_t g, int dr, int dc) {
   if constexpr (kEuclid) {
-    return std::sqrt(double(dr) * dr + double(dc) * dc);
+    const double h = std::sqrt(double(dr) * dr + double(dc) * dc);
+    return {CostKey(double(g) * (1.0 / double(kStraightKey)) + h), CostKey(h)};
   } else {
-    return MoveDistance(dr, dc, kEight ? Connectivity::kEight : Connectivity::kFour);
+    const std::uint64_t h = detail::MoveDistanceKey<kEight>(dr, dc);
+    return {g + h, h};
   }
 }
 
 // An empty StopCheck means "never stop"; binding to this avoids copying a std::function.
 const StopCheck kNeverStop = [] { return Status::Ok(); };
 
-using detail::CellEntry;
-using detail::CostKey;
-
 }  // namespace
 
-// Per-cell state in one 16-byte record, so a relaxation touches one cache line. `tag` holds a
+// Per-cell state in one 16-byte record, so a relaxation touches one cache line. `g` is the exact
+// cost as a StepKey (step_cost.h). `tag` holds a
 // generation stamp (<< 3) and the direction (0..7, kNeighbourOffsets) of the move from the
 // parent, so no parent index is stored. The record is valid only when the stamp is
 // generation (open) or generation + 1 (closed); every search advances generation by 2, so
@@ -40,11 +53,12 @@ using detail::CostKey;
 // an improved cell is moved up in place (decrease-key) rather than pushed again.
 struct AStar::Workspace {
   struct Node {
-    double g;
+    std::uint64_t g;
     std::uint32_t tag;
     std::uint32_t pos;
   };
   std::vector<Node> nodes;
+  std::vector<std::uint8_t> path_dirs;  // scratch of the path reconstruction
   std::uint32_t generation = 0;
   detail::SearchHeap<CellEntry> heap;
 
@@ -61,7 +75,7 @@ AStar& AStar::operator=(AStar&&) noexcept = default;
 
 void AStar::Workspace::Prepare(std::size_t cells) {
   if (nodes.size() != cells) {
-    nodes.assign(cells, Node{0.0, 0, 0});
+    nodes.assign(cells, Node{0, 0, 0});
     generation = 0;
   }
   // Stamps 0 and 1 are never "current", so fresh records read as unreached. The stamp has 29
@@ -93,8 +107,8 @@ Status AStar::Workspace::Run(const Grid& grid, CellIndex start, CellIndex goal,
     Node& s = nodes[start];
     s.g = 0;
     s.tag = open_stamp;
-    const double h = H<kEight, kEuclid>(start_r - goal_r, start_c - goal_c);
-    heap.Push(CellEntry{CostKey(h), CostKey(h), std::uint32_t(start)}, track);
+    const auto k = OpenKeys<kEight, kEuclid>(0, start_r - goal_r, start_c - goal_c);
+    heap.Push(CellEntry{k.f, k.h, std::uint32_t(start)}, track);
   }
 
   std::uint64_t expanded = 0;
@@ -114,30 +128,30 @@ Status AStar::Workspace::Run(const Grid& grid, CellIndex start, CellIndex goal,
         return s;
       }
     }
-    const double gu = nu.g;
+    const std::uint64_t gu = nu.g;
     const int r = u / cols, c = u - (u / cols) * cols;
 
-    // Relax v, reached from u by a step of cost `step`; (vr, vc) is v's cell.
+    // Relax v, reached from u by a step whose key is `step`; (vr, vc) is v's cell. The cost is
+    // replaced only when strictly smaller (exact keys: SPEC 3's rule without an epsilon).
     // Forced inline: it is called up to 8 times per expansion, and GCC 12 otherwise outlines it
     // (measured: 45 % of the time was the call and its captured-state loads).
-    auto relax = [&](CellIndex v, double step, int vr, int vc, std::uint32_t dir)
+    auto relax = [&](CellIndex v, std::uint64_t step, int vr, int vc, std::uint32_t dir)
                      __attribute__((always_inline)) {
       Node& nv = nodes[v];
-      const double ng = gu + step;
+      const std::uint64_t ng = gu + step;
       const std::uint32_t st = nv.tag & ~7u;
       if (st == open_stamp) {
-        if (ng < nv.g - kCostEpsilon) {
+        if (ng < nv.g) {
           nv.g = ng;
           nv.tag = open_stamp | dir;
-          const double h = H<kEight, kEuclid>(vr - goal_r, vc - goal_c);
-          heap.DecreaseKey(nv.pos, CellEntry{CostKey(ng + h), CostKey(h), std::uint32_t(v)},
-                           track);
+          const auto k = OpenKeys<kEight, kEuclid>(ng, vr - goal_r, vc - goal_c);
+          heap.DecreaseKey(nv.pos, CellEntry{k.f, k.h, std::uint32_t(v)}, track);
         }
       } else if (st != closed_stamp) {
         nv.g = ng;
         nv.tag = open_stamp | dir;
-        const double h = H<kEight, kEuclid>(vr - goal_r, vc - goal_c);
-        heap.Push(CellEntry{CostKey(ng + h), CostKey(h), std::uint32_t(v)}, track);
+        const auto k = OpenKeys<kEight, kEuclid>(ng, vr - goal_r, vc - goal_c);
+        heap.Push(CellEntry{k.f, k.h, std::uint32_t(v)}, track);
       }
     };
 
@@ -146,21 +160,21 @@ Status AStar::Workspace::Run(const Grid& grid, CellIndex start, CellIndex goal,
     const bool free_w = has_w && !blocked[u - 1];
     const bool free_e = has_e && !blocked[u + 1];
     const bool free_s = has_s && !blocked[u + cols];
-    if (free_n) relax(u - cols, 1.0, r - 1, c, 0);
-    if (free_w) relax(u - 1, 1.0, r, c - 1, 1);
-    if (free_e) relax(u + 1, 1.0, r, c + 1, 2);
-    if (free_s) relax(u + cols, 1.0, r + 1, c, 3);
+    if (free_n) relax(u - cols, kStraightKey, r - 1, c, 0);
+    if (free_w) relax(u - 1, kStraightKey, r, c - 1, 1);
+    if (free_e) relax(u + 1, kStraightKey, r, c + 1, 2);
+    if (free_s) relax(u + cols, kStraightKey, r + 1, c, 3);
     if constexpr (kEight) {
       // The diagonal's side cells (and target) are inside when both its straight directions
       // are; free_x says the side cell x is inside and free.
       if (CornerRulePasses(has_n && has_w, free_n, free_w, kCut) && !blocked[u - cols - 1])
-        relax(u - cols - 1, kSqrt2, r - 1, c - 1, 4);
+        relax(u - cols - 1, kDiagonalKey, r - 1, c - 1, 4);
       if (CornerRulePasses(has_n && has_e, free_n, free_e, kCut) && !blocked[u - cols + 1])
-        relax(u - cols + 1, kSqrt2, r - 1, c + 1, 5);
+        relax(u - cols + 1, kDiagonalKey, r - 1, c + 1, 5);
       if (CornerRulePasses(has_s && has_w, free_s, free_w, kCut) && !blocked[u + cols - 1])
-        relax(u + cols - 1, kSqrt2, r + 1, c - 1, 6);
+        relax(u + cols - 1, kDiagonalKey, r + 1, c - 1, 6);
       if (CornerRulePasses(has_s && has_e, free_s, free_e, kCut) && !blocked[u + cols + 1])
-        relax(u + cols + 1, kSqrt2, r + 1, c + 1, 7);
+        relax(u + cols + 1, kDiagonalKey, r + 1, c + 1, 7);
     }
   }
   *expansions = expanded;
@@ -215,86 +229,110 @@ Result<SearchResult> AStar::Search(const Grid& grid, CellIndex start, CellIndex 
   if (!status.ok()) return status;
 
   result.expansions = expansions;
-  result.length = ws.nodes[goal].g;
+  // Walk the parent directions back from the goal, then sum the steps from the start in path
+  // order exactly as PathLengthCells does, so the two agree to the last bit.
   const int cols = grid.cols();
+  ws.path_dirs.clear();
   for (CellIndex v = goal;;) {
     result.path.push_back(v);
     if (v == start) break;
-    const Offset o = kNeighbourOffsets[ws.nodes[v].tag & 7u];
-    v -= o.dr * cols + o.dc;
+    const std::uint32_t dir = ws.nodes[v].tag & 7u;
+    ws.path_dirs.push_back(std::uint8_t(dir));
+    v -= kNeighbourOffsets[dir].dr * cols + kNeighbourOffsets[dir].dc;
   }
   std::reverse(result.path.begin(), result.path.end());
+  result.length = 0;
+  for (auto it = ws.path_dirs.rbegin(); it != ws.path_dirs.rend(); ++it)
+    result.length += *it >= 4 ? kSqrt2 : 1.0;
   return result;
 }
 
 namespace {
 
-// Dijkstra from the goal over free cells, as a bucket queue (Dial's algorithm) instead of a heap.
+// Reused scratch of the distance fields on this thread, so repeated fields allocate nothing once
+// warm. Cells are addressed in the padded grid: (rows + 2) x (cols + 2), the original grid
+// surrounded by a border of blocked cells, so no move needs a bounds test.
+struct FieldScratch {
+  std::vector<std::uint8_t> blocked;  // padded grid, 1 = blocked (the border too)
+  std::vector<StepCount> steps;       // exact cost to the goal, padded
+  std::vector<std::uint8_t> settled;  // padded
+  std::vector<std::uint32_t> ring[4];
+};
+
+// Dijkstra from the goal over free cells, as a bucket queue (Dial's algorithm) on exact costs.
 // Moves are symmetric between free cells (the side cells of a diagonal are the same two cells in
 // both directions), so expanding u -> v with the forward rule gives the distance from v to the
 // goal.
 //
-// Why buckets are exact here: bucket k holds cells whose tentative distance lies in [k, k+1).
-// Every step costs at least 1, so relaxing from a cell of bucket k gives a distance >= k+1
-// (in floating point too: d >= k implies fl(d + 1) >= k + 1), i.e. always a later bucket. Hence
-// when bucket k is reached no cell in it can still be improved: its distances are final, in any
-// order of processing, exactly as in a heap-ordered Dijkstra. Steps cost at most sqrt(2) < 2, so
-// only buckets k+1 and k+2 receive entries and a ring of three suffices. A cell improved again
-// leaves a stale entry behind, which `settled` skips. Measured 2.5-3x faster than the binary
-// heap it replaced (docs/performance.md).
+// Costs are exact (straight, diagonal) step counts, compared as StepKey values (step_cost.h),
+// and a label is replaced only when strictly smaller, so the field is the unique exact minimum
+// whatever the processing order. Bucket k holds cells whose key lies in [k 2^31, (k+1) 2^31):
+// a straight step adds kStraightKey > 2^31, so relaxing from bucket k always lands in a later
+// bucket and every label of bucket k is final when the bucket is reached; a diagonal adds
+// kDiagonalKey < 3 * 2^31, so only buckets k+1 .. k+3 receive entries and a ring of four
+// suffices. A cell improved again leaves a stale entry behind, which `settled` skips. The
+// unreached label (kUnreachedSteps, 0) has a key above every real one (a real cost on a Grid is
+// below sqrt(2) * 2^31), so it needs no test of its own.
 template <bool kEight, bool kCut>
-Status RunDijkstra(const Grid& grid, CellIndex goal, const StopCheck& stop, double* dist) {
-  // Reused on this thread, so repeated fields allocate nothing once warm.
-  thread_local std::vector<std::uint32_t> ring[3];
-  thread_local std::vector<std::uint8_t> settled;
-  for (auto& b : ring) b.clear();
-  settled.assign(grid.size(), 0);
-  const int rows = grid.rows(), cols = grid.cols();
-  const std::uint8_t* blocked = grid.data().data();
-  dist[goal] = 0;
-  ring[0].push_back(std::uint32_t(goal));
+Status RunDijkstra(const Grid& grid, CellIndex goal, const StopCheck& stop, FieldScratch& s) {
+  const int rows = grid.rows(), cols = grid.cols(), w = cols + 2;
+  const std::size_t padded = std::size_t(rows + 2) * std::size_t(w);
+  s.blocked.assign(padded, 1);
+  for (int r = 0; r < rows; ++r)
+    std::copy_n(grid.data().data() + std::size_t(r) * cols, cols,
+                s.blocked.data() + std::size_t(r + 1) * w + 1);
+  s.steps.assign(padded, StepCount{kUnreachedSteps, 0});
+  s.settled.assign(padded, 0);
+  for (auto& b : s.ring) b.clear();
+  const std::uint8_t* blocked = s.blocked.data();
+  StepCount* steps = s.steps.data();
+  std::uint8_t* settled = s.settled.data();
+  auto key = [](StepCount c) { return detail::StepKey(c.straight, c.diagonal); };
+
+  const std::uint32_t g = std::uint32_t((goal / cols + 1) * w + goal % cols + 1);
+  steps[g] = StepCount{0, 0};
+  s.ring[0].push_back(g);
   std::size_t pending = 1;
   std::uint64_t expanded = 0;
-  for (std::size_t k = 0; pending > 0; ++k) {
-    std::vector<std::uint32_t>& bucket = ring[k % 3];
-    // Relaxations only append to the other two buckets, so this one is stable while scanned.
+  for (std::uint64_t k = 0; pending > 0; ++k) {
+    std::vector<std::uint32_t>& bucket = s.ring[k & 3];
+    // Relaxations only append to the other buckets, so this one is stable while scanned.
     for (std::size_t i = 0; i < bucket.size(); ++i) {
-      const CellIndex u = CellIndex(bucket[i]);
+      const std::uint32_t u = bucket[i];
       if (settled[u]) continue;
       settled[u] = 1;
-      ++expanded;
-      if (expanded % kStopPollInterval == 0) {
-        if (Status s = stop(); !s.ok()) return s;
+      if (++expanded % kStopPollInterval == 0) {
+        if (Status st = stop(); !st.ok()) return st;
       }
-      const double gu = dist[u];
-      const int r = u / cols, c = u - (u / cols) * cols;
-      auto relax = [&](CellIndex v, double step) __attribute__((always_inline)) {
-        const double ng = gu + step;
-        if (ng < dist[v] - kCostEpsilon) {
-          dist[v] = ng;
-          ring[std::size_t(ng) % 3].push_back(std::uint32_t(v));
+      const StepCount su = steps[u];
+      const std::uint64_t ku = key(su);
+      auto relax = [&](std::uint32_t v, bool diagonal) __attribute__((always_inline)) {
+        const std::uint64_t kv = ku + (diagonal ? kDiagonalKey : kStraightKey);
+        if (kv < key(steps[v])) {
+          steps[v] = diagonal ? StepCount{su.straight, su.diagonal + 1}
+                              : StepCount{su.straight + 1, su.diagonal};
+          s.ring[(kv >> 31) & 3].push_back(v);
           ++pending;
         }
       };
-      const bool has_n = r > 0, has_s = r < rows - 1, has_w = c > 0, has_e = c < cols - 1;
-      const bool free_n = has_n && !blocked[u - cols];
-      const bool free_w = has_w && !blocked[u - 1];
-      const bool free_e = has_e && !blocked[u + 1];
-      const bool free_s = has_s && !blocked[u + cols];
-      if (free_n) relax(u - cols, 1.0);
-      if (free_w) relax(u - 1, 1.0);
-      if (free_e) relax(u + 1, 1.0);
-      if (free_s) relax(u + cols, 1.0);
+      const bool free_n = !blocked[u - w], free_w = !blocked[u - 1];
+      const bool free_e = !blocked[u + 1], free_s = !blocked[u + w];
+      if (free_n) relax(u - w, false);
+      if (free_w) relax(u - 1, false);
+      if (free_e) relax(u + 1, false);
+      if (free_s) relax(u + w, false);
       if constexpr (kEight) {
-        // As in A*: the corner rule on the side cells, then the target.
-        if (CornerRulePasses(has_n && has_w, free_n, free_w, kCut) && !blocked[u - cols - 1])
-          relax(u - cols - 1, kSqrt2);
-        if (CornerRulePasses(has_n && has_e, free_n, free_e, kCut) && !blocked[u - cols + 1])
-          relax(u - cols + 1, kSqrt2);
-        if (CornerRulePasses(has_s && has_w, free_s, free_w, kCut) && !blocked[u + cols - 1])
-          relax(u + cols - 1, kSqrt2);
-        if (CornerRulePasses(has_s && has_e, free_s, free_e, kCut) && !blocked[u + cols + 1])
-          relax(u + cols + 1, kSqrt2);
+        // As in A*: the corner rule on the side cells, then the target. Border cells are
+        // blocked, so a diagonal out of the grid is never legal (with cutting, its target is
+        // a border cell).
+        if (CornerRulePasses(true, free_n, free_w, kCut) && !blocked[u - w - 1])
+          relax(u - w - 1, true);
+        if (CornerRulePasses(true, free_n, free_e, kCut) && !blocked[u - w + 1])
+          relax(u - w + 1, true);
+        if (CornerRulePasses(true, free_s, free_w, kCut) && !blocked[u + w - 1])
+          relax(u + w - 1, true);
+        if (CornerRulePasses(true, free_s, free_e, kCut) && !blocked[u + w + 1])
+          relax(u + w + 1, true);
       }
     }
     pending -= bucket.size();
@@ -303,30 +341,53 @@ Status RunDijkstra(const Grid& grid, CellIndex goal, const StopCheck& stop, doub
   return Status::Ok();
 }
 
+// dist (unpadded) from the scratch's exact labels: the one rounding a + b * kSqrt2, as GoalField.
+void WriteValues(const FieldScratch& s, int rows, int cols, double* dist) {
+  const std::size_t w = std::size_t(cols) + 2;
+  for (int r = 0; r < rows; ++r) {
+    const StepCount* row = s.steps.data() + std::size_t(r + 1) * w + 1;
+    double* out = dist + std::size_t(r) * cols;
+    for (int c = 0; c < cols; ++c) out[c] = detail::StepsValue(row[c]);
+  }
+}
+
+Status FieldInto(const Grid& grid, CellIndex goal, const SearchOptions& options,
+                 const StopCheck& stop, FieldScratch& scratch, std::vector<double>& dist) {
+  dist.assign(grid.size(), std::numeric_limits<double>::infinity());
+  // A blocked goal cannot be entered, so nothing reaches it: every distance stays +inf.
+  if (grid.Blocked(goal)) return Status::Ok();
+  Status status;
+  if (options.connectivity == Connectivity::kEight) {
+    status = options.allow_corner_cutting ? RunDijkstra<true, true>(grid, goal, stop, scratch)
+                                          : RunDijkstra<true, false>(grid, goal, stop, scratch);
+  } else {
+    status = RunDijkstra<false, false>(grid, goal, stop, scratch);
+  }
+  if (!status.ok()) return status;
+  WriteValues(scratch, grid.rows(), grid.cols(), dist.data());
+  return Status::Ok();
+}
+
+Status CheckFieldGoal(const Grid& grid, CellIndex goal) {
+  if (goal < 0 || std::size_t(goal) >= grid.size())
+    return Status::InvalidArgument("distance field goal index " + std::to_string(goal) +
+                                   " is outside the " + std::to_string(grid.rows()) + " x " +
+                                   std::to_string(grid.cols()) + " grid");
+  return Status::Ok();
+}
+
 }  // namespace
 
 Result<std::vector<double>> DistanceField(const Grid& grid, CellIndex goal,
                                           const SearchOptions& options, const StopCheck& stop) {
-  const int n = int(grid.size());
-  if (goal < 0 || goal >= n)
-    return Status::InvalidArgument("distance field goal index " + std::to_string(goal) +
-                                   " is outside the " + std::to_string(grid.rows()) + " x " +
-                                   std::to_string(grid.cols()) + " grid");
+  if (Status s = CheckFieldGoal(grid, goal); !s.ok()) return s;
   if (stop) {
     if (Status s = stop(); !s.ok()) return s;
   }
-  std::vector<double> dist(grid.size(), std::numeric_limits<double>::infinity());
-  // A blocked goal cannot be entered, so nothing reaches it: every distance stays +inf.
-  if (grid.Blocked(goal)) return dist;
-  const StopCheck& check = stop ? stop : kNeverStop;
-  Status status;
-  if (options.connectivity == Connectivity::kEight) {
-    status = options.allow_corner_cutting ? RunDijkstra<true, true>(grid, goal, check, dist.data())
-                                          : RunDijkstra<true, false>(grid, goal, check, dist.data());
-  } else {
-    status = RunDijkstra<false, false>(grid, goal, check, dist.data());
-  }
-  if (!status.ok()) return status;
+  thread_local FieldScratch scratch;
+  std::vector<double> dist;
+  if (Status s = FieldInto(grid, goal, options, stop ? stop : kNeverStop, scratch, dist); !s.ok())
+    return s;
   return dist;
 }
 

@@ -7,6 +7,8 @@
 #include <string>
 #include <utility>
 
+#include "step_cost.h"
+
 namespace rescueplan {
 
 namespace {
@@ -14,27 +16,11 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 const StopCheck kNoStop = [] { return Status::Ok(); };
 
-bool Reached(StepCount s) { return s.straight != kUnreachedSteps; }
-
-// Exact a + b sqrt(2) < c + d sqrt(2) for step counts. Counts are below 2^26 (kMaxGridCells
-// bounds a shortest path), so the squares below stay under 2^54 and fit in 64 bits.
-bool Less(StepCount x, StepCount y) {
-  if (!Reached(y)) return Reached(x);
-  if (!Reached(x)) return false;
-  const std::int64_t da = std::int64_t(x.straight) - std::int64_t(y.straight);
-  const std::int64_t db = std::int64_t(y.diagonal) - std::int64_t(x.diagonal);
-  // x < y  <=>  da < db * sqrt(2)
-  if (db >= 0 && da < 0) return true;
-  if (db <= 0 && da >= 0) return false;
-  if (db > 0) return da * da < 2 * db * db;  // da >= 0
-  return da * da > 2 * db * db;              // da < 0, db < 0
-}
-
+// The exact order and the one rounding are shared with A* and DistanceField (step_cost.h).
+bool Reached(StepCount s) { return detail::StepsReached(s); }
+bool Less(StepCount x, StepCount y) { return detail::StepsLess(x, y); }
 bool Same(StepCount x, StepCount y) { return x.straight == y.straight && x.diagonal == y.diagonal; }
-
-double Value(StepCount s) {
-  return Reached(s) ? double(s.straight) + double(s.diagonal) * kSqrt2 : kInf;
-}
+double Value(StepCount s) { return detail::StepsValue(s); }
 
 StepCount Plus(StepCount s, bool diagonal) {
   return diagonal ? StepCount{s.straight, s.diagonal + 1} : StepCount{s.straight + 1, s.diagonal};

@@ -26,13 +26,6 @@
 
 namespace rescueplan {
 
-// Shortest-path step counts to the goal; `straight == kUnreachedSteps` means unreachable.
-struct StepCount {
-  std::uint32_t straight = 0;
-  std::uint32_t diagonal = 0;
-};
-inline constexpr std::uint32_t kUnreachedSteps = 0xffffffffu;
-
 class GoalField {
  public:
   GoalField() = default;

@@ -34,6 +34,15 @@ inline constexpr double kSqrt2 = 1.41421356237309504880;
 // Two costs are equal when they differ by at most this (SPEC 3 tie rule).
 inline constexpr double kCostEpsilon = 1e-9;
 
+// An exact path cost (SPEC 3): `straight` steps of 1 and `diagonal` steps of sqrt(2), worth
+// straight + diagonal * sqrt(2). `straight == kUnreachedSteps` means unreachable (+inf).
+// GoalField stores these; A* and DistanceField compare the same order as integer keys.
+struct StepCount {
+  std::uint32_t straight = 0;
+  std::uint32_t diagonal = 0;
+};
+inline constexpr std::uint32_t kUnreachedSteps = 0xffffffffu;
+
 // Neighbour offsets in the fixed generation order used by every search (SPEC 3): the four
 // straight moves N, W, E, S first, then the diagonals NW, NE, SW, SE. 4-connected searches use
 // the first four only.

@@ -1,0 +1,82 @@
+// One fixed, small workload of the single-map searches, run exactly once, for counting
+// instructions with valgrind (load-independent, unlike wall-clock benchmarks):
+//
+//   valgrind --tool=callgrind --toggle-collect='rescueplan::AStar::Search*'
+//     build/release/bench/search_probe astar den312d.map
+//   valgrind --tool=callgrind --toggle-collect='rescueplan::DistanceField*'
+//     build/release/bench/search_probe field den312d.map
+//
+// `astar MAP` runs A* once on the same .scen sample as astar_bench (every k-th query, ~200);
+// `field MAP` computes one distance field to the goal of the map's last query. Each prints the
+// work done (expansions or settled cells) and a checksum of the results, so instruction counts
+// can be divided by it and two builds can be checked to agree.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "rescueplan/core/astar.h"
+#include "rescueplan/core/movingai.h"
+
+namespace rescueplan {
+namespace {
+
+int Fail(const std::string& what) {
+  std::fprintf(stderr, "search_probe: %s\n", what.c_str());
+  return 2;
+}
+
+int Run(const std::string& mode, const std::string& map) {
+  const std::string base = std::string(RESCUEPLAN_TEST_DATA) + "/movingai/" + map;
+  Result<Grid> grid = ReadMovingAiMap(base);
+  if (!grid.ok()) return Fail(grid.status().ToString());
+  auto queries = ReadMovingAiScen(base + ".scen");
+  if (!queries.ok()) return Fail(queries.status().ToString());
+  if (queries->empty()) return Fail(base + ".scen has no queries");
+  const SearchOptions options;
+  if (mode == "astar") {
+    const std::size_t stride = std::max<std::size_t>(1, queries->size() / 200);
+    AStar astar;
+    std::uint64_t expansions = 0, count = 0;
+    double sum = 0;
+    for (std::size_t k = 0; k < queries->size(); k += stride) {
+      const ScenQuery& q = (*queries)[k];
+      auto r = astar.Search(*grid, grid->Index(q.start), grid->Index(q.goal), options);
+      if (!r.ok()) return Fail(r.status().ToString());
+      expansions += r->expansions;
+      sum += r->length + double(r->path.size());
+      ++count;
+    }
+    std::printf("queries %llu expansions %llu checksum %.6f\n", (unsigned long long)count,
+                (unsigned long long)expansions, sum);
+    return 0;
+  }
+  if (mode == "field") {
+    const int goal = grid->Index(queries->back().goal);
+    auto d = DistanceField(*grid, goal, options);
+    if (!d.ok()) return Fail(d.status().ToString());
+    std::uint64_t settled = 0;
+    double sum = 0;
+    for (double v : *d)
+      if (std::isfinite(v)) {
+        ++settled;
+        sum += v;
+      }
+    std::printf("settled %llu checksum %.6f\n", (unsigned long long)settled, sum);
+    return 0;
+  }
+  return Fail("unknown mode '" + mode + "' (astar or field)");
+}
+
+}  // namespace
+}  // namespace rescueplan
+
+int main(int argc, char** argv) {
+  if (argc != 3) {
+    std::fprintf(stderr, "usage: search_probe astar|field MAP (a file of tests/data/movingai)\n");
+    return 2;
+  }
+  return rescueplan::Run(argv[1], argv[2]);
+}
