@@ -22,6 +22,7 @@ set(RESCUEPLAN_CORE_TESTS
   repair_test
   rng_test
   status_test
+  step_cost_test
   strategies_property_test
   strategies_test
 )
@@ -32,6 +33,10 @@ foreach(name ${RESCUEPLAN_CORE_TESTS})
   add_executable(core_${name} ${name}.cpp)
   target_link_libraries(core_${name} PRIVATE rescueplan::core GTest::gtest_main)
   target_compile_definitions(core_${name} PRIVATE RESCUEPLAN_TEST_DATA="${RESCUEPLAN_TEST_DATA}")
+  if(name STREQUAL "step_cost_test")
+    # Tests a core-private header (the exact cost order, core/src/step_cost.h).
+    target_include_directories(core_${name} PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+  endif()
   if(name MATCHES "_slow_test$")
     gtest_discover_tests(core_${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS slow TIMEOUT 1500)
   else()

@@ -5,11 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <random>
+#include <set>
+#include <tuple>
 #include <vector>
 
 #include "rescueplan/core/astar.h"
+#include "rescueplan/core/goal_fields.h"
 #include "rescueplan/core/grid.h"
 
 namespace rescueplan {
@@ -193,6 +197,121 @@ TEST(AStarPropertyTest, DistanceFieldMatchesIndependentDijkstra) {
         EXPECT_NEAR((*d)[v], fwd, 1e-9);
       }
     }
+  }
+}
+
+// An exact cost a + b sqrt(2), written out again for the reference: ordered by integer squares.
+struct Exact {
+  std::int64_t a = 0, b = 0;
+  friend bool operator<(const Exact& x, const Exact& y) {
+    const std::int64_t p = x.a - y.a, q = y.b - x.b;  // x < y  <=>  p < q sqrt(2)
+    if (q >= 0 && p < 0) return true;
+    if (q <= 0 && p >= 0) return false;
+    return q > 0 ? p * p < 2 * q * q : p * p > 2 * q * q;
+  }
+  friend bool operator==(const Exact& x, const Exact& y) { return x.a == y.a && x.b == y.b; }
+};
+
+// SPEC 3's A* written out again, slowly and literally: the open list is a std::set ordered by
+// (f, h, row-major index) on exact costs; neighbours in the order N, W, E, S, NW, NE, SW, SE; a
+// cost is replaced only when strictly smaller; closed cells are never reopened. Returns the path
+// (empty when there is none).
+std::vector<int> RefAStar(const RefGrid& g, int start, int goal, bool eight, bool cut) {
+  const int n = g.rows * g.cols;
+  const int kDr[8] = {-1, 0, 0, 1, -1, -1, 1, 1}, kDc[8] = {0, -1, 1, 0, -1, 1, -1, 1};
+  auto h = [&](int v) {
+    const std::int64_t dr = std::abs(v / g.cols - goal / g.cols);
+    const std::int64_t dc = std::abs(v % g.cols - goal % g.cols);
+    if (!eight) return Exact{dr + dc, 0};
+    return Exact{std::max(dr, dc) - std::min(dr, dc), std::min(dr, dc)};
+  };
+  std::vector<Exact> cost(n);
+  std::vector<bool> reached(n, false), closed(n, false);
+  std::vector<int> parent(n, -1);
+  using Key = std::tuple<Exact, Exact, int>;  // f, h, index
+  std::set<Key> open;
+  auto f_of = [&](int v) { return Exact{cost[v].a + h(v).a, cost[v].b + h(v).b}; };
+  reached[start] = true;
+  open.insert({f_of(start), h(start), start});
+  while (!open.empty()) {
+    const int u = std::get<2>(*open.begin());
+    open.erase(open.begin());
+    closed[u] = true;
+    if (u == goal) break;
+    for (int k = 0; k < (eight ? 8 : 4); ++k) {
+      const int vr = u / g.cols + kDr[k], vc = u % g.cols + kDc[k];
+      if (!g.Free(vr, vc)) continue;
+      const bool diagonal = k >= 4;
+      if (diagonal && !cut && !(g.Free(u / g.cols + kDr[k], u % g.cols) &&
+                                g.Free(u / g.cols, u % g.cols + kDc[k])))
+        continue;
+      const int v = vr * g.cols + vc;
+      if (closed[v]) continue;
+      const Exact c{cost[u].a + (diagonal ? 0 : 1), cost[u].b + (diagonal ? 1 : 0)};
+      if (reached[v] && !(c < cost[v])) continue;
+      if (reached[v]) open.erase({f_of(v), h(v), v});
+      reached[v] = true;
+      cost[v] = c;
+      parent[v] = u;
+      open.insert({f_of(v), h(v), v});
+    }
+  }
+  if (!closed[goal]) return {};
+  std::vector<int> path;
+  for (int v = goal; v != -1; v = parent[v]) path.push_back(v);
+  return {path.rbegin(), path.rend()};
+}
+
+// The tie rule decides every tie: A* returns exactly the reference's path, not just one of the
+// same length. Open and sparse grids have many equally short paths whose double-precision sums
+// differ in the last bit (1 + sqrt2 + sqrt2 against sqrt2 + sqrt2 + 1), which a search comparing
+// rounded sums lets pick the path. The Euclidean heuristic is left out: its f is irrational and
+// compared in floating point (docs/decisions.md).
+TEST(AStarPropertyTest, TieRuleDecidesEveryTieExactly) {
+  std::mt19937_64 rng(424242);
+  AStar astar;
+  int compared = 0;
+  for (int t = 0; t < 400; ++t) {
+    const Case c = RandomCase(rng);
+    const int n = c.grid.rows() * c.grid.cols();
+    SearchOptions o;
+    o.connectivity = (t % 3 == 2) ? Connectivity::kFour : Connectivity::kEight;
+    o.allow_corner_cutting = (t % 2 == 1);
+    const bool eight = o.connectivity == Connectivity::kEight;
+    const bool cut = o.allow_corner_cutting && eight;
+    for (int q = 0; q < 4; ++q) {
+      const int start = int(rng() % n), goal = int(rng() % n);
+      if (start == goal || c.grid.Blocked(goal)) continue;
+      SCOPED_TRACE("grid " + std::to_string(t) + " query " + std::to_string(q));
+      const std::vector<int> ref = RefAStar(c.ref, start, goal, eight, cut);
+      auto r = astar.Search(c.grid, start, goal, o);
+      if (ref.empty()) {
+        EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
+        continue;
+      }
+      ASSERT_TRUE(r.ok()) << r.status().ToString();
+      EXPECT_EQ(r->path, Path(ref.begin(), ref.end()));
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 500);
+}
+
+// The distance field and GoalField hold the same exact minimum and round it once the same way
+// (a + b * kSqrt2), so their values agree bit for bit, not just within 1e-9.
+TEST(AStarPropertyTest, DistanceFieldEqualsGoalFieldBitForBit) {
+  std::mt19937_64 rng(99);
+  for (int t = 0; t < 200; ++t) {
+    const Case c = RandomCase(rng);
+    SearchOptions o;
+    o.connectivity = (t % 3 == 2) ? Connectivity::kFour : Connectivity::kEight;
+    o.allow_corner_cutting = (t % 2 == 1);
+    const int goal = int(rng() % (c.grid.rows() * c.grid.cols()));
+    auto d = DistanceField(c.grid, goal, o);
+    auto f = GoalField::Compute(c.grid, goal, o);
+    ASSERT_TRUE(d.ok() && f.ok());
+    SCOPED_TRACE("grid " + std::to_string(t));
+    EXPECT_EQ(*d, f->distances());
   }
 }
 

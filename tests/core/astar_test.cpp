@@ -137,6 +137,38 @@ TEST(AStarTest, TieRulePrefersSmallerH) {
   EXPECT_EQ(r->expansions, 3u);  // (0,0), (1,1), goal
 }
 
+// Ties that rounding used to decide. 3x4 open, (0,0) -> (2,3), h = octile to the goal.
+// Expand (0,0): E (0,1) g=1 h=2sqrt2; S (1,0) g=1 h=2+sqrt2; SE (1,1) g=sqrt2 h=1+sqrt2. (0,1)
+//   and (1,1) both have f = 1+2sqrt2; (1,1) has the smaller h and pops.
+// Expand (1,1): E (1,2) g=1+sqrt2 h=sqrt2, SE (2,2) g=2sqrt2 h=1, both f = 1+2sqrt2 (and
+//   (0,1) still waits with f = 1+2sqrt2, h = 2sqrt2). Exactly, the smallest h is (2,2)'s 1, so
+//   (2,2) pops and reaches the goal (g = 1+2sqrt2, h = 0), which pops next.
+// Path (0,0),(1,1),(2,2),(2,3). Summed in doubles, (1+sqrt2)+sqrt2 and (sqrt2+sqrt2)+1 differ
+// in the last bit, and a search comparing those sums popped (1,2) first and returned
+// (0,0),(1,1),(1,2),(2,3): the same length, picked by rounding instead of the tie rule.
+TEST(AStarTest, TieRuleDecidesTiesThatRoundingUsedTo) {
+  const Grid g = G({"....", "....", "...."});
+  AStar astar;
+  auto r = astar.Search(g, g.Index(0, 0), g.Index(2, 3), Opts());
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->path, Cells(g, {{0, 0}, {1, 1}, {2, 2}, {2, 3}}));
+  EXPECT_EQ(r->expansions, 4u);  // (0,0), (1,1), (2,2), goal
+  EXPECT_EQ(r->length, PathLengthCells(r->path, g.cols()));
+  EXPECT_NEAR(r->length, 1 + 2 * kSqrt2, kTol);
+}
+
+// The distance field holds exact step counts and rounds each once, a + b * kSqrt2: on an open
+// 3x4 grid to (0,0), (2,3) is 1 straight + 2 diagonal steps whichever order they are summed in,
+// and the field's value is exactly 1.0 + 2.0 * kSqrt2.
+TEST(DistanceFieldTest, ValuesAreTheExactCountsRoundedOnce) {
+  const Grid g = G({"....", "....", "...."});
+  auto d = DistanceField(g, 0, Opts());
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ((*d)[g.Index(2, 3)], 1.0 + 2.0 * kSqrt2);
+  EXPECT_EQ((*d)[g.Index(2, 2)], 2.0 * kSqrt2);
+  EXPECT_EQ((*d)[g.Index(1, 3)], 2.0 + 1.0 * kSqrt2);
+}
+
 // 4-connected, 2x2 open, (0,0) -> (1,1): two paths of 2. Expand (0,0): E (0,1) g=1 h=1 f=2 and
 // S (1,0) g=1 h=1 f=2: full tie on f and h, so the lower row-major index (0,1)=1 pops first and
 // reaches the goal (f=2, h=0), which pops before (1,0). Path (0,0),(0,1),(1,1).
