@@ -6,10 +6,16 @@
 //   valgrind --tool=callgrind --toggle-collect='rescueplan::DistanceField*'
 //     build/release/bench/search_probe field den312d.map
 //
+//   valgrind --tool=callgrind --toggle-collect='rescueplan::bench::Fields*'
+//     build/release/bench/search_probe fields 1024 16 batch
+//
 // `astar MAP` runs A* once on the same .scen sample as astar_bench (every k-th query, ~200);
 // `field MAP` computes one distance field to the goal of the map's last query. Each prints the
 // work done (expansions or settled cells) and a checksum of the results, so instruction counts
-// can be divided by it and two builds can be checked to agree.
+// can be divided by it and two builds can be checked to agree. `fields SIZE N each|batch|update`
+// computes the N distance fields of generated_map_set.h's SIZE x SIZE map set: one DistanceField
+// per hypothesis, DistanceFields on all of them, or (for comparison) a GoalField on the
+// optimistic grid repaired into each hypothesis.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -17,15 +23,62 @@
 #include <string>
 #include <vector>
 
+#include "generated_map_set.h"
 #include "rescueplan/core/astar.h"
+#include "rescueplan/core/goal_fields.h"
 #include "rescueplan/core/movingai.h"
 
 namespace rescueplan {
+namespace bench {
+
+// Not inlined, so callgrind's --toggle-collect can name it.
+__attribute__((noinline)) std::vector<std::vector<double>> Fields(const MapSet& maps, int goal,
+                                                                  const std::string& how) {
+  const SearchOptions o;
+  std::vector<std::vector<double>> out;
+  if (how == "each") {
+    for (int i = 0; i < maps.size(); ++i) out.push_back(DistanceField(maps.grid(i), goal, o).value());
+  } else if (how == "batch") {
+    std::vector<const Grid*> grids;
+    for (int i = 0; i < maps.size(); ++i) grids.push_back(&maps.grid(i));
+    out = DistanceFields(grids, goal, o).value();
+  } else {
+    GoalField base = GoalField::Compute(maps.fixed(), goal, o).value();
+    for (int i = 0; i < maps.size(); ++i) {
+      GoalField f = base;
+      std::vector<int> changed;
+      for (std::size_t c = 0; c < maps.cells(); ++c)
+        if (maps.grid(i).Blocked(int(c)) != maps.fixed().Blocked(int(c))) changed.push_back(int(c));
+      if (!f.Update(maps.grid(i), changed).ok()) std::abort();
+      out.push_back(f.distances());
+    }
+  }
+  return out;
+}
+
+}  // namespace bench
 namespace {
 
 int Fail(const std::string& what) {
   std::fprintf(stderr, "search_probe: %s\n", what.c_str());
   return 2;
+}
+
+int RunFields(int size, int n, const std::string& how) {
+  const bench::Instance inst = bench::MakeInstance(size, n, 1000u + unsigned(size) + unsigned(n));
+  const std::vector<std::vector<double>> fields = bench::Fields(inst.maps, inst.goal, how);
+  double sum = 0;
+  std::uint64_t settled = 0;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if (fields[i] != inst.fields[i]) return Fail("field " + std::to_string(i) + " differs");
+    for (double v : fields[i])
+      if (std::isfinite(v)) {
+        ++settled;
+        sum += v;
+      }
+  }
+  std::printf("settled %llu checksum %.6f\n", (unsigned long long)settled, sum);
+  return 0;
 }
 
 int Run(const std::string& mode, const std::string& map) {
@@ -74,8 +127,11 @@ int Run(const std::string& mode, const std::string& map) {
 }  // namespace rescueplan
 
 int main(int argc, char** argv) {
+  if (argc == 5 && std::strcmp(argv[1], "fields") == 0)
+    return rescueplan::RunFields(std::atoi(argv[2]), std::atoi(argv[3]), argv[4]);
   if (argc != 3) {
-    std::fprintf(stderr, "usage: search_probe astar|field MAP (a file of tests/data/movingai)\n");
+    std::fprintf(stderr, "usage: search_probe astar|field MAP (a file of tests/data/movingai)\n"
+                 "       search_probe fields SIZE N each|batch|update\n");
     return 2;
   }
   return rescueplan::Run(argv[1], argv[2]);

@@ -20,7 +20,7 @@ using detail::kDiagonalKey;
 using detail::kStraightKey;
 
 // Open-list keys (SPEC 3; docs/decisions.md, "Single-map search"). With the move-model
-// heuristic f and h are exact StepKey values (g is a sum of step keys, h the key of the octile or
+// heuristic f and h are exact step keys (g is a sum of step keys, h the key of the octile or
 // Manhattan distance), so every tie is a real tie and the tie rule decides it. The Euclidean
 // heuristic is irrational, so there f and h are doubles compared by bit pattern: h =
 // sqrt(dr^2 + dc^2) and f = g / kStraightKey + h, both functions of the exact step counts, so
@@ -29,14 +29,54 @@ struct Keys {
   std::uint64_t f, h;
 };
 template <bool kEight, bool kEuclid>
-inline Keys OpenKeys(std::uint64_t g, int dr, int dc) {
+inline Keys OpenKeys(const detail::StepScale& sc, std::uint64_t g, int dr, int dc) {
   if constexpr (kEuclid) {
     const double h = std::sqrt(double(dr) * dr + double(dc) * dc);
     return {CostKey(double(g) * (1.0 / double(kStraightKey)) + h), CostKey(h)};
   } else {
-    const std::uint64_t h = detail::MoveDistanceKey<kEight>(dr, dc);
+    const std::uint64_t h = detail::MoveDistanceKey<kEight>(dr, dc, sc);
     return {g + h, h};
   }
+}
+
+// The open list's entry type and how keys go into it. Packed: f, h and the cell in one 128-bit
+// integer (f above bit f_shift, h from bit 32, the cell below); chosen by PackedLayout when the
+// keys of the grid fit.
+template <bool kPacked>
+struct OpenEntry {
+  using Type = CellEntry;
+  static CellEntry Make(const Keys& k, std::uint32_t cell, int /*f_shift*/) {
+    return CellEntry{k.f, k.h, cell};
+  }
+};
+template <>
+struct OpenEntry<true> {
+  using Type = detail::PackedCellEntry;
+  static Type Make(const Keys& k, std::uint32_t cell, int f_shift) {
+    return Type{(detail::HeapU128(k.f) << f_shift) | (detail::HeapU128(k.h) << 32) | cell};
+  }
+};
+
+int BitWidth(std::uint64_t x) { return int(std::bit_width(x)); }
+
+// The step scale of a move-model search on `grid`, and the f shift of the packed layout (0 when
+// the keys do not fit 128 bits, as on grids much above 4096 x 4096). Bounds: a tentative g has
+// fewer than cells steps, h at most rows + cols, so every count and count difference of an f is
+// below cells + rows + cols, h's below rows + cols, and keys are below (their step count) * T.
+struct Layout {
+  detail::StepScale scale;
+  int f_shift = 0;
+};
+Layout PackedLayout(const Grid& grid) {
+  const std::uint64_t rc = std::uint64_t(grid.rows()) + std::uint64_t(grid.cols());
+  const std::uint64_t steps = std::uint64_t(grid.size()) + rc;
+  Layout l;
+  l.scale = detail::ScaleFor(steps);
+  if (l.scale.straight == kStraightKey) return l;  // the default pair: no room to pack
+  const int h_bits = BitWidth(rc * l.scale.diagonal);
+  const int f_bits = BitWidth(steps * l.scale.diagonal);
+  if (32 + h_bits + f_bits <= 128 && f_bits <= 64) l.f_shift = 32 + h_bits;
+  return l;
 }
 
 // An empty StopCheck means "never stop"; binding to this avoids copying a std::function.
@@ -61,11 +101,15 @@ struct AStar::Workspace {
   std::vector<std::uint8_t> path_dirs;  // scratch of the path reconstruction
   std::uint32_t generation = 0;
   detail::SearchHeap<CellEntry> heap;
+  detail::SearchHeap<detail::PackedCellEntry> packed_heap;
 
   void Prepare(std::size_t cells);
-  template <bool kEight, bool kCut, bool kEuclid>
-  Status Run(const Grid& grid, CellIndex start, CellIndex goal, const StopCheck& stop,
-             std::uint64_t* expansions);
+  template <bool kEight, bool kCut, bool kEuclid, bool kPacked>
+  Status Run(const Grid& grid, CellIndex start, CellIndex goal, const Layout& layout,
+             const StopCheck& stop, std::uint64_t* expansions);
+  template <bool kEight, bool kCut>
+  Status RunWith(const Grid& grid, CellIndex start, CellIndex goal, bool euclid,
+                 const StopCheck& stop, std::uint64_t* expansions);
 };
 
 AStar::AStar() : ws_(std::make_unique<Workspace>()) {}
@@ -86,15 +130,24 @@ void AStar::Workspace::Prepare(std::size_t cells) {
   }
   generation += 2;
   heap.Clear();
+  packed_heap.Clear();
 }
 
 // The search proper, specialised on the move model so that the neighbour loop is fully unrolled
 // and carries no run-time option tests. Neighbours are visited in kNeighbourOffsets order
 // (N, W, E, S, NW, NE, SW, SE). Bounds are tested from the expanded cell's row and column once per
 // expansion, not once per neighbour.
-template <bool kEight, bool kCut, bool kEuclid>
+template <bool kEight, bool kCut, bool kEuclid, bool kPacked>
 Status AStar::Workspace::Run(const Grid& grid, CellIndex start, CellIndex goal,
-                             const StopCheck& stop, std::uint64_t* expansions) {
+                             const Layout& layout, const StopCheck& stop,
+                             std::uint64_t* expansions) {
+  using Entry = OpenEntry<kPacked>;
+  auto& heap = [this]() -> auto& {
+    if constexpr (kPacked) return packed_heap; else return this->heap;
+  }();
+  const detail::StepScale sc = layout.scale;
+  const int f_shift = layout.f_shift;
+  const std::uint64_t straight = sc.straight, diagonal = sc.diagonal;
   const int rows = grid.rows(), cols = grid.cols();
   const std::uint8_t* blocked = grid.data().data();
   Node* nodes = this->nodes.data();
@@ -107,14 +160,13 @@ Status AStar::Workspace::Run(const Grid& grid, CellIndex start, CellIndex goal,
     Node& s = nodes[start];
     s.g = 0;
     s.tag = open_stamp;
-    const auto k = OpenKeys<kEight, kEuclid>(0, start_r - goal_r, start_c - goal_c);
-    heap.Push(CellEntry{k.f, k.h, std::uint32_t(start)}, track);
+    const Keys k = OpenKeys<kEight, kEuclid>(sc, 0, start_r - goal_r, start_c - goal_c);
+    heap.Push(Entry::Make(k, std::uint32_t(start), f_shift), track);
   }
 
   std::uint64_t expanded = 0;
   while (!heap.Empty()) {
-    const CellEntry e = heap.Pop(track);
-    const CellIndex u = CellIndex(e.node);
+    const CellIndex u = CellIndex(detail::NodeOf(heap.Pop(track)));
     Node& nu = nodes[u];
     nu.tag = closed_stamp | (nu.tag & 7u);  // keep the parent direction
     ++expanded;
@@ -144,14 +196,14 @@ Status AStar::Workspace::Run(const Grid& grid, CellIndex start, CellIndex goal,
         if (ng < nv.g) {
           nv.g = ng;
           nv.tag = open_stamp | dir;
-          const auto k = OpenKeys<kEight, kEuclid>(ng, vr - goal_r, vc - goal_c);
-          heap.DecreaseKey(nv.pos, CellEntry{k.f, k.h, std::uint32_t(v)}, track);
+          const Keys k = OpenKeys<kEight, kEuclid>(sc, ng, vr - goal_r, vc - goal_c);
+          heap.DecreaseKey(nv.pos, Entry::Make(k, std::uint32_t(v), f_shift), track);
         }
       } else if (st != closed_stamp) {
         nv.g = ng;
         nv.tag = open_stamp | dir;
-        const auto k = OpenKeys<kEight, kEuclid>(ng, vr - goal_r, vc - goal_c);
-        heap.Push(CellEntry{k.f, k.h, std::uint32_t(v)}, track);
+        const Keys k = OpenKeys<kEight, kEuclid>(sc, ng, vr - goal_r, vc - goal_c);
+        heap.Push(Entry::Make(k, std::uint32_t(v), f_shift), track);
       }
     };
 
@@ -160,26 +212,38 @@ Status AStar::Workspace::Run(const Grid& grid, CellIndex start, CellIndex goal,
     const bool free_w = has_w && !blocked[u - 1];
     const bool free_e = has_e && !blocked[u + 1];
     const bool free_s = has_s && !blocked[u + cols];
-    if (free_n) relax(u - cols, kStraightKey, r - 1, c, 0);
-    if (free_w) relax(u - 1, kStraightKey, r, c - 1, 1);
-    if (free_e) relax(u + 1, kStraightKey, r, c + 1, 2);
-    if (free_s) relax(u + cols, kStraightKey, r + 1, c, 3);
+    if (free_n) relax(u - cols, straight, r - 1, c, 0);
+    if (free_w) relax(u - 1, straight, r, c - 1, 1);
+    if (free_e) relax(u + 1, straight, r, c + 1, 2);
+    if (free_s) relax(u + cols, straight, r + 1, c, 3);
     if constexpr (kEight) {
       // The diagonal's side cells (and target) are inside when both its straight directions
       // are; free_x says the side cell x is inside and free.
       if (CornerRulePasses(has_n && has_w, free_n, free_w, kCut) && !blocked[u - cols - 1])
-        relax(u - cols - 1, kDiagonalKey, r - 1, c - 1, 4);
+        relax(u - cols - 1, diagonal, r - 1, c - 1, 4);
       if (CornerRulePasses(has_n && has_e, free_n, free_e, kCut) && !blocked[u - cols + 1])
-        relax(u - cols + 1, kDiagonalKey, r - 1, c + 1, 5);
+        relax(u - cols + 1, diagonal, r - 1, c + 1, 5);
       if (CornerRulePasses(has_s && has_w, free_s, free_w, kCut) && !blocked[u + cols - 1])
-        relax(u + cols - 1, kDiagonalKey, r + 1, c - 1, 6);
+        relax(u + cols - 1, diagonal, r + 1, c - 1, 6);
       if (CornerRulePasses(has_s && has_e, free_s, free_e, kCut) && !blocked[u + cols + 1])
-        relax(u + cols + 1, kDiagonalKey, r + 1, c + 1, 7);
+        relax(u + cols + 1, diagonal, r + 1, c + 1, 7);
     }
   }
   *expansions = expanded;
   return Status::NotFound("no path from " + FormatCellIndex(start, grid.cols()) + " to " +
                           FormatCellIndex(goal, grid.cols()));
+}
+
+// The packed open list where the grid's keys fit it; the Euclidean heuristic's double keys do
+// not, and use the default step scale (its f divides by kStraightKey).
+template <bool kEight, bool kCut>
+Status AStar::Workspace::RunWith(const Grid& grid, CellIndex start, CellIndex goal, bool euclid,
+                                 const StopCheck& stop, std::uint64_t* expansions) {
+  if (euclid) return Run<kEight, kCut, true, false>(grid, start, goal, Layout(), stop, expansions);
+  const Layout layout = PackedLayout(grid);
+  if (layout.f_shift > 0)
+    return Run<kEight, kCut, false, true>(grid, start, goal, layout, stop, expansions);
+  return Run<kEight, kCut, false, false>(grid, start, goal, layout, stop, expansions);
 }
 
 Result<SearchResult> AStar::Search(const Grid& grid, CellIndex start, CellIndex goal,
@@ -215,16 +279,10 @@ Result<SearchResult> AStar::Search(const Grid& grid, CellIndex start, CellIndex 
   Status status;
   std::uint64_t expansions = 0;
   if (eight) {
-    if (cut) {
-      status = euclid ? ws.Run<true, true, true>(grid, start, goal, check, &expansions)
-                      : ws.Run<true, true, false>(grid, start, goal, check, &expansions);
-    } else {
-      status = euclid ? ws.Run<true, false, true>(grid, start, goal, check, &expansions)
-                      : ws.Run<true, false, false>(grid, start, goal, check, &expansions);
-    }
+    status = cut ? ws.RunWith<true, true>(grid, start, goal, euclid, check, &expansions)
+                 : ws.RunWith<true, false>(grid, start, goal, euclid, check, &expansions);
   } else {
-    status = euclid ? ws.Run<false, false, true>(grid, start, goal, check, &expansions)
-                    : ws.Run<false, false, false>(grid, start, goal, check, &expansions);
+    status = ws.RunWith<false, false>(grid, start, goal, euclid, check, &expansions);
   }
   if (!status.ok()) return status;
 
@@ -252,9 +310,11 @@ namespace {
 // Reused scratch of the distance fields on this thread, so repeated fields allocate nothing once
 // warm. Cells are addressed in the padded grid: (rows + 2) x (cols + 2), the original grid
 // surrounded by a border of blocked cells, so no move needs a bounds test.
+constexpr std::uint64_t kUnreachedKey = ~std::uint64_t(0);
+
 struct FieldScratch {
   std::vector<std::uint8_t> blocked;  // padded grid, 1 = blocked (the border too)
-  std::vector<StepCount> steps;       // exact cost to the goal, padded
+  std::vector<std::uint64_t> keys;    // exact cost to the goal as a StepKey, padded
   std::vector<std::uint8_t> settled;  // padded
   std::vector<std::uint32_t> ring[4];
 };
@@ -271,8 +331,7 @@ struct FieldScratch {
 // bucket and every label of bucket k is final when the bucket is reached; a diagonal adds
 // kDiagonalKey < 3 * 2^31, so only buckets k+1 .. k+3 receive entries and a ring of four
 // suffices. A cell improved again leaves a stale entry behind, which `settled` skips. The
-// unreached label (kUnreachedSteps, 0) has a key above every real one (a real cost on a Grid is
-// below sqrt(2) * 2^31), so it needs no test of its own.
+// unreached label is the largest key, above every real one.
 template <bool kEight, bool kCut>
 Status RunDijkstra(const Grid& grid, CellIndex goal, const StopCheck& stop, FieldScratch& s) {
   const int rows = grid.rows(), cols = grid.cols(), w = cols + 2;
@@ -281,16 +340,15 @@ Status RunDijkstra(const Grid& grid, CellIndex goal, const StopCheck& stop, Fiel
   for (int r = 0; r < rows; ++r)
     std::copy_n(grid.data().data() + std::size_t(r) * cols, cols,
                 s.blocked.data() + std::size_t(r + 1) * w + 1);
-  s.steps.assign(padded, StepCount{kUnreachedSteps, 0});
+  s.keys.assign(padded, kUnreachedKey);
   s.settled.assign(padded, 0);
   for (auto& b : s.ring) b.clear();
   const std::uint8_t* blocked = s.blocked.data();
-  StepCount* steps = s.steps.data();
+  std::uint64_t* keys = s.keys.data();
   std::uint8_t* settled = s.settled.data();
-  auto key = [](StepCount c) { return detail::StepKey(c.straight, c.diagonal); };
 
   const std::uint32_t g = std::uint32_t((goal / cols + 1) * w + goal % cols + 1);
-  steps[g] = StepCount{0, 0};
+  keys[g] = 0;
   s.ring[0].push_back(g);
   std::size_t pending = 1;
   std::uint64_t expanded = 0;
@@ -304,35 +362,33 @@ Status RunDijkstra(const Grid& grid, CellIndex goal, const StopCheck& stop, Fiel
       if (++expanded % kStopPollInterval == 0) {
         if (Status st = stop(); !st.ok()) return st;
       }
-      const StepCount su = steps[u];
-      const std::uint64_t ku = key(su);
-      auto relax = [&](std::uint32_t v, bool diagonal) __attribute__((always_inline)) {
-        const std::uint64_t kv = ku + (diagonal ? kDiagonalKey : kStraightKey);
-        if (kv < key(steps[v])) {
-          steps[v] = diagonal ? StepCount{su.straight, su.diagonal + 1}
-                              : StepCount{su.straight + 1, su.diagonal};
+      const std::uint64_t ku = keys[u];
+      auto relax = [&](std::uint32_t v, std::uint64_t step) __attribute__((always_inline)) {
+        const std::uint64_t kv = ku + step;
+        if (kv < keys[v]) {
+          keys[v] = kv;
           s.ring[(kv >> 31) & 3].push_back(v);
           ++pending;
         }
       };
       const bool free_n = !blocked[u - w], free_w = !blocked[u - 1];
       const bool free_e = !blocked[u + 1], free_s = !blocked[u + w];
-      if (free_n) relax(u - w, false);
-      if (free_w) relax(u - 1, false);
-      if (free_e) relax(u + 1, false);
-      if (free_s) relax(u + w, false);
+      if (free_n) relax(u - w, kStraightKey);
+      if (free_w) relax(u - 1, kStraightKey);
+      if (free_e) relax(u + 1, kStraightKey);
+      if (free_s) relax(u + w, kStraightKey);
       if constexpr (kEight) {
         // As in A*: the corner rule on the side cells, then the target. Border cells are
         // blocked, so a diagonal out of the grid is never legal (with cutting, its target is
         // a border cell).
         if (CornerRulePasses(true, free_n, free_w, kCut) && !blocked[u - w - 1])
-          relax(u - w - 1, true);
+          relax(u - w - 1, kDiagonalKey);
         if (CornerRulePasses(true, free_n, free_e, kCut) && !blocked[u - w + 1])
-          relax(u - w + 1, true);
+          relax(u - w + 1, kDiagonalKey);
         if (CornerRulePasses(true, free_s, free_w, kCut) && !blocked[u + w - 1])
-          relax(u + w - 1, true);
+          relax(u + w - 1, kDiagonalKey);
         if (CornerRulePasses(true, free_s, free_e, kCut) && !blocked[u + w + 1])
-          relax(u + w + 1, true);
+          relax(u + w + 1, kDiagonalKey);
       }
     }
     pending -= bucket.size();
@@ -345,9 +401,10 @@ Status RunDijkstra(const Grid& grid, CellIndex goal, const StopCheck& stop, Fiel
 void WriteValues(const FieldScratch& s, int rows, int cols, double* dist) {
   const std::size_t w = std::size_t(cols) + 2;
   for (int r = 0; r < rows; ++r) {
-    const StepCount* row = s.steps.data() + std::size_t(r + 1) * w + 1;
+    const std::uint64_t* row = s.keys.data() + std::size_t(r + 1) * w + 1;
     double* out = dist + std::size_t(r) * cols;
-    for (int c = 0; c < cols; ++c) out[c] = detail::StepsValue(row[c]);
+    for (int c = 0; c < cols; ++c)
+      if (row[c] != kUnreachedKey) out[c] = detail::StepsValue(detail::StepsOfKey(row[c]));
   }
 }
 
@@ -389,6 +446,33 @@ Result<std::vector<double>> DistanceField(const Grid& grid, CellIndex goal,
   if (Status s = FieldInto(grid, goal, options, stop ? stop : kNeverStop, scratch, dist); !s.ok())
     return s;
   return dist;
+}
+
+Result<std::vector<std::vector<double>>> DistanceFields(const std::vector<const Grid*>& grids,
+                                                        CellIndex goal,
+                                                        const SearchOptions& options,
+                                                        const StopCheck& stop) {
+  for (std::size_t i = 0; i < grids.size(); ++i) {
+    if (grids[i]->rows() != grids[0]->rows() || grids[i]->cols() != grids[0]->cols())
+      return Status::InvalidArgument(
+          "distance fields: grid " + std::to_string(i) + " is " +
+          std::to_string(grids[i]->rows()) + " x " + std::to_string(grids[i]->cols()) +
+          ", grid 0 is " + std::to_string(grids[0]->rows()) + " x " +
+          std::to_string(grids[0]->cols()));
+    if (Status s = CheckFieldGoal(*grids[i], goal); !s.ok()) return s;
+  }
+  if (stop) {
+    if (Status s = stop(); !s.ok()) return s;
+  }
+  thread_local FieldScratch scratch;
+  std::vector<std::vector<double>> fields(grids.size());
+  for (std::size_t i = 0; i < grids.size(); ++i) {
+    if (Status s = FieldInto(*grids[i], goal, options, stop ? stop : kNeverStop, scratch,
+                             fields[i]);
+        !s.ok())
+      return s;
+  }
+  return fields;
 }
 
 }  // namespace rescueplan

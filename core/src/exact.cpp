@@ -210,12 +210,11 @@ Status ValidateInput(const MapSet& maps, CellIndex start, CellIndex goal,
 // Phase 2: d_i, one Dijkstra from the goal per hypothesis (moves are symmetric).
 Status ComputeDistanceFields(const MapSet& maps, CellIndex goal, const SearchOptions& options,
                              const StopCheck& stop, std::vector<std::vector<double>>* fields) {
-  fields->reserve(maps.size());
-  for (int i = 0; i < maps.size(); ++i) {
-    Result<std::vector<double>> d = DistanceField(maps.grid(i), goal, options, stop);
-    if (!d.ok()) return d.status();
-    fields->push_back(std::move(d).value());
-  }
+  std::vector<const Grid*> grids;
+  for (int i = 0; i < maps.size(); ++i) grids.push_back(&maps.grid(i));
+  Result<std::vector<std::vector<double>>> d = DistanceFields(grids, goal, options, stop);
+  if (!d.ok()) return d.status();
+  *fields = std::move(d).value();
   return Status::Ok();
 }
 

@@ -57,6 +57,19 @@ struct KeyedEntry {
   }
 };
 
+// Entry of a cell search whose whole order fits one 128-bit integer (A* on grids of up to about
+// 4096 x 4096 cells, astar.cpp): f, then h, then the cell index in the low 32 bits, so the tie
+// rule is a single compare and an entry is 16 bytes instead of 24.
+struct PackedCellEntry {
+  HeapU128 key;
+  static bool Before(const PackedCellEntry& a, const PackedCellEntry& b) { return a.key < b.key; }
+};
+
+// The node an entry stands for, for `track`.
+inline std::uint32_t NodeOf(const CellEntry& e) { return e.node; }
+inline std::uint32_t NodeOf(const KeyedEntry& e) { return e.node; }
+inline std::uint32_t NodeOf(const PackedCellEntry& e) { return std::uint32_t(e.key); }
+
 // The `track` of a lazy-deletion search: slots are not recorded.
 struct NoSlots {
   void operator()(std::uint32_t /*node*/, std::uint32_t /*slot*/) const {}
@@ -111,7 +124,7 @@ class SearchHeap {
         break;
       }
       h[i] = h[m];
-      track(h[i].node, std::uint32_t(i));
+      track(NodeOf(h[i]), std::uint32_t(i));
       i = m;
     }
     SiftUp(h, i, last, track);
@@ -130,11 +143,11 @@ class SearchHeap {
       const std::size_t parent = (i - 1) / kArity;
       if (!Entry::Before(e, h[parent])) break;
       h[i] = h[parent];
-      track(h[i].node, std::uint32_t(i));
+      track(NodeOf(h[i]), std::uint32_t(i));
       i = parent;
     }
     h[i] = e;
-    track(e.node, std::uint32_t(i));
+    track(NodeOf(e), std::uint32_t(i));
   }
 
   std::vector<Entry> heap_;

@@ -39,17 +39,46 @@ inline constexpr std::uint64_t StepKey(std::uint64_t straight, std::uint64_t dia
   return straight * kStraightKey + diagonal * kDiagonalKey;
 }
 
+// The counts back from a key: K = a S + b T, so K = b T (mod S) and b = (K mod S) T^-1 (mod S)
+// (b < 2^31 < S, so it is the residue itself), then a = (K - b T) / S exactly. Divisions by
+// constants compile to multiplications; (K mod S) * T^-1 < S^2 < 2^64.
+inline constexpr std::uint64_t kDiagonalKeyInverse = 1311738121u;  // T^-1 mod S
+static_assert((kDiagonalKey % kStraightKey) * kDiagonalKeyInverse % kStraightKey == 1);
+inline constexpr StepCount StepsOfKey(std::uint64_t key) {
+  const std::uint64_t b = (key % kStraightKey) * kDiagonalKeyInverse % kStraightKey;
+  return StepCount{std::uint32_t((key - b * kDiagonalKey) / kStraightKey), std::uint32_t(b)};
+}
+
+// A smaller convergent for a smaller search: the argument above needs only S > |q| (and keys
+// below 2^64), so a search whose diagonal counts, and their differences, stay below
+// `max_diagonal` can use the first Pell pair with S >= 2 * max_diagonal (twice, for margin),
+// whose keys are smaller by kStraightKey / S (A* packs them, astar.cpp). Never larger than the
+// default pair.
+struct StepScale {
+  std::uint64_t straight = kStraightKey, diagonal = kDiagonalKey;
+};
+inline StepScale ScaleFor(std::uint64_t max_diagonal) {
+  std::uint64_t prev = 1, p = 2;  // Pell numbers P_1, P_2
+  while (p < 2 * max_diagonal && p < kStraightKey) {
+    const std::uint64_t next = 2 * p + prev;
+    prev = p;
+    p = next;
+  }
+  return StepScale{p, p + prev};
+}
+
 // The key of the octile (or Manhattan) distance of a row/column difference: SPEC 3's
-// (max - min) straight and min diagonal steps, or |dr| + |dc| straight steps.
+// (max - min) straight and min diagonal steps, or |dr| + |dc| straight steps; in the default
+// scale unless one is given.
 template <bool kEight>
-inline std::uint64_t MoveDistanceKey(int dr, int dc) {
+inline std::uint64_t MoveDistanceKey(int dr, int dc, const StepScale& sc = StepScale()) {
   const std::uint64_t ar = std::uint64_t(dr < 0 ? -std::int64_t(dr) : dr);
   const std::uint64_t ac = std::uint64_t(dc < 0 ? -std::int64_t(dc) : dc);
   if constexpr (!kEight) {
-    return (ar + ac) * kStraightKey;
+    return (ar + ac) * sc.straight;
   } else {
     const std::uint64_t lo = ar < ac ? ar : ac, hi = ar < ac ? ac : ar;
-    return StepKey(hi - lo, lo);
+    return (hi - lo) * sc.straight + lo * sc.diagonal;
   }
 }
 

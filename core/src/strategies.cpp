@@ -92,15 +92,12 @@ class PlanContext {
   // replan repair and the exact strategy.
   Result<const std::vector<std::vector<double>>*> Fields() {
     if (fields_.empty()) {
-      std::vector<std::vector<double>> fields;
-      fields.reserve(maps_.size());
-      for (int i = 0; i < maps_.size(); ++i) {
-        Result<std::vector<double>> f =
-            DistanceField(maps_.grid(i), goal_, options_.search, stop_);
-        if (!f.ok()) return f.status();
-        fields.push_back(std::move(f.value()));
-      }
-      fields_ = std::move(fields);
+      std::vector<const Grid*> grids;
+      for (int i = 0; i < maps_.size(); ++i) grids.push_back(&maps_.grid(i));
+      Result<std::vector<std::vector<double>>> f =
+          DistanceFields(grids, goal_, options_.search, stop_);
+      if (!f.ok()) return f.status();
+      fields_ = std::move(f).value();
     }
     return &fields_;
   }

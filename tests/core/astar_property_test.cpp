@@ -315,5 +315,52 @@ TEST(AStarPropertyTest, DistanceFieldEqualsGoalFieldBitForBit) {
   }
 }
 
+// The batched fields equal the one-at-a-time fields entry for entry (the shared scratch carries
+// nothing from one grid to the next), for map-set-like grids: one fixed layer, per-grid extras.
+TEST(AStarPropertyTest, BatchedDistanceFieldsEqualOneAtATime) {
+  std::mt19937_64 rng(5150);
+  for (int t = 0; t < 60; ++t) {
+    const Case base = RandomCase(rng);
+    const int rows = base.grid.rows(), cols = base.grid.cols(), n = rows * cols;
+    std::vector<Grid> grids(1 + rng() % 6, base.grid);
+    std::bernoulli_distribution extra(0.15);
+    for (Grid& g : grids)
+      for (int k = 0; k < n; ++k)
+        if (extra(rng)) g.SetBlocked(k, true);
+    std::vector<const Grid*> ptrs;
+    for (const Grid& g : grids) ptrs.push_back(&g);
+    SearchOptions o;
+    o.connectivity = (t % 3 == 2) ? Connectivity::kFour : Connectivity::kEight;
+    o.allow_corner_cutting = (t % 2 == 1);
+    const int goal = int(rng() % n);
+    auto batch = DistanceFields(ptrs, goal, o);
+    ASSERT_TRUE(batch.ok()) << batch.status().ToString();
+    ASSERT_EQ(batch->size(), grids.size());
+    SCOPED_TRACE("case " + std::to_string(t));
+    for (std::size_t i = 0; i < grids.size(); ++i) {
+      auto one = DistanceField(grids[i], goal, o);
+      ASSERT_TRUE(one.ok());
+      EXPECT_EQ((*batch)[i], *one) << "grid " << i;
+    }
+  }
+}
+
+TEST(AStarPropertyTest, BatchedDistanceFieldsRejectBadInput) {
+  const Grid a(3, 4), b(4, 3);
+  auto sizes = DistanceFields({&a, &b}, 0, SearchOptions());
+  ASSERT_FALSE(sizes.ok());
+  EXPECT_EQ(sizes.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(sizes.status().message().find("grid 1 is 4 x 3"), std::string::npos)
+      << sizes.status().message();
+  auto goal = DistanceFields({&a, &a}, 12, SearchOptions());
+  EXPECT_EQ(goal.status().code(), StatusCode::kInvalidArgument);
+  auto none = DistanceFields({}, 0, SearchOptions());
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(none->empty());
+  auto stopped = DistanceFields({&a, &a}, 0, SearchOptions(),
+                                [] { return Status::Cancelled("stop"); });
+  EXPECT_EQ(stopped.status().code(), StatusCode::kCancelled);
+}
+
 }  // namespace
 }  // namespace rescueplan

@@ -82,6 +82,59 @@ TEST(StepCostTest, KeyOrderIsExactOnRandomLargePairs) {
   }
 }
 
+// A scale for a smaller search orders exactly too, for counts below its bound, including the
+// Pell near-ties at the bound.
+TEST(StepCostTest, SmallerScalesOrderExactlyWithinTheirBound) {
+  std::mt19937_64 rng(3);
+  for (std::uint64_t bound : {1u, 2u, 3u, 10u, 100u, 1000u, 100000u, 3000000u}) {
+    const detail::StepScale sc = detail::ScaleFor(bound);
+    ASSERT_GE(sc.straight, 2 * bound);
+    const std::int64_t pell = std::int64_t(sc.diagonal * sc.diagonal) -
+                              std::int64_t(2 * sc.straight * sc.straight);
+    ASSERT_TRUE(pell == 1 || pell == -1) << sc.straight << " " << sc.diagonal;
+    auto key = [&](StepCount c) { return c.straight * sc.straight + c.diagonal * sc.diagonal; };
+    auto check = [&](StepCount x, StepCount y) {
+      ASSERT_EQ(key(x) < key(y), StepsLess(x, y)) << bound;
+      ASSERT_EQ(key(x) == key(y), x.straight == y.straight && x.diagonal == y.diagonal);
+    };
+    for (std::uint64_t p = 1, q = 1; q < bound;) {  // near-ties (p, q) with q below the bound
+      for (int k = 0; k < 20; ++k) {
+        const std::uint32_t a0 = std::uint32_t(rng() % (2 * bound));
+        const std::uint32_t b0 = std::uint32_t(rng() % (bound - q + 1));
+        check({a0 + std::uint32_t(p), b0}, {a0, b0 + std::uint32_t(q)});
+        check({a0 + std::uint32_t(p) + 1, b0}, {a0, b0 + std::uint32_t(q)});
+      }
+      const std::uint64_t np = p + 2 * q, nq = p + q;
+      p = np;
+      q = nq;
+    }
+    for (int k = 0; k < 20000; ++k) {
+      const StepCount x{std::uint32_t(rng() % (3 * bound)), std::uint32_t(rng() % bound)};
+      const StepCount y{std::uint32_t(rng() % (3 * bound)), std::uint32_t(rng() % bound)};
+      check(x, y);
+    }
+  }
+  EXPECT_EQ(detail::ScaleFor(std::uint64_t(1) << 40).straight, detail::kStraightKey);
+}
+
+// A key gives its counts back (DistanceField stores keys and rounds the counts once at the end).
+TEST(StepCostTest, KeysGiveTheirCountsBack) {
+  std::mt19937_64 rng(11);
+  const std::uint32_t kMax = (std::uint32_t(1) << 31) - 1;
+  const std::vector<StepCount> edges = {{0, 0}, {1, 0}, {0, 1}, {kMax, 0}, {0, kMax}, {kMax, kMax}};
+  for (const StepCount& c : edges) {
+    const StepCount back = detail::StepsOfKey(StepKey(c.straight, c.diagonal));
+    EXPECT_EQ(back.straight, c.straight);
+    EXPECT_EQ(back.diagonal, c.diagonal);
+  }
+  for (int k = 0; k < 100000; ++k) {
+    const StepCount c{std::uint32_t(rng() % kMax), std::uint32_t(rng() % (k % 2 ? kMax : 5000))};
+    const StepCount back = detail::StepsOfKey(StepKey(c.straight, c.diagonal));
+    ASSERT_EQ(back.straight, c.straight);
+    ASSERT_EQ(back.diagonal, c.diagonal);
+  }
+}
+
 // The keys add exactly (a path's key is its parent's plus the step's), and the octile key is the
 // key of SPEC 3's (max - min, min) counts, whose one rounding is MoveDistance bit for bit.
 TEST(StepCostTest, KeysAddAndMatchTheOctileFormula) {

@@ -3,8 +3,10 @@
 //
 // Tie rule (SPEC 3, shared with the fused and exact searches): the open list orders by f, then
 // by smaller h, then by lower row-major cell index; neighbours are generated in the order of
-// kNeighbourOffsets; a cell's cost is replaced only when the new one is smaller by more than
-// kCostEpsilon.
+// kNeighbourOffsets; a cell's cost is replaced only when the new one is smaller. Both searches
+// here compare costs exactly, as counts of straight and diagonal steps (a + b sqrt(2) ordered
+// without rounding), so the rule, not rounding, decides every tie; with the Euclidean heuristic
+// f is compared in floating point (docs/decisions.md, "Single-map search").
 //
 // AStar is a reusable workspace: its per-cell arrays are sized once per grid size and reset with
 // generation stamps, so repeated searches allocate nothing per node. One AStar must not be used
@@ -51,8 +53,18 @@ class AStar {
 // distance is defined from the cell a robot stands on, so a caller needing d(s) for a blocked s
 // must not ask (the repair never does). kDeadlineExceeded / kCancelled from the stop check (an
 // empty one never stops).
+// Values are exact step counts rounded once, a + b * kSqrt2 (as GoalField's, bit for bit).
 Result<std::vector<double>> DistanceField(const Grid& grid, CellIndex goal,
                                           const SearchOptions& options,
                                           const StopCheck& stop = NeverStop());
+
+// The distance fields of several grids of one size (the hypotheses of a map set) to one goal:
+// entry i equals DistanceField(*grids[i], goal, options) bit for bit. Computed together, with
+// one set of scratch buffers. kInvalidArgument when the grids differ in size or the goal is
+// outside; stop-check statuses as DistanceField.
+Result<std::vector<std::vector<double>>> DistanceFields(const std::vector<const Grid*>& grids,
+                                                        CellIndex goal,
+                                                        const SearchOptions& options,
+                                                        const StopCheck& stop = NeverStop());
 
 }  // namespace rescueplan

@@ -5,7 +5,8 @@
 // path to the goal, compared exactly as a + b sqrt(2) (SPEC 3; sqrt(2) is irrational, so the
 // minimal pair is unique), and the value a + b * kSqrt2 rounded once. Any correct algorithm
 // therefore yields the same bits, which is what makes "incremental == from scratch" exact.
-// Values agree with DistanceField's (which sums steps in path order) within 1e-9.
+// Values equal DistanceField's bit for bit (it computes the same exact minimum and rounds it the
+// same way).
 //
 // BeliefFields keeps one such field per hypothesis on the belief's effective grids (each
 // hypothesis with the known overlay applied) and updates only the hypotheses whose effective
