@@ -59,16 +59,21 @@ void BM_ExactWhole(benchmark::State& state) {
   Report(state, last, inst.maps);
 }
 
-// The N distance fields alone.
+// The N distance fields alone, computed together as ExactPlan does (DistanceFields); reported
+// per field cell as well (per_cell = time / (N x cells)).
 void BM_ExactFields(benchmark::State& state) {
   const Instance& inst = Cached(int(state.range(0)), int(state.range(1)));
   const SearchOptions o;
+  std::vector<const Grid*> grids;
+  for (int i = 0; i < inst.maps.size(); ++i) grids.push_back(&inst.maps.grid(i));
+  std::uint64_t cells = 0;
   for (auto _ : state) {
-    for (int i = 0; i < inst.maps.size(); ++i) {
-      Result<std::vector<double>> d = DistanceField(inst.maps.grid(i), inst.goal, o);
-      benchmark::DoNotOptimize(d.value().data());
-    }
+    Result<std::vector<std::vector<double>>> d = DistanceFields(grids, inst.goal, o);
+    benchmark::DoNotOptimize(d.value().data());
+    cells += inst.maps.cells() * grids.size();
   }
+  state.counters["per_cell"] =
+      benchmark::Counter(double(cells), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 // The state search alone, distance fields given.

@@ -40,8 +40,8 @@ inline Keys OpenKeys(const detail::StepScale& sc, std::uint64_t g, int dr, int d
 }
 
 // The open list's entry type and how keys go into it. Packed: f, h and the cell in one 128-bit
-// integer (f above bit f_shift, h from bit 32, the cell below); chosen by PackedLayout when the
-// keys of the grid fit.
+// integer (f from bit f_shift >= 64, h from bit 32, the cell below); chosen by PackedLayout when
+// the keys of the grid fit.
 template <bool kPacked>
 struct OpenEntry {
   using Type = CellEntry;
@@ -52,8 +52,12 @@ struct OpenEntry {
 template <>
 struct OpenEntry<true> {
   using Type = detail::PackedCellEntry;
+  // f_shift >= 64, so the two 64-bit halves take one 64-bit shift each (a variable 128-bit
+  // shift costs several instructions): high = f << (f_shift - 64) | h >> 32, low = h << 32 | cell.
   static Type Make(const Keys& k, std::uint32_t cell, int f_shift) {
-    return Type{(detail::HeapU128(k.f) << f_shift) | (detail::HeapU128(k.h) << 32) | cell};
+    const std::uint64_t high = (k.f << (f_shift - 64)) | (k.h >> 32);
+    const std::uint64_t low = (k.h << 32) | cell;
+    return Type{(detail::HeapU128(high) << 64) | low};
   }
 };
 
@@ -73,9 +77,9 @@ Layout PackedLayout(const Grid& grid) {
   Layout l;
   l.scale = detail::ScaleFor(steps);
   if (l.scale.straight == kStraightKey) return l;  // the default pair: no room to pack
-  const int h_bits = BitWidth(rc * l.scale.diagonal);
+  const int h_bits = std::max(32, BitWidth(rc * l.scale.diagonal));
   const int f_bits = BitWidth(steps * l.scale.diagonal);
-  if (32 + h_bits + f_bits <= 128 && f_bits <= 64) l.f_shift = 32 + h_bits;
+  if (32 + h_bits + f_bits <= 128) l.f_shift = 32 + h_bits;
   return l;
 }
 
