@@ -8,10 +8,8 @@
 // The issue 13 targets, one command each: A* per expansion on the .scen samples (take the median
 // of the six maps' per_expansion), the distance field per settled cell, and 16 fields on
 // 1024 x 1024 (exact_bench):
-//   build/release/bench/astar_bench --benchmark_filter='AStar/sample' --benchmark_repetitions=5 \
-//       --benchmark_report_aggregates_only
-//   build/release/bench/astar_bench --benchmark_filter='DistanceField' --benchmark_repetitions=5 \
-//       --benchmark_report_aggregates_only
+//   build/release/bench/astar_bench --benchmark_filter='AStar/sample' --benchmark_repetitions=5
+//   build/release/bench/astar_bench --benchmark_filter='DistanceField' --benchmark_repetitions=5
 //   build/release/bench/exact_bench --benchmark_filter='BM_ExactFields/1024/16'
 // Instruction counts, independent of the machine's load: bench/search_probe.cpp.
 #include <benchmark/benchmark.h>
