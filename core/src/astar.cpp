@@ -75,8 +75,9 @@ Layout PackedLayout(const Grid& grid) {
   const std::uint64_t rc = std::uint64_t(grid.rows()) + std::uint64_t(grid.cols());
   const std::uint64_t steps = std::uint64_t(grid.size()) + rc;
   Layout l;
+  // Far beyond the packable sizes: keep the default pair (and the products below small).
+  if (steps > (std::uint64_t(1) << 28)) return l;
   l.scale = detail::ScaleFor(steps);
-  if (l.scale.straight == kStraightKey) return l;  // the default pair: no room to pack
   const int h_bits = std::max(32, BitWidth(rc * l.scale.diagonal));
   const int f_bits = BitWidth(steps * l.scale.diagonal);
   if (32 + h_bits + f_bits <= 128) l.f_shift = 32 + h_bits;
@@ -89,8 +90,8 @@ const StopCheck kNeverStop = [] { return Status::Ok(); };
 }  // namespace
 
 // Per-cell state in one 16-byte record, so a relaxation touches one cache line. `g` is the exact
-// cost as a StepKey (step_cost.h). `tag` holds a
-// generation stamp (<< 3) and the direction (0..7, kNeighbourOffsets) of the move from the
+// cost as a step key in the search's scale (step_cost.h). `tag` holds a generation stamp (<< 3)
+// and the direction (0..7, kNeighbourOffsets) of the move from the
 // parent, so no parent index is stored. The record is valid only when the stamp is
 // generation (open) or generation + 1 (closed); every search advances generation by 2, so
 // nothing is cleared between searches. `pos` is the cell's slot in the heap while it is open:
