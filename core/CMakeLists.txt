@@ -9,6 +9,7 @@ add_library(rescueplan_core STATIC
   src/goal_fields.cpp
   src/grid.cpp
   src/hypotheses.cpp
+  src/sample_clustering.cpp
   src/map_set.cpp
   src/metrics.cpp
   src/mission.cpp

@@ -4,18 +4,19 @@
 //
 // Sample maps are held as bitsets over the "random cells" (cells covered by some uncertain
 // obstacle and not fixed), so the Hamming distance of two maps is a popcount of their xor and
-// overlapping obstacles count each cell once. Identical maps are pooled with a multiplicity.
+// overlapping obstacles count each cell once. Identical maps are pooled with a multiplicity
+// (sample_clustering.h: the pool and the k-medoids rounds), so memory is one bit per random cell
+// per distinct map plus O(K x cells) for the output.
 #include "rescueplan/core/hypotheses.h"
 
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdio>
-#include <map>
-#include <numeric>
 #include <utility>
 
 #include "rescueplan/core/rng.h"
+#include "sample_clustering.h"
 
 namespace rescueplan {
 namespace {
@@ -74,180 +75,73 @@ Status ValidatePrior(const HypothesisPrior& prior, const GeneratorOptions& optio
   return Status::Ok();
 }
 
-// The distinct sample maps, each a bitset over the random cells.
-struct MapPool {
-  int words = 0;                       // 64-bit words per map
-  std::vector<std::uint64_t> bits;     // map d at [d * words, (d + 1) * words)
-  std::vector<std::int64_t> count;     // samples with map d
-  std::vector<int> first_sample;       // lowest sample index with map d (increasing in d)
-  const std::uint64_t* Map(int d) const { return bits.data() + std::size_t(d) * words; }
-  int size() const { return int(count.size()); }
-};
-
-std::int64_t Hamming(const std::uint64_t* a, const std::uint64_t* b, int words) {
-  std::int64_t d = 0;
-  for (int w = 0; w < words; ++w) d += std::popcount(a[w] ^ b[w]);
-  return d;
-}
-
-// The cells that can differ between sample maps: covered by an obstacle and not fixed.
+// The cells that can differ between sample maps: covered by an obstacle and not fixed, numbered
+// in order of first appearance (obstacle order, then cell order). Each obstacle is stored as
+// (word, mask) spans over that numbering, so drawing it ORs a few words into the sample map.
 struct RandomCells {
-  std::vector<CellIndex> cells;                 // random cell r is cells[r]
-  std::vector<std::vector<int>> obstacle_bits;  // obstacle j covers random cells obstacle_bits[j]
+  std::vector<CellIndex> cells;        // random cell r is cells[r]
+  std::vector<std::size_t> span_begin;  // obstacle j's spans are [span_begin[j], span_begin[j+1])
+  std::vector<std::uint32_t> span_word;
+  std::vector<std::uint64_t> span_mask;
+  int words() const { return std::max(1, (int(cells.size()) + 63) / 64); }
 };
 
 RandomCells FindRandomCells(const HypothesisPrior& prior) {
   const bool has_fixed = prior.fixed.size() != 0;
   std::vector<int> compact(std::size_t(prior.rows) * prior.cols, -1);
   RandomCells out;
-  out.obstacle_bits.resize(prior.obstacles.size());
-  for (std::size_t j = 0; j < prior.obstacles.size(); ++j) {
-    for (CellIndex c : prior.obstacles[j].cells) {
+  out.span_begin.reserve(prior.obstacles.size() + 1);
+  for (const UncertainObstacle& o : prior.obstacles) {
+    out.span_begin.push_back(out.span_word.size());
+    const std::size_t first = out.span_word.size();
+    for (CellIndex c : o.cells) {
       if (has_fixed && prior.fixed.Blocked(c)) continue;
       if (compact[c] < 0) {
         compact[c] = int(out.cells.size());
         out.cells.push_back(c);
       }
-      out.obstacle_bits[j].push_back(compact[c]);
+      const std::uint32_t word = std::uint32_t(compact[c]) >> 6;
+      const std::uint64_t bit = std::uint64_t(1) << (compact[c] & 63);
+      if (out.span_word.size() > first && out.span_word.back() == word) {
+        out.span_mask.back() |= bit;
+      } else {
+        out.span_word.push_back(word);
+        out.span_mask.push_back(bit);
+      }
     }
   }
+  out.span_begin.push_back(out.span_word.size());
   return out;
 }
 
 // Phase 1: the M draws, in the documented order; each sample's map is pooled as soon as it is
 // drawn. `map_of_sample[m]` receives the pool index of sample m's map.
 Status DrawSamples(const HypothesisPrior& prior, const RandomCells& random, int M,
-                   SplitMix64& rng, const StopCheck& check, GeneratorTrace* trace, MapPool* pool,
-                   std::vector<int>* map_of_sample) {
+                   SplitMix64& rng, const StopCheck& check, GeneratorTrace* trace,
+                   detail::MapPool* pool, std::vector<int>* map_of_sample) {
   const int J = int(prior.obstacles.size());
-  pool->words = std::max(1, (int(random.cells.size()) + 63) / 64);
-  std::map<std::vector<std::uint64_t>, int> index_of_map;
   map_of_sample->assign(M, 0);
-  std::vector<std::uint64_t> scratch(pool->words);
-  std::vector<std::uint8_t> present(J);
+  std::vector<std::uint64_t> scratch(pool->words());
+  std::vector<std::uint8_t> present(trace != nullptr ? J : 0);
+  // u < p with u = k * 2^-53 (SplitMix64::Uniform) is k < p * 2^53 (exact: scaling by a power of
+  // two), i.e. k < ceil(p * 2^53) for the integer k: one integer compare per draw.
+  std::vector<std::uint64_t> threshold(J);
+  for (int j = 0; j < J; ++j)
+    threshold[j] = std::uint64_t(std::ceil(prior.obstacles[j].probability * 0x1.0p53));
   if (trace != nullptr) trace->samples.reserve(M);
   for (int m = 0; m < M; ++m) {
     if ((m & 4095) == 4095)
       if (Status s = check(); !s.ok()) return s;
     std::fill(scratch.begin(), scratch.end(), 0);
     for (int j = 0; j < J; ++j) {
-      const double u = rng.Uniform();
-      present[j] = u < prior.obstacles[j].probability ? 1 : 0;
-      if (present[j])
-        for (int b : random.obstacle_bits[j]) scratch[b >> 6] |= std::uint64_t(1) << (b & 63);
+      const bool is_present = (rng.Next() >> 11) < threshold[j];
+      if (trace != nullptr) present[j] = is_present ? 1 : 0;
+      if (is_present)
+        for (std::size_t s = random.span_begin[j]; s < random.span_begin[j + 1]; ++s)
+          scratch[random.span_word[s]] |= random.span_mask[s];
     }
     if (trace != nullptr) trace->samples.push_back(present);
-    auto [it, inserted] = index_of_map.try_emplace(scratch, pool->size());
-    if (inserted) {
-      pool->bits.insert(pool->bits.end(), scratch.begin(), scratch.end());
-      pool->count.push_back(0);
-      pool->first_sample.push_back(m);
-    }
-    pool->count[it->second] += 1;
-    (*map_of_sample)[m] = it->second;
-  }
-  return Status::Ok();
-}
-
-// Phase 2: k-medians++ seeding. First the map of a uniformly drawn sample (an integer draw in
-// [0, M)), then maps drawn with probability proportional to count x distance to the nearest
-// chosen medoid; fewer than K when every distinct map is a medoid already.
-std::vector<int> SeedMedoids(const MapPool& pool, const std::vector<int>& map_of_sample, int K,
-                             SplitMix64& rng) {
-  const int D = pool.size();
-  std::vector<int> medoids;
-  medoids.push_back(map_of_sample[rng.Below(std::uint64_t(map_of_sample.size()))]);
-  std::vector<std::int64_t> nearest(D);
-  for (int d = 0; d < D; ++d) nearest[d] = Hamming(pool.Map(d), pool.Map(medoids[0]), pool.words);
-  while (int(medoids.size()) < K) {
-    std::uint64_t total = 0;
-    for (int d = 0; d < D; ++d) total += std::uint64_t(pool.count[d]) * std::uint64_t(nearest[d]);
-    if (total == 0) break;  // every distinct map is a medoid already
-    const std::uint64_t r = rng.Below(total);
-    std::uint64_t acc = 0;
-    int pick = -1;
-    for (int d = 0; d < D && pick < 0; ++d) {
-      acc += std::uint64_t(pool.count[d]) * std::uint64_t(nearest[d]);
-      if (r < acc) pick = d;
-    }
-    medoids.push_back(pick);
-    for (int d = 0; d < D; ++d)
-      nearest[d] = std::min(nearest[d], Hamming(pool.Map(d), pool.Map(pick), pool.words));
-  }
-  return medoids;
-}
-
-// Assigns every map to its nearest medoid (ties to the medoid chosen earlier): group[d], and the
-// members of each group in ascending d (= ascending first sample).
-void AssignGroups(const MapPool& pool, const std::vector<int>& medoids, std::vector<int>* group,
-                  std::vector<std::vector<int>>* members) {
-  const int K = int(medoids.size());
-  for (auto& m : *members) m.clear();
-  for (int d = 0; d < pool.size(); ++d) {
-    int best = 0;
-    std::int64_t best_dist = Hamming(pool.Map(d), pool.Map(medoids[0]), pool.words);
-    for (int k = 1; k < K; ++k) {
-      const std::int64_t dist = Hamming(pool.Map(d), pool.Map(medoids[k]), pool.words);
-      if (dist < best_dist) {
-        best = k;
-        best_dist = dist;
-      }
-    }
-    (*group)[d] = best;
-    (*members)[best].push_back(d);
-  }
-}
-
-// The member of a group with the least summed distance to the group's samples (ties to the
-// lower first sample). The cost of member x is sum_c cnt_c + sum_{c blocked in x} (n - 2 cnt_c),
-// with cnt_c the group's samples blocking cell c and n its size, so one update is linear in the
-// group; `cnt` is scratch of one entry per random cell.
-int GroupMedoid(const MapPool& pool, const std::vector<int>& members,
-                std::vector<std::int64_t>* cnt) {
-  std::fill(cnt->begin(), cnt->end(), 0);
-  std::int64_t n = 0;
-  for (int d : members) {
-    n += pool.count[d];
-    const std::uint64_t* map = pool.Map(d);
-    for (int w = 0; w < pool.words; ++w)
-      for (std::uint64_t bits = map[w]; bits != 0; bits &= bits - 1)
-        (*cnt)[w * 64 + std::countr_zero(bits)] += pool.count[d];
-  }
-  int best = -1;
-  std::int64_t best_cost = 0;
-  for (int d : members) {
-    const std::uint64_t* map = pool.Map(d);
-    std::int64_t cost = 0;  // the constant sum_c cnt_c is the same for every member: omitted
-    for (int w = 0; w < pool.words; ++w)
-      for (std::uint64_t bits = map[w]; bits != 0; bits &= bits - 1)
-        cost += n - 2 * (*cnt)[w * 64 + std::countr_zero(bits)];
-    if (best < 0 || cost < best_cost) {
-      best = d;
-      best_cost = cost;
-    }
-  }
-  return best;
-}
-
-// Phase 3: alternating k-medoids until no medoid changes or max_iterations rounds. `group`
-// receives each map's final group; `iterations` the rounds run.
-Status RunKMedoids(const MapPool& pool, int random_cell_count, int max_iterations,
-                   const StopCheck& check, std::vector<int>* medoids, std::vector<int>* group,
-                   int* iterations) {
-  const int K = int(medoids->size());
-  group->assign(pool.size(), 0);
-  std::vector<std::int64_t> cnt(std::max(random_cell_count, 1));
-  std::vector<std::vector<int>> members(K);
-  *iterations = 0;
-  for (int it = 0; it < max_iterations; ++it) {
-    if (Status s = check(); !s.ok()) return s;
-    ++*iterations;
-    AssignGroups(pool, *medoids, group, &members);
-    std::vector<int> next(K, -1);
-    for (int g = 0; g < K; ++g) next[g] = GroupMedoid(pool, members[g], &cnt);
-    const bool stable = next == *medoids;
-    *medoids = std::move(next);
-    if (stable) break;
+    (*map_of_sample)[m] = pool->Add(scratch.data(), m);
   }
   return Status::Ok();
 }
@@ -256,7 +150,7 @@ Status RunKMedoids(const MapPool& pool, int random_cell_count, int max_iteration
 // 0, and distinct maps are at distance > 0), descending weight then lowest sample index; fills
 // the trace's clustering fields.
 Result<MapSet> MedoidsToHypotheses(const HypothesisPrior& prior, const RandomCells& random,
-                                   const MapPool& pool, const std::vector<int>& medoids,
+                                   const detail::MapPool& pool, const std::vector<int>& medoids,
                                    const std::vector<int>& group,
                                    const std::vector<int>& map_of_sample,
                                    GeneratorTrace* trace) {
@@ -266,8 +160,8 @@ Result<MapSet> MedoidsToHypotheses(const HypothesisPrior& prior, const RandomCel
   std::vector<int> group_first(K, M);
   std::vector<std::int64_t> group_size(K, 0);
   for (int d = 0; d < pool.size(); ++d) {
-    group_size[group[d]] += pool.count[d];
-    group_first[group[d]] = std::min(group_first[group[d]], pool.first_sample[d]);
+    group_size[group[d]] += pool.count(d);
+    group_first[group[d]] = std::min(group_first[group[d]], pool.first_sample(d));
   }
   std::vector<int> order;
   for (int k = 0; k < K; ++k)
@@ -291,7 +185,7 @@ Result<MapSet> MedoidsToHypotheses(const HypothesisPrior& prior, const RandomCel
     h.weight = double(group_size[k]) / double(M);
     h.grid = has_fixed ? prior.fixed : Grid(prior.rows, prior.cols);
     const std::uint64_t* map = pool.Map(medoids[k]);
-    for (int w = 0; w < pool.words; ++w)
+    for (int w = 0; w < pool.words(); ++w)
       for (std::uint64_t bits = map[w]; bits != 0; bits &= bits - 1)
         h.grid.SetBlocked(random.cells[w * 64 + std::countr_zero(bits)], true);
     input.hypotheses.push_back(std::move(h));
@@ -304,7 +198,7 @@ Result<MapSet> MedoidsToHypotheses(const HypothesisPrior& prior, const RandomCel
     for (std::size_t i = 0; i < order.size(); ++i) rank[order[i]] = int(i);
     trace->hypothesis_of_sample.resize(M);
     for (int m = 0; m < M; ++m) trace->hypothesis_of_sample[m] = rank[group[map_of_sample[m]]];
-    for (int k : order) trace->medoid_sample.push_back(pool.first_sample[medoids[k]]);
+    for (int k : order) trace->medoid_sample.push_back(pool.first_sample(medoids[k]));
   }
   return maps;
 }
@@ -324,6 +218,30 @@ std::vector<CellIndex> RectangleCells(int rows, int cols, int row0, int col0, in
   return out;
 }
 
+std::int64_t EstimateGeneratorBytes(const HypothesisPrior& prior, const GeneratorOptions& options) {
+  const std::int64_t cells = std::clamp<std::int64_t>(std::int64_t(prior.rows) * prior.cols, 1,
+                                                      std::int64_t(1) << 30);
+  std::int64_t listed = 0;
+  for (const UncertainObstacle& o : prior.obstacles) listed += std::int64_t(o.cells.size());
+  const std::int64_t random = std::min(cells, listed);
+  const std::int64_t words = std::max<std::int64_t>(1, (random + 63) / 64);
+  const std::int64_t M = std::clamp(options.samples, 1, kMaxGeneratorSamples);
+  const std::int64_t K = std::clamp(options.clusters, 1, kMaxHypotheses);
+  const std::int64_t J = std::int64_t(prior.obstacles.size());
+  // Pool: the maps, their counts, first samples and hash index (about 48 bytes per map).
+  const std::int64_t pool = M * (words * 8 + 48);
+  // Random-cell numbering (4 bytes per cell while it is built), the obstacles' spans, one
+  // sample's map and the sample -> map table.
+  const std::int64_t draw = cells * 4 + random * 4 + listed * 12 + J * 9 + words * 8 + M * 4;
+  // k-medoids: the distance cache, group tables, and one group's bit-sliced counters.
+  const std::int64_t cluster =
+      M * K * 4 + M * 12 + words * 8 * std::int64_t(std::bit_width(std::uint64_t(M)));
+  // Output: K grids of one byte per cell and the map set's own layers (masks of 8 bytes, fixed
+  // and any-blocked grids, the fixed layer passed in).
+  const std::int64_t output = (K + 12) * cells;
+  return pool + draw + cluster + output;
+}
+
 Result<MapSet> GenerateHypotheses(const HypothesisPrior& prior, const GeneratorOptions& options,
                                   const StopCheck& stop) {
   return GenerateHypothesesWithTrace(prior, options, nullptr, stop);
@@ -339,17 +257,17 @@ Result<MapSet> GenerateHypothesesWithTrace(const HypothesisPrior& prior,
 
   const RandomCells random = FindRandomCells(prior);
   SplitMix64 rng(options.seed);  // one stream: the draws, then the seeding
-  MapPool pool;
+  detail::MapPool pool(random.words());
   std::vector<int> map_of_sample;
   if (Status s = DrawSamples(prior, random, options.samples, rng, check, trace, &pool,
                              &map_of_sample);
       !s.ok())
     return s;
-  std::vector<int> medoids = SeedMedoids(pool, map_of_sample, options.clusters, rng);
+  std::vector<int> medoids = detail::SeedMedoids(pool, map_of_sample, options.clusters, rng);
   std::vector<int> group;
   int iterations = 0;
-  if (Status s = RunKMedoids(pool, int(random.cells.size()), options.max_iterations, check,
-                             &medoids, &group, &iterations);
+  if (Status s = detail::RunKMedoids(pool, options.max_iterations, check, &medoids, &group,
+                                     &iterations);
       !s.ok())
     return s;
   Result<MapSet> maps =

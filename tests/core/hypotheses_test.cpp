@@ -256,6 +256,91 @@ TEST(GeneratorTest, EachHypothesisIsAMedoidOfItsGroup) {
   }
 }
 
+// A 30 x 30 prior whose maps span several 64-bit words (about 400 random cells) and, with only
+// six obstacles, repeat often (pooled maps with multiplicities above 1).
+HypothesisPrior MultiWordPrior() {
+  HypothesisPrior p;
+  p.rows = 30;
+  p.cols = 30;
+  p.fixed = Grid(30, 30);
+  for (int c = 0; c < 30; ++c) p.fixed.SetBlocked(15, c, c % 3 == 0);
+  p.obstacles.push_back({"big", RectangleCells(30, 30, 2, 2, 10, 12), 0.5});
+  p.obstacles.push_back({"wide", RectangleCells(30, 30, 14, 0, 3, 30), 0.3});  // over fixed
+  p.obstacles.push_back({"over", RectangleCells(30, 30, 8, 8, 8, 8), 0.6});    // overlaps big
+  p.obstacles.push_back({"tall", RectangleCells(30, 30, 0, 25, 30, 2), 0.2});
+  p.obstacles.push_back({"dot", {899}, 0.5});
+  p.obstacles.push_back({"low", RectangleCells(30, 30, 20, 3, 6, 9), 0.7});
+  return p;
+}
+
+TEST(GeneratorTest, MedoidAndNearestRulesHoldOnMultiWordMapsWithRepeats) {
+  const HypothesisPrior p = MultiWordPrior();
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    for (int k : {2, 4, 7}) {
+      GeneratorOptions o;
+      o.samples = 300;
+      o.clusters = k;
+      o.seed = seed;
+      GeneratorTrace t;
+      Result<MapSet> m = GenerateHypothesesWithTrace(p, o, &t);
+      ASSERT_TRUE(m.ok()) << m.status().ToString();
+      ASSERT_LT(t.distinct_maps, o.samples);  // maps repeat
+      std::vector<std::vector<std::uint8_t>> maps;
+      for (const auto& s : t.samples) maps.push_back(SampleMap(p, s));
+      for (int h = 0; h < m->size(); ++h) {
+        std::vector<int> group;
+        for (int s = 0; s < o.samples; ++s)
+          if (t.hypothesis_of_sample[s] == h) group.push_back(s);
+        const int med = t.medoid_sample[h];
+        ASSERT_EQ(m->grid(h).data(), maps[med]);
+        auto cost = [&](const std::vector<std::uint8_t>& x) {
+          int sum = 0;
+          for (int s : group) sum += CellHamming(x, maps[s]);
+          return sum;
+        };
+        const int mine = cost(maps[med]);
+        // Least summed distance; an equal one only from a member whose first sample is later.
+        for (int s : group) {
+          if (s < med) {
+            EXPECT_LT(mine, cost(maps[s])) << "seed " << seed << " k " << k << " s " << s;
+          } else {
+            EXPECT_LE(mine, cost(maps[s])) << "seed " << seed << " k " << k << " s " << s;
+          }
+        }
+      }
+      if (t.iterations < o.max_iterations) {
+        for (int s = 0; s < o.samples; ++s) {
+          const int own = CellHamming(maps[s], m->grid(t.hypothesis_of_sample[s]).data());
+          for (int h = 0; h < m->size(); ++h)
+            EXPECT_LE(own, CellHamming(maps[s], m->grid(h).data()));
+        }
+      }
+    }
+  }
+}
+
+TEST(GeneratorTest, MemoryEstimateCoversOneBitPerRandomCellPerSample) {
+  const HypothesisPrior p = MultiWordPrior();
+  std::int64_t listed = 0;
+  for (const UncertainObstacle& o : p.obstacles) listed += std::int64_t(o.cells.size());
+  GeneratorOptions o;
+  o.clusters = 5;
+  o.samples = 1000;
+  const std::int64_t small = EstimateGeneratorBytes(p, o);
+  o.samples = 2000;
+  const std::int64_t large = EstimateGeneratorBytes(p, o);
+  const std::int64_t cells = 30 * 30;
+  // At least the pool's bits and the output's K grids; each extra sample adds its map's bits
+  // (rounded up to words) plus a bounded per-map overhead, not a per-sample byte grid.
+  EXPECT_GE(small, 1000 * listed / 8 + 5 * cells);
+  const std::int64_t per_sample = (large - small) / 1000;
+  EXPECT_GE(per_sample, (listed + 63) / 64 * 8);
+  EXPECT_LT(per_sample, (listed + 63) / 64 * 8 + 128);
+  EXPECT_LT(per_sample, cells);
+  o.clusters = 10;
+  EXPECT_GT(EstimateGeneratorBytes(p, o), large);  // the output grows with K
+}
+
 TEST(GeneratorTest, TwoGroupsSplitOnTheLargeObstacle) {
   // A 20-cell obstacle and a 1-cell one, both fair coins. Splitting the samples by the large one
   // leaves about n/2 differing cells per group; splitting by the small one about 10 n: so the two

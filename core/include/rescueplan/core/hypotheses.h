@@ -29,7 +29,8 @@
 //   changes or after max_iterations rounds. Weights are group sizes (in samples) / M.
 // - Output order: descending weight, then the group's lowest sample index; named "map1", "map2"
 //   .. in that order. The fixed layer is the prior's fixed obstacles.
-// Thread-safety: a pure function.
+// Memory: see EstimateGeneratorBytes.
+// Thread-safety: pure functions.
 #pragma once
 
 #include <cstdint>
@@ -90,6 +91,14 @@ struct GeneratorTrace {
 // MapSet::Create's statuses; stop-check statuses.
 Result<MapSet> GenerateHypotheses(const HypothesisPrior& prior, const GeneratorOptions& options,
                                   const StopCheck& stop = NeverStop());
+// An upper estimate of the bytes GenerateHypotheses holds at its peak for this request, for a
+// caller's memory budget: the pool of distinct sample maps (one bit per random cell per sample:
+// samples x min(cells, listed obstacle cells) / 8), its index, the clustering's caches
+// (O(samples x clusters)), the per-cell scratch and the returned map set (O(clusters x cells)).
+// Excludes a GeneratorTrace. O(obstacles); meaningful for any prior that passes validation
+// (out-of-range counts are clamped to their limits).
+std::int64_t EstimateGeneratorBytes(const HypothesisPrior& prior, const GeneratorOptions& options);
+
 // The same, also filling `trace` (when not null) with the samples and the clustering.
 Result<MapSet> GenerateHypothesesWithTrace(const HypothesisPrior& prior,
                                            const GeneratorOptions& options, GeneratorTrace* trace,
