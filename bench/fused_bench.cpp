@@ -85,6 +85,21 @@ const MapSet* Maps(int n, bool identical) {
   return slot.get();
 }
 
+// The timed queries, out of line so that callgrind can count their instructions alone
+// (load-independent; Ir / expansions is the instructions per expansion):
+//   valgrind --tool=callgrind --toggle-collect='*TimedFused*' build/release/bench/fused_bench \
+//       --benchmark_filter='BM_Fused/32$' --benchmark_min_time=0.01
+// (and --toggle-collect='*TimedAStar*' with --benchmark_filter=BM_AStar).
+__attribute__((noinline)) Result<FusedResult> TimedFused(FusedAStar& fused, const MapSet& maps,
+                                                         CellIndex start, CellIndex goal) {
+  return fused.Search(maps, start, goal, SearchOptions{}, 1.0);
+}
+
+__attribute__((noinline)) Result<SearchResult> TimedAStar(AStar& astar, const Grid& grid,
+                                                         CellIndex start, CellIndex goal) {
+  return astar.Search(grid, start, goal, SearchOptions{});
+}
+
 // CPU time of this thread, in ns: on a shared machine it is steadier than wall time.
 double ThreadCpuNs() {
   timespec t{};
@@ -119,7 +134,7 @@ void RunFused(benchmark::State& state, bool identical) {
   double length = 0, cpu_ns = 0;
   for (auto _ : state) {
     const double t0 = ThreadCpuNs();
-    auto r = fused.Search(*maps, start, goal, SearchOptions{}, 1.0);
+    auto r = TimedFused(fused, *maps, start, goal);
     cpu_ns += ThreadCpuNs() - t0;
     if (!r.ok()) {
       state.SkipWithError(r.status().ToString().c_str());
@@ -149,7 +164,7 @@ void BM_AStar(benchmark::State& state) {
   double cpu_ns = 0;
   for (auto _ : state) {
     const double t0 = ThreadCpuNs();
-    auto r = astar.Search(maps->grid(0), start, goal, SearchOptions{});
+    auto r = TimedAStar(astar, maps->grid(0), start, goal);
     cpu_ns += ThreadCpuNs() - t0;
     if (!r.ok()) {
       state.SkipWithError(r.status().ToString().c_str());

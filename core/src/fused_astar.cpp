@@ -55,8 +55,10 @@ constexpr std::array<ReplacementOffsets, 8> MakeReplacementTable() {
 constexpr std::array<ReplacementOffsets, 8> kReplacement = MakeReplacementTable();
 static_assert(kReplacement[0].count == 3 && kReplacement[4].count == 5);
 
-// sum_i w_i x_i with four partial sums: a fixed summation order (so results are deterministic
-// for a given N) that the compiler can keep in vector registers without -ffast-math.
+// E = sum_i w_i x_i in the project's fixed order (docs/decisions.md, "Fused search"): four
+// partial sums a_j over i = j mod 4 for the leading multiple of four, the remaining terms added
+// to a0 in order, then (a0 + a1) + (a2 + a3). No -ffast-math, so the compiler keeps this order
+// (vector registers hold the four partial sums).
 inline double WeightedSum(const double* w, const double* x, int n) {
   double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
   int i = 0;
@@ -70,8 +72,20 @@ inline double WeightedSum(const double* w, const double* x, int n) {
   return (a0 + a1) + (a2 + a3);
 }
 
-// The closed marker in CellState::pos (a heap never holds 2^32 - 1 entries: cells <= 2^26).
-constexpr std::uint32_t kClosed = 0xFFFFFFFFu;
+// The same sum for x_i = g_i + d (each x_i rounded exactly as if stored first), without storing
+// the x_i: the common case of a move legal in every hypothesis.
+inline double WeightedSumPlus(const double* w, const double* g, double d, int n) {
+  double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    a0 += w[i] * (g[i] + d);
+    a1 += w[i + 1] * (g[i + 1] + d);
+    a2 += w[i + 2] * (g[i + 2] + d);
+    a3 += w[i + 3] * (g[i + 3] + d);
+  }
+  for (; i < n; ++i) a0 += w[i] * (g[i] + d);
+  return (a0 + a1) + (a2 + a3);
+}
 
 using detail::CellEntry;
 using detail::CostKey;
@@ -86,14 +100,14 @@ struct SearchConstants {
   int n = 0, rows = 0, cols = 0, goal_r = 0, goal_c = 0;
   const std::uint64_t* mask = nullptr;
   std::uint64_t all = 0;
-  std::uint32_t gen = 0;
+  std::uint32_t open_stamp = 0, closed_stamp = 0;  // CellState::tag without the direction
   double gamma = 1;
   double rep_dist[8][5] = {};  // D(p, r) of every replacement offset, for this move model
 
   SearchConstants(const MapSet& maps, CellIndex goal, double gamma_in, std::uint32_t generation)
       : n(maps.size()), rows(maps.rows()), cols(maps.cols()), goal_r(goal / cols),
         goal_c(goal % cols), mask(maps.blocked_mask().data()), all(maps.all_mask()),
-        gen(generation), gamma(gamma_in) {
+        open_stamp(generation << 3), closed_stamp((generation + 1) << 3), gamma(gamma_in) {
     for (int k = 0; k < 8; ++k)
       for (int j = 0; j < kReplacement[k].count; ++j)
         rep_dist[k][j] = MoveDistance(kReplacement[k].offset[j].dr, kReplacement[k].offset[j].dc,
@@ -108,56 +122,67 @@ struct SearchConstants {
   }
 };
 
+// What one expansion of p passes to its moves.
+struct Expansion {
+  CellIndex p;
+  int pr, pc;
+  std::uint32_t p_slot;
+  std::uint64_t side[4];  // blocked masks of p's N, W, E, S neighbours (0 when outside)
+};
+
 }  // namespace
 
 // Per-cell state, slot pool, open list and scratch of one FusedAStar.
 struct FusedAStar::Workspace {
-  // `reached` is a generation stamp (== generation: this search reached the cell, `pos`, `slot`,
-  // `parent` are valid), so a new search resets nothing per cell. `pos` is the cell's place in
-  // the heap (for decrease-key) or kClosed. One 16-byte record keeps a neighbour check on one
-  // cache line.
+  // The 16-byte record a move reads: E_g, the stamp (<< 3) with the direction (0..7,
+  // kNeighbourOffsets) of the move from the parent, and the heap position while open. The stamp
+  // is open_stamp or closed_stamp of this search, else the record is stale (unreached); every
+  // search advances the generation by 2, so nothing is cleared between searches.
   struct CellState {
-    std::uint32_t reached = 0;
+    double eg = 0;
+    std::uint32_t tag = 0;
     std::uint32_t pos = 0;
-    std::uint32_t slot = 0;    // row of g / eg for this cell
-    std::int32_t parent = -1;  // parent cell index, -1 for the start
   };
   std::vector<CellState> cells;
-  // Slot pool: only reached cells own a g vector, stored contiguously at g[slot * N + i].
+  // Only reached cells own a g vector, at g[slot[c] * N + i]; slot is read when a cell is
+  // expanded or improved, never by the closed / E_g tests.
+  std::vector<std::uint32_t> slot;
   std::vector<double> g;
-  std::vector<double> eg;       // E_g per slot
   std::uint32_t next_slot = 0;  // slots handed out in this search
   std::uint32_t generation = 0;
   detail::SearchHeap<CellEntry> heap;  // decrease-key through CellState::pos: no stale entries
   // Per-search scratch of N entries each (sized once per N, reused).
   std::vector<double> w;     // weights
-  std::vector<double> cand;  // candidate g vector of the move being evaluated
-  std::vector<double> add;   // per-hypothesis step cost added to g_i(p)
+  std::vector<double> cand;  // candidate g vector of a move not legal in every hypothesis
+  std::vector<double> add;   // per-hypothesis replacement distance D(p, r_i)
 
   void Prepare(std::size_t cell_count, int n);
   std::uint32_t NewSlot(int n);
   std::size_t Bytes() const;
-  static bool Closed(const CellState& c, std::uint32_t gen) {
-    return c.reached == gen && c.pos == kClosed;
-  }
   auto Track() {
-    return [cells = cells.data()](std::uint32_t node, std::uint32_t slot) {
-      cells[node].pos = slot;
+    return [cells = cells.data()](std::uint32_t node, std::uint32_t pos) {
+      cells[node].pos = pos;
     };
   }
 
-  template <bool kEight, bool kCut, bool kEuclid>
+  template <bool kOne>
+  Status Dispatch(bool eight, bool cut, bool euclid, const MapSet& maps, CellIndex start,
+                  CellIndex goal, double gamma, const StopCheck& stop, std::uint64_t* expansions);
+  template <bool kEight, bool kCut, bool kEuclid, bool kOne>
   Status Run(const MapSet& maps, CellIndex start, CellIndex goal, double gamma,
              const StopCheck& stop, std::uint64_t* expansions);
-  // Both are forced inline into Run's loop (as the code was when it was one function), so the
-  // search constants stay in registers.
-  template <bool kEight, bool kCut, bool kEuclid>
+  // Forced inline into Run's loop, so the search constants stay in registers.
+  template <bool kEight, bool kCut, bool kEuclid, bool kOne>
   __attribute__((always_inline)) void RelaxMove(const SearchConstants<kEight, kEuclid>& sc,
-                                                CellIndex p, int pr, int pc,
-                                                std::size_t p_slot, int k);
+                                                const Expansion& x, int k);
   template <bool kEight, bool kEuclid>
-  __attribute__((always_inline)) bool AssignReplacements(
-      const SearchConstants<kEight, kEuclid>& sc, int pr, int pc, int k, std::uint64_t replace);
+  __attribute__((always_inline)) double MixedCandidates(const SearchConstants<kEight, kEuclid>& sc,
+                                                        const Expansion& x, int k,
+                                                        std::uint64_t legal,
+                                                        std::uint64_t corner);
+  template <bool kEight, bool kEuclid>
+  bool AssignReplacements(const SearchConstants<kEight, kEuclid>& sc, int pr, int pc, int k,
+                          std::uint64_t replace);
 };
 
 FusedAStar::FusedAStar() : ws_(std::make_unique<Workspace>()) {}
@@ -168,12 +193,16 @@ FusedAStar& FusedAStar::operator=(FusedAStar&&) noexcept = default;
 void FusedAStar::Workspace::Prepare(std::size_t cell_count, int n) {
   if (cells.size() != cell_count) {
     cells.assign(cell_count, CellState{});
+    slot.assign(cell_count, 0);
     generation = 0;
   }
-  if (++generation == 0) {  // stamps wrapped: forget every old stamp once
-    for (CellState& c : cells) c.reached = 0;
-    generation = 1;
+  // Stamps 0 and 1 are never current, so fresh records read as unreached. The stamp has 29
+  // bits; before it would wrap, the records are cleared once instead of ever being misread.
+  if (generation >= (1u << 29) - 3) {
+    for (CellState& c : cells) c.tag = 0;
+    generation = 0;
   }
+  generation += 2;
   next_slot = 0;
   heap.Clear();
   w.resize(n);
@@ -182,18 +211,16 @@ void FusedAStar::Workspace::Prepare(std::size_t cell_count, int n) {
 }
 
 std::uint32_t FusedAStar::Workspace::NewSlot(int n) {
-  const std::uint32_t slot = next_slot++;
-  const std::size_t need = (std::size_t(slot) + 1) * std::size_t(n);
+  const std::uint32_t s = next_slot++;
+  const std::size_t need = (std::size_t(s) + 1) * std::size_t(n);
   // Doubling growth: the pool is kept across searches, so a warm workspace never grows again.
   if (g.size() < need) g.resize(std::max(need, g.size() * 2));
-  if (eg.size() < std::size_t(slot) + 1)
-    eg.resize(std::max<std::size_t>(slot + 1, eg.size() * 2));
-  return slot;
+  return s;
 }
 
 std::size_t FusedAStar::Workspace::Bytes() const {
-  return cells.capacity() * sizeof(CellState) + g.capacity() * sizeof(double) +
-         eg.capacity() * sizeof(double) + heap.CapacityBytes() +
+  return cells.capacity() * sizeof(CellState) + slot.capacity() * sizeof(std::uint32_t) +
+         g.capacity() * sizeof(double) + heap.CapacityBytes() +
          (w.capacity() + cand.capacity() + add.capacity()) * sizeof(double);
 }
 
@@ -204,7 +231,7 @@ std::size_t FusedAStar::WorkspaceBytes() const { return ws_->Bytes(); }
 // order and each is given to the hypotheses still unassigned in which it is free; add[i] receives
 // D(p, r_i). False when some hypothesis has no replacement cell: its cand_i, and so E, is +inf.
 template <bool kEight, bool kEuclid>
-inline bool FusedAStar::Workspace::AssignReplacements(const SearchConstants<kEight, kEuclid>& sc, int pr,
+bool FusedAStar::Workspace::AssignReplacements(const SearchConstants<kEight, kEuclid>& sc, int pr,
                                                int pc, int k, std::uint64_t replace) {
   const ReplacementOffsets& ro = kReplacement[k];
   CellIndex order_cell[5];
@@ -214,7 +241,7 @@ inline bool FusedAStar::Workspace::AssignReplacements(const SearchConstants<kEig
     const int rr = pr + ro.offset[j].dr, rc = pc + ro.offset[j].dc;
     if (!sc.Inside(rr, rc)) continue;
     const CellIndex r = rr * sc.cols + rc;
-    if (Closed(cells[r], sc.gen)) continue;
+    if ((cells[r].tag & ~7u) == sc.closed_stamp) continue;
     const double hr = sc.H(rr, rc);
     int at = count++;  // insertion sort by (h, index): at most 5 entries
     while (at > 0 &&
@@ -240,63 +267,89 @@ inline bool FusedAStar::Workspace::AssignReplacements(const SearchConstants<kEig
   return unassigned == 0;
 }
 
-// Evaluates the move p -> q = p + kNeighbourOffsets[k] for every hypothesis at once and, when its
-// E_g improves q's (SPEC 3 replace rule), records q's new g vector, parent and heap entry.
-template <bool kEight, bool kCut, bool kEuclid>
+// The candidate vector of a move legal in some hypotheses only, into cand; returns E (+inf when
+// some hypothesis has no replacement cell). Legal in i: g_i + d. Otherwise gamma * (g_i + step)
+// with step 2 for a blocked corner (d(p, s) + d(s, n)) and D(p, r_i) for a replacement; only the
+// hypotheses of ~legal are visited, by their bits.
+template <bool kEight, bool kEuclid>
+inline double FusedAStar::Workspace::MixedCandidates(const SearchConstants<kEight, kEuclid>& sc,
+                                                     const Expansion& x, int k,
+                                                     std::uint64_t legal, std::uint64_t corner) {
+  const int n = sc.n;
+  const std::uint64_t replace = sc.all & ~legal & ~corner;
+  if (replace != 0 && !AssignReplacements(sc, x.pr, x.pc, k, replace)) return kInf;
+  const double d = kEight && k >= 4 ? kSqrt2 : 1.0;
+  const double* gp = &g[std::size_t(x.p_slot) * n];
+  double* c = cand.data();
+  for (int i = 0; i < n; ++i) c[i] = gp[i] + d;
+  for (std::uint64_t b = corner; b != 0; b &= b - 1) {
+    const int i = std::countr_zero(b);
+    c[i] = sc.gamma * (gp[i] + 2.0);
+  }
+  for (std::uint64_t b = replace; b != 0; b &= b - 1) {
+    const int i = std::countr_zero(b);
+    c[i] = sc.gamma * (gp[i] + add[i]);
+  }
+  return WeightedSum(w.data(), c, n);
+}
+
+// Evaluates the move p -> q = p + kNeighbourOffsets[k] (q inside the grid) for every hypothesis
+// at once and, when its E_g improves q's (SPEC 3 replace rule), records q's new g vector,
+// parent direction and heap entry. kOne: the map set has one hypothesis, so E = w_0 * (g_0 + d)
+// (what WeightedSum gives for n = 1) and a move is legal in all hypotheses or in none.
+template <bool kEight, bool kCut, bool kEuclid, bool kOne>
 inline void FusedAStar::Workspace::RelaxMove(const SearchConstants<kEight, kEuclid>& sc,
-                                             CellIndex p, int pr, int pc, std::size_t p_slot,
-                                             int k) {
-  const int n = sc.n, cols = sc.cols;
+                                             const Expansion& x, int k) {
+  const int cols = sc.cols;
   const Offset m = kNeighbourOffsets[k];
-  const int nr = pr + m.dr, nc = pc + m.dc;
-  if (!sc.Inside(nr, nc)) return;
-  const CellIndex q = nr * cols + nc;
-  if (Closed(cells[q], sc.gen)) return;
-  const std::uint64_t all = sc.all, mn = sc.mask[q];
+  const CellIndex q = x.p + m.dr * cols + m.dc;
+  const std::uint64_t all = sc.all, mq = sc.mask[q];
   const bool diagonal = kEight && k >= 4;
   // Hypotheses in which the move is legal and, for a diagonal under the corner rule, those in
   // which q is free and exactly one side cell is (the fused corner case).
-  std::uint64_t legal = ~mn & all, corner = 0;
+  std::uint64_t legal = ~mq & all, corner = 0;
   if (diagonal) {
-    const std::uint64_t s1 = sc.mask[p + m.dr * cols];  // (pr + dr, pc)
-    const std::uint64_t s2 = sc.mask[p + m.dc];         // (pr, pc + dc)
+    const std::uint64_t s1 = x.side[m.dr < 0 ? 0 : 3];  // (pr + dr, pc)
+    const std::uint64_t s2 = x.side[m.dc < 0 ? 1 : 2];  // (pr, pc + dc)
     legal &= CornerRulePasses(all, ~s1, ~s2, kCut);
-    if constexpr (!kCut) corner = ~mn & (s1 ^ s2) & all;
+    if constexpr (!kCut) corner = ~mq & (s1 ^ s2) & all;
   }
   if (legal == 0) return;  // blocked in every hypothesis (e.g. a fixed obstacle)
-  const double d = diagonal ? kSqrt2 : 1.0;
-  const double* gp = &g[p_slot * n];
-  double* c = cand.data();
-  if (legal == all) {
-    for (int i = 0; i < n; ++i) c[i] = gp[i] + d;
-  } else {
-    const std::uint64_t replace = all & ~legal & ~corner;
-    if (replace != 0 && !AssignReplacements(sc, pr, pc, k, replace)) return;
-    for (int i = 0; i < n; ++i) {
-      const std::uint64_t bit = std::uint64_t(1) << i;
-      const bool is_legal = (legal & bit) != 0;
-      const bool is_corner = (corner & bit) != 0;
-      // Legal: g + d. Corner only: gamma * (g + d(p,s) + d(s,n)) = gamma * (g + 2).
-      // Replacement: gamma * (g + D(p, r_i)), D stored in add above.
-      const double step = is_legal ? d : (is_corner ? 2.0 : add[i]);
-      const double mul = is_legal ? 1.0 : sc.gamma;
-      c[i] = mul * (gp[i] + step);
-    }
-  }
-
-  const double e = WeightedSum(w.data(), c, n);
-  if (!std::isfinite(e)) return;
   CellState& qs = cells[q];
-  const bool reached = qs.reached == sc.gen;
-  if (reached && !(e < eg[qs.slot] - kCostEpsilon)) return;  // SPEC 3 replace rule
-  if (!reached) {
-    qs.reached = sc.gen;
-    qs.slot = NewSlot(n);  // may move g; gp is not used below
+  const std::uint32_t stamp = qs.tag & ~7u;
+  if (stamp == sc.closed_stamp) return;
+  const int n = sc.n;
+  const double d = diagonal ? kSqrt2 : 1.0;
+  double e;
+  bool all_legal = true;
+  if constexpr (kOne) {
+    e = w[0] * (g[x.p_slot] + d);
+  } else if (legal == all) {
+    e = WeightedSumPlus(w.data(), &g[std::size_t(x.p_slot) * n], d, n);
+  } else {
+    all_legal = false;
+    e = MixedCandidates(sc, x, k, legal, corner);
+    if (!std::isfinite(e)) return;
   }
-  std::copy_n(c, n, g.begin() + std::size_t(qs.slot) * n);
-  eg[qs.slot] = e;
-  qs.parent = p;
-  const double h = sc.H(nr, nc);
+  const bool reached = stamp == sc.open_stamp;
+  if (reached && !(e < qs.eg - kCostEpsilon)) return;  // SPEC 3 replace rule
+  std::uint32_t q_slot;
+  if (reached) {
+    q_slot = slot[q];
+  } else {
+    q_slot = NewSlot(n);  // may move g: the rows are addressed only below
+    slot[q] = q_slot;
+  }
+  double* gq = &g[std::size_t(q_slot) * n];
+  const double* gp = &g[std::size_t(x.p_slot) * n];
+  if (all_legal) {
+    for (int i = 0; i < n; ++i) gq[i] = gp[i] + d;
+  } else {
+    std::copy_n(cand.data(), n, gq);
+  }
+  qs.eg = e;
+  qs.tag = sc.open_stamp | std::uint32_t(k);
+  const double h = sc.H(x.pr + m.dr, x.pc + m.dc);
   const CellEntry entry{CostKey(e + h), CostKey(h), std::uint32_t(q)};
   if (reached) {
     heap.DecreaseKey(qs.pos, entry, Track());  // f only went down
@@ -305,20 +358,18 @@ inline void FusedAStar::Workspace::RelaxMove(const SearchConstants<kEight, kEucl
   }
 }
 
-template <bool kEight, bool kCut, bool kEuclid>
+template <bool kEight, bool kCut, bool kEuclid, bool kOne>
 Status FusedAStar::Workspace::Run(const MapSet& maps, CellIndex start, CellIndex goal,
                                   double gamma, const StopCheck& stop,
                                   std::uint64_t* expansions_out) {
-  constexpr int kMoves = kEight ? 8 : 4;
   const SearchConstants<kEight, kEuclid> sc(maps, goal, gamma, generation);
-  const int n = sc.n, cols = sc.cols;
+  const int n = sc.n, rows = sc.rows, cols = sc.cols;
   {
     CellState& s = cells[start];
-    s.reached = sc.gen;
-    s.slot = NewSlot(n);
-    s.parent = -1;
-    std::fill_n(g.begin() + std::size_t(s.slot) * n, n, 0.0);
-    eg[s.slot] = 0.0;
+    s.tag = sc.open_stamp;
+    s.eg = 0.0;
+    slot[start] = NewSlot(n);
+    std::fill_n(g.begin() + std::size_t(slot[start]) * n, n, 0.0);
     const double h = sc.H(start / cols, start % cols);
     heap.Push({CostKey(h), CostKey(h), std::uint32_t(start)}, Track());
   }
@@ -326,7 +377,8 @@ Status FusedAStar::Workspace::Run(const MapSet& maps, CellIndex start, CellIndex
   std::uint64_t expansions = 0;
   while (!heap.Empty()) {
     const CellIndex p = CellIndex(heap.Pop(Track()).node);
-    cells[p].pos = kClosed;
+    CellState& ps = cells[p];
+    ps.tag = sc.closed_stamp | (ps.tag & 7u);  // keep the parent direction
     ++expansions;
     if (p == goal) {
       *expansions_out = expansions;
@@ -338,12 +390,49 @@ Status FusedAStar::Workspace::Run(const MapSet& maps, CellIndex start, CellIndex
         return s;
       }
     }
-    const int pr = p / cols, pc = p - pr * cols;
-    const std::size_t p_slot = cells[p].slot;
-    for (int k = 0; k < kMoves; ++k) RelaxMove<kEight, kCut, kEuclid>(sc, p, pr, pc, p_slot, k);
+    Expansion x;
+    x.p = p;
+    x.pr = p / cols;
+    x.pc = p - x.pr * cols;
+    x.p_slot = slot[p];
+    // Bounds once per expansion (as in A*): a diagonal is inside when both its straight
+    // directions are. Outside neighbours read as blocked in every hypothesis.
+    const bool has_n = x.pr > 0, has_w = x.pc > 0, has_e = x.pc < cols - 1,
+               has_s = x.pr < rows - 1;
+    x.side[0] = has_n ? sc.mask[p - cols] : sc.all;
+    x.side[1] = has_w ? sc.mask[p - 1] : sc.all;
+    x.side[2] = has_e ? sc.mask[p + 1] : sc.all;
+    x.side[3] = has_s ? sc.mask[p + cols] : sc.all;
+    if (has_n) RelaxMove<kEight, kCut, kEuclid, kOne>(sc, x, 0);
+    if (has_w) RelaxMove<kEight, kCut, kEuclid, kOne>(sc, x, 1);
+    if (has_e) RelaxMove<kEight, kCut, kEuclid, kOne>(sc, x, 2);
+    if (has_s) RelaxMove<kEight, kCut, kEuclid, kOne>(sc, x, 3);
+    if constexpr (kEight) {
+      if (has_n && has_w) RelaxMove<kEight, kCut, kEuclid, kOne>(sc, x, 4);
+      if (has_n && has_e) RelaxMove<kEight, kCut, kEuclid, kOne>(sc, x, 5);
+      if (has_s && has_w) RelaxMove<kEight, kCut, kEuclid, kOne>(sc, x, 6);
+      if (has_s && has_e) RelaxMove<kEight, kCut, kEuclid, kOne>(sc, x, 7);
+    }
   }
   *expansions_out = expansions;
   return Status::NotFound("open list empty");
+}
+
+template <bool kOne>
+Status FusedAStar::Workspace::Dispatch(bool eight, bool cut, bool euclid, const MapSet& maps,
+                                       CellIndex start, CellIndex goal, double gamma,
+                                       const StopCheck& stop, std::uint64_t* expansions) {
+  if (eight) {
+    if (cut) {
+      return euclid ? Run<true, true, true, kOne>(maps, start, goal, gamma, stop, expansions)
+                    : Run<true, true, false, kOne>(maps, start, goal, gamma, stop, expansions);
+    }
+    return euclid ? Run<true, false, true, kOne>(maps, start, goal, gamma, stop, expansions)
+                  : Run<true, false, false, kOne>(maps, start, goal, gamma, stop, expansions);
+  }
+  // No diagonals, so corner cutting does not matter.
+  return euclid ? Run<false, false, true, kOne>(maps, start, goal, gamma, stop, expansions)
+                : Run<false, false, false, kOne>(maps, start, goal, gamma, stop, expansions);
 }
 
 Result<FusedResult> FusedAStar::Search(const MapSet& maps, CellIndex start, CellIndex goal,
@@ -387,17 +476,10 @@ Result<FusedResult> FusedAStar::Search(const MapSet& maps, CellIndex start, Cell
   const bool cut = options.allow_corner_cutting;
   const bool euclid = options.heuristic == Heuristic::kEuclidean;
   Status status;
-  if (eight) {
-    if (cut) {
-      status = euclid ? ws.Run<true, true, true>(maps, start, goal, gamma, check, &expansions)
-                      : ws.Run<true, true, false>(maps, start, goal, gamma, check, &expansions);
-    } else {
-      status = euclid ? ws.Run<true, false, true>(maps, start, goal, gamma, check, &expansions)
-                      : ws.Run<true, false, false>(maps, start, goal, gamma, check, &expansions);
-    }
-  } else {  // no diagonals, so corner cutting does not matter
-    status = euclid ? ws.Run<false, false, true>(maps, start, goal, gamma, check, &expansions)
-                    : ws.Run<false, false, false>(maps, start, goal, gamma, check, &expansions);
+  if (n_hyp == 1) {
+    status = ws.Dispatch<true>(eight, cut, euclid, maps, start, goal, gamma, check, &expansions);
+  } else {
+    status = ws.Dispatch<false>(eight, cut, euclid, maps, start, goal, gamma, check, &expansions);
   }
   if (status.code() == StatusCode::kNotFound) {
     return Status::NotFound(
@@ -412,15 +494,18 @@ Result<FusedResult> FusedAStar::Search(const MapSet& maps, CellIndex start, Cell
   const int n = n_hyp;
   FusedResult result;
   result.expansions = expansions;
-  const Workspace::CellState& gs = ws.cells[goal];
-  result.expected_g = ws.eg[gs.slot];
-  result.g.assign(ws.g.begin() + std::size_t(gs.slot) * n,
-                  ws.g.begin() + std::size_t(gs.slot + 1) * n);
-  // Parents form a tree rooted at start; the bound only guards against a corrupted workspace.
-  for (CellIndex c = goal, steps = 0; c != -1; c = ws.cells[c].parent) {
+  const std::size_t goal_slot = ws.slot[goal];
+  result.expected_g = ws.cells[goal].eg;
+  result.g.assign(ws.g.begin() + goal_slot * n, ws.g.begin() + (goal_slot + 1) * n);
+  // Parents (by direction) form a tree rooted at start; the bound only guards against a
+  // corrupted workspace.
+  for (CellIndex c = goal, steps = 0;; ) {
     if (++steps > int(ws.next_slot) + 1)
       return Status::Internal("fused search parent chain from the goal does not reach the start");
     result.planning_path.push_back(c);
+    if (c == start) break;
+    const Offset o = kNeighbourOffsets[ws.cells[c].tag & 7u];
+    c -= o.dr * cols + o.dc;
   }
   std::reverse(result.planning_path.begin(), result.planning_path.end());
   return result;
