@@ -55,11 +55,21 @@ constexpr std::array<ReplacementOffsets, 8> MakeReplacementTable() {
 constexpr std::array<ReplacementOffsets, 8> kReplacement = MakeReplacementTable();
 static_assert(kReplacement[0].count == 3 && kReplacement[4].count == 5);
 
+// The loops over the N hypotheses get an AVX2 clone on x86-64 (the build targets the baseline
+// ISA). AVX2 brings no FMA, so every product and sum is rounded exactly as in the baseline code:
+// the results are bit-identical on every machine. (An FMA clone would change them.)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__SANITIZE_THREAD__) && \
+    !defined(__SANITIZE_ADDRESS__)
+#define RESCUEPLAN_SIMD_CLONES __attribute__((noinline, target_clones("avx2", "default")))
+#else
+#define RESCUEPLAN_SIMD_CLONES __attribute__((noinline))
+#endif
+
 // E = sum_i w_i x_i in the project's fixed order (docs/decisions.md, "Fused search"): four
 // partial sums a_j over i = j mod 4 for the leading multiple of four, the remaining terms added
 // to a0 in order, then (a0 + a1) + (a2 + a3). No -ffast-math, so the compiler keeps this order
 // (vector registers hold the four partial sums).
-inline double WeightedSum(const double* w, const double* x, int n) {
+RESCUEPLAN_SIMD_CLONES double WeightedSum(const double* w, const double* x, int n) {
   double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
   int i = 0;
   for (; i + 4 <= n; i += 4) {
@@ -74,7 +84,7 @@ inline double WeightedSum(const double* w, const double* x, int n) {
 
 // The same sum for x_i = g_i + d (each x_i rounded exactly as if stored first), without storing
 // the x_i: the common case of a move legal in every hypothesis.
-inline double WeightedSumPlus(const double* w, const double* g, double d, int n) {
+RESCUEPLAN_SIMD_CLONES double WeightedSumPlus(const double* w, const double* g, double d, int n) {
   double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
   int i = 0;
   for (; i + 4 <= n; i += 4) {
@@ -85,6 +95,12 @@ inline double WeightedSumPlus(const double* w, const double* g, double d, int n)
   }
   for (; i < n; ++i) a0 += w[i] * (g[i] + d);
   return (a0 + a1) + (a2 + a3);
+}
+
+// out_i = g_i + d (out and g do not overlap).
+RESCUEPLAN_SIMD_CLONES void AddTo(double* __restrict out, const double* __restrict g, double d,
+                                  int n) {
+  for (int i = 0; i < n; ++i) out[i] = g[i] + d;
 }
 
 using detail::CellEntry;
@@ -281,7 +297,7 @@ inline double FusedAStar::Workspace::MixedCandidates(const SearchConstants<kEigh
   const double d = kEight && k >= 4 ? kSqrt2 : 1.0;
   const double* gp = &g[std::size_t(x.p_slot) * n];
   double* c = cand.data();
-  for (int i = 0; i < n; ++i) c[i] = gp[i] + d;
+  AddTo(c, gp, d, n);
   for (std::uint64_t b = corner; b != 0; b &= b - 1) {
     const int i = std::countr_zero(b);
     c[i] = sc.gamma * (gp[i] + 2.0);
@@ -342,8 +358,10 @@ inline void FusedAStar::Workspace::RelaxMove(const SearchConstants<kEight, kEucl
   }
   double* gq = &g[std::size_t(q_slot) * n];
   const double* gp = &g[std::size_t(x.p_slot) * n];
-  if (all_legal) {
-    for (int i = 0; i < n; ++i) gq[i] = gp[i] + d;
+  if constexpr (kOne) {
+    gq[0] = gp[0] + d;
+  } else if (all_legal) {
+    AddTo(gq, gp, d, n);
   } else {
     std::copy_n(cand.data(), n, gq);
   }
