@@ -118,12 +118,16 @@ struct SearchConstants {
   std::uint64_t all = 0;
   std::uint32_t open_stamp = 0, closed_stamp = 0;  // CellState::tag without the direction
   double gamma = 1;
+  // For the exact skip test of RelaxMove: the weights' sum and 1 - 8 (N + 8) u (u = 2^-53).
+  double weight_sum = 0, low_factor = 1;
   double rep_dist[8][5] = {};  // D(p, r) of every replacement offset, for this move model
 
   SearchConstants(const MapSet& maps, CellIndex goal, double gamma_in, std::uint32_t generation)
       : n(maps.size()), rows(maps.rows()), cols(maps.cols()), goal_r(goal / cols),
         goal_c(goal % cols), mask(maps.blocked_mask().data()), all(maps.all_mask()),
-        open_stamp(generation << 3), closed_stamp((generation + 1) << 3), gamma(gamma_in) {
+        open_stamp(generation << 3), closed_stamp((generation + 1) << 3), gamma(gamma_in),
+        low_factor(1.0 - double(maps.size() + 8) * 0x1.0p-50) {
+    for (int i = 0; i < n; ++i) weight_sum += maps.weight(i);
     for (int k = 0; k < 8; ++k)
       for (int j = 0; j < kReplacement[k].count; ++j)
         rep_dist[k][j] = MoveDistance(kReplacement[k].offset[j].dr, kReplacement[k].offset[j].dc,
@@ -143,6 +147,7 @@ struct Expansion {
   CellIndex p;
   int pr, pc;
   std::uint32_t p_slot;
+  double eg_p;            // E_g(p)
   std::uint64_t side[4];  // blocked masks of p's N, W, E, S neighbours (0 when outside)
 };
 
@@ -340,6 +345,14 @@ inline void FusedAStar::Workspace::RelaxMove(const SearchConstants<kEight, kEucl
   bool all_legal = true;
   if constexpr (kOne) {
     e = w[0] * (g[x.p_slot] + d);
+  } else if (stamp == sc.open_stamp &&
+             (x.eg_p + d * sc.weight_sum) * sc.low_factor >= qs.eg - kCostEpsilon) {
+    // Exact skip. Every candidate is at least g_i + d (a corner adds 2, a replacement
+    // D(p, r) >= 2, both times gamma >= 1), so E >= (E_g(p) + d sum_i w_i) (1 - (2N + 8) u)
+    // by the standard bounds on rounded sums of non-negative terms (u = 2^-53), and
+    // low_factor is below that with room for rounding this product. When the bound already
+    // fails the replace rule, the exact E fails it too: the result is that of computing E.
+    return;
   } else if (legal == all) {
     e = WeightedSumPlus(w.data(), &g[std::size_t(x.p_slot) * n], d, n);
   } else {
@@ -413,6 +426,7 @@ Status FusedAStar::Workspace::Run(const MapSet& maps, CellIndex start, CellIndex
     x.pr = p / cols;
     x.pc = p - x.pr * cols;
     x.p_slot = slot[p];
+    x.eg_p = ps.eg;
     // Bounds once per expansion (as in A*): a diagonal is inside when both its straight
     // directions are. Outside neighbours read as blocked in every hypothesis.
     const bool has_n = x.pr > 0, has_w = x.pc > 0, has_e = x.pc < cols - 1,
