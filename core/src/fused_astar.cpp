@@ -166,7 +166,8 @@ struct FusedAStar::Workspace {
   };
   std::vector<CellState> cells;
   // Only reached cells own a g vector, at g[slot[c] * N + i]; slot is read when a cell is
-  // expanded or improved, never by the closed / E_g tests.
+  // expanded or improved, never by the closed / E_g tests. With one hypothesis g is indexed by
+  // cell instead and slot is not allocated.
   std::vector<std::uint32_t> slot;
   std::vector<double> g;
   std::uint32_t next_slot = 0;  // slots handed out in this search
@@ -214,9 +215,10 @@ FusedAStar& FusedAStar::operator=(FusedAStar&&) noexcept = default;
 void FusedAStar::Workspace::Prepare(std::size_t cell_count, int n) {
   if (cells.size() != cell_count) {
     cells.assign(cell_count, CellState{});
-    slot.assign(cell_count, 0);
+    slot.clear();
     generation = 0;
   }
+  if (n > 1 && slot.size() != cell_count) slot.assign(cell_count, 0);
   // Stamps 0 and 1 are never current, so fresh records read as unreached. The stamp has 29
   // bits; before it would wrap, the records are cleared once instead of ever being misread.
   if (generation >= (1u << 29) - 3) {
@@ -363,7 +365,10 @@ inline void FusedAStar::Workspace::RelaxMove(const SearchConstants<kEight, kEucl
   const bool reached = stamp == sc.open_stamp;
   if (reached && !(e < qs.eg - kCostEpsilon)) return;  // SPEC 3 replace rule
   std::uint32_t q_slot;
-  if (reached) {
+  if constexpr (kOne) {
+    q_slot = std::uint32_t(q);  // one hypothesis: g is indexed by cell
+    if (!reached) ++next_slot;
+  } else if (reached) {
     q_slot = slot[q];
   } else {
     q_slot = NewSlot(n);  // may move g: the rows are addressed only below
@@ -399,8 +404,14 @@ Status FusedAStar::Workspace::Run(const MapSet& maps, CellIndex start, CellIndex
     CellState& s = cells[start];
     s.tag = sc.open_stamp;
     s.eg = 0.0;
-    slot[start] = NewSlot(n);
-    std::fill_n(g.begin() + std::size_t(slot[start]) * n, n, 0.0);
+    if constexpr (kOne) {
+      if (g.size() < cells.size()) g.resize(cells.size());
+      ++next_slot;
+      g[start] = 0.0;
+    } else {
+      slot[start] = NewSlot(n);
+      std::fill_n(g.begin() + std::size_t(slot[start]) * n, n, 0.0);
+    }
     const double h = sc.H(start / cols, start % cols);
     heap.Push({CostKey(h), CostKey(h), std::uint32_t(start)}, Track());
   }
@@ -425,7 +436,7 @@ Status FusedAStar::Workspace::Run(const MapSet& maps, CellIndex start, CellIndex
     x.p = p;
     x.pr = p / cols;
     x.pc = p - x.pr * cols;
-    x.p_slot = slot[p];
+    x.p_slot = kOne ? std::uint32_t(p) : slot[p];
     x.eg_p = ps.eg;
     // Bounds once per expansion (as in A*): a diagonal is inside when both its straight
     // directions are. Outside neighbours read as blocked in every hypothesis.
@@ -526,7 +537,7 @@ Result<FusedResult> FusedAStar::Search(const MapSet& maps, CellIndex start, Cell
   const int n = n_hyp;
   FusedResult result;
   result.expansions = expansions;
-  const std::size_t goal_slot = ws.slot[goal];
+  const std::size_t goal_slot = n == 1 ? std::size_t(goal) : ws.slot[goal];
   result.expected_g = ws.cells[goal].eg;
   result.g.assign(ws.g.begin() + goal_slot * n, ws.g.begin() + (goal_slot + 1) * n);
   // Parents (by direction) form a tree rooted at start; the bound only guards against a
