@@ -82,18 +82,26 @@ RESCUEPLAN_SIMD_CLONES double WeightedSum(const double* w, const double* x, int 
   return (a0 + a1) + (a2 + a3);
 }
 
-// The same sum for x_i = g_i + d (each x_i rounded exactly as if stored first), without storing
-// the x_i: the common case of a move legal in every hypothesis.
-RESCUEPLAN_SIMD_CLONES double WeightedSumPlus(const double* w, const double* g, double d, int n) {
+// out_i = g_i + d and returns WeightedSum(w, out, n), in one pass (out, g, w do not overlap).
+RESCUEPLAN_SIMD_CLONES double AddAndSum(double* __restrict out, const double* __restrict g,
+                                        double d, const double* __restrict w, int n) {
   double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
   int i = 0;
   for (; i + 4 <= n; i += 4) {
-    a0 += w[i] * (g[i] + d);
-    a1 += w[i + 1] * (g[i + 1] + d);
-    a2 += w[i + 2] * (g[i + 2] + d);
-    a3 += w[i + 3] * (g[i + 3] + d);
+    const double x0 = g[i] + d, x1 = g[i + 1] + d, x2 = g[i + 2] + d, x3 = g[i + 3] + d;
+    out[i] = x0;
+    out[i + 1] = x1;
+    out[i + 2] = x2;
+    out[i + 3] = x3;
+    a0 += w[i] * x0;
+    a1 += w[i + 1] * x1;
+    a2 += w[i + 2] * x2;
+    a3 += w[i + 3] * x3;
   }
-  for (; i < n; ++i) a0 += w[i] * (g[i] + d);
+  for (; i < n; ++i) {
+    out[i] = g[i] + d;
+    a0 += w[i] * out[i];
+  }
   return (a0 + a1) + (a2 + a3);
 }
 
@@ -171,11 +179,13 @@ struct FusedAStar::Workspace {
   std::vector<std::uint32_t> slot;
   std::vector<double> g;
   std::uint32_t next_slot = 0;  // slots handed out in this search
+  // The row a move's candidate g vector is written to; on improvement it becomes the cell's row
+  // (and the cell's old row, if any, the spare), so no vector is copied.
+  std::uint32_t spare = 0;
   std::uint32_t generation = 0;
   detail::SearchHeap<CellEntry> heap;  // decrease-key through CellState::pos: no stale entries
   // Per-search scratch of N entries each (sized once per N, reused).
   std::vector<double> w;     // weights
-  std::vector<double> cand;  // candidate g vector of a move not legal in every hypothesis
   std::vector<double> add;   // per-hypothesis replacement distance D(p, r_i)
 
   void Prepare(std::size_t cell_count, int n);
@@ -229,7 +239,6 @@ void FusedAStar::Workspace::Prepare(std::size_t cell_count, int n) {
   next_slot = 0;
   heap.Clear();
   w.resize(n);
-  cand.resize(n);
   add.resize(n);
 }
 
@@ -244,7 +253,7 @@ std::uint32_t FusedAStar::Workspace::NewSlot(int n) {
 std::size_t FusedAStar::Workspace::Bytes() const {
   return cells.capacity() * sizeof(CellState) + slot.capacity() * sizeof(std::uint32_t) +
          g.capacity() * sizeof(double) + heap.CapacityBytes() +
-         (w.capacity() + cand.capacity() + add.capacity()) * sizeof(double);
+         (w.capacity() + add.capacity()) * sizeof(double);
 }
 
 std::size_t FusedAStar::WorkspaceBytes() const { return ws_->Bytes(); }
@@ -290,7 +299,7 @@ bool FusedAStar::Workspace::AssignReplacements(const SearchConstants<kEight, kEu
   return unassigned == 0;
 }
 
-// The candidate vector of a move legal in some hypotheses only, into cand; returns E (+inf when
+// The candidate vector of a move legal in some hypotheses only, into the spare row; returns E (+inf when
 // some hypothesis has no replacement cell). Legal in i: g_i + d. Otherwise gamma * (g_i + step)
 // with step 2 for a blocked corner (d(p, s) + d(s, n)) and D(p, r_i) for a replacement; only the
 // hypotheses of ~legal are visited, by their bits.
@@ -303,7 +312,7 @@ inline double FusedAStar::Workspace::MixedCandidates(const SearchConstants<kEigh
   if (replace != 0 && !AssignReplacements(sc, x.pr, x.pc, k, replace)) return kInf;
   const double d = kEight && k >= 4 ? kSqrt2 : 1.0;
   const double* gp = &g[std::size_t(x.p_slot) * n];
-  double* c = cand.data();
+  double* c = &g[std::size_t(spare) * n];
   AddTo(c, gp, d, n);
   for (std::uint64_t b = corner; b != 0; b &= b - 1) {
     const int i = std::countr_zero(b);
@@ -344,7 +353,6 @@ inline void FusedAStar::Workspace::RelaxMove(const SearchConstants<kEight, kEucl
   const int n = sc.n;
   const double d = diagonal ? kSqrt2 : 1.0;
   double e;
-  bool all_legal = true;
   if constexpr (kOne) {
     e = w[0] * (g[x.p_slot] + d);
   } else if (stamp == sc.open_stamp &&
@@ -356,32 +364,21 @@ inline void FusedAStar::Workspace::RelaxMove(const SearchConstants<kEight, kEucl
     // fails the replace rule, the exact E fails it too: the result is that of computing E.
     return;
   } else if (legal == all) {
-    e = WeightedSumPlus(w.data(), &g[std::size_t(x.p_slot) * n], d, n);
+    e = AddAndSum(&g[std::size_t(spare) * n], &g[std::size_t(x.p_slot) * n], d, w.data(), n);
   } else {
-    all_legal = false;
     e = MixedCandidates(sc, x, k, legal, corner);
     if (!std::isfinite(e)) return;
   }
   const bool reached = stamp == sc.open_stamp;
   if (reached && !(e < qs.eg - kCostEpsilon)) return;  // SPEC 3 replace rule
-  std::uint32_t q_slot;
   if constexpr (kOne) {
-    q_slot = std::uint32_t(q);  // one hypothesis: g is indexed by cell
+    g[q] = g[x.p_slot] + d;  // one hypothesis: g is indexed by cell
     if (!reached) ++next_slot;
   } else if (reached) {
-    q_slot = slot[q];
+    std::swap(slot[q], spare);  // the candidate row becomes q's; q's old row the spare
   } else {
-    q_slot = NewSlot(n);  // may move g: the rows are addressed only below
-    slot[q] = q_slot;
-  }
-  double* gq = &g[std::size_t(q_slot) * n];
-  const double* gp = &g[std::size_t(x.p_slot) * n];
-  if constexpr (kOne) {
-    gq[0] = gp[0] + d;
-  } else if (all_legal) {
-    AddTo(gq, gp, d, n);
-  } else {
-    std::copy_n(cand.data(), n, gq);
+    slot[q] = spare;
+    spare = NewSlot(n);  // may move g; no row pointer is held across it
   }
   qs.eg = e;
   qs.tag = sc.open_stamp | std::uint32_t(k);
@@ -411,6 +408,7 @@ Status FusedAStar::Workspace::Run(const MapSet& maps, CellIndex start, CellIndex
     } else {
       slot[start] = NewSlot(n);
       std::fill_n(g.begin() + std::size_t(slot[start]) * n, n, 0.0);
+      spare = NewSlot(n);
     }
     const double h = sc.H(start / cols, start % cols);
     heap.Push({CostKey(h), CostKey(h), std::uint32_t(start)}, Track());
