@@ -82,26 +82,18 @@ RESCUEPLAN_SIMD_CLONES double WeightedSum(const double* w, const double* x, int 
   return (a0 + a1) + (a2 + a3);
 }
 
-// out_i = g_i + d and returns WeightedSum(w, out, n), in one pass (out, g, w do not overlap).
-RESCUEPLAN_SIMD_CLONES double AddAndSum(double* __restrict out, const double* __restrict g,
-                                        double d, const double* __restrict w, int n) {
+// The same sum for x_i = g_i + d (each x_i rounded exactly as if stored first), without storing
+// the x_i: a move legal in every hypothesis.
+RESCUEPLAN_SIMD_CLONES double WeightedSumPlus(const double* w, const double* g, double d, int n) {
   double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
   int i = 0;
   for (; i + 4 <= n; i += 4) {
-    const double x0 = g[i] + d, x1 = g[i + 1] + d, x2 = g[i + 2] + d, x3 = g[i + 3] + d;
-    out[i] = x0;
-    out[i + 1] = x1;
-    out[i + 2] = x2;
-    out[i + 3] = x3;
-    a0 += w[i] * x0;
-    a1 += w[i + 1] * x1;
-    a2 += w[i + 2] * x2;
-    a3 += w[i + 3] * x3;
+    a0 += w[i] * (g[i] + d);
+    a1 += w[i + 1] * (g[i + 1] + d);
+    a2 += w[i + 2] * (g[i + 2] + d);
+    a3 += w[i + 3] * (g[i + 3] + d);
   }
-  for (; i < n; ++i) {
-    out[i] = g[i] + d;
-    a0 += w[i] * out[i];
-  }
+  for (; i < n; ++i) a0 += w[i] * (g[i] + d);
   return (a0 + a1) + (a2 + a3);
 }
 
@@ -113,6 +105,9 @@ RESCUEPLAN_SIMD_CLONES void AddTo(double* __restrict out, const double* __restri
 
 using detail::CellEntry;
 using detail::CostKey;
+
+// FusedAStar slot value of a cell whose g row is its parent's plus one step (not yet written).
+constexpr std::uint32_t kLazyRow = 0xFFFFFFFFu;
 
 // An empty StopCheck means "never stop"; binding to this avoids copying a std::function.
 const StopCheck kNeverStop = [] { return Status::Ok(); };
@@ -182,6 +177,7 @@ struct FusedAStar::Workspace {
   // The row a move's candidate g vector is written to; on improvement it becomes the cell's row
   // (and the cell's old row, if any, the spare), so no vector is copied.
   std::uint32_t spare = 0;
+  std::vector<std::uint32_t> free_rows;  // rows given up by improved cells, reused first
   std::uint32_t generation = 0;
   detail::SearchHeap<CellEntry> heap;  // decrease-key through CellState::pos: no stale entries
   // Per-search scratch of N entries each (sized once per N, reused).
@@ -197,6 +193,8 @@ struct FusedAStar::Workspace {
     };
   }
 
+  template <bool kEight>
+  std::uint32_t Materialise(CellIndex p, int n, int cols);
   template <bool kOne>
   Status Dispatch(bool eight, bool cut, bool euclid, const MapSet& maps, CellIndex start,
                   CellIndex goal, double gamma, const StopCheck& stop, std::uint64_t* expansions);
@@ -237,12 +235,18 @@ void FusedAStar::Workspace::Prepare(std::size_t cell_count, int n) {
   }
   generation += 2;
   next_slot = 0;
+  free_rows.clear();
   heap.Clear();
   w.resize(n);
   add.resize(n);
 }
 
 std::uint32_t FusedAStar::Workspace::NewSlot(int n) {
+  if (!free_rows.empty()) {
+    const std::uint32_t s = free_rows.back();
+    free_rows.pop_back();
+    return s;
+  }
   const std::uint32_t s = next_slot++;
   const std::size_t need = (std::size_t(s) + 1) * std::size_t(n);
   // Doubling growth: the pool is kept across searches, so a warm workspace never grows again.
@@ -253,7 +257,8 @@ std::uint32_t FusedAStar::Workspace::NewSlot(int n) {
 std::size_t FusedAStar::Workspace::Bytes() const {
   return cells.capacity() * sizeof(CellState) + slot.capacity() * sizeof(std::uint32_t) +
          g.capacity() * sizeof(double) + heap.CapacityBytes() +
-         (w.capacity() + add.capacity()) * sizeof(double);
+         (w.capacity() + add.capacity()) * sizeof(double) +
+         free_rows.capacity() * sizeof(std::uint32_t);
 }
 
 std::size_t FusedAStar::WorkspaceBytes() const { return ws_->Bytes(); }
@@ -353,6 +358,7 @@ inline void FusedAStar::Workspace::RelaxMove(const SearchConstants<kEight, kEucl
   const int n = sc.n;
   const double d = diagonal ? kSqrt2 : 1.0;
   double e;
+  bool mixed = false;
   if constexpr (kOne) {
     e = w[0] * (g[x.p_slot] + d);
   } else if (stamp == sc.open_stamp &&
@@ -364,8 +370,9 @@ inline void FusedAStar::Workspace::RelaxMove(const SearchConstants<kEight, kEucl
     // fails the replace rule, the exact E fails it too: the result is that of computing E.
     return;
   } else if (legal == all) {
-    e = AddAndSum(&g[std::size_t(spare) * n], &g[std::size_t(x.p_slot) * n], d, w.data(), n);
+    e = WeightedSumPlus(w.data(), &g[std::size_t(x.p_slot) * n], d, n);
   } else {
+    mixed = true;
     e = MixedCandidates(sc, x, k, legal, corner);
     if (!std::isfinite(e)) return;
   }
@@ -374,7 +381,11 @@ inline void FusedAStar::Workspace::RelaxMove(const SearchConstants<kEight, kEucl
   if constexpr (kOne) {
     g[q] = g[x.p_slot] + d;  // one hypothesis: g is indexed by cell
     if (!reached) ++next_slot;
-  } else if (reached) {
+  } else if (!mixed) {
+    // g(q) = g(p) + d, written only if q is expanded (Materialise): p is closed, its row final.
+    if (reached && slot[q] != kLazyRow) free_rows.push_back(slot[q]);
+    slot[q] = kLazyRow;
+  } else if (reached && slot[q] != kLazyRow) {
     std::swap(slot[q], spare);  // the candidate row becomes q's; q's old row the spare
   } else {
     slot[q] = spare;
@@ -389,6 +400,21 @@ inline void FusedAStar::Workspace::RelaxMove(const SearchConstants<kEight, kEucl
   } else {
     heap.Push(entry, Track());
   }
+}
+
+// The row of g(p) for the expanded cell p, written now if p was last improved by a move legal
+// in every hypothesis: g_i(p) = g_i(parent) + d, rounded exactly as when its E was summed.
+template <bool kEight>
+inline std::uint32_t FusedAStar::Workspace::Materialise(CellIndex p, int n, int cols) {
+  if (slot[p] != kLazyRow) return slot[p];
+  const std::uint32_t dir = cells[p].tag & 7u;
+  const Offset o = kNeighbourOffsets[dir];
+  const CellIndex parent = p - (o.dr * cols + o.dc);
+  const double d = kEight && dir >= 4 ? kSqrt2 : 1.0;
+  const std::uint32_t s = NewSlot(n);  // before taking row pointers: it may move g
+  AddTo(&g[std::size_t(s) * n], &g[std::size_t(slot[parent]) * n], d, n);
+  slot[p] = s;
+  return s;
 }
 
 template <bool kEight, bool kCut, bool kEuclid, bool kOne>
@@ -421,6 +447,7 @@ Status FusedAStar::Workspace::Run(const MapSet& maps, CellIndex start, CellIndex
     ps.tag = sc.closed_stamp | (ps.tag & 7u);  // keep the parent direction
     ++expansions;
     if (p == goal) {
+      if constexpr (!kOne) Materialise<kEight>(p, n, cols);  // the result reads its row
       *expansions_out = expansions;
       return Status::Ok();
     }
@@ -434,7 +461,11 @@ Status FusedAStar::Workspace::Run(const MapSet& maps, CellIndex start, CellIndex
     x.p = p;
     x.pr = p / cols;
     x.pc = p - x.pr * cols;
-    x.p_slot = kOne ? std::uint32_t(p) : slot[p];
+    if constexpr (kOne) {
+      x.p_slot = std::uint32_t(p);
+    } else {
+      x.p_slot = Materialise<kEight>(p, n, cols);
+    }
     x.eg_p = ps.eg;
     // Bounds once per expansion (as in A*): a diagonal is inside when both its straight
     // directions are. Outside neighbours read as blocked in every hypothesis.
