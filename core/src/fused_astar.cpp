@@ -5,8 +5,13 @@
 // the set in which it only cuts a blocked corner, and the set that needs the replacement rule.
 // The replacement rule is evaluated once per move for all hypotheses of that set: the candidate
 // cells r are visited once in (h, index) order and each is given to the hypotheses that are still
-// unassigned and in which r is free. Only then is the g vector touched, in a loop over i without
-// branches on the hypothesis, so 8 hypotheses cost little more than one.
+// unassigned and in which r is free. Only then is the g vector touched: one pass g_i + d over all
+// i, then the corner and replacement hypotheses by their bits, then E in the fixed order.
+//
+// Per expansion (layout like A*'s): bounds once from p's row and column, the four side masks
+// loaded once, and per move only the 16-byte record of n is read (closed? E_g to beat?) before
+// an exact lower bound on E may skip the N-wide sum (Fused exact skip, docs/decisions.md). A move
+// legal in every hypothesis writes no g row: the row is written when the cell is expanded.
 #include "rescueplan/core/fused_astar.h"
 
 #include <algorithm>
