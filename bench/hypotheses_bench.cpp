@@ -8,8 +8,10 @@
 //                   is a one-cell obstacle with probability 0.1..0.9, so there are many
 //                   obstacles and the draws dominate.
 //
-// Counters: hypotheses returned, the generator's own memory estimate (EstimateGeneratorBytes, MB) and the process peak RSS (MB,
-// getrusage; run one benchmark per process with --benchmark_filter to read it per case).
+// Counters: hypotheses returned, the generator's own memory estimate (EstimateGeneratorBytes,
+// MB), the process peak RSS (MB, getrusage) and its growth during the generation
+// (rss_growth_MB: what the generator held at its peak beyond the prior; run one benchmark per
+// process with --benchmark_filter to read it).
 //
 // For load-independent instruction counts run one case under callgrind, e.g.
 //   valgrind --tool=callgrind --toggle-collect='*GenerateHypothesesWithTrace*'
@@ -82,6 +84,7 @@ void Run(benchmark::State& state, const HypothesisPrior& prior) {
   options.clusters = int(state.range(1));
   options.seed = 7;
   int hypotheses = 0;
+  const double rss_before = PeakRssMb();  // the prior is built by now
   for (auto _ : state) {
     Result<MapSet> maps = GenerateHypotheses(prior, options);
     if (!maps.ok()) {
@@ -94,6 +97,7 @@ void Run(benchmark::State& state, const HypothesisPrior& prior) {
   state.counters["hypotheses"] = hypotheses;
   state.counters["estimate_MB"] = double(EstimateGeneratorBytes(prior, options)) / 1e6;
   state.counters["peak_rss_MB"] = PeakRssMb();
+  state.counters["rss_growth_MB"] = PeakRssMb() - rss_before;
 }
 
 void BM_Objects(benchmark::State& state) {

@@ -37,8 +37,9 @@ class FusedAStar {
                              const StopCheck& stop = NeverStop());
 
   // Bytes currently held by the workspace vectors (per-cell state, g-vector slot pool, open list,
-  // scratch), counted by capacity. The slot pool grows with the number of reached cells, so this
-  // is the peak for the largest search run so far on this workspace.
+  // scratch), counted by capacity. The slot pool grows with the number of expanded cells (plus
+  // cells reached by moves legal in some hypotheses only), so this is the peak for the largest
+  // search run so far on this workspace.
   std::size_t WorkspaceBytes() const;
 
   FusedAStar();
