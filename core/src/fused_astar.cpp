@@ -63,8 +63,8 @@ static_assert(kReplacement[0].count == 3 && kReplacement[4].count == 5);
 // The loops over the N hypotheses get an AVX2 clone on x86-64 (the build targets the baseline
 // ISA). AVX2 brings no FMA, so every product and sum is rounded exactly as in the baseline code:
 // the results are bit-identical on every machine. (An FMA clone would change them.)
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__SANITIZE_THREAD__) && \
-    !defined(__SANITIZE_ADDRESS__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_THREAD__) && !defined(__SANITIZE_ADDRESS__)
 #define RESCUEPLAN_SIMD_CLONES __attribute__((noinline, target_clones("avx2", "default")))
 #else
 #define RESCUEPLAN_SIMD_CLONES __attribute__((noinline))

@@ -15,7 +15,8 @@ namespace {
 
 // Popcount-heavy kernels get a POPCNT clone on x86-64 (the build targets the baseline ISA, whose
 // popcount is a multi-instruction sequence); the result is the same integer either way.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__SANITIZE_THREAD__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_THREAD__) && !defined(__SANITIZE_ADDRESS__)
 #define RESCUEPLAN_POPCNT_CLONES __attribute__((target_clones("popcnt", "default")))
 #else
 #define RESCUEPLAN_POPCNT_CLONES
