@@ -5,8 +5,13 @@
 // the set in which it only cuts a blocked corner, and the set that needs the replacement rule.
 // The replacement rule is evaluated once per move for all hypotheses of that set: the candidate
 // cells r are visited once in (h, index) order and each is given to the hypotheses that are still
-// unassigned and in which r is free. Only then is the g vector touched, in a loop over i without
-// branches on the hypothesis, so 8 hypotheses cost little more than one.
+// unassigned and in which r is free. Only then is the g vector touched: one pass g_i + d over all
+// i, then the corner and replacement hypotheses by their bits, then E in the fixed order.
+//
+// Per expansion (layout like A*'s): bounds once from p's row and column, the four side masks
+// loaded once, and per move only the 16-byte record of n is read (closed? E_g to beat?) before
+// an exact lower bound on E may skip the N-wide sum (Fused exact skip, docs/decisions.md). A move
+// legal in every hypothesis writes no g row: the row is written when the cell is expanded.
 #include "rescueplan/core/fused_astar.h"
 
 #include <algorithm>
@@ -55,9 +60,21 @@ constexpr std::array<ReplacementOffsets, 8> MakeReplacementTable() {
 constexpr std::array<ReplacementOffsets, 8> kReplacement = MakeReplacementTable();
 static_assert(kReplacement[0].count == 3 && kReplacement[4].count == 5);
 
-// sum_i w_i x_i with four partial sums: a fixed summation order (so results are deterministic
-// for a given N) that the compiler can keep in vector registers without -ffast-math.
-inline double WeightedSum(const double* w, const double* x, int n) {
+// The loops over the N hypotheses get an AVX2 clone on x86-64 (the build targets the baseline
+// ISA). AVX2 brings no FMA, so every product and sum is rounded exactly as in the baseline code:
+// the results are bit-identical on every machine. (An FMA clone would change them.)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_THREAD__) && !defined(__SANITIZE_ADDRESS__)
+#define RESCUEPLAN_SIMD_CLONES __attribute__((noinline, target_clones("avx2", "default")))
+#else
+#define RESCUEPLAN_SIMD_CLONES __attribute__((noinline))
+#endif
+
+// E = sum_i w_i x_i in the project's fixed order (docs/decisions.md, "Fused search"): four
+// partial sums a_j over i = j mod 4 for the leading multiple of four, the remaining terms added
+// to a0 in order, then (a0 + a1) + (a2 + a3). No -ffast-math, so the compiler keeps this order
+// (vector registers hold the four partial sums).
+RESCUEPLAN_SIMD_CLONES double WeightedSum(const double* w, const double* x, int n) {
   double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
   int i = 0;
   for (; i + 4 <= n; i += 4) {
@@ -70,11 +87,32 @@ inline double WeightedSum(const double* w, const double* x, int n) {
   return (a0 + a1) + (a2 + a3);
 }
 
-// The closed marker in CellState::pos (a heap never holds 2^32 - 1 entries: cells <= 2^26).
-constexpr std::uint32_t kClosed = 0xFFFFFFFFu;
+// The same sum for x_i = g_i + d (each x_i rounded exactly as if stored first), without storing
+// the x_i: a move legal in every hypothesis.
+RESCUEPLAN_SIMD_CLONES double WeightedSumPlus(const double* w, const double* g, double d, int n) {
+  double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    a0 += w[i] * (g[i] + d);
+    a1 += w[i + 1] * (g[i + 1] + d);
+    a2 += w[i + 2] * (g[i + 2] + d);
+    a3 += w[i + 3] * (g[i + 3] + d);
+  }
+  for (; i < n; ++i) a0 += w[i] * (g[i] + d);
+  return (a0 + a1) + (a2 + a3);
+}
+
+// out_i = g_i + d (out and g do not overlap).
+RESCUEPLAN_SIMD_CLONES void AddTo(double* __restrict out, const double* __restrict g, double d,
+                                  int n) {
+  for (int i = 0; i < n; ++i) out[i] = g[i] + d;
+}
 
 using detail::CellEntry;
 using detail::CostKey;
+
+// FusedAStar slot value of a cell whose g row is its parent's plus one step (not yet written).
+constexpr std::uint32_t kLazyRow = 0xFFFFFFFFu;
 
 // An empty StopCheck means "never stop"; binding to this avoids copying a std::function.
 const StopCheck kNeverStop = [] { return Status::Ok(); };
@@ -86,14 +124,18 @@ struct SearchConstants {
   int n = 0, rows = 0, cols = 0, goal_r = 0, goal_c = 0;
   const std::uint64_t* mask = nullptr;
   std::uint64_t all = 0;
-  std::uint32_t gen = 0;
+  std::uint32_t open_stamp = 0, closed_stamp = 0;  // CellState::tag without the direction
   double gamma = 1;
+  // For the exact skip test of RelaxMove: the weights' sum and 1 - 8 (N + 8) u (u = 2^-53).
+  double weight_sum = 0, low_factor = 1;
   double rep_dist[8][5] = {};  // D(p, r) of every replacement offset, for this move model
 
   SearchConstants(const MapSet& maps, CellIndex goal, double gamma_in, std::uint32_t generation)
       : n(maps.size()), rows(maps.rows()), cols(maps.cols()), goal_r(goal / cols),
         goal_c(goal % cols), mask(maps.blocked_mask().data()), all(maps.all_mask()),
-        gen(generation), gamma(gamma_in) {
+        open_stamp(generation << 3), closed_stamp((generation + 1) << 3), gamma(gamma_in),
+        low_factor(1.0 - double(maps.size() + 8) * 0x1.0p-50) {
+    for (int i = 0; i < n; ++i) weight_sum += maps.weight(i);
     for (int k = 0; k < 8; ++k)
       for (int j = 0; j < kReplacement[k].count; ++j)
         rep_dist[k][j] = MoveDistance(kReplacement[k].offset[j].dr, kReplacement[k].offset[j].dc,
@@ -108,56 +150,74 @@ struct SearchConstants {
   }
 };
 
+// What one expansion of p passes to its moves.
+struct Expansion {
+  CellIndex p;
+  int pr, pc;
+  std::uint32_t p_slot;
+  double eg_p;            // E_g(p)
+  std::uint64_t side[4];  // blocked masks of p's N, W, E, S neighbours (0 when outside)
+};
+
 }  // namespace
 
 // Per-cell state, slot pool, open list and scratch of one FusedAStar.
 struct FusedAStar::Workspace {
-  // `reached` is a generation stamp (== generation: this search reached the cell, `pos`, `slot`,
-  // `parent` are valid), so a new search resets nothing per cell. `pos` is the cell's place in
-  // the heap (for decrease-key) or kClosed. One 16-byte record keeps a neighbour check on one
-  // cache line.
+  // The 16-byte record a move reads: E_g, the stamp (<< 3) with the direction (0..7,
+  // kNeighbourOffsets) of the move from the parent, and the heap position while open. The stamp
+  // is open_stamp or closed_stamp of this search, else the record is stale (unreached); every
+  // search advances the generation by 2, so nothing is cleared between searches.
   struct CellState {
-    std::uint32_t reached = 0;
+    double eg = 0;
+    std::uint32_t tag = 0;
     std::uint32_t pos = 0;
-    std::uint32_t slot = 0;    // row of g / eg for this cell
-    std::int32_t parent = -1;  // parent cell index, -1 for the start
   };
   std::vector<CellState> cells;
-  // Slot pool: only reached cells own a g vector, stored contiguously at g[slot * N + i].
+  // Only reached cells own a g vector, at g[slot[c] * N + i]; slot is read when a cell is
+  // expanded or improved, never by the closed / E_g tests. With one hypothesis g is indexed by
+  // cell instead and slot is not allocated.
+  std::vector<std::uint32_t> slot;
   std::vector<double> g;
-  std::vector<double> eg;       // E_g per slot
   std::uint32_t next_slot = 0;  // slots handed out in this search
+  // The row a move's candidate g vector is written to; on improvement it becomes the cell's row
+  // (and the cell's old row, if any, the spare), so no vector is copied.
+  std::uint32_t spare = 0;
+  std::vector<std::uint32_t> free_rows;  // rows given up by improved cells, reused first
   std::uint32_t generation = 0;
   detail::SearchHeap<CellEntry> heap;  // decrease-key through CellState::pos: no stale entries
   // Per-search scratch of N entries each (sized once per N, reused).
   std::vector<double> w;     // weights
-  std::vector<double> cand;  // candidate g vector of the move being evaluated
-  std::vector<double> add;   // per-hypothesis step cost added to g_i(p)
+  std::vector<double> add;   // per-hypothesis replacement distance D(p, r_i)
 
   void Prepare(std::size_t cell_count, int n);
   std::uint32_t NewSlot(int n);
   std::size_t Bytes() const;
-  static bool Closed(const CellState& c, std::uint32_t gen) {
-    return c.reached == gen && c.pos == kClosed;
-  }
   auto Track() {
-    return [cells = cells.data()](std::uint32_t node, std::uint32_t slot) {
-      cells[node].pos = slot;
+    return [cells = cells.data()](std::uint32_t node, std::uint32_t pos) {
+      cells[node].pos = pos;
     };
   }
 
-  template <bool kEight, bool kCut, bool kEuclid>
+  template <bool kEight>
+  std::uint32_t Materialise(CellIndex p, int n, int cols);
+  template <bool kOne>
+  Status Dispatch(bool eight, bool cut, bool euclid, const MapSet& maps, CellIndex start,
+                  CellIndex goal, double gamma, const StopCheck& stop, std::uint64_t* expansions);
+  template <bool kEight, bool kCut, bool kEuclid, bool kOne>
   Status Run(const MapSet& maps, CellIndex start, CellIndex goal, double gamma,
              const StopCheck& stop, std::uint64_t* expansions);
-  // Both are forced inline into Run's loop (as the code was when it was one function), so the
-  // search constants stay in registers.
-  template <bool kEight, bool kCut, bool kEuclid>
+  // Forced inline into Run's loop, so the search constants stay in registers.
+  template <bool kEight, bool kCut, bool kEuclid, bool kOne>
   __attribute__((always_inline)) void RelaxMove(const SearchConstants<kEight, kEuclid>& sc,
-                                                CellIndex p, int pr, int pc,
-                                                std::size_t p_slot, int k);
+                                                const Expansion& x, int k);
   template <bool kEight, bool kEuclid>
-  __attribute__((always_inline)) bool AssignReplacements(
-      const SearchConstants<kEight, kEuclid>& sc, int pr, int pc, int k, std::uint64_t replace);
+  __attribute__((always_inline)) double MixedCandidates(const SearchConstants<kEight, kEuclid>& sc,
+                                                        const Expansion& x, int k,
+                                                        std::uint64_t legal,
+                                                        std::uint64_t corner);
+  template <bool kEight, bool kEuclid>
+  bool AssignReplacements(const SearchConstants<kEight, kEuclid>& sc, int pr, int pc, int k,
+                          std::uint64_t replace);
 };
 
 FusedAStar::FusedAStar() : ws_(std::make_unique<Workspace>()) {}
@@ -168,33 +228,42 @@ FusedAStar& FusedAStar::operator=(FusedAStar&&) noexcept = default;
 void FusedAStar::Workspace::Prepare(std::size_t cell_count, int n) {
   if (cells.size() != cell_count) {
     cells.assign(cell_count, CellState{});
+    slot.clear();
     generation = 0;
   }
-  if (++generation == 0) {  // stamps wrapped: forget every old stamp once
-    for (CellState& c : cells) c.reached = 0;
-    generation = 1;
+  if (n > 1 && slot.size() != cell_count) slot.assign(cell_count, 0);
+  // Stamps 0 and 1 are never current, so fresh records read as unreached. The stamp has 29
+  // bits; before it would wrap, the records are cleared once instead of ever being misread.
+  if (generation >= (1u << 29) - 3) {
+    for (CellState& c : cells) c.tag = 0;
+    generation = 0;
   }
+  generation += 2;
   next_slot = 0;
+  free_rows.clear();
   heap.Clear();
   w.resize(n);
-  cand.resize(n);
   add.resize(n);
 }
 
 std::uint32_t FusedAStar::Workspace::NewSlot(int n) {
-  const std::uint32_t slot = next_slot++;
-  const std::size_t need = (std::size_t(slot) + 1) * std::size_t(n);
+  if (!free_rows.empty()) {
+    const std::uint32_t s = free_rows.back();
+    free_rows.pop_back();
+    return s;
+  }
+  const std::uint32_t s = next_slot++;
+  const std::size_t need = (std::size_t(s) + 1) * std::size_t(n);
   // Doubling growth: the pool is kept across searches, so a warm workspace never grows again.
   if (g.size() < need) g.resize(std::max(need, g.size() * 2));
-  if (eg.size() < std::size_t(slot) + 1)
-    eg.resize(std::max<std::size_t>(slot + 1, eg.size() * 2));
-  return slot;
+  return s;
 }
 
 std::size_t FusedAStar::Workspace::Bytes() const {
-  return cells.capacity() * sizeof(CellState) + g.capacity() * sizeof(double) +
-         eg.capacity() * sizeof(double) + heap.CapacityBytes() +
-         (w.capacity() + cand.capacity() + add.capacity()) * sizeof(double);
+  return cells.capacity() * sizeof(CellState) + slot.capacity() * sizeof(std::uint32_t) +
+         g.capacity() * sizeof(double) + heap.CapacityBytes() +
+         (w.capacity() + add.capacity()) * sizeof(double) +
+         free_rows.capacity() * sizeof(std::uint32_t);
 }
 
 std::size_t FusedAStar::WorkspaceBytes() const { return ws_->Bytes(); }
@@ -204,7 +273,7 @@ std::size_t FusedAStar::WorkspaceBytes() const { return ws_->Bytes(); }
 // order and each is given to the hypotheses still unassigned in which it is free; add[i] receives
 // D(p, r_i). False when some hypothesis has no replacement cell: its cand_i, and so E, is +inf.
 template <bool kEight, bool kEuclid>
-inline bool FusedAStar::Workspace::AssignReplacements(const SearchConstants<kEight, kEuclid>& sc, int pr,
+bool FusedAStar::Workspace::AssignReplacements(const SearchConstants<kEight, kEuclid>& sc, int pr,
                                                int pc, int k, std::uint64_t replace) {
   const ReplacementOffsets& ro = kReplacement[k];
   CellIndex order_cell[5];
@@ -214,7 +283,7 @@ inline bool FusedAStar::Workspace::AssignReplacements(const SearchConstants<kEig
     const int rr = pr + ro.offset[j].dr, rc = pc + ro.offset[j].dc;
     if (!sc.Inside(rr, rc)) continue;
     const CellIndex r = rr * sc.cols + rc;
-    if (Closed(cells[r], sc.gen)) continue;
+    if ((cells[r].tag & ~7u) == sc.closed_stamp) continue;
     const double hr = sc.H(rr, rc);
     int at = count++;  // insertion sort by (h, index): at most 5 entries
     while (at > 0 &&
@@ -240,63 +309,96 @@ inline bool FusedAStar::Workspace::AssignReplacements(const SearchConstants<kEig
   return unassigned == 0;
 }
 
-// Evaluates the move p -> q = p + kNeighbourOffsets[k] for every hypothesis at once and, when its
-// E_g improves q's (SPEC 3 replace rule), records q's new g vector, parent and heap entry.
-template <bool kEight, bool kCut, bool kEuclid>
+// The candidate vector of a move legal in some hypotheses only, into the spare row; returns E (+inf when
+// some hypothesis has no replacement cell). Legal in i: g_i + d. Otherwise gamma * (g_i + step)
+// with step 2 for a blocked corner (d(p, s) + d(s, n)) and D(p, r_i) for a replacement; only the
+// hypotheses of ~legal are visited, by their bits.
+template <bool kEight, bool kEuclid>
+inline double FusedAStar::Workspace::MixedCandidates(const SearchConstants<kEight, kEuclid>& sc,
+                                                     const Expansion& x, int k,
+                                                     std::uint64_t legal, std::uint64_t corner) {
+  const int n = sc.n;
+  const std::uint64_t replace = sc.all & ~legal & ~corner;
+  if (replace != 0 && !AssignReplacements(sc, x.pr, x.pc, k, replace)) return kInf;
+  const double d = kEight && k >= 4 ? kSqrt2 : 1.0;
+  const double* gp = &g[std::size_t(x.p_slot) * n];
+  double* c = &g[std::size_t(spare) * n];
+  AddTo(c, gp, d, n);
+  for (std::uint64_t b = corner; b != 0; b &= b - 1) {
+    const int i = std::countr_zero(b);
+    c[i] = sc.gamma * (gp[i] + 2.0);
+  }
+  for (std::uint64_t b = replace; b != 0; b &= b - 1) {
+    const int i = std::countr_zero(b);
+    c[i] = sc.gamma * (gp[i] + add[i]);
+  }
+  return WeightedSum(w.data(), c, n);
+}
+
+// Evaluates the move p -> q = p + kNeighbourOffsets[k] (q inside the grid) for every hypothesis
+// at once and, when its E_g improves q's (SPEC 3 replace rule), records q's new g vector,
+// parent direction and heap entry. kOne: the map set has one hypothesis, so E = w_0 * (g_0 + d)
+// (what WeightedSum gives for n = 1) and a move is legal in all hypotheses or in none.
+template <bool kEight, bool kCut, bool kEuclid, bool kOne>
 inline void FusedAStar::Workspace::RelaxMove(const SearchConstants<kEight, kEuclid>& sc,
-                                             CellIndex p, int pr, int pc, std::size_t p_slot,
-                                             int k) {
-  const int n = sc.n, cols = sc.cols;
+                                             const Expansion& x, int k) {
+  const int cols = sc.cols;
   const Offset m = kNeighbourOffsets[k];
-  const int nr = pr + m.dr, nc = pc + m.dc;
-  if (!sc.Inside(nr, nc)) return;
-  const CellIndex q = nr * cols + nc;
-  if (Closed(cells[q], sc.gen)) return;
-  const std::uint64_t all = sc.all, mn = sc.mask[q];
+  const CellIndex q = x.p + m.dr * cols + m.dc;
+  const std::uint64_t all = sc.all, mq = sc.mask[q];
   const bool diagonal = kEight && k >= 4;
   // Hypotheses in which the move is legal and, for a diagonal under the corner rule, those in
   // which q is free and exactly one side cell is (the fused corner case).
-  std::uint64_t legal = ~mn & all, corner = 0;
+  std::uint64_t legal = ~mq & all, corner = 0;
   if (diagonal) {
-    const std::uint64_t s1 = sc.mask[p + m.dr * cols];  // (pr + dr, pc)
-    const std::uint64_t s2 = sc.mask[p + m.dc];         // (pr, pc + dc)
+    const std::uint64_t s1 = x.side[m.dr < 0 ? 0 : 3];  // (pr + dr, pc)
+    const std::uint64_t s2 = x.side[m.dc < 0 ? 1 : 2];  // (pr, pc + dc)
     legal &= CornerRulePasses(all, ~s1, ~s2, kCut);
-    if constexpr (!kCut) corner = ~mn & (s1 ^ s2) & all;
+    if constexpr (!kCut) corner = ~mq & (s1 ^ s2) & all;
   }
   if (legal == 0) return;  // blocked in every hypothesis (e.g. a fixed obstacle)
-  const double d = diagonal ? kSqrt2 : 1.0;
-  const double* gp = &g[p_slot * n];
-  double* c = cand.data();
-  if (legal == all) {
-    for (int i = 0; i < n; ++i) c[i] = gp[i] + d;
-  } else {
-    const std::uint64_t replace = all & ~legal & ~corner;
-    if (replace != 0 && !AssignReplacements(sc, pr, pc, k, replace)) return;
-    for (int i = 0; i < n; ++i) {
-      const std::uint64_t bit = std::uint64_t(1) << i;
-      const bool is_legal = (legal & bit) != 0;
-      const bool is_corner = (corner & bit) != 0;
-      // Legal: g + d. Corner only: gamma * (g + d(p,s) + d(s,n)) = gamma * (g + 2).
-      // Replacement: gamma * (g + D(p, r_i)), D stored in add above.
-      const double step = is_legal ? d : (is_corner ? 2.0 : add[i]);
-      const double mul = is_legal ? 1.0 : sc.gamma;
-      c[i] = mul * (gp[i] + step);
-    }
-  }
-
-  const double e = WeightedSum(w.data(), c, n);
-  if (!std::isfinite(e)) return;
   CellState& qs = cells[q];
-  const bool reached = qs.reached == sc.gen;
-  if (reached && !(e < eg[qs.slot] - kCostEpsilon)) return;  // SPEC 3 replace rule
-  if (!reached) {
-    qs.reached = sc.gen;
-    qs.slot = NewSlot(n);  // may move g; gp is not used below
+  const std::uint32_t stamp = qs.tag & ~7u;
+  if (stamp == sc.closed_stamp) return;
+  const int n = sc.n;
+  const double d = diagonal ? kSqrt2 : 1.0;
+  double e;
+  bool mixed = false;
+  if constexpr (kOne) {
+    e = w[0] * (g[x.p_slot] + d);
+  } else if (stamp == sc.open_stamp &&
+             (x.eg_p + d * sc.weight_sum) * sc.low_factor >= qs.eg - kCostEpsilon) {
+    // Exact skip. Every candidate is at least g_i + d (a corner adds 2, a replacement
+    // D(p, r) >= 2, both times gamma >= 1), so E >= (E_g(p) + d sum_i w_i) (1 - (2N + 8) u)
+    // by the standard bounds on rounded sums of non-negative terms (u = 2^-53), and
+    // low_factor is below that with room for rounding this product. When the bound already
+    // fails the replace rule, the exact E fails it too: the result is that of computing E.
+    return;
+  } else if (legal == all) {
+    e = WeightedSumPlus(w.data(), &g[std::size_t(x.p_slot) * n], d, n);
+  } else {
+    mixed = true;
+    e = MixedCandidates(sc, x, k, legal, corner);
+    if (!std::isfinite(e)) return;
   }
-  std::copy_n(c, n, g.begin() + std::size_t(qs.slot) * n);
-  eg[qs.slot] = e;
-  qs.parent = p;
-  const double h = sc.H(nr, nc);
+  const bool reached = stamp == sc.open_stamp;
+  if (reached && !(e < qs.eg - kCostEpsilon)) return;  // SPEC 3 replace rule
+  if constexpr (kOne) {
+    g[q] = g[x.p_slot] + d;  // one hypothesis: g is indexed by cell
+    if (!reached) ++next_slot;
+  } else if (!mixed) {
+    // g(q) = g(p) + d, written only if q is expanded (Materialise): p is closed, its row final.
+    if (reached && slot[q] != kLazyRow) free_rows.push_back(slot[q]);
+    slot[q] = kLazyRow;
+  } else if (reached && slot[q] != kLazyRow) {
+    std::swap(slot[q], spare);  // the candidate row becomes q's; q's old row the spare
+  } else {
+    slot[q] = spare;
+    spare = NewSlot(n);  // may move g; no row pointer is held across it
+  }
+  qs.eg = e;
+  qs.tag = sc.open_stamp | std::uint32_t(k);
+  const double h = sc.H(x.pr + m.dr, x.pc + m.dc);
   const CellEntry entry{CostKey(e + h), CostKey(h), std::uint32_t(q)};
   if (reached) {
     heap.DecreaseKey(qs.pos, entry, Track());  // f only went down
@@ -305,20 +407,40 @@ inline void FusedAStar::Workspace::RelaxMove(const SearchConstants<kEight, kEucl
   }
 }
 
-template <bool kEight, bool kCut, bool kEuclid>
+// The row of g(p) for the expanded cell p, written now if p was last improved by a move legal
+// in every hypothesis: g_i(p) = g_i(parent) + d, rounded exactly as when its E was summed.
+template <bool kEight>
+inline std::uint32_t FusedAStar::Workspace::Materialise(CellIndex p, int n, int cols) {
+  if (slot[p] != kLazyRow) return slot[p];
+  const std::uint32_t dir = cells[p].tag & 7u;
+  const Offset o = kNeighbourOffsets[dir];
+  const CellIndex parent = p - (o.dr * cols + o.dc);
+  const double d = kEight && dir >= 4 ? kSqrt2 : 1.0;
+  const std::uint32_t s = NewSlot(n);  // before taking row pointers: it may move g
+  AddTo(&g[std::size_t(s) * n], &g[std::size_t(slot[parent]) * n], d, n);
+  slot[p] = s;
+  return s;
+}
+
+template <bool kEight, bool kCut, bool kEuclid, bool kOne>
 Status FusedAStar::Workspace::Run(const MapSet& maps, CellIndex start, CellIndex goal,
                                   double gamma, const StopCheck& stop,
                                   std::uint64_t* expansions_out) {
-  constexpr int kMoves = kEight ? 8 : 4;
   const SearchConstants<kEight, kEuclid> sc(maps, goal, gamma, generation);
-  const int n = sc.n, cols = sc.cols;
+  const int n = sc.n, rows = sc.rows, cols = sc.cols;
   {
     CellState& s = cells[start];
-    s.reached = sc.gen;
-    s.slot = NewSlot(n);
-    s.parent = -1;
-    std::fill_n(g.begin() + std::size_t(s.slot) * n, n, 0.0);
-    eg[s.slot] = 0.0;
+    s.tag = sc.open_stamp;
+    s.eg = 0.0;
+    if constexpr (kOne) {
+      if (g.size() < cells.size()) g.resize(cells.size());
+      ++next_slot;
+      g[start] = 0.0;
+    } else {
+      slot[start] = NewSlot(n);
+      std::fill_n(g.begin() + std::size_t(slot[start]) * n, n, 0.0);
+      spare = NewSlot(n);
+    }
     const double h = sc.H(start / cols, start % cols);
     heap.Push({CostKey(h), CostKey(h), std::uint32_t(start)}, Track());
   }
@@ -326,9 +448,11 @@ Status FusedAStar::Workspace::Run(const MapSet& maps, CellIndex start, CellIndex
   std::uint64_t expansions = 0;
   while (!heap.Empty()) {
     const CellIndex p = CellIndex(heap.Pop(Track()).node);
-    cells[p].pos = kClosed;
+    CellState& ps = cells[p];
+    ps.tag = sc.closed_stamp | (ps.tag & 7u);  // keep the parent direction
     ++expansions;
     if (p == goal) {
+      if constexpr (!kOne) Materialise<kEight>(p, n, cols);  // the result reads its row
       *expansions_out = expansions;
       return Status::Ok();
     }
@@ -338,12 +462,54 @@ Status FusedAStar::Workspace::Run(const MapSet& maps, CellIndex start, CellIndex
         return s;
       }
     }
-    const int pr = p / cols, pc = p - pr * cols;
-    const std::size_t p_slot = cells[p].slot;
-    for (int k = 0; k < kMoves; ++k) RelaxMove<kEight, kCut, kEuclid>(sc, p, pr, pc, p_slot, k);
+    Expansion x;
+    x.p = p;
+    x.pr = p / cols;
+    x.pc = p - x.pr * cols;
+    if constexpr (kOne) {
+      x.p_slot = std::uint32_t(p);
+    } else {
+      x.p_slot = Materialise<kEight>(p, n, cols);
+    }
+    x.eg_p = ps.eg;
+    // Bounds once per expansion (as in A*): a diagonal is inside when both its straight
+    // directions are. Outside neighbours read as blocked in every hypothesis.
+    const bool has_n = x.pr > 0, has_w = x.pc > 0, has_e = x.pc < cols - 1,
+               has_s = x.pr < rows - 1;
+    x.side[0] = has_n ? sc.mask[p - cols] : sc.all;
+    x.side[1] = has_w ? sc.mask[p - 1] : sc.all;
+    x.side[2] = has_e ? sc.mask[p + 1] : sc.all;
+    x.side[3] = has_s ? sc.mask[p + cols] : sc.all;
+    if (has_n) RelaxMove<kEight, kCut, kEuclid, kOne>(sc, x, 0);
+    if (has_w) RelaxMove<kEight, kCut, kEuclid, kOne>(sc, x, 1);
+    if (has_e) RelaxMove<kEight, kCut, kEuclid, kOne>(sc, x, 2);
+    if (has_s) RelaxMove<kEight, kCut, kEuclid, kOne>(sc, x, 3);
+    if constexpr (kEight) {
+      if (has_n && has_w) RelaxMove<kEight, kCut, kEuclid, kOne>(sc, x, 4);
+      if (has_n && has_e) RelaxMove<kEight, kCut, kEuclid, kOne>(sc, x, 5);
+      if (has_s && has_w) RelaxMove<kEight, kCut, kEuclid, kOne>(sc, x, 6);
+      if (has_s && has_e) RelaxMove<kEight, kCut, kEuclid, kOne>(sc, x, 7);
+    }
   }
   *expansions_out = expansions;
   return Status::NotFound("open list empty");
+}
+
+template <bool kOne>
+Status FusedAStar::Workspace::Dispatch(bool eight, bool cut, bool euclid, const MapSet& maps,
+                                       CellIndex start, CellIndex goal, double gamma,
+                                       const StopCheck& stop, std::uint64_t* expansions) {
+  if (eight) {
+    if (cut) {
+      return euclid ? Run<true, true, true, kOne>(maps, start, goal, gamma, stop, expansions)
+                    : Run<true, true, false, kOne>(maps, start, goal, gamma, stop, expansions);
+    }
+    return euclid ? Run<true, false, true, kOne>(maps, start, goal, gamma, stop, expansions)
+                  : Run<true, false, false, kOne>(maps, start, goal, gamma, stop, expansions);
+  }
+  // No diagonals, so corner cutting does not matter.
+  return euclid ? Run<false, false, true, kOne>(maps, start, goal, gamma, stop, expansions)
+                : Run<false, false, false, kOne>(maps, start, goal, gamma, stop, expansions);
 }
 
 Result<FusedResult> FusedAStar::Search(const MapSet& maps, CellIndex start, CellIndex goal,
@@ -387,17 +553,10 @@ Result<FusedResult> FusedAStar::Search(const MapSet& maps, CellIndex start, Cell
   const bool cut = options.allow_corner_cutting;
   const bool euclid = options.heuristic == Heuristic::kEuclidean;
   Status status;
-  if (eight) {
-    if (cut) {
-      status = euclid ? ws.Run<true, true, true>(maps, start, goal, gamma, check, &expansions)
-                      : ws.Run<true, true, false>(maps, start, goal, gamma, check, &expansions);
-    } else {
-      status = euclid ? ws.Run<true, false, true>(maps, start, goal, gamma, check, &expansions)
-                      : ws.Run<true, false, false>(maps, start, goal, gamma, check, &expansions);
-    }
-  } else {  // no diagonals, so corner cutting does not matter
-    status = euclid ? ws.Run<false, false, true>(maps, start, goal, gamma, check, &expansions)
-                    : ws.Run<false, false, false>(maps, start, goal, gamma, check, &expansions);
+  if (n_hyp == 1) {
+    status = ws.Dispatch<true>(eight, cut, euclid, maps, start, goal, gamma, check, &expansions);
+  } else {
+    status = ws.Dispatch<false>(eight, cut, euclid, maps, start, goal, gamma, check, &expansions);
   }
   if (status.code() == StatusCode::kNotFound) {
     return Status::NotFound(
@@ -412,15 +571,18 @@ Result<FusedResult> FusedAStar::Search(const MapSet& maps, CellIndex start, Cell
   const int n = n_hyp;
   FusedResult result;
   result.expansions = expansions;
-  const Workspace::CellState& gs = ws.cells[goal];
-  result.expected_g = ws.eg[gs.slot];
-  result.g.assign(ws.g.begin() + std::size_t(gs.slot) * n,
-                  ws.g.begin() + std::size_t(gs.slot + 1) * n);
-  // Parents form a tree rooted at start; the bound only guards against a corrupted workspace.
-  for (CellIndex c = goal, steps = 0; c != -1; c = ws.cells[c].parent) {
+  const std::size_t goal_slot = n == 1 ? std::size_t(goal) : ws.slot[goal];
+  result.expected_g = ws.cells[goal].eg;
+  result.g.assign(ws.g.begin() + goal_slot * n, ws.g.begin() + (goal_slot + 1) * n);
+  // Parents (by direction) form a tree rooted at start; the bound only guards against a
+  // corrupted workspace.
+  for (CellIndex c = goal, steps = 0;; ) {
     if (++steps > int(ws.next_slot) + 1)
       return Status::Internal("fused search parent chain from the goal does not reach the start");
     result.planning_path.push_back(c);
+    if (c == start) break;
+    const Offset o = kNeighbourOffsets[ws.cells[c].tag & 7u];
+    c -= o.dr * cols + o.dc;
   }
   std::reverse(result.planning_path.begin(), result.planning_path.end());
   return result;
