@@ -397,7 +397,7 @@ TEST(FusedAStarPropertyTest, OneHypothesisEqualsAStar) {
   std::mt19937 rng(20240601);
   FusedAStar fused;
   AStar astar;
-  int found = 0;
+  int found = 0, same_path = 0;
   for (int t = 0; t < 300; ++t) {
     RandomCase rc = MakeRandomCase(rng, 1, false);
     for (SearchOptions o : {SearchOptions{}, SearchOptions{Connectivity::kFour, false, {}},
@@ -412,10 +412,21 @@ TEST(FusedAStarPropertyTest, OneHypothesisEqualsAStar) {
       }
       ++found;
       EXPECT_NEAR(f->expected_g, a->length, 1e-9) << "case " << t;
-      EXPECT_EQ(f->planning_path, a->path) << "case " << t;
+      // A* breaks ties between equal-length paths exactly (SPEC 3: step counts), the fused search
+      // on its floating-point E_g (SPEC 4: a weighted sum in the documented order), so among
+      // several optimal paths the two may pick different ones (docs/decisions.md, "Fused
+      // search"). The fused path must be a legal path of exactly the optimal length.
+      EXPECT_NEAR(PathLengthCells(f->planning_path, rc.maps.cols()), a->length, 1e-9)
+          << "case " << t;
+      EXPECT_TRUE(PathLegal(rc.maps.grid(0), f->planning_path, o)) << "case " << t;
+      EXPECT_EQ(f->planning_path.front(), a->path.front());
+      EXPECT_EQ(f->planning_path.back(), a->path.back());
+      if (f->planning_path == a->path) ++same_path;
     }
   }
   EXPECT_GT(found, 300);  // most cases have a path, so the comparison is not vacuous
+  // Rounding decides only true ties: most searches still return A*'s very path.
+  EXPECT_GT(same_path, found * 3 / 4) << same_path << " of " << found;
 }
 
 // N identical hypotheses: every move is legal in all or none, so E_g is the common g and the

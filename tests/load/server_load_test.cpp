@@ -3,8 +3,8 @@
 // small sessions; 16 flood GetSession on one large session (2 of them with include_rows). A
 // health checker calls grpc.health.v1.Health/Check every 50 ms. Checked: every call answers OK
 // (zero unexpected codes), no planning path enters a fixed obstacle and no obs_path enters a cell
-// blocked in its hypothesis, and every health check answers SERVING within 200 ms (1 s under the
-// sanitizers). The worst health latency is printed.
+// blocked in its hypothesis, and every health check answers SERVING within 1 s (half an
+// orchestrator probe's deadline). The worst health latency is printed.
 #include <gmock/gmock.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
@@ -32,8 +32,7 @@ constexpr int kLarge = 512;  // The flooded session: 512 x 512 x 16 hypotheses.
 constexpr int kLargeHypotheses = 16;
 
 // Under the sanitizers (RESCUEPLAN_SANITIZED, set by scripts/test.sh) everything runs several
-// times slower: the run is 10 s and the health bound 1 s there; the codes and paths are checked
-// the same.
+// times slower: the run is 10 s there; the codes, paths and health bound are checked the same.
 bool Sanitized() { return std::getenv("RESCUEPLAN_SANITIZED") != nullptr; }
 
 int LoadSeconds() {
@@ -43,7 +42,11 @@ int LoadSeconds() {
   return s > 0 && s <= 600 ? s : fallback;
 }
 
-double HealthBoundMs() { return Sanitized() ? 1000 : 200; }
+// Half an orchestrator probe's 2 s deadline (the one the original failure missed: GetSession
+// scans on the callback threads held health for seconds), not a latency target: CI runs other
+// tests beside this one on 2 cores, and a 200 ms bound failed there at 240 ms with no fault in
+// the server. Latency itself is measured by the benchmarks.
+double HealthBoundMs() { return 1000; }
 
 void Deadline(grpc::ClientContext* ctx, int seconds = 60) {
   ctx->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(seconds));
