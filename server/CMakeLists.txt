@@ -56,7 +56,7 @@ add_custom_command(OUTPUT ${RESCUEPLAN_SERVER_GEN}/console_assets.cpp
     -DOUT=${RESCUEPLAN_SERVER_GEN}/console_assets.cpp -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_console.cmake
   DEPENDS ${RESCUEPLAN_CONSOLE_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_console.cmake
   COMMENT "Embedding the browser console")
-target_sources(rescueplan_server_lib PRIVATE http_api.cpp http_gateway.cpp
+target_sources(rescueplan_server_lib PRIVATE http_api.cpp http_events.cpp http_gateway.cpp
   ${RESCUEPLAN_SERVER_GEN}/console_assets.cpp)
 target_link_libraries(rescueplan_server_lib PUBLIC PkgConfig::CPP_HTTPLIB)
 # ----------------------------------------------------------------------------------------------

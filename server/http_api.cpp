@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <limits>
 
+#include "http_events.h"
 #include "rescueplan/api/grpc_status.h"
 
 namespace rescueplan::server {
@@ -84,8 +85,7 @@ grpc::Status ApplyPathParams(const ApiRequest& in, Message* message) {
   return grpc::Status::OK;
 }
 
-// Body (protobuf JSON), then query parameters, then path parameters.
-grpc::Status BuildRequest(const ApiRequest& in, Message* message) {
+grpc::Status BuildRequestMessage(const ApiRequest& in, Message* message) {
   const std::string type = message->GetDescriptor()->name();
   if (!IsBlank(in.body)) {
     grpc::Status s = FromJson(in.body, "the request body (" + type + " in JSON)", message);
@@ -102,21 +102,12 @@ grpc::Status BuildRequest(const ApiRequest& in, Message* message) {
 template <class Call>
 grpc::Status CallThroughGate(CallGate* gate, const ApiRequest& in, Call&& call) {
   grpc::ClientContext context;
-  if (!in.authorization.empty()) {
-    for (char c : in.authorization)
-      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
-        return Invalid("the Authorization header holds a control character");
-    context.AddMetadata("authorization", in.authorization);
-  }
+  if (grpc::Status s = ForwardAuthorization(in, &context); !s.ok()) return s;
   if (!gate->Enter(&context))
     return grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down");
   grpc::Status status = call(&context);
   gate->Leave(&context);
   return status;
-}
-
-ApiReply ErrorReply(const grpc::Status& status) {
-  return {HttpStatusFromGrpc(status.error_code()), JsonErrorBody(status)};
 }
 
 template <class Req, class Resp>
@@ -179,6 +170,23 @@ google::protobuf::Value StringValue(const std::string& s) {
 }
 
 }  // namespace
+
+grpc::Status BuildRequest(const ApiRequest& in, Message* message) {
+  return BuildRequestMessage(in, message);
+}
+
+grpc::Status ForwardAuthorization(const ApiRequest& in, grpc::ClientContext* context) {
+  if (in.authorization.empty()) return grpc::Status::OK;
+  for (char c : in.authorization)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      return Invalid("the Authorization header holds a control character");
+  context->AddMetadata("authorization", in.authorization);
+  return grpc::Status::OK;
+}
+
+ApiReply ErrorReply(const grpc::Status& status) {
+  return {HttpStatusFromGrpc(status.error_code()), JsonErrorBody(status)};
+}
 
 int HttpStatusFromGrpc(grpc::StatusCode code) {
   switch (code) {
@@ -350,7 +358,7 @@ std::vector<ApiRoute> PlannerRoutes(pb::PlannerService::Stub* stub, CallGate* ga
   using S = pb::PlannerService::Stub;
   const std::string svc = "rescueplan.v1.PlannerService/";
   const std::string one = "/v1/sessions/{session_id}";
-  // One line per RPC. WatchSession (a server stream) has no route: HTTP clients poll GetSession.
+  // One line per RPC. WatchSession, a server stream, is answered as Server-Sent Events.
   return {
       {"POST", "/v1/sessions", svc + "CreateSession", Unary(stub, &S::CreateSession, gate)},
       {"GET", "/v1/sessions", svc + "ListSessions", Unary(stub, &S::ListSessions, gate)},
@@ -364,6 +372,7 @@ std::vector<ApiRoute> PlannerRoutes(pb::PlannerService::Stub* stub, CallGate* ga
       {"POST", one + ":observe", svc + "Observe", Unary(stub, &S::Observe, gate)},
       {"POST", one + ":resetBelief", svc + "ResetBelief", Unary(stub, &S::ResetBelief, gate)},
       {"POST", one + ":simulate", svc + "SimulateMission", Unary(stub, &S::SimulateMission, gate)},
+      {"GET", one + "/events", svc + "WatchSession", nullptr, WatchEvents(stub, gate)},
   };
 }
 

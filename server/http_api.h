@@ -12,7 +12,9 @@
 // gateway's threads (the stub and the CallGate are thread-safe).
 #pragma once
 
+#include <chrono>
 #include <functional>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -64,7 +66,13 @@ class CallGate {
   virtual ~CallGate() = default;
   // False once the gateway is closing: the caller must not start the call.
   virtual bool Enter(grpc::ClientContext* context) = 0;
+  // As Enter, for a stream that has no end of its own (WatchSession): the gateway's shutdown
+  // cancels it at once instead of waiting its grace period. False also when too many streams
+  // are open (the caller answers RESOURCE_EXHAUSTED).
+  virtual bool EnterStream(grpc::ClientContext* context) = 0;
   virtual void Leave(grpc::ClientContext* context) = 0;
+  // True once the gateway began its shutdown.
+  virtual bool closing() = 0;
 };
 
 // What a handler sees of an HTTP request.
@@ -83,6 +91,20 @@ struct ApiReply {
   std::string json;
 };
 
+// An open server stream as Server-Sent Events (http_events.h has the one implementation).
+class ApiEventStream {
+ public:
+  virtual ~ApiEventStream() = default;  // Cancels the call if it still runs.
+  // Waits up to `wait` for the next event and sets `chunk` to its SSE text ("event: ...\ndata:
+  // ...\n\n"), or to a keep-alive comment when none came. False once the stream ended (`chunk`
+  // then holds its last text, possibly empty).
+  virtual bool Next(std::chrono::milliseconds wait, std::string* chunk) = 0;
+};
+
+// Opens a stream: either `stream` is set, or the reply is the error to send instead.
+using StreamOpener =
+    std::function<ApiReply(const ApiRequest&, std::shared_ptr<ApiEventStream>* stream)>;
+
 struct ApiRoute {
   // "GET", "POST" or "DELETE".
   std::string method;
@@ -91,7 +113,17 @@ struct ApiRoute {
   // The RPC it calls, e.g. "rescueplan.v1.PlannerService/Plan".
   std::string rpc;
   std::function<ApiReply(const ApiRequest&)> handle;
+  // Set instead of `handle` for a route answered as Server-Sent Events.
+  StreamOpener open_stream = nullptr;
 };
+
+// Body (protobuf JSON), then query parameters, then path parameters into `message`.
+grpc::Status BuildRequest(const ApiRequest& in, google::protobuf::Message* message);
+// Puts the caller's Authorization header on `context` as `authorization` metadata
+// (INVALID_ARGUMENT when it holds a control character).
+grpc::Status ForwardAuthorization(const ApiRequest& in, grpc::ClientContext* context);
+// {"error": ...} reply with the HTTP status of `status`.
+ApiReply ErrorReply(const grpc::Status& status);
 
 // The routes of rescueplan.v1.PlannerService (README "HTTP API"). `stub` and `gate` must outlive
 // the routes.

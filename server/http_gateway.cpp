@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 #include <sys/socket.h>
 
+#include <algorithm>
 #include <condition_variable>
 #include <future>
 #include <mutex>
@@ -25,6 +26,9 @@ namespace {
 constexpr const char* kContentSecurityPolicy =
     "default-src 'self'; img-src 'self' data: blob:; style-src 'self'; script-src 'self'; "
     "connect-src 'self'; frame-ancestors 'none'; base-uri 'none'; form-action 'none'";
+
+// An event stream with nothing to say writes a comment this often (how a vanished client shows).
+constexpr std::chrono::seconds kKeepAlive(10);
 
 // "/v1/sessions/{session_id}:plan" -> regex "/v1/sessions/([^/:]+):plan" and {"session_id"}.
 std::string PatternToRegex(const std::string& pattern, std::vector<std::string>* names) {
@@ -72,26 +76,68 @@ struct HttpGateway::Impl final : CallGate {
 
   std::mutex mu;
   std::condition_variable idle;
-  std::set<grpc::ClientContext*> active;  // Calls in flight on the in-process channel.
-  bool closing = false;
+  std::set<grpc::ClientContext*> active;   // Calls in flight on the in-process channel.
+  std::set<grpc::ClientContext*> streams;  // Of those, the event streams (no end of their own).
+  bool is_closing = false;
 
   bool Enter(grpc::ClientContext* context) override {
     std::lock_guard<std::mutex> lock(mu);
-    if (closing) return false;
+    if (is_closing) return false;
     active.insert(context);
+    return true;
+  }
+  // Each open stream holds one HTTP thread: at most half of them, so calls still get through.
+  bool EnterStream(grpc::ClientContext* context) override {
+    std::lock_guard<std::mutex> lock(mu);
+    if (is_closing || streams.size() >= MaxStreams()) return false;
+    active.insert(context);
+    streams.insert(context);
     return true;
   }
   void Leave(grpc::ClientContext* context) override {
     std::lock_guard<std::mutex> lock(mu);
     active.erase(context);
+    streams.erase(context);
     if (active.empty()) idle.notify_all();
   }
+  bool closing() override {
+    std::lock_guard<std::mutex> lock(mu);
+    return is_closing;
+  }
+  std::size_t MaxStreams() const { return std::max<std::size_t>(1, options.threads / 2); }
 
   void RegisterApi();
   void RegisterConsole();
   void RegisterHealth();
   void RegisterErrors();
 };
+
+namespace {
+
+// The events route: the error reply, or Server-Sent Events until the stream ends, the gateway
+// shuts down (which cancels the call) or the client goes away (a failed write ends the provider;
+// destroying the stream then cancels the call).
+void ServeStream(const ApiRoute& route, const ApiRequest& in, httplib::Response& res) {
+  std::shared_ptr<ApiEventStream> stream;
+  ApiReply reply = route.open_stream(in, &stream);
+  if (stream == nullptr) {
+    res.status = reply.http_status;
+    res.set_content(reply.json, "application/json");
+    return;
+  }
+  res.set_header("Cache-Control", "no-cache");
+  res.set_header("X-Accel-Buffering", "no");  // Proxies must not hold events back.
+  res.set_chunked_content_provider(
+      "text/event-stream", [stream](std::size_t, httplib::DataSink& sink) {
+        std::string chunk;
+        const bool more = stream->Next(kKeepAlive, &chunk);
+        if (!chunk.empty() && !sink.write(chunk.data(), chunk.size())) return false;
+        if (!more) sink.done();
+        return true;
+      });
+}
+
+}  // namespace
 
 void HttpGateway::Impl::RegisterApi() {
   for (const ApiRoute& route : routes) {
@@ -111,6 +157,10 @@ void HttpGateway::Impl::RegisterApi() {
       for (std::size_t i = 0; i < names.size() && i + 1 < req.matches.size(); ++i)
         in.path_params.emplace_back(names[i], req.matches[i + 1].str());
       in.authorization = req.get_header_value("Authorization");
+      if (route.open_stream) {
+        ServeStream(route, in, res);
+        return;
+      }
       ApiReply reply = route.handle(in);
       res.status = reply.http_status;
       res.set_content(reply.json, "application/json");
@@ -294,7 +344,9 @@ void HttpGateway::Shutdown(std::chrono::milliseconds grace) {
   g.stopped = true;
   {
     std::unique_lock<std::mutex> lock(g.mu);
-    g.closing = true;
+    g.is_closing = true;
+    // Event streams never end by themselves: cancel them now, not after the grace period.
+    for (grpc::ClientContext* context : g.streams) context->TryCancel();
     if (!g.idle.wait_for(lock, grace, [&] { return g.active.empty(); })) {
       for (grpc::ClientContext* context : g.active) context->TryCancel();
       g.idle.wait(lock, [&] { return g.active.empty(); });

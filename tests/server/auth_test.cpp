@@ -363,6 +363,15 @@ TEST_F(TokenServiceTest, HttpGatewayNeedsTokensAndKeepsTenantsApart) {
   httplib::Result theirs = http.Get(path.c_str(), bravo);
   ASSERT_TRUE(theirs);
   EXPECT_EQ(theirs->status, 404) << theirs->body;
+  // The event stream: the same token check and tenant split, answered before any event.
+  const std::string events = path + "/events";
+  httplib::Result unsigned_watch = http.Get(events.c_str());
+  ASSERT_TRUE(unsigned_watch);
+  EXPECT_EQ(unsigned_watch->status, 401) << unsigned_watch->body;
+  EXPECT_THAT(unsigned_watch->body, HasSubstr("UNAUTHENTICATED"));
+  httplib::Result their_watch = http.Get(events.c_str(), bravo);
+  ASSERT_TRUE(their_watch);
+  EXPECT_EQ(their_watch->status, 404) << their_watch->body;
   httplib::Result list = http.Get("/v1/sessions", bravo);
   ASSERT_TRUE(list);
   EXPECT_EQ(list->status, 200);

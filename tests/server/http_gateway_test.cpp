@@ -6,8 +6,11 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <httplib.h>
 
+#include <condition_variable>
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
+#include <thread>
 
 #include "http_api.h"
 #include "http_gateway.h"
@@ -336,6 +339,150 @@ TEST_F(GatewayFixture, ObserveAndResetBeliefRoutes) {
   EXPECT_FALSE(info.session().belief().active());
 }
 
+// GET /v1/sessions/{id}/events read on a thread of its own with its own client, so the test can
+// call the gateway meanwhile. Every wait is bounded.
+class EventStreamReader {
+ public:
+  EventStreamReader(int port, const std::string& path) {
+    thread_ = std::thread([this, port, path] {
+      httplib::Client client("127.0.0.1", port);
+      client.set_read_timeout(60, 0);
+      httplib::Result r = client.Get(
+          path.c_str(),
+          [this](const httplib::Response& response) {
+            std::lock_guard<std::mutex> lock(mu_);
+            status_ = response.status;
+            content_type_ = response.get_header_value("Content-Type");
+            return true;
+          },
+          [this](const char* data, std::size_t size) {
+            std::lock_guard<std::mutex> lock(mu_);
+            text_.append(data, size);
+            changed_.notify_all();
+            return true;
+          });
+      std::lock_guard<std::mutex> lock(mu_);
+      ended_ = true;
+      changed_.notify_all();
+    });
+  }
+  ~EventStreamReader() {
+    if (thread_.joinable()) thread_.join();
+  }
+  // Waits (at most 30 s) until the text received holds `needle`.
+  bool WaitFor(const std::string& needle) {
+    std::unique_lock<std::mutex> lock(mu_);
+    return changed_.wait_for(lock, std::chrono::seconds(30), [&] {
+      return text_.find(needle) != std::string::npos;
+    });
+  }
+  // Waits (at most 30 s) until the HTTP response is over.
+  bool WaitEnded() {
+    std::unique_lock<std::mutex> lock(mu_);
+    return changed_.wait_for(lock, std::chrono::seconds(30), [&] { return ended_; });
+  }
+  std::string text() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return text_;
+  }
+  int status() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return status_;
+  }
+  std::string content_type() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return content_type_;
+  }
+
+ private:
+  std::mutex mu_;
+  std::condition_variable changed_;
+  std::string text_;
+  std::string content_type_;
+  int status_ = 0;
+  bool ended_ = false;
+  std::thread thread_;
+};
+
+// The data line of the first SSE event named `kind` after position `from`, parsed.
+bool ParseEvent(const std::string& text, const std::string& kind, std::size_t from,
+                pb::SessionEvent* event) {
+  const std::size_t at = text.find("event: " + kind + "\ndata: ", from);
+  if (at == std::string::npos) return false;
+  const std::size_t data = text.find("data: ", at) + 6;
+  const std::size_t end = text.find("\n\n", data);
+  if (end == std::string::npos) return false;
+  return JsonStringToMessage(text.substr(data, end - data), event).ok();
+}
+
+TEST_F(GatewayFixture, EventsStreamFollowsObserveAndEndsOnDelete) {
+  const std::string id = CreateViaHttp();
+  ASSERT_EQ(Send("POST", "/v1/sessions/" + id + "/hypotheses", UploadBody()).status, 200);
+  EventStreamReader stream(gateway_->port(), "/v1/sessions/" + id + "/events?send_current=true");
+  // The current belief first: the stream is subscribed from here on.
+  ASSERT_TRUE(stream.WaitFor("event: belief_changed\n")) << stream.text();
+  EXPECT_EQ(stream.status(), 200);
+  EXPECT_EQ(stream.content_type(), "text/event-stream");
+  pb::SessionEvent current;
+  ASSERT_TRUE(ParseEvent(stream.text(), "belief_changed", 0, &current)) << stream.text();
+  EXPECT_EQ(current.belief_changed().reason(), pb::BELIEF_CHANGE_REASON_CURRENT);
+  EXPECT_FALSE(current.belief_changed().belief().active());
+  const std::size_t after_current = stream.text().size();
+
+  Reply seen = Send("POST", "/v1/sessions/" + id + ":observe",
+                    R"({"robot": {"row": 2, "col": 3}, "blocked_cells": [{"row": 2, "col": 4}]})");
+  ASSERT_EQ(seen.status, 200) << seen.body;
+  pb::ObserveResponse observed;
+  ASSERT_TRUE(JsonStringToMessage(seen.body, &observed).ok());
+  ASSERT_TRUE(stream.WaitFor("\"reason\":\"BELIEF_CHANGE_REASON_OBSERVE\"")) << stream.text();
+  pb::SessionEvent change;
+  ASSERT_TRUE(ParseEvent(stream.text(), "belief_changed", after_current, &change))
+      << stream.text();
+  EXPECT_EQ(change.session_id(), id);
+  EXPECT_EQ(change.belief_changed().robot().row(), 2);
+  EXPECT_EQ(change.belief_changed().robot().col(), 3);
+  EXPECT_EQ(change.belief_changed().belief().generation(), observed.belief().generation());
+  EXPECT_EQ(change.belief_changed().belief().known_blocked_cells(), 1);
+  ASSERT_EQ(change.belief_changed().belief().hypotheses_size(),
+            observed.belief().hypotheses_size());
+  for (int i = 0; i < observed.belief().hypotheses_size(); ++i)
+    EXPECT_DOUBLE_EQ(change.belief_changed().belief().hypotheses(i).weight(),
+                     observed.belief().hypotheses(i).weight());
+
+  ASSERT_EQ(Send("DELETE", "/v1/sessions/" + id).status, 200);
+  ASSERT_TRUE(stream.WaitEnded()) << stream.text();
+  pb::SessionEvent ended;
+  ASSERT_TRUE(ParseEvent(stream.text(), "ended", 0, &ended)) << stream.text();
+  EXPECT_EQ(ended.ended().reason(), pb::WATCH_END_REASON_SESSION_DELETED);
+  EXPECT_EQ(stream.text().find("event: error"), std::string::npos) << stream.text();
+}
+
+TEST_F(GatewayFixture, EventsStreamErrorsBeforeTheStreamAreJson) {
+  Reply unknown = Send("GET", "/v1/sessions/0123456789abcdef0123456789abcdef/events");
+  EXPECT_EQ(unknown.status, 404) << unknown.body;
+  EXPECT_EQ(unknown.content_type, "application/json");
+  EXPECT_EQ(ErrorStatus(unknown), "NOT_FOUND");
+  const std::string id = CreateViaHttp();
+  Reply bad = Send("GET", "/v1/sessions/" + id + "/events?send_current=perhaps");
+  EXPECT_EQ(bad.status, 400) << bad.body;
+  EXPECT_NE(ErrorMessage(bad).find("send_current"), std::string::npos) << bad.body;
+}
+
+TEST_F(GatewayFixture, ShutdownEndsOpenEventStreamsAtOnce) {
+  const std::string id = CreateViaHttp();
+  EventStreamReader stream(gateway_->port(), "/v1/sessions/" + id + "/events?send_current=true");
+  ASSERT_TRUE(stream.WaitFor("event: belief_changed\n")) << stream.text();
+  // A grace period far longer than the test may take: the stream must not wait it out.
+  const auto begin = std::chrono::steady_clock::now();
+  gateway_->Shutdown(std::chrono::minutes(10));
+  EXPECT_LT(std::chrono::steady_clock::now() - begin, std::chrono::minutes(1));
+  ASSERT_TRUE(stream.WaitEnded()) << stream.text();
+  pb::SessionEvent unused;
+  EXPECT_FALSE(ParseEvent(stream.text(), "ended", 0, &unused)) << stream.text();
+  EXPECT_NE(stream.text().find("event: error\ndata: "), std::string::npos) << stream.text();
+  EXPECT_NE(stream.text().find("shutting down"), std::string::npos) << stream.text();
+}
+
 TEST_F(GatewayFixture, HealthCapabilitiesAndConsole) {
   Reply health = Send("GET", "/healthz");
   EXPECT_EQ(health.status, 200);
@@ -346,16 +493,20 @@ TEST_F(GatewayFixture, HealthCapabilitiesAndConsole) {
   google::protobuf::Struct parsed;
   ASSERT_TRUE(JsonStringToMessage(caps.body, &parsed).ok()) << caps.body;
   const auto& routes = parsed.fields().at("routes").list_value().values();
-  // Every PlannerService RPC but the WatchSession stream.
-  EXPECT_EQ(routes.size(), 11);
-  bool plan = false, observe = false;
+  // Every PlannerService RPC, WatchSession as the events stream.
+  EXPECT_EQ(routes.size(), 12);
+  bool plan = false, observe = false, events = false;
   for (const auto& r : routes) {
     const std::string& p = r.struct_value().fields().at("path").string_value();
     plan = plan || p == "/v1/sessions/{session_id}:plan";
     observe = observe || p == "/v1/sessions/{session_id}:observe";
+    events = events || (p == "/v1/sessions/{session_id}/events" &&
+                        r.struct_value().fields().at("rpc").string_value() ==
+                            "rescueplan.v1.PlannerService/WatchSession");
   }
   EXPECT_TRUE(plan) << caps.body;
   EXPECT_TRUE(observe) << caps.body;
+  EXPECT_TRUE(events) << caps.body;
 
   httplib::Result page = client_->Get("/");
   ASSERT_TRUE(page);
