@@ -51,5 +51,6 @@ RP.api = (function () {
     plan: (id, req) => call("POST", sessionPath(id) + ":plan", req),
     // Shown only when the server lists the route (GET /v1/capabilities); see app.js observeCell.
     observe: (id, req) => call("POST", sessionPath(id) + ":observe", req),
+    simulate: (id, req) => call("POST", sessionPath(id) + ":simulate", req),
   };
 })();

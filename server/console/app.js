@@ -186,7 +186,7 @@ RP.app = (function () {
                                         { robot: state.marks.start || state.observeAt, [key]: [state.observeAt] });
       state.posterior = { sessionId: resp.sessionId, generation: resp.sessionGeneration,
                           hypotheses: (resp.belief && resp.belief.hypotheses) || [] };
-      renderBelief(state.posterior.hypotheses);
+      renderBelief($("belief"), state.posterior.hypotheses);
     } catch (e) {
       showError(e, "err-observe");
     }
@@ -223,9 +223,9 @@ RP.app = (function () {
       `${state.plan.connectivity}; ${state.plan.cevSet}`;
   }
 
-  // Belief bars: [{name, weight}] (prior weights from the session; posterior once Observe exists).
-  function renderBelief(entries) {
-    const box = $("belief");
+  // Belief bars into `box`: [{name, weight}] (prior weights from the session; the posterior
+  // after an Observe or a live event; a simulated mission's trace).
+  function renderBelief(box, entries) {
     box.replaceChildren();
     for (const h of entries) {
       const w = Number(h.posteriorWeight !== undefined ? h.posteriorWeight : h.weight);
@@ -257,7 +257,8 @@ RP.app = (function () {
     const p = state.posterior;
     const posterior = p && state.session && p.sessionId === state.session.sessionId &&
                       String(p.generation) === String(state.session.generation) ? p.hypotheses : null;
-    if (posterior || weights) renderBelief(posterior || weights); else $("belief").replaceChildren();
+    if (posterior || weights) renderBelief($("belief"), posterior || weights); else $("belief").replaceChildren();
+    RP.mission.update();
   }
 
   // --- wiring -----------------------------------------------------------------------------
@@ -276,7 +277,8 @@ RP.app = (function () {
     $("upload-btn").addEventListener("click", upload);
     $("plan-btn").addEventListener("click", plan);
     $("observe-btn").addEventListener("click", observeCell);
-    $("token").addEventListener("change", (e) => RP.api.setToken(e.target.value.trim()));
+    let token = "";
+    $("token").addEventListener("change", (e) => { token = e.target.value.trim(); RP.api.setToken(token); });
     try {
       const caps = await RP.api.capabilities();
       state.capabilities = caps.routes.map((r) => r.path);
@@ -284,6 +286,8 @@ RP.app = (function () {
       state.capabilities = [];
     }
     $("observe-section").hidden = !state.capabilities.some((p) => p.endsWith(":observe"));
+    RP.mission.init({ state, renderBelief, showError, clearErrors, cellText, token: () => token },
+                    state.capabilities);
     document.body.dataset.ready = "true";
     renderAll();
   }

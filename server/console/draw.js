@@ -143,5 +143,32 @@ RP.draw = (function () {
     }
   }
 
-  return { render, legend };
+  // One mission panel into `container`: the grid `rows` (text rows; '#' blocked, "?" unknown
+  // drawn light), the driven path so far, the robot, start and goal. `ids` names the classes of
+  // the path and robot so tests can find them. Returns the SVG.
+  function mission(container, rows, driven, robot, start, goal, cls) {
+    container.replaceChildren();
+    if (!rows || rows.length === 0) return null;
+    const nr = rows.length, nc = rows[0].length;
+    const pixels = Math.max(2, Math.min(10, Math.floor(400 / Math.max(nr, nc))));
+    const svg = el("svg", { viewBox: `0 0 ${nc} ${nr}`, width: nc * pixels, height: nr * pixels,
+                            class: "mission-grid" }, container);
+    el("rect", { x: 0, y: 0, width: nc, height: nr, fill: "#ffffff", stroke: "#444444",
+                 "stroke-width": 0.1 }, svg);
+    const g = el("g", { "shape-rendering": "crispEdges" }, svg);
+    rows.forEach((row, r) => {
+      for (let c = 0; c < nc; c++)
+        if (row[c] === "#" || row[c] === "?")
+          el("rect", { x: c, y: r, width: 1, height: 1, fill: row[c] === "#" ? FIXED : "#eceff1" }, g);
+    });
+    dot(svg, start, START, "start");
+    dot(svg, goal, GOAL, "goal");
+    polyline(svg, driven, "#00897b", 0.35, false, cls + "-path");
+    if (robot)
+      el("rect", { class: cls + "-robot", x: robot.col + 0.1, y: robot.row + 0.1, width: 0.8,
+                   height: 0.8, fill: "#ff6f00", "data-row": robot.row, "data-col": robot.col }, svg);
+    return svg;
+  }
+
+  return { render, legend, mission };
 })();

@@ -3,7 +3,8 @@
 // weight's message beside that weight, uploads, clicks start and goal, shows the start == goal
 // message beside start, plans, and checks that the drawn planning path has as many cells as the
 // server's response, observes a cell the two maps disagree on and checks the belief bars show the
-// posterior, saves a screenshot, then drops a ROS .yaml + .pgm pair and a text-rows file on
+// posterior, follows the live view of the events stream, runs a simulated mission and steps its
+// playback, saves a screenshot, then drops a ROS .yaml + .pgm pair and a text-rows file on
 // the page and checks the rows the session got. Started by console_test.sh (it owns the server).
 // Usage: node console_test.mjs CONSOLE_URL SOURCE_DIR OUT_DIR CHROMIUM
 import puppeteer from "puppeteer-core";
@@ -87,6 +88,71 @@ async function dropRosAndText(page) {
         "ROS pgm read with map_server's trinary rule: " + session.hypotheses[0].rows.join("|"));
   check(JSON.stringify(session.hypotheses[1].rows) === JSON.stringify(expectedText),
         "text rows with MovingAI characters: " + session.hypotheses[1].rows.join("|"));
+}
+
+// The live view follows the events stream: the console's own Observe (robot at the start mark)
+// shows up as the robot there, then an Observe made by another client (a plain fetch, so only the
+// stream can tell the page) moves the robot along the plan, extends the driven path and moves
+// the belief bars.
+async function liveView(page, planned, contradicting) {
+  check(!(await page.$eval("#live-section", (e) => e.hidden)), "live view shown (the server lists /events)");
+  await page.waitForSelector("#live-view .live-robot[data-row='44'][data-col='4']", { timeout: STEP_MS });
+  const before = Number(await page.$eval("#live-status", (e) => e.dataset.events));
+  check(before >= 2, `live view: the current belief and the console's observe arrived (${before} events)`);
+  const next = planned[2];
+  const shown = Number(await page.$eval("#belief .belief-value", (e) => e.textContent));
+  const other = await page.evaluate(async (cell, blocked) => {
+    const id = RP.app.state.session.sessionId;
+    const res = await fetch(`/v1/sessions/${id}:observe`, {
+      method: "POST", headers: { "Content-Type": "application/json" },
+      body: JSON.stringify({ robot: cell, blocked_cells: [blocked] }),
+    });
+    return res.json();
+  }, next, contradicting);
+  check(other.belief && other.belief.active, "an Observe by another client answered");
+  await page.waitForSelector(`#live-view .live-robot[data-row='${next.row}'][data-col='${next.col}']`,
+                             { timeout: STEP_MS });
+  const driven = await page.$eval("#live-view .live-path", (p) => Number(p.dataset.cells));
+  check(driven === 2, `live view: the driven path has the two robot cells: ${driven}`);
+  const after = Number(await page.$eval("#live-status", (e) => e.dataset.events));
+  check(after === before + 1, `live view: one more event from the stream (${before} -> ${after})`);
+  const w = other.belief.hypotheses[0].weight;
+  check(Math.abs(w - shown) > 0.01, `the other client's observation moves the posterior (${shown} -> ${w.toFixed(3)})`);
+  await page.waitForFunction((w) => Math.abs(Number(document.querySelector("#belief .belief-value").textContent) - w) < 1e-3,
+                             { timeout: STEP_MS }, w);
+  check(true, `belief bars follow the stream to ${w.toFixed(3)}`);
+}
+
+// A simulated mission in hypothesis 1's world from the start to the goal mark: the playback
+// starts at step 0, steps forward by the button, and plays (bounded) to the last move.
+async function simulatedMission(page) {
+  check(!(await page.$eval("#simulate-section", (e) => e.hidden)), "simulate control shown (the server lists :simulate)");
+  await page.select("#sim-truth", "1");
+  const responded = page.waitForResponse((r) => r.url().endsWith(":simulate") && r.request().method() === "POST",
+                                         { timeout: STEP_MS });
+  await page.click("#sim-run");
+  const sim = await (await responded).json();
+  check(sim.reachedGoal && sim.drivenPath.length > 3, `simulated mission reached the goal in ${sim.steps} moves`);
+  const last = sim.drivenPath.length - 1;
+  await page.waitForSelector("#sim-step[data-step='0']", { timeout: STEP_MS });
+  check(await textOf(page, "#sim-step") === `step 0 of ${last}`, "playback at step 0");
+  const robotAt = () => page.$eval("#sim-view .sim-robot", (r) => ({ row: Number(r.dataset.row), col: Number(r.dataset.col) }));
+  check(JSON.stringify(await robotAt()) === JSON.stringify(sim.drivenPath[0]), "robot drawn at the start");
+  await page.click("#sim-forward");
+  await page.click("#sim-forward");
+  await page.waitForSelector("#sim-step[data-step='2']", { timeout: STEP_MS });
+  check(JSON.stringify(await robotAt()) === JSON.stringify(sim.drivenPath[2]), "two steps: robot at the third cell");
+  check(await page.$eval("#sim-view .sim-path", (p) => Number(p.dataset.cells)) === 3, "two steps: 3 cells driven");
+  await page.click("#sim-play");
+  await page.waitForSelector(`#sim-step[data-step='${last}']`, { timeout: STEP_MS });
+  check(JSON.stringify(await robotAt()) === JSON.stringify(sim.drivenPath[last]), "played to the end: robot at the goal");
+  check(await page.$eval("#sim-view .sim-path", (p) => Number(p.dataset.cells)) === sim.drivenPath.length,
+        "played to the end: the whole driven path drawn");
+  const bars = await page.$$eval("#sim-belief .belief-value", (v) => v.map((e) => Number(e.textContent)));
+  const trace = sim.trace.filter((t) => t.step <= last).pop();
+  check(bars.length === 2 && bars.every((b, i) => Math.abs(b - trace.weights[i]) < 1e-3),
+        `mission belief bars show the trace at the last step: ${bars}`);
+  check(await textOf(page, "#err-simulate") === "", "no simulate error");
 }
 
 async function run(browser) {
@@ -176,6 +242,9 @@ async function run(browser) {
   check(Math.abs(posterior[0] - w1) < 1e-3 && Math.abs(posterior[1] - (1 - w1)) < 1e-3,
         `belief bars show the posterior ${w1.toFixed(3)}, ${(1 - w1).toFixed(3)}: ${posterior}`);
   check(await textOf(page, "#err-observe") === "", "no observe error");
+  await liveView(page, response.primary.planningPath,
+                 firstBlockedFree(path.join(src, "scenarios/base/map2.map"), path.join(src, "scenarios/base/map1.map")));
+  await simulatedMission(page);
   await page.click("input[name=click][value=start]");
   await page.screenshot({ path: path.join(out, "console.png"), fullPage: true });
   console.log("screenshot: " + path.join(out, "console.png"));
