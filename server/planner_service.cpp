@@ -294,7 +294,10 @@ grpc::ServerUnaryReactor* PlannerService::GenerateHypotheses(
           return change;
         });
     if (done.ok()) api::FillSessionInfo(*done, request->include_rows(), response->mutable_session());
-    FinishUnary(reactor, log, api::ToGrpcStatus(done.status()));
+    const grpc::Status st = api::ToGrpcStatus(done.status());
+    done = Status::Cancelled("released");  // The map set's last holder may be this job: not now.
+    shared.reset();
+    FinishUnary(reactor, log, st);
   });
   return reactor;
 }

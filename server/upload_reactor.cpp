@@ -158,6 +158,9 @@ class PlannerService::UploadReactor final : public grpc::ServerReadReactor<grpc:
     api::FillSessionInfo(*snap, false, response.mutable_session());
     response.set_hypotheses_received(received);
     response.set_messages_received(upload_->messages());
+    // Let go of the snapshot before answering: a client that deletes the session next must find
+    // its map set's bytes back in the budget, not still held by this worker.
+    snap = Status::Cancelled("released");
     bool own = false;
     grpc::Status serialized =
         grpc::SerializationTraits<pb::UploadHypothesesResponse>::Serialize(response, response_,
