@@ -310,33 +310,12 @@ Result<SessionSnapshot> RedisSessionStore::CommitOnce(const std::string& id,
                                                       const SessionSnapshot& current,
                                                       const api::SessionChange& change,
                                                       bool* moved) {
-  // A new map set drops the belief; either change moves the belief generation.
   const bool new_maps = change.maps != nullptr;
-  SessionSnapshot next = current;
-  if (new_maps) {
-    next.maps = change.maps;
-    next.counts = std::make_shared<const api::CellCounts>(api::CountCells(*next.maps));
-    next.generation = current.generation + 1;
-    next.belief = nullptr;
-  } else {
-    next.belief = change.belief;
-    next.mismatch_factor = change.mismatch_factor;
-  }
-  next.belief_generation = current.belief_generation + 1;
+  SessionSnapshot next = NextSnapshot(current, change);
   const EncodedSession record = EncodeSession(next);
   const std::int64_t bytes = record.map_bytes + record.belief_bytes;
   // In memory once committed (the cache): charged now, so a refusal changes nothing.
-  if (new_maps) {
-    Result<Reservation> charge =
-        cache_.Charge(record.map_bytes, "the new map set of session " + api::Quoted(id));
-    if (!charge.ok()) return charge.status();
-    next.maps = Attach(std::move(next.maps), std::move(charge).value());
-  } else if (next.belief) {
-    Result<Reservation> charge =
-        cache_.Charge(record.belief_bytes, "the new belief of session " + api::Quoted(id));
-    if (!charge.ok()) return charge.status();
-    next.belief = Attach(std::move(next.belief), std::move(charge).value());
-  }
+  if (Status s = ChargeNewPart(&cache_, new_maps, id, record, &next); !s.ok()) return s;
   Result<Value> r = Script(redis_lua::kCommit,
                            {current.tenant, id, std::to_string(Now()),
                             std::to_string(current.generation),

@@ -386,34 +386,13 @@ Result<SessionSnapshot> SqliteSessionStore::Update(const std::string& tenant, co
 Result<SessionSnapshot> SqliteSessionStore::Commit(const std::string& id,
                                                    const SessionSnapshot& current,
                                                    const api::SessionChange& change) {
-  // Everything O(cells) happens before the connection is locked. A new map set drops the
-  // belief; either change moves the belief generation.
+  // Everything O(cells) happens before the connection is locked.
   const bool new_maps = change.maps != nullptr;
-  SessionSnapshot next = current;
-  if (new_maps) {
-    next.maps = change.maps;
-    next.counts = std::make_shared<const api::CellCounts>(api::CountCells(*next.maps));
-    next.generation = current.generation + 1;
-    next.belief = nullptr;
-  } else {
-    next.belief = change.belief;
-    next.mismatch_factor = change.mismatch_factor;
-  }
-  next.belief_generation = current.belief_generation + 1;
+  SessionSnapshot next = NextSnapshot(current, change);
   const EncodedSession record = EncodeSession(next);
   const std::int64_t bytes = record.map_bytes + record.belief_bytes;
   // In memory once committed (the cache): charged now, so a refusal changes nothing.
-  if (new_maps) {
-    Result<Reservation> charge =
-        cache_.Charge(record.map_bytes, "the new map set of session " + api::Quoted(id));
-    if (!charge.ok()) return charge.status();
-    next.maps = Attach(std::move(next.maps), std::move(charge).value());
-  } else if (next.belief) {
-    Result<Reservation> charge =
-        cache_.Charge(record.belief_bytes, "the new belief of session " + api::Quoted(id));
-    if (!charge.ok()) return charge.status();
-    next.belief = Attach(std::move(next.belief), std::move(charge).value());
-  }
+  if (Status s = ChargeNewPart(&cache_, new_maps, id, record, &next); !s.ok()) return s;
 
   std::lock_guard<std::mutex> lock(mu_);
   const std::int64_t now = Now();

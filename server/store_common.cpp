@@ -3,6 +3,8 @@
 
 #include <cstdio>
 
+#include "rescueplan/api/safe_text.h"
+
 namespace rescueplan::server {
 
 std::string RandomSessionId() {
@@ -143,6 +145,38 @@ void PeriodicThread::Stop() {
   }
   cv_.notify_all();
   if (t.joinable()) t.join();
+}
+
+api::SessionSnapshot NextSnapshot(const api::SessionSnapshot& current,
+                                  const api::SessionChange& change) {
+  api::SessionSnapshot next = current;
+  if (change.maps) {
+    next.maps = change.maps;
+    next.counts = std::make_shared<const api::CellCounts>(api::CountCells(*next.maps));
+    next.generation = current.generation + 1;
+    next.belief = nullptr;
+  } else {
+    next.belief = change.belief;
+    next.mismatch_factor = change.mismatch_factor;
+  }
+  next.belief_generation = current.belief_generation + 1;
+  return next;
+}
+
+Status ChargeNewPart(MapSetCache* cache, bool new_maps, const std::string& id,
+                     const EncodedSession& record, api::SessionSnapshot* next) {
+  if (new_maps) {
+    Result<Reservation> charge =
+        cache->Charge(record.map_bytes, "the new map set of session " + api::Quoted(id));
+    if (!charge.ok()) return charge.status();
+    next->maps = Attach(std::move(next->maps), std::move(charge).value());
+  } else if (next->belief) {
+    Result<Reservation> charge =
+        cache->Charge(record.belief_bytes, "the new belief of session " + api::Quoted(id));
+    if (!charge.ok()) return charge.status();
+    next->belief = Attach(std::move(next->belief), std::move(charge).value());
+  }
+  return Status::Ok();
 }
 
 }  // namespace rescueplan::server

@@ -19,7 +19,9 @@
 #include <thread>
 
 #include "memory_budget.h"
+#include "rescueplan/api/session.h"
 #include "rescueplan/core/map_set.h"
+#include "session_codec.h"
 
 namespace rescueplan::server {
 
@@ -29,6 +31,17 @@ std::string RandomSessionId();
 
 // The current wall-clock time in Unix milliseconds (what the durable stores keep expiries in).
 std::int64_t WallClockUnixMs();
+
+// The state `change` makes of `current`: a new map set (its counts computed here, generation + 1,
+// the belief dropped) or a new belief and mismatch factor; the belief generation + 1 either way.
+api::SessionSnapshot NextSnapshot(const api::SessionSnapshot& current,
+                                  const api::SessionChange& change);
+
+class MapSetCache;
+// Charges what is new in `next` (its map set when `new_maps`, else its belief) to the cache's
+// budget and attaches the charge to it. kResourceExhausted when it does not fit.
+Status ChargeNewPart(MapSetCache* cache, bool new_maps, const std::string& id,
+                     const EncodedSession& record, api::SessionSnapshot* next);
 
 // One mutex per session id, alive while someone holds or waits for it.
 class WriterLocks {
