@@ -75,22 +75,11 @@ std::int64_t EstimateEvaluateBytes(const EvaluateCall& call, const MapSet& maps)
 }
 
 std::int64_t EstimateGenerateBytes(const GenerateCall& call) {
-  const HypothesisPrior& p = call.prior;
-  const std::int64_t cells = std::int64_t(p.rows) * p.cols;
-  std::int64_t covered = 0;  // Cells listed by the obstacles (an upper bound of the random cells).
-  for (const UncertainObstacle& o : p.obstacles) covered += std::int64_t(o.cells.size());
-  const std::int64_t random_cells = std::min(covered, cells);
-  const std::int64_t words = std::max<std::int64_t>(1, (random_cells + 63) / 64);
-  const std::int64_t samples = call.options.samples;
-  const int J = int(p.obstacles.size());
-  // Distinct sample maps: at most one per sample, and at most 2^J.
-  const std::int64_t distinct = J >= 40 ? samples : std::min(samples, std::int64_t(1) << J);
-  std::int64_t bytes = 0;
-  bytes += 2 * distinct * words * 8 + distinct * 96;  // The pool and its index (std::map keys).
-  bytes += samples * 4 + distinct * 8 * 4;             // map_of_sample; counts, groups, nearest.
-  bytes += cells * 4 + covered * 4;                    // compact index, obstacle bit lists.
-  bytes += 2 * EstimateMapSetBytes(cells, call.options.clusters);  // Input grids + the map set.
-  return bytes;
+  // The generator's own bound (core, next to the code it bounds), plus the input grids and the
+  // map set it returns.
+  const std::int64_t cells = std::int64_t(call.prior.rows) * call.prior.cols;
+  return EstimateGeneratorBytes(call.prior, call.options) +
+         2 * EstimateMapSetBytes(cells, call.options.clusters);
 }
 
 std::int64_t EstimateRowsBytes(int rows, int cols, int hypotheses) {
