@@ -1,5 +1,5 @@
 // The console's mission views. Live: follows GET /v1/sessions/{id}/events (Server-Sent Events
-// fed by WatchSession) with an EventSource, and draws the robot, the path driven so far (the
+// fed by WatchSession), read with fetch so the page's token goes along, and draws the robot, the path driven so far (the
 // robot cells of the Observe events) and the belief bars as events arrive. Simulated: calls
 // :simulate with a truth world (one of the hypotheses or an opened map), start, goal, strategy
 // and sensor radius, then plays back the returned driven path and belief trace (play, pause,
@@ -21,31 +21,75 @@ RP.mission = (function () {
     live.source = null;
   }
 
-  // Opens the stream for the uploaded session (EventSource cannot send an Authorization header:
-  // with a token set, the page says so instead of following).
+  // Reads a Server-Sent Events stream with fetch (EventSource cannot send the Authorization
+  // header a server with tokens needs) and calls handlers[event](data) for each event; a failed
+  // request, an `event: error` or the end of the stream calls handlers.error(data or null) once.
+  // Returns {close()}; closing calls no handler.
+  function openStream(url, handlers) {
+    const controller = new AbortController();
+    const headers = {};
+    if (app.token()) headers["Authorization"] = "Bearer " + app.token();
+    const dispatch = (block) => {
+      let event = "message";
+      const data = [];
+      for (const line of block.split("\n")) {
+        if (line.startsWith("event:")) event = line.slice(6).trim();
+        else if (line.startsWith("data:")) data.push(line.slice(5).replace(/^ /, ""));
+      }
+      if (data.length && handlers[event]) handlers[event](data.join("\n"));  // ":" lines: keep-alive
+    };
+    (async () => {
+      try {
+        const res = await fetch(url, { headers, signal: controller.signal });
+        if (!res.ok) return handlers.error(await res.text());
+        const reader = res.body.getReader();
+        const decoder = new TextDecoder();
+        let buf = "";
+        for (;;) {
+          const { value, done } = await reader.read();
+          if (done) break;
+          buf += decoder.decode(value, { stream: true }).replace(/\r\n/g, "\n");
+          let sep;
+          while ((sep = buf.indexOf("\n\n")) >= 0) {
+            dispatch(buf.slice(0, sep));
+            buf = buf.slice(sep + 2);
+            if (controller.signal.aborted) return;
+          }
+        }
+      } catch (e) {
+        if (controller.signal.aborted) return;
+      }
+      if (!controller.signal.aborted) handlers.error(null);
+    })();
+    return { close: () => controller.abort() };
+  }
+
+  // Follows the uploaded session's events (with the page's token, if any).
   function follow(session) {
     stopLive();
     Object.assign(live, { sessionId: session ? session.sessionId : null, events: 0, path: [], robot: null, last: "" });
     if (!session) return renderLive();
-    if (app.token()) {
-      live.last = "the live view needs a page without a token (EventSource sends no Authorization header)";
-      return renderLive();
-    }
-    const source = new EventSource(`/v1/sessions/${encodeURIComponent(session.sessionId)}/events?send_current=true`);
-    live.source = source;
-    source.addEventListener("belief_changed", (e) => onBelief(JSON.parse(e.data)));
-    source.addEventListener("plan", (e) => onEvent(JSON.parse(e.data), "plan"));
-    source.addEventListener("ended", (e) => {
-      onEvent(JSON.parse(e.data), "ended");
-      stopLive();
-      renderLive();
-    });
-    source.addEventListener("error", (e) => {
-      // An `event: error` from the server carries data; a dropped connection has none. Either
-      // way the stream is over: no automatic reconnect into a session that may be gone.
-      live.last = e.data ? "stream ended: " + JSON.parse(e.data).error.message : "stream closed";
-      stopLive();
-      renderLive();
+    live.source = openStream(`/v1/sessions/${encodeURIComponent(session.sessionId)}/events?send_current=true`, {
+      belief_changed: (data) => onBelief(JSON.parse(data)),
+      plan: (data) => onEvent(JSON.parse(data), "plan"),
+      ended: (data) => {
+        onEvent(JSON.parse(data), "ended");
+        stopLive();
+        renderLive();
+      },
+      error: (data) => {
+        // An `event: error` (or an error answer) carries the JSON error; a dropped connection has
+        // nothing. Either way the stream is over: no reconnect into a session that may be gone.
+        let message = "stream closed";
+        try {
+          if (data) message = "stream ended: " + JSON.parse(data).error.message;
+        } catch (e) {
+          message = "stream ended";
+        }
+        live.last = message;
+        stopLive();
+        renderLive();
+      },
     });
   }
 
