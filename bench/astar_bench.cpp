@@ -28,8 +28,8 @@ namespace {
 
 struct MapData {
   Grid grid;
-  std::vector<ScenQuery> sample;  // every k-th query
-  std::vector<ScenQuery> longest; // the last (longest) bucket
+  std::vector<ScenQuery> sample;   // every k-th query
+  std::vector<ScenQuery> longest;  // the last (longest) bucket
 };
 
 const MapData& Load(const std::string& name) {
@@ -73,7 +73,8 @@ void RunQueries(benchmark::State& state, const Grid& grid, const std::vector<Sce
   using benchmark::Counter;
   // Inverted rates: CPU seconds per expansion and per query, printed with SI prefixes
   // ("45.2ns" = 45.2 ns).
-  state.counters["per_expansion"] = Counter(double(expansions), Counter::kIsRate | Counter::kInvert);
+  state.counters["per_expansion"] =
+      Counter(double(expansions), Counter::kIsRate | Counter::kInvert);
   state.counters["per_query"] = Counter(double(queries), Counter::kIsRate | Counter::kInvert);
   state.counters["expansions_per_query"] = Counter(double(expansions) / double(queries));
   state.counters["queries"] = Counter(double(qs.size()));

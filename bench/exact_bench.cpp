@@ -31,7 +31,8 @@ const Instance& Cached(int size, int n) {
   static std::vector<std::pair<std::pair<int, int>, Instance*>> cache;
   for (auto& [key, inst] : cache)
     if (key == std::pair{size, n}) return *inst;
-  cache.push_back({{size, n}, new Instance(MakeInstance(size, n, 1000u + unsigned(size) + unsigned(n)))});
+  cache.push_back(
+      {{size, n}, new Instance(MakeInstance(size, n, 1000u + unsigned(size) + unsigned(n)))});
   return *cache.back().second;
 }
 
@@ -176,10 +177,22 @@ void BM_ExactWorstCase(benchmark::State& state) {
 BENCHMARK(BM_ExactWhole)->ArgsProduct({{100}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ExactFields)->ArgsProduct({{100}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ExactSearch)->ArgsProduct({{100}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_ExactWhole)->ArgsProduct({{1024}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK(BM_ExactFields)->ArgsProduct({{1024}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK(BM_ExactSearch)->ArgsProduct({{1024}, {2, 4, 8, 16}})->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK(BM_ExactCensus)->ArgsProduct({{100}, {2, 4, 8, 16}, {kRectangles, kClutter}})->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_ExactWhole)
+    ->ArgsProduct({{1024}, {2, 4, 8, 16}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
+BENCHMARK(BM_ExactFields)
+    ->ArgsProduct({{1024}, {2, 4, 8, 16}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
+BENCHMARK(BM_ExactSearch)
+    ->ArgsProduct({{1024}, {2, 4, 8, 16}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
+BENCHMARK(BM_ExactCensus)
+    ->ArgsProduct({{100}, {2, 4, 8, 16}, {kRectangles, kClutter}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 BENCHMARK(BM_ExactWorstCase)->DenseRange(4, 16, 4)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace

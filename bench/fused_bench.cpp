@@ -13,9 +13,10 @@
 //   BM_AStar            traditional A* on hypothesis 0 (the same grid as BM_FusedIdentical).
 //
 // Every benchmark runs one untimed cold query first (sizing the workspace), then times warm ones.
-// Counters: cold_ms (CPU time of that first query), expansions per query, ns per expansion (thread CPU time of the searches), bytes of the FusedAStar workspace after the
-// query (FusedAStar::WorkspaceBytes) and the process peak RSS (getrusage, includes the map sets
-// generated so far).
+// Counters: cold_ms (CPU time of that first query), expansions per query, ns per expansion (thread
+// CPU time of the searches), bytes of the FusedAStar workspace after the query
+// (FusedAStar::WorkspaceBytes) and the process peak RSS (getrusage, includes the map sets generated
+// so far).
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 #include <time.h>
@@ -52,7 +53,8 @@ std::unique_ptr<MapSet> MakeMaps(int n, bool identical) {
   auto uniform = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
   Grid fixed(kSize, kSize);
   for (int q = 0; q < 1400; ++q)
-    Fill(fixed, {uniform(0, kSize - 1), uniform(0, kSize - 1), uniform(2, 24), uniform(2, 24)}, true);
+    Fill(fixed, {uniform(0, kSize - 1), uniform(0, kSize - 1), uniform(2, 24), uniform(2, 24)},
+         true);
   std::vector<Rect> pool;
   for (int q = 0; q < 900; ++q)
     pool.push_back({uniform(0, kSize - 1), uniform(0, kSize - 1), uniform(2, 8), uniform(2, 8)});
@@ -96,7 +98,7 @@ __attribute__((noinline)) Result<FusedResult> TimedFused(FusedAStar& fused, cons
 }
 
 __attribute__((noinline)) Result<SearchResult> TimedAStar(AStar& astar, const Grid& grid,
-                                                         CellIndex start, CellIndex goal) {
+                                                          CellIndex start, CellIndex goal) {
   return astar.Search(grid, start, goal, SearchOptions{});
 }
 
@@ -178,8 +180,15 @@ void BM_AStar(benchmark::State& state) {
 }
 
 BENCHMARK(BM_AStar)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Fused)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Arg(16)->Arg(32)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_FusedIdentical)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Arg(16)->Arg(32)
+BENCHMARK(BM_Fused)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Arg(16)->Arg(32)->Unit(
+    benchmark::kMillisecond);
+BENCHMARK(BM_FusedIdentical)
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(4)
+    ->Arg(8)
+    ->Arg(16)
+    ->Arg(32)
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -48,9 +48,10 @@ inline Instance MakeInstance(int size, int n, unsigned seed, Style style = kRect
     std::uniform_int_distribution<int> pos(0, size - 1), side(2, max_side);
     std::bernoulli_distribution present(0.4);
     Grid fixed(size, size);
-    for (int k = 0; k < 12; ++k)
-      FillRect(fixed, pos(rng), pos(rng), side(rng), side(rng));
-    struct Rect { int r, c, h, w; };
+    for (int k = 0; k < 12; ++k) FillRect(fixed, pos(rng), pos(rng), side(rng), side(rng));
+    struct Rect {
+      int r, c, h, w;
+    };
     std::vector<Rect> pool;
     if (style == kRectangles) {
       for (int k = 0; k < 25; ++k) pool.push_back({pos(rng), pos(rng), side(rng), side(rng)});
@@ -60,7 +61,8 @@ inline Instance MakeInstance(int size, int n, unsigned seed, Style style = kRect
       for (int k = 0; k < count; ++k) pool.push_back({pos(rng), pos(rng), small(rng), small(rng)});
     }
     const int margin = std::max(2, size / 50);
-    const int start_r = size - 1 - margin, start_c = margin, goal_r = margin, goal_c = size - 1 - margin;
+    const int start_r = size - 1 - margin, start_c = margin, goal_r = margin,
+              goal_c = size - 1 - margin;
     MapSetInput in;
     in.rows = in.cols = size;
     in.normalise_weights = true;

@@ -37,7 +37,8 @@ __attribute__((noinline)) std::vector<std::vector<double>> Fields(const MapSet& 
   const SearchOptions o;
   std::vector<std::vector<double>> out;
   if (how == "each") {
-    for (int i = 0; i < maps.size(); ++i) out.push_back(DistanceField(maps.grid(i), goal, o).value());
+    for (int i = 0; i < maps.size(); ++i)
+      out.push_back(DistanceField(maps.grid(i), goal, o).value());
   } else if (how == "batch") {
     std::vector<const Grid*> grids;
     for (int i = 0; i < maps.size(); ++i) grids.push_back(&maps.grid(i));
@@ -130,7 +131,8 @@ int main(int argc, char** argv) {
   if (argc == 5 && std::strcmp(argv[1], "fields") == 0)
     return rescueplan::RunFields(std::atoi(argv[2]), std::atoi(argv[3]), argv[4]);
   if (argc != 3) {
-    std::fprintf(stderr, "usage: search_probe astar|field MAP (a file of tests/data/movingai)\n"
+    std::fprintf(stderr,
+                 "usage: search_probe astar|field MAP (a file of tests/data/movingai)\n"
                  "       search_probe fields SIZE N each|batch|update\n");
     return 2;
   }

@@ -48,20 +48,22 @@ ConnectionOptions& Connection() {
 
 void AddConnectionOptions(CLI::App* sub) {
   ConnectionOptions& o = Connection();
-  sub->add_option("--token", o.token,
-                  "Bearer token sent on every call (default $RESCUEPLAN_TOKEN)")
+  sub->add_option("--token", o.token, "Bearer token sent on every call (default $RESCUEPLAN_TOKEN)")
       ->envname("RESCUEPLAN_TOKEN");
   sub->add_option("--tls-ca-file", o.tls_ca_file,
                   "PEM CA certificate of the server: speak TLS (default $RESCUEPLAN_TLS_CA_FILE)")
-      ->envname("RESCUEPLAN_TLS_CA_FILE")->check(CLI::ExistingFile);
+      ->envname("RESCUEPLAN_TLS_CA_FILE")
+      ->check(CLI::ExistingFile);
   // Not RESCUEPLAN_TLS_CERT_FILE / _KEY_FILE: those are the server's own certificate, and a
   // container runs the health-check client with the server's environment.
   sub->add_option("--tls-cert-file", o.tls_cert_file,
                   "PEM client certificate for mutual TLS (default $RESCUEPLAN_CLIENT_CERT_FILE)")
-      ->envname("RESCUEPLAN_CLIENT_CERT_FILE")->check(CLI::ExistingFile);
+      ->envname("RESCUEPLAN_CLIENT_CERT_FILE")
+      ->check(CLI::ExistingFile);
   sub->add_option("--tls-key-file", o.tls_key_file,
                   "PEM key of --tls-cert-file (default $RESCUEPLAN_CLIENT_KEY_FILE)")
-      ->envname("RESCUEPLAN_CLIENT_KEY_FILE")->check(CLI::ExistingFile);
+      ->envname("RESCUEPLAN_CLIENT_KEY_FILE")
+      ->check(CLI::ExistingFile);
 }
 
 namespace {
@@ -89,8 +91,7 @@ class TokenInterceptor final : public grpc::experimental::Interceptor {
   const std::string& header_;
 };
 
-class TokenInterceptorFactory final
-    : public grpc::experimental::ClientInterceptorFactoryInterface {
+class TokenInterceptorFactory final : public grpc::experimental::ClientInterceptorFactoryInterface {
  public:
   explicit TokenInterceptorFactory(std::string token) : header_("Bearer " + std::move(token)) {}
   grpc::experimental::Interceptor* CreateClientInterceptor(
@@ -139,7 +140,8 @@ void AddMapSourceOptions(CLI::App* sub, MapSourceOptions* o) {
                   "repeat, one per hypothesis");
   sub->add_option("--weight", o->weights, "Weight of each --map, in order (repeat)");
   sub->add_option("--name", o->names, "Name of each --map, in order (optional, repeat)");
-  sub->add_option("--fixed", o->fixed, "With --map: a map file of fixed obstacles OR-ed into every hypothesis");
+  sub->add_option("--fixed", o->fixed,
+                  "With --map: a map file of fixed obstacles OR-ed into every hypothesis");
   sub->add_flag("--normalise", o->normalise, "Divide the weights by their sum");
   sub->add_option("--resolution", o->resolution,
                   "With --map: metres per cell (default: from ROS YAML maps, else 1.0)");
@@ -155,9 +157,11 @@ Result<MapSource> LoadMapSource(const MapSourceOptions& o) {
       return Status::InvalidArgument("give either --manifest or --map/--weight/--name, not both");
     // The manifest says these itself; silently ignoring a flag would mislead.
     if (!o.fixed.empty())
-      return Status::InvalidArgument("--fixed is for --map files; put fixed_layer_file in the manifest");
+      return Status::InvalidArgument(
+          "--fixed is for --map files; put fixed_layer_file in the manifest");
     if (o.resolution != 0)
-      return Status::InvalidArgument("--resolution is for --map files; put resolution in the manifest");
+      return Status::InvalidArgument(
+          "--resolution is for --map files; put resolution in the manifest");
     Result<LoadedManifest> m = LoadManifest(o.manifest);
     if (!m.ok()) return m.status();
     if (o.normalise) m->input.normalise_weights = true;

@@ -70,14 +70,14 @@ void SetTimeout(grpc::ClientContext* context, double seconds);
 
 // Options naming the hypotheses to load: a manifest, or repeated --map FILE --weight W.
 struct MapSourceOptions {
-  std::string manifest;              // --manifest FILE.
-  std::vector<std::string> maps;     // --map FILE (repeatable).
-  std::vector<double> weights;       // --weight W (repeatable, one per --map).
-  std::vector<std::string> names;    // --name NAME (optional, one per --map).
-  std::string fixed;                 // --fixed FILE: explicit fixed-obstacle layer.
-  bool normalise = false;            // --normalise: divide the weights by their sum.
-  double resolution = 0;             // --resolution M (0: from the maps, else 1.0).
-  std::string label;                 // --label TEXT for the session.
+  std::string manifest;            // --manifest FILE.
+  std::vector<std::string> maps;   // --map FILE (repeatable).
+  std::vector<double> weights;     // --weight W (repeatable, one per --map).
+  std::vector<std::string> names;  // --name NAME (optional, one per --map).
+  std::string fixed;               // --fixed FILE: explicit fixed-obstacle layer.
+  bool normalise = false;          // --normalise: divide the weights by their sum.
+  double resolution = 0;           // --resolution M (0: from the maps, else 1.0).
+  std::string label;               // --label TEXT for the session.
 };
 void AddMapSourceOptions(CLI::App* sub, MapSourceOptions* options);
 bool HasMapSource(const MapSourceOptions& options);

@@ -74,8 +74,8 @@ int RunHealth(const HealthCommandOptions& o) {
   grpc::ByteBuffer request(&slice, 1);
   grpc::ByteBuffer response;
   std::promise<grpc::Status> done;
-  stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request,
-                 &response, [&done](grpc::Status s) { done.set_value(std::move(s)); });
+  stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request, &response,
+                 [&done](grpc::Status s) { done.set_value(std::move(s)); });
   const grpc::Status s = done.get_future().get();
   if (!s.ok()) return ReportFailure("health", FromGrpc(s));
   std::vector<grpc::Slice> slices;
@@ -85,10 +85,9 @@ int RunHealth(const HealthCommandOptions& o) {
       bytes.append(reinterpret_cast<const char*>(piece.begin()), piece.size());
   const int status = DecodeStatus(bytes);
   if (status != 1) {
-    return ReportFailure(
-        "health", Failure{ServingStatusName(status), "server at " + o.address +
-                                                         " is not serving" +
-                                                         (o.service.empty() ? "" : " " + o.service)});
+    return ReportFailure("health", Failure{ServingStatusName(status),
+                                           "server at " + o.address + " is not serving" +
+                                               (o.service.empty() ? "" : " " + o.service)});
   }
   std::cout << "SERVING" << std::endl;
   return kExitOk;

@@ -6,7 +6,8 @@
 #include "experiment/experiment_command.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"rescueplan: multi-map path planning for rescue robots (client of rescueplan-server)"};
+  CLI::App app{
+      "rescueplan: multi-map path planning for rescue robots (client of rescueplan-server)"};
   int exit_code = 0;
   rescueplan::client::AddAllCommands(app, &exit_code);
   rescueplan::client::AddExperimentCommand(app, &exit_code);

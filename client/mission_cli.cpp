@@ -23,8 +23,9 @@ std::string Name(const MapSet* maps, int i) {
 
 Result<Cell> CellOf(const pb::Cell& c, const Grid& g, const std::string& what) {
   if (!g.Inside(c.row(), c.col()))
-    return Status::InvalidArgument("the mission's " + what + " " + CellText(c) + " is outside the " +
-                                   std::to_string(g.rows()) + " x " + std::to_string(g.cols()) +
+    return Status::InvalidArgument("the mission's " + what + " " + CellText(c) +
+                                   " is outside the " + std::to_string(g.rows()) + " x " +
+                                   std::to_string(g.cols()) +
                                    " true map (simulated on another map?)");
   return Cell{c.row(), c.col()};
 }
@@ -83,10 +84,12 @@ Status AddObservedCells(const std::vector<std::string>& free_cells,
     out->set_col(c->col);
   }
   if (patch_rows.empty()) {
-    if (!patch_at.empty()) return Status::InvalidArgument("--patch-at needs --patch-row or --patch-file");
+    if (!patch_at.empty())
+      return Status::InvalidArgument("--patch-at needs --patch-row or --patch-file");
     return Status::Ok();
   }
-  if (patch_at.empty()) return Status::InvalidArgument("a patch needs --patch-at ROW,COL (its top-left cell)");
+  if (patch_at.empty())
+    return Status::InvalidArgument("a patch needs --patch-at ROW,COL (its top-left cell)");
   Result<Cell> at = ParseCellArg(patch_at, "--patch-at");
   if (!at.ok()) return at.status();
   pb::ObservedPatch* p = request->add_patches();
@@ -102,8 +105,8 @@ std::string FormatSimulateText(const pb::SimulateMissionResponse& r, const MapSe
   out << "mission on session " << r.session_id() << ": strategy " << r.strategy_label()
       << ", sensor radius " << sensor_radius << ", start " << CellText(r.start()) << ", goal "
       << CellText(r.goal()) << "\n";
-  out << "reached goal: " << (r.reached_goal() ? "yes" : "no") << " after " << r.steps()
-      << " steps" << (r.step_bound_hit() ? " (stopped by the step bound)" : "") << "\n";
+  out << "reached goal: " << (r.reached_goal() ? "yes" : "no") << " after " << r.steps() << " steps"
+      << (r.step_bound_hit() ? " (stopped by the step bound)" : "") << "\n";
   out << "driven " << Fixed(r.driven_length(), 2) << " m, optimal " << Fixed(r.optimal_length(), 2)
       << " m, ratio " << Fixed(r.ratio(), 4) << "\n";
   out << "replans " << r.replans() << ", plans on the belief fallback " << r.belief_fallback_plans()
@@ -149,7 +152,8 @@ std::string FormatObserveText(const pb::ObserveResponse& r) {
     const pb::PlanResponse& p = r.plan();
     const pb::StrategyReport& s = p.primary();
     out << "plan: " << s.label() << " (planner " << p.belief().planner() << ")"
-        << (p.belief().belief_fallback() ? ", belief fallback: " + p.belief().fallback_reason() : "")
+        << (p.belief().belief_fallback() ? ", belief fallback: " + p.belief().fallback_reason()
+                                         : "")
         << (p.belief().strategy_fallback() ? ", strategy fallback" : "") << "\n";
     out << "  length " << Fixed(s.summary().planning_length(), 2) << " m, expected (L_w) "
         << Fixed(s.summary().weighted_length(), 2) << " m\n";

@@ -36,8 +36,8 @@ Status AddObservedCells(const std::vector<std::string>& free_cells,
                         rescueplan::v1::ObserveRequest* request);
 
 // Human-readable reports.
-std::string FormatSimulateText(const rescueplan::v1::SimulateMissionResponse& r,
-                               const MapSet* maps, int sensor_radius, bool with_trace);
+std::string FormatSimulateText(const rescueplan::v1::SimulateMissionResponse& r, const MapSet* maps,
+                               int sensor_radius, bool with_trace);
 std::string FormatObserveText(const rescueplan::v1::ObserveResponse& r);
 
 // The drawing of a mission response in `truth` (the hypotheses from `maps` when not null).

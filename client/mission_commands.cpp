@@ -26,7 +26,8 @@ Outcome OpenMissionBackend(const TargetOptions& o, Target* target,
     if (Outcome bad = target->backend->Maps(&maps)) return bad;
     *out = MakeLocalMissionBackend(std::move(maps));
   } else {
-    *out = MakeRemoteMissionBackend(MakeChannel(o.address), target->backend->session_id(), o.timeout);
+    *out =
+        MakeRemoteMissionBackend(MakeChannel(o.address), target->backend->session_id(), o.timeout);
   }
   return std::nullopt;
 }
@@ -127,8 +128,7 @@ int RunSimulate(const SimulateOptions& o) {
       return ReportFailure("simulate", FromStatus(s));
     std::cerr << "wrote " << o.svg << "\n";
   }
-  if (o.json)
-    std::cout << ToJson(response);
+  if (o.json) std::cout << ToJson(response);
   else
     std::cout << FormatSimulateText(response, maps.get(), o.sensor_radius ? o.sensor_radius : 1,
                                     o.trace);
@@ -223,7 +223,8 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
   AddTargetOptions(sub, &o->target);
   sub->add_option("--truth", o->truth, "The true map (.map MovingAI, .yaml ROS, .txt text rows)")
       ->required();
-  sub->add_option("--start", o->ends.start, "Start cell ROW,COL (0-based; X,Y metres with --world)");
+  sub->add_option("--start", o->ends.start,
+                  "Start cell ROW,COL (0-based; X,Y metres with --world)");
   sub->add_option("--goal", o->ends.goal, "Goal cell ROW,COL (0-based; X,Y metres with --world)");
   sub->add_flag("--world", o->ends.world, "Read --start and --goal as world points X,Y in metres");
   sub->add_option("--query", o->ends.query, "Use this query of the manifest for start and goal");
@@ -232,16 +233,19 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
       ->check(CLI::Range(1, 64));
   sub->add_option("--strategy", o->strategy,
                   "freespace, most-likely, pessimistic, fused, exact or auto (default auto)");
-  o->eps_option = sub->add_option("--eps", o->eps,
-                  "Mismatch factor in [0, 1): 0 is hard elimination (default: the session's, 0.1)");
+  o->eps_option = sub->add_option(
+      "--eps", o->eps,
+      "Mismatch factor in [0, 1): 0 is hard elimination (default: the session's, 0.1)");
   sub->add_option("--max-steps", o->max_steps, "Step bound (0: 4 x rows x cols)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--replan", o->replan, "on-change (default) or every-step");
   sub->add_option("--time-limit-ms", o->time_limit_ms, "Time budget in ms (0: server default)");
   AddMoveOptions(sub, &o->moves);
-  auto* json = sub->add_flag("--json", o->json, "Print the SimulateMissionResponse as protobuf JSON");
+  auto* json =
+      sub->add_flag("--json", o->json, "Print the SimulateMissionResponse as protobuf JSON");
   sub->add_flag("--trace", o->trace, "Also print the belief trace")->excludes(json);
-  sub->add_option("--svg", o->svg, "Draw the mission to this file (.svg, or .png via rsvg-convert)");
+  sub->add_option("--svg", o->svg,
+                  "Draw the mission to this file (.svg, or .png via rsvg-convert)");
   sub->callback([o, exit_code] { *exit_code = RunSimulate(*o); });
 }
 
@@ -258,8 +262,9 @@ void AddObserveCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--free", o->free_cells, "A cell observed free, ROW,COL (repeat)");
   sub->add_option("--blocked", o->blocked_cells, "A cell observed blocked, ROW,COL (repeat)");
   sub->add_option("--patch-at", o->patch_at, "Top-left cell ROW,COL of the observed patch");
-  sub->add_option("--patch-row", o->patch_rows,
-                  "One row of the patch: '.' free, '#' blocked, '?' not observed (repeat, top first)");
+  sub->add_option(
+      "--patch-row", o->patch_rows,
+      "One row of the patch: '.' free, '#' blocked, '?' not observed (repeat, top first)");
   sub->add_option("--patch-file", o->patch_file, "The patch's rows from a text file");
   o->eps_option = sub->add_option("--eps", o->eps, "Set the session's mismatch factor, in [0, 1)");
   sub->add_option("--goal", o->goal, "Also plan from the robot's cell to this cell ROW,COL");
@@ -275,15 +280,16 @@ int RenderMissionJson(const TargetOptions& target_options, const std::string& js
                       const std::string& truth_path, const std::string& output,
                       const std::string& title) {
   if (truth_path.empty())
-    return ReportFailure("render", UsageFailure("--mission-json needs --truth FILE (the true map)"));
+    return ReportFailure("render",
+                         UsageFailure("--mission-json needs --truth FILE (the true map)"));
   Result<std::string> json = ReadWholeFile(json_path);
   if (!json.ok()) return ReportFailure("render", FromStatus(json.status()));
   pb::SimulateMissionResponse response;
   const auto parsed = google::protobuf::util::JsonStringToMessage(*json, &response);
   if (!parsed.ok())
-    return ReportFailure("render", Failure{"INVALID_ARGUMENT",
-                                           json_path + ": not a simulate response: " +
-                                               std::string(parsed.message())});
+    return ReportFailure("render",
+                         Failure{"INVALID_ARGUMENT", json_path + ": not a simulate response: " +
+                                                         std::string(parsed.message())});
   Result<Grid> truth = ReadGridFile(truth_path);
   if (!truth.ok()) return ReportFailure("render", FromStatus(truth.status()));
   std::shared_ptr<const MapSet> maps;
@@ -295,9 +301,10 @@ int RenderMissionJson(const TargetOptions& target_options, const std::string& js
   Result<MissionDrawing> d = DrawingOfResponse(response, *truth, maps.get());
   if (!d.ok()) return ReportFailure("render", FromStatus(d.status()));
   if (!title.empty()) d->title = title;
-  if (Status s = WriteMissionFigure(*d, output); !s.ok()) return ReportFailure("render", FromStatus(s));
-  std::cout << "wrote " << output << " (mission, " << response.driven_path_size() << " cells driven)"
-            << std::endl;
+  if (Status s = WriteMissionFigure(*d, output); !s.ok())
+    return ReportFailure("render", FromStatus(s));
+  std::cout << "wrote " << output << " (mission, " << response.driven_path_size()
+            << " cells driven)" << std::endl;
   return kExitOk;
 }
 

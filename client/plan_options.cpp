@@ -25,7 +25,8 @@ Outcome OpenTarget(const TargetOptions& o, Target* target) {
   const bool has_source = HasMapSource(o.source);
   if (o.local) {
     if (!o.session.empty()) return UsageFailure("--local plans in-process; do not give --session");
-    if (!has_source) return UsageFailure("--local needs the maps: give --manifest FILE or --map FILE --weight W");
+    if (!has_source)
+      return UsageFailure("--local needs the maps: give --manifest FILE or --map FILE --weight W");
     Result<MapSource> source = LoadMapSource(o.source);
     if (!source.ok()) return FromStatus(source.status());
     std::shared_ptr<const MapSet> maps;
@@ -87,7 +88,8 @@ Result<pb::PlanOptions> ToProtoOptions(const PlanCliOptions& o) {
   if (o.gamma != 0) out.set_gamma(o.gamma);
   out.set_connectivity(o.connectivity == 4 ? pb::CONNECTIVITY_FOUR : pb::CONNECTIVITY_EIGHT);
   out.set_allow_corner_cutting(o.corner_cutting);
-  out.set_heuristic(o.heuristic == "euclidean" ? pb::HEURISTIC_EUCLIDEAN : pb::HEURISTIC_MOVE_MODEL);
+  out.set_heuristic(o.heuristic == "euclidean" ? pb::HEURISTIC_EUCLIDEAN
+                                               : pb::HEURISTIC_MOVE_MODEL);
   out.set_repair(o.repair == "replan" ? pb::REPAIR_RULE_REPLAN : pb::REPAIR_RULE_LOCAL);
   out.set_exact_state_budget(o.exact_budget);
   return out;
@@ -133,7 +135,8 @@ Result<pb::PlanRequest> BuildPlanRequest(const PlanCliOptions& o,
   if (!o.start.empty() || !o.goal.empty()) {
     if (o.start.empty() || o.goal.empty())
       return Status::InvalidArgument("give both --start and --goal");
-    if (!o.query.empty()) return Status::InvalidArgument("give --query or --start/--goal, not both");
+    if (!o.query.empty())
+      return Status::InvalidArgument("give --query or --start/--goal, not both");
     if (o.world) {
       Result<std::pair<double, double>> s = ParsePointArg(o.start, "--start");
       if (!s.ok()) return s.status();
@@ -167,8 +170,8 @@ Result<pb::PlanRequest> BuildPlanRequest(const PlanCliOptions& o,
       names += (names.empty() ? "" : ", ") + candidate.name;
     }
     if (q == nullptr)
-      return Status::InvalidArgument("--query '" + o.query + "' is not in the manifest (it has: " +
-                                     names + ")");
+      return Status::InvalidArgument("--query '" + o.query +
+                                     "' is not in the manifest (it has: " + names + ")");
   }
   r.mutable_start()->set_row(q->start.row);
   r.mutable_start()->set_col(q->start.col);

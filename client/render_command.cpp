@@ -56,10 +56,9 @@ Outcome GetPlan(const RenderCliOptions& o, Target& target, rescueplan::v1::PlanR
 Outcome CheckPlanFits(const MapSet& maps, const rescueplan::v1::PlanResponse& response) {
   for (const auto* cell : {&response.start(), &response.goal()})
     if (!maps.fixed().Inside(cell->row(), cell->col()))
-      return Failure{"INVALID_ARGUMENT", "the plan's start/goal is outside the " +
-                                             std::to_string(maps.rows()) + " x " +
-                                             std::to_string(maps.cols()) +
-                                             " maps (plan made on other maps?)"};
+      return Failure{"INVALID_ARGUMENT",
+                     "the plan's start/goal is outside the " + std::to_string(maps.rows()) + " x " +
+                         std::to_string(maps.cols()) + " maps (plan made on other maps?)"};
   return std::nullopt;
 }
 
@@ -68,9 +67,8 @@ std::string Title(const RenderCliOptions& o, const rescueplan::v1::PlanResponse*
   if (!o.title.empty() || plan == nullptr) return o.title;
   const auto& p = plan->primary();
   return p.label() + ": L_p " + Fixed(p.summary().planning_length(), 2) + " m, L_w " +
-         Fixed(p.summary().weighted_length(), 2) + " m, B " +
-         Fixed(plan->clairvoyant_bound(), 2) + " m, G " + Fixed(p.summary().gap_percent(), 2) +
-         " %";
+         Fixed(p.summary().weighted_length(), 2) + " m, B " + Fixed(plan->clairvoyant_bound(), 2) +
+         " m, G " + Fixed(p.summary().gap_percent(), 2) + " %";
 }
 
 // SVG as it is, or PNG through a temporary SVG and rsvg-convert.

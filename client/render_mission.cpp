@@ -61,15 +61,16 @@ void Runs(std::ostringstream& svg, const std::vector<int>& level, int rows, int 
 
 Status Check(const MissionDrawing& d) {
   const Grid& t = d.truth;
-  if (t.rows() < 1 || t.cols() < 1) return Status::InvalidArgument("mission drawing: empty true map");
+  if (t.rows() < 1 || t.cols() < 1)
+    return Status::InvalidArgument("mission drawing: empty true map");
   for (std::size_t i = 0; i < d.hypotheses.size(); ++i)
     if (d.hypotheses[i].rows() != t.rows() || d.hypotheses[i].cols() != t.cols())
       return Status::InvalidArgument("mission drawing: hypothesis " + std::to_string(i) +
                                      " is not the true map's size");
   auto cell = [&](Cell c, const std::string& what) {
     return t.Inside(c) ? Status::Ok()
-                       : Status::InvalidArgument("mission drawing: " + what + " " +
-                                                 FormatCell(c) + " is outside the grid");
+                       : Status::InvalidArgument("mission drawing: " + what + " " + FormatCell(c) +
+                                                 " is outside the grid");
   };
   if (Status s = cell(d.start, "start"); !s.ok()) return s;
   if (Status s = cell(d.goal, "goal"); !s.ok()) return s;
@@ -96,8 +97,9 @@ void Deaths(std::ostringstream& svg, const MissionDrawing& d, double x0, double 
     const double rx = x0 + (x.robot.col + 0.5) * s, ry = y0 + (x.robot.row + 0.5) * s;
     const double cx = x0 + (x.cell.col + 0.5) * s, cy = y0 + (x.cell.row + 0.5) * s;
     svg << "<g class=\"death\" data-hypothesis=\"" << x.hypothesis << "\">";
-    svg << "<line x1=\"" << N(rx) << "\" y1=\"" << N(ry) << "\" x2=\"" << N(cx) << "\" y2=\"" << N(cy)
-        << "\" stroke=\"" << kDeathColour << "\" stroke-width=\"1\" stroke-dasharray=\"2,2\"/>";
+    svg << "<line x1=\"" << N(rx) << "\" y1=\"" << N(ry) << "\" x2=\"" << N(cx) << "\" y2=\""
+        << N(cy) << "\" stroke=\"" << kDeathColour
+        << "\" stroke-width=\"1\" stroke-dasharray=\"2,2\"/>";
     svg << "<path d=\"M" << N(rx - arm) << ',' << N(ry - arm) << " L" << N(rx + arm) << ','
         << N(ry + arm) << " M" << N(rx - arm) << ',' << N(ry + arm) << " L" << N(rx + arm) << ','
         << N(ry - arm) << "\" stroke=\"" << kDeathColour << "\" stroke-width=\"2\"/>";
@@ -169,8 +171,8 @@ Result<std::string> RenderMissionSvg(const MissionDrawing& d, double pixels) {
   const double x0 = margin, y0 = margin + title_h;
   const int legend_lines = 3;  // Up to six entries in two columns.
   // 15 px sans-serif averages under 8 px per character: room for the title.
-  const double width = std::max({x0 + cols * s + margin, 2 * margin + 600,
-                                 2 * margin + 8.0 * double(d.title.size())});
+  const double width = std::max(
+      {x0 + cols * s + margin, 2 * margin + 600, 2 * margin + 8.0 * double(d.title.size())});
   const double height = y0 + rows * s + 14 + legend_lines * 18 + margin;
   std::ostringstream svg;
   svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << N(width) << "\" height=\""

@@ -25,9 +25,9 @@ struct MissionDrawing {
   std::vector<Grid> hypotheses;    // The hypotheses (same size; may be empty).
   std::vector<std::string> names;  // Their names ("map1" ...); may be empty.
   Cell start, goal;
-  Path driven;                     // Row-major cell indices, start .. end.
+  Path driven;  // Row-major cell indices, start .. end.
   std::vector<HypothesisDeath> deaths;
-  std::string title;               // Optional heading.
+  std::string title;  // Optional heading.
 };
 
 // The drawing of a finished mission; `maps` may be null (no hypotheses drawn).

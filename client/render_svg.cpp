@@ -52,7 +52,8 @@ void Polyline(std::ostringstream& svg, const google::protobuf::RepeatedPtrField<
               const char* cls) {
   if (cells.empty()) return;
   svg << "<polyline class=\"" << cls << "\" fill=\"none\" stroke=\"" << colour
-      << "\" stroke-width=\"" << N(width) << "\" stroke-linejoin=\"round\" stroke-linecap=\"round\"";
+      << "\" stroke-width=\"" << N(width)
+      << "\" stroke-linejoin=\"round\" stroke-linecap=\"round\"";
   if (dashed) svg << " stroke-dasharray=\"" << N(width * 2.5) << "," << N(width * 1.5) << "\"";
   svg << " points=\"";
   for (int k = 0; k < cells.size(); ++k) {
@@ -72,7 +73,7 @@ struct LegendEntry {
 // Where everything goes, in pixels.
 struct Layout {
   int n = 0, rows = 0, cols = 0;
-  double s = 0;        // Pixels per cell.
+  double s = 0;           // Pixels per cell.
   double pw = 0, ph = 0;  // Panel size.
   double margin = 16, title_h = 22, gap = 18;
   int per_row = 1, panel_rows = 1;
@@ -136,8 +137,8 @@ Layout MakeLayout(const MapSet& maps, const std::vector<LegendEntry>& legend,
 void WriteHeader(std::ostringstream& svg, const Layout& l, const std::string& title) {
   svg << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
       << "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" << N(l.width)
-      << "\" height=\"" << N(l.height) << "\" viewBox=\"0 0 " << N(l.width) << ' '
-      << N(l.height) << "\" font-family=\"DejaVu Sans, Arial, sans-serif\" font-size=\"13\">\n"
+      << "\" height=\"" << N(l.height) << "\" viewBox=\"0 0 " << N(l.width) << ' ' << N(l.height)
+      << "\" font-family=\"DejaVu Sans, Arial, sans-serif\" font-size=\"13\">\n"
       << "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
   if (!title.empty())
     svg << "<text x=\"" << N(l.margin) << "\" y=\"" << N(l.margin + 16) << "\" font-size=\"16\">"
@@ -171,8 +172,8 @@ void WriteObstacles(std::ostringstream& svg, const MapSet& maps, const Grid& g, 
 }
 
 // Hypothesis i's opt and obs paths, the planning path, start and goal.
-void WritePlanOverlay(std::ostringstream& svg, const pb::PlanResponse& plan, int i,
-                      const Layout& l, double x0, double y0) {
+void WritePlanOverlay(std::ostringstream& svg, const pb::PlanResponse& plan, int i, const Layout& l,
+                      double x0, double y0) {
   if (i < plan.hypotheses_size())
     Polyline(svg, plan.hypotheses(i).opt_path(), x0, y0, l.s, kOptColours[i % 8], l.line_w, false,
              "opt-path");
@@ -200,17 +201,15 @@ void WritePanel(std::ostringstream& svg, const MapSet& maps, const pb::PlanRespo
   if (plan != nullptr && i < plan->primary().hypotheses_size() && plan->primary().has_path())
     title += "  obs " + Fixed(plan->primary().hypotheses(i).obs_length(), 2) + " m, opt " +
              Fixed(plan->primary().hypotheses(i).opt_length(), 2) + " m";
-  svg << "<text x=\"" << N(x0) << "\" y=\"" << N(ty + 15) << "\">" << Escape(title)
-      << "</text>\n";
-  svg << "<rect x=\"" << N(x0) << "\" y=\"" << N(y0) << "\" width=\"" << N(l.pw)
-      << "\" height=\"" << N(l.ph) << "\" fill=\"#ffffff\" stroke=\"#444444\" stroke-width=\"1\"/>\n";
+  svg << "<text x=\"" << N(x0) << "\" y=\"" << N(ty + 15) << "\">" << Escape(title) << "</text>\n";
+  svg << "<rect x=\"" << N(x0) << "\" y=\"" << N(y0) << "\" width=\"" << N(l.pw) << "\" height=\""
+      << N(l.ph) << "\" fill=\"#ffffff\" stroke=\"#444444\" stroke-width=\"1\"/>\n";
   WriteObstacles(svg, maps, h.grid, l, x0, y0);
   if (plan != nullptr) WritePlanOverlay(svg, *plan, i, l, x0, y0);
   svg << "</g>\n";
 }
 
-void WriteLegend(std::ostringstream& svg, const std::vector<LegendEntry>& legend,
-                 const Layout& l) {
+void WriteLegend(std::ostringstream& svg, const std::vector<LegendEntry>& legend, const Layout& l) {
   svg << "<g class=\"legend\">\n";
   for (std::size_t k = 0; k < legend.size(); ++k) {
     const double x = l.legend_at[k].first;
@@ -259,12 +258,13 @@ Status ConvertSvgToPng(const std::string& svg_path, const std::string& png_path)
   pid_t pid = 0;
   const int rc = posix_spawnp(&pid, "rsvg-convert", nullptr, nullptr, argv.data(), environ);
   if (rc != 0)
-    return Status::FailedPrecondition(
-        "cannot run rsvg-convert to make the PNG (" + std::string(std::strerror(rc)) +
-        "); install librsvg2-bin, or write an .svg");
+    return Status::FailedPrecondition("cannot run rsvg-convert to make the PNG (" +
+                                      std::string(std::strerror(rc)) +
+                                      "); install librsvg2-bin, or write an .svg");
   int wstatus = 0;
   if (waitpid(pid, &wstatus, 0) < 0)
-    return Status::Internal("waiting for rsvg-convert failed: " + std::string(std::strerror(errno)));
+    return Status::Internal("waiting for rsvg-convert failed: " +
+                            std::string(std::strerror(errno)));
   if (!WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0)
     return Status::Internal("rsvg-convert failed to convert " + svg_path + " to " + png_path);
   return Status::Ok();

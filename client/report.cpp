@@ -33,8 +33,8 @@ std::string TurnsText(const pb::TurnStats& t) {
 
 // Per-hypothesis table of one strategy.
 std::string HypothesisTable(const pb::StrategyReport& s) {
-  Table t({"hyp", "name", "weight", "obs_m", "opt_m", "C_m", "CP_%", "conflicts", "T", "Z",
-           "M_deg", "S", "CEV"});
+  Table t({"hyp", "name", "weight", "obs_m", "opt_m", "C_m", "CP_%", "conflicts", "T", "Z", "M_deg",
+           "S", "CEV"});
   for (const pb::HypothesisOutcome& h : s.hypotheses())
     t.AddRow({std::to_string(h.index() + 1), h.name(), F3(h.weight()), F2(h.obs_length()),
               F2(h.opt_length()), F2(h.closeness()), F2(h.closeness_percent()),
@@ -64,21 +64,34 @@ void AddCsvRows(Table* t, const pb::StrategyReport& s, double bound) {
     return;
   }
   for (const pb::HypothesisOutcome& h : s.hypotheses())
-    t->AddRow({s.label(), "true", Fixed(m.planning_length(), 6), Fixed(m.weighted_length(), 6),
-               Fixed(m.redundancy_percent(), 6), Fixed(m.gap_percent(), 6), Fixed(bound, 6),
-               std::to_string(h.index() + 1), h.name(), Fixed(h.weight(), 6),
-               Fixed(h.obs_length(), 6), Fixed(h.opt_length(), 6), Fixed(h.closeness(), 6),
-               Fixed(h.closeness_percent(), 6), std::to_string(h.conflicts()),
-               std::to_string(h.turns().turns()), std::to_string(h.turns().sharp_turns()),
-               Fixed(h.turns().angle_std_deg(), 6), std::to_string(h.turns().consecutive_turns()),
+    t->AddRow({s.label(),
+               "true",
+               Fixed(m.planning_length(), 6),
+               Fixed(m.weighted_length(), 6),
+               Fixed(m.redundancy_percent(), 6),
+               Fixed(m.gap_percent(), 6),
+               Fixed(bound, 6),
+               std::to_string(h.index() + 1),
+               h.name(),
+               Fixed(h.weight(), 6),
+               Fixed(h.obs_length(), 6),
+               Fixed(h.opt_length(), 6),
+               Fixed(h.closeness(), 6),
+               Fixed(h.closeness_percent(), 6),
+               std::to_string(h.conflicts()),
+               std::to_string(h.turns().turns()),
+               std::to_string(h.turns().sharp_turns()),
+               Fixed(h.turns().angle_std_deg(), 6),
+               std::to_string(h.turns().consecutive_turns()),
                Fixed(h.cev(), 6)});
 }
 
 Table CsvTable() {
-  return Table({"strategy", "has_path", "planning_length_m", "weighted_length_m",
-                "redundancy_pct", "gap_pct", "clairvoyant_bound_m", "hypothesis", "name",
-                "weight", "obs_length_m", "opt_length_m", "closeness_m", "closeness_pct",
-                "conflicts", "turns", "sharp_turns", "angle_std_deg", "consecutive_turns", "cev"});
+  return Table({"strategy",       "has_path",      "planning_length_m",   "weighted_length_m",
+                "redundancy_pct", "gap_pct",       "clairvoyant_bound_m", "hypothesis",
+                "name",           "weight",        "obs_length_m",        "opt_length_m",
+                "closeness_m",    "closeness_pct", "conflicts",           "turns",
+                "sharp_turns",    "angle_std_deg", "consecutive_turns",   "cev"});
 }
 
 std::string PrimaryBlock(const pb::StrategyReport& s) {
@@ -89,8 +102,8 @@ std::string PrimaryBlock(const pb::StrategyReport& s) {
     return out;
   }
   out += "strategy " + s.label() +
-         (s.auto_pick().empty() ? "" : " (picked " + s.auto_pick() + ")") +
-         ": planning path L_p " + F2(s.summary().planning_length()) + " m, " +
+         (s.auto_pick().empty() ? "" : " (picked " + s.auto_pick() + ")") + ": planning path L_p " +
+         F2(s.summary().planning_length()) + " m, " +
          std::to_string(s.planning_path_size() > 0 ? s.planning_path_size() : 0) + " cells, " +
          TurnsText(s.planning_turns()) + "\n";
   out += "L_w " + F2(s.summary().weighted_length()) + " m   R " +
@@ -119,8 +132,8 @@ std::string FormatPlanText(const pb::PlanResponse& r) {
   out += "\n\n";
   out += PrimaryBlock(r.primary());
 
-  Table summary({"strategy", "L_p_m", "L_w_m", "R_%", "G_%", "CP_mean_%", "CP_std_%", "CEV_mean",
-                 "note"});
+  Table summary(
+      {"strategy", "L_p_m", "L_w_m", "R_%", "G_%", "CP_mean_%", "CP_std_%", "CEV_mean", "note"});
   AddSummaryRow(&summary, r.primary());
   for (const pb::StrategyReport& b : r.baselines()) AddSummaryRow(&summary, b);
   out += "\n" + summary.ToText();

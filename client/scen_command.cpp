@@ -93,7 +93,8 @@ class ScenSolver {
   Outcome Solve(const Grid& grid, std::size_t i, const ScenQuery& q, double* length, Path* path) {
     *length = 0;
     path->clear();
-    if (q.start == q.goal) return std::nullopt;  // Plan rejects start == goal (SPEC 2); 0 by definition.
+    if (q.start == q.goal)
+      return std::nullopt;  // Plan rejects start == goal (SPEC 2); 0 by definition.
     return o_.local ? SolveLocal(grid, i, q, length, path) : SolveRemote(grid, i, q, length, path);
   }
 

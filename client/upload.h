@@ -19,11 +19,11 @@ namespace rescueplan::client {
 inline constexpr std::size_t kUploadChunkBytes = 1 << 16;
 
 struct UploadSettings {
-  std::string session_id;  // Empty: create a session.
-  bool append = false;     // UPLOAD_MODE_APPEND instead of replace.
+  std::string session_id;         // Empty: create a session.
+  bool append = false;            // UPLOAD_MODE_APPEND instead of replace.
   std::uint32_t ttl_seconds = 0;  // For a new session; 0 = the server's default.
   double timeout_seconds = 60;
-  bool progress = false;   // Draw a progress bar on stderr.
+  bool progress = false;  // Draw a progress bar on stderr.
 };
 
 struct UploadResult {

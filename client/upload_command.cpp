@@ -79,8 +79,8 @@ Outcome UploadMapSource(const std::shared_ptr<grpc::Channel>& channel, const Map
     session_id = response.session().session_id();
   }
 
-  std::size_t total = source.input.hypotheses.size() * std::size_t(source.input.rows) *
-                      source.input.cols;
+  std::size_t total =
+      source.input.hypotheses.size() * std::size_t(source.input.rows) * source.input.cols;
   if (source.input.fixed_layer.size() > 0) total += source.input.fixed_layer.size();
   ProgressBar bar(settings.progress, total);
   std::size_t done = 0;
@@ -176,7 +176,8 @@ void AddUploadCommand(CLI::App& app, int* exit_code) {
                   "Server address host:port (default $RESCUEPLAN_ADDRESS or 127.0.0.1:50051)");
   sub->add_option("--session", o->session, "Upload into this existing session instead");
   sub->add_flag("--append", o->append, "Add to the session's hypotheses instead of replacing them");
-  sub->add_option("--ttl", o->ttl, "Idle time-to-live of a new session, seconds (0: server default)");
+  sub->add_option("--ttl", o->ttl,
+                  "Idle time-to-live of a new session, seconds (0: server default)");
   sub->add_option("--timeout", o->timeout, "Deadline of each call, seconds");
   sub->add_flag("--no-progress", o->no_progress, "Never draw the progress bar");
   AddMapSourceOptions(sub, &o->source);

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The README's test command, and what CI runs: installs what is missing, builds, and runs every
-# test, first in a Release build, then again under AddressSanitizer + UndefinedBehaviorSanitizer,
-# then the threaded tests (store, pool, concurrent plans) under ThreadSanitizer, then every
-# libFuzzer target for a bounded time (scripts/fuzz.sh, clang-14; RESCUEPLAN_FUZZ_SECONDS each).
+# The README's test command, and what CI runs: installs what is missing, checks the formatting
+# (scripts/format.sh --check), builds, and runs every test, first in a Release build, then again
+# under AddressSanitizer + UndefinedBehaviorSanitizer, then the threaded tests (store, pool,
+# concurrent plans) under ThreadSanitizer, then every libFuzzer target for a bounded time
+# (scripts/fuzz.sh, clang-14; RESCUEPLAN_FUZZ_SECONDS each).
 # The container smoke test (docker/ci-smoke.sh) runs when CI=true or RESCUEPLAN_DOCKER_TEST=1:
 # it starts its own Docker daemon, which is too invasive to do on a developer's machine by default.
 set -euo pipefail
@@ -12,6 +13,9 @@ jobs=$(nproc 2>/dev/null || echo 2)
 bash scripts/setup.sh --tests
 
 step() { printf '\n== %s (%s)\n' "$1" "$(date -u +%H:%M:%S)"; }
+
+step "format check (clang-format-14, .clang-format)"
+bash scripts/format.sh --check
 
 step "release build"
 cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null

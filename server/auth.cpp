@@ -34,8 +34,8 @@ bool ParseDigest(std::string_view hex, Authenticator::Digest* out) {
 bool ValidTenant(std::string_view t) {
   if (t.empty() || t.size() > 64) return false;
   for (char c : t)
-    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-          c == '.' || c == '_' || c == '-'))
+    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+          c == '_' || c == '-'))
       return false;
   return true;
 }
@@ -94,8 +94,9 @@ Result<Authenticator> Authenticator::FromText(std::string_view text, const std::
     Entry e;
     if (!ParseDigest(f[0], &e.digest)) return bad("the first field is not 64 hex digits");
     if (f[1] == "-")
-      return bad("tenant '-' looks like the file name column of sha256sum's output; write the "
-                 "tenant's name instead");
+      return bad(
+          "tenant '-' looks like the file name column of sha256sum's output; write the "
+          "tenant's name instead");
     if (!ValidTenant(f[1])) return bad("the tenant must be 1..64 characters of [A-Za-z0-9._-]");
     e.tenant = std::string(f[1]);
     for (const Entry& other : auth.entries_)
@@ -135,8 +136,9 @@ Result<std::string> Authenticator::AuthenticateHeader(const std::string_view* he
   for (const Entry& e : entries_)
     if (CRYPTO_memcmp(e.digest.data(), d.data(), d.size()) == 0) match = &e;
   if (match == nullptr)
-    return Status::Unauthenticated("invalid credentials: the bearer token is not known to this "
-                                   "server");
+    return Status::Unauthenticated(
+        "invalid credentials: the bearer token is not known to this "
+        "server");
   return match->tenant;
 }
 

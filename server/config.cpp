@@ -25,7 +25,8 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
       "rescueplan-server"};
   app.set_version_flag("--version", "rescueplan-server 0.1.0");
   app.add_option("--listen", c.listen, "host:port to listen on (port 0: pick a free port)")
-      ->envname("RESCUEPLAN_LISTEN")->capture_default_str();
+      ->envname("RESCUEPLAN_LISTEN")
+      ->capture_default_str();
   app.add_option("--port-file", c.port_file, "write the bound port to this file once listening")
       ->envname("RESCUEPLAN_PORT_FILE");
   app.add_option("--http-listen", c.http_listen,
@@ -36,59 +37,79 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
       ->envname("RESCUEPLAN_HTTP_PORT_FILE");
   app.add_option("--store", c.store,
                  "where sessions live: memory, sqlite:PATH or redis://HOST:PORT[/DB]")
-      ->envname("RESCUEPLAN_STORE")->capture_default_str();
+      ->envname("RESCUEPLAN_STORE")
+      ->capture_default_str();
   app.add_option("--store-probe-interval-ms", c.store_probe_interval_ms,
                  "period of the session-store health probe, milliseconds")
-      ->envname("RESCUEPLAN_STORE_PROBE_INTERVAL_MS")->capture_default_str();
-  app.add_option("--max-cells", c.limits.max_cells, "most cells (rows * cols) of one session's grid")
-      ->envname("RESCUEPLAN_MAX_CELLS")->capture_default_str();
+      ->envname("RESCUEPLAN_STORE_PROBE_INTERVAL_MS")
+      ->capture_default_str();
+  app.add_option("--max-cells", c.limits.max_cells,
+                 "most cells (rows * cols) of one session's grid")
+      ->envname("RESCUEPLAN_MAX_CELLS")
+      ->capture_default_str();
   app.add_option("--max-hypotheses", c.limits.max_hypotheses, "most hypotheses per session (1..64)")
-      ->envname("RESCUEPLAN_MAX_HYPOTHESES")->capture_default_str();
+      ->envname("RESCUEPLAN_MAX_HYPOTHESES")
+      ->capture_default_str();
   app.add_option("--max-sessions", c.limits.max_sessions, "most live sessions")
-      ->envname("RESCUEPLAN_MAX_SESSIONS")->capture_default_str();
+      ->envname("RESCUEPLAN_MAX_SESSIONS")
+      ->capture_default_str();
   app.add_option("--max-memory-bytes", c.limits.max_memory_bytes,
                  "most bytes all sessions' map sets may hold together")
-      ->envname("RESCUEPLAN_MAX_MEMORY_BYTES")->capture_default_str();
+      ->envname("RESCUEPLAN_MAX_MEMORY_BYTES")
+      ->capture_default_str();
   app.add_option("--max-message-bytes", c.max_message_bytes,
                  "largest gRPC message received or sent, bytes")
-      ->envname("RESCUEPLAN_MAX_MESSAGE_BYTES")->capture_default_str();
+      ->envname("RESCUEPLAN_MAX_MESSAGE_BYTES")
+      ->capture_default_str();
   app.add_option("--default-plan-ms", c.limits.default_plan_ms,
                  "time budget of a plan / evaluation / generation when the request gives none")
-      ->envname("RESCUEPLAN_DEFAULT_PLAN_MS")->capture_default_str();
+      ->envname("RESCUEPLAN_DEFAULT_PLAN_MS")
+      ->capture_default_str();
   app.add_option("--max-plan-ms", c.limits.max_plan_ms, "largest time budget a request may ask for")
-      ->envname("RESCUEPLAN_MAX_PLAN_MS")->capture_default_str();
+      ->envname("RESCUEPLAN_MAX_PLAN_MS")
+      ->capture_default_str();
   app.add_option("--max-exact-states", c.limits.max_exact_states,
                  "largest exact_state_budget a request may ask for")
-      ->envname("RESCUEPLAN_MAX_EXACT_STATES")->capture_default_str();
+      ->envname("RESCUEPLAN_MAX_EXACT_STATES")
+      ->capture_default_str();
   app.add_option("--session-ttl-s", c.limits.default_ttl_s,
                  "idle time-to-live of a session when CreateSession gives none, seconds")
-      ->envname("RESCUEPLAN_SESSION_TTL_S")->capture_default_str();
+      ->envname("RESCUEPLAN_SESSION_TTL_S")
+      ->capture_default_str();
   app.add_option("--max-session-ttl-s", c.limits.max_ttl_s, "largest TTL a session may ask for")
-      ->envname("RESCUEPLAN_MAX_SESSION_TTL_S")->capture_default_str();
+      ->envname("RESCUEPLAN_MAX_SESSION_TTL_S")
+      ->capture_default_str();
   app.add_option("--sweep-interval-ms", c.sweep_interval_ms,
                  "period of the expired-session sweep, milliseconds")
-      ->envname("RESCUEPLAN_SWEEP_INTERVAL_MS")->capture_default_str();
+      ->envname("RESCUEPLAN_SWEEP_INTERVAL_MS")
+      ->capture_default_str();
   app.add_option("--workers", c.workers,
                  "threads for plans and other CPU-bound work (0: one per hardware thread)")
-      ->envname("RESCUEPLAN_WORKERS")->capture_default_str();
+      ->envname("RESCUEPLAN_WORKERS")
+      ->capture_default_str();
   app.add_option("--max-queued-jobs", c.max_queued_jobs,
                  "most jobs waiting for a worker (more: RESOURCE_EXHAUSTED)")
-      ->envname("RESCUEPLAN_MAX_QUEUED_JOBS")->capture_default_str();
+      ->envname("RESCUEPLAN_MAX_QUEUED_JOBS")
+      ->capture_default_str();
   app.add_option("--shutdown-grace-s", c.shutdown_grace_s,
                  "on SIGTERM/SIGINT, seconds in-flight calls may run before they are cancelled")
-      ->envname("RESCUEPLAN_SHUTDOWN_GRACE_S")->capture_default_str();
+      ->envname("RESCUEPLAN_SHUTDOWN_GRACE_S")
+      ->capture_default_str();
   app.add_option("--max-observed-cells", c.limits.max_observed_cells,
                  "most cells one session's belief may know (Observe past it: RESOURCE_EXHAUSTED)")
-      ->envname("RESCUEPLAN_MAX_OBSERVED_CELLS")->capture_default_str();
+      ->envname("RESCUEPLAN_MAX_OBSERVED_CELLS")
+      ->capture_default_str();
   app.add_option("--watch-queue-events", c.watch_queue_events,
                  "most events a WatchSession subscriber may have waiting before it is ended")
-      ->envname("RESCUEPLAN_WATCH_QUEUE_EVENTS")->capture_default_str();
+      ->envname("RESCUEPLAN_WATCH_QUEUE_EVENTS")
+      ->capture_default_str();
   app.add_option("--replan-cache-entries", c.replan_cache_entries,
                  "most entries of the fast-replanning cache (0: off)")
-      ->envname("RESCUEPLAN_REPLAN_CACHE_ENTRIES")->capture_default_str();
-  app.add_option("--log-level", c.log_level,
-                 "trace, debug, info, warn, error, critical or off")
-      ->envname("RESCUEPLAN_LOG_LEVEL")->capture_default_str();
+      ->envname("RESCUEPLAN_REPLAN_CACHE_ENTRIES")
+      ->capture_default_str();
+  app.add_option("--log-level", c.log_level, "trace, debug, info, warn, error, critical or off")
+      ->envname("RESCUEPLAN_LOG_LEVEL")
+      ->capture_default_str();
   app.add_option("--auth-tokens-file", c.auth_tokens_file,
                  "lines 'SHA256_HEX TENANT': calls need 'authorization: Bearer <token>'")
       ->envname("RESCUEPLAN_AUTH_TOKENS_FILE");
@@ -100,7 +121,8 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
                  "PEM CA bundle: clients must present a certificate it signed (mutual TLS)")
       ->envname("RESCUEPLAN_TLS_CLIENT_CA_FILE");
   app.add_option("--reflection", c.reflection, "serve gRPC server reflection (true/false)")
-      ->envname("RESCUEPLAN_REFLECTION")->capture_default_str();
+      ->envname("RESCUEPLAN_REFLECTION")
+      ->capture_default_str();
   app.add_flag("--allow-insecure", c.allow_insecure,
                "allow a non-loopback --listen without TLS and tokens")
       ->envname("RESCUEPLAN_ALLOW_INSECURE");
@@ -141,12 +163,15 @@ Status ValidateConfig(const ServerConfig& c) {
   if (c.limits.max_hypotheses < 1 || c.limits.max_hypotheses > kMaxHypotheses)
     return bad("--max-hypotheses", "in 1..64", c.limits.max_hypotheses);
   if (c.limits.max_sessions < 1) return bad("--max-sessions", ">= 1", c.limits.max_sessions);
-  if (c.limits.max_memory_bytes < 1) return bad("--max-memory-bytes", ">= 1", c.limits.max_memory_bytes);
+  if (c.limits.max_memory_bytes < 1)
+    return bad("--max-memory-bytes", ">= 1", c.limits.max_memory_bytes);
   if (c.max_message_bytes < 1024) return bad("--max-message-bytes", ">= 1024", c.max_message_bytes);
-  if (c.limits.default_plan_ms < 1) return bad("--default-plan-ms", ">= 1", c.limits.default_plan_ms);
+  if (c.limits.default_plan_ms < 1)
+    return bad("--default-plan-ms", ">= 1", c.limits.default_plan_ms);
   if (c.limits.max_plan_ms < c.limits.default_plan_ms)
     return bad("--max-plan-ms", ">= --default-plan-ms", c.limits.max_plan_ms);
-  if (c.limits.max_exact_states < 1) return bad("--max-exact-states", ">= 1", c.limits.max_exact_states);
+  if (c.limits.max_exact_states < 1)
+    return bad("--max-exact-states", ">= 1", c.limits.max_exact_states);
   if (c.limits.default_ttl_s < 1) return bad("--session-ttl-s", ">= 1", c.limits.default_ttl_s);
   if (c.limits.max_ttl_s < c.limits.default_ttl_s)
     return bad("--max-session-ttl-s", ">= --session-ttl-s", c.limits.max_ttl_s);
@@ -163,8 +188,9 @@ Status ValidateConfig(const ServerConfig& c) {
   static const char* kLevels[] = {"trace", "debug", "info", "warn", "error", "critical", "off"};
   bool known = false;
   for (const char* l : kLevels) known = known || c.log_level == l;
-  if (!known) return bad("--log-level", "one of trace/debug/info/warn/error/critical/off",
-                         "'" + c.log_level + "'");
+  if (!known)
+    return bad("--log-level", "one of trace/debug/info/warn/error/critical/off",
+               "'" + c.log_level + "'");
   return ValidateSecurity(c);
 }
 
@@ -184,8 +210,9 @@ bool IsLoopbackListen(const std::string& listen) {
 
 Status ValidateSecurity(const ServerConfig& c) {
   if (c.tls_cert_file.empty() != c.tls_key_file.empty())
-    return Status::InvalidArgument("--tls-cert-file and --tls-key-file go together: give both or "
-                                   "neither");
+    return Status::InvalidArgument(
+        "--tls-cert-file and --tls-key-file go together: give both or "
+        "neither");
   const bool tls = !c.tls_cert_file.empty();
   if (!c.tls_client_ca_file.empty() && !tls)
     return Status::InvalidArgument("--tls-client-ca-file needs --tls-cert-file and --tls-key-file");

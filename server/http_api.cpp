@@ -112,7 +112,7 @@ grpc::Status CallThroughGate(CallGate* gate, const ApiRequest& in, Call&& call) 
 
 template <class Req, class Resp>
 using UnaryMethod = grpc::Status (pb::PlannerService::Stub::*)(grpc::ClientContext*, const Req&,
-                                                                  Resp*);
+                                                               Resp*);
 
 // The generic unary bridge: every unary RPC of the table goes through it.
 template <class Req, class Resp>
@@ -137,13 +137,15 @@ std::function<ApiReply(const ApiRequest&)> Upload(pb::PlannerService::Stub* stub
     std::vector<std::string> parts;
     if (grpc::Status s = SplitJsonArray(in.body, &parts); !s.ok()) return ErrorReply(s);
     if (parts.empty())
-      return ErrorReply(Invalid("the request body holds no upload message (send a JSON array of "
-                                "UploadHypothesesRequest messages, or one message)"));
+      return ErrorReply(
+          Invalid("the request body holds no upload message (send a JSON array of "
+                  "UploadHypothesesRequest messages, or one message)"));
     std::vector<pb::UploadHypothesesRequest> messages(parts.size());
     for (std::size_t k = 0; k < parts.size(); ++k) {
-      grpc::Status s = FromJson(parts[k], "body element " + std::to_string(k) +
-                                              " (0-based, an UploadHypothesesRequest in JSON)",
-                                &messages[k]);
+      grpc::Status s = FromJson(
+          parts[k],
+          "body element " + std::to_string(k) + " (0-based, an UploadHypothesesRequest in JSON)",
+          &messages[k]);
       if (!s.ok()) return ErrorReply(s);
     }
     ApiRequest header;  // The request without its (possibly large) body.
@@ -313,9 +315,7 @@ grpc::Status SplitJsonArray(const std::string& body, std::vector<std::string>* e
   const auto no_close = [] {
     return Invalid("the request body is a JSON array without its closing ']'");
   };
-  const auto text_after = [] {
-    return Invalid("the request body has text after its JSON array");
-  };
+  const auto text_after = [] { return Invalid("the request body has text after its JSON array"); };
   const auto end_of_array = [&](std::size_t close) {
     return SkipSpace(body, close + 1) == body.size() ? grpc::Status::OK : text_after();
   };

@@ -127,14 +127,15 @@ void ServeStream(const ApiRoute& route, const ApiRequest& in, httplib::Response&
   }
   res.set_header("Cache-Control", "no-cache");
   res.set_header("X-Accel-Buffering", "no");  // Proxies must not hold events back.
-  res.set_chunked_content_provider(
-      "text/event-stream", [stream](std::size_t, httplib::DataSink& sink) {
-        std::string chunk;
-        const bool more = stream->Next(kKeepAlive, &chunk);
-        if (!chunk.empty() && !sink.write(chunk.data(), chunk.size())) return false;
-        if (!more) sink.done();
-        return true;
-      });
+  res.set_chunked_content_provider("text/event-stream",
+                                   [stream](std::size_t, httplib::DataSink& sink) {
+                                     std::string chunk;
+                                     const bool more = stream->Next(kKeepAlive, &chunk);
+                                     if (!chunk.empty() && !sink.write(chunk.data(), chunk.size()))
+                                       return false;
+                                     if (!more) sink.done();
+                                     return true;
+                                   });
 }
 
 }  // namespace
@@ -188,13 +189,12 @@ void HttpGateway::Impl::RegisterConsole() {
     res.set_header("Content-Security-Policy", kContentSecurityPolicy);
     res.set_header("Cache-Control", "no-cache");
   };
-  http->Get("/", [serve](const httplib::Request&, httplib::Response& res) {
-    serve("index.html", res);
-  });
-  http->Get("/console/([A-Za-z0-9_.-]+)", [serve](const httplib::Request& req,
-                                                 httplib::Response& res) {
-    serve(req.matches[1].str(), res);
-  });
+  http->Get("/",
+            [serve](const httplib::Request&, httplib::Response& res) { serve("index.html", res); });
+  http->Get("/console/([A-Za-z0-9_.-]+)",
+            [serve](const httplib::Request& req, httplib::Response& res) {
+              serve(req.matches[1].str(), res);
+            });
 }
 
 void HttpGateway::Impl::RegisterHealth() {
@@ -231,7 +231,7 @@ void HttpGateway::Impl::RegisterErrors() {
   const std::size_t limit = options.max_body_bytes;
   // Errors httplib detects itself get the API's JSON error shape too.
   httplib::Server::HandlerWithResponse on_error = [limit](const httplib::Request& req,
-                                                         httplib::Response& res) {
+                                                          httplib::Response& res) {
     if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
     std::string body;
     if (res.status == 404)
@@ -239,8 +239,8 @@ void HttpGateway::Impl::RegisterErrors() {
                            "no route " + req.method + " " + req.path.substr(0, 80));
     else if (res.status == 413)
       body = JsonErrorBody(413, grpc::StatusCode::RESOURCE_EXHAUSTED,
-                       "the request body is larger than " + std::to_string(limit) +
-                           " bytes (the server's --max-message-bytes)");
+                           "the request body is larger than " + std::to_string(limit) +
+                               " bytes (the server's --max-message-bytes)");
     else if (res.status == 400)
       body = JsonErrorBody(400, grpc::StatusCode::INVALID_ARGUMENT, "malformed HTTP request");
     else
@@ -250,13 +250,13 @@ void HttpGateway::Impl::RegisterErrors() {
     return httplib::Server::HandlerResponse::Handled;
   };
   http->set_error_handler(on_error);
-  http->set_exception_handler([](const httplib::Request&, httplib::Response& res,
-                                 std::exception_ptr) {
-    res.status = 500;
-    res.set_content(
-        JsonErrorBody(500, grpc::StatusCode::INTERNAL, "internal error in the HTTP gateway"),
-        "application/json");
-  });
+  http->set_exception_handler(
+      [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
+        res.status = 500;
+        res.set_content(
+            JsonErrorBody(500, grpc::StatusCode::INTERNAL, "internal error in the HTTP gateway"),
+            "application/json");
+      });
   http->set_logger([](const httplib::Request& req, const httplib::Response& res) {
     spdlog::debug("http {} {} -> {}", req.method, req.path.substr(0, 120), res.status);
   });
@@ -278,8 +278,8 @@ Result<std::unique_ptr<HttpGateway>> HttpGateway::Start(const HttpGatewayOptions
   impl->options = options;
   impl->tls = !options.tls_cert_file.empty();
   if (impl->tls) {
-    const char* ca = options.tls_client_ca_file.empty() ? nullptr
-                                                         : options.tls_client_ca_file.c_str();
+    const char* ca =
+        options.tls_client_ca_file.empty() ? nullptr : options.tls_client_ca_file.c_str();
     impl->http = std::make_unique<httplib::SSLServer>(options.tls_cert_file.c_str(),
                                                       options.tls_key_file.c_str(), ca);
   } else {
@@ -320,8 +320,8 @@ Result<std::unique_ptr<HttpGateway>> HttpGateway::Start(const HttpGatewayOptions
   if (impl->port == 0)
     return Status::FailedPrecondition("could not listen for HTTP on '" + options.listen +
                                       "' (address in use, or a bad host:port?)");
-  impl->address = options.listen.substr(0, options.listen.rfind(':')) + ":" +
-                  std::to_string(impl->port);
+  impl->address =
+      options.listen.substr(0, options.listen.rfind(':')) + ":" + std::to_string(impl->port);
   impl->thread = std::thread([http = impl->http.get()] { http->listen_after_bind(); });
   // httplib's stop() does nothing until the listen loop runs, so a Shutdown right after Start
   // would leave the thread listening: wait (bounded) for the loop to start.

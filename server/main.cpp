@@ -62,11 +62,12 @@ int main(int argc, char** argv) {
     return 1;
   }
   spdlog::info("rescueplan-server listening on {}", (*server)->address());
-  spdlog::info("limits: max_cells={} max_hypotheses={} max_sessions={} max_memory_bytes={} "
-               "max_message_bytes={} plan_ms default={} max={} session_ttl_s={} workers={}",
-               config.limits.max_cells, config.limits.max_hypotheses, config.limits.max_sessions,
-               config.limits.max_memory_bytes, config.max_message_bytes, config.limits.default_plan_ms,
-               config.limits.max_plan_ms, config.limits.default_ttl_s, (*server)->service().workers());
+  spdlog::info(
+      "limits: max_cells={} max_hypotheses={} max_sessions={} max_memory_bytes={} "
+      "max_message_bytes={} plan_ms default={} max={} session_ttl_s={} workers={}",
+      config.limits.max_cells, config.limits.max_hypotheses, config.limits.max_sessions,
+      config.limits.max_memory_bytes, config.max_message_bytes, config.limits.default_plan_ms,
+      config.limits.max_plan_ms, config.limits.default_ttl_s, (*server)->service().workers());
   if (!config.port_file.empty() && !WritePortFile(config.port_file, (*server)->port())) {
     spdlog::critical("could not write the port file '{}'", config.port_file);
     (*server)->Shutdown(std::chrono::milliseconds(0));
@@ -108,9 +109,9 @@ int main(int argc, char** argv) {
   // The gateway first, so no call starts on the in-process channel later; both share the grace.
   const auto grace_end = std::chrono::steady_clock::now() + grace;
   if (http) http->Shutdown(grace);
-  (*server)->Shutdown(std::max(std::chrono::milliseconds(0),
-                               std::chrono::duration_cast<std::chrono::milliseconds>(
-                                   grace_end - std::chrono::steady_clock::now())));
+  (*server)->Shutdown(
+      std::max(std::chrono::milliseconds(0), std::chrono::duration_cast<std::chrono::milliseconds>(
+                                                 grace_end - std::chrono::steady_clock::now())));
   spdlog::info("rescueplan-server stopped");
   return 0;
 }

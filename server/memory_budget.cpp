@@ -38,11 +38,10 @@ Status MemoryBudget::Take(std::int64_t bytes, std::string_view what) {
   while (true) {
     if (bytes > limit_ - used) {
       const std::int64_t free_bytes = used < limit_ ? limit_ - used : 0;
-      return Status::ResourceExhausted(std::string(what) + " needs " + std::to_string(bytes) +
-                                       " bytes but only " + std::to_string(free_bytes) +
-                                       " of the server's memory budget of " +
-                                       std::to_string(limit_) +
-                                       " bytes (--max-memory-bytes) are free");
+      return Status::ResourceExhausted(
+          std::string(what) + " needs " + std::to_string(bytes) + " bytes but only " +
+          std::to_string(free_bytes) + " of the server's memory budget of " +
+          std::to_string(limit_) + " bytes (--max-memory-bytes) are free");
     }
     if (used_.compare_exchange_weak(used, used + bytes, std::memory_order_relaxed)) {
       return Status::Ok();

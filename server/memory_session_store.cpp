@@ -24,8 +24,7 @@ Status Unknown(const std::string& id) {
 }  // namespace
 
 MemorySessionStore::MemorySessionStore(const api::Limits& limits,
-                                       std::function<Clock::time_point()> now,
-                                       MemoryBudget* budget)
+                                       std::function<Clock::time_point()> now, MemoryBudget* budget)
     : max_sessions_(limits.max_sessions),
       own_budget_(budget ? nullptr : std::make_unique<MemoryBudget>(limits.max_memory_bytes)),
       budget_(budget ? budget : own_budget_.get()),
@@ -194,8 +193,8 @@ Result<std::shared_ptr<std::mutex>> MemorySessionStore::WriterOf(const std::stri
   return why;
 }
 
-Result<SessionSnapshot> MemorySessionStore::Update(const std::string& tenant,
-                                                   const std::string& id, const BuildFn& build) {
+Result<SessionSnapshot> MemorySessionStore::Update(const std::string& tenant, const std::string& id,
+                                                   const BuildFn& build) {
   Result<std::shared_ptr<std::mutex>> writer = WriterOf(tenant, id);
   if (!writer.ok()) return writer.status();
   // Writers of one session take turns, so the generation cannot move between the read below and
@@ -207,7 +206,8 @@ Result<SessionSnapshot> MemorySessionStore::Update(const std::string& tenant,
   if (!change.ok()) return change.status();
   if (!change->maps && !change->change_belief) return current;
   std::shared_ptr<const api::CellCounts> counts;
-  if (change->maps) counts = std::make_shared<const api::CellCounts>(api::CountCells(*change->maps));
+  if (change->maps)
+    counts = std::make_shared<const api::CellCounts>(api::CountCells(*change->maps));
   Result<SessionSnapshot> done = Commit(tenant, *current, *change, std::move(counts));
   NotifyExpired();
   if (done.ok() && change->on_commit) change->on_commit(*done);
@@ -223,10 +223,10 @@ Result<SessionSnapshot> MemorySessionStore::Commit(const std::string& tenant,
   const bool new_maps = change.maps != nullptr;
   std::shared_ptr<const MapSet> maps = new_maps ? change.maps : current.maps;
   std::shared_ptr<const api::BeliefState> belief = new_maps ? nullptr : change.belief;
-  const std::int64_t bytes = (maps ? std::int64_t(maps->MemoryBytes()) : 0) +
-                             (belief ? belief->MemoryBytes() : 0);
-  const std::int64_t new_bytes = (new_maps ? std::int64_t(maps->MemoryBytes()) : 0) +
-                                 (belief ? belief->MemoryBytes() : 0);
+  const std::int64_t bytes =
+      (maps ? std::int64_t(maps->MemoryBytes()) : 0) + (belief ? belief->MemoryBytes() : 0);
+  const std::int64_t new_bytes =
+      (new_maps ? std::int64_t(maps->MemoryBytes()) : 0) + (belief ? belief->MemoryBytes() : 0);
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
   auto it = sessions_.find(id);
@@ -239,10 +239,9 @@ Result<SessionSnapshot> MemorySessionStore::Commit(const std::string& tenant,
   }
   Entry& e = it->second;
   if (e.generation != current.generation || e.belief_generation != current.belief_generation)
-    return Status::FailedPrecondition("session " + api::Quoted(id) +
-                                      " changed during the call (generation " +
-                                      std::to_string(current.generation) + " -> " +
-                                      std::to_string(e.generation) + "); retry");
+    return Status::FailedPrecondition(
+        "session " + api::Quoted(id) + " changed during the call (generation " +
+        std::to_string(current.generation) + " -> " + std::to_string(e.generation) + "); retry");
   // Only the new part is charged: a new map set (the belief goes with the old one), or a new
   // belief on the map set already counted. The charge is attached to that new object, so a
   // replaced map set or belief stays counted until its last holder (this entry, or a running

@@ -85,7 +85,8 @@ class MemorySessionStore final : public SessionStore {
                                  std::shared_ptr<const api::CellCounts> counts);
   Clock::time_point Now() const;
   bool Expired(const Entry& e, Clock::time_point now) const;
-  SessionSnapshot SnapshotLocked(const std::string& id, const Entry& e, Clock::time_point now) const;
+  SessionSnapshot SnapshotLocked(const std::string& id, const Entry& e,
+                                 Clock::time_point now) const;
   // Finds a live session of `tenant` (erasing it when expired); sessions_.end() when there is
   // none, *why says (another tenant's session reads exactly as an unknown id).
   std::map<std::string, Entry>::iterator FindLiveLocked(const std::string& tenant,
@@ -106,7 +107,7 @@ class MemorySessionStore final : public SessionStore {
   mutable std::mutex mu_;
   std::map<std::string, Entry> sessions_;  // Ordered by id, for ListSessions paging.
   std::int64_t total_bytes_ = 0;
-  std::random_device random_;  // Guarded by mu_ (not guaranteed thread-safe).
+  std::random_device random_;         // Guarded by mu_ (not guaranteed thread-safe).
   std::vector<std::string> expired_;  // Guarded by mu_: erased, listener not yet told.
   std::function<void(const std::string&)> on_expired_;
 

@@ -88,9 +88,11 @@ std::string Layer(const Options& o, const std::vector<int>& fixed, std::mt19937&
 void Report(const char* what, std::vector<double> ms) {
   if (ms.empty()) return;
   std::sort(ms.begin(), ms.end());
-  auto at = [&](double q) { return ms[std::min(ms.size() - 1, std::size_t(q * double(ms.size())))]; };
-  std::printf("%-28s n=%-4zu p50 %9.3f ms  p90 %9.3f ms  max %9.3f ms\n", what, ms.size(),
-              at(0.5), at(0.9), ms.back());
+  auto at = [&](double q) {
+    return ms[std::min(ms.size() - 1, std::size_t(q * double(ms.size())))];
+  };
+  std::printf("%-28s n=%-4zu p50 %9.3f ms  p90 %9.3f ms  max %9.3f ms\n", what, ms.size(), at(0.5),
+              at(0.9), ms.back());
 }
 
 double MsSince(Clock::time_point t) {

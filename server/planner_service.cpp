@@ -49,11 +49,11 @@ void LogRpc(const char* method, const std::string& tenant, const std::string& se
     spdlog::info("rpc {} tenant={} session={} status={} {:.3f} ms", method, who, sid, code, ms);
   } else if (status.error_code() == grpc::StatusCode::INTERNAL ||
              status.error_code() == grpc::StatusCode::UNKNOWN) {
-    spdlog::error("rpc {} tenant={} session={} status={} {:.3f} ms: {}", method, who, sid, code,
-                  ms, status.error_message());
+    spdlog::error("rpc {} tenant={} session={} status={} {:.3f} ms: {}", method, who, sid, code, ms,
+                  status.error_message());
   } else {
-    spdlog::info("rpc {} tenant={} session={} status={} {:.3f} ms: {}", method, who, sid, code,
-                 ms, status.error_message());
+    spdlog::info("rpc {} tenant={} session={} status={} {:.3f} ms: {}", method, who, sid, code, ms,
+                 status.error_message());
   }
 }
 
@@ -66,9 +66,8 @@ PlannerService::PlannerService(const ServerConfig& config, Authenticator auth,
       store_(make_store ? make_store(&budget_) : MakeStore(config, &budget_)),
       pool_(WorkerCount(config), config.max_queued_jobs) {
   if (store_)
-    store_->SetExpiryListener([this](const std::string& id) {
-      OnSessionGone(id, pb::WATCH_END_REASON_SESSION_EXPIRED);
-    });
+    store_->SetExpiryListener(
+        [this](const std::string& id) { OnSessionGone(id, pb::WATCH_END_REASON_SESSION_EXPIRED); });
 }
 
 PlannerService::~PlannerService() {
@@ -89,7 +88,8 @@ StopCheck PlannerService::MakeStopCheck(grpc::CallbackServerContext* context,
   const auto sys_now = std::chrono::system_clock::now();
   const auto call_deadline = context->deadline();
   if (call_deadline < sys_now + budget) {
-    deadline = steady_now + std::chrono::duration_cast<SteadyClock::duration>(call_deadline - sys_now);
+    deadline =
+        steady_now + std::chrono::duration_cast<SteadyClock::duration>(call_deadline - sys_now);
     by_call = true;
   }
   return [context, deadline, by_call, budget_ms, budget_hint]() -> Status {
@@ -117,10 +117,9 @@ Result<SessionSnapshot> PlannerService::RequireSession(const std::string& tenant
 }
 
 Status PlannerService::Busy() const {
-  return Status::ResourceExhausted("the server is busy: " + std::to_string(pool_.threads()) +
-                                   " workers are running and " +
-                                   std::to_string(pool_.max_queued()) +
-                                   " jobs are queued (--max-queued-jobs); retry later");
+  return Status::ResourceExhausted(
+      "the server is busy: " + std::to_string(pool_.threads()) + " workers are running and " +
+      std::to_string(pool_.max_queued()) + " jobs are queued (--max-queued-jobs); retry later");
 }
 
 Result<std::shared_ptr<Reservation>> PlannerService::Charge(std::int64_t bytes,
@@ -195,16 +194,17 @@ grpc::ServerUnaryReactor* PlannerService::GetSession(grpc::CallbackServerContext
           (known_rows ? api::EstimateRowsBytes(snap->geometry.rows, snap->geometry.cols, 1) : 0),
       "the text rows of session " + api::Quoted(snap->id));
   if (!charge.ok()) return finish(charge.status());
-  Submit(reactor, log, [reactor, log, response, rows, known_rows, snap = *snap,
-                        charge = *charge]() {
-    api::FillSessionInfo(snap, rows, response->mutable_session());
-    if (known_rows) {
-      response->mutable_session()->clear_belief();
-      api::FillBeliefInfo(snap, true, response->mutable_session()->mutable_belief());
-    }
-    charge->Release();  // Before Finish: the client may look at the budget as soon as it answers.
-    FinishUnary(reactor, log, grpc::Status::OK);
-  });
+  Submit(
+      reactor, log, [reactor, log, response, rows, known_rows, snap = *snap, charge = *charge]() {
+        api::FillSessionInfo(snap, rows, response->mutable_session());
+        if (known_rows) {
+          response->mutable_session()->clear_belief();
+          api::FillBeliefInfo(snap, true, response->mutable_session()->mutable_belief());
+        }
+        charge
+            ->Release();  // Before Finish: the client may look at the budget as soon as it answers.
+        FinishUnary(reactor, log, grpc::Status::OK);
+      });
   return reactor;
 }
 
@@ -270,35 +270,38 @@ grpc::ServerUnaryReactor* PlannerService::GenerateHypotheses(
   if (request->include_rows())
     if (Status s = CheckRowsFit(snap->geometry, call->options.clusters); !s.ok()) return fail(s);
   // The sample pool and the new map set, charged before the first draw.
-  Result<std::shared_ptr<Reservation>> pool = Charge(
-      api::EstimateGenerateBytes(*call),
-      "GenerateHypotheses (" + std::to_string(call->options.samples) + " samples on a " +
-          std::to_string(snap->geometry.rows) + " x " + std::to_string(snap->geometry.cols) +
-          " grid)");
+  Result<std::shared_ptr<Reservation>> pool =
+      Charge(api::EstimateGenerateBytes(*call),
+             "GenerateHypotheses (" + std::to_string(call->options.samples) + " samples on a " +
+                 std::to_string(snap->geometry.rows) + " x " + std::to_string(snap->geometry.cols) +
+                 " grid)");
   if (!pool.ok())
-    return fail(Status(pool.status().code(), pool.status().message() +
-                                                 "; draw fewer samples or cover fewer cells"));
-  StopCheck stop = MakeStopCheck(context, call->budget_ms,
-                                 "generation has the server's --default-plan-ms");
-  Submit(reactor, log, [this, reactor, log, request, response, stop, pool = *pool,
-                        call = std::move(call).value()]() {
-    // Generate first, then take the session's writer turn only for the swap.
-    Result<MapSet> maps = api::RunGenerate(call, stop);
-    if (!maps.ok()) return FinishUnary(reactor, log, api::ToGrpcStatus(maps.status()));
-    auto shared = std::make_shared<const MapSet>(std::move(maps).value());
-    pool->Release();  // The store charges the map set itself at commit.
-    Result<SessionSnapshot> done = store_->Update(
-        log.tenant, log.session, [&](const SessionSnapshot&) -> Result<api::SessionChange> {
-          api::SessionChange change = api::SessionChange::ReplaceMaps(shared);
-          change.on_commit = [this](const SessionSnapshot& c) { OnMapSetCommitted(c); };
-          return change;
-        });
-    if (done.ok()) api::FillSessionInfo(*done, request->include_rows(), response->mutable_session());
-    const grpc::Status st = api::ToGrpcStatus(done.status());
-    done = Status::Cancelled("released");  // The map set's last holder may be this job: not now.
-    shared.reset();
-    FinishUnary(reactor, log, st);
-  });
+    return fail(Status(pool.status().code(),
+                       pool.status().message() + "; draw fewer samples or cover fewer cells"));
+  StopCheck stop =
+      MakeStopCheck(context, call->budget_ms, "generation has the server's --default-plan-ms");
+  Submit(reactor, log,
+         [this, reactor, log, request, response, stop, pool = *pool,
+          call = std::move(call).value()]() {
+           // Generate first, then take the session's writer turn only for the swap.
+           Result<MapSet> maps = api::RunGenerate(call, stop);
+           if (!maps.ok()) return FinishUnary(reactor, log, api::ToGrpcStatus(maps.status()));
+           auto shared = std::make_shared<const MapSet>(std::move(maps).value());
+           pool->Release();  // The store charges the map set itself at commit.
+           Result<SessionSnapshot> done = store_->Update(
+               log.tenant, log.session, [&](const SessionSnapshot&) -> Result<api::SessionChange> {
+                 api::SessionChange change = api::SessionChange::ReplaceMaps(shared);
+                 change.on_commit = [this](const SessionSnapshot& c) { OnMapSetCommitted(c); };
+                 return change;
+               });
+           if (done.ok())
+             api::FillSessionInfo(*done, request->include_rows(), response->mutable_session());
+           const grpc::Status st = api::ToGrpcStatus(done.status());
+           done = Status::Cancelled(
+               "released");  // The map set's last holder may be this job: not now.
+           shared.reset();
+           FinishUnary(reactor, log, st);
+         });
   return reactor;
 }
 
@@ -325,25 +328,25 @@ grpc::ServerUnaryReactor* PlannerService::RunOnMaps(const char* method,
   if (!call.ok()) return fail(call.status());
   // The searches' workspaces and distance fields, charged before the search starts.
   Result<std::shared_ptr<Reservation>> workspace =
-      Charge(estimate(*call, *snap->maps), std::string(method) + " on session " +
-                                               api::Quoted(snap->id) + " (search workspaces)");
+      Charge(estimate(*call, *snap->maps),
+             std::string(method) + " on session " + api::Quoted(snap->id) + " (search workspaces)");
   if (!workspace.ok()) return fail(workspace.status());
   StopCheck stop = MakeStopCheck(context, call->budget_ms);
   // The job runs on the snapshot's map set: uploads or deletes meanwhile do not disturb it (and
   // it stays charged to the budget while the job holds it).
-  Submit(reactor, log, [reactor, log, request, response, stop, run, maps = snap->maps,
-                        workspace = *workspace, generation = snap->generation,
-                        call = std::move(call).value()]() {
-    Status s = stop();
-    if (s.ok()) s = run(call, *maps, request->omit_paths(), stop, response);
-    if (s.ok()) {
-      response->set_session_id(request->session_id());
-      response->set_session_generation(generation);
-      StampServerTime(response, log.start);
-    }
-    workspace->Release();  // Before Finish: the search is over.
-    FinishUnary(reactor, log, api::ToGrpcStatus(s));
-  });
+  Submit(reactor, log,
+         [reactor, log, request, response, stop, run, maps = snap->maps, workspace = *workspace,
+          generation = snap->generation, call = std::move(call).value()]() {
+           Status s = stop();
+           if (s.ok()) s = run(call, *maps, request->omit_paths(), stop, response);
+           if (s.ok()) {
+             response->set_session_id(request->session_id());
+             response->set_session_generation(generation);
+             StampServerTime(response, log.start);
+           }
+           workspace->Release();  // Before Finish: the search is over.
+           FinishUnary(reactor, log, api::ToGrpcStatus(s));
+         });
   return reactor;
 }
 

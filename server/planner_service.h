@@ -44,9 +44,8 @@ namespace rescueplan::server {
 
 namespace pb = ::rescueplan::v1;
 
-class PlannerService final
-    : public pb::PlannerService::WithRawCallbackMethod_UploadHypotheses<
-          pb::PlannerService::CallbackService> {
+class PlannerService final : public pb::PlannerService::WithRawCallbackMethod_UploadHypotheses<
+                                 pb::PlannerService::CallbackService> {
  public:
   // Makes the session store around the service's memory budget (see MakeSessionStore).
   using StoreMaker = std::function<std::unique_ptr<SessionStore>(MemoryBudget*)>;
@@ -60,10 +59,10 @@ class PlannerService final
   grpc::ServerUnaryReactor* CreateSession(grpc::CallbackServerContext* context,
                                           const pb::CreateSessionRequest* request,
                                           pb::CreateSessionResponse* response) override;
-    // Raw bytes (WithRawCallbackMethod): the reactor parses each message itself, so a message that
+  // Raw bytes (WithRawCallbackMethod): the reactor parses each message itself, so a message that
   // does not parse fails the stream instead of reading as its clean end (upload_reactor.cpp).
-  grpc::ServerReadReactor<grpc::ByteBuffer>* UploadHypotheses(
-      grpc::CallbackServerContext* context, grpc::ByteBuffer* response) override;
+  grpc::ServerReadReactor<grpc::ByteBuffer>* UploadHypotheses(grpc::CallbackServerContext* context,
+                                                              grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* GenerateHypotheses(grpc::CallbackServerContext* context,
                                                const pb::GenerateHypothesesRequest* request,
                                                pb::GenerateHypothesesResponse* response) override;
@@ -142,8 +141,8 @@ class PlannerService final
   // (Estimate) charged to the budget, Run on a worker.
   template <class Request, class Response, class Prepare, class Estimate, class Run>
   grpc::ServerUnaryReactor* RunOnMaps(const char* method, grpc::CallbackServerContext* context,
-                                      const Request* request, Response* response,
-                                      Prepare prepare, Estimate estimate, Run run);
+                                      const Request* request, Response* response, Prepare prepare,
+                                      Estimate estimate, Run run);
   // Submits `job` to the pool, or finishes the call with RESOURCE_EXHAUSTED when it is full. An
   // exception escaping `job` finishes the call with INTERNAL (the process goes on).
   template <class Job>
@@ -156,12 +155,12 @@ class PlannerService final
   Status CheckRowsFit(const api::SessionGeometry& geometry, int hypotheses) const;
   // Plan on a session with a belief (Plan's path when the session has one and !use_prior).
   grpc::ServerUnaryReactor* PlanOnBelief(grpc::CallbackServerContext* context,
-                                         const pb::PlanRequest* request,
-                                         pb::PlanResponse* response, const SessionSnapshot& session);
+                                         const pb::PlanRequest* request, pb::PlanResponse* response,
+                                         const SessionSnapshot& session);
   // Observe's worker part: commit the belief, then plan when asked.
   Status ObserveOnWorker(const std::string& tenant, const std::string& id,
-                         const api::ObserveCall& call,
-                         const StopCheck& stop, std::chrono::steady_clock::time_point start,
+                         const api::ObserveCall& call, const StopCheck& stop,
+                         std::chrono::steady_clock::time_point start,
                          pb::ObserveResponse* response);
   // Publishes a BeliefChanged event of the committed snapshot.
   void PublishBelief(const SessionSnapshot& committed, pb::BeliefChangeReason reason,
@@ -170,7 +169,6 @@ class PlannerService final
   void OnMapSetCommitted(const SessionSnapshot& committed);
   // The session is gone (deleted or expired): watchers end, cached fields go.
   void OnSessionGone(const std::string& id, pb::WatchEndReason reason);
-
 
   const ServerConfig config_;
   const Authenticator auth_;

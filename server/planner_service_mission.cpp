@@ -16,15 +16,14 @@ namespace {
 // An error after the observation was committed: the session did change, say so.
 Status AfterCommit(const Status& s, std::uint64_t belief_generation) {
   return Status(s.code(), "the observation was recorded (belief generation " +
-                              std::to_string(belief_generation) + "), but the plan failed: " +
-                              s.message());
+                              std::to_string(belief_generation) +
+                              "), but the plan failed: " + s.message());
 }
 
 }  // namespace
 
-void PlannerService::PublishBelief(const SessionSnapshot& committed,
-                                   pb::BeliefChangeReason reason, const Cell* robot,
-                                   int changed_cells) {
+void PlannerService::PublishBelief(const SessionSnapshot& committed, pb::BeliefChangeReason reason,
+                                   const Cell* robot, int changed_cells) {
   pb::SessionEvent event;
   pb::BeliefChanged* b = event.mutable_belief_changed();
   b->set_reason(reason);
@@ -131,26 +130,26 @@ grpc::ServerUnaryReactor* PlannerService::PlanOnBelief(grpc::CallbackServerConte
   }
   StopCheck stop = MakeStopCheck(context, call->budget_ms);
   // The job runs on the snapshot's belief: observations meanwhile do not disturb it.
-  Submit(reactor, log, [this, reactor, log, response, stop, state = session.belief,
-                        map_generation = session.generation,
-                        belief_generation = session.belief_generation,
-                        call = std::move(call).value()]() {
-    Status s = stop();
-    Result<ReplanCache::Lease> lease =
-        s.ok() ? cache_.Acquire(log.session, map_generation, belief_generation, state->belief,
-                                call.goal, call.options.search, stop)
-               : Result<ReplanCache::Lease>(s);
-    if (!lease.ok()) s = lease.status();
-    if (s.ok())
-      s = api::RunBeliefPlan(call, *state, belief_generation, lease->fields(), lease->cached(),
-                             stop, response);
-    if (s.ok()) {
-      response->set_session_id(log.session);
-      response->set_session_generation(map_generation);
-      response->set_server_seconds(SecondsSince(log.start));
-    }
-    FinishUnary(reactor, log, api::ToGrpcStatus(s));
-  });
+  Submit(reactor, log,
+         [this, reactor, log, response, stop, state = session.belief,
+          map_generation = session.generation, belief_generation = session.belief_generation,
+          call = std::move(call).value()]() {
+           Status s = stop();
+           Result<ReplanCache::Lease> lease =
+               s.ok() ? cache_.Acquire(log.session, map_generation, belief_generation,
+                                       state->belief, call.goal, call.options.search, stop)
+                      : Result<ReplanCache::Lease>(s);
+           if (!lease.ok()) s = lease.status();
+           if (s.ok())
+             s = api::RunBeliefPlan(call, *state, belief_generation, lease->fields(),
+                                    lease->cached(), stop, response);
+           if (s.ok()) {
+             response->set_session_id(log.session);
+             response->set_session_generation(map_generation);
+             response->set_server_seconds(SecondsSince(log.start));
+           }
+           FinishUnary(reactor, log, api::ToGrpcStatus(s));
+         });
   return reactor;
 }
 
@@ -163,9 +162,8 @@ grpc::ServerUnaryReactor* PlannerService::ResetBelief(grpc::CallbackServerContex
   CallLog log{"ResetBelief", request->session_id(), SteadyClock::now()};
   Result<std::string> tenant = Authenticate(context);
   if (tenant.ok()) log.tenant = *tenant;
-  Result<SessionSnapshot> snap =
-      tenant.ok() ? RequireSession(log.tenant, request->session_id())
-                  : Result<SessionSnapshot>(tenant.status());
+  Result<SessionSnapshot> snap = tenant.ok() ? RequireSession(log.tenant, request->session_id())
+                                             : Result<SessionSnapshot>(tenant.status());
   if (!snap.ok()) {
     FinishUnary(reactor, log, api::ToGrpcStatus(snap.status()));
     return reactor;
@@ -189,9 +187,9 @@ grpc::ServerUnaryReactor* PlannerService::ResetBelief(grpc::CallbackServerContex
 
 // --- SimulateMission ------------------------------------------------------------------------
 
-grpc::ServerUnaryReactor* PlannerService::SimulateMission(
-    grpc::CallbackServerContext* context, const pb::SimulateMissionRequest* request,
-    pb::SimulateMissionResponse* response) {
+grpc::ServerUnaryReactor* PlannerService::SimulateMission(grpc::CallbackServerContext* context,
+                                                          const pb::SimulateMissionRequest* request,
+                                                          pb::SimulateMissionResponse* response) {
   auto* reactor = context->DefaultReactor();
   CallLog log{"SimulateMission", request->session_id(), SteadyClock::now()};
   auto fail = [&](const Status& s) {

@@ -140,8 +140,8 @@ Result<Value> RedisSessionStore::Command(const std::vector<std::string>& args) c
     argv.push_back(a.data());
     lens.push_back(a.size());
   }
-  auto* reply = static_cast<redisReply*>(
-      redisCommandArgv(*c, int(argv.size()), argv.data(), lens.data()));
+  auto* reply =
+      static_cast<redisReply*>(redisCommandArgv(*c, int(argv.size()), argv.data(), lens.data()));
   if (!reply) {
     const std::string why = (*c)->errstr;
     Release(*c, true);
@@ -243,9 +243,9 @@ Result<SessionSnapshot> RedisSessionStore::Create(const std::string& tenant, std
   const EncodedSession record = EncodeSession(s);
   for (int attempt = 0; attempt < 4; ++attempt) {
     s.id = RandomSessionId();
-    Result<Value> r = Script(redis_lua::kCreate,
-                             {tenant, s.id, record.head, std::to_string(Now()), std::to_string(ttl_s * 1000),
-                              std::to_string(max_sessions_)});
+    Result<Value> r =
+        Script(redis_lua::kCreate, {tenant, s.id, record.head, std::to_string(Now()),
+                                    std::to_string(ttl_s * 1000), std::to_string(max_sessions_)});
     if (!r.ok()) return r.status();
     const long long code = r->elements[0].integer;
     if (code == 6) continue;  // Id collision: draw again.
@@ -263,12 +263,13 @@ Result<SessionSnapshot> RedisSessionStore::Fetch(const std::string& tenant, cons
   // Naming the cached generation, the script sends the map set only when it moved. Should the
   // entry be evicted in between, the second attempt asks for the map set unconditionally.
   for (int attempt = 0; attempt < 2; ++attempt) {
-    const std::optional<std::uint64_t> cached = attempt == 0 ? cache_.GenerationOf(id) : std::nullopt;
+    const std::optional<std::uint64_t> cached =
+        attempt == 0 ? cache_.GenerationOf(id) : std::nullopt;
     const auto belief = attempt == 0 ? CachedBelief(id) : std::nullopt;
-    Result<Value> r = Script(redis_lua::kGet, {tenant, id, std::to_string(Now()),
-                                               cached ? std::to_string(*cached) : std::string(),
-                                               touch ? "1" : "0",
-                                               belief ? std::to_string(belief->first) : std::string()});
+    Result<Value> r =
+        Script(redis_lua::kGet,
+               {tenant, id, std::to_string(Now()), cached ? std::to_string(*cached) : std::string(),
+                touch ? "1" : "0", belief ? std::to_string(belief->first) : std::string()});
     if (!r.ok()) return r.status();
     const std::vector<Value>& e = r->elements;
     if (e[0].integer != 0) return Gone(e[0].integer, id, false);
@@ -301,9 +302,9 @@ Result<SessionSnapshot> RedisSessionStore::Update(const std::string& tenant, con
     if (done.ok() && change->on_commit) change->on_commit(*done);  // Still in the writer's turn.
     if (!moved) return done;
   }
-  return Status::FailedPrecondition("session " + api::Quoted(id) + " was changed by other replicas " +
-                                    std::to_string(kUpdateAttempts) +
-                                    " times during this update; retry");
+  return Status::FailedPrecondition(
+      "session " + api::Quoted(id) + " was changed by other replicas " +
+      std::to_string(kUpdateAttempts) + " times during this update; retry");
 }
 
 Result<SessionSnapshot> RedisSessionStore::CommitOnce(const std::string& id,
@@ -316,13 +317,12 @@ Result<SessionSnapshot> RedisSessionStore::CommitOnce(const std::string& id,
   const std::int64_t bytes = record.map_bytes + record.belief_bytes;
   // In memory once committed (the cache): charged now, so a refusal changes nothing.
   if (Status s = ChargeNewPart(&cache_, new_maps, id, record, &next); !s.ok()) return s;
-  Result<Value> r = Script(redis_lua::kCommit,
-                           {current.tenant, id, std::to_string(Now()),
-                            std::to_string(current.generation),
-                            std::to_string(current.belief_generation), record.head,
-                            new_maps ? "maps" : "belief", new_maps ? record.maps : std::string(),
-                            record.belief, std::to_string(bytes),
-                            std::to_string(max_memory_bytes_)});
+  Result<Value> r =
+      Script(redis_lua::kCommit,
+             {current.tenant, id, std::to_string(Now()), std::to_string(current.generation),
+              std::to_string(current.belief_generation), record.head, new_maps ? "maps" : "belief",
+              new_maps ? record.maps : std::string(), record.belief, std::to_string(bytes),
+              std::to_string(max_memory_bytes_)});
   if (!r.ok()) return r.status();
   const std::vector<Value>& e = r->elements;
   switch (e[0].integer) {
@@ -365,8 +365,8 @@ Result<std::vector<SessionSnapshot>> RedisSessionStore::List(const std::string& 
                                                              const std::string& after, int limit,
                                                              std::string* next) {
   next->clear();
-  Result<Value> r = Script(redis_lua::kList,
-                           {tenant, after, std::to_string(limit), std::to_string(Now())});
+  Result<Value> r =
+      Script(redis_lua::kList, {tenant, after, std::to_string(limit), std::to_string(Now())});
   if (!r.ok()) return r.status();
   const std::vector<Value>& e = r->elements;
   std::vector<SessionSnapshot> out;

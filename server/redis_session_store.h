@@ -103,8 +103,8 @@ class RedisSessionStore final : public SessionStore {
   // `belief`: the belief record when the script sent it (else the cached belief of the head's
   // belief generation is used, or none).
   Result<SessionSnapshot> Decode(const std::string& id, const Value& head, const Value& gen,
-                                 std::int64_t expires_ms, const Value& maps,
-                                 std::int64_t map_bytes, const Value& belief, bool belief_sent);
+                                 std::int64_t expires_ms, const Value& maps, std::int64_t map_bytes,
+                                 const Value& belief, bool belief_sent);
   // One commit attempt; *moved when another writer moved a generation first.
   Result<SessionSnapshot> CommitOnce(const std::string& id, const SessionSnapshot& current,
                                      const api::SessionChange& change, bool* moved);

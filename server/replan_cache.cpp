@@ -57,12 +57,9 @@ Status ReplanCache::Follow(Entry& e, std::uint64_t belief_generation, const Beli
   return Status::Ok();
 }
 
-Result<ReplanCache::Lease> ReplanCache::Acquire(const std::string& session,
-                                                std::uint64_t map_generation,
-                                                std::uint64_t belief_generation,
-                                                const Belief& belief, Cell goal,
-                                                const SearchOptions& options,
-                                                const StopCheck& stop) {
+Result<ReplanCache::Lease> ReplanCache::Acquire(
+    const std::string& session, std::uint64_t map_generation, std::uint64_t belief_generation,
+    const Belief& belief, Cell goal, const SearchOptions& options, const StopCheck& stop) {
   Lease lease;
   if (max_entries_ <= 0) return lease;
   const Key key{session, map_generation, goal.row * belief.prior().cols() + goal.col,

@@ -41,9 +41,13 @@ bool ParseArgs(int argc, char** argv, BenchOptions* o) {
     if (a == "--clients" && i + 1 < argc) o->clients = std::atoi(argv[++i]);
     else if (a == "--plans" && i + 1 < argc) o->plans = std::atoi(argv[++i]);
     else if (a == "--baselines") o->baselines = true;
-    else if (a == "--start" && i + 2 < argc) { o->sr = std::atoi(argv[++i]); o->sc = std::atoi(argv[++i]); }
-    else if (a == "--goal" && i + 2 < argc) { o->gr = std::atoi(argv[++i]); o->gc = std::atoi(argv[++i]); }
-    else if (a == "--weights" && i + 1 < argc) {
+    else if (a == "--start" && i + 2 < argc) {
+      o->sr = std::atoi(argv[++i]);
+      o->sc = std::atoi(argv[++i]);
+    } else if (a == "--goal" && i + 2 < argc) {
+      o->gr = std::atoi(argv[++i]);
+      o->gc = std::atoi(argv[++i]);
+    } else if (a == "--weights" && i + 1 < argc) {
       std::stringstream ss(argv[++i]);
       for (std::string w; std::getline(ss, w, ',');) o->weights.push_back(std::atof(w.c_str()));
     } else o->maps.push_back(a);
@@ -121,7 +125,8 @@ BenchResult RunClients(const std::string& address, const pb::PlanRequest& req, i
         const auto s = std::chrono::steady_clock::now();
         grpc::Status st = own->Plan(&ctx, req, &resp);
         latencies[std::size_t(c)].push_back(
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - s).count());
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - s)
+                .count());
         if (!st.ok()) failures++;
         core += resp.seconds();
       }
@@ -142,11 +147,12 @@ BenchResult RunClients(const std::string& address, const pb::PlanRequest& req, i
 void PrintResult(const BenchOptions& o, std::size_t maps, int workers, const BenchResult& r) {
   const auto& all = r.latencies_ms;
   auto pct = [&](double p) { return all[std::min(all.size() - 1, std::size_t(p * all.size()))]; };
-  std::printf("maps=%zu clients=%d plans=%d baselines=%d workers=%d failures=%d\n", maps,
-              o.clients, o.plans, o.baselines ? 1 : 0, workers, r.failures);
-  std::printf("throughput %.1f plans/s; latency ms p50 %.3f p90 %.3f p99 %.3f; core Plan mean %.3f ms\n",
-              double(o.plans) / r.wall_seconds, pct(0.5), pct(0.9), pct(0.99),
-              r.core_seconds / double(o.plans) * 1e3);
+  std::printf("maps=%zu clients=%d plans=%d baselines=%d workers=%d failures=%d\n", maps, o.clients,
+              o.plans, o.baselines ? 1 : 0, workers, r.failures);
+  std::printf(
+      "throughput %.1f plans/s; latency ms p50 %.3f p90 %.3f p99 %.3f; core Plan mean %.3f ms\n",
+      double(o.plans) / r.wall_seconds, pct(0.5), pct(0.9), pct(0.99),
+      r.core_seconds / double(o.plans) * 1e3);
 }
 
 }  // namespace
@@ -154,8 +160,10 @@ void PrintResult(const BenchOptions& o, std::size_t maps, int workers, const Ben
 int main(int argc, char** argv) {
   BenchOptions o;
   if (!ParseArgs(argc, argv, &o)) {
-    std::fprintf(stderr, "usage: %s [--clients C] [--plans N] [--baselines] [--weights w,..] "
-                         "[--start r c] [--goal r c] MAP...\n", argv[0]);
+    std::fprintf(stderr,
+                 "usage: %s [--clients C] [--plans N] [--baselines] [--weights w,..] "
+                 "[--start r c] [--goal r c] MAP...\n",
+                 argv[0]);
     return 2;
   }
   spdlog::set_level(spdlog::level::warn);

@@ -38,9 +38,9 @@ void PlannerService::Submit(grpc::ServerUnaryReactor* reactor, const CallLog& lo
     try {
       job();
     } catch (const std::exception& e) {
-      FinishUnary(reactor, log,
-                  api::ToGrpcStatus(Status::Internal(std::string("the server failed: ") +
-                                                     e.what())));
+      FinishUnary(
+          reactor, log,
+          api::ToGrpcStatus(Status::Internal(std::string("the server failed: ") + e.what())));
     } catch (...) {
       FinishUnary(reactor, log, api::ToGrpcStatus(Status::Internal("the server failed")));
     }

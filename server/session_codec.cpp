@@ -177,7 +177,8 @@ Status DecodeSessionHead(std::string_view head, api::SessionSnapshot* out) {
     counts->fixed_cells = r.I64();
     counts->random_cells = r.I64();
     const std::uint32_t n = r.U32();
-    if (n > std::uint32_t(kMaxHypotheses)) return Corrupt("head lists " + std::to_string(n) + " hypotheses");
+    if (n > std::uint32_t(kMaxHypotheses))
+      return Corrupt("head lists " + std::to_string(n) + " hypotheses");
     for (std::uint32_t i = 0; i < n && r.ok(); ++i) counts->blocked_cells.push_back(r.I64());
     out->counts = std::move(counts);
   }

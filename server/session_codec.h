@@ -28,8 +28,8 @@ namespace rescueplan::server {
 
 struct EncodedSession {
   std::string head;
-  std::string maps;            // Empty when the session has no map set.
-  std::int64_t map_bytes = 0;  // MapSet::MemoryBytes of the map set (0 when none).
+  std::string maps;               // Empty when the session has no map set.
+  std::int64_t map_bytes = 0;     // MapSet::MemoryBytes of the map set (0 when none).
   std::string belief;             // EncodeBelief of the session's belief; empty when none.
   std::int64_t belief_bytes = 0;  // BeliefState::MemoryBytes of it (0 when none).
 };

@@ -58,8 +58,8 @@ class QueuedSubscriber {
   // The transport finished the write in flight (ok = false: the stream broke).
   void WriteDone(bool ok);
 
-  bool finished() const;        // Finish was called (or is being called).
-  std::size_t queued() const;   // Events waiting (not counting the one in flight).
+  bool finished() const;       // Finish was called (or is being called).
+  std::size_t queued() const;  // Events waiting (not counting the one in flight).
 
  protected:
   // Start writing `event` (it stays alive until WriteDone). Called without locks.

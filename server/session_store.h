@@ -2,10 +2,10 @@
 // same calls (chosen by --store, see MakeSessionStore in store_factory.h): MemorySessionStore
 // (memory_session_store.h), SqliteSessionStore (sqlite_session_store.h, durable on one machine)
 // and RedisSessionStore (redis_session_store.h, shared by replicas). The durable ones persist a
-// session in the form of session_codec.h. A session has a fixed grid geometry and, once an upload or a generation
-// succeeded, an immutable map set with its cell counts. Callers get snapshots (api::
-// SessionSnapshot): a plan runs on the std::shared_ptr<const MapSet> it copied out, so a later
-// upload or delete never disturbs it.
+// session in the form of session_codec.h. A session has a fixed grid geometry and, once an upload
+// or a generation succeeded, an immutable map set with its cell counts. Callers get snapshots
+// (api:: SessionSnapshot): a plan runs on the std::shared_ptr<const MapSet> it copied out, so a
+// later upload or delete never disturbs it.
 //
 // Every session belongs to the tenant that created it (server/auth.h). Every call but Create takes
 // the caller's tenant: another tenant's session is kNotFound with exactly the message of an

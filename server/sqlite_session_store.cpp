@@ -76,7 +76,9 @@ Status Expiry(const std::string& id) {
 }
 
 // The one answer for an id the caller may not see: unknown, or another tenant's.
-Status Unknown(const std::string& id) { return Status::NotFound("unknown session " + api::Quoted(id)); }
+Status Unknown(const std::string& id) {
+  return Status::NotFound("unknown session " + api::Quoted(id));
+}
 
 }  // namespace
 
@@ -118,25 +120,26 @@ Result<std::unique_ptr<SqliteSessionStore>> SqliteSessionStore::Open(const std::
                                                                      WallClock now,
                                                                      MemoryBudget* budget) {
   sqlite3* db = nullptr;
-  const int rc = sqlite3_open_v2(path.c_str(), &db,
-                                 SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
-                                 nullptr);
+  const int rc = sqlite3_open_v2(
+      path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
   if (rc != SQLITE_OK) {
     const std::string why = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
     sqlite3_close(db);
     return Status::Unavailable("cannot open the session store 'sqlite:" + path + "': " + why);
   }
-  std::unique_ptr<SqliteSessionStore> store(
-      new SqliteSessionStore(db, path, limits, now ? std::move(now) : WallClock(WallClockUnixMs),
-                             budget));
+  std::unique_ptr<SqliteSessionStore> store(new SqliteSessionStore(
+      db, path, limits, now ? std::move(now) : WallClock(WallClockUnixMs), budget));
   if (Status s = store->Init(); !s.ok()) return s;
   return store;
 }
 
 SqliteSessionStore::SqliteSessionStore(sqlite3* db, std::string path, const api::Limits& limits,
                                        WallClock now, MemoryBudget* budget)
-    : db_(db), path_(std::move(path)), max_sessions_(limits.max_sessions),
-      max_memory_bytes_(limits.max_memory_bytes), now_(std::move(now)),
+    : db_(db),
+      path_(std::move(path)),
+      max_sessions_(limits.max_sessions),
+      max_memory_bytes_(limits.max_memory_bytes),
+      now_(std::move(now)),
       cache_(limits.max_memory_bytes, budget) {}
 
 SqliteSessionStore::~SqliteSessionStore() {
@@ -155,8 +158,7 @@ Status SqliteSessionStore::Error(int rc, const std::string& what) const {
     case SQLITE_IOERR:
     case SQLITE_CANTOPEN:
     case SQLITE_READONLY:
-    case SQLITE_PERM:
-      return Status::Unavailable(msg);
+    case SQLITE_PERM: return Status::Unavailable(msg);
     default: return Status::Internal(msg);
   }
 }
@@ -205,8 +207,8 @@ Status SqliteSessionStore::Init() {
 }
 
 Result<SqliteSessionStore::Row> SqliteSessionStore::ReadLiveLocked(const std::string& tenant,
-                                                                    const std::string& id,
-                                                                    std::int64_t now) {
+                                                                   const std::string& id,
+                                                                   std::int64_t now) {
   Stmt q(db_, "SELECT generation, expires_ms, map_bytes, head, tenant FROM sessions WHERE id = ?");
   q.Text(1, id);
   const int rc = q.Step();
@@ -233,7 +235,8 @@ Result<SqliteSessionStore::Row> SqliteSessionStore::ReadLiveLocked(const std::st
       Stmt m(db_, "SELECT data FROM map_sets WHERE id = ?");
       m.Text(1, id);
       const int mrc = m.Step();
-      if (mrc != SQLITE_ROW) return Error(mrc, "cannot read the map set of session " + api::Quoted(id));
+      if (mrc != SQLITE_ROW)
+        return Error(mrc, "cannot read the map set of session " + api::Quoted(id));
       row.maps = m.ColBytes(0);
     }
     Stmt b(db_, "SELECT data FROM beliefs WHERE id = ?");
@@ -248,11 +251,14 @@ Result<SqliteSessionStore::Row> SqliteSessionStore::ReadLiveLocked(const std::st
 
 Status SqliteSessionStore::DeleteLocked(const std::string& id) {
   Stmt b(db_, "DELETE FROM beliefs WHERE id = ?");
-  if (int rc = b.Text(1, id).Step(); rc != SQLITE_DONE) return Error(rc, "cannot delete " + api::Quoted(id));
+  if (int rc = b.Text(1, id).Step(); rc != SQLITE_DONE)
+    return Error(rc, "cannot delete " + api::Quoted(id));
   Stmt m(db_, "DELETE FROM map_sets WHERE id = ?");
-  if (int rc = m.Text(1, id).Step(); rc != SQLITE_DONE) return Error(rc, "cannot delete " + api::Quoted(id));
+  if (int rc = m.Text(1, id).Step(); rc != SQLITE_DONE)
+    return Error(rc, "cannot delete " + api::Quoted(id));
   Stmt s(db_, "DELETE FROM sessions WHERE id = ?");
-  if (int rc = s.Text(1, id).Step(); rc != SQLITE_DONE) return Error(rc, "cannot delete " + api::Quoted(id));
+  if (int rc = s.Text(1, id).Step(); rc != SQLITE_DONE)
+    return Error(rc, "cannot delete " + api::Quoted(id));
   return Status::Ok();
 }
 
@@ -345,12 +351,14 @@ Result<SessionSnapshot> SqliteSessionStore::Create(const std::string& tenant, st
   s.expires_unix_ms = now + ttl_s * 1000;
   for (int attempt = 0;; ++attempt) {
     s.id = RandomSessionId();
-    Stmt ins(db_, "INSERT INTO sessions (id, tenant, generation, expires_ms, map_bytes, head) "
-                  "VALUES (?, ?, 0, ?, 0, ?)");
+    Stmt ins(db_,
+             "INSERT INTO sessions (id, tenant, generation, expires_ms, map_bytes, head) "
+             "VALUES (?, ?, 0, ?, 0, ?)");
     ins.Text(1, s.id).Text(2, tenant).Int(3, s.expires_unix_ms);
     const int rc = ins.Blob(4, record.head).Step();
     if (rc == SQLITE_DONE) break;
-    if ((rc & 0xff) != SQLITE_CONSTRAINT || attempt == 3) return Error(rc, "cannot create a session");
+    if ((rc & 0xff) != SQLITE_CONSTRAINT || attempt == 3)
+      return Error(rc, "cannot create a session");
   }
   count_ += 1;
   return s;
@@ -415,9 +423,9 @@ Result<SessionSnapshot> SqliteSessionStore::Commit(const std::string& id,
   SessionSnapshot stored;
   if (Status s = DecodeSessionHead(q.ColBytes(4), &stored); !s.ok()) return s;
   if (generation != current.generation || stored.belief_generation != current.belief_generation)
-    return Status::FailedPrecondition("session " + api::Quoted(id) + " changed during the call (generation " +
-                                      std::to_string(current.generation) + " -> " +
-                                      std::to_string(generation) + "); retry");
+    return Status::FailedPrecondition(
+        "session " + api::Quoted(id) + " changed during the call (generation " +
+        std::to_string(current.generation) + " -> " + std::to_string(generation) + "); retry");
   const std::int64_t others = total_bytes_ - old_bytes;
   if (others + bytes > max_memory_bytes_)
     return Status::ResourceExhausted(
@@ -425,8 +433,9 @@ Result<SessionSnapshot> SqliteSessionStore::Commit(const std::string& id,
         " bytes, " + std::to_string(others) + " of " + std::to_string(max_memory_bytes_) +
         " bytes are held by other sessions (server flag --max-memory-bytes)");
   next.expires_unix_ms = now + next.ttl_s * 1000;
-  Stmt u(db_, "UPDATE sessions SET generation = ?, expires_ms = ?, map_bytes = ?, head = ? "
-              "WHERE id = ?");
+  Stmt u(db_,
+         "UPDATE sessions SET generation = ?, expires_ms = ?, map_bytes = ?, head = ? "
+         "WHERE id = ?");
   u.Int(1, std::int64_t(next.generation)).Int(2, next.expires_unix_ms).Int(3, bytes);
   if (int c = u.Blob(4, record.head).Text(5, id).Step(); c != SQLITE_DONE)
     return Error(c, "cannot store session " + api::Quoted(id));
@@ -439,8 +448,10 @@ Result<SessionSnapshot> SqliteSessionStore::Commit(const std::string& id,
                           : "DELETE FROM beliefs WHERE id = ?");
   b.Text(1, id);
   if (next.belief) b.Blob(2, record.belief);
-  if (int c = b.Step(); c != SQLITE_DONE) return Error(c, "cannot store the belief of " + api::Quoted(id));
-  if (int c = tx.Commit(); c != SQLITE_OK) return Error(c, "cannot commit session " + api::Quoted(id));
+  if (int c = b.Step(); c != SQLITE_DONE)
+    return Error(c, "cannot store the belief of " + api::Quoted(id));
+  if (int c = tx.Commit(); c != SQLITE_OK)
+    return Error(c, "cannot commit session " + api::Quoted(id));
   total_bytes_ = others + bytes;
   if (new_maps) cache_.Put(id, next.generation, next.maps);
   if (next.belief) beliefs_[id] = {next.belief_generation, next.belief};
@@ -459,7 +470,8 @@ Status SqliteSessionStore::Delete(const std::string& tenant, const std::string& 
   const bool expired = q.ColInt(0) <= Now();
   const std::int64_t bytes = q.ColInt(1);
   if (Status s = DeleteLocked(id); !s.ok()) return s;
-  if (int c = tx.Commit(); c != SQLITE_OK) return Error(c, "cannot delete session " + api::Quoted(id));
+  if (int c = tx.Commit(); c != SQLITE_OK)
+    return Error(c, "cannot delete session " + api::Quoted(id));
   ForgetLocked(id, bytes);
   return expired ? Expiry(id) : Status::Ok();
 }
@@ -474,8 +486,9 @@ Result<std::vector<SessionSnapshot>> SqliteSessionStore::List(const std::string&
     std::lock_guard<std::mutex> lock(mu_);
     const std::int64_t now = Now();
     SweepLocked(now);
-    Stmt q(db_, "SELECT id FROM sessions WHERE tenant = ? AND id > ? AND expires_ms > ? "
-                "ORDER BY id LIMIT ?");
+    Stmt q(db_,
+           "SELECT id FROM sessions WHERE tenant = ? AND id > ? AND expires_ms > ? "
+           "ORDER BY id LIMIT ?");
     q.Text(1, tenant).Text(2, after).Int(3, now).Int(4, std::int64_t(limit) + 1);
     std::vector<std::string> ids;
     int rc;

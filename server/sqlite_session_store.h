@@ -7,9 +7,10 @@
 // Layout: table `sessions` (id, tenant, generation, absolute expiry in wall-clock Unix ms, bytes of
 // the map set and belief, head record), table `map_sets` (id, bit-packed map set) and table
 // `beliefs` (id, the mission belief's known overlay, 2 bits per cell), all in the codec's form
-// (session_codec.h). An observation rewrites the head and the belief, never the map set. The expiry is absolute, so after a restart a session has what was left of its
-// TTL minus the downtime. A touch is written only when it moves the expiry by >= 1 s (a Plan at
-// 100 Hz does not fsync 100 times a second); so after a crash an expiry may be up to 1 s earlier.
+// (session_codec.h). An observation rewrites the head and the belief, never the map set. The expiry
+// is absolute, so after a restart a session has what was left of its TTL minus the downtime. A
+// touch is written only when it moves the expiry by >= 1 s (a Plan at 100 Hz does not fsync 100
+// times a second); so after a crash an expiry may be up to 1 s earlier.
 //
 // The file is opened with locking_mode=EXCLUSIVE: one server process owns it; a second one fails
 // to open it ("locked by another process"). Decoded map sets are cached in memory by (id,
@@ -105,8 +106,8 @@ class SqliteSessionStore final : public SessionStore {
   const int max_sessions_;
   const std::int64_t max_memory_bytes_;
   WallClock now_;
-  mutable std::mutex mu_;       // Guards db_ and the two counters.
-  int count_ = 0;               // Rows of `sessions`.
+  mutable std::mutex mu_;         // Guards db_ and the two counters.
+  int count_ = 0;                 // Rows of `sessions`.
   std::int64_t total_bytes_ = 0;  // Sum of their map_bytes.
   WriterLocks writers_;
   MapSetCache cache_;

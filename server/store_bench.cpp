@@ -106,7 +106,8 @@ std::string Upload(pb::PlannerService::Stub* stub, const Scenario& s) {
     if (k == 0) m.set_session_id(id);
     m.mutable_hypothesis()->set_name("map" + std::to_string(k + 1));
     m.mutable_hypothesis()->set_weight(s.weights[k]);
-    m.mutable_hypothesis()->set_cells(std::string(s.grids[k].data().begin(), s.grids[k].data().end()));
+    m.mutable_hypothesis()->set_cells(
+        std::string(s.grids[k].data().begin(), s.grids[k].data().end()));
     w->Write(m);
   }
   w->WritesDone();
@@ -153,9 +154,11 @@ int main(int argc, char** argv) {
     }
   }
   if (replicas < 1 || replicas > 2 || uploads < 1 || plans < 1 || clients < 1 ||
-      (scenario != "base" && scenario != "big") || (replicas > 1 && store.rfind("redis://", 0) != 0)) {
-    std::fprintf(stderr, "bad options: --replicas 1..2 (2 only with redis://), --scenario base|big, "
-                         "counts >= 1\n");
+      (scenario != "base" && scenario != "big") ||
+      (replicas > 1 && store.rfind("redis://", 0) != 0)) {
+    std::fprintf(stderr,
+                 "bad options: --replicas 1..2 (2 only with redis://), --scenario base|big, "
+                 "counts >= 1\n");
     return 2;
   }
   Scenario s;
@@ -210,7 +213,8 @@ int main(int argc, char** argv) {
               replicas, scenario.c_str(), s.grids[0].rows(), s.grids[0].cols(), s.grids.size(),
               std::thread::hardware_concurrency());
   std::printf("upload (create + stream + commit): %s\n", Summary(upload_ms).c_str());
-  std::printf("first plan on replica %d after the upload: %s\n", replicas, Summary(cold_ms).c_str());
+  std::printf("first plan on replica %d after the upload: %s\n", replicas,
+              Summary(cold_ms).c_str());
   std::printf("plan (one client, warm): %s\n", Summary(plan_ms).c_str());
   std::printf("throughput: %.1f plans/s with %d clients over %d replica(s), failures %d\n",
               double(plans) / wall_s, clients, replicas, failures.load());

@@ -11,8 +11,8 @@ namespace rescueplan::server {
 namespace {
 
 Status Bad(const std::string& spec, const std::string& why) {
-  return Status::InvalidArgument("--store must be memory, sqlite:PATH or redis://HOST:PORT[/DB]; '" +
-                                 spec + "' " + why);
+  return Status::InvalidArgument(
+      "--store must be memory, sqlite:PATH or redis://HOST:PORT[/DB]; '" + spec + "' " + why);
 }
 
 bool ParseInt(const std::string& s, int lo, int hi, int* out) {
@@ -34,8 +34,7 @@ Result<StoreSpec> ParseRedis(const std::string& spec) {
     rest.resize(slash);
   }
   const std::size_t colon = rest.rfind(':');
-  if (colon == std::string::npos || colon == 0)
-    return Bad(spec, "needs HOST:PORT after redis://");
+  if (colon == std::string::npos || colon == 0) return Bad(spec, "needs HOST:PORT after redis://");
   out.host = rest.substr(0, colon);
   if (!ParseInt(rest.substr(colon + 1), 1, 65535, &out.port))
     return Bad(spec, "has a bad port (1..65535)");
@@ -68,7 +67,8 @@ Result<std::unique_ptr<SessionStore>> MakeSessionStore(const StoreSpec& spec,
       return std::unique_ptr<SessionStore>(std::move(store));
     }
     case StoreSpec::Kind::kSqlite: {
-      Result<std::unique_ptr<SqliteSessionStore>> store = SqliteSessionStore::Open(spec.path, limits, nullptr, budget);
+      Result<std::unique_ptr<SqliteSessionStore>> store =
+          SqliteSessionStore::Open(spec.path, limits, nullptr, budget);
       if (!store.ok()) return store.status();
       (*store)->StartSweeper(sweep_interval);
       return std::unique_ptr<SessionStore>(std::move(store).value());

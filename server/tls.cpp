@@ -39,8 +39,9 @@ Status CheckKeyPair(const std::string& cert_pem, const std::string& key_pem) {
   else if (key == nullptr)
     s = Status::InvalidArgument("--tls-key-file holds no PEM private key (or it is encrypted)");
   else if (X509_check_private_key(cert, key) != 1)
-    s = Status::InvalidArgument("--tls-key-file does not match the certificate of "
-                                "--tls-cert-file");
+    s = Status::InvalidArgument(
+        "--tls-key-file does not match the certificate of "
+        "--tls-cert-file");
   X509_free(cert);
   EVP_PKEY_free(key);
   ERR_clear_error();

@@ -29,7 +29,9 @@ class PlannerService::UploadReactor final : public grpc::ServerReadReactor<grpc:
  public:
   UploadReactor(PlannerService* service, grpc::CallbackServerContext* context,
                 grpc::ByteBuffer* response)
-      : service_(service), context_(context), response_(response),
+      : service_(service),
+        context_(context),
+        response_(response),
         log_{"UploadHypotheses", "", SteadyClock::now()} {
     Result<std::string> tenant = service_->Authenticate(context);
     if (!tenant.ok()) {
@@ -102,8 +104,9 @@ class PlannerService::UploadReactor final : public grpc::ServerReadReactor<grpc:
     if (context_->IsCancelled())
       return Fail(Status::Cancelled("the client cancelled the upload; the session is unchanged"));
     if (!upload_)
-      return Fail(Status::InvalidArgument("the upload stream was empty (the first message must "
-                                          "carry session_id)"));
+      return Fail(
+          Status::InvalidArgument("the upload stream was empty (the first message must "
+                                  "carry session_id)"));
     if (Status s = upload_->Finish(); !s.ok()) return Fail(s);
     if (!service_->pool_.TrySubmit([this] { GuardedCommit(); })) Fail(service_->Busy());
   }
@@ -134,10 +137,9 @@ class PlannerService::UploadReactor final : public grpc::ServerReadReactor<grpc:
                 "upload again");
           built = true;
           // The new map set beyond the grids already charged (they move into it).
-          const int existing = upload_->mode() == pb::UPLOAD_MODE_APPEND && current.maps
-                                   ? current.maps->size() : 0;
-          const std::int64_t cells =
-              std::int64_t(current.geometry.rows) * current.geometry.cols;
+          const int existing =
+              upload_->mode() == pb::UPLOAD_MODE_APPEND && current.maps ? current.maps->size() : 0;
+          const std::int64_t cells = std::int64_t(current.geometry.rows) * current.geometry.cols;
           if (Status s = api::CheckUploadedCount(*upload_, current, limits); !s.ok()) return s;
           Result<Reservation> build = service_->budget_.Reserve(
               std::max<std::int64_t>(
@@ -162,9 +164,8 @@ class PlannerService::UploadReactor final : public grpc::ServerReadReactor<grpc:
     // its map set's bytes back in the budget, not still held by this worker.
     snap = Status::Cancelled("released");
     bool own = false;
-    grpc::Status serialized =
-        grpc::SerializationTraits<pb::UploadHypothesesResponse>::Serialize(response, response_,
-                                                                           &own);
+    grpc::Status serialized = grpc::SerializationTraits<pb::UploadHypothesesResponse>::Serialize(
+        response, response_, &own);
     Done(serialized.ok() ? grpc::Status::OK : serialized);
   }
 

@@ -39,7 +39,8 @@ const StrategyResult* FindResult(const PlanReport& report, StrategyKind kind, in
 
 const StrategyResult* AutoWithoutExact(const PlanReport& report) {
   std::vector<const StrategyResult*> candidates;
-  for (double g : {1.0, 1.2, 1.4}) candidates.push_back(FindResult(report, StrategyKind::kFused, 0, g));
+  for (double g : {1.0, 1.2, 1.4})
+    candidates.push_back(FindResult(report, StrategyKind::kFused, 0, g));
   for (int k = 0;; ++k) {
     const StrategyResult* r = FindResult(report, StrategyKind::kMapK, k);
     if (!r) break;

@@ -83,8 +83,9 @@ void AddMissionFlags(CLI::App* c, Options* o, const std::string& prefix) {
   c->add_option(prefix + "count", o->missions.count, "Mission scenarios (>= 1)")
       ->capture_default_str();
   c->add_option(prefix + "seed", o->missions.seed, "Mission suite seed")->capture_default_str();
-  c->add_option("--figure", o->figure,
-                "Mission figure SVG (default: experiments_mission.svg next to --out; '-' for none)");
+  c->add_option(
+      "--figure", o->figure,
+      "Mission figure SVG (default: experiments_mission.svg next to --out; '-' for none)");
 }
 
 std::string MissionCommandFlags(const MissionSuiteOptions& m, const std::string& prefix) {
@@ -107,7 +108,8 @@ Result<std::string> MissionSection(const Options& o) {
   if (isatty(STDERR_FILENO))
     mo.progress = [](int done, int count) {
       if (done % 10 == 0 || done == count)
-        std::fprintf(stderr, "\rmissions: %d/%d scenarios%s", done, count, done == count ? "\n" : "");
+        std::fprintf(stderr, "\rmissions: %d/%d scenarios%s", done, count,
+                     done == count ? "\n" : "");
     };
   Result<MissionSuiteResult> r = RunMissionSuite(mo);
   if (!r.ok()) return r.status();
@@ -164,8 +166,8 @@ std::string ReportCommandLine(const Options& o, const SuiteOptions& so) {
                         " --seed " + std::to_string(so.seed) + " --threads " +
                         std::to_string(so.threads);
   if (so.min_side != 50 || so.max_side != 200)
-    command += " --min-side " + std::to_string(so.min_side) + " --max-side " +
-               std::to_string(so.max_side);
+    command +=
+        " --min-side " + std::to_string(so.min_side) + " --max-side " + std::to_string(so.max_side);
   if (so.samples != 100) command += " --samples " + std::to_string(so.samples);
   command += MissionCommandFlags(o.missions, "--mission-");
   if (!o.figure.empty()) command += " --figure " + o.figure;
@@ -194,7 +196,8 @@ int RunReport(const Options& o) {
 void AddExperimentCommand(CLI::App& app, int* exit_code) {
   auto opts = std::make_shared<Options>();
   CLI::App* exp = app.add_subcommand(
-      "experiment", "Rebuild the paper's experiments (SPEC 9) in-process: scenarios, tables, suite");
+      "experiment",
+      "Rebuild the paper's experiments (SPEC 9) in-process: scenarios, tables, suite");
   exp->require_subcommand(1);
 
   CLI::App* make = exp->add_subcommand(
@@ -223,7 +226,8 @@ void AddExperimentCommand(CLI::App& app, int* exit_code) {
   missions->add_option("--count", opts->missions.count, "Mission scenarios (>= 1)")
       ->capture_default_str();
   missions->add_option("--seed", opts->missions.seed, "Mission suite seed")->capture_default_str();
-  missions->add_option("--threads", opts->suite.threads, "Worker threads (results do not depend on it)")
+  missions
+      ->add_option("--threads", opts->suite.threads, "Worker threads (results do not depend on it)")
       ->capture_default_str();
   missions->add_option("--figure", opts->figure, "Also write the mission figure to this SVG file");
   missions->add_option("--out", opts->out, "Write the Markdown here instead of stdout");

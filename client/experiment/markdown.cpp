@@ -55,7 +55,9 @@ std::string MarkdownTable::Render() const {
   std::string out = line(header_);
   out += "|";
   for (std::size_t c = 0; c < width.size(); ++c)
-    out += (c == 0 ? " :" + std::string(width[c] - 1, '-') : " " + std::string(width[c] - 1, '-') + ":") + " |";
+    out += (c == 0 ? " :" + std::string(width[c] - 1, '-')
+                   : " " + std::string(width[c] - 1, '-') + ":") +
+           " |";
   out += "\n";
   for (const auto& row : rows_) out += line(row);
   return out;

@@ -96,7 +96,8 @@ Status CheckOptions(const MissionSuiteOptions& o) {
     return Status::InvalidArgument("mission hypotheses must satisfy 2 <= min <= max <= 64");
   if (o.radii.empty()) return Status::InvalidArgument("mission suite needs at least one radius");
   for (int r : o.radii)
-    if (r < 1) return Status::InvalidArgument("sensor radius must be >= 1, got " + std::to_string(r));
+    if (r < 1)
+      return Status::InvalidArgument("sensor radius must be >= 1, got " + std::to_string(r));
   return Status::Ok();
 }
 
@@ -256,10 +257,8 @@ Result<MissionSuiteResult> RunMissionSuite(const MissionSuiteOptions& options) {
       const int i = next.fetch_add(1);
       if (i >= options.count) return;
       Result<MissionScenarioOutcome> r = RunScenario(options, i);
-      if (r.ok())
-        res.scenarios[i] = std::move(*r);
-      else
-        errors[i] = r.status();
+      if (r.ok()) res.scenarios[i] = std::move(*r);
+      else errors[i] = r.status();
       const int d = done.fetch_add(1) + 1;
       if (options.progress) {
         std::lock_guard<std::mutex> lock(progress_mutex);

@@ -26,13 +26,13 @@
 namespace rescueplan::client::experiment {
 
 struct MissionSuiteOptions {
-  int count = 300;             // Scenarios, >= 1.
-  std::uint64_t seed = 2026;   // Mission suite seed.
-  int threads = 2;             // Worker threads, >= 1 (does not change the results).
-  int side = 50;               // Square grids of this side, >= 8.
-  int min_hypotheses = 3;      // Scenarios keep 3..6 hypotheses after merging (re-drawn else).
+  int count = 300;            // Scenarios, >= 1.
+  std::uint64_t seed = 2026;  // Mission suite seed.
+  int threads = 2;            // Worker threads, >= 1 (does not change the results).
+  int side = 50;              // Square grids of this side, >= 8.
+  int min_hypotheses = 3;     // Scenarios keep 3..6 hypotheses after merging (re-drawn else).
   int max_hypotheses = 6;
-  int samples = 100;           // Generator samples M per scenario.
+  int samples = 100;                    // Generator samples M per scenario.
   std::vector<int> radii = {1, 4, 10};  // Sensor radii, each >= 1.
   // Called after each finished scenario with (done, count), from a worker thread; may be empty.
   std::function<void(int, int)> progress;
@@ -56,13 +56,13 @@ struct MissionCase {
   int index = 0;
   int density = 0;               // Index into kDensityLevels.
   int requested_hypotheses = 0;  // Generator K.
-  int redraws = 0;               // Scenarios re-drawn (too few hypotheses, no pair, no fresh truth).
+  int redraws = 0;  // Scenarios re-drawn (too few hypotheses, no pair, no fresh truth).
   HypothesisPrior prior;
   std::shared_ptr<const MapSet> maps;
   Cell start, goal;
   Grid truth[kTruthSourceCount];
-  int truth_hypothesis = 0;      // Which hypothesis truth (a) is.
-  int fresh_equals = -1;         // The hypothesis truth (b) equals, or -1 (the usual case).
+  int truth_hypothesis = 0;  // Which hypothesis truth (a) is.
+  int fresh_equals = -1;     // The hypothesis truth (b) equals, or -1 (the usual case).
 };
 // Scenario `index`; kFailedPrecondition after a bounded number of re-draws.
 Result<MissionCase> MakeMissionCase(const MissionSuiteOptions& options, int index);
@@ -75,10 +75,10 @@ MissionInput MissionInputFor(const MissionCase& c, int truth, int radius,
 struct MissionOutcome {
   bool reached_goal = false;
   bool step_bound_hit = false;
-  double excess = 0;           // driven / optimal - 1 (only meaningful when reached_goal).
+  double excess = 0;  // driven / optimal - 1 (only meaningful when reached_goal).
   int steps = 0;
   int replans = 0;
-  int deaths = 0;              // Hypotheses that became inconsistent.
+  int deaths = 0;  // Hypotheses that became inconsistent.
   int belief_fallback_plans = 0;
 };
 MissionOutcome Summarise(const MissionResult& r);
@@ -97,10 +97,10 @@ struct MissionScenarioOutcome {
 struct MissionRow {
   int missions = 0;
   int reached = 0;
-  GapStats excess;       // Percent, over missions that reached the goal.
-  int wins = 0;          // Strictly better than FREESPACE (excess lower by more than 1e-9).
-  int losses = 0;        // Worse by more than 1e-9 (or FREESPACE reached and this did not).
-  int bound_hits = 0;    // Stopped by the step bound.
+  GapStats excess;               // Percent, over missions that reached the goal.
+  int wins = 0;                  // Strictly better than FREESPACE (excess lower by more than 1e-9).
+  int losses = 0;                // Worse by more than 1e-9 (or FREESPACE reached and this did not).
+  int bound_hits = 0;            // Stopped by the step bound.
   int with_belief_fallback = 0;  // Missions with at least one plan on the known world.
 };
 

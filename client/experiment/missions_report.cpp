@@ -12,7 +12,15 @@ namespace {
 
 // Variant indices into MissionVariants() (the list's order is fixed there).
 enum {
-  kVFree = 0, kVLikely, kVPess, kVFused, kVExact, kVAuto, kVLikelyHard, kVPessHard, kVFusedHard,
+  kVFree = 0,
+  kVLikely,
+  kVPess,
+  kVFused,
+  kVExact,
+  kVAuto,
+  kVLikelyHard,
+  kVPessHard,
+  kVFusedHard,
   kVExactHard
 };
 
@@ -39,12 +47,13 @@ std::string Range(double a, double b) {
 
 std::string FromHypothesesClaims(const View& w, int ri) {
   const int t = kTruthFromHypotheses;
-  const double f = w.Mean(t, ri, kVFree), l = w.Mean(t, ri, kVLikely),
-               u = w.Mean(t, ri, kVFused), e = w.Mean(t, ri, kVExact);
-  std::string out = "- **Truth drawn from the hypotheses, radius 1** (prototype, bump sensor: "
-                    "FREESPACE 27.3 %, most likely 1.5 %, fused 1.3-3.4 %, exact 0.6 %). Ours: "
-                    "FREESPACE " + P(f) + ", most likely " + P(l) + ", fused(1.0) " + P(u) +
-                    ", exact " + P(e) + ". ";
+  const double f = w.Mean(t, ri, kVFree), l = w.Mean(t, ri, kVLikely), u = w.Mean(t, ri, kVFused),
+               e = w.Mean(t, ri, kVExact);
+  std::string out =
+      "- **Truth drawn from the hypotheses, radius 1** (prototype, bump sensor: "
+      "FREESPACE 27.3 %, most likely 1.5 %, fused 1.3-3.4 %, exact 0.6 %). Ours: "
+      "FREESPACE " +
+      P(f) + ", most likely " + P(l) + ", fused(1.0) " + P(u) + ", exact " + P(e) + ". ";
   const bool same = l < f && u < f && e < f;
   out += same ? "Every belief strategy drives less than FREESPACE on average: the prototype's "
                 "direction. "
@@ -52,9 +61,10 @@ std::string FromHypothesesClaims(const View& w, int ri) {
                 "FREESPACE on average. ";
   if (f - e > 1e-9) {
     const double share = 100 * (f - l) / (f - e);
-    out += "Most likely gets " + Fixed(share, 0) + " % of exact's gain over FREESPACE (prototype: " +
-           "about 97 %), " + (share >= 80 ? "so here too most of the gain is the prior itself.\n"
-                                          : "so here the prior alone is **not** most of the gain.\n");
+    out += "Most likely gets " + Fixed(share, 0) +
+           " % of exact's gain over FREESPACE (prototype: " + "about 97 %), " +
+           (share >= 80 ? "so here too most of the gain is the prior itself.\n"
+                        : "so here the prior alone is **not** most of the gain.\n");
   } else {
     out += "Exact has no gain over FREESPACE to share out.\n";
   }
@@ -70,11 +80,12 @@ std::string FreshClaims(const View& w, int ri) {
     hard_lo = std::min(hard_lo, w.Mean(t, ri, v));
     hard_hi = std::max(hard_hi, w.Mean(t, ri, v));
   }
-  std::string out = "- **Fresh truth, radius 1** (prototype: FREESPACE 27.3 %, hard elimination "
-                    "21.5-24.7 %, soft most likely 14.4 %, fused 14.4 %, exact 10.5 %). Ours: "
-                    "FREESPACE " + P(f) + ", hard elimination " + Range(hard_lo, hard_hi) +
-                    ", soft most likely " + P(l) + ", fused(1.0) " + P(u) + ", exact " + P(e) +
-                    ", pessimistic " + P(p) + ". ";
+  std::string out =
+      "- **Fresh truth, radius 1** (prototype: FREESPACE 27.3 %, hard elimination "
+      "21.5-24.7 %, soft most likely 14.4 %, fused 14.4 %, exact 10.5 %). Ours: "
+      "FREESPACE " +
+      P(f) + ", hard elimination " + Range(hard_lo, hard_hi) + ", soft most likely " + P(l) +
+      ", fused(1.0) " + P(u) + ", exact " + P(e) + ", pessimistic " + P(p) + ". ";
   out += e < f ? "Soft exact beats FREESPACE on average (the prototype's direction); "
                : "**Soft exact does not beat FREESPACE on average** (unlike the prototype); ";
   const bool soft_better = l < w.Mean(t, ri, kVLikelyHard) && e < w.Mean(t, ri, kVExactHard);
@@ -92,7 +103,8 @@ std::string FreshClaims(const View& w, int ri) {
          std::to_string(hi) + " of " + std::to_string(n) + " missions (prototype: 16-36 of 150). ";
   int rank = 1;
   for (int v : {kVLikely, kVFused, kVExact}) rank += w.Mean(t, ri, v) < p - 1e-9;
-  out += "Pessimistic ranks " + std::to_string(rank) + " of 4 soft strategies on the mean "
+  out += "Pessimistic ranks " + std::to_string(rank) +
+         " of 4 soft strategies on the mean "
          "(the prototype found it did well with a bump sensor).\n";
   return out;
 }
@@ -103,9 +115,11 @@ std::string RadiusClaims(const View& w) {
   const int r4 = RadiusIndex(o, 4);
   if (r4 >= 0) {
     const double f = w.Mean(kTruthFresh, r4, kVFree), e = w.Mean(kTruthFresh, r4, kVExact);
-    out += "- **Fresh truth, radius 4** (prototype: FREESPACE 14.1 %, soft exact 7.1 %). Ours: "
-           "FREESPACE " + P(f) + ", soft exact " + P(e) + (e < f ? ": the same direction.\n"
-                                                              : ": **not** the same direction.\n");
+    out +=
+        "- **Fresh truth, radius 4** (prototype: FREESPACE 14.1 %, soft exact 7.1 %). Ours: "
+        "FREESPACE " +
+        P(f) + ", soft exact " + P(e) +
+        (e < f ? ": the same direction.\n" : ": **not** the same direction.\n");
   }
   out += "- **Gain by radius** (fresh truth, mean FREESPACE minus mean soft exact):";
   for (std::size_t r = 0; r < o.radii.size(); ++r)
@@ -125,12 +139,14 @@ std::string RadiusClaims(const View& w) {
            Fixed(w.Mean(kTruthFresh, ri, kVLikely), 1) + " / " +
            Fixed(w.Mean(kTruthFresh, ri, kVLikelyHard), 1) + " %, exact " +
            Fixed(w.Mean(kTruthFresh, ri, kVExact), 1) + " / " +
-           Fixed(w.Mean(kTruthFresh, ri, kVExactHard), 1) + " %, hard missions with fallback plans " +
+           Fixed(w.Mean(kTruthFresh, ri, kVExactHard), 1) +
+           " %, hard missions with fallback plans " +
            std::to_string(w.Row(kTruthFresh, ri, kVExactHard).with_belief_fallback) + " of " +
            std::to_string(w.Row(kTruthFresh, ri, kVExactHard).missions);
   }
-  out += ". Once every hypothesis is contradicted, a hard mission plans on the known world, which "
-         "is what FREESPACE plans on.\n";
+  out +=
+      ". Once every hypothesis is contradicted, a hard mission plans on the known world, which "
+      "is what FREESPACE plans on.\n";
   int differ = 0, total = 0, bound = 0;
   for (const MissionScenarioOutcome& s : w.res.scenarios)
     for (int t = 0; t < kTruthSourceCount; ++t)
@@ -139,13 +155,17 @@ std::string RadiusClaims(const View& w) {
         const MissionOutcome& e = s.missions[MissionSlot(o, t, int(r), kVExact)];
         ++total;
         differ += std::fabs(a.excess - e.excess) > 1e-12 || a.reached_goal != e.reached_goal;
-        for (int v = 0; v < w.nv; ++v) bound += s.missions[MissionSlot(o, t, int(r), v)].step_bound_hit;
+        for (int v = 0; v < w.nv; ++v)
+          bound += s.missions[MissionSlot(o, t, int(r), v)].step_bound_hit;
       }
-  out += "- **Auto**: drove a different mission from exact in " + std::to_string(differ) + " of " +
-         std::to_string(total) + " (scenario, truth, radius) cases; auto picks exact whenever exact "
-         "fits its state budget (docs/decisions.md, \"Mission auto\"), which on 50 x 50 with at most "
-         "6 hypotheses it always should.\n";
-  out += "- **Step bound**: " + std::to_string(bound) + " missions of all strategies stopped at the "
+  out +=
+      "- **Auto**: drove a different mission from exact in " + std::to_string(differ) + " of " +
+      std::to_string(total) +
+      " (scenario, truth, radius) cases; auto picks exact whenever exact "
+      "fits its state budget (docs/decisions.md, \"Mission auto\"), which on 50 x 50 with at most "
+      "6 hypotheses it always should.\n";
+  out += "- **Step bound**: " + std::to_string(bound) +
+         " missions of all strategies stopped at the "
          "step bound.\n";
   return out;
 }
@@ -173,22 +193,26 @@ std::string Setup(const MissionSuiteResult& res) {
   bool first = true;
   for (int h = 1; h <= kMaxHypotheses; ++h)
     if (hyp[h]) {
-      out += std::string(first ? "" : ", ") + "N=" + std::to_string(h) + ": " + std::to_string(hyp[h]);
+      out +=
+          std::string(first ? "" : ", ") + "N=" + std::to_string(h) + ": " + std::to_string(hyp[h]);
       first = false;
     }
-  out += "; " + std::to_string(redraws) + " re-draws). Start and goal are free in every hypothesis, "
+  out += "; " + std::to_string(redraws) +
+         " re-draws). Start and goal are free in every hypothesis, "
          "reachable in each and at least half a side apart (octile). Each scenario has two true "
          "worlds: (a) a hypothesis drawn by weight, (b) a fresh sample of the prior (every "
          "uncertain obstacle drawn again), which equalled one of the hypotheses in " +
-         std::to_string(fresh_equal) + " of " + std::to_string(o.count) + " scenarios. Sensor radii";
+         std::to_string(fresh_equal) + " of " + std::to_string(o.count) +
+         " scenarios. Sensor radii";
   for (int r : o.radii) out += " " + std::to_string(r);
-  out += " (radius 1 sees the 8 neighbours, more than the prototype's bump sensor); line of sight; "
-         "replanning when a cell on or next to the remaining path becomes known; step bound 4 x "
-         "cells. Strategies plan from the robot's cell on the belief (docs/decisions.md, \"Mission "
-         "loop\"): soft ones with eps 0.1 (the default), `(eps 0)` ones with hard elimination; "
-         "FREESPACE is A* on the known world with unknown cells free and ignores the belief. Every "
-         "mission of one scenario uses the same start, goal and true world, so the comparison "
-         "with FREESPACE is paired.\n\n";
+  out +=
+      " (radius 1 sees the 8 neighbours, more than the prototype's bump sensor); line of sight; "
+      "replanning when a cell on or next to the remaining path becomes known; step bound 4 x "
+      "cells. Strategies plan from the robot's cell on the belief (docs/decisions.md, \"Mission "
+      "loop\"): soft ones with eps 0.1 (the default), `(eps 0)` ones with hard elimination; "
+      "FREESPACE is A* on the known world with unknown cells free and ignores the belief. Every "
+      "mission of one scenario uses the same start, goal and true world, so the comparison "
+      "with FREESPACE is paired.\n\n";
   return out;
 }
 
@@ -213,11 +237,12 @@ std::string Tables(const View& w) {
       }
       out += tab.Render() + "\n";
     }
-  out += "Excess = driven / optimal - 1 in percent (optimal: traditional A* on the true world), "
-         "over the missions that reached the goal; p90 by linear interpolation between closest "
-         "ranks. Better / worse: missions whose excess is lower / higher than FREESPACE's on the "
-         "same scenario by more than 1e-9. Fallback plans: plans made on the known world because "
-         "no hypothesis was usable (with eps 0 once every hypothesis is contradicted).\n\n";
+  out +=
+      "Excess = driven / optimal - 1 in percent (optimal: traditional A* on the true world), "
+      "over the missions that reached the goal; p90 by linear interpolation between closest "
+      "ranks. Better / worse: missions whose excess is lower / higher than FREESPACE's on the "
+      "same scenario by more than 1e-9. Fallback plans: plans made on the known world because "
+      "no hypothesis was usable (with eps 0 once every hypothesis is contradicted).\n\n";
   return out;
 }
 
@@ -232,8 +257,8 @@ std::string Overall(const View& w) {
            w.Mean(a, r1, kVFused) < w.Mean(a, r1, kVFree) &&
            w.Mean(a, r1, kVExact) < w.Mean(a, r1, kVFree)},
       {"exact is the best soft strategy with the truth among the hypotheses",
-       w.Mean(a, r1, kVExact) <= std::min({w.Mean(a, r1, kVLikely), w.Mean(a, r1, kVFused),
-                                           w.Mean(a, r1, kVPess)})},
+       w.Mean(a, r1, kVExact) <=
+           std::min({w.Mean(a, r1, kVLikely), w.Mean(a, r1, kVFused), w.Mean(a, r1, kVPess)})},
       {"soft exact beats FREESPACE with a fresh truth",
        w.Mean(b, r1, kVExact) < w.Mean(b, r1, kVFree)},
       {"soft beats hard elimination for most likely and exact with a fresh truth",
@@ -253,12 +278,13 @@ std::string Overall(const View& w) {
                     " of the prototype's directions hold at radius 1" +
                     (r4 >= 0 ? " (and 4)" : "") + " here" + (yes.empty() ? "" : " (" + yes + ")");
   out += no.empty() ? ". " : "; these do **not**: " + no + ". ";
-  out += "Our excesses are smaller throughout (FREESPACE " + P(w.Mean(b, r1, kVFree)) +
-         " against the prototype's 27.3 % with a fresh truth at radius 1), so the gains are smaller "
-         "in points too. Two differences we know of, neither tested on its own: our radius 1 sees "
-         "all 8 neighbours where the prototype's bump sensor saw less, and our priors are "
-         "obstacle-level (whole rubble rectangles and wall continuations) with fixed walls known "
-         "to every strategy, FREESPACE included. ";
+  out +=
+      "Our excesses are smaller throughout (FREESPACE " + P(w.Mean(b, r1, kVFree)) +
+      " against the prototype's 27.3 % with a fresh truth at radius 1), so the gains are smaller "
+      "in points too. Two differences we know of, neither tested on its own: our radius 1 sees "
+      "all 8 neighbours where the prototype's bump sensor saw less, and our priors are "
+      "obstacle-level (whole rubble rectangles and wall continuations) with fixed walls known "
+      "to every strategy, FREESPACE included. ";
   int lo = 1 << 30, hi = -1, n = 0;
   for (int t = 0; t < kTruthSourceCount; ++t)
     for (int r = 0; r < int(w.res.options.radii.size()); ++r)
@@ -280,9 +306,10 @@ std::string RenderMissionSection(const MissionSuiteResult& res, const std::strin
   std::string out = "## Missions: the closed loop against a true world (issue 11)\n\n";
   out += Setup(res);
   out += "### What the missions say\n\n";
-  out += "Computed from this run's numbers by fixed rules; the prototype's figures are those "
-         "issue 11 quotes (150 scenarios, 50 x 50, 3-6 hypotheses). Compare the direction, not the "
-         "digits.\n\n";
+  out +=
+      "Computed from this run's numbers by fixed rules; the prototype's figures are those "
+      "issue 11 quotes (150 scenarios, 50 x 50, 3-6 hypotheses). Compare the direction, not the "
+      "digits.\n\n";
   const int r1 = RadiusIndex(res.options, 1);
   if (r1 >= 0) {
     out += FromHypothesesClaims(w, r1);
@@ -295,8 +322,10 @@ std::string RenderMissionSection(const MissionSuiteResult& res, const std::strin
     PickFigureMission(res, &sc, &radius, &variant);
     out += "### One mission\n\n![A mission](" + figure + ")\n\nScenario " + std::to_string(sc) +
            ", fresh truth, radius " + std::to_string(radius) + ", " +
-           MissionVariants()[variant].label + " (the first scenario in which at least two "
-           "hypotheses died in that mission and it drove a different length from FREESPACE). Drawn with `rescueplan render`'s mission drawing; "
+           MissionVariants()[variant].label +
+           " (the first scenario in which at least two "
+           "hypotheses died in that mission and it drove a different length from FREESPACE). Drawn "
+           "with `rescueplan render`'s mission drawing; "
            "`rescueplan experiment missions --figure FILE` makes it again.\n\n";
   }
   out += "### Mission tables\n\n" + Tables(w);

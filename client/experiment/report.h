@@ -13,13 +13,14 @@
 namespace rescueplan::client::experiment {
 
 struct ReportInputs {
-  std::string command;       // The command line that made the report (written at the top).
+  std::string command;  // The command line that made the report (written at the top).
   std::string scenarios_dir;
   SuiteOptions suite;
 };
 
 // The whole Markdown document from finished runs.
-std::string RenderReport(const ReportInputs& in, const PaperResults& paper, const SuiteResult& suite);
+std::string RenderReport(const ReportInputs& in, const PaperResults& paper,
+                         const SuiteResult& suite);
 
 // The "what our results say about the paper's claims" section alone.
 std::string RenderClaims(const PaperResults& paper, const SuiteResult& suite);

@@ -124,10 +124,10 @@ class PriorBuilder {
       Rect r{0, 0, h, w};
       if (p_.has_corridor && rng_.Bernoulli(p_.corridor_share)) {
         const double t = rng_.Uniform01();
-        const int cr = int(std::lround(p_.corridor_from.row +
-                                       t * (p_.corridor_to.row - p_.corridor_from.row)));
-        const int cc = int(std::lround(p_.corridor_from.col +
-                                       t * (p_.corridor_to.col - p_.corridor_from.col)));
+        const int cr = int(
+            std::lround(p_.corridor_from.row + t * (p_.corridor_to.row - p_.corridor_from.row)));
+        const int cc = int(
+            std::lround(p_.corridor_from.col + t * (p_.corridor_to.col - p_.corridor_from.col)));
         r.r0 = cr + rng_.UniformInt(-p_.corridor_width, p_.corridor_width) - h / 2;
         r.c0 = cc + rng_.UniformInt(-p_.corridor_width, p_.corridor_width) - w / 2;
       } else {
@@ -250,8 +250,9 @@ std::vector<PaperSetSpec> PaperSetSpecs() {
   // clusters (paper section 4.5, Table 12).
   PaperSetSpec six = base;
   six.name = "six";
-  six.label = "six: the base prior with six maps (paper section 4.5, Table 12), weights "
-              "0.3/0.25/0.2/0.1/0.1/0.05";
+  six.label =
+      "six: the base prior with six maps (paper section 4.5, Table 12), weights "
+      "0.3/0.25/0.2/0.1/0.1/0.05";
   six.generator.clusters = 6;
   six.generator.seed = 4601;
   six.weights = {0.3, 0.25, 0.2, 0.1, 0.1, 0.05};
@@ -301,7 +302,8 @@ Result<Scenario> MakePaperScenario(const PaperSetSpec& spec) {
   }
   Result<MapSet> maps = MapSet::Create(std::move(in));
   if (!maps.ok())
-    return Status(maps.status().code(), "scenario \"" + spec.name + "\": " + maps.status().message());
+    return Status(maps.status().code(),
+                  "scenario \"" + spec.name + "\": " + maps.status().message());
   Scenario s;
   s.name = spec.name;
   s.label = spec.label;
@@ -347,13 +349,15 @@ Result<Scenario> LoadScenario(const std::string& dir) {
   if (!loaded.ok()) return loaded.status();
   Result<MapSet> maps = MapSet::Create(std::move(loaded->input));
   if (!maps.ok())
-    return Status(maps.status().code(), JoinPath(dir, "manifest.json") + ": " + maps.status().message());
+    return Status(maps.status().code(),
+                  JoinPath(dir, "manifest.json") + ": " + maps.status().message());
   Scenario s;
   std::filesystem::path p(dir);
   s.name = (p.has_filename() ? p.filename() : p.parent_path().filename()).string();
   s.label = loaded->manifest.label();
   s.maps = std::move(*maps);
-  for (const ManifestQueryInput& q : loaded->queries) s.queries.push_back({q.name, q.start, q.goal});
+  for (const ManifestQueryInput& q : loaded->queries)
+    s.queries.push_back({q.name, q.start, q.goal});
   return s;
 }
 

@@ -72,12 +72,12 @@ HypothesisPrior MakeObstaclePrior(const PriorParams& params, Rng& rng);
 
 // How one paper look-alike map set is made.
 struct PaperSetSpec {
-  std::string name;             // Folder name.
-  std::string label;            // Manifest label.
-  PriorParams prior;            // Its prior (corridor and keep-free zones included).
-  std::uint64_t prior_seed = 0; // Seed of the Rng drawing the prior.
-  GeneratorOptions generator;   // Samples, clusters (= number of weights) and generator seed.
-  std::vector<double> weights;  // The paper's weights, largest first.
+  std::string name;              // Folder name.
+  std::string label;             // Manifest label.
+  PriorParams prior;             // Its prior (corridor and keep-free zones included).
+  std::uint64_t prior_seed = 0;  // Seed of the Rng drawing the prior.
+  GeneratorOptions generator;    // Samples, clusters (= number of weights) and generator seed.
+  std::vector<double> weights;   // The paper's weights, largest first.
   std::vector<ScenarioQuery> queries;
 };
 

@@ -127,15 +127,16 @@ SuiteRuleSummary Summarise(const SuiteResult& res, std::size_t rule_index) {
 
 const char* SuiteStrategyName(int s) {
   static const char* const kNames[kSuiteStrategyCount] = {
-      "fused(1.0)", "fused(1.2)",  "fused(1.4)",  "best map k",          "most likely map",
-      "average map k", "optimistic", "pessimistic", "auto without exact", "exact", "auto"};
+      "fused(1.0)",         "fused(1.2)",    "fused(1.4)", "best map k",
+      "most likely map",    "average map k", "optimistic", "pessimistic",
+      "auto without exact", "exact",         "auto"};
   return s >= 0 && s < kSuiteStrategyCount ? kNames[s] : "?";
 }
 
 const char* SuitePickCategoryName(int c) {
   static const char* const kNames[kPickCategoryCount] = {
-      "fused(1.0)", "fused(1.2)", "fused(1.4)", "most likely map", "another map k",
-      "optimistic", "pessimistic", "exact"};
+      "fused(1.0)",    "fused(1.2)", "fused(1.4)",  "most likely map",
+      "another map k", "optimistic", "pessimistic", "exact"};
   return c >= 0 && c < kPickCategoryCount ? kNames[c] : "?";
 }
 
@@ -210,9 +211,9 @@ Result<SuiteCase> MakeSuiteCase(const SuiteOptions& options, int index) {
       return c;
     }
   }
-  return Status::FailedPrecondition("suite scenario " + std::to_string(index) + ": no map set with " +
-                                    "a valid start/goal pair after " + std::to_string(kMaxRedraws) +
-                                    " re-draws");
+  return Status::FailedPrecondition("suite scenario " + std::to_string(index) +
+                                    ": no map set with " + "a valid start/goal pair after " +
+                                    std::to_string(kMaxRedraws) + " re-draws");
 }
 
 Result<SuiteResult> RunSuite(const SuiteOptions& options) {
@@ -286,24 +287,28 @@ std::string RenderSuite(const SuiteResult& res) {
   out += std::to_string(o.count) + " scenarios, suite seed " + std::to_string(o.seed) +
          ": square grids of side " + std::to_string(o.min_side) + "-" + std::to_string(o.max_side) +
          " (median " + std::to_string(sides[sides.size() / 2]) + "), generator K drawn in " +
-         std::to_string(o.min_hypotheses) + "-" + std::to_string(o.max_hypotheses) + " from M = " +
-         std::to_string(o.samples) + " samples each; density levels";
+         std::to_string(o.min_hypotheses) + "-" + std::to_string(o.max_hypotheses) +
+         " from M = " + std::to_string(o.samples) + " samples each; density levels";
   for (int d = 0; d < 3; ++d)
-    out += std::string(d ? "," : "") + " " + kDensityLevels[d].name + " " + std::to_string(dens[d]) +
-           " (fixed " + Fixed(kDensityLevels[d].fixed * 100, 0) + " %, uncertain " +
-           Fixed(kDensityLevels[d].uncertain * 100, 0) + " %)";
+    out += std::string(d ? "," : "") + " " + kDensityLevels[d].name + " " +
+           std::to_string(dens[d]) + " (fixed " + Fixed(kDensityLevels[d].fixed * 100, 0) +
+           " %, uncertain " + Fixed(kDensityLevels[d].uncertain * 100, 0) + " %)";
   out += "; hypotheses after merging:";
   for (int h = 1; h <= kMaxHypotheses; ++h)
     if (hyp[h]) out += " N=" + std::to_string(h) + ": " + std::to_string(hyp[h]) + ";";
-  out += " " + std::to_string(merged) + " scenarios have fewer hypotheses than K (identical "
-         "medoids merged), " + std::to_string(redraws) + " map-set re-draws. Every strategy's "
+  out += " " + std::to_string(merged) +
+         " scenarios have fewer hypotheses than K (identical "
+         "medoids merged), " +
+         std::to_string(redraws) +
+         " map-set re-draws. Every strategy's "
          "weights are the generator's (group size / M).\n\n";
 
   for (const SuiteRuleSummary& s : res.summaries) {
     const bool replan = s.rule == RepairRule::kReplan;
     out += "#### Repair rule: " + std::string(RepairRuleName(s.rule)) + "\n\n";
     if (s.plan_failures)
-      out += "**" + std::to_string(s.plan_failures) + " plans failed as a whole** (not counted below).\n\n";
+      out += "**" + std::to_string(s.plan_failures) +
+             " plans failed as a whole** (not counted below).\n\n";
     static const char* const kTargets[5] = {"the best map k", "the most likely map",
                                             "the average map k (mean of their L_w)", "optimistic",
                                             "pessimistic"};
@@ -312,8 +317,8 @@ std::string RenderSuite(const SuiteResult& res) {
     out += t.Render();
     out += "\nDenominators count the scenarios where both strategies have a path.\n\n";
 
-    MarkdownTable g({"strategy", "scenarios with a path", "median G %", "mean G %", "p90 G %",
-                     "no path"});
+    MarkdownTable g(
+        {"strategy", "scenarios with a path", "median G %", "mean G %", "p90 G %", "no path"});
     for (int k = 0; k < kSuiteStrategyCount; ++k) {
       std::string name = SuiteStrategyName(k);
       if (k == kSExact && !replan) name += " (its path repaired locally, not an optimum)";
@@ -322,12 +327,13 @@ std::string RenderSuite(const SuiteResult& res) {
                 std::to_string(s.no_path[k])});
     }
     out += g.Render();
-    out += "\nG = (L_w - B) / B x 100 over the scenarios where the strategy has a path; p90 by "
-           "linear interpolation between closest ranks. Exact exceeded its state budget in " +
-           std::to_string(s.exact_budget_exceeded) + " scenarios.";
- out += replan ? " Under replan exact is the least L_w of all paths (SPEC 7.1); scenarios where "
+    out +=
+        "\nG = (L_w - B) / B x 100 over the scenarios where the strategy has a path; p90 by "
+        "linear interpolation between closest ranks. Exact exceeded its state budget in " +
+        std::to_string(s.exact_budget_exceeded) + " scenarios.";
+    out += replan ? " Under replan exact is the least L_w of all paths (SPEC 7.1); scenarios where "
                     "another strategy's L_w was below exact's by more than 1e-6 m: " +
-                    std::to_string(s.exact_beaten) + ".\n\n"
+                        std::to_string(s.exact_beaten) + ".\n\n"
                   : " Under local, exact's planning path (optimal for replan) is repaired by the "
                     "local rule and reported as such; it is not an optimum here.\n\n";
 
@@ -341,8 +347,9 @@ std::string RenderSuite(const SuiteResult& res) {
       p.AddRow({SuitePickCategoryName(c), CountShare(s.auto_picks[c], na),
                 c == 7 ? "-" : CountShare(s.auto_no_exact_picks[c], nb)});
     out += p.Render();
-    out += "\nEach scenario's pick counts once (ties within 1e-9 go to fused, then the lower gamma, "
-           "as SPEC 7 says).\n\n";
+    out +=
+        "\nEach scenario's pick counts once (ties within 1e-9 go to fused, then the lower gamma, "
+        "as SPEC 7 says).\n\n";
 
     MarkdownTable b({"fused(1.0) no worse than the best map k, by", "scenarios"});
     for (int d = 0; d < 3; ++d)
@@ -350,7 +357,8 @@ std::string RenderSuite(const SuiteResult& res) {
                 CountShare(s.by_density_no_worse[d], s.by_density_n[d])});
     for (int h = 2; h <= kMaxHypotheses; ++h)
       if (s.by_hyp_n[h])
-        b.AddRow({"N = " + std::to_string(h) + " hypotheses", CountShare(s.by_hyp_no_worse[h], s.by_hyp_n[h])});
+        b.AddRow({"N = " + std::to_string(h) + " hypotheses",
+                  CountShare(s.by_hyp_no_worse[h], s.by_hyp_n[h])});
     out += b.Render() + "\n";
   }
   return out;

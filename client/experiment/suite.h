@@ -23,14 +23,14 @@
 namespace rescueplan::client::experiment {
 
 struct SuiteOptions {
-  int count = 1000;            // Scenarios, >= 1.
-  std::uint64_t seed = 2025;   // Suite seed.
-  int threads = 2;             // Worker threads, >= 1 (does not change the results).
-  int min_side = 50;           // Square grids, side uniform in [min_side, max_side].
+  int count = 1000;           // Scenarios, >= 1.
+  std::uint64_t seed = 2025;  // Suite seed.
+  int threads = 2;            // Worker threads, >= 1 (does not change the results).
+  int min_side = 50;          // Square grids, side uniform in [min_side, max_side].
   int max_side = 200;
-  int min_hypotheses = 2;      // Generator clusters K uniform in [min, max] (<= kMaxHypotheses).
+  int min_hypotheses = 2;  // Generator clusters K uniform in [min, max] (<= kMaxHypotheses).
   int max_hypotheses = 8;
-  int samples = 100;           // Generator samples M per scenario.
+  int samples = 100;  // Generator samples M per scenario.
   std::vector<RepairRule> rules = {RepairRule::kLocal, RepairRule::kReplan};
   // Called after each finished scenario with (done, count), from a worker thread; may be empty.
   std::function<void(int, int)> progress;
@@ -48,9 +48,9 @@ inline constexpr DensityLevel kDensityLevels[3] = {
 // One generated scenario.
 struct SuiteCase {
   int index = 0;
-  int density = 0;   // Index into kDensityLevels.
+  int density = 0;  // Index into kDensityLevels.
   int requested_hypotheses = 0;
-  int redraws = 0;   // Map sets re-drawn (fewer than 2 hypotheses, or no valid start/goal pair).
+  int redraws = 0;  // Map sets re-drawn (fewer than 2 hypotheses, or no valid start/goal pair).
   MapSet maps;
   Cell start, goal;
 };
@@ -60,8 +60,18 @@ Result<SuiteCase> MakeSuiteCase(const SuiteOptions& options, int index);
 // The strategies the summary reports G for. kBestMap, kMostLikely and kAverageMap are chosen per
 // scenario among the map k baselines (average: the mean of their L_w).
 enum SuiteStrategy {
-  kSFused10 = 0, kSFused12, kSFused14, kSBestMap, kSMostLikely, kSAverageMap, kSOptimistic,
-  kSPessimistic, kSAutoNoExact, kSExact, kSAuto, kSuiteStrategyCount
+  kSFused10 = 0,
+  kSFused12,
+  kSFused14,
+  kSBestMap,
+  kSMostLikely,
+  kSAverageMap,
+  kSOptimistic,
+  kSPessimistic,
+  kSAutoNoExact,
+  kSExact,
+  kSAuto,
+  kSuiteStrategyCount
 };
 const char* SuiteStrategyName(int s);
 
@@ -70,8 +80,8 @@ struct SuiteRuleOutcome {
   RepairRule rule = RepairRule::kLocal;
   std::string error;  // Non-empty when the whole plan failed (then nothing else is set).
   double bound = 0;   // B, metres.
-  std::array<bool, kSuiteStrategyCount> has{};    // The strategy had a path.
-  std::array<double, kSuiteStrategyCount> lw{};   // Its L_w, metres.
+  std::array<bool, kSuiteStrategyCount> has{};                    // The strategy had a path.
+  std::array<double, kSuiteStrategyCount> lw{};                   // Its L_w, metres.
   std::array<std::string, kSuiteStrategyCount> missing_reason{};  // Status message when !has.
   bool exact_budget_exceeded = false;
   std::string auto_pick;           // Label auto chose ("" when auto has no path).

@@ -35,7 +35,7 @@ constexpr double kPaperFusedLw = 68.8081;
 // own map is its planning path, so equals L(opt_k) †.
 const double kPaperMapObs[3][3] = {
     {kPaperFusedObs[0] - kPaperC[0], 64.8406, 72.4198},  // map1: own †, optimal in map2, map3
-    {kNaN, kPaperFusedObs[1] - kPaperC[1], kNaN},          // map2: own †; others 64.84-74.48
+    {kNaN, kPaperFusedObs[1] - kPaperC[1], kNaN},        // map2: own †; others 64.84-74.48
     {73.2996, 69.5914, kPaperFusedObs[2] - kPaperC[2]},  // map3
 };
 const char* const kPaperMapLw[3] = {"68.17 †", "69.8985 / 69.7569", "71.0553"};
@@ -64,15 +64,16 @@ std::string ExactNote(RepairRule rule) {
 // paper's figures when given, and our other strategies' CP.
 std::string ClosenessTable(const MapSet& maps, const PlanReport& rep,
                            const std::vector<std::string>& paper_c,
-                           const std::vector<std::string>& paper_cp, const std::string& paper_mean) {
+                           const std::vector<std::string>& paper_cp,
+                           const std::string& paper_mean) {
   const StrategyResult* fused = FindResult(rep, StrategyKind::kFused, 0, 1.0);
   const StrategyResult* opt = FindResult(rep, StrategyKind::kOptimistic);
   const StrategyResult* pes = FindResult(rep, StrategyKind::kPessimistic);
   const StrategyResult* ex = FindResult(rep, StrategyKind::kExact);
   const StrategyResult* au = FindResult(rep, StrategyKind::kAuto);
   const bool paper = !paper_cp.empty();
-  std::vector<std::string> head = {"map", "w", "L(opt) m", "fused L(obs) m", "fused C m",
-                                   "fused CP %"};
+  std::vector<std::string> head = {"map",       "w",         "L(opt) m", "fused L(obs) m",
+                                   "fused C m", "fused CP %"};
   if (paper) head.insert(head.end(), {"paper C m", "paper CP %"});
   head.insert(head.end(), {"optimistic CP %", "pessimistic CP %", "exact CP %", "auto CP %"});
   MarkdownTable t(head);
@@ -126,8 +127,9 @@ std::string RenderClosenessTable(const MapSet& maps, const QueryRun& base) {
   out += "#### Table 2: closeness per hypothesis (" + Header(base) + ")\n\n";
   out += ClosenessTable(maps, rep, pc, pcp, "96.41 (0.75)");
   out += "\n" + StrategyLine(rep) + "\n";
-  out += "Paper: C_i 1.7574 / 2.9290 / 2.4853 m (stated); CP_i † = (1 - C_i / (L(obs_i) - "
-         "C_i)) x 100 from its stated obs lengths 67.1838 / 67.7696 / 72.0122 m.\n\n";
+  out +=
+      "Paper: C_i 1.7574 / 2.9290 / 2.4853 m (stated); CP_i † = (1 - C_i / (L(obs_i) - "
+      "C_i)) x 100 from its stated obs lengths 67.1838 / 67.7696 / 72.0122 m.\n\n";
   return out;
 }
 
@@ -135,8 +137,8 @@ std::string RenderClosenessTable(const MapSet& maps, const QueryRun& base) {
 std::string RenderGammaTable(const QueryRun& base) {
   const PlanReport& rep = base.report;
   std::string out = "#### Table 4: penalty factor gamma (" + Header(base) + ")\n\n";
-  MarkdownTable t({"strategy", "mean CP %", "std CP %", "L(P) m", "L_w m", "G %",
-                   "paper mean CP %", "paper std CP %"});
+  MarkdownTable t({"strategy", "mean CP %", "std CP %", "L(P) m", "L_w m", "G %", "paper mean CP %",
+                   "paper std CP %"});
   const double gammas[3] = {1.0, 1.2, 1.4};
   for (int g = 0; g < 3; ++g) {
     const StrategyResult* r = FindResult(rep, StrategyKind::kFused, 0, gammas[g]);
@@ -154,8 +156,7 @@ std::string RenderGammaTable(const QueryRun& base) {
     if (r && r->status.ok())
       t.AddRow({r->label, Pct(r->closeness_mean), Pct(r->closeness_std), Len(r->planning_length),
                 Len(r->weighted_length), Pct(r->gap), "", ""});
-    else if (r)
-      t.AddRow({r->label, "no path", "", "", "", "", "", ""});
+    else if (r) t.AddRow({r->label, "no path", "", "", "", "", "", ""});
   }
   return out + t.Render() + "\n";
 }
@@ -170,14 +171,14 @@ std::string RenderMapComparison(const MapSet& maps, const QueryRun& base, int k)
   out += "#### Table " + std::to_string(table) + ": obs_path lengths, fused(1.0) vs " + mk +
          "_planning_path (" + Header(base) + ")\n\n";
   if (!lc.ok) return out + "fused(1.0) or " + mk + " has no path.\n\n";
-  MarkdownTable lt({"map", "w", "L(opt) m", "fused L(obs) m", mk + " L(obs) m",
-                    "paper fused m", "paper " + mk + " m"});
+  MarkdownTable lt({"map", "w", "L(opt) m", "fused L(obs) m", mk + " L(obs) m", "paper fused m",
+                    "paper " + mk + " m"});
   for (int i = 0; i < maps.size(); ++i) {
     const double pm = i < 3 ? kPaperMapObs[k][i] : kNaN;
-    lt.AddRow({maps.hypothesis(i).name, Fixed(maps.weight(i), 2), Len(lc.opt_length[i]),
-               Len(lc.fused_length[i]), Len(lc.mapk_length[i]),
-               i < 3 ? Len(kPaperFusedObs[i]) : "",
-               std::isnan(pm) ? "not stated" : Len(pm) + (i == k || (k == 0 && i == 1) ? " †" : "")});
+    lt.AddRow(
+        {maps.hypothesis(i).name, Fixed(maps.weight(i), 2), Len(lc.opt_length[i]),
+         Len(lc.fused_length[i]), Len(lc.mapk_length[i]), i < 3 ? Len(kPaperFusedObs[i]) : "",
+         std::isnan(pm) ? "not stated" : Len(pm) + (i == k || (k == 0 && i == 1) ? " †" : "")});
   }
   lt.AddRow({"L_w (Formula 9)", "", Len(rep.clairvoyant_bound) + " (B)", Len(lc.fused_lw),
              Len(lc.mapk_lw), Len(kPaperFusedLw), kPaperMapLw[k]});
@@ -187,23 +188,26 @@ std::string RenderMapComparison(const MapSet& maps, const QueryRun& base, int k)
   out += lt.Render() + "\n";
 
   TurnComparison tc = ComputeTurnComparison(maps, rep, k);
-  out += "#### Table " + std::to_string(table + 1) + ": turning figures and CEV, fused(1.0) "
-         "vs " + mk + " (" + Header(base) + "; CEV min-max normalised over this table's " +
+  out += "#### Table " + std::to_string(table + 1) +
+         ": turning figures and CEV, fused(1.0) "
+         "vs " +
+         mk + " (" + Header(base) + "; CEV min-max normalised over this table's " +
          std::to_string(2 * maps.size()) + " obs_paths)\n\n";
-  MarkdownTable tt({"map", "fused T", "Z", "M deg", "S", "CEV", mk + " T", "Z", "M deg", "S",
-                    "CEV"});
+  MarkdownTable tt(
+      {"map", "fused T", "Z", "M deg", "S", "CEV", mk + " T", "Z", "M deg", "S", "CEV"});
   for (int i = 0; i < maps.size(); ++i) {
     const TurnStats& a = tc.fused[i];
     const TurnStats& b = tc.mapk[i];
     tt.AddRow({maps.hypothesis(i).name, std::to_string(a.turns), std::to_string(a.sharp_turns),
                Fixed(a.angle_std, 2), std::to_string(a.consecutive_turns),
-               Fixed(tc.fused_cev[i], 3), std::to_string(b.turns),
-               std::to_string(b.sharp_turns), Fixed(b.angle_std, 2),
-               std::to_string(b.consecutive_turns), Fixed(tc.mapk_cev[i], 3)});
+               Fixed(tc.fused_cev[i], 3), std::to_string(b.turns), std::to_string(b.sharp_turns),
+               Fixed(b.angle_std, 2), std::to_string(b.consecutive_turns),
+               Fixed(tc.mapk_cev[i], 3)});
   }
   out += tt.Render();
-  out += "\nPaper (text only, no figures stated): the fused obs_path has the better "
-         "(lower) CEV in every map.\n\n";
+  out +=
+      "\nPaper (text only, no figures stated): the fused obs_path has the better "
+      "(lower) CEV in every map.\n\n";
   return out;
 }
 
@@ -221,12 +225,13 @@ std::string RenderRedundancyTable(const MapSet& maps, const QueryRun& base, Repa
     if (r->status.ok())
       rt.AddRow({r->label, Len(r->planning_length), Len(r->weighted_length), Pct(r->redundancy),
                  Pct(r->gap), paper});
-    else
-      rt.AddRow({r->label, "no path", "", "", "", paper});
+    else rt.AddRow({r->label, "no path", "", "", "", paper});
   }
   out += rt.Render();
-  out += "\nR can be negative, and is 0 for the pessimistic path by construction (SPEC 6): a "
-         "low R is not a short drive. " + ExactNote(rule) + "\n\n";
+  out +=
+      "\nR can be negative, and is 0 for the pessimistic path by construction (SPEC 6): a "
+      "low R is not a short drive. " +
+      ExactNote(rule) + "\n\n";
   out += "#### All strategies (" + Header(base) + ")\n\n" + RenderStrategySummary(maps, rep) + "\n";
   return out;
 }
@@ -283,12 +288,15 @@ std::string RenderSimple(const ScenarioRuns& set, RepairRule rule, const std::st
     out += ClosenessTable(maps, r.report, pc, pcp, mean);
     out += "\n" + StrategyLine(r.report) + "\n";
     if (six)
-      out += "Paper (Table 12 text): CP above 96 % in every map but map 4 (94.33 %); C = 1.7574 m "
-             "in maps 1, 2 and 5.\n\n";
+      out +=
+          "Paper (Table 12 text): CP above 96 % in every map but map 4 (94.33 %); C = 1.7574 m "
+          "in maps 1, 2 and 5.\n\n";
     else
-      out += "Paper: Figures 17-18 only (no figures stated): obs_paths \"highly consistent\" with "
-             "the opt_paths.\n\n";
-    out += "#### All strategies (" + Header(r) + ")\n\n" + RenderStrategySummary(maps, r.report) + "\n";
+      out +=
+          "Paper: Figures 17-18 only (no figures stated): obs_paths \"highly consistent\" with "
+          "the opt_paths.\n\n";
+    out += "#### All strategies (" + Header(r) + ")\n\n" + RenderStrategySummary(maps, r.report) +
+           "\n";
   }
   return out;
 }
@@ -390,15 +398,15 @@ std::string RenderStrategySummary(const MapSet& maps, const PlanReport& report) 
     std::string label = r->label;
     if (r->spec.kind == StrategyKind::kAuto) label += " = " + r->auto_pick;
     t.AddRow({label, Len(r->planning_length), Len(r->weighted_length), Pct(r->redundancy),
-              Pct(r->gap), Pct(r->closeness_mean), Pct(r->closeness_std),
-              std::to_string(conflicts), Fixed(cev / maps.size(), 3)});
+              Pct(r->gap), Pct(r->closeness_mean), Pct(r->closeness_std), std::to_string(conflicts),
+              Fixed(cev / maps.size(), 3)});
   }
   std::string out = t.Render();
   const StrategyResult* ane = AutoWithoutExact(report);
   out += "\nB = " + Len(report.clairvoyant_bound) + " m; auto without exact picks " +
          (ane ? ane->label + " (G " + Pct(ane->gap) + " %)" : std::string("nothing")) +
-         ". CEV mean: the mean over hypotheses of CEV normalised over " + report.cev_set +
-         ". " + ExactNote(report.repair) + "\n";
+         ". CEV mean: the mean over hypotheses of CEV normalised over " + report.cev_set + ". " +
+         ExactNote(report.repair) + "\n";
   return out;
 }
 
@@ -416,7 +424,8 @@ std::string RenderPaperTables(const PaperResults& results) {
            (rule == RepairRule::kLocal ? " (the paper's rule)" : " (beyond the paper)") + "\n\n";
     if (const ScenarioRuns* base = FindSet(results, "base")) out += RenderBase(*base, rule);
     if (const ScenarioRuns* large = FindSet(results, "large"))
-      out += RenderSimple(*large, rule, "Large map (paper section 4.5, Figures 17-18): closeness", false);
+      out += RenderSimple(*large, rule, "Large map (paper section 4.5, Figures 17-18): closeness",
+                          false);
     if (const ScenarioRuns* six = FindSet(results, "six"))
       out += RenderSimple(*six, rule, "Table 12: six-map closeness", true);
   }

@@ -61,8 +61,8 @@ LengthComparison ComputeLengthComparison(const MapSet& maps, const PlanReport& r
 struct TurnComparison {
   int map_k = 0;
   bool ok = false;
-  std::vector<TurnStats> fused, mapk;          // Per hypothesis.
-  std::vector<double> fused_cev, mapk_cev;     // Per hypothesis, over the 2N paths.
+  std::vector<TurnStats> fused, mapk;       // Per hypothesis.
+  std::vector<double> fused_cev, mapk_cev;  // Per hypothesis, over the 2N paths.
 };
 TurnComparison ComputeTurnComparison(const MapSet& maps, const PlanReport& report, int map_k);
 

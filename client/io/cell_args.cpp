@@ -49,7 +49,8 @@ Result<Cell> ParseCellArg(const std::string& text, const std::string& what) {
   std::string a, b;
   Cell c;
   if (!SplitPair(text, &a, &b) || !StrictInt(a, &c.row) || !StrictInt(b, &c.col))
-    return Status::InvalidArgument(what + " must be ROW,COL (0-based integers), got '" + text + "'");
+    return Status::InvalidArgument(what + " must be ROW,COL (0-based integers), got '" + text +
+                                   "'");
   return c;
 }
 

@@ -37,7 +37,8 @@ std::string Where(const std::string& name, int line) {
 std::string Quoted(const std::string& s) { return "\"" + s + "\""; }
 
 std::string HypothesisLabel(int index, const ManifestHypothesis& h) {
-  return "hypothesis " + std::to_string(index) + (h.name().empty() ? "" : " (" + Quoted(h.name()) + ")");
+  return "hypothesis " + std::to_string(index) +
+         (h.name().empty() ? "" : " (" + Quoted(h.name()) + ")");
 }
 
 Result<MapFileFormat> FormatOf(const ManifestHypothesis& h) {
@@ -123,7 +124,10 @@ class MapSetInputBuilder {
  public:
   MapSetInputBuilder(const Manifest& manifest, const std::string& base_dir,
                      const std::string& manifest_name, const std::string& json)
-      : manifest_(manifest), base_dir_(base_dir), name_(manifest_name), json_(json),
+      : manifest_(manifest),
+        base_dir_(base_dir),
+        name_(manifest_name),
+        json_(json),
         geometry_source_(manifest_name) {}
 
   Status ReadHeader() {
@@ -168,8 +172,8 @@ class MapSetInputBuilder {
     const int line = LineOf(json_, Quoted(manifest_.fixed_layer_file()));
     Result<MapFileFormat> format = InferMapFormat(manifest_.fixed_layer_file());
     if (!format.ok())
-      return Status::InvalidArgument(Where(name_, line) + "fixed layer: " +
-                                     format.status().message());
+      return Status::InvalidArgument(Where(name_, line) +
+                                     "fixed layer: " + format.status().message());
     Result<Grid> grid = ReadChecked(manifest_.fixed_layer_file(), *format, "fixed layer", line);
     if (!grid.ok()) return grid.status();
     input_.fixed_layer = std::move(grid).value();
@@ -204,11 +208,10 @@ class MapSetInputBuilder {
     }
     if ((input_.rows != 0 && g.rows() != input_.rows) ||
         (input_.cols != 0 && g.cols() != input_.cols))
-      return Status::InvalidArgument(Where(name_, line) + what + ": map " + file + " is " +
-                                     std::to_string(g.rows()) + " rows x " +
-                                     std::to_string(g.cols()) + " cols, expected " +
-                                     std::to_string(input_.rows) + " x " +
-                                     std::to_string(input_.cols));
+      return Status::InvalidArgument(
+          Where(name_, line) + what + ": map " + file + " is " + std::to_string(g.rows()) +
+          " rows x " + std::to_string(g.cols()) + " cols, expected " + std::to_string(input_.rows) +
+          " x " + std::to_string(input_.cols));
     if (input_.rows == 0) input_.rows = g.rows();
     if (input_.cols == 0) input_.cols = g.cols();
     return Status::Ok();
@@ -257,7 +260,8 @@ Result<MapSetInput> BuildMapSetInput(const Manifest& manifest, const std::string
   return builder.Finish();
 }
 
-Result<std::vector<ManifestQueryInput>> ManifestQueries(const Manifest& manifest, int rows, int cols,
+Result<std::vector<ManifestQueryInput>> ManifestQueries(const Manifest& manifest, int rows,
+                                                        int cols,
                                                         const std::string& manifest_name) {
   std::vector<ManifestQueryInput> out;
   for (int q = 0; q < manifest.queries_size(); ++q) {
@@ -272,10 +276,9 @@ Result<std::vector<ManifestQueryInput>> ManifestQueries(const Manifest& manifest
     in.goal = {mq.goal().row(), mq.goal().col()};
     for (const auto& [label, cell] : {std::pair{"start", in.start}, std::pair{"goal", in.goal}}) {
       if (cell.row < 0 || cell.col < 0 || cell.row >= rows || cell.col >= cols)
-        return Status::InvalidArgument(manifest_name + ": " + what + ": " + label + " " +
-                                       FormatCell(cell) + " is outside the " +
-                                       std::to_string(rows) + " x " + std::to_string(cols) +
-                                       " grid");
+        return Status::InvalidArgument(
+            manifest_name + ": " + what + ": " + label + " " + FormatCell(cell) +
+            " is outside the " + std::to_string(rows) + " x " + std::to_string(cols) + " grid");
     }
     if (mq.has_gamma()) {
       if (!std::isfinite(mq.gamma()) || mq.gamma() < 1)

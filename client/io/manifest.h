@@ -32,14 +32,15 @@ struct ManifestQueryInput {
 };
 
 struct LoadedManifest {
-  std::string path;                         // The manifest file as given.
-  rescueplan::v1::Manifest manifest;        // As parsed.
-  MapSetInput input;                        // Hypotheses with their grids, ready for MapSet::Create.
+  std::string path;                   // The manifest file as given.
+  rescueplan::v1::Manifest manifest;  // As parsed.
+  MapSetInput input;                  // Hypotheses with their grids, ready for MapSet::Create.
   std::vector<ManifestQueryInput> queries;  // In file order.
 };
 
 // Parses manifest JSON text (no files read). `name` prefixes error messages.
-Result<rescueplan::v1::Manifest> ParseManifestJson(const std::string& json, const std::string& name);
+Result<rescueplan::v1::Manifest> ParseManifestJson(const std::string& json,
+                                                   const std::string& name);
 
 // Reads and parses the manifest at `path` and every map file it names. Errors are
 // kInvalidArgument (kNotFound for a missing file) starting with the file at fault and, where

@@ -52,8 +52,6 @@ const char* MapFileFormatName(MapFileFormat f) {
   return "unknown";
 }
 
-
-
 // ---------------------------------------------------------------------------------------------
 // Text rows
 

@@ -54,12 +54,12 @@ enum class RosMapMode {
 
 // What a map_server YAML says besides the image.
 struct RosMapMeta {
-  std::string image;            // Image path as written (relative to the YAML's folder).
-  double resolution = 0;        // Metres per pixel, > 0.
-  double origin_x = 0;          // Pose of the lower-left pixel's corner, metres.
+  std::string image;      // Image path as written (relative to the YAML's folder).
+  double resolution = 0;  // Metres per pixel, > 0.
+  double origin_x = 0;    // Pose of the lower-left pixel's corner, metres.
   double origin_y = 0;
-  double origin_yaw = 0;        // Radians; must be 0 (rotated maps are not supported).
-  bool negate = false;          // Whether white/black free/occupied semantics are reversed.
+  double origin_yaw = 0;          // Radians; must be 0 (rotated maps are not supported).
+  bool negate = false;            // Whether white/black free/occupied semantics are reversed.
   double occupied_thresh = 0.65;  // occ > this is occupied.
   double free_thresh = 0.196;     // occ < this is free.
   RosMapMode mode = RosMapMode::kTrinary;

@@ -29,8 +29,9 @@ Result<std::vector<Cell>> ParseJson(const std::string& text, std::size_t first,
     const auto s =
         google::protobuf::util::JsonStringToMessage("{\"path\": " + text + "}", &request, strict);
     if (!s.ok())
-      return Status::InvalidArgument(name + ": not a JSON list of cells {\"row\": R, \"col\": C}: " +
-                                     std::string(s.message()));
+      return Status::InvalidArgument(
+          name +
+          ": not a JSON list of cells {\"row\": R, \"col\": C}: " + std::string(s.message()));
     return FromProto(request.path());
   }
   pb::EvaluatePathRequest request;
@@ -39,8 +40,9 @@ Result<std::vector<Cell>> ParseJson(const std::string& text, std::size_t first,
   pb::PlanResponse plan;
   if (google::protobuf::util::JsonStringToMessage(text, &plan, strict).ok())
     return FromProto(plan.primary().planning_path());
-  return Status::InvalidArgument(name + ": JSON is neither {\"path\": [...]} nor a plan response: " +
-                                 std::string(s.message()));
+  return Status::InvalidArgument(
+      name +
+      ": JSON is neither {\"path\": [...]} nor a plan response: " + std::string(s.message()));
 }
 
 }  // namespace

@@ -115,11 +115,10 @@ Status ReadP5Raster(PgmCursor* in, PgmImage* img) {
   for (std::size_t i = 0; i < count; ++i) {
     const int v = bps == 1 ? p[i] : (p[2 * i] << 8) | p[2 * i + 1];
     if (v > img->maxval)
-      return Status::InvalidArgument(At(name, line) + "PGM pixel " + std::to_string(i) +
-                                     " (row " + std::to_string(i / img->width) + ", col " +
-                                     std::to_string(i % img->width) + ") is " +
-                                     std::to_string(v) + ", above maxval " +
-                                     std::to_string(img->maxval));
+      return Status::InvalidArgument(At(name, line) + "PGM pixel " + std::to_string(i) + " (row " +
+                                     std::to_string(i / img->width) + ", col " +
+                                     std::to_string(i % img->width) + ") is " + std::to_string(v) +
+                                     ", above maxval " + std::to_string(img->maxval));
     img->pixels[i] = v;
   }
   return Status::Ok();
@@ -132,11 +131,10 @@ Status ReadP2Raster(PgmCursor* in, PgmImage* img) {
   // Whitespace-separated samples take at least 2 * count - 1 bytes; checked before allocating.
   const std::size_t have = in->bytes().size() - in->pos();
   if (have < 2 * count - 1)
-    return Status::InvalidArgument(At(name, in->line()) + "truncated PGM: " +
-                                   std::to_string(img->width) + " x " +
-                                   std::to_string(img->height) + " image needs " +
-                                   std::to_string(count) + " pixel values, but only " +
-                                   std::to_string(have) + " bytes follow the header");
+    return Status::InvalidArgument(
+        At(name, in->line()) + "truncated PGM: " + std::to_string(img->width) + " x " +
+        std::to_string(img->height) + " image needs " + std::to_string(count) +
+        " pixel values, but only " + std::to_string(have) + " bytes follow the header");
   img->pixels.resize(count);
   for (std::size_t i = 0; i < count; ++i) {
     std::string tok;
@@ -148,15 +146,15 @@ Status ReadP2Raster(PgmCursor* in, PgmImage* img) {
     double v = 0;
     if (!ParseDouble(tok, &v) || v != std::floor(v) || v < 0 || v > img->maxval)
       return Status::InvalidArgument(At(name, tl) + "bad PGM pixel value '" + tok.substr(0, 16) +
-                                     "' (expected an integer in 0.." +
-                                     std::to_string(img->maxval) + ")");
+                                     "' (expected an integer in 0.." + std::to_string(img->maxval) +
+                                     ")");
     img->pixels[i] = int(v);
   }
   std::string extra;
   int el = 0;
   if (in->NextToken(&extra, &el))
-    return Status::InvalidArgument(At(name, el) + "PGM has more than the " +
-                                   std::to_string(count) + " pixel values its header announces");
+    return Status::InvalidArgument(At(name, el) + "PGM has more than the " + std::to_string(count) +
+                                   " pixel values its header announces");
   return Status::Ok();
 }
 

@@ -30,8 +30,8 @@ std::string Shown(const YAML::Node& node) {
 Status Number(const std::string& name, const std::string& key, const YAML::Node& node,
               double* out) {
   if (!node.IsScalar() || !ParseDouble(node.Scalar(), out))
-    return Status::InvalidArgument(Where(name, node) + "bad number for '" + key + "': " +
-                                   Shown(node));
+    return Status::InvalidArgument(Where(name, node) + "bad number for '" + key +
+                                   "': " + Shown(node));
   return Status::Ok();
 }
 
@@ -55,8 +55,10 @@ Status ReadOrigin(const std::string& name, const YAML::Node& node, RosMapMeta* m
   meta->origin_y = xs[1];
   meta->origin_yaw = xs[2];
   if (std::fabs(meta->origin_yaw) > 1e-12)
-    return Status::InvalidArgument(Where(name, node) + "origin yaw must be 0 (rotated maps are "
-                                   "not supported), got " + std::to_string(xs[2]));
+    return Status::InvalidArgument(Where(name, node) +
+                                   "origin yaw must be 0 (rotated maps are "
+                                   "not supported), got " +
+                                   std::to_string(xs[2]));
   return Status::Ok();
 }
 
@@ -64,7 +66,8 @@ Status ReadNegate(const std::string& name, const YAML::Node& node, RosMapMeta* m
   const std::string v = node.IsScalar() ? node.Scalar() : "";
   if (v == "0" || v == "false" || v == "False") meta->negate = false;
   else if (v == "1" || v == "true" || v == "True") meta->negate = true;
-  else return Status::InvalidArgument(Where(name, node) + "negate must be 0 or 1, got " + Shown(node));
+  else
+    return Status::InvalidArgument(Where(name, node) + "negate must be 0 or 1, got " + Shown(node));
   return Status::Ok();
 }
 
@@ -82,8 +85,9 @@ Status ReadMode(const std::string& name, const YAML::Node& node, RosMapMeta* met
   if (v == "trinary") meta->mode = RosMapMode::kTrinary;
   else if (v == "scale") meta->mode = RosMapMode::kScale;
   else if (v == "raw") meta->mode = RosMapMode::kRaw;
-  else return Status::InvalidArgument(Where(name, node) + "mode must be trinary, scale or raw, got " +
-                                      Shown(node));
+  else
+    return Status::InvalidArgument(Where(name, node) + "mode must be trinary, scale or raw, got " +
+                                   Shown(node));
   return Status::Ok();
 }
 
@@ -123,7 +127,8 @@ Result<YAML::Node> LoadMapping(const std::string& text, const std::string& name)
                                    "); expected 'key: value' lines");
   }
   if (!doc.IsMap())
-    return Status::InvalidArgument(name + ": expected a mapping of 'key: value' lines (image, "
+    return Status::InvalidArgument(name +
+                                   ": expected a mapping of 'key: value' lines (image, "
                                    "resolution, origin, ...)");
   return doc;
 }

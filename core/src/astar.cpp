@@ -148,8 +148,10 @@ Status AStar::Workspace::Run(const Grid& grid, CellIndex start, CellIndex goal,
                              std::uint64_t* expansions) {
   using Entry = OpenEntry<kPacked>;
   auto& heap = [this]() -> auto& {
-    if constexpr (kPacked) return packed_heap; else return this->heap;
-  }();
+    if constexpr (kPacked) return packed_heap;
+    else return this->heap;
+  }
+  ();
   const detail::StepScale sc = layout.scale;
   const int f_shift = layout.f_shift;
   const std::uint64_t straight = sc.straight, diagonal = sc.diagonal;
@@ -193,7 +195,7 @@ Status AStar::Workspace::Run(const Grid& grid, CellIndex start, CellIndex goal,
     // Forced inline: it is called up to 8 times per expansion, and GCC 12 otherwise outlines it
     // (measured: 45 % of the time was the call and its captured-state loads).
     auto relax = [&](CellIndex v, std::uint64_t step, int vr, int vc, std::uint32_t dir)
-                     __attribute__((always_inline)) {
+        __attribute__((always_inline)) {
       Node& nv = nodes[v];
       const std::uint64_t ng = gu + step;
       const std::uint32_t st = nv.tag & ~7u;
@@ -212,7 +214,7 @@ Status AStar::Workspace::Run(const Grid& grid, CellIndex start, CellIndex goal,
       }
     };
 
-    const bool has_n = r > 0, has_s = r < rows - 1, has_w = c > 0, has_e = c < cols - 1;
+    const bool has_n = r > 0, has_s = r<rows - 1, has_w = c> 0, has_e = c < cols - 1;
     const bool free_n = has_n && !blocked[u - cols];
     const bool free_w = has_w && !blocked[u - 1];
     const bool free_e = has_e && !blocked[u + 1];
@@ -460,10 +462,9 @@ Result<std::vector<std::vector<double>>> DistanceFields(const std::vector<const 
   for (std::size_t i = 0; i < grids.size(); ++i) {
     if (grids[i]->rows() != grids[0]->rows() || grids[i]->cols() != grids[0]->cols())
       return Status::InvalidArgument(
-          "distance fields: grid " + std::to_string(i) + " is " +
-          std::to_string(grids[i]->rows()) + " x " + std::to_string(grids[i]->cols()) +
-          ", grid 0 is " + std::to_string(grids[0]->rows()) + " x " +
-          std::to_string(grids[0]->cols()));
+          "distance fields: grid " + std::to_string(i) + " is " + std::to_string(grids[i]->rows()) +
+          " x " + std::to_string(grids[i]->cols()) + ", grid 0 is " +
+          std::to_string(grids[0]->rows()) + " x " + std::to_string(grids[0]->cols()));
     if (Status s = CheckFieldGoal(*grids[i], goal); !s.ok()) return s;
   }
   if (stop) {
@@ -472,8 +473,8 @@ Result<std::vector<std::vector<double>>> DistanceFields(const std::vector<const 
   thread_local FieldScratch scratch;
   std::vector<std::vector<double>> fields(grids.size());
   for (std::size_t i = 0; i < grids.size(); ++i) {
-    if (Status s = FieldInto(*grids[i], goal, options, stop ? stop : kNeverStop, scratch,
-                             fields[i]);
+    if (Status s =
+            FieldInto(*grids[i], goal, options, stop ? stop : kNeverStop, scratch, fields[i]);
         !s.ok())
       return s;
   }

@@ -62,16 +62,14 @@ Status Collect(const MapSet& maps, const Observation& obs, std::vector<Observed>
         const long long c = (long long)patch.top_left.col + (long long)k;
         const bool inside = r >= 0 && c >= 0 && r < maps.rows() && c < maps.cols();
         if ((v != 0 && v != 1) || !inside) {
-          const std::string where = "patches[" + std::to_string(p) + "] row " +
-                                    std::to_string(j) + " value " + std::to_string(k) +
-                                    " (cell (row " + std::to_string(r) + ", col " +
-                                    std::to_string(c) + "))";
+          const std::string where = "patches[" + std::to_string(p) + "] row " + std::to_string(j) +
+                                    " value " + std::to_string(k) + " (cell (row " +
+                                    std::to_string(r) + ", col " + std::to_string(c) + "))";
           if (v != 0 && v != 1)
             return Status::InvalidArgument(where + " is " + std::to_string(int(v)) +
                                            "; values are 0 free, 1 blocked, -1 not observed");
-          return Status::InvalidArgument(where + " is outside the " +
-                                         std::to_string(maps.rows()) + " x " +
-                                         std::to_string(maps.cols()) + " grid");
+          return Status::InvalidArgument(where + " is outside the " + std::to_string(maps.rows()) +
+                                         " x " + std::to_string(maps.cols()) + " grid");
         }
         out->push_back({int(r) * cols + int(c), v});
       }
@@ -90,9 +88,9 @@ Status Deduplicate(const MapSet& maps, std::vector<Observed>* cells) {
     const Observed o = (*cells)[k];
     if (out > 0 && (*cells)[out - 1].index == o.index) {
       if ((*cells)[out - 1].value != o.value)
-        return Status::InvalidArgument("cell " + FormatCell(Cell{o.index / maps.cols(),
-                                                                o.index % maps.cols()}) +
-                                       " is observed both free and blocked in one observation");
+        return Status::InvalidArgument(
+            "cell " + FormatCell(Cell{o.index / maps.cols(), o.index % maps.cols()}) +
+            " is observed both free and blocked in one observation");
       continue;
     }
     (*cells)[out++] = o;

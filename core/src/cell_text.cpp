@@ -18,8 +18,13 @@ std::string FormatCellIndex(int index, int cols) {
 
 int CellCharValue(char c, CellChars set) {
   switch (c) {
-    case '.': case 'G': case 'S': return 0;
-    case '@': case 'O': case 'T': case 'W': return 1;
+    case '.':
+    case 'G':
+    case 'S': return 0;
+    case '@':
+    case 'O':
+    case 'T':
+    case 'W': return 1;
     case '#': return set == CellChars::kText ? 1 : -1;
     default: return -1;
   }

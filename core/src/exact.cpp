@@ -22,10 +22,11 @@
 // is final and the first goal state popped is optimal.
 //
 // Ties (SPEC 3, 7.1): f, then smaller h, then lower cell index, then lower alive mask. The open
-// list (the core's SearchHeap, with lazy deletion) orders by (f, h, key) with a 64-bit key; when the cell index and the N-bit mask fit in 64
-// bits together the key is (cell << N) | mask, which is exactly that order. Otherwise (many
-// hypotheses on a large grid) the key holds the cell and the mask's high bits, and entries whose
-// (f, h, key) are equal are resolved by the full mask here, at pop time.
+// list (the core's SearchHeap, with lazy deletion) orders by (f, h, key) with a 64-bit key; when
+// the cell index and the N-bit mask fit in 64 bits together the key is (cell << N) | mask, which is
+// exactly that order. Otherwise (many hypotheses on a large grid) the key holds the cell and the
+// mask's high bits, and entries whose (f, h, key) are equal are resolved by the full mask here, at
+// pop time.
 #include "rescueplan/core/exact.h"
 
 #include <algorithm>
@@ -45,10 +46,10 @@ constexpr std::uint32_t kNoSlot = std::numeric_limits<std::uint32_t>::max();
 
 // One (cell, alive set) state. 24 bytes; the closed flags live in their own array.
 struct State {
-  std::uint64_t mask;   // Alive hypotheses.
-  double g;             // Cost so far: dead fixed costs + len * alive weight.
-  CellIndex cell;       // Row-major cell index.
-  std::uint32_t parent; // Slot of the predecessor state, kNoSlot for the start.
+  std::uint64_t mask;    // Alive hypotheses.
+  double g;              // Cost so far: dead fixed costs + len * alive weight.
+  CellIndex cell;        // Row-major cell index.
+  std::uint32_t parent;  // Slot of the predecessor state, kNoSlot for the start.
 };
 
 // Open-addressing hash from (cell, mask) to state slot, linear probing, load <= 1/2.
@@ -85,7 +86,8 @@ class StateIndex {
 
  private:
   static std::size_t Hash(CellIndex cell, std::uint64_t mask) {
-    std::uint64_t x = mask * 0x9E3779B97F4A7C15ull ^ (std::uint64_t(std::uint32_t(cell)) + 0x632BE59BD9B4E019ull);
+    std::uint64_t x =
+        mask * 0x9E3779B97F4A7C15ull ^ (std::uint64_t(std::uint32_t(cell)) + 0x632BE59BD9B4E019ull);
     x ^= x >> 31;
     x *= 0xBF58476D1CE4E5B9ull;
     x ^= x >> 29;
@@ -152,7 +154,9 @@ std::string HypothesisLabel(const MapSet& maps, int i) {
   return "hypothesis " + std::to_string(i) + " (" + maps.hypothesis(i).name + ")";
 }
 
-std::string CellLabel(const MapSet& maps, CellIndex index) { return FormatCellIndex(index, maps.cols()); }
+std::string CellLabel(const MapSet& maps, CellIndex index) {
+  return FormatCellIndex(index, maps.cols());
+}
 
 int BitWidth(std::uint64_t v) { return v == 0 ? 0 : 64 - std::countl_zero(v); }
 
@@ -181,25 +185,23 @@ Status ValidateInput(const MapSet& maps, CellIndex start, CellIndex goal,
   if (distance_fields != nullptr) {
     if (int(distance_fields->size()) != n_hyp)
       return Status::InvalidArgument("exact search: distance_fields holds " +
-                                     std::to_string(distance_fields->size()) +
-                                     " fields for " + std::to_string(n_hyp) + " hypotheses");
+                                     std::to_string(distance_fields->size()) + " fields for " +
+                                     std::to_string(n_hyp) + " hypotheses");
     for (int i = 0; i < n_hyp; ++i) {
       if ((*distance_fields)[i] == nullptr)
         return Status::InvalidArgument("exact search: distance field of " +
                                        HypothesisLabel(maps, i) + " is null");
       const std::vector<double>& field = *(*distance_fields)[i];
       if (std::int64_t(field.size()) != cells)
-        return Status::InvalidArgument("exact search: distance field of " +
-                                       HypothesisLabel(maps, i) + " has " +
-                                       std::to_string(field.size()) +
-                                       " cells, the grid " + std::to_string(cells));
+        return Status::InvalidArgument(
+            "exact search: distance field of " + HypothesisLabel(maps, i) + " has " +
+            std::to_string(field.size()) + " cells, the grid " + std::to_string(cells));
       // A field to another goal would make the heuristic wrong and the answer silently not
       // optimal; d_i(goal) = 0 catches the likely mistake cheaply.
       if (field[goal] != 0.0)
-        return Status::InvalidArgument("exact search: distance field of " +
-                                       HypothesisLabel(maps, i) + " is not to the goal " +
-                                       CellLabel(maps, goal) + " (its value there is " +
-                                       std::to_string(field[goal]) + ")");
+        return Status::InvalidArgument(
+            "exact search: distance field of " + HypothesisLabel(maps, i) + " is not to the goal " +
+            CellLabel(maps, goal) + " (its value there is " + std::to_string(field[goal]) + ")");
     }
   }
   for (int i = 0; i < n_hyp; ++i) {
@@ -230,10 +232,17 @@ class StateSearch {
  public:
   StateSearch(const MapSet& maps, const SearchOptions& options, std::uint64_t state_budget,
               const StopCheck& stop, Workspace& ws)
-      : maps_(maps), stop_(stop), ws_(ws), weight_(ws.weight.data()), dist_(ws.dist.data()),
-        cols_(maps.cols()), rows_(maps.rows()),
-        blocked_(maps.blocked_mask().data()), n_moves_(NeighbourCount(options.connectivity)),
-        cut_(options.allow_corner_cutting), state_budget_(state_budget),
+      : maps_(maps),
+        stop_(stop),
+        ws_(ws),
+        weight_(ws.weight.data()),
+        dist_(ws.dist.data()),
+        cols_(maps.cols()),
+        rows_(maps.rows()),
+        blocked_(maps.blocked_mask().data()),
+        n_moves_(NeighbourCount(options.connectivity)),
+        cut_(options.allow_corner_cutting),
+        state_budget_(state_budget),
         // Slots are 32-bit; no machine holds 2^32 states, but the budget must not promise them.
         budget_(std::min<std::uint64_t>(state_budget, kNoSlot - 1)) {
     // Tie key: (cell << N) | mask when it fits, else the cell and the mask's high bits.
@@ -395,8 +404,7 @@ ExactResult RebuildPath(const Workspace& ws, std::uint32_t goal_slot, std::uint6
 Result<ExactResult> ExactPlanImpl(const MapSet& maps, CellIndex start, CellIndex goal,
                                   const SearchOptions& options, std::uint64_t state_budget,
                                   const FieldPointers* distance_fields, const StopCheck& stop) {
-  if (Status s = ValidateInput(maps, start, goal, state_budget, distance_fields); !s.ok())
-    return s;
+  if (Status s = ValidateInput(maps, start, goal, state_budget, distance_fields); !s.ok()) return s;
   const StopCheck& check = stop ? stop : kNeverStop;
   if (Status s = check(); !s.ok()) return s;
 

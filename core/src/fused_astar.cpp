@@ -40,7 +40,9 @@ struct ReplacementOffsets {
 };
 
 constexpr int AbsInt(int v) { return v < 0 ? -v : v; }
-constexpr int Chebyshev(int dr, int dc) { return AbsInt(dr) > AbsInt(dc) ? AbsInt(dr) : AbsInt(dc); }
+constexpr int Chebyshev(int dr, int dc) {
+  return AbsInt(dr) > AbsInt(dc) ? AbsInt(dr) : AbsInt(dc);
+}
 
 constexpr std::array<ReplacementOffsets, 8> MakeReplacementTable() {
   std::array<ReplacementOffsets, 8> table{};
@@ -131,15 +133,22 @@ struct SearchConstants {
   double rep_dist[8][5] = {};  // D(p, r) of every replacement offset, for this move model
 
   SearchConstants(const MapSet& maps, CellIndex goal, double gamma_in, std::uint32_t generation)
-      : n(maps.size()), rows(maps.rows()), cols(maps.cols()), goal_r(goal / cols),
-        goal_c(goal % cols), mask(maps.blocked_mask().data()), all(maps.all_mask()),
-        open_stamp(generation << 3), closed_stamp((generation + 1) << 3), gamma(gamma_in),
+      : n(maps.size()),
+        rows(maps.rows()),
+        cols(maps.cols()),
+        goal_r(goal / cols),
+        goal_c(goal % cols),
+        mask(maps.blocked_mask().data()),
+        all(maps.all_mask()),
+        open_stamp(generation << 3),
+        closed_stamp((generation + 1) << 3),
+        gamma(gamma_in),
         low_factor(1.0 - double(maps.size() + 8) * 0x1.0p-50) {
     for (int i = 0; i < n; ++i) weight_sum += maps.weight(i);
     for (int k = 0; k < 8; ++k)
       for (int j = 0; j < kReplacement[k].count; ++j)
-        rep_dist[k][j] = MoveDistance(kReplacement[k].offset[j].dr, kReplacement[k].offset[j].dc,
-                                      kConn);
+        rep_dist[k][j] =
+            MoveDistance(kReplacement[k].offset[j].dr, kReplacement[k].offset[j].dc, kConn);
   }
   bool Inside(int r, int c) const { return r >= 0 && c >= 0 && r < rows && c < cols; }
   // h exactly as HeuristicDistance computes it, so f values match the other searches bit for bit.
@@ -186,16 +195,14 @@ struct FusedAStar::Workspace {
   std::uint32_t generation = 0;
   detail::SearchHeap<CellEntry> heap;  // decrease-key through CellState::pos: no stale entries
   // Per-search scratch of N entries each (sized once per N, reused).
-  std::vector<double> w;     // weights
-  std::vector<double> add;   // per-hypothesis replacement distance D(p, r_i)
+  std::vector<double> w;    // weights
+  std::vector<double> add;  // per-hypothesis replacement distance D(p, r_i)
 
   void Prepare(std::size_t cell_count, int n);
   std::uint32_t NewSlot(int n);
   std::size_t Bytes() const;
   auto Track() {
-    return [cells = cells.data()](std::uint32_t node, std::uint32_t pos) {
-      cells[node].pos = pos;
-    };
+    return [cells = cells.data()](std::uint32_t node, std::uint32_t pos) { cells[node].pos = pos; };
   }
 
   template <bool kEight>
@@ -213,8 +220,7 @@ struct FusedAStar::Workspace {
   template <bool kEight, bool kEuclid>
   __attribute__((always_inline)) double MixedCandidates(const SearchConstants<kEight, kEuclid>& sc,
                                                         const Expansion& x, int k,
-                                                        std::uint64_t legal,
-                                                        std::uint64_t corner);
+                                                        std::uint64_t legal, std::uint64_t corner);
   template <bool kEight, bool kEuclid>
   bool AssignReplacements(const SearchConstants<kEight, kEuclid>& sc, int pr, int pc, int k,
                           std::uint64_t replace);
@@ -286,8 +292,7 @@ bool FusedAStar::Workspace::AssignReplacements(const SearchConstants<kEight, kEu
     if ((cells[r].tag & ~7u) == sc.closed_stamp) continue;
     const double hr = sc.H(rr, rc);
     int at = count++;  // insertion sort by (h, index): at most 5 entries
-    while (at > 0 &&
-           (order_h[at - 1] > hr || (order_h[at - 1] == hr && order_cell[at - 1] > r))) {
+    while (at > 0 && (order_h[at - 1] > hr || (order_h[at - 1] == hr && order_cell[at - 1] > r))) {
       order_h[at] = order_h[at - 1];
       order_cell[at] = order_cell[at - 1];
       order_d[at] = order_d[at - 1];
@@ -309,14 +314,14 @@ bool FusedAStar::Workspace::AssignReplacements(const SearchConstants<kEight, kEu
   return unassigned == 0;
 }
 
-// The candidate vector of a move legal in some hypotheses only, into the spare row; returns E (+inf when
-// some hypothesis has no replacement cell). Legal in i: g_i + d. Otherwise gamma * (g_i + step)
-// with step 2 for a blocked corner (d(p, s) + d(s, n)) and D(p, r_i) for a replacement; only the
-// hypotheses of ~legal are visited, by their bits.
+// The candidate vector of a move legal in some hypotheses only, into the spare row; returns E (+inf
+// when some hypothesis has no replacement cell). Legal in i: g_i + d. Otherwise gamma * (g_i +
+// step) with step 2 for a blocked corner (d(p, s) + d(s, n)) and D(p, r_i) for a replacement; only
+// the hypotheses of ~legal are visited, by their bits.
 template <bool kEight, bool kEuclid>
 inline double FusedAStar::Workspace::MixedCandidates(const SearchConstants<kEight, kEuclid>& sc,
-                                                     const Expansion& x, int k,
-                                                     std::uint64_t legal, std::uint64_t corner) {
+                                                     const Expansion& x, int k, std::uint64_t legal,
+                                                     std::uint64_t corner) {
   const int n = sc.n;
   const std::uint64_t replace = sc.all & ~legal & ~corner;
   if (replace != 0 && !AssignReplacements(sc, x.pr, x.pc, k, replace)) return kInf;
@@ -423,9 +428,8 @@ inline std::uint32_t FusedAStar::Workspace::Materialise(CellIndex p, int n, int 
 }
 
 template <bool kEight, bool kCut, bool kEuclid, bool kOne>
-Status FusedAStar::Workspace::Run(const MapSet& maps, CellIndex start, CellIndex goal,
-                                  double gamma, const StopCheck& stop,
-                                  std::uint64_t* expansions_out) {
+Status FusedAStar::Workspace::Run(const MapSet& maps, CellIndex start, CellIndex goal, double gamma,
+                                  const StopCheck& stop, std::uint64_t* expansions_out) {
   const SearchConstants<kEight, kEuclid> sc(maps, goal, gamma, generation);
   const int n = sc.n, rows = sc.rows, cols = sc.cols;
   {
@@ -474,8 +478,7 @@ Status FusedAStar::Workspace::Run(const MapSet& maps, CellIndex start, CellIndex
     x.eg_p = ps.eg;
     // Bounds once per expansion (as in A*): a diagonal is inside when both its straight
     // directions are. Outside neighbours read as blocked in every hypothesis.
-    const bool has_n = x.pr > 0, has_w = x.pc > 0, has_e = x.pc < cols - 1,
-               has_s = x.pr < rows - 1;
+    const bool has_n = x.pr > 0, has_w = x.pc > 0, has_e = x.pc < cols - 1, has_s = x.pr < rows - 1;
     x.side[0] = has_n ? sc.mask[p - cols] : sc.all;
     x.side[1] = has_w ? sc.mask[p - 1] : sc.all;
     x.side[2] = has_e ? sc.mask[p + 1] : sc.all;
@@ -576,7 +579,7 @@ Result<FusedResult> FusedAStar::Search(const MapSet& maps, CellIndex start, Cell
   result.g.assign(ws.g.begin() + goal_slot * n, ws.g.begin() + (goal_slot + 1) * n);
   // Parents (by direction) form a tree rooted at start; the bound only guards against a
   // corrupted workspace.
-  for (CellIndex c = goal, steps = 0;; ) {
+  for (CellIndex c = goal, steps = 0;;) {
     if (++steps > int(ws.next_slot) + 1)
       return Status::Internal("fused search parent chain from the goal does not reach the start");
     result.planning_path.push_back(c);

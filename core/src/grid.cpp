@@ -77,7 +77,8 @@ Result<Grid> Grid::FromText(const std::vector<std::string>& rows) {
       if (v < 0) {
         return Status::InvalidArgument("grid text row " + std::to_string(r) + ", column " +
                                        std::to_string(c) + ": unknown character '" +
-                                       std::string(1, rows[r][c]) + "' (expected " + AcceptedCellChars() + ")");
+                                       std::string(1, rows[r][c]) + "' (expected " +
+                                       AcceptedCellChars() + ")");
       }
       grid.SetBlocked(int(r), int(c), v == 1);
     }

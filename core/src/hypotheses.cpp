@@ -36,8 +36,7 @@ std::string ObstacleName(std::size_t j, const UncertainObstacle& o) {
 Status ValidatePrior(const HypothesisPrior& prior, const GeneratorOptions& options) {
   if (prior.rows < 1 || prior.cols < 1)
     return Status::InvalidArgument("prior.rows and prior.cols must be >= 1, got " +
-                                   std::to_string(prior.rows) + " x " +
-                                   std::to_string(prior.cols));
+                                   std::to_string(prior.rows) + " x " + std::to_string(prior.cols));
   if (std::int64_t(prior.rows) * prior.cols > std::int64_t(1) << 30)
     return Status::InvalidArgument("prior grid of " + std::to_string(prior.rows) + " x " +
                                    std::to_string(prior.cols) + " cells is too large");
@@ -45,21 +44,20 @@ Status ValidatePrior(const HypothesisPrior& prior, const GeneratorOptions& optio
   if (!no_fixed && (prior.fixed.rows() != prior.rows || prior.fixed.cols() != prior.cols))
     return Status::InvalidArgument("prior.fixed is " + std::to_string(prior.fixed.rows()) + " x " +
                                    std::to_string(prior.fixed.cols()) + ", expected " +
-                                   std::to_string(prior.rows) + " x " +
-                                   std::to_string(prior.cols) + " (or 0 x 0 for none)");
+                                   std::to_string(prior.rows) + " x " + std::to_string(prior.cols) +
+                                   " (or 0 x 0 for none)");
   const std::int64_t cells = std::int64_t(prior.rows) * prior.cols;
   for (std::size_t j = 0; j < prior.obstacles.size(); ++j) {
     const UncertainObstacle& o = prior.obstacles[j];
     if (!std::isfinite(o.probability) || o.probability < 0 || o.probability > 1)
       return Status::InvalidArgument(ObstacleName(j, o) + ".probability must be in [0, 1], got " +
                                      Num(o.probability));
-    if (o.cells.empty())
-      return Status::InvalidArgument(ObstacleName(j, o) + ".cells is empty");
+    if (o.cells.empty()) return Status::InvalidArgument(ObstacleName(j, o) + ".cells is empty");
     for (std::size_t k = 0; k < o.cells.size(); ++k)
       if (o.cells[k] < 0 || o.cells[k] >= cells)
         return Status::InvalidArgument(ObstacleName(j, o) + ".cells[" + std::to_string(k) +
-                                       "] = " + std::to_string(o.cells[k]) +
-                                       " is outside the " + std::to_string(prior.rows) + " x " +
+                                       "] = " + std::to_string(o.cells[k]) + " is outside the " +
+                                       std::to_string(prior.rows) + " x " +
                                        std::to_string(prior.cols) + " grid");
   }
   if (options.samples < 1 || options.samples > kMaxGeneratorSamples)
@@ -79,7 +77,7 @@ Status ValidatePrior(const HypothesisPrior& prior, const GeneratorOptions& optio
 // in order of first appearance (obstacle order, then cell order). Each obstacle is stored as
 // (word, mask) spans over that numbering, so drawing it ORs a few words into the sample map.
 struct RandomCells {
-  std::vector<CellIndex> cells;        // random cell r is cells[r]
+  std::vector<CellIndex> cells;         // random cell r is cells[r]
   std::vector<std::size_t> span_begin;  // obstacle j's spans are [span_begin[j], span_begin[j+1])
   std::vector<std::uint32_t> span_word;
   std::vector<std::uint64_t> span_mask;
@@ -116,9 +114,9 @@ RandomCells FindRandomCells(const HypothesisPrior& prior) {
 
 // Phase 1: the M draws, in the documented order; each sample's map is pooled as soon as it is
 // drawn. `map_of_sample[m]` receives the pool index of sample m's map.
-Status DrawSamples(const HypothesisPrior& prior, const RandomCells& random, int M,
-                   SplitMix64& rng, const StopCheck& check, GeneratorTrace* trace,
-                   detail::MapPool* pool, std::vector<int>* map_of_sample) {
+Status DrawSamples(const HypothesisPrior& prior, const RandomCells& random, int M, SplitMix64& rng,
+                   const StopCheck& check, GeneratorTrace* trace, detail::MapPool* pool,
+                   std::vector<int>* map_of_sample) {
   const int J = int(prior.obstacles.size());
   map_of_sample->assign(M, 0);
   std::vector<std::uint64_t> scratch(pool->words());
@@ -152,8 +150,7 @@ Status DrawSamples(const HypothesisPrior& prior, const RandomCells& random, int 
 Result<MapSet> MedoidsToHypotheses(const HypothesisPrior& prior, const RandomCells& random,
                                    const detail::MapPool& pool, const std::vector<int>& medoids,
                                    const std::vector<int>& group,
-                                   const std::vector<int>& map_of_sample,
-                                   GeneratorTrace* trace) {
+                                   const std::vector<int>& map_of_sample, GeneratorTrace* trace) {
   const int K = int(medoids.size());
   const int M = int(map_of_sample.size());
   const bool has_fixed = prior.fixed.size() != 0;
@@ -219,8 +216,8 @@ std::vector<CellIndex> RectangleCells(int rows, int cols, int row0, int col0, in
 }
 
 std::int64_t EstimateGeneratorBytes(const HypothesisPrior& prior, const GeneratorOptions& options) {
-  const std::int64_t cells = std::clamp<std::int64_t>(std::int64_t(prior.rows) * prior.cols, 1,
-                                                      std::int64_t(1) << 30);
+  const std::int64_t cells =
+      std::clamp<std::int64_t>(std::int64_t(prior.rows) * prior.cols, 1, std::int64_t(1) << 30);
   std::int64_t listed = 0;
   for (const UncertainObstacle& o : prior.obstacles) listed += std::int64_t(o.cells.size());
   const std::int64_t random = std::min(cells, listed);
@@ -259,15 +256,15 @@ Result<MapSet> GenerateHypothesesWithTrace(const HypothesisPrior& prior,
   SplitMix64 rng(options.seed);  // one stream: the draws, then the seeding
   detail::MapPool pool(random.words());
   std::vector<int> map_of_sample;
-  if (Status s = DrawSamples(prior, random, options.samples, rng, check, trace, &pool,
-                             &map_of_sample);
+  if (Status s =
+          DrawSamples(prior, random, options.samples, rng, check, trace, &pool, &map_of_sample);
       !s.ok())
     return s;
   std::vector<int> medoids = detail::SeedMedoids(pool, map_of_sample, options.clusters, rng);
   std::vector<int> group;
   int iterations = 0;
-  if (Status s = detail::RunKMedoids(pool, options.max_iterations, check, &medoids, &group,
-                                     &iterations);
+  if (Status s =
+          detail::RunKMedoids(pool, options.max_iterations, check, &medoids, &group, &iterations);
       !s.ok())
     return s;
   Result<MapSet> maps =

@@ -84,8 +84,10 @@ Result<MapSet> MapSet::Create(MapSetInput input) {
   if (input.normalise_weights) {
     for (Hypothesis& h : input.hypotheses) h.weight /= sum;
   } else if (std::fabs(sum - 1.0) > 1e-6) {
-    return Status::InvalidArgument("weights must sum to 1 within 1e-6 (or set normalise_weights), "
-                                   "got a sum of " + Num(sum, 10));
+    return Status::InvalidArgument(
+        "weights must sum to 1 within 1e-6 (or set normalise_weights), "
+        "got a sum of " +
+        Num(sum, 10));
   }
   const bool has_fixed_layer = input.fixed_layer.size() != 0 || input.fixed_layer.rows() != 0 ||
                                input.fixed_layer.cols() != 0;
@@ -191,9 +193,9 @@ Status ValidateRequest(const MapSet& maps, Cell start, Cell goal, const SearchOp
       continue;
     }
     if (r.status().code() == StatusCode::kNotFound)
-      return Status::FailedPrecondition("goal " + FormatCell(goal) + " is not reachable from start " +
-                                        FormatCell(start) + " in " +
-                                        HypName(i, maps.hypothesis(i).name));
+      return Status::FailedPrecondition("goal " + FormatCell(goal) +
+                                        " is not reachable from start " + FormatCell(start) +
+                                        " in " + HypName(i, maps.hypothesis(i).name));
     return r.status();
   }
   if (optimal_paths != nullptr) *optimal_paths = std::move(found);

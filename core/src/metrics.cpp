@@ -62,7 +62,8 @@ std::vector<double> ComputeCev(const std::vector<TurnStats>& set) {
       hi = std::max(hi, value_of(t));
     }
     if (!(hi > lo)) return;
-    for (std::size_t p = 0; p < set.size(); ++p) cev[p] += weight * (value_of(set[p]) - lo) / (hi - lo);
+    for (std::size_t p = 0; p < set.size(); ++p)
+      cev[p] += weight * (value_of(set[p]) - lo) / (hi - lo);
   };
   add_component(0.2, [](const TurnStats& t) { return double(t.turns); });
   add_component(0.3, [](const TurnStats& t) { return double(t.sharp_turns); });
@@ -115,7 +116,8 @@ double Redundancy(double weighted_length, double planning_length) {
   return (weighted_length - planning_length) / planning_length * 100.0;
 }
 
-double ClairvoyantBound(const std::vector<double>& weights, const std::vector<double>& opt_lengths) {
+double ClairvoyantBound(const std::vector<double>& weights,
+                        const std::vector<double>& opt_lengths) {
   return WeightedSum(weights, opt_lengths);
 }
 

@@ -57,8 +57,7 @@ Status ValidateMission(const MissionInput& in) {
     return Status::InvalidArgument("sensor radius must be >= 1 cell, got " +
                                    std::to_string(in.sensor.radius));
   if (in.step_bound < 0)
-    return Status::InvalidArgument("step bound must be >= 0, got " +
-                                   std::to_string(in.step_bound));
+    return Status::InvalidArgument("step bound must be >= 0, got " + std::to_string(in.step_bound));
   if (!std::isfinite(in.mismatch_factor) || in.mismatch_factor < 0 || in.mismatch_factor >= 1)
     return Status::InvalidArgument("mismatch factor must be finite and in [0, 1), got " +
                                    std::to_string(in.mismatch_factor));
@@ -70,7 +69,8 @@ Status ValidateMission(const MissionInput& in) {
     return Status::FailedPrecondition("start " + FormatCell(in.start) +
                                       " is blocked in the true map");
   if (in.truth.Blocked(in.goal.row, in.goal.col))
-    return Status::FailedPrecondition("goal " + FormatCell(in.goal) + " is blocked in the true map");
+    return Status::FailedPrecondition("goal " + FormatCell(in.goal) +
+                                      " is blocked in the true map");
   return Status::Ok();
 }
 
@@ -78,8 +78,12 @@ Status ValidateMission(const MissionInput& in) {
 class Mission {
  public:
   Mission(const MissionInput& in, const StopCheck& stop, Belief belief)
-      : in_(in), stop_(stop), belief_(std::move(belief)), cols_(in.maps->cols()),
-        plan_stamp_(in.maps->cells(), 0), plan_last_(in.maps->cells(), -1) {}
+      : in_(in),
+        stop_(stop),
+        belief_(std::move(belief)),
+        cols_(in.maps->cols()),
+        plan_stamp_(in.maps->cells(), 0),
+        plan_last_(in.maps->cells(), -1) {}
 
   Status Run(MissionResult* out);
 
@@ -132,8 +136,8 @@ Status Mission::ObserveHere(std::vector<CellChange>* changes) {
 
 Status Mission::Replan() {
   const Clock::time_point t0 = Clock::now();
-  Result<MissionPlan> p = PlanUnderBelief(belief_, robot_, in_.goal, in_.strategy, in_.options,
-                                          &fields_, stop_);
+  Result<MissionPlan> p =
+      PlanUnderBelief(belief_, robot_, in_.goal, in_.strategy, in_.options, &fields_, stop_);
   out_->planning_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   if (!p.ok()) return p.status();
   plan_ = std::move(p).value();

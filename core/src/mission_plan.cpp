@@ -39,7 +39,8 @@ Status CheckEnds(const Belief& belief, Cell robot, Cell goal) {
     return Status::InvalidArgument("robot cell " + FormatCell(robot) + " is outside the " + size +
                                    " grid");
   if (!inside(goal))
-    return Status::InvalidArgument("goal " + FormatCell(goal) + " is outside the " + size + " grid");
+    return Status::InvalidArgument("goal " + FormatCell(goal) + " is outside the " + size +
+                                   " grid");
   if (robot == goal)
     return Status::InvalidArgument("robot cell equals the goal " + FormatCell(goal));
   if (belief.Known(robot.row * maps.cols() + robot.col) == CellKnowledge::kBlocked)
@@ -101,8 +102,8 @@ struct PlanContext {
   const PlanOptions& options;
   const StopCheck& stop;
   BeliefMapSet bms;
-  std::vector<GoalField> own_fields;            // when no BeliefFields were given
-  std::vector<const std::vector<double>*> d;    // per effective hypothesis
+  std::vector<GoalField> own_fields;          // when no BeliefFields were given
+  std::vector<const std::vector<double>*> d;  // per effective hypothesis
   AStar astar;
 };
 
@@ -130,8 +131,7 @@ int MostLikelyIndex(const MapSet& m) {
 }
 
 // One candidate plan: its path, or the status saying why it has none.
-Result<Path> CandidatePath(PlanContext& ctx, const MissionStrategy& s,
-                           const BeliefFields* fields) {
+Result<Path> CandidatePath(PlanContext& ctx, const MissionStrategy& s, const BeliefFields* fields) {
   const MapSet& m = ctx.bms.maps;
   const SearchOptions& so = ctx.options.search;
   switch (s.kind) {
@@ -143,8 +143,8 @@ Result<Path> CandidatePath(PlanContext& ctx, const MissionStrategy& s,
     }
     case MissionStrategyKind::kMostLikely:
     case MissionStrategyKind::kPessimistic: {
-      const Grid& g = s.kind == MissionStrategyKind::kMostLikely ? m.grid(MostLikelyIndex(m))
-                                                                 : m.any_blocked();
+      const Grid& g =
+          s.kind == MissionStrategyKind::kMostLikely ? m.grid(MostLikelyIndex(m)) : m.any_blocked();
       Result<SearchResult> r = ctx.astar.Search(g, ctx.robot, ctx.goal, so, ctx.stop);
       if (!r.ok()) return r.status();
       return std::move(r->path);
@@ -162,8 +162,7 @@ Result<Path> CandidatePath(PlanContext& ctx, const MissionStrategy& s,
       if (!r.ok()) return r.status();
       return std::move(r->planning_path);
     }
-    case MissionStrategyKind::kAuto:
-      break;
+    case MissionStrategyKind::kAuto: break;
   }
   return Status::Internal("auto is not a candidate of itself");
 }
@@ -176,14 +175,10 @@ bool Aborts(const Status& s) {
 std::vector<MissionStrategy> FallbackChain(const MissionStrategy& s) {
   const MissionStrategy ml{MissionStrategyKind::kMostLikely, 1.0};
   switch (s.kind) {
-    case MissionStrategyKind::kPessimistic:
-      return {s, ml};
-    case MissionStrategyKind::kFused:
-      return {s, ml};
-    case MissionStrategyKind::kExact:
-      return {s, {MissionStrategyKind::kFused, s.gamma}, ml};
-    default:
-      return {s};
+    case MissionStrategyKind::kPessimistic: return {s, ml};
+    case MissionStrategyKind::kFused: return {s, ml};
+    case MissionStrategyKind::kExact: return {s, {MissionStrategyKind::kFused, s.gamma}, ml};
+    default: return {s};
   }
 }
 
@@ -316,13 +311,19 @@ Result<MissionPlan> PlanUnderBelief(const Belief& belief, Cell robot_cell, Cell 
        fields->options().connectivity != options.search.connectivity ||
        fields->options().allow_corner_cutting != options.search.allow_corner_cutting))
     return Status::InvalidArgument("belief fields are for another goal, map set or move model");
-  Result<BeliefMapSet> bms = BuildBeliefMapSet(belief, robot_cell, goal_cell, options.search,
-                                               fields, stop);
+  Result<BeliefMapSet> bms =
+      BuildBeliefMapSet(belief, robot_cell, goal_cell, options.search, fields, stop);
   if (!bms.ok()) return bms.status();
   const int cols = belief.prior().cols();
-  PlanContext ctx{belief, robot_cell.row * cols + robot_cell.col,
-                  goal_cell.row * cols + goal_cell.col, options, stop, std::move(bms).value(),
-                  {}, {}, AStar()};
+  PlanContext ctx{belief,
+                  robot_cell.row * cols + robot_cell.col,
+                  goal_cell.row * cols + goal_cell.col,
+                  options,
+                  stop,
+                  std::move(bms).value(),
+                  {},
+                  {},
+                  AStar()};
   MissionPlan plan;
   plan.belief_fallback = ctx.bms.fallback;
   plan.fallback_reason = ctx.bms.fallback_reason;
@@ -332,12 +333,12 @@ Result<MissionPlan> PlanUnderBelief(const Belief& belief, Cell robot_cell, Cell 
     plan.weights[std::size_t(ctx.bms.source[k])] = ctx.bms.maps.weight(int(k));
   if (ctx.bms.fallback) {
     // Every strategy reduces to A* on the known world when no hypothesis is usable.
-    Result<SearchResult> r = ctx.astar.Search(ctx.bms.maps.grid(0), ctx.robot, ctx.goal,
-                                              options.search, stop);
+    Result<SearchResult> r =
+        ctx.astar.Search(ctx.bms.maps.grid(0), ctx.robot, ctx.goal, options.search, stop);
     if (!r.ok()) return r.status();
     plan.path = std::move(r->path);
-    plan.planner = MissionStrategyLabel(strategy) + " on the known world (" +
-                   ctx.bms.fallback_reason + ")";
+    plan.planner =
+        MissionStrategyLabel(strategy) + " on the known world (" + ctx.bms.fallback_reason + ")";
   } else if (strategy.kind == MissionStrategyKind::kAuto) {
     if (Status s = PlanAuto(ctx, fields, strategy.gamma, &plan); !s.ok()) return s;
     plan.planner = "auto: " + plan.auto_pick;
@@ -349,8 +350,8 @@ Result<MissionPlan> PlanUnderBelief(const Belief& belief, Cell robot_cell, Cell 
       if (!p.ok()) {
         if (Aborts(p.status()) || p.status().code() == StatusCode::kFailedPrecondition)
           return p.status();
-        plan.planner += MissionStrategyLabel(chain[k]) + " had no path (" +
-                        p.status().message() + "); ";
+        plan.planner +=
+            MissionStrategyLabel(chain[k]) + " had no path (" + p.status().message() + "); ";
         last = p.status();
         continue;
       }

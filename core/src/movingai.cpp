@@ -190,20 +190,21 @@ Result<std::vector<ScenQuery>> ParseMovingAiScen(const std::string& text) {
     // Some copies of the files are space-separated; map paths in them have no spaces.
     if (f.size() == 1) f = SplitWhitespace(line);
     if (f.size() != 9)
-      return Status::InvalidArgument(Line(li) + "expected 9 tab-separated columns (bucket, map, "
+      return Status::InvalidArgument(Line(li) +
+                                     "expected 9 tab-separated columns (bucket, map, "
                                      "width, height, start x, start y, goal x, goal y, length), "
-                                     "got " + std::to_string(f.size()));
+                                     "got " +
+                                     std::to_string(f.size()));
     ScenQuery q;
-    static constexpr const char* kNames[] = {"bucket", "map", "map width", "map height",
-                                             "start x", "start y", "goal x", "goal y"};
+    static constexpr const char* kNames[] = {"bucket",  "map",     "map width", "map height",
+                                             "start x", "start y", "goal x",    "goal y"};
     int ints[8] = {0};
     for (int k = 0; k < 8; ++k) {
       if (k == 1) continue;
       if (!ParseInt(f[k], &ints[k]) || ints[k] < 0 || ((k == 2 || k == 3) && ints[k] < 1))
-        return Status::InvalidArgument(Line(li) + kNames[k] + " (column " +
-                                       std::to_string(k + 1) + ") must be a " +
-                                       ((k == 2 || k == 3) ? "positive" : "non-negative") +
-                                       " integer, got " + Quote(f[k]));
+        return Status::InvalidArgument(
+            Line(li) + kNames[k] + " (column " + std::to_string(k + 1) + ") must be a " +
+            ((k == 2 || k == 3) ? "positive" : "non-negative") + " integer, got " + Quote(f[k]));
     }
     q.bucket = ints[0];
     q.map = std::string(Trim(f[1]));
@@ -212,17 +213,17 @@ Result<std::vector<ScenQuery>> ParseMovingAiScen(const std::string& text) {
     for (int k = 4; k < 8; ++k) {
       const int limit = (k % 2 == 0) ? q.map_width : q.map_height;
       if (ints[k] >= limit)
-        return Status::InvalidArgument(Line(li) + kNames[k] + " " + std::to_string(ints[k]) +
-                                       " is outside the map " +
-                                       ((k % 2 == 0) ? "width " : "height ") +
-                                       std::to_string(limit));
+        return Status::InvalidArgument(
+            Line(li) + kNames[k] + " " + std::to_string(ints[k]) + " is outside the map " +
+            ((k % 2 == 0) ? "width " : "height ") + std::to_string(limit));
     }
     q.start = {ints[5], ints[4]};  // x is the column, y the row
     q.goal = {ints[7], ints[6]};
     if (!ParseDouble(f[8], &q.optimal_length) || q.optimal_length < 0)
       return Status::InvalidArgument(Line(li) +
                                      "optimal length (column 9) must be a finite number >= 0, "
-                                     "got " + Quote(f[8]));
+                                     "got " +
+                                     Quote(f[8]));
     q.optimal_text = std::string(Trim(f[8]));
     queries.push_back(std::move(q));
   }
@@ -256,7 +257,8 @@ double LastDigitUnit(const std::string& printed) {
 ScenCheck CheckScenLength(const ScenQuery& query, const Path& path, int cols) {
   ScenCheck check;
   for (std::size_t k = 1; k < path.size(); ++k) {
-    const bool diagonal = path[k - 1] / cols != path[k] / cols && path[k - 1] % cols != path[k] % cols;
+    const bool diagonal =
+        path[k - 1] / cols != path[k] / cols && path[k - 1] % cols != path[k] % cols;
     (diagonal ? check.diagonal : check.straight) += 1;
   }
   const double unit = LastDigitUnit(query.optimal_text);

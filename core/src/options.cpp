@@ -17,8 +17,9 @@ Status ValidateOptions(const PlanOptions& options) {
   const int heuristic = static_cast<int>(options.search.heuristic);
   if (heuristic != static_cast<int>(Heuristic::kMoveModel) &&
       heuristic != static_cast<int>(Heuristic::kEuclidean)) {
-    return Status::InvalidArgument("search.heuristic must be move_model (0) or euclidean (1), got " +
-                                   std::to_string(heuristic));
+    return Status::InvalidArgument(
+        "search.heuristic must be move_model (0) or euclidean (1), got " +
+        std::to_string(heuristic));
   }
   if (!std::isfinite(options.gamma) || options.gamma < 1.0) {
     return Status::InvalidArgument("gamma must be finite and >= 1, got " +

@@ -30,21 +30,24 @@ Status CheckPlanningPath(const Grid& grid, const Path& path, const SearchOptions
                               " grid");
   }
   if (grid.Blocked(path.front()))
-    return Status::Internal("repair: the planning path starts at " + FormatCellIndex(path.front(), grid.cols()) +
+    return Status::Internal("repair: the planning path starts at " +
+                            FormatCellIndex(path.front(), grid.cols()) +
                             ", which is blocked in this hypothesis");
   if (grid.Blocked(path.back()))
-    return Status::Internal("repair: the planning path ends at " + FormatCellIndex(path.back(), grid.cols()) +
+    return Status::Internal("repair: the planning path ends at " +
+                            FormatCellIndex(path.back(), grid.cols()) +
                             ", which is blocked in this hypothesis");
   for (std::size_t j = 1; j < path.size(); ++j) {
     const Cell a = grid.CellOf(path[j - 1]), b = grid.CellOf(path[j]);
     const int dr = b.row - a.row, dc = b.col - a.col;
     const bool unit = dr >= -1 && dr <= 1 && dc >= -1 && dc <= 1 && (dr != 0 || dc != 0);
-    const bool allowed = unit && (options.connectivity == Connectivity::kEight || dr == 0 || dc == 0);
+    const bool allowed =
+        unit && (options.connectivity == Connectivity::kEight || dr == 0 || dc == 0);
     if (!allowed)
       return Status::Internal("repair: planning path step " + std::to_string(j) + " from " +
-                              FormatCellIndex(path[j - 1], grid.cols()) + " to " + FormatCellIndex(path[j], grid.cols()) +
-                              " is not a move of the " + ConnectivityName(options.connectivity) +
-                              "-connected model");
+                              FormatCellIndex(path[j - 1], grid.cols()) + " to " +
+                              FormatCellIndex(path[j], grid.cols()) + " is not a move of the " +
+                              ConnectivityName(options.connectivity) + "-connected model");
   }
   return Status::Ok();
 }
@@ -72,8 +75,8 @@ void CutLoopsFrom(Path& path, std::size_t from) {
 }
 
 // A* from `from` to `to`, or the one-cell path when they coincide.
-Result<SearchResult> Detour(const Grid& grid, CellIndex from, CellIndex to, const SearchOptions& options,
-                            AStar& workspace, const StopCheck& stop) {
+Result<SearchResult> Detour(const Grid& grid, CellIndex from, CellIndex to,
+                            const SearchOptions& options, AStar& workspace, const StopCheck& stop) {
   if (from == to) {
     SearchResult r;
     r.path = {from};
@@ -141,7 +144,8 @@ Result<RepairResult> RepairReplan(const Grid& grid, const Path& planning_path,
   const int goal = planning_path.back();
   RepairResult result;
   std::size_t j = 1;
-  while (j < planning_path.size() && StepLegal(grid, planning_path[j - 1], planning_path[j], cut)) ++j;
+  while (j < planning_path.size() && StepLegal(grid, planning_path[j - 1], planning_path[j], cut))
+    ++j;
   if (j == planning_path.size()) {
     result.obs_path = planning_path;
     result.length = PathLengthCells(planning_path, grid.cols());
@@ -157,7 +161,8 @@ Result<RepairResult> RepairReplan(const Grid& grid, const Path& planning_path,
   if (!rest.ok()) {
     if (rest.status().code() != StatusCode::kNotFound) return rest.status();
     return Status::NotFound("repair: the goal " + FormatCellIndex(goal, grid.cols()) +
-                            " cannot be reached from " + FormatCellIndex(s, grid.cols()) + " in this hypothesis");
+                            " cannot be reached from " + FormatCellIndex(s, grid.cols()) +
+                            " in this hypothesis");
   }
   const double rest_length = PathLengthCells(rest->path, grid.cols());
   double d_s = rest_length;
@@ -165,8 +170,9 @@ Result<RepairResult> RepairReplan(const Grid& grid, const Path& planning_path,
     d_s = (*distance_to_goal)[s];
     // Both are optimal lengths of the same query; they may differ only by rounding.
     if (!(std::fabs(d_s - rest_length) <= 1e-6 * (1.0 + rest_length)))
-      return Status::Internal("repair: distance_to_goal at " + FormatCellIndex(s, grid.cols()) + " is " +
-                              std::to_string(d_s) + " but A* found " + std::to_string(rest_length));
+      return Status::Internal("repair: distance_to_goal at " + FormatCellIndex(s, grid.cols()) +
+                              " is " + std::to_string(d_s) + " but A* found " +
+                              std::to_string(rest_length));
   }
   driven.insert(driven.end(), rest->path.begin() + 1, rest->path.end());
   result.obs_path = std::move(driven);
@@ -183,10 +189,9 @@ Result<RepairResult> RepairPath(const Grid& grid, const Path& planning_path, Rep
   if (rule != RepairRule::kLocal && rule != RepairRule::kReplan)
     return Status::InvalidArgument("repair rule has an unknown value");
   if (distance_to_goal != nullptr && distance_to_goal->size() != grid.size())
-    return Status::InvalidArgument("distance_to_goal has " +
-                                   std::to_string(distance_to_goal->size()) +
-                                   " entries but the grid has " + std::to_string(grid.size()) +
-                                   " cells");
+    return Status::InvalidArgument(
+        "distance_to_goal has " + std::to_string(distance_to_goal->size()) +
+        " entries but the grid has " + std::to_string(grid.size()) + " cells");
   if (Status s = CheckPlanningPath(grid, planning_path, options); !s.ok()) return s;
   if (stop) {  // an empty stop check never stops; the A* calls below treat it so too
     if (Status s = stop(); !s.ok()) return s;

@@ -34,8 +34,8 @@ std::uint64_t HashWords(const std::uint64_t* map, int words) {
 // Sum over the set bits c of x of cnt_c, where cnt is held as `planes` bit planes per word
 // (planes[w * P + b] is bit b of the counters of the 64 cells of word w).
 RESCUEPLAN_POPCNT_CLONES
-std::int64_t MaskedCounterSum(const std::uint64_t* x, const std::uint64_t* planes, int words,
-                              int P, std::int64_t* ones) {
+std::int64_t MaskedCounterSum(const std::uint64_t* x, const std::uint64_t* planes, int words, int P,
+                              std::int64_t* ones) {
   std::int64_t acc[64] = {};
   std::int64_t bits = 0;
   for (int w = 0; w < words; ++w) {
@@ -185,8 +185,9 @@ Status RunKMedoids(const MapPool& pool, int max_iterations, const StopCheck& che
   std::vector<int> dist_of(K, -1);  // the medoid whose distances column k holds
   std::int64_t samples = 0;
   for (int d = 0; d < D; ++d) samples += pool.count(d);
-  std::vector<std::uint64_t> planes(std::size_t(pool.words()) *
-                                    std::bit_width(std::uint64_t(std::max<std::int64_t>(samples, 1))));
+  std::vector<std::uint64_t> planes(
+      std::size_t(pool.words()) *
+      std::bit_width(std::uint64_t(std::max<std::int64_t>(samples, 1))));
   std::vector<std::vector<int>> members(K), last_members(K);
   *iterations = 0;
   for (int it = 0; it < max_iterations; ++it) {

@@ -40,9 +40,9 @@ class MapPool {
   std::uint64_t* Append();
   int words_ = 0;
   std::vector<std::unique_ptr<std::uint64_t[]>> blocks_;
-  std::vector<std::int64_t> count_;       // samples with map d
-  std::vector<int> first_sample_;         // lowest sample index with map d (increasing in d)
-  std::vector<int> next_same_hash_;       // chain of maps with an equal hash, -1 ends it
+  std::vector<std::int64_t> count_;  // samples with map d
+  std::vector<int> first_sample_;    // lowest sample index with map d (increasing in d)
+  std::vector<int> next_same_hash_;  // chain of maps with an equal hash, -1 ends it
   std::unordered_map<std::uint64_t, int> first_with_hash_;
 };
 

@@ -77,8 +77,7 @@ class PlanContext {
   Status SetOptimal(std::vector<SearchResult> optimal) {
     if (int(optimal.size()) != maps_.size())
       return Status::Internal("ValidateRequest returned " + std::to_string(optimal.size()) +
-                              " optimal paths for " + std::to_string(maps_.size()) +
-                              " hypotheses");
+                              " optimal paths for " + std::to_string(maps_.size()) + " hypotheses");
     const double res = maps_.resolution();
     for (SearchResult& r : optimal) {
       opt_lengths_.push_back(r.length * res);
@@ -130,13 +129,12 @@ class PlanContext {
       out.per_hypothesis.resize(maps_.size());
       for (int i = 0; i < maps_.size(); ++i) {
         Result<RepairResult> r =
-            RepairPath(maps_.grid(i), out.planning_path, options_.repair, options_.search,
-                       astar_, fields ? &(*fields)[i] : nullptr, stop_);
+            RepairPath(maps_.grid(i), out.planning_path, options_.repair, options_.search, astar_,
+                       fields ? &(*fields)[i] : nullptr, stop_);
         if (!r.ok()) {
           if (AbortsPlan(r.status())) return r.status();
           return Status(r.status().code(), out.label + ": repair for hypothesis " +
-                                               std::to_string(i) + " '" +
-                                               maps_.hypothesis(i).name +
+                                               std::to_string(i) + " '" + maps_.hypothesis(i).name +
                                                "': " + r.status().message());
         }
         HypothesisOutcome& h = out.per_hypothesis[i];
@@ -188,7 +186,7 @@ class PlanContext {
       case StrategyKind::kMapK:
       case StrategyKind::kOptimistic:
       case StrategyKind::kPessimistic: {
-        const Grid& grid = spec.kind == StrategyKind::kMapK        ? maps_.grid(spec.map_index)
+        const Grid& grid = spec.kind == StrategyKind::kMapK         ? maps_.grid(spec.map_index)
                            : spec.kind == StrategyKind::kOptimistic ? maps_.fixed()
                                                                     : maps_.any_blocked();
         Result<SearchResult> r = astar_.Search(grid, start_, goal_, so, stop_);
@@ -211,8 +209,8 @@ class PlanContext {
       case StrategyKind::kExact: {
         Result<const std::vector<std::vector<double>>*> f = Fields();
         if (!f.ok()) return f.status();
-        Result<ExactResult> r = ExactPlan(maps_, start_, goal_, so, options_.exact_state_budget,
-                                          f.value(), stop_);
+        Result<ExactResult> r =
+            ExactPlan(maps_, start_, goal_, so, options_.exact_state_budget, f.value(), stop_);
         if (r.ok()) {
           out.planning_path = std::move(r->planning_path);
           out.expansions = r->expansions;
@@ -336,7 +334,8 @@ std::vector<StrategySpec> BaselineOrder(int n, double requested_gamma) {
   std::vector<StrategySpec> out;
   out.push_back(Spec(StrategyKind::kFused, 0, requested_gamma));
   for (double g : kStandardGammas)
-    if (std::fabs(g - requested_gamma) > kGammaEpsilon) out.push_back(Spec(StrategyKind::kFused, 0, g));
+    if (std::fabs(g - requested_gamma) > kGammaEpsilon)
+      out.push_back(Spec(StrategyKind::kFused, 0, g));
   for (int k = 0; k < n; ++k) out.push_back(Spec(StrategyKind::kMapK, k));
   out.push_back(Spec(StrategyKind::kOptimistic));
   out.push_back(Spec(StrategyKind::kPessimistic));
@@ -384,9 +383,9 @@ void AssignCev(PlanReport& report) {
     names += r->label;
   }
   report.cev_set = "CEV is min-max normalised over the " + std::to_string(paths) +
-                   " obs_paths of the " + std::to_string(members.size()) +
-                   " strateg" + (members.size() == 1 ? "y" : "ies") +
-                   " with a path in this report (" + names + ")";
+                   " obs_paths of the " + std::to_string(members.size()) + " strateg" +
+                   (members.size() == 1 ? "y" : "ies") + " with a path in this report (" + names +
+                   ")";
   if (auto_pick != nullptr) {
     for (std::size_t i = 0; i < auto_result->per_hypothesis.size(); ++i)
       auto_result->per_hypothesis[i].cev = auto_pick->per_hypothesis[i].cev;
@@ -416,8 +415,7 @@ Status ValidateSpec(const MapSet& maps, const StrategySpec& spec) {
     case StrategyKind::kOptimistic:
     case StrategyKind::kPessimistic:
     case StrategyKind::kExact:
-    case StrategyKind::kAuto:
-      return Status::Ok();
+    case StrategyKind::kAuto: return Status::Ok();
   }
   return Status::InvalidArgument("strategy.kind " + std::to_string(int(spec.kind)) +
                                  " is not a known strategy");
@@ -434,20 +432,14 @@ std::string StrategyLabel(const StrategySpec& spec) {
       const double tenths = std::round(spec.gamma * 10.0) / 10.0;
       if (std::isfinite(spec.gamma) && std::fabs(tenths - spec.gamma) <= 1e-9)
         std::snprintf(buf, sizeof buf, "fused(%.1f)", spec.gamma);
-      else
-        std::snprintf(buf, sizeof buf, "fused(%.10g)", spec.gamma);
+      else std::snprintf(buf, sizeof buf, "fused(%.10g)", spec.gamma);
       return buf;
     }
-    case StrategyKind::kMapK:
-      return "map" + std::to_string(spec.map_index + 1);
-    case StrategyKind::kOptimistic:
-      return "optimistic";
-    case StrategyKind::kPessimistic:
-      return "pessimistic";
-    case StrategyKind::kExact:
-      return "exact";
-    case StrategyKind::kAuto:
-      return "auto";
+    case StrategyKind::kMapK: return "map" + std::to_string(spec.map_index + 1);
+    case StrategyKind::kOptimistic: return "optimistic";
+    case StrategyKind::kPessimistic: return "pessimistic";
+    case StrategyKind::kExact: return "exact";
+    case StrategyKind::kAuto: return "auto";
   }
   return "unknown(" + std::to_string(int(spec.kind)) + ")";
 }
@@ -504,8 +496,8 @@ Result<PlanReport> Plan(const MapSet& maps, const PlanRequest& request, const St
   return report;
 }
 
-Result<StrategyResult> EvaluatePath(const MapSet& maps, const Path& path, const PlanOptions& options,
-                                    const StopCheck& stop) {
+Result<StrategyResult> EvaluatePath(const MapSet& maps, const Path& path,
+                                    const PlanOptions& options, const StopCheck& stop) {
   const StopCheck& check = stop ? stop : NeverStop();
   if (Status s = ValidateOptions(options); !s.ok()) return s;
   if (path.empty()) return Status::InvalidArgument("path is empty: it needs at least 2 cells");
@@ -533,8 +525,7 @@ Result<StrategyResult> EvaluatePath(const MapSet& maps, const Path& path, const 
       return Status::InvalidArgument(step + " is not a move of the " +
                                      ConnectivityName(options.search.connectivity) +
                                      "-connected model (cells must be neighbours)");
-    if (fixed.Blocked(path[j]))
-      return Status::InvalidArgument(step + " enters a fixed obstacle");
+    if (fixed.Blocked(path[j])) return Status::InvalidArgument(step + " enters a fixed obstacle");
     // A diagonal squeezed between fixed obstacles is illegal in every hypothesis.
     if (!fixed.MoveLegal(a.row, a.col, dr, dc, options.search.allow_corner_cutting))
       return Status::InvalidArgument(step + " cuts a corner of a fixed obstacle");

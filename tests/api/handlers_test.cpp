@@ -128,8 +128,8 @@ TEST(HandlersTest, RunPlanReturnsTheStopChecksStatus) {
   Result<PlanCall> call = PreparePlan(PlanFromTo(0, 0, 0, 3), *maps, Limits());
   ASSERT_TRUE(call.ok());
   pb::PlanResponse out;
-  const Status s = RunPlan(*call, *maps, false,
-                           [] { return Status::Cancelled("stopped by the test"); }, &out);
+  const Status s = RunPlan(
+      *call, *maps, false, [] { return Status::Cancelled("stopped by the test"); }, &out);
   EXPECT_EQ(s.code(), StatusCode::kCancelled);
 }
 

@@ -56,12 +56,15 @@ inline RunResult Run(std::vector<std::string> argv, double timeout_s = 120,
                      const std::vector<std::string>& extra_env = {}) {
   static int counter = 0;
   const std::string dir = TempDir();
-  const std::string out_path = dir + "/out" + std::to_string(counter), err_path = dir + "/err" + std::to_string(counter);
+  const std::string out_path = dir + "/out" + std::to_string(counter),
+                    err_path = dir + "/err" + std::to_string(counter);
   ++counter;
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
+  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
   std::vector<char*> args;
   for (std::string& a : argv) args.push_back(a.data());
@@ -85,8 +88,8 @@ inline RunResult Run(std::vector<std::string> argv, double timeout_s = 120,
     return result;
   }
   posix_spawn_file_actions_destroy(&actions);
-  const auto deadline = std::chrono::steady_clock::now() +
-                        std::chrono::milliseconds(std::int64_t(timeout_s * 1000));
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(std::int64_t(timeout_s * 1000));
   int status = 0;
   for (;;) {
     const pid_t w = waitpid(pid, &status, WNOHANG);

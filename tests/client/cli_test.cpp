@@ -75,7 +75,9 @@ class ServerTest : public ::testing::Test {
     delete server_;
     server_ = nullptr;
   }
-  void SetUp() override { ASSERT_TRUE(server_->ok()) << "server did not start:\n" << server_->log(); }
+  void SetUp() override {
+    ASSERT_TRUE(server_->ok()) << "server did not start:\n" << server_->log();
+  }
   std::string Address() const { return server_->address(); }
   std::string Upload() {
     RunResult r = Cli({"upload", "--address", Address(), "--manifest", kManifest});
@@ -110,7 +112,8 @@ TEST(CliTest, UsageErrorsAreOneLine) {
   RunResult none = Cli({});
   EXPECT_EQ(none.exit_code, 2);
   EXPECT_EQ(LineCount(none.err), 1) << none.err;
-  RunResult bad_cell = Cli({"plan", "--local", "--manifest", kManifest, "--start", "2;0", "--goal", "2,6"});
+  RunResult bad_cell =
+      Cli({"plan", "--local", "--manifest", kManifest, "--start", "2;0", "--goal", "2,6"});
   ExpectOneErrorLine(bad_cell, "plan", "INVALID_ARGUMENT");
   EXPECT_NE(bad_cell.err.find("--start must be ROW,COL"), std::string::npos) << bad_cell.err;
   RunResult no_maps = Cli({"plan", "--local", "--start", "2,0", "--goal", "2,6"});
@@ -152,7 +155,8 @@ TEST(LocalPlanTest, JsonIsAPlanResponseWithLegalPaths) {
     EXPECT_GE(h.obs_length() + 1e-9, h.opt_length());
   }
   EXPECT_GE(p.primary().summary().weighted_length() + 1e-9, kBound);
-  EXPECT_GT(p.baselines_size(), 3);  // fused variants, map1..3, optimistic, pessimistic, exact, auto
+  EXPECT_GT(p.baselines_size(),
+            3);  // fused variants, map1..3, optimistic, pessimistic, exact, auto
 }
 
 TEST(LocalPlanTest, CsvHasOneRowPerStrategyAndHypothesis) {
@@ -178,10 +182,12 @@ TEST(LocalPlanTest, WorldCoordinatesGiveTheSameCells) {
 
 TEST(LocalPlanTest, PlannerErrorsAreOneLineWithTheCode) {
   // (0, 3) is blocked in wall_top.
-  RunResult blocked = Cli({"plan", "--local", "--manifest", kManifest, "--start", "0,3", "--goal", "2,6"});
+  RunResult blocked =
+      Cli({"plan", "--local", "--manifest", kManifest, "--start", "0,3", "--goal", "2,6"});
   ExpectOneErrorLine(blocked, "plan", "FAILED_PRECONDITION");
   EXPECT_EQ(blocked.exit_code, 1);
-  RunResult same = Cli({"plan", "--local", "--manifest", kManifest, "--start", "2,0", "--goal", "2,0"});
+  RunResult same =
+      Cli({"plan", "--local", "--manifest", kManifest, "--start", "2,0", "--goal", "2,0"});
   ExpectOneErrorLine(same, "plan", "INVALID_ARGUMENT");
   RunResult gamma = Cli({"plan", "--local", "--manifest", kManifest, "--gamma", "0.5"});
   ExpectOneErrorLine(gamma, "plan", "INVALID_ARGUMENT");
@@ -199,8 +205,9 @@ TEST(LocalPlanTest, MapFlagsWithWeights) {
   pb::PlanResponse p = ParsePlan(r.out);
   ASSERT_EQ(p.hypotheses_size(), 2);
   EXPECT_NEAR(p.clairvoyant_bound(), 0.5 * 6 + 0.5 * kWallOpt, 1e-9);
-  RunResult bad = Cli({"plan", "--local", "--map", kSmall + "/open.txt", "--weight", "0.7", "--map",
-                       kSmall + "/wall_top.txt", "--weight", "0.5", "--start", "2,0", "--goal", "2,6"});
+  RunResult bad =
+      Cli({"plan", "--local", "--map", kSmall + "/open.txt", "--weight", "0.7", "--map",
+           kSmall + "/wall_top.txt", "--weight", "0.5", "--start", "2,0", "--goal", "2,6"});
   ExpectOneErrorLine(bad, "plan", "INVALID_ARGUMENT");
   EXPECT_NE(bad.err.find("sum"), std::string::npos) << bad.err;
 }
@@ -213,7 +220,8 @@ TEST(LocalPlanTest, FixedLayerIsOredIntoEveryHypothesis) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NEAR(ParsePlan(r.out).clairvoyant_bound(), kWallOpt, 1e-9);
   // With a manifest, --fixed would be ignored: refused instead.
-  RunResult both = Cli({"plan", "--local", "--manifest", kManifest, "--fixed", kSmall + "/wall_top.txt"});
+  RunResult both =
+      Cli({"plan", "--local", "--manifest", kManifest, "--fixed", kSmall + "/wall_top.txt"});
   ExpectOneErrorLine(both, "plan", "INVALID_ARGUMENT");
   EXPECT_NE(both.err.find("fixed_layer_file"), std::string::npos) << both.err;
 }
@@ -231,7 +239,8 @@ TEST(EvaluateTest, StraightPathScoresAsDerivedByHand) {
   // JSON form of the same path gives the same figures.
   WriteFile(dir + "/path.json", R"([{"row":2,"col":0},{"row":2,"col":1},{"row":2,"col":2},
     {"row":2,"col":3},{"row":2,"col":4},{"row":2,"col":5},{"row":2,"col":6}])");
-  RunResult j = Cli({"evaluate", "--local", "--manifest", kManifest, "--path", dir + "/path.json", "--json"});
+  RunResult j =
+      Cli({"evaluate", "--local", "--manifest", kManifest, "--path", dir + "/path.json", "--json"});
   ASSERT_EQ(j.exit_code, 0) << j.err;
   pb::EvaluatePathResponse e;
   ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(j.out, &e).ok()) << j.out;
@@ -250,7 +259,8 @@ TEST(EvaluateTest, BadPathFilesNameTheLine) {
   EXPECT_NE(r.err.find("bad.txt:2:"), std::string::npos) << r.err;
   // A jump of two cells is not a move.
   WriteFile(dir + "/jump.txt", "2 0\n2 2\n2 3\n2 4\n2 5\n2 6\n");
-  RunResult jump = Cli({"evaluate", "--local", "--manifest", kManifest, "--path", dir + "/jump.txt"});
+  RunResult jump =
+      Cli({"evaluate", "--local", "--manifest", kManifest, "--path", dir + "/jump.txt"});
   ExpectOneErrorLine(jump, "evaluate", "INVALID_ARGUMENT");
 }
 
@@ -314,8 +324,8 @@ TEST(RenderTest, MapsOnlyOfALargeMovingAiMap) {
 // scen --local
 
 TEST(ScenTest, Den312dFully) {
-  RunResult r = Cli({"scen", "--local", "--quiet", kMovingAi + "/den312d.map",
-                     kMovingAi + "/den312d.map.scen"});
+  RunResult r = Cli(
+      {"scen", "--local", "--quiet", kMovingAi + "/den312d.map", kMovingAi + "/den312d.map.scen"});
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find(" 0 mismatches"), std::string::npos) << r.out;
 }
@@ -333,8 +343,8 @@ TEST(ScenTest, BerlinAndArenaFully) {
 TEST(ScenTest, OtherMapsPartially) {
   for (const char* name : {"random512-10-0", "maze512-1-0", "16room_000"}) {
     const std::string map = kMovingAi + "/" + name + ".map";
-    RunResult r = Cli({"scen", "--local", "--quiet", "--stride", "97", "--limit", "25", map,
-                       map + ".scen"});
+    RunResult r =
+        Cli({"scen", "--local", "--quiet", "--stride", "97", "--limit", "25", map, map + ".scen"});
     EXPECT_EQ(r.exit_code, 0) << name << "\n" << r.out << r.err;
     EXPECT_NE(r.out.find(" 0 mismatches"), std::string::npos) << name << ": " << r.out;
   }
@@ -429,8 +439,9 @@ TEST_F(ServerTest, ServerPlanEqualsLocalPlan) {
   ClearVolatile(&a);
   ClearVolatile(&b);
   b.set_session_generation(a.session_generation());
-  EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString())
-      << "remote:\n" << remote.out << "\nlocal:\n" << local.out;
+  EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString()) << "remote:\n"
+                                                          << remote.out << "\nlocal:\n"
+                                                          << local.out;
 }
 
 TEST_F(ServerTest, PlanUploadsAManifestWhenNoSessionIsGiven) {
@@ -445,14 +456,16 @@ TEST_F(ServerTest, UploadRosAndMovingAiMapsWithWeights) {
   std::string pgm = "P2\n7 5\n255\n";
   const char* rows[] = {"...#...", "...#...", "...#...", "...#...", "......."};
   for (const char* row : rows) {
-    for (int c = 0; c < 7; ++c) pgm += std::string(row[c] == '#' ? "0" : "254") + (c < 6 ? " " : "\n");
+    for (int c = 0; c < 7; ++c)
+      pgm += std::string(row[c] == '#' ? "0" : "254") + (c < 6 ? " " : "\n");
   }
   WriteFile(dir + "/wall.pgm", pgm);
-  WriteFile(dir + "/wall.yaml", "image: wall.pgm\nresolution: 1.0\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
-                                "occupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n");
-  RunResult up = Cli({"upload", "--address", Address(), "--map", kSmall + "/open.txt", "--weight",
-                      "0.5", "--map", dir + "/wall.yaml", "--weight", "0.5", "--name", "open",
-                      "--name", "ros_wall"});
+  WriteFile(dir + "/wall.yaml",
+            "image: wall.pgm\nresolution: 1.0\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
+            "occupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n");
+  RunResult up =
+      Cli({"upload", "--address", Address(), "--map", kSmall + "/open.txt", "--weight", "0.5",
+           "--map", dir + "/wall.yaml", "--weight", "0.5", "--name", "open", "--name", "ros_wall"});
   ASSERT_EQ(up.exit_code, 0) << up.err;
   std::string id = up.out.substr(0, up.out.find('\n'));
   RunResult plan = Cli({"plan", "--address", Address(), "--session", id, "--start", "2,0", "--goal",
@@ -465,15 +478,18 @@ TEST_F(ServerTest, UploadRosAndMovingAiMapsWithWeights) {
 }
 
 TEST_F(ServerTest, ServerErrorsAreOneLineWithTheGrpcCode) {
-  RunResult unknown = Cli({"plan", "--address", Address(), "--session", "0123456789abcdef0123456789abcdef",
-                           "--start", "2,0", "--goal", "2,6"});
+  RunResult unknown = Cli({"plan", "--address", Address(), "--session",
+                           "0123456789abcdef0123456789abcdef", "--start", "2,0", "--goal", "2,6"});
   ExpectOneErrorLine(unknown, "plan", "NOT_FOUND");
   const std::string id = Upload();
-  RunResult blocked = Cli({"plan", "--address", Address(), "--session", id, "--start", "0,3", "--goal", "2,6"});
+  RunResult blocked =
+      Cli({"plan", "--address", Address(), "--session", id, "--start", "0,3", "--goal", "2,6"});
   ExpectOneErrorLine(blocked, "plan", "FAILED_PRECONDITION");
-  RunResult outside = Cli({"plan", "--address", Address(), "--session", id, "--start", "9,9", "--goal", "2,6"});
+  RunResult outside =
+      Cli({"plan", "--address", Address(), "--session", id, "--start", "9,9", "--goal", "2,6"});
   ExpectOneErrorLine(outside, "plan", "INVALID_ARGUMENT");
-  RunResult bad_upload = Cli({"upload", "--address", Address(), "--map", kSmall + "/open.txt", "--weight", "-1"});
+  RunResult bad_upload =
+      Cli({"upload", "--address", Address(), "--map", kSmall + "/open.txt", "--weight", "-1"});
   ExpectOneErrorLine(bad_upload, "upload", "INVALID_ARGUMENT");
 }
 
@@ -481,10 +497,12 @@ TEST_F(ServerTest, EvaluateOnTheServerMatchesLocal) {
   const std::string id = Upload();
   const std::string dir = TempDir();
   WriteFile(dir + "/path.txt", "2 0\n2 1\n2 2\n2 3\n2 4\n2 5\n2 6\n");
-  RunResult r = Cli({"evaluate", "--address", Address(), "--session", id, "--path", dir + "/path.txt"});
+  RunResult r =
+      Cli({"evaluate", "--address", Address(), "--session", id, "--path", dir + "/path.txt"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("L_w 8.00 m   R 33.33 %   G 17.16 %"), std::string::npos) << r.out;
-  RunResult csv = Cli({"evaluate", "--address", Address(), "--session", id, "--path", dir + "/path.txt", "--csv"});
+  RunResult csv = Cli(
+      {"evaluate", "--address", Address(), "--session", id, "--path", dir + "/path.txt", "--csv"});
   ASSERT_EQ(csv.exit_code, 0) << csv.err;
   EXPECT_EQ(LineCount(csv.out), 4) << csv.out;
 }
@@ -499,7 +517,8 @@ TEST_F(ServerTest, RenderFromTheServerSession) {
   EXPECT_EQ(CountPanels(svg), 3);
   ExpectRendersWithRsvg(dir + "/server.svg");
   // A saved plan draws the same panels.
-  RunResult json = Cli({"plan", "--address", Address(), "--session", id, "--start", "2,0", "--goal", "2,6", "--json"});
+  RunResult json = Cli({"plan", "--address", Address(), "--session", id, "--start", "2,0", "--goal",
+                        "2,6", "--json"});
   ASSERT_EQ(json.exit_code, 0);
   WriteFile(dir + "/plan.json", json.out);
   RunResult saved = Cli({"render", "--address", Address(), "--session", id, "--plan-json",
@@ -520,8 +539,8 @@ TEST_F(ServerTest, LargeMapStreamsInChunks) {
   // 512 x 512 = 262144 cells per hypothesis; two hypotheses stream in several messages. No
   // progress bar when stderr is not a terminal.
   const std::string map = kMovingAi + "/random512-10-0.map";
-  RunResult r = Cli({"upload", "--address", Address(), "--map", map, "--weight", "0.5", "--map", map,
-                     "--weight", "0.5"});
+  RunResult r = Cli({"upload", "--address", Address(), "--map", map, "--weight", "0.5", "--map",
+                     map, "--weight", "0.5"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;
   EXPECT_EQ(LineCount(r.out), 1);
@@ -532,8 +551,8 @@ TEST_F(ServerTest, ProgressBarOnlyOnATerminal) {
   if (std::system("command -v script >/dev/null 2>&1") != 0)
     GTEST_SKIP() << "util-linux script is not installed";
   const std::string map = kMovingAi + "/random512-10-0.map";
-  const std::string command = kBinary + " upload --address " + Address() + " --map '" + map +
-                              "' --weight 1";
+  const std::string command =
+      kBinary + " upload --address " + Address() + " --map '" + map + "' --weight 1";
   RunResult tty = testing::Run({"/usr/bin/script", "-qec", command, "/dev/null"});
   EXPECT_EQ(tty.exit_code, 0) << tty.out << tty.err;
   EXPECT_NE(tty.out.find("] 100% hypothesis 1/1"), std::string::npos) << tty.out;

@@ -44,8 +44,9 @@ class ManifestFiles : public ::testing::Test {
     WriteFile(dir_ + "/b.map", "type octile\nheight 2\nwidth 3\nmap\n@..\n...\n");
     // ROS: 3 x 2 image, black (0) at the top-right pixel.
     WriteFile(dir_ + "/c.pgm", "P2\n3 2\n255\n255 255 0\n255 255 255\n");
-    WriteFile(dir_ + "/c.yaml", "image: c.pgm\nresolution: 0.5\norigin: [10.0, -4.0, 0.0]\n"
-                                "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n");
+    WriteFile(dir_ + "/c.yaml",
+              "image: c.pgm\nresolution: 0.5\norigin: [10.0, -4.0, 0.0]\n"
+              "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n");
   }
   std::string Manifest(const std::string& json) {
     const std::string p = dir_ + "/manifest.json";

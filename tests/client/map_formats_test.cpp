@@ -21,7 +21,8 @@ std::string Rows(const Grid& g) { return g.ToText(); }
 std::string P2(int w, int h, int maxval, const std::vector<int>& px) {
   std::string s = "P2\n# test image\n" + std::to_string(w) + " " + std::to_string(h) + "\n" +
                   std::to_string(maxval) + "\n";
-  for (std::size_t i = 0; i < px.size(); ++i) s += std::to_string(px[i]) + (i % w == std::size_t(w - 1) ? "\n" : " ");
+  for (std::size_t i = 0; i < px.size(); ++i)
+    s += std::to_string(px[i]) + (i % w == std::size_t(w - 1) ? "\n" : " ");
   return s;
 }
 
@@ -194,7 +195,8 @@ TEST(PgmTest, AHeaderAloneDoesNotMakeAHugeImage) {
     Result<PgmImage> img = ParsePgm(bytes, "huge.pgm");
     ASSERT_FALSE(img.ok()) << bytes;
     EXPECT_EQ(img.status().code(), StatusCode::kInvalidArgument);
-    EXPECT_NE(img.status().message().find("huge.pgm:"), std::string::npos) << img.status().message();
+    EXPECT_NE(img.status().message().find("huge.pgm:"), std::string::npos)
+        << img.status().message();
     EXPECT_NE(img.status().message().find("truncated PGM: 32768 x 32768 image needs"),
               std::string::npos)
         << img.status().message();
@@ -217,8 +219,10 @@ TEST_F(RosMapTest, BrokenYamlNamesTheLine) {
       {"image: ok.pgm\nresolution: 0.05\norigin: [0, 0]\n", ":3: origin must have 3 numbers"},
       {"image: ok.pgm\nresolution: 0.05\norigin: [0, 0, 0.5]\n", ":3: origin yaw must be 0"},
       {"image: ok.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nmode: fancy\n", ":4: mode must be"},
-      {"image: ok.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 2\n", ":4: negate must be 0 or 1"},
-      {"image: ok.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nfree_thresh: 1.5\n", ":4: free_thresh must be in [0, 1]"},
+      {"image: ok.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 2\n",
+       ":4: negate must be 0 or 1"},
+      {"image: ok.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nfree_thresh: 1.5\n",
+       ":4: free_thresh must be in [0, 1]"},
       {"image: ok.pgm\nresolution: -1\norigin: [0, 0, 0]\n", ":2: resolution must be > 0"},
       // Not YAML (a list item inside the mapping): yaml-cpp's error, with its line.
       {"image: ok.pgm\n- just text\n", ":2: not valid YAML"},

@@ -130,7 +130,8 @@ void ExpectReachedLegally(const pb::SimulateMissionResponse& m, const std::strin
 // simulate --local
 
 TEST(SimulateLocalTest, EveryStrategyDrivesLegallyToTheGoal) {
-  for (const char* strategy : {"freespace", "most-likely", "pessimistic", "fused", "exact", "auto"}) {
+  for (const char* strategy :
+       {"freespace", "most-likely", "pessimistic", "fused", "exact", "auto"}) {
     RunResult r = Cli({"simulate", "--local", "--manifest", kManifest, "--truth", kWallTop,
                        "--strategy", strategy, "--json"});
     ASSERT_EQ(r.exit_code, 0) << strategy << ": " << r.err;
@@ -151,9 +152,9 @@ TEST(SimulateLocalTest, EveryStrategyDrivesLegallyToTheGoal) {
 TEST(SimulateLocalTest, FreshTruthAndSensorRadius) {
   const std::string gap = GapTruth();
   for (const char* radius : {"1", "4"}) {
-    RunResult r = Cli({"simulate", "--local", "--manifest", kManifest, "--truth", gap, "--start",
-                       "2,0", "--goal", "2,6", "--sensor-radius", radius, "--strategy", "exact",
-                       "--json"});
+    RunResult r =
+        Cli({"simulate", "--local", "--manifest", kManifest, "--truth", gap, "--start", "2,0",
+             "--goal", "2,6", "--sensor-radius", radius, "--strategy", "exact", "--json"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto m = Parse<pb::SimulateMissionResponse>(r.out);
     ExpectReachedLegally(m, gap, 6.0);
@@ -207,9 +208,9 @@ TEST(SimulateLocalTest, BadInputsAreOneLine) {
   EXPECT_NE(start.exit_code, 0);
   EXPECT_EQ(LineCount(start.err), 1) << start.err;
   EXPECT_NE(start.err.find("(row 0, col 3)"), std::string::npos) << start.err;
-  ExpectOneErrorLine(Cli({"simulate", "--local", "--manifest", kManifest, "--truth",
-                          kSmall + "/missing.txt"}),
-                     "simulate", "NOT_FOUND");
+  ExpectOneErrorLine(
+      Cli({"simulate", "--local", "--manifest", kManifest, "--truth", kSmall + "/missing.txt"}),
+      "simulate", "NOT_FOUND");
 }
 
 TEST(SimulateLocalTest, SvgAndRenderFromTheSavedJson) {
@@ -233,15 +234,15 @@ TEST(SimulateLocalTest, SvgAndRenderFromTheSavedJson) {
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(Slurp(dir + "/again.svg"), svg);
   // Without hypotheses, and in another (wrong-size) truth: a clear error.
-  RunResult bare = Cli({"render", "--mission-json", dir + "/m.json", "--truth", kWallTop, "-o",
-                        dir + "/bare.svg"});
+  RunResult bare = Cli(
+      {"render", "--mission-json", dir + "/m.json", "--truth", kWallTop, "-o", dir + "/bare.svg"});
   ASSERT_EQ(bare.exit_code, 0) << bare.err;
   EXPECT_EQ(Slurp(dir + "/bare.svg").find("hypothesis-obstacle"), std::string::npos);
   const std::string tiny = dir + "/tiny.txt";
   WriteFile(tiny, "..\n..\n");
-  ExpectOneErrorLine(Cli({"render", "--mission-json", dir + "/m.json", "--truth", tiny, "-o",
-                          dir + "/x.svg"}),
-                     "render", "INVALID_ARGUMENT");
+  ExpectOneErrorLine(
+      Cli({"render", "--mission-json", dir + "/m.json", "--truth", tiny, "-o", dir + "/x.svg"}),
+      "render", "INVALID_ARGUMENT");
 }
 
 TEST(ExperimentMissionsTest, CommandWritesTheSectionAndTheFigure) {
@@ -294,16 +295,16 @@ TEST(ObserveLocalTest, PatchAndErrors) {
   EXPECT_EQ(o.belief().known_blocked_cells(), 2);
   EXPECT_EQ(o.belief().known_cells(), 5);  // 4 patch cells and the robot's.
   EXPECT_EQ(o.belief().hypotheses(0).wrong_cells(), 2);
-  ExpectOneErrorLine(Cli({"observe", "--local", "--manifest", kManifest, "--robot", "2,2",
-                          "--blocked", "9,9"}),
-                     "observe", "INVALID_ARGUMENT");
+  ExpectOneErrorLine(
+      Cli({"observe", "--local", "--manifest", kManifest, "--robot", "2,2", "--blocked", "9,9"}),
+      "observe", "INVALID_ARGUMENT");
   RunResult contra = Cli({"observe", "--local", "--manifest", kManifest, "--robot", "2,2",
                           "--blocked", "1,1", "--free", "1,1"});
   ExpectOneErrorLine(contra, "observe", "INVALID_ARGUMENT");
   EXPECT_NE(contra.err.find("(row 1, col 1)"), std::string::npos) << contra.err;
-  ExpectOneErrorLine(Cli({"observe", "--local", "--manifest", kManifest, "--robot", "2,2",
-                          "--patch-row", "..#"}),
-                     "observe", "INVALID_ARGUMENT");
+  ExpectOneErrorLine(
+      Cli({"observe", "--local", "--manifest", kManifest, "--robot", "2,2", "--patch-row", "..#"}),
+      "observe", "INVALID_ARGUMENT");
 }
 
 // ------------------------------------------------------------------------------------------
@@ -316,7 +317,9 @@ class MissionServerTest : public ::testing::Test {
     delete server_;
     server_ = nullptr;
   }
-  void SetUp() override { ASSERT_TRUE(server_->ok()) << "server did not start:\n" << server_->log(); }
+  void SetUp() override {
+    ASSERT_TRUE(server_->ok()) << "server did not start:\n" << server_->log();
+  }
   std::string Address() const { return server_->address(); }
   std::string Upload() {
     RunResult r = Cli({"upload", "--address", Address(), "--manifest", kManifest});
@@ -339,12 +342,12 @@ TEST_F(MissionServerTest, SimulateEqualsLocal) {
   const std::string id = Upload();
   const std::string gap = GapTruth();
   for (const char* strategy : {"freespace", "exact", "fused"}) {
-    RunResult remote = Cli({"simulate", "--address", Address(), "--session", id, "--truth", gap,
-                            "--start", "2,0", "--goal", "2,6", "--strategy", strategy,
-                            "--sensor-radius", "4", "--json"});
-    RunResult local = Cli({"simulate", "--local", "--manifest", kManifest, "--truth", gap,
-                           "--start", "2,0", "--goal", "2,6", "--strategy", strategy,
-                           "--sensor-radius", "4", "--json"});
+    RunResult remote =
+        Cli({"simulate", "--address", Address(), "--session", id, "--truth", gap, "--start", "2,0",
+             "--goal", "2,6", "--strategy", strategy, "--sensor-radius", "4", "--json"});
+    RunResult local =
+        Cli({"simulate", "--local", "--manifest", kManifest, "--truth", gap, "--start", "2,0",
+             "--goal", "2,6", "--strategy", strategy, "--sensor-radius", "4", "--json"});
     ASSERT_EQ(remote.exit_code, 0) << remote.err;
     ASSERT_EQ(local.exit_code, 0) << local.err;
     auto a = Parse<pb::SimulateMissionResponse>(remote.out);
@@ -374,9 +377,9 @@ TEST_F(MissionServerTest, ObserveAccumulatesOnTheSessionAndErrorsChangeNothing) 
   // The second observation adds the robot's (1,2) free and (0,3) blocked, which wall_bottom has
   // free: open now has 2 wrong / 2 right, wall_top 0 / 4, wall_bottom 1 / 3, so
   // w ~ 0.5 * 0.1^2 * 0.9^2, 0.25 * 0.9^4, 0.25 * 0.1 * 0.9^3.
-  RunResult second = Cli({"observe", "--address", Address(), "--session", id, "--robot", "1,2",
-                          "--blocked", "0,3", "--goal", "2,6", "--strategy", "most-likely",
-                          "--json"});
+  RunResult second =
+      Cli({"observe", "--address", Address(), "--session", id, "--robot", "1,2", "--blocked", "0,3",
+           "--goal", "2,6", "--strategy", "most-likely", "--json"});
   ASSERT_EQ(second.exit_code, 0) << second.err;
   const auto b = Parse<pb::ObserveResponse>(second.out);
   EXPECT_EQ(b.belief().known_cells(), 4);  // (2,2), (2,3), (1,2), (0,3): the bad call added none.
@@ -397,11 +400,12 @@ TEST_F(MissionServerTest, ObserveAccumulatesOnTheSessionAndErrorsChangeNothing) 
 }
 
 TEST_F(MissionServerTest, UnknownSessionIsNotFound) {
-  ExpectOneErrorLine(Cli({"simulate", "--address", Address(), "--session", "ffffffffffffffffffffffffffffffff",
-                          "--truth", kWallTop, "--start", "2,0", "--goal", "2,6"}),
-                     "simulate", "NOT_FOUND");
-  ExpectOneErrorLine(Cli({"observe", "--address", Address(), "--session", "ffffffffffffffffffffffffffffffff",
-                          "--robot", "2,2"}),
+  ExpectOneErrorLine(
+      Cli({"simulate", "--address", Address(), "--session", "ffffffffffffffffffffffffffffffff",
+           "--truth", kWallTop, "--start", "2,0", "--goal", "2,6"}),
+      "simulate", "NOT_FOUND");
+  ExpectOneErrorLine(Cli({"observe", "--address", Address(), "--session",
+                          "ffffffffffffffffffffffffffffffff", "--robot", "2,2"}),
                      "observe", "NOT_FOUND");
 }
 

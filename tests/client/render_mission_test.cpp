@@ -74,7 +74,8 @@ TEST(RenderMission, RejectsBadInput) {
   d.goal = {3, 0};
   Result<std::string> r = RenderMissionSvg(d);
   EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(r.status().message().find("goal (row 3, col 0)"), std::string::npos) << r.status().message();
+  EXPECT_NE(r.status().message().find("goal (row 3, col 0)"), std::string::npos)
+      << r.status().message();
   d = Small();
   d.truth = Grid();
   EXPECT_EQ(RenderMissionSvg(d).status().code(), StatusCode::kInvalidArgument);
@@ -133,7 +134,8 @@ TEST(MissionCli, DrawingOfAResponseChecksItsCells) {
   r.mutable_driven_path(2)->set_row(7);
   Result<MissionDrawing> bad = DrawingOfResponse(r, truth, nullptr);
   EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(bad.status().message().find("(row 7, col 2)"), std::string::npos) << bad.status().message();
+  EXPECT_NE(bad.status().message().find("(row 7, col 2)"), std::string::npos)
+      << bad.status().message();
 }
 
 }  // namespace

@@ -63,9 +63,9 @@ std::vector<double> RefDijkstra(const RefGrid& g, int source, bool eight, bool c
     for (int r = std::max(0, ur - 1); r <= std::min(g.rows - 1, ur + 1); ++r)
       for (int c = std::max(0, uc - 1); c <= std::min(g.cols - 1, uc + 1); ++c) {
         const int v = r * g.cols + c;
-        const double s = to_source ? (g.Free(ur, uc) && g.Free(r, c) ? g.Step(v, u, eight, cut)
-                                                                     : kInf)
-                                   : g.Step(u, v, eight, cut);
+        const double s = to_source
+                             ? (g.Free(ur, uc) && g.Free(r, c) ? g.Step(v, u, eight, cut) : kInf)
+                             : g.Step(u, v, eight, cut);
         if (s < kInf && dist[u] + s < dist[v]) dist[v] = dist[u] + s;
       }
   }
@@ -242,8 +242,8 @@ std::vector<int> RefAStar(const RefGrid& g, int start, int goal, bool eight, boo
       const int vr = u / g.cols + kDr[k], vc = u % g.cols + kDc[k];
       if (!g.Free(vr, vc)) continue;
       const bool diagonal = k >= 4;
-      if (diagonal && !cut && !(g.Free(u / g.cols + kDr[k], u % g.cols) &&
-                                g.Free(u / g.cols, u % g.cols + kDc[k])))
+      if (diagonal && !cut &&
+          !(g.Free(u / g.cols + kDr[k], u % g.cols) && g.Free(u / g.cols, u % g.cols + kDc[k])))
         continue;
       const int v = vr * g.cols + vc;
       if (closed[v]) continue;
@@ -357,8 +357,8 @@ TEST(AStarPropertyTest, BatchedDistanceFieldsRejectBadInput) {
   auto none = DistanceFields({}, 0, SearchOptions());
   ASSERT_TRUE(none.ok());
   EXPECT_TRUE(none->empty());
-  auto stopped = DistanceFields({&a, &a}, 0, SearchOptions(),
-                                [] { return Status::Cancelled("stop"); });
+  auto stopped =
+      DistanceFields({&a, &a}, 0, SearchOptions(), [] { return Status::Cancelled("stop"); });
   EXPECT_EQ(stopped.status().code(), StatusCode::kCancelled);
 }
 

@@ -77,8 +77,8 @@ TEST(AStarTest, WallWithGap) {
   auto r = astar.Search(g, g.Index(0, 0), g.Index(2, 0), Opts());
   ASSERT_TRUE(r.ok());
   EXPECT_NEAR(r->length, 8.0, kTol);
-  EXPECT_EQ(r->path, Cells(g, {{0, 0}, {0, 1}, {0, 2}, {0, 3}, {1, 3}, {2, 3}, {2, 2}, {2, 1},
-                               {2, 0}}));
+  EXPECT_EQ(r->path,
+            Cells(g, {{0, 0}, {0, 1}, {0, 2}, {0, 3}, {1, 3}, {2, 3}, {2, 2}, {2, 1}, {2, 0}}));
   auto cut = astar.Search(g, g.Index(0, 0), g.Index(2, 0), Opts(Connectivity::kEight, true));
   ASSERT_TRUE(cut.ok());
   EXPECT_NEAR(cut->length, 4 + 2 * kSqrt2, kTol);
@@ -232,7 +232,8 @@ TEST(AStarTest, NoPathIsNotFound) {
     auto r = astar.Search(g, g.Index(0, 0), g.Index(0, 2), Opts(Connectivity::kEight, cut));
     ASSERT_FALSE(r.ok());
     EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
-    EXPECT_NE(r.status().message().find("(row 0, col 2)"), std::string::npos) << r.status().message();
+    EXPECT_NE(r.status().message().find("(row 0, col 2)"), std::string::npos)
+        << r.status().message();
   }
   // A blocked goal is never reached.
   const Grid h = G({"..#"});
@@ -287,8 +288,8 @@ TEST(AStarTest, StopCheckStopsTheSearch) {
   }
   for (StatusCode code : {StatusCode::kDeadlineExceeded, StatusCode::kCancelled}) {
     CountingStop counter;
-    auto r = astar.Search(g, 0, g.Index(119, 119), Opts(),
-                          counter.Check(Status(code, "stop now"), 2));
+    auto r =
+        astar.Search(g, 0, g.Index(119, 119), Opts(), counter.Check(Status(code, "stop now"), 2));
     ASSERT_FALSE(r.ok());
     EXPECT_EQ(r.status().code(), code);
     EXPECT_EQ(r.status().message(), "stop now");
@@ -296,8 +297,8 @@ TEST(AStarTest, StopCheckStopsTheSearch) {
   }
   // A check that fails at once stops before any work.
   CountingStop counter;
-  auto r = astar.Search(g, 0, g.Index(119, 119), Opts(),
-                        counter.Check(Status::Cancelled("gone"), 1));
+  auto r =
+      astar.Search(g, 0, g.Index(119, 119), Opts(), counter.Check(Status::Cancelled("gone"), 1));
   EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
   EXPECT_EQ(counter.calls, 1);
   // The workspace is still good afterwards.

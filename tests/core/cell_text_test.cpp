@@ -30,8 +30,7 @@ TEST(CellTextTest, OneTableForEveryReader) {
   }
   EXPECT_EQ(CellCharValue('#'), 1);
   EXPECT_EQ(CellCharValue('#', CellChars::kMovingAi), -1);  // Not a MovingAI character.
-  for (char c : std::string("x g,0 \t"))
-    EXPECT_EQ(CellCharValue(c), -1) << int(c);
+  for (char c : std::string("x g,0 \t")) EXPECT_EQ(CellCharValue(c), -1) << int(c);
 }
 
 // The message names every character the table accepts, derived from the table itself.

@@ -111,7 +111,8 @@ TEST(EvaluatePathTest, MalformedPathsNameTheStep) {
   ExpectInvalid(maps, {10, 25}, "path cell 1 (index 25) is outside");
   ExpectInvalid(maps, {-3, 10}, "path cell 0");
   // Into the fixed obstacle (1,3) from (1,2).
-  ExpectInvalid(maps, {10, 6, 7, 8, 9, 14}, "step 3 (row 1, col 2) -> (row 1, col 3) enters a fixed obstacle");
+  ExpectInvalid(maps, {10, 6, 7, 8, 9, 14},
+                "step 3 (row 1, col 2) -> (row 1, col 3) enters a fixed obstacle");
   // A diagonal in the 4-connected model.
   PlanOptions four;
   four.search.connectivity = Connectivity::kFour;

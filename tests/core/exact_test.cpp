@@ -237,8 +237,8 @@ struct Scenario {
   int start = 0, goal = 0;
 };
 
-bool DrawScenario(std::mt19937& rng, int rows, int cols, int n, double fixed_density,
-                  int max_rects, int max_side, Scenario* out) {
+bool DrawScenario(std::mt19937& rng, int rows, int cols, int n, double fixed_density, int max_rects,
+                  int max_side, Scenario* out) {
   std::uniform_real_distribution<double> u01(0, 1);
   std::uniform_int_distribution<int> rr(0, rows - 1), rc(0, cols - 1);
   std::uniform_int_distribution<int> rects(1, max_rects), side(1, max_side);
@@ -336,12 +336,7 @@ TEST(ExactPlanTest, OneHypothesisGivesTheShortestPathLength) {
 
 TEST(ExactPlanTest, IdenticalHypothesesGiveTheShortestPathLength) {
   const std::vector<std::string> text = {
-      "........",
-      "..####..",
-      "..#.....",
-      "..#.###.",
-      "....#...",
-      "........",
+      "........", "..####..", "..#.....", "..#.###.", "....#...", "........",
   };
   for (int n : {2, 5, 17}) {
     const MapSet maps =
@@ -367,11 +362,7 @@ TEST(ExactPlanTest, IdenticalHypothesesGiveTheShortestPathLength) {
 //   weights 0.5/0.5: top 11, bottom 10  -> 10;   weights 0.8/0.2: top 8, bottom 10 -> 8.
 TEST(ExactPlanTest, HandBuiltCorridorChoice) {
   const std::vector<std::string> a = {
-      "#######",
-      ".......",
-      ".#####.",
-      ".......",
-      "#######",
+      "#######", ".......", ".#####.", ".......", "#######",
   };
   std::vector<std::string> b = a;
   b[1][4] = '#';
@@ -641,11 +632,12 @@ TEST(ExactPlanTest, ManyHypothesesBeyondTheCompositeTieKey) {
 // A map set whose alive sets multiply (the worst case of SPEC 7.1's state count), with n + 2
 // hypotheses. Gates: wall k (k < n, column 6k + 2) has two openings, rows 2 and 4, equally far
 // from the centre row 3, and a fixed block three columns on (rows 2 and 4) sends every path back
-// to row 3, so the choice at each gate is free; hypothesis k blocks the top opening of wall k. Passing it kills k at no expected cost (the survivors
-// move optimally, so f does not change), so the search meets every subset of dead gate
-// hypotheses. A trap after the gates makes the heuristic too low whatever died there: two long
-// corridors (rows 0 and 6) lead to the goal, the top one blocked near its end in hypothesis n,
-// the bottom one in hypothesis n + 1. So all 2^n equal-f subsets are expanded before the goal.
+// to row 3, so the choice at each gate is free; hypothesis k blocks the top opening of wall k.
+// Passing it kills k at no expected cost (the survivors move optimally, so f does not change), so
+// the search meets every subset of dead gate hypotheses. A trap after the gates makes the heuristic
+// too low whatever died there: two long corridors (rows 0 and 6) lead to the goal, the top one
+// blocked near its end in hypothesis n, the bottom one in hypothesis n + 1. So all 2^n equal-f
+// subsets are expanded before the goal.
 MapSet GateMaps(int n, int* start, int* goal) {
   const int rows = 7, gates = 6 * n + 2, trap = 12, cols = gates + trap + 1;
   std::vector<std::string> base(rows, std::string(cols, '#'));
@@ -722,12 +714,12 @@ TEST(ExactPlanTest, EmptyStopCheckNeverStops) {
   int start, goal;
   const MapSet maps = GateMaps(4, &start, &goal);
   const SearchOptions o;
-  Result<ExactResult> with_never = ExactPlan(maps, start, goal, o, 100'000'000, nullptr,
-                                             NeverStop());
+  Result<ExactResult> with_never =
+      ExactPlan(maps, start, goal, o, 100'000'000, nullptr, NeverStop());
   ASSERT_TRUE(with_never.ok()) << with_never.status().ToString();
   // Without fields (the distance fields see the empty check too) and with them.
-  Result<ExactResult> with_empty = ExactPlan(maps, start, goal, o, 100'000'000, nullptr,
-                                             StopCheck{});
+  Result<ExactResult> with_empty =
+      ExactPlan(maps, start, goal, o, 100'000'000, nullptr, StopCheck{});
   ASSERT_TRUE(with_empty.ok()) << with_empty.status().ToString();
   EXPECT_EQ(with_empty->planning_path, with_never->planning_path);
   EXPECT_EQ(with_empty->weighted_length, with_never->weighted_length);

@@ -72,8 +72,8 @@ std::vector<Cell> RowRun(int row, int c0, int c1) {
 // (0,4) has f = 8.8 + 2 = 10.8, so the goal pops via the round route with g = (10, 10).
 class FusedGammaTest : public ::testing::Test {
  protected:
-  MapSet maps_ = MakeMaps({{".......", ".#####.", "......."}, {"....#..", ".#####.", "......."}},
-                          {0.2, 0.8});
+  MapSet maps_ =
+      MakeMaps({{".......", ".#####.", "......."}, {"....#..", ".#####.", "......."}}, {0.2, 0.8});
   FusedAStar fused_;
   int start_ = Idx(maps_, 0, 0), goal_ = Idx(maps_, 0, 6);
 };
@@ -116,8 +116,8 @@ TEST_F(FusedGammaTest, LargeGammaAvoidsTheRandomObstacle) {
 // cand1 = +inf and the move is dropped; (0,4) cannot be reached from (0,3) either. Even at
 // gamma = 1 the search must take the round route: g = (10, 10).
 TEST_F(FusedGammaTest, NoReplacementCellMakesTheMoveInfinite) {
-  MapSet thick = MakeMaps({{".......", ".#####.", "......."}, {"...##..", ".#####.", "......."}},
-                          {0.2, 0.8});
+  MapSet thick =
+      MakeMaps({{".......", ".#####.", "......."}, {"...##..", ".#####.", "......."}}, {0.2, 0.8});
   auto r = fused_.Search(thick, start_, goal_, SearchOptions{}, 1.0);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->planning_path.size(), 11u);  // (0,0) (1,0) (2,0)..(2,6) (1,6) (0,6)
@@ -277,13 +277,14 @@ TEST(FusedAStarTest, MoveIllegalInEveryHypothesisIsNotConsidered) {
 // blocked there too: +inf. Row 3 is the mirror image for H0. Nothing else leads right, so the open
 // list empties: kNotFound, with a message that says so.
 TEST(FusedAStarTest, TwoCellThickRandomObstacleMeansNoFusedPath) {
-  MapSet maps = MakeMaps({{"......", ".####.", ".####.", "..##.."},
-                          {"..##..", ".####.", ".####.", "......"}},
-                         {0.5, 0.5});
+  MapSet maps =
+      MakeMaps({{"......", ".####.", ".####.", "..##.."}, {"..##..", ".####.", ".####.", "......"}},
+               {0.5, 0.5});
   const int start = Idx(maps, 1, 0), goal = Idx(maps, 1, 5);
   AStar astar;
   for (int i = 0; i < 2; ++i)
-    ASSERT_TRUE(astar.Search(maps.grid(i), start, goal, SearchOptions{}).ok()) << "hypothesis " << i;
+    ASSERT_TRUE(astar.Search(maps.grid(i), start, goal, SearchOptions{}).ok())
+        << "hypothesis " << i;
   FusedAStar fused;
   auto r = fused.Search(maps, start, goal, SearchOptions{}, 1.0);
   ASSERT_FALSE(r.ok());
@@ -293,9 +294,9 @@ TEST(FusedAStarTest, TwoCellThickRandomObstacleMeansNoFusedPath) {
   EXPECT_NE(r.status().message().find("(row 1, col 0)"), std::string::npos) << r.status().message();
 
   // One cell thick in H1 is passable through the replacement (control case).
-  MapSet thin = MakeMaps({{"......", ".####.", ".####.", "..##.."},
-                          {"..#...", ".####.", ".####.", "......"}},
-                         {0.5, 0.5});
+  MapSet thin =
+      MakeMaps({{"......", ".####.", ".####.", "..##.."}, {"..#...", ".####.", ".####.", "......"}},
+               {0.5, 0.5});
   EXPECT_TRUE(fused.Search(thin, start, goal, SearchOptions{}, 1.0).ok());
 }
 

@@ -254,7 +254,9 @@ TEST(ValidateRequestTest, UnreachableGoalNamesHypothesisAndCells) {
   const MapSet m = PaperLike();
   const Status s = ValidateRequest(m, {44, 4}, {5, 48}, SearchOptions());
   EXPECT_EQ(s.code(), StatusCode::kFailedPrecondition);
-  EXPECT_EQ(s.message(), "goal (row 5, col 48) is not reachable from start (row 44, col 4) in hypothesis 2 'map3'");
+  EXPECT_EQ(
+      s.message(),
+      "goal (row 5, col 48) is not reachable from start (row 44, col 4) in hypothesis 2 'map3'");
   // Outside the ring the request is fine.
   EXPECT_TRUE(ValidateRequest(m, {44, 4}, {10, 40}, SearchOptions()).ok());
 }
@@ -276,11 +278,15 @@ TEST(ValidateRequestTest, ChecksInTheDocumentedOrder) {
     EXPECT_EQ(st.message(), message);
   };
   // 1. Outside (start first, then goal), before anything else.
-  check({-1, 0}, {-1, 0}, StatusCode::kInvalidArgument, "start (row -1, col 0) is outside the 4 x 5 grid");
-  check({0, 1}, {4, 0}, StatusCode::kInvalidArgument, "goal (row 4, col 0) is outside the 4 x 5 grid");
-  check({0, 1}, {0, 5}, StatusCode::kInvalidArgument, "goal (row 0, col 5) is outside the 4 x 5 grid");
+  check({-1, 0}, {-1, 0}, StatusCode::kInvalidArgument,
+        "start (row -1, col 0) is outside the 4 x 5 grid");
+  check({0, 1}, {4, 0}, StatusCode::kInvalidArgument,
+        "goal (row 4, col 0) is outside the 4 x 5 grid");
+  check({0, 1}, {0, 5}, StatusCode::kInvalidArgument,
+        "goal (row 0, col 5) is outside the 4 x 5 grid");
   // 2. start == goal, even on a blocked cell.
-  check({0, 0}, {0, 0}, StatusCode::kInvalidArgument, "start and goal are the same cell (row 0, col 0)");
+  check({0, 0}, {0, 0}, StatusCode::kInvalidArgument,
+        "start and goal are the same cell (row 0, col 0)");
   // 3. Blocked: the lowest-index hypothesis is named; start before goal.
   check({0, 0}, {3, 4}, StatusCode::kFailedPrecondition,
         "start (row 0, col 0) is blocked in hypothesis 1 'rubble'");

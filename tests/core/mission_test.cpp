@@ -40,9 +40,9 @@ std::shared_ptr<const MapSet> Maps(const std::vector<Grid>& grids, const std::ve
 }
 
 std::vector<MissionStrategy> AllStrategies() {
-  return {{MissionStrategyKind::kFreeSpace, 1.0}, {MissionStrategyKind::kMostLikely, 1.0},
+  return {{MissionStrategyKind::kFreeSpace, 1.0},   {MissionStrategyKind::kMostLikely, 1.0},
           {MissionStrategyKind::kPessimistic, 1.0}, {MissionStrategyKind::kFused, 1.0},
-          {MissionStrategyKind::kFused, 1.4},     {MissionStrategyKind::kExact, 1.0},
+          {MissionStrategyKind::kFused, 1.4},       {MissionStrategyKind::kExact, 1.0},
           {MissionStrategyKind::kAuto, 1.0}};
 }
 
@@ -72,7 +72,7 @@ TEST(Sense, LineOfSightStopsBehindObstacles) {
   EXPECT_TRUE(s.count({2, 2}));   // the obstacle itself is seen
   EXPECT_FALSE(s.count({2, 3}));  // hidden
   EXPECT_FALSE(s.count({2, 4}));
-  EXPECT_TRUE(s.count({0, 4}));   // 4 + 16 = 20 <= 4 * 5, the line passes above the wall
+  EXPECT_TRUE(s.count({0, 4}));  // 4 + 16 = 20 <= 4 * 5, the line passes above the wall
   // The disc of radius 4 from (0,0) on an open grid: (3,3) is 18 <= 20 and (4,2) is 20, seen;
   // (3,4) and (0,5) are 25 > 20, not.
   const Grid open(6, 6);
@@ -121,7 +121,8 @@ TEST(SimulateMission, RejectsBadInput) {
   in.truth.SetBlocked(1, 4, true);
   Result<MissionResult> r = SimulateMission(in);
   EXPECT_EQ(r.status().code(), StatusCode::kFailedPrecondition);
-  EXPECT_NE(r.status().message().find("goal (row 1, col 4) is blocked in the true map"), std::string::npos);
+  EXPECT_NE(r.status().message().find("goal (row 1, col 4) is blocked in the true map"),
+            std::string::npos);
   in = SmallInput();
   for (int row = 0; row < 3; ++row) in.truth.SetBlocked(row, 2, true);
   r = SimulateMission(in);
@@ -275,8 +276,9 @@ bool DrawTruth(std::mt19937_64& rng, const Scenario& s, bool from_hypotheses, Gr
   }
   AStar a;
   const int cols = truth->cols();
-  return a.Search(*truth, s.start.row * cols + s.start.col, s.goal.row * cols + s.goal.col,
-                  SearchOptions())
+  return a
+      .Search(*truth, s.start.row * cols + s.start.col, s.goal.row * cols + s.goal.col,
+              SearchOptions())
       .ok();
 }
 
@@ -488,7 +490,8 @@ TEST(MissionProperty, SameInputSameMission) {
   Scenario s;
   ASSERT_TRUE(MakeScenario(rng, 20, 20, &s));
   Grid truth;
-  for (int k = 0; k < 20 && !DrawTruth(rng, s, false, &truth); ++k) {}
+  for (int k = 0; k < 20 && !DrawTruth(rng, s, false, &truth); ++k) {
+  }
   for (const MissionStrategy& strategy : AllStrategies()) {
     MissionInput in;
     in.maps = s.maps;

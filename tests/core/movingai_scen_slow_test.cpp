@@ -40,8 +40,8 @@ TEST_P(ScenTest, EveryQueryHasTheOptimalLength) {
 
   const int stride = Sanitized() ? 10 : 1;
   if (stride > 1)
-    std::cout << "[ sanitized ] RESCUEPLAN_SANITIZED=1: checking every " << stride
-              << "th query of " << GetParam() << " only\n";
+    std::cout << "[ sanitized ] RESCUEPLAN_SANITIZED=1: checking every " << stride << "th query of "
+              << GetParam() << " only\n";
   SearchOptions options;  // octile moves, no corner cutting, octile heuristic: the files' rules
   AStar astar;
   const auto t0 = std::chrono::steady_clock::now();
@@ -65,8 +65,7 @@ TEST_P(ScenTest, EveryQueryHasTheOptimalLength) {
     ASSERT_NE(c.verdict, ScenVerdict::kMismatch)
         << GetParam() << " query " << k << " from (" << q.start.row << ", " << q.start.col
         << ") to (" << q.goal.row << ", " << q.goal.col << "): found " << r->length << " ("
-        << c.straight << " straight, " << c.diagonal << " diagonal), file says "
-        << q.optimal_text;
+        << c.straight << " straight, " << c.diagonal << " diagonal), file says " << q.optimal_text;
     const double exact = c.length;
     ASSERT_NEAR(r->length, exact, 1e-9);
   }
@@ -79,8 +78,7 @@ TEST_P(ScenTest, EveryQueryHasTheOptimalLength) {
 
 INSTANTIATE_TEST_SUITE_P(MovingAi, ScenTest,
                          testing::Values("den312d.map", "arena2.map", "Berlin_1_256.map",
-                                         "random512-10-0.map", "16room_000.map",
-                                         "maze512-1-0.map"),
+                                         "random512-10-0.map", "16room_000.map", "maze512-1-0.map"),
                          [](const testing::TestParamInfo<const char*>& info) {
                            std::string name = info.param;
                            name = name.substr(0, name.find('.'));

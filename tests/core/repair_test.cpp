@@ -79,8 +79,19 @@ TEST(RepairTest, EmptyStopCheckNeverStops) {
 TEST(RepairTest, DetourBackAlongTheDrivenPartKeepsTheRevisit) {
   Grid g = G({"...#.", ".###.", "....."});
   Path plan = P(g, {{0, 0}, {0, 1}, {0, 2}, {0, 3}, {0, 4}});
-  Path expected = P(g, {{0, 0}, {0, 1}, {0, 2}, {0, 1}, {0, 0}, {1, 0}, {2, 0}, {2, 1}, {2, 2},
-                        {2, 3}, {2, 4}, {1, 4}, {0, 4}});
+  Path expected = P(g, {{0, 0},
+                        {0, 1},
+                        {0, 2},
+                        {0, 1},
+                        {0, 0},
+                        {1, 0},
+                        {2, 0},
+                        {2, 1},
+                        {2, 2},
+                        {2, 3},
+                        {2, 4},
+                        {1, 4},
+                        {0, 4}});
   AStar ws;
   auto dist = DistanceField(g, g.Index(0, 4), SearchOptions{});
   ASSERT_TRUE(dist.ok());
@@ -130,16 +141,26 @@ TEST(RepairTest, LoopsAfterTheDiscoveryPointAreCut) {
 //   row 2:  . . . . . .
 // Conflict at j = 3, s = (0,2), t = (0,4) (free).
 // Local: A* s -> t = back (0,1) (0,0), down to (2,0), row 2 to (2,5), up (1,5), (0,5), left (0,4):
-//   12 steps, forced (every diagonal on the way cuts a blocked corner); the tail after t is (0,5) (1,5) (2,5), which repeats cells of the detour: scanning
-//   from s, (0,5) appears again -> drop (0,4) and the repeat; (1,5) again -> drop (0,5) and it;
-//   (2,5) again -> drop (1,5) and it. Result: (0,0) (0,1) (0,2) (0,1) (0,0) (1,0) (2,0) .. (2,5),
-//   length 2 + 2 + 2 + 5 = 11.
+//   12 steps, forced (every diagonal on the way cuts a blocked corner); the tail after t is (0,5)
+//   (1,5) (2,5), which repeats cells of the detour: scanning from s, (0,5) appears again -> drop
+//   (0,4) and the repeat; (1,5) again -> drop (0,5) and it; (2,5) again -> drop (1,5) and it.
+//   Result: (0,0) (0,1) (0,2) (0,1) (0,0) (1,0) (2,0) .. (2,5), length 2 + 2 + 2 + 5 = 11.
 // Replan: A* s -> goal = (0,2) (0,1) (0,0) (1,0) (2,0) .. (2,5): 9 steps, length 2 + 9 = 11 too.
 TEST(RepairTest, LocalAndReplanAgreeAfterLoopCuttingOfATailThatTheDetourCovers) {
   Grid g = G({"...#..", ".####.", "......"});
   Path plan = P(g, {{0, 0}, {0, 1}, {0, 2}, {0, 3}, {0, 4}, {0, 5}, {1, 5}, {2, 5}});
-  Path expected = P(g, {{0, 0}, {0, 1}, {0, 2}, {0, 1}, {0, 0}, {1, 0}, {2, 0}, {2, 1}, {2, 2},
-                        {2, 3}, {2, 4}, {2, 5}});
+  Path expected = P(g, {{0, 0},
+                        {0, 1},
+                        {0, 2},
+                        {0, 1},
+                        {0, 0},
+                        {1, 0},
+                        {2, 0},
+                        {2, 1},
+                        {2, 2},
+                        {2, 3},
+                        {2, 4},
+                        {2, 5}});
   AStar ws;
   for (RepairRule rule : kBothRules) {
     auto r = RepairPath(g, plan, rule, SearchOptions{}, ws);
@@ -211,8 +232,8 @@ TEST(RepairTest, TwoConflictsAreBothRepaired) {
   AStar ws;
   auto local = RepairPath(g, plan, RepairRule::kLocal, SearchOptions{}, ws);
   ASSERT_TRUE(local.ok()) << local.status().ToString();
-  EXPECT_EQ(local->obs_path, P(g, {{0, 0}, {1, 0}, {1, 1}, {1, 2}, {0, 2}, {1, 2}, {1, 3}, {1, 4},
-                                   {0, 4}}));
+  EXPECT_EQ(local->obs_path,
+            P(g, {{0, 0}, {1, 0}, {1, 1}, {1, 2}, {0, 2}, {1, 2}, {1, 3}, {1, 4}, {0, 4}}));
   EXPECT_EQ(local->conflicts, 2);
   EXPECT_EQ(local->first_conflict, 1);
   EXPECT_NEAR(local->length, 8.0, kTol);
@@ -250,8 +271,8 @@ TEST(RepairTest, BrokenPlanningPathsAreInternalErrors) {
   auto diag = RepairPath(g, P(g, {{0, 1}, {1, 2}}), RepairRule::kLocal, four, ws);
   EXPECT_EQ(diag.status().code(), StatusCode::kInternal);
   std::vector<double> short_field(3, 0.0);
-  auto field = RepairPath(g, P(g, {{0, 1}, {0, 2}}), RepairRule::kReplan, SearchOptions{}, ws,
-                          &short_field);
+  auto field =
+      RepairPath(g, P(g, {{0, 1}, {0, 2}}), RepairRule::kReplan, SearchOptions{}, ws, &short_field);
   EXPECT_EQ(field.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(field.status().message().find("distance_to_goal"), std::string::npos);
 }
@@ -315,8 +336,8 @@ TEST(RepairPropertyTest, ObsPathsAreLegalAndNoShorterThanOptimal) {
       ASSERT_TRUE(dist.ok());
       for (const Path& plan : plans) {
         for (RepairRule rule : kBothRules) {
-          const std::vector<double>* field = (t % 2 == 0 && rule == RepairRule::kReplan)
-                                                 ? &dist.value() : nullptr;
+          const std::vector<double>* field =
+              (t % 2 == 0 && rule == RepairRule::kReplan) ? &dist.value() : nullptr;
           auto r = RepairPath(g, plan, rule, o, ws, field);
           ASSERT_TRUE(r.ok()) << "case " << t << ": " << r.status().ToString();
           const Path& obs = r->obs_path;

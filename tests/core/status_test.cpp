@@ -45,7 +45,8 @@ TEST(ResultTest, AnOkStatusWithoutValueBecomesAnInternalError) {
 TEST(ResultDeathTest, ValueOfAnErrorAbortsAndPrintsTheStatus) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   const Result<int> bad = Half(5);
-  EXPECT_DEATH((void)bad.value(), "Result::value\\(\\) called on an error: INVALID_ARGUMENT: odd value 5");
+  EXPECT_DEATH((void)bad.value(),
+               "Result::value\\(\\) called on an error: INVALID_ARGUMENT: odd value 5");
   EXPECT_DEATH((void)*bad, "INVALID_ARGUMENT: odd value 5");
   Result<std::string> none = Status::NotFound("no such map");
   EXPECT_DEATH((void)none->size(), "NOT_FOUND: no such map");

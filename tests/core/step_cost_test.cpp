@@ -75,8 +75,8 @@ TEST(StepCostTest, KeyOrderIsExactOnRandomLargePairs) {
     // Near x's value: y's diagonal count differs by d, its straight count by about -d sqrt(2).
     const std::int64_t d = std::int64_t(rng() % 2001) - 1000;
     const std::int64_t yb = std::int64_t(x.diagonal) + d;
-    const std::int64_t ya = std::int64_t(x.straight) - std::int64_t(double(d) * kSqrt2) +
-                            std::int64_t(rng() % 3) - 1;
+    const std::int64_t ya =
+        std::int64_t(x.straight) - std::int64_t(double(d) * kSqrt2) + std::int64_t(rng() % 3) - 1;
     if (yb < 0 || ya < 0 || yb > kMax || ya > kMax) continue;
     ExpectSameOrder(x, StepCount{std::uint32_t(ya), std::uint32_t(yb)});
   }
@@ -89,8 +89,8 @@ TEST(StepCostTest, SmallerScalesOrderExactlyWithinTheirBound) {
   for (std::uint64_t bound : {1u, 2u, 3u, 10u, 100u, 1000u, 100000u, 3000000u}) {
     const detail::StepScale sc = detail::ScaleFor(bound);
     ASSERT_GE(sc.straight, 2 * bound);
-    const std::int64_t pell = std::int64_t(sc.diagonal * sc.diagonal) -
-                              std::int64_t(2 * sc.straight * sc.straight);
+    const std::int64_t pell =
+        std::int64_t(sc.diagonal * sc.diagonal) - std::int64_t(2 * sc.straight * sc.straight);
     ASSERT_TRUE(pell == 1 || pell == -1) << sc.straight << " " << sc.diagonal;
     auto key = [&](StepCount c) { return c.straight * sc.straight + c.diagonal * sc.diagonal; };
     auto check = [&](StepCount x, StepCount y) {

@@ -137,8 +137,7 @@ void CheckReport(const Scenario& sc, const PlanRequest& req, const PlanReport& r
     EXPECT_GE(s->weighted_length, r.clairvoyant_bound - 1e-9) << where << s->label;
     EXPECT_GE(s->gap, -1e-7) << where << s->label;
     EXPECT_NEAR(s->redundancy, (lw - s->planning_length) / s->planning_length * 100, 1e-7);
-    if (s->spec.kind == StrategyKind::kPessimistic)
-      EXPECT_NEAR(s->redundancy, 0.0, 1e-9) << where;
+    if (s->spec.kind == StrategyKind::kPessimistic) EXPECT_NEAR(s->redundancy, 0.0, 1e-9) << where;
   }
   // Auto (the primary) is no worse than any candidate; every baseline is one.
   ASSERT_TRUE(r.primary.status.ok()) << where;
@@ -227,8 +226,9 @@ TEST(PlanPropertyTest, GeneratedMapSets) {
     prior.fixed.SetBlocked(n - 2, 1, false);
     prior.fixed.SetBlocked(1, n - 2, false);
     for (int j = 0; j < n / 2; ++j)
-      prior.obstacles.push_back({"", RectangleCells(n, n, int(rng() % n), int(rng() % n),
-                                                    1 + int(rng() % 4), 1 + int(rng() % 4)),
+      prior.obstacles.push_back({"",
+                                 RectangleCells(n, n, int(rng() % n), int(rng() % n),
+                                                1 + int(rng() % 4), 1 + int(rng() % 4)),
                                  0.2 + 0.1 * double(rng() % 5)});
     GeneratorOptions o;
     o.samples = 150;

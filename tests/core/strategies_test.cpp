@@ -277,18 +277,33 @@ TEST(PlanTest, BaselinesHoldEveryOtherStrategyOnce) {
     std::set<std::string> expected;
   };
   const std::vector<Case> cases = {
-      {StrategyKind::kFused, 0, 1.0, "fused(1.0)",
+      {StrategyKind::kFused,
+       0,
+       1.0,
+       "fused(1.0)",
        {"fused(1.2)", "fused(1.4)", "map1", "map2", "optimistic", "pessimistic", "exact", "auto"}},
-      {StrategyKind::kFused, 0, 1.3, "fused(1.3)",
+      {StrategyKind::kFused,
+       0,
+       1.3,
+       "fused(1.3)",
        {"fused(1.0)", "fused(1.2)", "fused(1.4)", "map1", "map2", "optimistic", "pessimistic",
         "exact", "auto"}},
-      {StrategyKind::kMapK, 1, 1.0, "map2",
+      {StrategyKind::kMapK,
+       1,
+       1.0,
+       "map2",
        {"fused(1.0)", "fused(1.2)", "fused(1.4)", "map1", "optimistic", "pessimistic", "exact",
         "auto"}},
-      {StrategyKind::kAuto, 0, 1.0, "auto",
+      {StrategyKind::kAuto,
+       0,
+       1.0,
+       "auto",
        {"fused(1.0)", "fused(1.2)", "fused(1.4)", "map1", "map2", "optimistic", "pessimistic",
         "exact"}},
-      {StrategyKind::kExact, 0, 1.0, "exact",
+      {StrategyKind::kExact,
+       0,
+       1.0,
+       "exact",
        {"fused(1.0)", "fused(1.2)", "fused(1.4)", "map1", "map2", "optimistic", "pessimistic",
         "auto"}},
   };
@@ -388,10 +403,8 @@ TEST(PlanTest, CevIsNormalisedOverTheDocumentedSet) {
     for (const StrategyResult& b : r->baselines) all.push_back(&b);
     for (const StrategyResult* s : all) {
       if (!s->status.ok()) continue;
-      if (s->spec.kind == StrategyKind::kAuto)
-        automatic = s;
-      else
-        members.push_back(s);
+      if (s->spec.kind == StrategyKind::kAuto) automatic = s;
+      else members.push_back(s);
     }
     std::vector<TurnStats> set;
     for (const StrategyResult* s : members)

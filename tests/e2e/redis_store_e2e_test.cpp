@@ -97,9 +97,9 @@ TEST_F(RedisStoreE2eTest, ARoundRobinLoadLosesNothingAcknowledgedWhenAReplicaIsK
   ServerProcess& victim = *replicas_[1];
   grpc::ChannelArguments args;
   args.SetLoadBalancingPolicyName("round_robin");
-  auto channel = grpc::CreateCustomChannel(
-      "ipv4:" + replicas_[0]->address() + "," + replicas_[1]->address(),
-      grpc::InsecureChannelCredentials(), args);
+  auto channel =
+      grpc::CreateCustomChannel("ipv4:" + replicas_[0]->address() + "," + replicas_[1]->address(),
+                                grpc::InsecureChannelCredentials(), args);
   auto stub = pb::PlannerService::NewStub(channel);
 
   struct Acked {

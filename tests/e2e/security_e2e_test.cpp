@@ -58,7 +58,8 @@ class SecurityE2eTest : public ::testing::Test {
     dir_ = dir_template;
     // An EC CA, a server certificate for localhost and 127.0.0.1, a client certificate.
     const std::string script =
-        "set -e; cd " + dir_ + ";"
+        "set -e; cd " + dir_ +
+        ";"
         "K='-newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes';"
         "openssl req -x509 $K -keyout ca.key -out ca.pem -days 2 -subj /CN=rescueplan-test-ca;"
         "openssl req $K -keyout server.key -out server.csr -subj /CN=localhost;"
@@ -69,8 +70,12 @@ class SecurityE2eTest : public ::testing::Test {
         "openssl x509 -req -in client.csr -CA ca.pem -CAkey ca.key -CAcreateserial"
         "  -out client.pem -days 2;"
         "printf '# test tokens\\n%s alpha\\n%s bravo\\n'"
-        "  $(printf %s '" + kTokenA + "' | sha256sum | cut -d' ' -f1)"
-        "  $(printf %s '" + kTokenB + "' | sha256sum | cut -d' ' -f1) > tokens.txt;"
+        "  $(printf %s '" +
+        kTokenA +
+        "' | sha256sum | cut -d' ' -f1)"
+        "  $(printf %s '" +
+        kTokenB +
+        "' | sha256sum | cut -d' ' -f1) > tokens.txt;"
         "printf 'type octile\\nheight 4\\nwidth 4\\nmap\\n....\\n.@@.\\n....\\n....\\n' > tiny.map";
     std::string out;
     ASSERT_EQ(Shell(script, &out), 0) << out;
@@ -187,11 +192,13 @@ TEST_F(SecurityE2eTest, TenantsAreIsolated) {
   EXPECT_EQ(call(kTokenB, &pb::PlannerService::Stub::DeleteSession, del, &deleted).error_code(),
             grpc::StatusCode::NOT_FOUND);
   pb::ListSessionsResponse list_b, list_a;
-  ASSERT_TRUE(call(kTokenB, &pb::PlannerService::Stub::ListSessions, pb::ListSessionsRequest(),
-                   &list_b).ok());
+  ASSERT_TRUE(
+      call(kTokenB, &pb::PlannerService::Stub::ListSessions, pb::ListSessionsRequest(), &list_b)
+          .ok());
   EXPECT_EQ(list_b.sessions_size(), 0);
-  ASSERT_TRUE(call(kTokenA, &pb::PlannerService::Stub::ListSessions, pb::ListSessionsRequest(),
-                   &list_a).ok());
+  ASSERT_TRUE(
+      call(kTokenA, &pb::PlannerService::Stub::ListSessions, pb::ListSessionsRequest(), &list_a)
+          .ok());
   ASSERT_EQ(list_a.sessions_size(), 1);
   EXPECT_EQ(list_a.sessions(0).session_id(), id_a);
   EXPECT_TRUE(call(kTokenA, &pb::PlannerService::Stub::GetSession, get, &got).ok());
@@ -202,13 +209,17 @@ TEST_F(SecurityE2eTest, TheClientSendsItsTokenAndSpeaksTls) {
   ServerProcess server;
   Start(&server, {"--tls-cert-file", File("server.pem"), "--tls-key-file", File("server.key"),
                   "--auth-tokens-file", File("tokens.txt")});
-  const std::string client = std::string(RESCUEPLAN_CLIENT_BIN) + " upload --no-progress --address " +
-                             server.address() + " --map " + File("tiny.map") + " --weight 1";
+  const std::string client = std::string(RESCUEPLAN_CLIENT_BIN) +
+                             " upload --no-progress --address " + server.address() + " --map " +
+                             File("tiny.map") + " --weight 1";
   std::string out;
   EXPECT_EQ(Shell(client + " --tls-ca-file " + File("ca.pem") + " --token " + kTokenA, &out), 0)
       << out;
   EXPECT_EQ(Shell("RESCUEPLAN_TOKEN=" + kTokenA + " RESCUEPLAN_TLS_CA_FILE=" + File("ca.pem") +
-                  " " + client, &out), 0) << out;
+                      " " + client,
+                  &out),
+            0)
+      << out;
   EXPECT_NE(Shell(client + " --tls-ca-file " + File("ca.pem"), &out), 0);
   EXPECT_THAT(out, HasSubstr("UNAUTHENTICATED"));
   EXPECT_EQ(server.Stop(), 0);
@@ -218,8 +229,9 @@ TEST_F(SecurityE2eTest, ANonLoopbackListenWithoutProtectionIsRefusedBeforeBindin
   std::string log;
   EXPECT_NE(RunServerToExit({"--listen", "0.0.0.0:0"}, &log), 0);
   EXPECT_THAT(log, HasSubstr("--allow-insecure"));
-  EXPECT_NE(RunServerToExit({"--listen", "0.0.0.0:0", "--auth-tokens-file", File("tokens.txt")},
-                            &log), 0);
+  EXPECT_NE(
+      RunServerToExit({"--listen", "0.0.0.0:0", "--auth-tokens-file", File("tokens.txt")}, &log),
+      0);
   EXPECT_THAT(log, HasSubstr("without TLS"));
 }
 
@@ -236,12 +248,15 @@ TEST_F(SecurityE2eTest, ASecondServerOnAUsedPortExitsNonZero) {
 TEST_F(SecurityE2eTest, BadSecurityFilesStopTheStartNamingTheFlag) {
   std::string log;
   std::ofstream(File("bad_tokens.txt")) << "# ok\nzz alpha\n";
-  EXPECT_NE(RunServerToExit({"--listen", "127.0.0.1:0", "--auth-tokens-file",
-                             File("bad_tokens.txt")}, &log), 0);
+  EXPECT_NE(RunServerToExit(
+                {"--listen", "127.0.0.1:0", "--auth-tokens-file", File("bad_tokens.txt")}, &log),
+            0);
   EXPECT_THAT(log, HasSubstr("line 2"));
   // The client's key with the server's certificate: they do not match.
   EXPECT_NE(RunServerToExit({"--listen", "127.0.0.1:0", "--tls-cert-file", File("server.pem"),
-                             "--tls-key-file", File("client.key")}, &log), 0);
+                             "--tls-key-file", File("client.key")},
+                            &log),
+            0);
   EXPECT_THAT(log, HasSubstr("--tls-key-file"));
 }
 

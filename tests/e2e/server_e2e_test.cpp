@@ -81,7 +81,8 @@ void Deadline(grpc::ClientContext* ctx) {
 TEST(ServerE2eTest, BaseScenarioPlanMatchesTheCoreLibraryThenSigtermExitsZero) {
   ServerProcess server;
   std::string error;
-  ASSERT_TRUE(server.Start(RESCUEPLAN_SERVER_BIN, {"--workers", "2", "--shutdown-grace-s", "1"}, &error))
+  ASSERT_TRUE(
+      server.Start(RESCUEPLAN_SERVER_BIN, {"--workers", "2", "--shutdown-grace-s", "1"}, &error))
       << error;
   auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
   auto stub = pb::PlannerService::NewStub(channel);

@@ -101,7 +101,8 @@ TEST_F(SqliteStoreE2eTest, KillNineThenRestartKeepsEveryAcknowledgedSession) {
   }
   for (std::size_t i = 0; i < after.size(); ++i)
     EXPECT_EQ(after[i].SerializeAsString(), before[i].SerializeAsString())
-        << before[i].DebugString() << "\nvs\n" << after[i].DebugString();
+        << before[i].DebugString() << "\nvs\n"
+        << after[i].DebugString();
   for (const auto& [id, e] : expected) {
     SCOPED_TRACE("session " + id);
     pb::SessionInfo info;
@@ -163,8 +164,8 @@ TEST_F(SqliteStoreE2eTest, ASecondServerOnTheSameFileIsRefused) {
   StartServer();
   ServerProcess second;
   std::string error;
-  EXPECT_FALSE(second.Start(RESCUEPLAN_SERVER_BIN, {"--store", "sqlite:" + dir_ + "/sessions.db"},
-                            &error));
+  EXPECT_FALSE(
+      second.Start(RESCUEPLAN_SERVER_BIN, {"--store", "sqlite:" + dir_ + "/sessions.db"}, &error));
   EXPECT_THAT(error, ::testing::HasSubstr("another rescueplan-server"));
 }
 

@@ -179,7 +179,8 @@ TEST(MissionSuite, SectionAndFigure) {
   EXPECT_NE(md.find("![A mission](mission.svg)"), std::string::npos);
   // One table per (truth, radius), each with a row per strategy.
   std::size_t tables = 0;
-  for (std::size_t p = md.find("#### Truth"); p != std::string::npos; p = md.find("#### Truth", p + 1))
+  for (std::size_t p = md.find("#### Truth"); p != std::string::npos;
+       p = md.find("#### Truth", p + 1))
     ++tables;
   EXPECT_EQ(tables, std::size_t(kTruthSourceCount) * o.radii.size());
   const MissionRow& free1 = res->rows[MissionSlot(o, kTruthFresh, 0, 0)];
@@ -196,7 +197,8 @@ TEST(MissionSuite, SectionAndFigure) {
   for (std::size_t p = svg->find("class=\"death\""); p != std::string::npos;
        p = svg->find("class=\"death\"", p + 1))
     ++deaths;
-  EXPECT_EQ(int(deaths), res->scenarios[sc].missions[MissionSlot(o, kTruthFresh, 1, variant)].deaths);
+  EXPECT_EQ(int(deaths),
+            res->scenarios[sc].missions[MissionSlot(o, kTruthFresh, 1, variant)].deaths);
 }
 
 TEST(MissionSuite, RejectsBadOptions) {

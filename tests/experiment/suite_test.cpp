@@ -102,7 +102,7 @@ TEST(Suite, CountsAreConsistent) {
     }
     EXPECT_EQ(picks, planned - s.no_path[kSAuto]);  // Once per scenario with an auto path.
     EXPECT_EQ(picks_no_exact, planned - s.no_path[kSAutoNoExact]);
-    EXPECT_EQ(s.auto_no_exact_picks[7], 0);         // Never exact.
+    EXPECT_EQ(s.auto_no_exact_picks[7], 0);  // Never exact.
 
     // Recount from the per-scenario outcomes.
     int nw_best = 0, n_best = 0;
@@ -117,8 +117,8 @@ TEST(Suite, CountsAreConsistent) {
       EXPECT_LE(x.lw[kSBestMap], x.lw[kSAverageMap] + 1e-12);
       // Auto picks the least L_w among its candidates.
       if (x.has[kSAuto])
-        for (int k : {kSFused10, kSFused12, kSFused14, kSBestMap, kSOptimistic, kSPessimistic,
-                      kSExact})
+        for (int k :
+             {kSFused10, kSFused12, kSFused14, kSBestMap, kSOptimistic, kSPessimistic, kSExact})
           if (x.has[k]) EXPECT_LE(x.lw[kSAuto], x.lw[k] + 1e-9) << SuiteStrategyName(k);
       if (s.rule == RepairRule::kReplan && x.has[kSExact])
         for (int k = 0; k < kSuiteStrategyCount; ++k)

@@ -99,11 +99,11 @@ TEST_P(TablesTest, CevIsNormalisedOverTheTablesOwnPaths) {
     ASSERT_TRUE(tc.ok);
     std::vector<exptest::Turns> set;
     for (int i = 0; i < m.size(); ++i)
-      set.push_back(exptest::TurnFigures(FindResult(*rep, StrategyKind::kFused, 0, 1.0)
-                                             ->per_hypothesis[i].obs_path, m.cols()));
+      set.push_back(exptest::TurnFigures(
+          FindResult(*rep, StrategyKind::kFused, 0, 1.0)->per_hypothesis[i].obs_path, m.cols()));
     for (int i = 0; i < m.size(); ++i)
-      set.push_back(exptest::TurnFigures(FindResult(*rep, StrategyKind::kMapK, k)
-                                             ->per_hypothesis[i].obs_path, m.cols()));
+      set.push_back(exptest::TurnFigures(
+          FindResult(*rep, StrategyKind::kMapK, k)->per_hypothesis[i].obs_path, m.cols()));
     for (int i = 0; i < m.size(); ++i) {
       EXPECT_EQ(tc.fused[i].turns, int(set[i].t));
       EXPECT_EQ(tc.fused[i].sharp_turns, int(set[i].z));
@@ -138,7 +138,8 @@ TEST_P(TablesTest, AutoWithoutExactIsTheLeastNonExactCandidate) {
   EXPECT_NE(pick->spec.kind, StrategyKind::kExact);
   EXPECT_NE(pick->spec.kind, StrategyKind::kAuto);
   for (const StrategyResult* r : AllResults(*rep)) {
-    if (!r->status.ok() || r->spec.kind == StrategyKind::kExact || r->spec.kind == StrategyKind::kAuto)
+    if (!r->status.ok() || r->spec.kind == StrategyKind::kExact ||
+        r->spec.kind == StrategyKind::kAuto)
       continue;
     EXPECT_LE(pick->weighted_length, r->weighted_length + 1e-9) << r->label;
   }
@@ -159,14 +160,15 @@ INSTANTIATE_TEST_SUITE_P(BothRules, TablesTest,
                          [](const auto& info) { return std::string(RepairRuleName(info.param)); });
 
 TEST(ExperimentCommand, PaperWritesEveryTable) {
-  const std::string out = testing::TempDir() + "/rescueplan_paper_" + std::to_string(getpid()) + ".md";
+  const std::string out =
+      testing::TempDir() + "/rescueplan_paper_" + std::to_string(getpid()) + ".md";
   int code = -1;
   {
     CLI::App app("test");
     rescueplan::client::AddExperimentCommand(app, &code);
     const std::string scen = exptest::SourceDir() + "/scenarios";
-    std::vector<std::string> args = {"experiment", "paper", "--scenarios", scen, "--repair",
-                                     "local", "--out", out};
+    std::vector<std::string> args = {"experiment", "paper", "--scenarios", scen,
+                                     "--repair",   "local", "--out",       out};
     std::reverse(args.begin(), args.end());
     app.parse(args);
   }
@@ -175,12 +177,11 @@ TEST(ExperimentCommand, PaperWritesEveryTable) {
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string md = ss.str();
-  for (const char* t : {"Table 2", "Table 3", "Table 4", "Table 5", "Table 6", "Table 7",
-                        "Table 8", "Table 9", "Table 10", "Table 11", "Table 12", "Large map"})
+  for (const char* t : {"Table 2", "Table 3", "Table 4", "Table 5", "Table 6", "Table 7", "Table 8",
+                        "Table 9", "Table 10", "Table 11", "Table 12", "Large map"})
     EXPECT_NE(md.find(t), std::string::npos) << t;
   EXPECT_EQ(md.find("repair = replan"), std::string::npos);
   std::filesystem::remove(out);
-
 }
 
 TEST(ExperimentCommand, MissingScenariosFailWithOneLineAndExitCodeOne) {

@@ -26,15 +26,15 @@
 #include "rescueplan/core/stop.h"
 
 // --- Project headers under test (update here when they move) -------------------------------
-#include "io/manifest.h"                    // client io: ParseManifestJson, ManifestQueries
-#include "io/map_formats.h"                 // client io: ParsePgm, ParseRosYaml, ReadRosMap
-#include "rescueplan/api/convert.h"         // API: To* conversions and Fill* responses
+#include "io/manifest.h"                      // client io: ParseManifestJson, ManifestQueries
+#include "io/map_formats.h"                   // client io: ParsePgm, ParseRosYaml, ReadRosMap
+#include "rescueplan/api/convert.h"           // API: To* conversions and Fill* responses
 #include "rescueplan/api/upload_assembler.h"  // API: UploadAssembler
 
 namespace rescueplan::fuzz {
 
-namespace api = ::rescueplan::api;       // ToPlanRequest, ToSessionGeometry, UploadAssembler, ...
-namespace io = ::rescueplan::client;     // The map and manifest readers.
+namespace api = ::rescueplan::api;    // ToPlanRequest, ToSessionGeometry, UploadAssembler, ...
+namespace io = ::rescueplan::client;  // The map and manifest readers.
 namespace pb = ::rescueplan::v1;
 
 // The fuzz input as a string (the readers take std::string).
@@ -44,9 +44,7 @@ inline std::string AsString(const std::uint8_t* data, std::size_t size) {
 
 // Where targets that must go through files write them: /dev/shm (memory) when there is one, as
 // rewriting a file on a journaling disk many thousand times a second is slow, else /tmp.
-inline std::string ScratchRoot() {
-  return access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
-}
+inline std::string ScratchRoot() { return access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp"; }
 
 // A fresh folder under ScratchRoot() for this process, removed when the process exits normally
 // (libFuzzer exits normally at -max_total_time; after a crash it is left for inspection).
@@ -129,10 +127,10 @@ inline MapSet SmallMapSet(int rows, int cols) {
 }  // namespace rescueplan::fuzz
 
 // Fails the run (libFuzzer records the input) when an invariant of a successful parse breaks.
-#define FUZZ_CHECK(cond)                                                          \
-  do {                                                                            \
-    if (!(cond)) {                                                                \
+#define FUZZ_CHECK(cond)                                                                 \
+  do {                                                                                   \
+    if (!(cond)) {                                                                       \
       std::fprintf(stderr, "%s:%d: FUZZ_CHECK failed: %s\n", __FILE__, __LINE__, #cond); \
-      std::abort();                                                               \
-    }                                                                             \
+      std::abort();                                                                      \
+    }                                                                                    \
   } while (false)

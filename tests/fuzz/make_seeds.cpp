@@ -58,8 +58,8 @@ void UploadSeeds(const std::string& dir) {
   std::vector<std::string> wall = open;
   for (int r = 0; r < 5; ++r) wall[std::size_t(r)][3] = '#';
   const auto replace = First(pb::UPLOAD_MODE_REPLACE);
-  Write(dir + "/replace_two_rows", Stream({Rows(replace, "open", 0.5, open),
-                                           Rows({}, "wall", 0.5, wall)}));
+  Write(dir + "/replace_two_rows",
+        Stream({Rows(replace, "open", 0.5, open), Rows({}, "wall", 0.5, wall)}));
   // One hypothesis in two chunks (continuation), then a fixed layer as bytes.
   pb::UploadHypothesesRequest fixed;
   fixed.mutable_fixed_layer()->set_cells(std::string(6 * 7, '\0').replace(0, 1, 1, '\1'));
@@ -89,7 +89,8 @@ void UploadSeeds(const std::string& dir) {
   auto mixed = Rows(replace, "m", 1.0, open);
   mixed.mutable_hypothesis()->set_cells(std::string(7, '\0'));
   Write(dir + "/bad_rows_and_cells", Stream({mixed}));
-  Write(dir + "/bad_weights_sum", Stream({Rows(replace, "a", 0.3, open), Rows({}, "b", 0.3, open)}));
+  Write(dir + "/bad_weights_sum",
+        Stream({Rows(replace, "a", 0.3, open), Rows({}, "b", 0.3, open)}));
   const std::string whole = Stream({Rows(replace, "open", 0.5, open), Rows({}, "wall", 0.5, wall)});
   Write(dir + "/bad_truncated", whole.substr(0, whole.size() / 2));
 }

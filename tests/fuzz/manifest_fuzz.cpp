@@ -14,11 +14,14 @@ namespace {
 const std::string& TempDir() {
   static const std::string dir = [] {
     const std::string d = rescueplan::fuzz::MakeScratchDir("manifest");
-    rescueplan::fuzz::WriteFile(d + "/a.map", "type octile\nheight 4\nwidth 5\nmap\n.....\n..@..\n..@..\n.....\n");
+    rescueplan::fuzz::WriteFile(
+        d + "/a.map", "type octile\nheight 4\nwidth 5\nmap\n.....\n..@..\n..@..\n.....\n");
     rescueplan::fuzz::WriteFile(d + "/b.txt", ".....\n.....\n..#..\n.....\n");
-    rescueplan::fuzz::WriteFile(d + "/c.yaml", "image: c.pgm\nresolution: 0.5\norigin: [1.0, -2.0, 0.0]\n");
-    rescueplan::fuzz::WriteFile(d + "/c.pgm", "P2\n5 4\n255\n254 254 254 254 254\n254 0 254 254 254\n"
-                            "254 254 254 254 254\n254 254 254 254 254\n");
+    rescueplan::fuzz::WriteFile(d + "/c.yaml",
+                                "image: c.pgm\nresolution: 0.5\norigin: [1.0, -2.0, 0.0]\n");
+    rescueplan::fuzz::WriteFile(d + "/c.pgm",
+                                "P2\n5 4\n255\n254 254 254 254 254\n254 0 254 254 254\n"
+                                "254 254 254 254 254\n254 254 254 254 254\n");
     rescueplan::fuzz::WriteFile(d + "/fixed.txt", "#....\n.....\n.....\n.....\n");
     return d;
   }();

@@ -139,9 +139,9 @@ void SessionClient(int c, const std::shared_ptr<grpc::Channel>& channel,
       for (const pb::Cell& cell : planned.primary().planning_path()) {
         bool everywhere = true;
         for (const auto& h : hyps) everywhere = everywhere && Blocked(h, cell);
-        if (everywhere) tally->Problem("a planning path enters the fixed cell (" +
-                                       std::to_string(cell.row()) + ", " +
-                                       std::to_string(cell.col()) + ")");
+        if (everywhere)
+          tally->Problem("a planning path enters the fixed cell (" + std::to_string(cell.row()) +
+                         ", " + std::to_string(cell.col()) + ")");
       }
       for (const pb::HypothesisOutcome& o : planned.primary().hypotheses())
         for (const pb::Cell& cell : o.obs_path())
@@ -180,8 +180,8 @@ void FloodClient(int f, const std::shared_ptr<grpc::Channel>& channel, const std
 TEST(ServerLoadTest, SixtyFourClientsHealthStaysFast) {
   e2e::ServerProcess server;
   std::string error;
-  ASSERT_TRUE(server.Start(RESCUEPLAN_SERVER_BIN, {"--workers", "2", "--log-level", "warn"},
-                           &error))
+  ASSERT_TRUE(
+      server.Start(RESCUEPLAN_SERVER_BIN, {"--workers", "2", "--log-level", "warn"}, &error))
       << error;
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(64 << 20);
@@ -206,7 +206,8 @@ TEST(ServerLoadTest, SixtyFourClientsHealthStaysFast) {
   std::vector<std::vector<std::string>> big;
   for (int k = 0; k < kLargeHypotheses; ++k) {
     std::vector<std::string> rows(kLarge, std::string(kLarge, '.'));
-    for (int r = 0; r < kLarge; r += 7) rows[std::size_t(r)][std::size_t((r * 13 + k) % kLarge)] = '#';
+    for (int r = 0; r < kLarge; r += 7)
+      rows[std::size_t(r)][std::size_t((r * 13 + k) % kLarge)] = '#';
     big.push_back(std::move(rows));
   }
   ASSERT_TRUE(UploadRows(stub.get(), large, big).ok());
@@ -230,8 +231,8 @@ TEST(ServerLoadTest, SixtyFourClientsHealthStaysFast) {
   while (Clock::now() < end) {
     const auto t0 = Clock::now();
     std::string response;
-    grpc::Status st = server::testing::RawUnary(health_channel, "/grpc.health.v1.Health/Check", "",
-                                                &response);
+    grpc::Status st =
+        server::testing::RawUnary(health_channel, "/grpc.health.v1.Health/Check", "", &response);
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     ++checks;
     worst_ms = std::max(worst_ms, ms);

@@ -210,10 +210,11 @@ TEST(TenantStoreTest, AnotherTenantsSessionIsUnknownAndUnlisted) {
   unknown.replace(at, never.size(), a->id);
   EXPECT_EQ(foreign.status().message(), unknown);
   EXPECT_EQ(store.Delete("bravo", a->id).code(), StatusCode::kNotFound);
-  EXPECT_EQ(store.Update("bravo", a->id, [](const SessionSnapshot&)
-                             -> Result<api::SessionChange> {
-                             return api::SessionChange();
-                           })
+  EXPECT_EQ(store
+                .Update("bravo", a->id,
+                        [](const SessionSnapshot&) -> Result<api::SessionChange> {
+                          return api::SessionChange();
+                        })
                 .status()
                 .code(),
             StatusCode::kNotFound);

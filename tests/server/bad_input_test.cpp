@@ -106,8 +106,9 @@ class BadInputTest : public ServiceFixture {
         &pb::PlannerService::Stub::GenerateHypotheses, r);
   }
   // A one-hypothesis upload whose messages `edit` changes (edit may add messages).
-  grpc::Status UploadWith(const std::function<void(std::vector<pb::UploadHypothesesRequest>*)>& edit,
-                          pb::UploadMode mode = pb::UPLOAD_MODE_REPLACE) {
+  grpc::Status UploadWith(
+      const std::function<void(std::vector<pb::UploadHypothesesRequest>*)>& edit,
+      pb::UploadMode mode = pb::UPLOAD_MODE_REPLACE) {
     auto msgs = Messages(id_, {{"N", 1.0, WallRows(false, false)}}, mode, true);
     edit(&msgs);
     return UploadMessages(msgs);
@@ -128,134 +129,446 @@ std::vector<BadCase> BadInputTest::Cases() {
   const auto rows = WallRows(false, false);
   std::vector<BadCase> t = {
       // CreateSession.
-      {"rows 0", Code::INVALID_ARGUMENT, "rows", [=, this] { return CreateWith([](R* r) { r->set_rows(0); }); }},
-      {"rows -3", Code::INVALID_ARGUMENT, "rows", [=, this] { return CreateWith([](R* r) { r->set_rows(-3); }); }},
-      {"cols 0", Code::INVALID_ARGUMENT, "cols", [=, this] { return CreateWith([](R* r) { r->set_cols(0); }); }},
-      {"too many cells", Code::RESOURCE_EXHAUSTED, "--max-cells", [=, this] { return CreateWith([](R* r) { r->set_rows(1000); r->set_cols(1000); }); }},
-      {"resolution -1", Code::INVALID_ARGUMENT, "resolution", [=, this] { return CreateWith([](R* r) { r->set_resolution(-1); }); }},
-      {"resolution 1e308", Code::INVALID_ARGUMENT, "resolution", [=, this] { return CreateWith([](R* r) { r->set_resolution(1e308); }); }},
-      {"resolution 5e-324", Code::INVALID_ARGUMENT, "resolution", [=, this] { return CreateWith([](R* r) { r->set_resolution(5e-324); }); }},
-      {"resolution NaN", Code::INVALID_ARGUMENT, "resolution", [=, this] { return CreateWith([](R* r) { r->set_resolution(kNaN); }); }},
-      {"resolution inf", Code::INVALID_ARGUMENT, "resolution", [=, this] { return CreateWith([](R* r) { r->set_resolution(kInf); }); }},
-      {"origin_x NaN", Code::INVALID_ARGUMENT, "origin_x", [=, this] { return CreateWith([](R* r) { r->set_origin_x(kNaN); }); }},
-      {"origin_x 2e9", Code::INVALID_ARGUMENT, "origin_x", [=, this] { return CreateWith([](R* r) { r->set_origin_x(2e9); }); }},
-      {"origin_y -2e9", Code::INVALID_ARGUMENT, "origin_y", [=, this] { return CreateWith([](R* r) { r->set_origin_y(-2e9); }); }},
-      {"label 300 bytes", Code::INVALID_ARGUMENT, "label", [=, this] { return CreateWith([](R* r) { r->set_label(std::string(300, 'x')); }); }},
-      {"ttl above max", Code::INVALID_ARGUMENT, "ttl_seconds", [=, this] { return CreateWith([](R* r) { r->set_ttl_seconds(10'000'000); }); }},
+      {"rows 0", Code::INVALID_ARGUMENT, "rows",
+       [=, this] { return CreateWith([](R* r) { r->set_rows(0); }); }},
+      {"rows -3", Code::INVALID_ARGUMENT, "rows",
+       [=, this] { return CreateWith([](R* r) { r->set_rows(-3); }); }},
+      {"cols 0", Code::INVALID_ARGUMENT, "cols",
+       [=, this] { return CreateWith([](R* r) { r->set_cols(0); }); }},
+      {"too many cells", Code::RESOURCE_EXHAUSTED, "--max-cells",
+       [=, this] {
+         return CreateWith([](R* r) {
+           r->set_rows(1000);
+           r->set_cols(1000);
+         });
+       }},
+      {"resolution -1", Code::INVALID_ARGUMENT, "resolution",
+       [=, this] { return CreateWith([](R* r) { r->set_resolution(-1); }); }},
+      {"resolution 1e308", Code::INVALID_ARGUMENT, "resolution",
+       [=, this] { return CreateWith([](R* r) { r->set_resolution(1e308); }); }},
+      {"resolution 5e-324", Code::INVALID_ARGUMENT, "resolution",
+       [=, this] { return CreateWith([](R* r) { r->set_resolution(5e-324); }); }},
+      {"resolution NaN", Code::INVALID_ARGUMENT, "resolution",
+       [=, this] { return CreateWith([](R* r) { r->set_resolution(kNaN); }); }},
+      {"resolution inf", Code::INVALID_ARGUMENT, "resolution",
+       [=, this] { return CreateWith([](R* r) { r->set_resolution(kInf); }); }},
+      {"origin_x NaN", Code::INVALID_ARGUMENT, "origin_x",
+       [=, this] { return CreateWith([](R* r) { r->set_origin_x(kNaN); }); }},
+      {"origin_x 2e9", Code::INVALID_ARGUMENT, "origin_x",
+       [=, this] { return CreateWith([](R* r) { r->set_origin_x(2e9); }); }},
+      {"origin_y -2e9", Code::INVALID_ARGUMENT, "origin_y",
+       [=, this] { return CreateWith([](R* r) { r->set_origin_y(-2e9); }); }},
+      {"label 300 bytes", Code::INVALID_ARGUMENT, "label",
+       [=, this] { return CreateWith([](R* r) { r->set_label(std::string(300, 'x')); }); }},
+      {"ttl above max", Code::INVALID_ARGUMENT, "ttl_seconds",
+       [=, this] { return CreateWith([](R* r) { r->set_ttl_seconds(10'000'000); }); }},
       // GetSession, DeleteSession, ListSessions.
       {"get empty id", Code::INVALID_ARGUMENT, "session_id", [=, this] { return GetWith(""); }},
       {"get short id", Code::INVALID_ARGUMENT, "session_id", [=, this] { return GetWith("abc"); }},
-      {"get upper-case id", Code::INVALID_ARGUMENT, "session_id", [=, this] { return GetWith("0123456789ABCDEF0123456789ABCDEF"); }},
-      {"get id with newline", Code::INVALID_ARGUMENT, "session_id", [=, this] { return GetWith(id_.substr(0, 31) + "\n"); }},
-      {"get 10 MiB id", Code::INVALID_ARGUMENT, "session_id", [=, this] { return GetWith(huge_id); }},
+      {"get upper-case id", Code::INVALID_ARGUMENT, "session_id",
+       [=, this] { return GetWith("0123456789ABCDEF0123456789ABCDEF"); }},
+      {"get id with newline", Code::INVALID_ARGUMENT, "session_id",
+       [=, this] { return GetWith(id_.substr(0, 31) + "\n"); }},
+      {"get 10 MiB id", Code::INVALID_ARGUMENT, "session_id",
+       [=, this] { return GetWith(huge_id); }},
       {"get unknown id", Code::NOT_FOUND, "unknown session", [=, this] { return GetWith(other); }},
-      {"delete empty id", Code::INVALID_ARGUMENT, "session_id", [=, this] { return DeleteWith(""); }},
-      {"delete bad id", Code::INVALID_ARGUMENT, "session_id", [=, this] { return DeleteWith(id_ + "0"); }},
-      {"delete unknown id", Code::NOT_FOUND, "unknown session", [=, this] { return DeleteWith(other); }},
-      {"list page_size -1", Code::INVALID_ARGUMENT, "page_size", [=, this] { return ListWith(-1, ""); }},
-      {"list page_size 1001", Code::INVALID_ARGUMENT, "page_size", [=, this] { return ListWith(1001, ""); }},
-      {"list page_token garbage", Code::INVALID_ARGUMENT, "page_token", [=, this] { return ListWith(10, "garbage"); }},
-      {"list page_token control", Code::INVALID_ARGUMENT, "page_token", [=, this] { return ListWith(10, std::string("\x01\x02", 2)); }},
+      {"delete empty id", Code::INVALID_ARGUMENT, "session_id",
+       [=, this] { return DeleteWith(""); }},
+      {"delete bad id", Code::INVALID_ARGUMENT, "session_id",
+       [=, this] { return DeleteWith(id_ + "0"); }},
+      {"delete unknown id", Code::NOT_FOUND, "unknown session",
+       [=, this] { return DeleteWith(other); }},
+      {"list page_size -1", Code::INVALID_ARGUMENT, "page_size",
+       [=, this] { return ListWith(-1, ""); }},
+      {"list page_size 1001", Code::INVALID_ARGUMENT, "page_size",
+       [=, this] { return ListWith(1001, ""); }},
+      {"list page_token garbage", Code::INVALID_ARGUMENT, "page_token",
+       [=, this] { return ListWith(10, "garbage"); }},
+      {"list page_token control", Code::INVALID_ARGUMENT, "page_token",
+       [=, this] { return ListWith(10, std::string("\x01\x02", 2)); }},
       // UploadHypotheses.
-      {"upload no session_id", Code::INVALID_ARGUMENT, "session_id", [=, this] { return UploadWith([](M* m) { (*m)[0].clear_session_id(); }); }},
-      {"upload bad session_id", Code::INVALID_ARGUMENT, "session_id", [=, this] { return UploadWith([](M* m) { (*m)[0].set_session_id("xyz"); }); }},
-      {"upload unknown session", Code::NOT_FOUND, "unknown session", [=, this] { return UploadWith([=, this](M* m) { (*m)[0].set_session_id(other); }); }},
-      {"upload mode 99", Code::INVALID_ARGUMENT, "mode", [=, this] { return UploadWith([](M* m) { (*m)[0].set_mode(pb::UploadMode(99)); }); }},
-      {"upload weight 0", Code::INVALID_ARGUMENT, "weight", [=, this] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(0); }); }},
-      {"upload weight -1", Code::INVALID_ARGUMENT, "weight", [=, this] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(-1); }); }},
-      {"upload weight NaN", Code::INVALID_ARGUMENT, "weight", [=, this] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(kNaN); }); }},
-      {"upload weight inf", Code::INVALID_ARGUMENT, "weight", [=, this] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(kInf); }); }},
-      {"upload weight 1e7", Code::INVALID_ARGUMENT, "weight", [=, this] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(1e7); }); }},
-      {"upload weights sum 0.9", Code::INVALID_ARGUMENT, "sum", [=, this] { return UploadWith([](M* m) { (*m)[0].set_normalise_weights(false); (*m)[0].mutable_hypothesis()->set_weight(0.9); }); }},
-      {"upload name 65 bytes", Code::INVALID_ARGUMENT, "name", [=, this] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_name(std::string(65, 'n')); }); }},
-      {"upload name newline", Code::INVALID_ARGUMENT, "name", [=, this] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_name("a\nINFO forged"); }); }},
-      {"upload too few rows", Code::INVALID_ARGUMENT, "rows received", [=, this] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->mutable_rows()->RemoveLast(); }); }},
-      {"upload row too long", Code::INVALID_ARGUMENT, "row 0", [=, this] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_rows(0, "..........."); }); }},
-      {"upload bad character", Code::INVALID_ARGUMENT, "unknown character", [=, this] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_rows(2, "..x......."); }); }},
-      {"upload control character", Code::INVALID_ARGUMENT, "\\x07", [=, this] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_rows(2, std::string("..\a.......")); }); }},
-      {"upload rows and cells", Code::INVALID_ARGUMENT, "rows or cells", [=, this] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_cells(std::string(100, '\0')); }); }},
-      {"upload cells not whole rows", Code::INVALID_ARGUMENT, "cells has", [=, this] { return UploadWith([](M* m) { auto* h = (*m)[0].mutable_hypothesis(); h->clear_rows(); h->set_cells(std::string(15, '\0')); }); }},
-      {"upload too many cells", Code::INVALID_ARGUMENT, "cells bring", [=, this] { return UploadWith([](M* m) { auto* h = (*m)[0].mutable_hypothesis(); h->clear_rows(); h->set_cells(std::string(110, '\0')); }); }},
-      {"upload blocked cell outside", Code::INVALID_ARGUMENT, "blocked_cells[0]", [=, this] { return UploadWith([](M* m) { auto* h = (*m)[0].mutable_hypothesis(); h->clear_rows(); *h->add_blocked_cells() = MakeCell(10, 0); }); }},
-      {"upload dense then sparse", Code::INVALID_ARGUMENT, "mixes", [=, this] { return UploadWith([](M* m) { pb::UploadHypothesesRequest c; c.mutable_hypothesis()->set_continuation(true); *c.mutable_hypothesis()->add_blocked_cells() = MakeCell(1, 1); m->push_back(c); }); }},
-      {"upload continuation first", Code::INVALID_ARGUMENT, "continuation", [=, this] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_continuation(true); }); }},
-      {"upload continuation weight", Code::INVALID_ARGUMENT, "different weight", [=, this] { return UploadWith([](M* m) { auto* h = (*m)[0].mutable_hypothesis(); h->mutable_rows()->RemoveLast(); pb::UploadHypothesesRequest c; c.mutable_hypothesis()->set_continuation(true); c.mutable_hypothesis()->set_weight(0.5); c.mutable_hypothesis()->add_rows(".........."); m->push_back(c); }); }},
-      {"upload continuation name", Code::INVALID_ARGUMENT, "continuation chunk names", [=, this] { return UploadWith([](M* m) { auto* h = (*m)[0].mutable_hypothesis(); h->mutable_rows()->RemoveLast(); pb::UploadHypothesesRequest c; c.mutable_hypothesis()->set_continuation(true); c.mutable_hypothesis()->set_name("other"); c.mutable_hypothesis()->add_rows(".........."); m->push_back(c); }); }},
-      {"upload two fixed layers", Code::INVALID_ARGUMENT, "second fixed layer", [=, this] { return UploadWith([](M* m) { pb::UploadHypothesesRequest f; *f.mutable_fixed_layer()->add_blocked_cells() = MakeCell(1, 1); m->push_back(f); m->push_back(f); }); }},
-      {"upload fixed continuation alone", Code::INVALID_ARGUMENT, "fixed_layer continuation", [=, this] { return UploadWith([](M* m) { pb::UploadHypothesesRequest f; f.mutable_fixed_layer()->set_continuation(true); m->push_back(f); }); }},
-      {"upload fixed short", Code::INVALID_ARGUMENT, "fixed_layer", [=, this] { return UploadWith([](M* m) { pb::UploadHypothesesRequest f; f.mutable_fixed_layer()->add_rows(".........."); m->push_back(f); }); }},
-      {"upload later session_id", Code::INVALID_ARGUMENT, "session_id", [=, this] { return UploadWith([=, this](M* m) { auto more = Messages(id_, {{"O", 1.0, rows}}); more[0].set_session_id(other); more[0].clear_mode(); m->push_back(more[0]); }); }},
-      {"upload later mode", Code::INVALID_ARGUMENT, "mode differs", [=, this] { return UploadWith([=, this](M* m) { auto more = Messages("", {{"O", 1.0, rows}}); more[0].set_mode(pb::UPLOAD_MODE_APPEND); m->push_back(more[0]); }); }},
-      {"upload no hypothesis", Code::INVALID_ARGUMENT, "no hypothesis", [=, this] { return UploadWith([](M* m) { (*m)[0].clear_hypothesis(); }); }},
-      {"upload too many hypotheses", Code::RESOURCE_EXHAUSTED, "--max-hypotheses", [=, this] { return UploadWith([=, this](M* m) { for (int i = 0; i < 4; ++i) m->push_back(Messages("", {{"X", 1.0, rows}})[0]); }); }},
-      {"append past max hypotheses", Code::RESOURCE_EXHAUSTED, "--max-hypotheses", [=, this] { return UploadWith([=, this](M* m) { for (int i = 0; i < 2; ++i) { auto x = Messages("", {{"X", 1.0, rows}})[0]; x.clear_mode(); m->push_back(x); } }, pb::UPLOAD_MODE_APPEND); }},
-      {"upload unparsable message", Code::INVALID_ARGUMENT, "upload message 1", [=, this] {
+      {"upload no session_id", Code::INVALID_ARGUMENT, "session_id",
+       [=, this] { return UploadWith([](M* m) { (*m)[0].clear_session_id(); }); }},
+      {"upload bad session_id", Code::INVALID_ARGUMENT, "session_id",
+       [=, this] { return UploadWith([](M* m) { (*m)[0].set_session_id("xyz"); }); }},
+      {"upload unknown session", Code::NOT_FOUND, "unknown session",
+       [=, this] { return UploadWith([=, this](M* m) { (*m)[0].set_session_id(other); }); }},
+      {"upload mode 99", Code::INVALID_ARGUMENT, "mode",
+       [=, this] { return UploadWith([](M* m) { (*m)[0].set_mode(pb::UploadMode(99)); }); }},
+      {"upload weight 0", Code::INVALID_ARGUMENT, "weight",
+       [=, this] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(0); }); }},
+      {"upload weight -1", Code::INVALID_ARGUMENT, "weight",
+       [=, this] {
+         return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(-1); });
+       }},
+      {"upload weight NaN", Code::INVALID_ARGUMENT, "weight",
+       [=, this] {
+         return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(kNaN); });
+       }},
+      {"upload weight inf", Code::INVALID_ARGUMENT, "weight",
+       [=, this] {
+         return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(kInf); });
+       }},
+      {"upload weight 1e7", Code::INVALID_ARGUMENT, "weight",
+       [=, this] {
+         return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(1e7); });
+       }},
+      {"upload weights sum 0.9", Code::INVALID_ARGUMENT, "sum",
+       [=, this] {
+         return UploadWith([](M* m) {
+           (*m)[0].set_normalise_weights(false);
+           (*m)[0].mutable_hypothesis()->set_weight(0.9);
+         });
+       }},
+      {"upload name 65 bytes", Code::INVALID_ARGUMENT, "name",
+       [=, this] {
+         return UploadWith(
+             [](M* m) { (*m)[0].mutable_hypothesis()->set_name(std::string(65, 'n')); });
+       }},
+      {"upload name newline", Code::INVALID_ARGUMENT, "name",
+       [=, this] {
+         return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_name("a\nINFO forged"); });
+       }},
+      {"upload too few rows", Code::INVALID_ARGUMENT, "rows received",
+       [=, this] {
+         return UploadWith(
+             [](M* m) { (*m)[0].mutable_hypothesis()->mutable_rows()->RemoveLast(); });
+       }},
+      {"upload row too long", Code::INVALID_ARGUMENT, "row 0",
+       [=, this] {
+         return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_rows(0, "..........."); });
+       }},
+      {"upload bad character", Code::INVALID_ARGUMENT, "unknown character",
+       [=, this] {
+         return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_rows(2, "..x......."); });
+       }},
+      {"upload control character", Code::INVALID_ARGUMENT, "\\x07",
+       [=, this] {
+         return UploadWith(
+             [](M* m) { (*m)[0].mutable_hypothesis()->set_rows(2, std::string("..\a.......")); });
+       }},
+      {"upload rows and cells", Code::INVALID_ARGUMENT, "rows or cells",
+       [=, this] {
+         return UploadWith(
+             [](M* m) { (*m)[0].mutable_hypothesis()->set_cells(std::string(100, '\0')); });
+       }},
+      {"upload cells not whole rows", Code::INVALID_ARGUMENT, "cells has",
+       [=, this] {
+         return UploadWith([](M* m) {
+           auto* h = (*m)[0].mutable_hypothesis();
+           h->clear_rows();
+           h->set_cells(std::string(15, '\0'));
+         });
+       }},
+      {"upload too many cells", Code::INVALID_ARGUMENT, "cells bring",
+       [=, this] {
+         return UploadWith([](M* m) {
+           auto* h = (*m)[0].mutable_hypothesis();
+           h->clear_rows();
+           h->set_cells(std::string(110, '\0'));
+         });
+       }},
+      {"upload blocked cell outside", Code::INVALID_ARGUMENT, "blocked_cells[0]",
+       [=, this] {
+         return UploadWith([](M* m) {
+           auto* h = (*m)[0].mutable_hypothesis();
+           h->clear_rows();
+           *h->add_blocked_cells() = MakeCell(10, 0);
+         });
+       }},
+      {"upload dense then sparse", Code::INVALID_ARGUMENT, "mixes",
+       [=, this] {
+         return UploadWith([](M* m) {
+           pb::UploadHypothesesRequest c;
+           c.mutable_hypothesis()->set_continuation(true);
+           *c.mutable_hypothesis()->add_blocked_cells() = MakeCell(1, 1);
+           m->push_back(c);
+         });
+       }},
+      {"upload continuation first", Code::INVALID_ARGUMENT, "continuation",
+       [=, this] {
+         return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_continuation(true); });
+       }},
+      {"upload continuation weight", Code::INVALID_ARGUMENT, "different weight",
+       [=, this] {
+         return UploadWith([](M* m) {
+           auto* h = (*m)[0].mutable_hypothesis();
+           h->mutable_rows()->RemoveLast();
+           pb::UploadHypothesesRequest c;
+           c.mutable_hypothesis()->set_continuation(true);
+           c.mutable_hypothesis()->set_weight(0.5);
+           c.mutable_hypothesis()->add_rows("..........");
+           m->push_back(c);
+         });
+       }},
+      {"upload continuation name", Code::INVALID_ARGUMENT, "continuation chunk names",
+       [=, this] {
+         return UploadWith([](M* m) {
+           auto* h = (*m)[0].mutable_hypothesis();
+           h->mutable_rows()->RemoveLast();
+           pb::UploadHypothesesRequest c;
+           c.mutable_hypothesis()->set_continuation(true);
+           c.mutable_hypothesis()->set_name("other");
+           c.mutable_hypothesis()->add_rows("..........");
+           m->push_back(c);
+         });
+       }},
+      {"upload two fixed layers", Code::INVALID_ARGUMENT, "second fixed layer",
+       [=, this] {
+         return UploadWith([](M* m) {
+           pb::UploadHypothesesRequest f;
+           *f.mutable_fixed_layer()->add_blocked_cells() = MakeCell(1, 1);
+           m->push_back(f);
+           m->push_back(f);
+         });
+       }},
+      {"upload fixed continuation alone", Code::INVALID_ARGUMENT, "fixed_layer continuation",
+       [=, this] {
+         return UploadWith([](M* m) {
+           pb::UploadHypothesesRequest f;
+           f.mutable_fixed_layer()->set_continuation(true);
+           m->push_back(f);
+         });
+       }},
+      {"upload fixed short", Code::INVALID_ARGUMENT, "fixed_layer",
+       [=, this] {
+         return UploadWith([](M* m) {
+           pb::UploadHypothesesRequest f;
+           f.mutable_fixed_layer()->add_rows("..........");
+           m->push_back(f);
+         });
+       }},
+      {"upload later session_id", Code::INVALID_ARGUMENT, "session_id",
+       [=, this] {
+         return UploadWith([=, this](M* m) {
+           auto more = Messages(id_, {{"O", 1.0, rows}});
+           more[0].set_session_id(other);
+           more[0].clear_mode();
+           m->push_back(more[0]);
+         });
+       }},
+      {"upload later mode", Code::INVALID_ARGUMENT, "mode differs",
+       [=, this] {
+         return UploadWith([=, this](M* m) {
+           auto more = Messages("", {{"O", 1.0, rows}});
+           more[0].set_mode(pb::UPLOAD_MODE_APPEND);
+           m->push_back(more[0]);
+         });
+       }},
+      {"upload no hypothesis", Code::INVALID_ARGUMENT, "no hypothesis",
+       [=, this] { return UploadWith([](M* m) { (*m)[0].clear_hypothesis(); }); }},
+      {"upload too many hypotheses", Code::RESOURCE_EXHAUSTED, "--max-hypotheses",
+       [=, this] {
+         return UploadWith([=, this](M* m) {
+           for (int i = 0; i < 4; ++i) m->push_back(Messages("", {{"X", 1.0, rows}})[0]);
+         });
+       }},
+      {"append past max hypotheses", Code::RESOURCE_EXHAUSTED, "--max-hypotheses",
+       [=, this] {
+         return UploadWith(
+             [=, this](M* m) {
+               for (int i = 0; i < 2; ++i) {
+                 auto x = Messages("", {{"X", 1.0, rows}})[0];
+                 x.clear_mode();
+                 m->push_back(x);
+               }
+             },
+             pb::UPLOAD_MODE_APPEND);
+       }},
+      {"upload unparsable message", Code::INVALID_ARGUMENT, "upload message 1",
+       [=, this] {
          auto msgs = Messages(id_, {{"a", 0.5, rows}, {"b", 0.5, rows}}, pb::UPLOAD_MODE_REPLACE);
          std::string response;
          return RawStream(channel_, "/rescueplan.v1.PlannerService/UploadHypotheses",
                           {msgs[0].SerializeAsString(), std::string("\xff\xff\xff", 3),
-                           msgs[1].SerializeAsString()}, &response); }},
-      {"upload empty stream", Code::INVALID_ARGUMENT, "empty", [=, this] { return UploadMessages({}); }},
+                           msgs[1].SerializeAsString()},
+                          &response);
+       }},
+      {"upload empty stream", Code::INVALID_ARGUMENT, "empty",
+       [=, this] { return UploadMessages({}); }},
       // GenerateHypotheses.
-      {"generate bad id", Code::INVALID_ARGUMENT, "session_id", [=, this] { return GenerateWith([](G* r) { r->set_session_id("nope"); }); }},
-      {"generate unknown id", Code::NOT_FOUND, "unknown session", [=, this] { return GenerateWith([=, this](G* r) { r->set_session_id(other); }); }},
-      {"generate samples -1", Code::INVALID_ARGUMENT, "samples", [=, this] { return GenerateWith([](G* r) { r->set_samples(-1); }); }},
-      {"generate samples 100001", Code::INVALID_ARGUMENT, "samples", [=, this] { return GenerateWith([](G* r) { r->set_samples(100'001); }); }},
-      {"generate clusters -1", Code::INVALID_ARGUMENT, "clusters", [=, this] { return GenerateWith([](G* r) { r->set_clusters(-1); }); }},
-      {"generate clusters 65", Code::INVALID_ARGUMENT, "clusters", [=, this] { return GenerateWith([](G* r) { r->set_clusters(65); }); }},
-      {"generate clusters above limit", Code::RESOURCE_EXHAUSTED, "--max-hypotheses", [=, this] { return GenerateWith([](G* r) { r->set_clusters(5); }); }},
-      {"generate max_iterations -1", Code::INVALID_ARGUMENT, "max_iterations", [=, this] { return GenerateWith([](G* r) { r->set_max_iterations(-1); }); }},
-      {"generate max_iterations 10001", Code::INVALID_ARGUMENT, "max_iterations", [=, this] { return GenerateWith([](G* r) { r->set_max_iterations(10'001); }); }},
-      {"generate probability 1.5", Code::INVALID_ARGUMENT, "probability", [=, this] { return GenerateWith([](G* r) { r->mutable_obstacles(0)->set_probability(1.5); }); }},
-      {"generate probability NaN", Code::INVALID_ARGUMENT, "probability", [=, this] { return GenerateWith([](G* r) { r->mutable_obstacles(0)->set_probability(kNaN); }); }},
-      {"generate obstacle without cells", Code::INVALID_ARGUMENT, "covers no cell", [=, this] { return GenerateWith([](G* r) { r->mutable_obstacles(0)->clear_cells(); }); }},
-      {"generate rectangle outside", Code::INVALID_ARGUMENT, "rectangles[0]", [=, this] { return GenerateWith([](G* r) { auto* q = r->mutable_obstacles(0)->add_rectangles(); q->set_row(8); q->set_col(8); q->set_height(3); q->set_width(1); }); }},
-      {"generate empty rectangle", Code::INVALID_ARGUMENT, "rectangles[0]", [=, this] { return GenerateWith([](G* r) { auto* q = r->mutable_obstacles(0)->add_rectangles(); q->set_height(0); q->set_width(1); }); }},
-      {"generate cell outside", Code::INVALID_ARGUMENT, "cells[1]", [=, this] { return GenerateWith([](G* r) { *r->mutable_obstacles(0)->add_cells() = MakeCell(0, -1); }); }},
-      {"generate obstacle name newline", Code::INVALID_ARGUMENT, "name", [=, this] { return GenerateWith([](G* r) { r->mutable_obstacles(0)->set_name("x\ny"); }); }},
-      {"generate fixed rows count", Code::INVALID_ARGUMENT, "fixed", [=, this] { return GenerateWith([](G* r) { r->mutable_fixed()->add_rows(".........."); }); }},
-      {"generate fixed bad char", Code::INVALID_ARGUMENT, "fixed row 3", [=, this] { return GenerateWith([](G* r) { for (int i = 0; i < 10; ++i) r->mutable_fixed()->add_rows(i == 3 ? "...?......" : ".........."); }); }},
-      {"generate fixed cells size", Code::INVALID_ARGUMENT, "fixed.cells", [=, this] { return GenerateWith([](G* r) { r->mutable_fixed()->set_cells(std::string(99, '\0')); }); }},
-      {"generate fixed two encodings", Code::INVALID_ARGUMENT, "fixed", [=, this] { return GenerateWith([](G* r) { r->mutable_fixed()->set_cells(std::string(100, '\0')); *r->mutable_fixed()->add_blocked_cells() = MakeCell(0, 0); }); }},
-      {"generate fixed blocked outside", Code::INVALID_ARGUMENT, "fixed.blocked_cells[0]", [=, this] { return GenerateWith([](G* r) { *r->mutable_fixed()->add_blocked_cells() = MakeCell(0, 10); }); }},
-      {"generate sample pool over budget", Code::RESOURCE_EXHAUSTED, "--max-memory-bytes", [=, this] { return GenerateWith([](G* r) {
-         r->clear_obstacles();
-         for (int k = 0; k < 60; ++k) { auto* o = r->add_obstacles(); o->set_probability(0.5); *o->add_cells() = MakeCell(k / 10, k % 10); }
-         r->set_samples(100'000); }); }},
+      {"generate bad id", Code::INVALID_ARGUMENT, "session_id",
+       [=, this] { return GenerateWith([](G* r) { r->set_session_id("nope"); }); }},
+      {"generate unknown id", Code::NOT_FOUND, "unknown session",
+       [=, this] { return GenerateWith([=, this](G* r) { r->set_session_id(other); }); }},
+      {"generate samples -1", Code::INVALID_ARGUMENT, "samples",
+       [=, this] { return GenerateWith([](G* r) { r->set_samples(-1); }); }},
+      {"generate samples 100001", Code::INVALID_ARGUMENT, "samples",
+       [=, this] { return GenerateWith([](G* r) { r->set_samples(100'001); }); }},
+      {"generate clusters -1", Code::INVALID_ARGUMENT, "clusters",
+       [=, this] { return GenerateWith([](G* r) { r->set_clusters(-1); }); }},
+      {"generate clusters 65", Code::INVALID_ARGUMENT, "clusters",
+       [=, this] { return GenerateWith([](G* r) { r->set_clusters(65); }); }},
+      {"generate clusters above limit", Code::RESOURCE_EXHAUSTED, "--max-hypotheses",
+       [=, this] { return GenerateWith([](G* r) { r->set_clusters(5); }); }},
+      {"generate max_iterations -1", Code::INVALID_ARGUMENT, "max_iterations",
+       [=, this] { return GenerateWith([](G* r) { r->set_max_iterations(-1); }); }},
+      {"generate max_iterations 10001", Code::INVALID_ARGUMENT, "max_iterations",
+       [=, this] { return GenerateWith([](G* r) { r->set_max_iterations(10'001); }); }},
+      {"generate probability 1.5", Code::INVALID_ARGUMENT, "probability",
+       [=, this] {
+         return GenerateWith([](G* r) { r->mutable_obstacles(0)->set_probability(1.5); });
+       }},
+      {"generate probability NaN", Code::INVALID_ARGUMENT, "probability",
+       [=, this] {
+         return GenerateWith([](G* r) { r->mutable_obstacles(0)->set_probability(kNaN); });
+       }},
+      {"generate obstacle without cells", Code::INVALID_ARGUMENT, "covers no cell",
+       [=, this] { return GenerateWith([](G* r) { r->mutable_obstacles(0)->clear_cells(); }); }},
+      {"generate rectangle outside", Code::INVALID_ARGUMENT, "rectangles[0]",
+       [=, this] {
+         return GenerateWith([](G* r) {
+           auto* q = r->mutable_obstacles(0)->add_rectangles();
+           q->set_row(8);
+           q->set_col(8);
+           q->set_height(3);
+           q->set_width(1);
+         });
+       }},
+      {"generate empty rectangle", Code::INVALID_ARGUMENT, "rectangles[0]",
+       [=, this] {
+         return GenerateWith([](G* r) {
+           auto* q = r->mutable_obstacles(0)->add_rectangles();
+           q->set_height(0);
+           q->set_width(1);
+         });
+       }},
+      {"generate cell outside", Code::INVALID_ARGUMENT, "cells[1]",
+       [=, this] {
+         return GenerateWith([](G* r) { *r->mutable_obstacles(0)->add_cells() = MakeCell(0, -1); });
+       }},
+      {"generate obstacle name newline", Code::INVALID_ARGUMENT, "name",
+       [=, this] { return GenerateWith([](G* r) { r->mutable_obstacles(0)->set_name("x\ny"); }); }},
+      {"generate fixed rows count", Code::INVALID_ARGUMENT, "fixed",
+       [=, this] {
+         return GenerateWith([](G* r) { r->mutable_fixed()->add_rows(".........."); });
+       }},
+      {"generate fixed bad char", Code::INVALID_ARGUMENT, "fixed row 3",
+       [=, this] {
+         return GenerateWith([](G* r) {
+           for (int i = 0; i < 10; ++i)
+             r->mutable_fixed()->add_rows(i == 3 ? "...?......" : "..........");
+         });
+       }},
+      {"generate fixed cells size", Code::INVALID_ARGUMENT, "fixed.cells",
+       [=, this] {
+         return GenerateWith([](G* r) { r->mutable_fixed()->set_cells(std::string(99, '\0')); });
+       }},
+      {"generate fixed two encodings", Code::INVALID_ARGUMENT, "fixed",
+       [=, this] {
+         return GenerateWith([](G* r) {
+           r->mutable_fixed()->set_cells(std::string(100, '\0'));
+           *r->mutable_fixed()->add_blocked_cells() = MakeCell(0, 0);
+         });
+       }},
+      {"generate fixed blocked outside", Code::INVALID_ARGUMENT, "fixed.blocked_cells[0]",
+       [=, this] {
+         return GenerateWith(
+             [](G* r) { *r->mutable_fixed()->add_blocked_cells() = MakeCell(0, 10); });
+       }},
+      {"generate sample pool over budget", Code::RESOURCE_EXHAUSTED, "--max-memory-bytes",
+       [=, this] {
+         return GenerateWith([](G* r) {
+           r->clear_obstacles();
+           for (int k = 0; k < 60; ++k) {
+             auto* o = r->add_obstacles();
+             o->set_probability(0.5);
+             *o->add_cells() = MakeCell(k / 10, k % 10);
+           }
+           r->set_samples(100'000);
+         });
+       }},
       // Plan.
-      {"plan bad id", Code::INVALID_ARGUMENT, "session_id", [=, this] { return PlanWith([](P* r) { r->set_session_id(std::string(40, 'z')); }); }},
-      {"plan unknown id", Code::NOT_FOUND, "unknown session", [=, this] { return PlanWith([=, this](P* r) { r->set_session_id(other); }); }},
-      {"plan no start", Code::INVALID_ARGUMENT, "start is required", [=, this] { return PlanWith([](P* r) { r->clear_start(); }); }},
-      {"plan no goal", Code::INVALID_ARGUMENT, "goal is required", [=, this] { return PlanWith([](P* r) { r->clear_goal(); }); }},
-      {"plan start outside", Code::INVALID_ARGUMENT, "start (row 10, col 0)", [=, this] { return PlanWith([](P* r) { *r->mutable_start() = MakeCell(10, 0); }); }},
-      {"plan goal negative", Code::INVALID_ARGUMENT, "goal (row -1, col 9)", [=, this] { return PlanWith([](P* r) { *r->mutable_goal() = MakeCell(-1, 9); }); }},
-      {"plan start_world NaN", Code::INVALID_ARGUMENT, "start_world", [=, this] { return PlanWith([](P* r) { r->mutable_start_world()->set_x(kNaN); }); }},
-      {"plan start_world 1e300", Code::INVALID_ARGUMENT, "start_world", [=, this] { return PlanWith([](P* r) { r->mutable_start_world()->set_y(1e300); }); }},
-      {"plan goal_world outside", Code::INVALID_ARGUMENT, "goal_world", [=, this] { return PlanWith([](P* r) { r->mutable_goal_world()->set_x(50); r->mutable_goal_world()->set_y(5); }); }},
-      {"plan gamma 0.5", Code::INVALID_ARGUMENT, "options.gamma", [=, this] { return PlanWith([](P* r) { r->mutable_options()->set_gamma(0.5); }); }},
-      {"plan gamma NaN", Code::INVALID_ARGUMENT, "options.gamma", [=, this] { return PlanWith([](P* r) { r->mutable_options()->set_gamma(kNaN); }); }},
-      {"plan gamma 2000", Code::INVALID_ARGUMENT, "options.gamma", [=, this] { return PlanWith([](P* r) { r->mutable_options()->set_gamma(2000); }); }},
-      {"plan connectivity 9", Code::INVALID_ARGUMENT, "options.connectivity", [=, this] { return PlanWith([](P* r) { r->mutable_options()->set_connectivity(pb::Connectivity(9)); }); }},
-      {"plan heuristic 9", Code::INVALID_ARGUMENT, "options.heuristic", [=, this] { return PlanWith([](P* r) { r->mutable_options()->set_heuristic(pb::Heuristic(9)); }); }},
-      {"plan repair 9", Code::INVALID_ARGUMENT, "options.repair", [=, this] { return PlanWith([](P* r) { r->mutable_options()->set_repair(pb::RepairRule(9)); }); }},
-      {"plan exact budget above max", Code::INVALID_ARGUMENT, "exact_state_budget", [=, this] { return PlanWith([](P* r) { r->mutable_options()->set_exact_state_budget(1ull << 40); }); }},
-      {"plan strategy 42", Code::INVALID_ARGUMENT, "strategy", [=, this] { return PlanWith([](P* r) { r->set_strategy(pb::Strategy(42)); }); }},
-      {"plan strategy evaluated", Code::INVALID_ARGUMENT, "STRATEGY_EVALUATED", [=, this] { return PlanWith([](P* r) { r->set_strategy(pb::STRATEGY_EVALUATED); }); }},
-      {"plan map_index out of range", Code::INVALID_ARGUMENT, "map_index", [=, this] { return PlanWith([](P* r) { r->set_strategy(pb::STRATEGY_MAP_K); r->set_map_index(2); }); }},
-      {"plan map_index without map_k", Code::INVALID_ARGUMENT, "map_index", [=, this] { return PlanWith([](P* r) { r->set_map_index(1); }); }},
-      {"plan time_limit above max", Code::INVALID_ARGUMENT, "time_limit_ms", [=, this] { return PlanWith([](P* r) { r->set_time_limit_ms(400'000); }); }},
-      {"plan start on the wall", Code::FAILED_PRECONDITION, "start", [=, this] { return PlanWith([](P* r) { *r->mutable_start() = MakeCell(3, 5); }); }},
-      {"plan goal on the fixed cell", Code::FAILED_PRECONDITION, "goal", [=, this] { return PlanWith([](P* r) { *r->mutable_goal() = MakeCell(9, 9); }); }},
+      {"plan bad id", Code::INVALID_ARGUMENT, "session_id",
+       [=, this] { return PlanWith([](P* r) { r->set_session_id(std::string(40, 'z')); }); }},
+      {"plan unknown id", Code::NOT_FOUND, "unknown session",
+       [=, this] { return PlanWith([=, this](P* r) { r->set_session_id(other); }); }},
+      {"plan no start", Code::INVALID_ARGUMENT, "start is required",
+       [=, this] { return PlanWith([](P* r) { r->clear_start(); }); }},
+      {"plan no goal", Code::INVALID_ARGUMENT, "goal is required",
+       [=, this] { return PlanWith([](P* r) { r->clear_goal(); }); }},
+      {"plan start outside", Code::INVALID_ARGUMENT, "start (row 10, col 0)",
+       [=, this] { return PlanWith([](P* r) { *r->mutable_start() = MakeCell(10, 0); }); }},
+      {"plan goal negative", Code::INVALID_ARGUMENT, "goal (row -1, col 9)",
+       [=, this] { return PlanWith([](P* r) { *r->mutable_goal() = MakeCell(-1, 9); }); }},
+      {"plan start_world NaN", Code::INVALID_ARGUMENT, "start_world",
+       [=, this] { return PlanWith([](P* r) { r->mutable_start_world()->set_x(kNaN); }); }},
+      {"plan start_world 1e300", Code::INVALID_ARGUMENT, "start_world",
+       [=, this] { return PlanWith([](P* r) { r->mutable_start_world()->set_y(1e300); }); }},
+      {"plan goal_world outside", Code::INVALID_ARGUMENT, "goal_world",
+       [=, this] {
+         return PlanWith([](P* r) {
+           r->mutable_goal_world()->set_x(50);
+           r->mutable_goal_world()->set_y(5);
+         });
+       }},
+      {"plan gamma 0.5", Code::INVALID_ARGUMENT, "options.gamma",
+       [=, this] { return PlanWith([](P* r) { r->mutable_options()->set_gamma(0.5); }); }},
+      {"plan gamma NaN", Code::INVALID_ARGUMENT, "options.gamma",
+       [=, this] { return PlanWith([](P* r) { r->mutable_options()->set_gamma(kNaN); }); }},
+      {"plan gamma 2000", Code::INVALID_ARGUMENT, "options.gamma",
+       [=, this] { return PlanWith([](P* r) { r->mutable_options()->set_gamma(2000); }); }},
+      {"plan connectivity 9", Code::INVALID_ARGUMENT, "options.connectivity",
+       [=, this] {
+         return PlanWith([](P* r) { r->mutable_options()->set_connectivity(pb::Connectivity(9)); });
+       }},
+      {"plan heuristic 9", Code::INVALID_ARGUMENT, "options.heuristic",
+       [=, this] {
+         return PlanWith([](P* r) { r->mutable_options()->set_heuristic(pb::Heuristic(9)); });
+       }},
+      {"plan repair 9", Code::INVALID_ARGUMENT, "options.repair",
+       [=, this] {
+         return PlanWith([](P* r) { r->mutable_options()->set_repair(pb::RepairRule(9)); });
+       }},
+      {"plan exact budget above max", Code::INVALID_ARGUMENT, "exact_state_budget",
+       [=, this] {
+         return PlanWith([](P* r) { r->mutable_options()->set_exact_state_budget(1ull << 40); });
+       }},
+      {"plan strategy 42", Code::INVALID_ARGUMENT, "strategy",
+       [=, this] { return PlanWith([](P* r) { r->set_strategy(pb::Strategy(42)); }); }},
+      {"plan strategy evaluated", Code::INVALID_ARGUMENT, "STRATEGY_EVALUATED",
+       [=, this] { return PlanWith([](P* r) { r->set_strategy(pb::STRATEGY_EVALUATED); }); }},
+      {"plan map_index out of range", Code::INVALID_ARGUMENT, "map_index",
+       [=, this] {
+         return PlanWith([](P* r) {
+           r->set_strategy(pb::STRATEGY_MAP_K);
+           r->set_map_index(2);
+         });
+       }},
+      {"plan map_index without map_k", Code::INVALID_ARGUMENT, "map_index",
+       [=, this] { return PlanWith([](P* r) { r->set_map_index(1); }); }},
+      {"plan time_limit above max", Code::INVALID_ARGUMENT, "time_limit_ms",
+       [=, this] { return PlanWith([](P* r) { r->set_time_limit_ms(400'000); }); }},
+      {"plan start on the wall", Code::FAILED_PRECONDITION, "start",
+       [=, this] { return PlanWith([](P* r) { *r->mutable_start() = MakeCell(3, 5); }); }},
+      {"plan goal on the fixed cell", Code::FAILED_PRECONDITION, "goal",
+       [=, this] { return PlanWith([](P* r) { *r->mutable_goal() = MakeCell(9, 9); }); }},
       // EvaluatePath.
-      {"evaluate bad id", Code::INVALID_ARGUMENT, "session_id", [=, this] { return EvaluateWith([](E* r) { r->set_session_id("\x1b[31m"); }); }},
-      {"evaluate unknown id", Code::NOT_FOUND, "unknown session", [=, this] { return EvaluateWith([=, this](E* r) { r->set_session_id(other); }); }},
-      {"evaluate one cell", Code::INVALID_ARGUMENT, "path needs at least 2", [=, this] { return EvaluateWith([](E* r) { r->mutable_path()->DeleteSubrange(1, 4); }); }},
-      {"evaluate cell outside", Code::INVALID_ARGUMENT, "path[5]", [=, this] { return EvaluateWith([](E* r) { *r->add_path() = MakeCell(9, 10); }); }},
-      {"evaluate jump", Code::INVALID_ARGUMENT, "path", [=, this] { return EvaluateWith([](E* r) { *r->add_path() = MakeCell(9, 7); }); }},
-      {"evaluate path longer than the grid", Code::INVALID_ARGUMENT, "path has 101 cells", [=, this] { return EvaluateWith([](E* r) { r->clear_path(); for (int i = 0; i < 101; ++i) *r->add_path() = MakeCell(9, i % 2); }); }},
-      {"evaluate gamma 0.5", Code::INVALID_ARGUMENT, "options.gamma", [=, this] { return EvaluateWith([](E* r) { r->mutable_options()->set_gamma(0.5); }); }},
-      {"evaluate repair 7", Code::INVALID_ARGUMENT, "options.repair", [=, this] { return EvaluateWith([](E* r) { r->mutable_options()->set_repair(pb::RepairRule(7)); }); }},
-      {"evaluate time_limit above max", Code::INVALID_ARGUMENT, "time_limit_ms", [=, this] { return EvaluateWith([](E* r) { r->set_time_limit_ms(400'000); }); }},
+      {"evaluate bad id", Code::INVALID_ARGUMENT, "session_id",
+       [=, this] { return EvaluateWith([](E* r) { r->set_session_id("\x1b[31m"); }); }},
+      {"evaluate unknown id", Code::NOT_FOUND, "unknown session",
+       [=, this] { return EvaluateWith([=, this](E* r) { r->set_session_id(other); }); }},
+      {"evaluate one cell", Code::INVALID_ARGUMENT, "path needs at least 2",
+       [=, this] { return EvaluateWith([](E* r) { r->mutable_path()->DeleteSubrange(1, 4); }); }},
+      {"evaluate cell outside", Code::INVALID_ARGUMENT, "path[5]",
+       [=, this] { return EvaluateWith([](E* r) { *r->add_path() = MakeCell(9, 10); }); }},
+      {"evaluate jump", Code::INVALID_ARGUMENT, "path",
+       [=, this] { return EvaluateWith([](E* r) { *r->add_path() = MakeCell(9, 7); }); }},
+      {"evaluate path longer than the grid", Code::INVALID_ARGUMENT, "path has 101 cells",
+       [=, this] {
+         return EvaluateWith([](E* r) {
+           r->clear_path();
+           for (int i = 0; i < 101; ++i) *r->add_path() = MakeCell(9, i % 2);
+         });
+       }},
+      {"evaluate gamma 0.5", Code::INVALID_ARGUMENT, "options.gamma",
+       [=, this] { return EvaluateWith([](E* r) { r->mutable_options()->set_gamma(0.5); }); }},
+      {"evaluate repair 7", Code::INVALID_ARGUMENT, "options.repair",
+       [=, this] {
+         return EvaluateWith([](E* r) { r->mutable_options()->set_repair(pb::RepairRule(7)); });
+       }},
+      {"evaluate time_limit above max", Code::INVALID_ARGUMENT, "time_limit_ms",
+       [=, this] { return EvaluateWith([](E* r) { r->set_time_limit_ms(400'000); }); }},
   };
   return t;
 }
@@ -284,8 +597,8 @@ TEST_F(BadInputTest, EveryBadRequestFailsNamingTheFieldAndChangesNothing) {
 
 TEST_F(BadInputTest, AppendKeepsTheFixedLayerInTheAppendedHypotheses) {
   pb::UploadHypothesesResponse resp;
-  grpc::Status st = Upload(id_, {{"C", 1.0, WallRows(false, false)}}, pb::UPLOAD_MODE_APPEND,
-                           true, &resp);
+  grpc::Status st =
+      Upload(id_, {{"C", 1.0, WallRows(false, false)}}, pb::UPLOAD_MODE_APPEND, true, &resp);
   ASSERT_TRUE(st.ok()) << st.error_message();
   ASSERT_EQ(resp.session().hypotheses_size(), 3);
   EXPECT_EQ(resp.session().fixed_cells(), 9);
@@ -302,10 +615,10 @@ TEST_F(BadInputTest, AnUnparsableMessageCommitsNothingEvenWithValidOnesAround) {
   auto msgs = Messages(id_, {{"a", 1.0, WallRows(false, false)}, {"b", 1.0, WallRows(false, true)}},
                        pb::UPLOAD_MODE_REPLACE, true);
   std::string response;
-  grpc::Status st = RawStream(channel_, "/rescueplan.v1.PlannerService/UploadHypotheses",
-                              {msgs[0].SerializeAsString(), std::string("\x0a\xff\xff", 3),
-                               msgs[1].SerializeAsString()},
-                              &response);
+  grpc::Status st = RawStream(
+      channel_, "/rescueplan.v1.PlannerService/UploadHypotheses",
+      {msgs[0].SerializeAsString(), std::string("\x0a\xff\xff", 3), msgs[1].SerializeAsString()},
+      &response);
   EXPECT_EQ(st.error_code(), Code::INVALID_ARGUMENT);
   EXPECT_THAT(st.error_message(), HasSubstr("not a valid UploadHypothesesRequest"));
   EXPECT_EQ(StoredState(id_), before);

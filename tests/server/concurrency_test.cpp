@@ -182,7 +182,8 @@ TEST_F(ConcurrencyTest, ManyClientsOnOneSessionStayConsistent) {
     threads.emplace_back([&, t] {
       for (int i = 0; i < kIterations; ++i) {
         pb::UploadHypothesesResponse resp;
-        grpc::Status st = Upload(id, (i + t) % 2 ? three : two, pb::UPLOAD_MODE_REPLACE, false, &resp);
+        grpc::Status st =
+            Upload(id, (i + t) % 2 ? three : two, pb::UPLOAD_MODE_REPLACE, false, &resp);
         expect_code(st, {grpc::StatusCode::OK});
         if (st.ok()) {
           std::lock_guard<std::mutex> lock(mu);

@@ -35,8 +35,8 @@ class CompletionWaiter {
   bool Wait(std::intptr_t tag) {
     void* got = nullptr;
     bool ok = false;
-    const auto r = cq_->AsyncNext(&got, &ok, std::chrono::system_clock::now() +
-                                                 std::chrono::seconds(20));
+    const auto r =
+        cq_->AsyncNext(&got, &ok, std::chrono::system_clock::now() + std::chrono::seconds(20));
     return r == grpc::CompletionQueue::GOT_EVENT && got == reinterpret_cast<void*>(tag) && ok;
   }
 
@@ -54,10 +54,10 @@ inline void Drain(grpc::CompletionQueue* cq) {
 
 // A stream of raw messages to `method` (client streaming or bidi), then the call's status and
 // its one response (empty when none came). Metadata pairs are added to the call.
-inline grpc::Status RawStream(const std::shared_ptr<grpc::Channel>& channel,
-                              const std::string& method, const std::vector<std::string>& messages,
-                              std::string* response,
-                              const std::vector<std::pair<std::string, std::string>>& metadata = {}) {
+inline grpc::Status RawStream(
+    const std::shared_ptr<grpc::Channel>& channel, const std::string& method,
+    const std::vector<std::string>& messages, std::string* response,
+    const std::vector<std::pair<std::string, std::string>>& metadata = {}) {
   grpc::GenericStub stub(channel);
   grpc::CompletionQueue cq;
   grpc::ClientContext ctx;

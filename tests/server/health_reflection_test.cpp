@@ -82,9 +82,8 @@ TEST_F(HealthReflectionTest, HealthReportsServing) {
 TEST_F(HealthReflectionTest, HealthAnswersForThePlannerServiceByName) {
   // HealthCheckRequest{service = "rescueplan.v1.PlannerService"} (field 1).
   std::string response;
-  grpc::Status st =
-      Unary("/grpc.health.v1.Health/Check", LengthDelimited(1, "rescueplan.v1.PlannerService"),
-            &response);
+  grpc::Status st = Unary("/grpc.health.v1.Health/Check",
+                          LengthDelimited(1, "rescueplan.v1.PlannerService"), &response);
   ASSERT_TRUE(st.ok()) << st.error_message();
   google::protobuf::UnknownFieldSet fields;
   ASSERT_TRUE(fields.ParseFromString(response));
@@ -101,9 +100,9 @@ TEST_F(HealthReflectionTest, ReflectionOffAnswersUnimplementedAndHealthStaysOpen
   c.reflection = false;
   StartServer(c);
   std::string response;
-  grpc::Status st = RawStream(channel_,
-                              "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
-                              {LengthDelimited(7, "*")}, &response);
+  grpc::Status st =
+      RawStream(channel_, "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+                {LengthDelimited(7, "*")}, &response);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::UNIMPLEMENTED);
   EXPECT_TRUE(Unary("/grpc.health.v1.Health/Check", "", &response).ok());
 }

@@ -149,10 +149,10 @@ class GatewayFixture : public ServiceFixture {
     std::string content_type;
   };
   Reply Send(const std::string& method, const std::string& path, const std::string& body = "") {
-    httplib::Result r = method == "GET"      ? client_->Get(path.c_str())
-                        : method == "DELETE" ? client_->Delete(path.c_str())
-                                             : client_->Post(path.c_str(), body,
-                                                             "application/json");
+    httplib::Result r = method == "GET" ? client_->Get(path.c_str())
+                        : method == "DELETE"
+                            ? client_->Delete(path.c_str())
+                            : client_->Post(path.c_str(), body, "application/json");
     EXPECT_TRUE(r) << method << " " << path << ": " << httplib::to_string(r.error());
     if (!r) return {};
     return {r->status, r->body, r->get_header_value("Content-Type")};
@@ -372,9 +372,8 @@ class EventStreamReader {
   // Waits (at most 30 s) until the text received holds `needle`.
   bool WaitFor(const std::string& needle) {
     std::unique_lock<std::mutex> lock(mu_);
-    return changed_.wait_for(lock, std::chrono::seconds(30), [&] {
-      return text_.find(needle) != std::string::npos;
-    });
+    return changed_.wait_for(lock, std::chrono::seconds(30),
+                             [&] { return text_.find(needle) != std::string::npos; });
   }
   // Waits (at most 30 s) until the HTTP response is over.
   bool WaitEnded() {
@@ -436,8 +435,7 @@ TEST_F(GatewayFixture, EventsStreamFollowsObserveAndEndsOnDelete) {
   ASSERT_TRUE(JsonStringToMessage(seen.body, &observed).ok());
   ASSERT_TRUE(stream.WaitFor("\"reason\":\"BELIEF_CHANGE_REASON_OBSERVE\"")) << stream.text();
   pb::SessionEvent change;
-  ASSERT_TRUE(ParseEvent(stream.text(), "belief_changed", after_current, &change))
-      << stream.text();
+  ASSERT_TRUE(ParseEvent(stream.text(), "belief_changed", after_current, &change)) << stream.text();
   EXPECT_EQ(change.session_id(), id);
   EXPECT_EQ(change.belief_changed().robot().row(), 2);
   EXPECT_EQ(change.belief_changed().robot().col(), 3);
@@ -549,13 +547,14 @@ TEST_F(GatewayFixture, PortInUseIsRefusedAndShutdownRefusesNewCalls) {
 
 // HTTPS with a certificate made at test time by the openssl command.
 TEST_F(GatewayFixture, ServesHttpsWithACertificate) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("rescueplan_https_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("rescueplan_https_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string cert = (dir / "cert.pem").string(), key = (dir / "key.pem").string();
-  const std::string cmd = "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=127.0.0.1 "
-                          "-addext subjectAltName=IP:127.0.0.1 -keyout " + key + " -out " + cert +
-                          " >/dev/null 2>&1";
+  const std::string cmd =
+      "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=127.0.0.1 "
+      "-addext subjectAltName=IP:127.0.0.1 -keyout " +
+      key + " -out " + cert + " >/dev/null 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << "openssl is needed (scripts/setup.sh installs it)";
   StopGateway();
   HttpGatewayOptions tls = GatewayOptions();

@@ -181,8 +181,7 @@ TEST(MemoryBudgetStoreTest, AReplacedMapSetStaysCountedWhileSomethingHoldsIt) {
     return std::make_shared<const MapSet>(std::move(MapSet::Create(in)).value());
   };
   auto put = [&](std::shared_ptr<const MapSet> m) {
-    return store.Update("", a->id, [m](const SessionSnapshot&)
-                                       -> Result<api::SessionChange> {
+    return store.Update("", a->id, [m](const SessionSnapshot&) -> Result<api::SessionChange> {
       return api::SessionChange::ReplaceMaps(m);
     });
   };

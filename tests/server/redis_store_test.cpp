@@ -117,7 +117,8 @@ TEST(RedisStoreTest, AnOutageIsUnavailableWithNothingChangedThenServiceResumes) 
   auto create = store.Create(kT, "during", SmallGeometry(), 60);
   EXPECT_EQ(create.status().code(), StatusCode::kUnavailable);
   EXPECT_THAT(create.status().message(), HasSubstr("unreachable"));
-  EXPECT_THAT(create.status().message(), HasSubstr("redis://127.0.0.1:" + std::to_string(redis.port())));
+  EXPECT_THAT(create.status().message(),
+              HasSubstr("redis://127.0.0.1:" + std::to_string(redis.port())));
   EXPECT_EQ(store.Get(kT, s->id).status().code(), StatusCode::kUnavailable);
   EXPECT_EQ(store.Update(kT, s->id, AddOne()).status().code(), StatusCode::kUnavailable);
   EXPECT_EQ(store.Delete(kT, s->id).code(), StatusCode::kUnavailable);

@@ -151,9 +151,9 @@ TEST(ReplanCacheTest, StoppedBuildLeavesNoEntry) {
   ASSERT_TRUE(belief.ok());
   MemoryBudget budget(std::int64_t(1) << 30);
   ReplanCache cache(&budget, 4);
-  Result<ReplanCache::Lease> l = cache.Acquire(
-      "s", 1, 1, *belief, {7, 7}, SearchOptions(),
-      [] { return Status::DeadlineExceeded("the time budget passed"); });
+  Result<ReplanCache::Lease> l = cache.Acquire("s", 1, 1, *belief, {7, 7}, SearchOptions(), [] {
+    return Status::DeadlineExceeded("the time budget passed");
+  });
   EXPECT_EQ(l.status().code(), StatusCode::kDeadlineExceeded);
   EXPECT_EQ(cache.entries(), 0);
   EXPECT_EQ(budget.used(), 0);
@@ -225,9 +225,9 @@ TEST_F(CachedEqualsUncachedTest, RandomObservationSequencesGiveIdenticalPlans) {
     }
   };
   const Cell goal = free_cell();
-  const pb::Strategy strategies[] = {pb::STRATEGY_EXACT, pb::STRATEGY_FUSED, pb::STRATEGY_AUTO,
-                                     pb::STRATEGY_MOST_LIKELY, pb::STRATEGY_PESSIMISTIC,
-                                     pb::STRATEGY_FREESPACE};
+  const pb::Strategy strategies[] = {pb::STRATEGY_EXACT,       pb::STRATEGY_FUSED,
+                                     pb::STRATEGY_AUTO,        pb::STRATEGY_MOST_LIKELY,
+                                     pb::STRATEGY_PESSIMISTIC, pb::STRATEGY_FREESPACE};
   int compared = 0;
   for (int step = 0; step < 60; ++step) {
     const Cell robot = free_cell();
@@ -253,7 +253,8 @@ TEST_F(CachedEqualsUncachedTest, RandomObservationSequencesGiveIdenticalPlans) {
     grpc::ClientContext ctx;
     SetDeadline(&ctx);
     grpc::Status sb = uncached_stub_->Observe(&ctx, req, &rb);
-    ASSERT_EQ(sa.error_code(), sb.error_code()) << sa.error_message() << " / " << sb.error_message();
+    ASSERT_EQ(sa.error_code(), sb.error_code())
+        << sa.error_message() << " / " << sb.error_message();
     EXPECT_EQ(sa.error_message(), sb.error_message());
     if (sa.ok()) {
       EXPECT_FALSE(rb.plan().belief().fields_cached());
@@ -264,7 +265,9 @@ TEST_F(CachedEqualsUncachedTest, RandomObservationSequencesGiveIdenticalPlans) {
       ra.mutable_plan()->clear_session_id();
       rb.mutable_plan()->clear_session_id();
       EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(ra, rb))
-          << "step " << step << "\n" << ra.DebugString() << "\n" << rb.DebugString();
+          << "step " << step << "\n"
+          << ra.DebugString() << "\n"
+          << rb.DebugString();
       ++compared;
     }
     if (step % 4 == 3) {  // Plan under the belief from elsewhere, with the same key.

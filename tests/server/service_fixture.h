@@ -64,7 +64,8 @@ inline pb::Cell MakeCell(int row, int col) {
 }
 
 // A client context with a generous deadline, so a broken server fails a test instead of hanging.
-inline void SetDeadline(grpc::ClientContext* ctx, std::chrono::milliseconds d = std::chrono::seconds(60)) {
+inline void SetDeadline(grpc::ClientContext* ctx,
+                        std::chrono::milliseconds d = std::chrono::seconds(60)) {
   ctx->set_deadline(std::chrono::system_clock::now() + d);
 }
 

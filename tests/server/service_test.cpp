@@ -297,9 +297,9 @@ TEST_F(ServiceTest, PlanRejectsBadRequestsWithTheRightCode) {
 
 TEST_F(ServiceTest, GoalUnreachableInOneHypothesisNamesIt) {
   const std::string id = CreateSession();
-  ASSERT_TRUE(Upload(id, {{"open", 0.5, WallRows(false, false)},
-                          {"closed", 0.5, WallRows(true, true)}})
-                  .ok());
+  ASSERT_TRUE(
+      Upload(id, {{"open", 0.5, WallRows(false, false)}, {"closed", 0.5, WallRows(true, true)}})
+          .ok());
   pb::PlanResponse resp;
   grpc::Status st = Plan(PlanRequestFor(id, 0, 0, 0, 9), &resp);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
@@ -381,7 +381,8 @@ TEST_F(ServiceTest, EvaluatePathScoresThePlannedPathTheSameWay) {
   *req.add_path() = MakeCell(0, 2);
   grpc::ClientContext ctx2;
   SetDeadline(&ctx2);
-  EXPECT_EQ(stub_->EvaluatePath(&ctx2, req, &resp).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(stub_->EvaluatePath(&ctx2, req, &resp).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
   *req.add_path() = MakeCell(0, 12);
   grpc::ClientContext ctx3;
   SetDeadline(&ctx3);

@@ -97,8 +97,8 @@ struct SqliteBackend {
   std::string path() const { return dir_ + "/sessions.db"; }
   std::unique_ptr<SessionStore> Make(const api::Limits& limits, TestClock* clock,
                                      MemoryBudget* budget = nullptr) {
-    auto store = SqliteSessionStore::Open(path(), limits, [clock] { return clock->unix_ms.load(); },
-                                          budget);
+    auto store = SqliteSessionStore::Open(
+        path(), limits, [clock] { return clock->unix_ms.load(); }, budget);
     EXPECT_TRUE(store.ok()) << store.status().ToString();
     if (!store.ok()) return nullptr;
     return std::move(store).value();

@@ -58,7 +58,10 @@ TEST(StoreConcurrencyTest, WritersReadersAndDeletersKeepOneConsistentState) {
     threads.emplace_back([&] {
       for (int i = 0; i < kReads; ++i) {
         Result<SessionSnapshot> s = store.Get(kTenant, id);
-        if (!s.ok()) { ++unexpected; continue; }
+        if (!s.ok()) {
+          ++unexpected;
+          continue;
+        }
         if (s->generation > 0 && (!s->maps || s->maps->size() < 1 || s->maps->size() > 3))
           ++unexpected;
         std::string next;
@@ -69,7 +72,10 @@ TEST(StoreConcurrencyTest, WritersReadersAndDeletersKeepOneConsistentState) {
   threads.emplace_back([&] {
     for (int i = 0; i < kChurn; ++i) {
       auto s = store.Create(kTenant, "churn", {4, 4}, i % 2 ? 600 : 0);
-      if (!s.ok()) { ++unexpected; continue; }
+      if (!s.ok()) {
+        ++unexpected;
+        continue;
+      }
       (void)store.Update(kTenant, s->id, [](const SessionSnapshot&) -> Result<api::SessionChange> {
         return api::SessionChange::ReplaceMaps(Maps(2));
       });

@@ -83,7 +83,8 @@ TYPED_TEST(StoreContractTest, CreateGivesAFreshRandomIdAndKeepsTheGeometry) {
   EXPECT_EQ(got->maps, nullptr);
   EXPECT_EQ(got->counts, nullptr);
   EXPECT_EQ(store->session_count(), 2);
-  EXPECT_EQ(store->Get(kT, "0123456789abcdef0123456789abcdef").status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(store->Get(kT, "0123456789abcdef0123456789abcdef").status().code(),
+            StatusCode::kNotFound);
   EXPECT_TRUE(store->Ping().ok());
 }
 
@@ -107,11 +108,12 @@ TYPED_TEST(StoreContractTest, UpdateCommitsAMapSetAndMovesTheGenerationByOne) {
   // The next writer sees generation 1 and its map set; its error changes nothing.
   std::uint64_t seen = 99;
   int seen_maps = 0;
-  auto failed = store->Update(kT, a->id, [&](const SessionSnapshot& cur) -> Result<api::SessionChange> {
-    seen = cur.generation;
-    seen_maps = cur.maps ? cur.maps->size() : 0;
-    return Status::InvalidArgument("the build failed");
-  });
+  auto failed =
+      store->Update(kT, a->id, [&](const SessionSnapshot& cur) -> Result<api::SessionChange> {
+        seen = cur.generation;
+        seen_maps = cur.maps ? cur.maps->size() : 0;
+        return Status::InvalidArgument("the build failed");
+      });
   EXPECT_EQ(seen, 1u);
   EXPECT_EQ(seen_maps, 2);
   EXPECT_EQ(failed.status().code(), StatusCode::kInvalidArgument);
@@ -119,8 +121,9 @@ TYPED_TEST(StoreContractTest, UpdateCommitsAMapSetAndMovesTheGenerationByOne) {
   ASSERT_TRUE(c2.ok());
   EXPECT_EQ(c2->generation, 2u);
   ExpectSameMaps(*store->Get(kT, a->id)->maps, *SmallMaps(3, 1));
-  EXPECT_EQ(store->Update(kT, "ffffffffffffffffffffffffffffffff", Store(SmallMaps(1))).status().code(),
-            StatusCode::kNotFound);
+  EXPECT_EQ(
+      store->Update(kT, "ffffffffffffffffffffffffffffffff", Store(SmallMaps(1))).status().code(),
+      StatusCode::kNotFound);
 }
 
 TYPED_TEST(StoreContractTest, MemoryLimitRefusesAMapSetAndKeepsTheOldOne) {
@@ -292,9 +295,11 @@ TYPED_TEST(StoreContractTest, ConcurrentAppendsAreNeverLost) {
   for (int t = 0; t < kThreads; ++t) {
     threads.emplace_back([&] {
       for (int i = 0; i < kEach; ++i) {
-        auto r = store->Update(kT, a->id, [](const SessionSnapshot& cur) -> Result<api::SessionChange> {
-          return api::SessionChange::ReplaceMaps(SmallMaps(cur.maps ? cur.maps->size() + 1 : 1));
-        });
+        auto r =
+            store->Update(kT, a->id, [](const SessionSnapshot& cur) -> Result<api::SessionChange> {
+              return api::SessionChange::ReplaceMaps(
+                  SmallMaps(cur.maps ? cur.maps->size() + 1 : 1));
+            });
         if (!r.ok()) ++failures;
         if (!store->Get(kT, a->id).ok()) ++failures;
       }
@@ -361,13 +366,14 @@ TYPED_TEST(StoreContractTest, BeliefChangesKeepTheMapSetAndSurviveAReopen) {
   state->belief = *belief;
   state->map_generation = filled->generation;
   state->known_blocked = 1;
-  auto observed = store->Update(kT, a->id, [&](const SessionSnapshot&) -> Result<api::SessionChange> {
-    api::SessionChange change;
-    change.change_belief = true;
-    change.belief = state;
-    change.mismatch_factor = 0.25;
-    return change;
-  });
+  auto observed =
+      store->Update(kT, a->id, [&](const SessionSnapshot&) -> Result<api::SessionChange> {
+        api::SessionChange change;
+        change.change_belief = true;
+        change.belief = state;
+        change.mismatch_factor = 0.25;
+        return change;
+      });
   ASSERT_TRUE(observed.ok()) << observed.status().ToString();
   EXPECT_EQ(observed->generation, filled->generation);  // The map set did not change.
   EXPECT_EQ(observed->belief_generation, filled->belief_generation + 1);
@@ -386,12 +392,13 @@ TYPED_TEST(StoreContractTest, BeliefChangesKeepTheMapSetAndSurviveAReopen) {
   EXPECT_EQ(back->belief->known_blocked, 1);
   EXPECT_EQ(back->belief->map_generation, back->generation);
   // ResetBelief: no belief, one more belief generation; still so after a reopen.
-  auto reset = store->Update(kT, a->id, [&](const SessionSnapshot& cur) -> Result<api::SessionChange> {
-    api::SessionChange change;
-    change.change_belief = true;
-    change.mismatch_factor = cur.mismatch_factor;
-    return change;
-  });
+  auto reset =
+      store->Update(kT, a->id, [&](const SessionSnapshot& cur) -> Result<api::SessionChange> {
+        api::SessionChange change;
+        change.change_belief = true;
+        change.mismatch_factor = cur.mismatch_factor;
+        return change;
+      });
   ASSERT_TRUE(reset.ok());
   EXPECT_EQ(reset->belief, nullptr);
   if (TypeParam::kDurable) store = this->Reopen(&store);
@@ -400,13 +407,16 @@ TYPED_TEST(StoreContractTest, BeliefChangesKeepTheMapSetAndSurviveAReopen) {
   EXPECT_EQ(cleared->belief, nullptr);
   EXPECT_EQ(cleared->belief_generation, observed->belief_generation + 1);
   // A belief again, then a new map set: the belief goes with the old map set.
-  ASSERT_TRUE(store->Update(kT, a->id, [&](const SessionSnapshot&) -> Result<api::SessionChange> {
-    api::SessionChange change;
-    change.change_belief = true;
-    change.belief = state;
-    change.mismatch_factor = 0.25;
-    return change;
-  }).ok());
+  ASSERT_TRUE(store
+                  ->Update(kT, a->id,
+                           [&](const SessionSnapshot&) -> Result<api::SessionChange> {
+                             api::SessionChange change;
+                             change.change_belief = true;
+                             change.belief = state;
+                             change.mismatch_factor = 0.25;
+                             return change;
+                           })
+                  .ok());
   auto replaced = store->Update(kT, a->id, Store(SmallMaps(3)));
   ASSERT_TRUE(replaced.ok());
   EXPECT_EQ(replaced->belief, nullptr);

@@ -134,7 +134,7 @@ TEST(ConfigTest, FlagsAndEnvironmentVariables) {
   ASSERT_TRUE(st.ok()) << st.ToString();
   EXPECT_FALSE(exit_now);
   EXPECT_EQ(c.listen, "127.0.0.1:7000");  // The flag wins over the environment.
-  EXPECT_EQ(c.limits.max_sessions, 7);          // From the environment.
+  EXPECT_EQ(c.limits.max_sessions, 7);    // From the environment.
   EXPECT_EQ(c.log_level, "debug");
   EXPECT_EQ(c.limits.max_hypotheses, 64);  // Default.
 }

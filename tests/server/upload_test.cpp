@@ -150,10 +150,10 @@ TEST_F(UploadTest, ErrorsNameTheProblemAndChangeNothing) {
   auto short_map = rows;
   short_map.pop_back();
   const Case cases[] = {
-      {{{"a", 0.5, rows}, {"b", 0.6, rows}}, "sum"},        // Weights sum to 1.1.
-      {{{"a", -1, rows}}, "weight"},                        // Negative weight.
-      {{{"a", 1.0, bad_char}}, "row 4, col 3"},             // Unknown character.
-      {{{"a", 1.0, short_map}}, "9 rows received"},        // Too few rows.
+      {{{"a", 0.5, rows}, {"b", 0.6, rows}}, "sum"},  // Weights sum to 1.1.
+      {{{"a", -1, rows}}, "weight"},                  // Negative weight.
+      {{{"a", 1.0, bad_char}}, "row 4, col 3"},       // Unknown character.
+      {{{"a", 1.0, short_map}}, "9 rows received"},   // Too few rows.
   };
   for (const Case& c : cases) {
     grpc::Status st = Upload(id, c.hyps);

@@ -89,7 +89,7 @@ TEST(SessionEventHubTest, CurrentStateComesFirstAndShutdownEndsEveryone) {
   auto sub = std::make_shared<FakeSubscriber>(4);
   pb::SessionEvent stale = BeliefEvent(3);  // Read before subscribing: older than what was sent.
   ASSERT_TRUE(hub.Subscribe("s", sub, &stale));
-  ASSERT_EQ(sub->written, (std::vector<std::uint64_t>{2}));  // The latest sequence so far.
+  ASSERT_EQ(sub->written, (std::vector<std::uint64_t>{2}));      // The latest sequence so far.
   EXPECT_EQ(sub->generations, (std::vector<std::uint64_t>{7}));  // Not the stale 3.
   hub.Publish("s", BeliefEvent(8));
   sub->WriteDone(true);
@@ -221,8 +221,8 @@ TEST_F(WatchTest, SubscriberThatDoesNotReadIsEndedWithResourceExhausted) {
   const std::string id = WorldSession();
   grpc::ChannelArguments args;
   args.SetInt(GRPC_ARG_HTTP2_BDP_PROBE, 0);  // Keep the receive window at its initial size.
-  auto channel = grpc::CreateCustomChannel(server_->address(), grpc::InsecureChannelCredentials(),
-                                           args);
+  auto channel =
+      grpc::CreateCustomChannel(server_->address(), grpc::InsecureChannelCredentials(), args);
   auto stub = pb::PlannerService::NewStub(channel);
   grpc::ClientContext ctx;
   SetDeadline(&ctx);
@@ -232,8 +232,8 @@ TEST_F(WatchTest, SubscriberThatDoesNotReadIsEndedWithResourceExhausted) {
   ASSERT_TRUE(WaitForSubscribers(1));
   // Large events, published straight into the hub, until the subscriber overflows (bounded).
   pb::SessionEvent big;
-  for (int k = 0; k < 4000; ++k) *big.mutable_plan()->mutable_primary()->add_planning_path() =
-      MakeCell(k % 10, k % 7);
+  for (int k = 0; k < 4000; ++k)
+    *big.mutable_plan()->mutable_primary()->add_planning_path() = MakeCell(k % 10, k % 7);
   int published = 0;
   for (; published < 2000 && server_->service().events().overflows() == 0; ++published)
     server_->service().events().Publish(id, big);

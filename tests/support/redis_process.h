@@ -115,9 +115,21 @@ class RedisProcess {
     pid_ = fork();
     if (pid_ == 0) {
       prctl(PR_SET_PDEATHSIG, SIGKILL);  // Never outlive a test that crashed.
-      std::vector<std::string> args = {"redis-server", "--port", port, "--bind", "127.0.0.1",
-                                       "--save", "", "--appendonly", "no", "--dir", dir_,
-                                       "--logfile", log, "--daemonize", "no"};
+      std::vector<std::string> args = {"redis-server",
+                                       "--port",
+                                       port,
+                                       "--bind",
+                                       "127.0.0.1",
+                                       "--save",
+                                       "",
+                                       "--appendonly",
+                                       "no",
+                                       "--dir",
+                                       dir_,
+                                       "--logfile",
+                                       log,
+                                       "--daemonize",
+                                       "no"};
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);

@@ -50,24 +50,24 @@ Result<Cell> ResolveLocation(bool has_cell, const pb::Cell& cell, bool has_world
   if (has_world) {
     if (!std::isfinite(world.x()) || !std::isfinite(world.y()) ||
         std::fabs(world.x()) > kMaxAbsWorld || std::fabs(world.y()) > kMaxAbsWorld)
-      return Status::InvalidArgument(field + "_world x and y must be finite with |x|, |y| <= "
-                                     "1e+12 m, got (" + Num(world.x()) + ", " + Num(world.y()) +
-                                     ")");
+      return Status::InvalidArgument(field +
+                                     "_world x and y must be finite with |x|, |y| <= "
+                                     "1e+12 m, got (" +
+                                     Num(world.x()) + ", " + Num(world.y()) + ")");
     Cell c;
     if (!maps.CellAt(world.x(), world.y(), &c)) {
       const double w = maps.cols() * maps.resolution(), h = maps.rows() * maps.resolution();
-      return Status::InvalidArgument(
-          field + "_world (" + Num(world.x()) + ", " + Num(world.y()) +
-          ") m is outside the grid, which covers x in [" + Num(maps.origin_x()) + ", " +
-          Num(maps.origin_x() + w) + ") and y in [" + Num(maps.origin_y()) + ", " +
-          Num(maps.origin_y() + h) + ")");
+      return Status::InvalidArgument(field + "_world (" + Num(world.x()) + ", " + Num(world.y()) +
+                                     ") m is outside the grid, which covers x in [" +
+                                     Num(maps.origin_x()) + ", " + Num(maps.origin_x() + w) +
+                                     ") and y in [" + Num(maps.origin_y()) + ", " +
+                                     Num(maps.origin_y() + h) + ")");
     }
     return c;
   }
   return Status::InvalidArgument(field + " is required (give " + field + " as a cell or " + field +
                                  "_world as a point in metres)");
 }
-
 
 Status CheckName(const std::string& name, const std::string& field) {
   if (name.size() > kMaxNameBytes)
@@ -76,15 +76,16 @@ Status CheckName(const std::string& name, const std::string& field) {
                                    " are allowed: " + Quoted(name));
   for (char c : name)
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
-      return Status::InvalidArgument(field + " must not hold control characters: " +
-                                     Quoted(name));
+      return Status::InvalidArgument(field + " must not hold control characters: " + Quoted(name));
   return Status::Ok();
 }
 
 Status ToSessionGeometry(const pb::CreateSessionRequest& r, const Limits& limits,
                          SessionGeometry* g, std::int64_t* ttl_s) {
-  if (r.rows() < 1) return Status::InvalidArgument("rows must be >= 1, got " + std::to_string(r.rows()));
-  if (r.cols() < 1) return Status::InvalidArgument("cols must be >= 1, got " + std::to_string(r.cols()));
+  if (r.rows() < 1)
+    return Status::InvalidArgument("rows must be >= 1, got " + std::to_string(r.rows()));
+  if (r.cols() < 1)
+    return Status::InvalidArgument("cols must be >= 1, got " + std::to_string(r.cols()));
   const std::int64_t cells = std::int64_t(r.rows()) * r.cols();
   if (cells > limits.max_cells)
     return Status::ResourceExhausted("grid of " + std::to_string(r.rows()) + " x " +
@@ -93,8 +94,10 @@ Status ToSessionGeometry(const pb::CreateSessionRequest& r, const Limits& limits
                                      std::to_string(limits.max_cells) + " cells (--max-cells)");
   const double res = r.resolution() == 0 ? 1.0 : r.resolution();
   if (!std::isfinite(res) || res < kMinResolution || res > kMaxResolution)
-    return Status::InvalidArgument("resolution must be finite and in [1e-06, 1e+06] metres per "
-                                   "cell (0 means 1.0), got " + Num(r.resolution()));
+    return Status::InvalidArgument(
+        "resolution must be finite and in [1e-06, 1e+06] metres per "
+        "cell (0 means 1.0), got " +
+        Num(r.resolution()));
   if (!std::isfinite(r.origin_x()) || std::fabs(r.origin_x()) > kMaxAbsOrigin)
     return Status::InvalidArgument("origin_x must be finite with |origin_x| <= 1e+09 m, got " +
                                    Num(r.origin_x()));
@@ -114,9 +117,11 @@ Status ToSessionGeometry(const pb::CreateSessionRequest& r, const Limits& limits
   return Status::Ok();
 }
 
-Result<Grid> ToGrid(const pb::CellLayer& layer, const SessionGeometry& g, const std::string& field) {
+Result<Grid> ToGrid(const pb::CellLayer& layer, const SessionGeometry& g,
+                    const std::string& field) {
   Grid grid(g.rows, g.cols);
-  const int used = (layer.rows_size() > 0) + (!layer.cells().empty()) + (layer.blocked_cells_size() > 0);
+  const int used =
+      (layer.rows_size() > 0) + (!layer.cells().empty()) + (layer.blocked_cells_size() > 0);
   if (used > 1)
     return Status::InvalidArgument(field + ": give rows, cells or blocked_cells, not several");
   if (layer.rows_size() > 0) {
@@ -141,8 +146,9 @@ Result<Grid> ToGrid(const pb::CellLayer& layer, const SessionGeometry& g, const 
     }
   } else if (!layer.cells().empty()) {
     if (layer.cells().size() != grid.size())
-      return Status::InvalidArgument(field + ".cells: " + std::to_string(layer.cells().size()) +
-                                     " bytes, expected rows * cols = " + std::to_string(grid.size()));
+      return Status::InvalidArgument(
+          field + ".cells: " + std::to_string(layer.cells().size()) +
+          " bytes, expected rows * cols = " + std::to_string(grid.size()));
     for (std::size_t i = 0; i < grid.size(); ++i) grid.SetBlocked(int(i), layer.cells()[i] != 0);
   } else {
     for (int k = 0; k < layer.blocked_cells_size(); ++k) {
@@ -160,8 +166,10 @@ Result<PlanOptions> ToPlanOptions(const pb::PlanOptions& o, const Limits& limits
   PlanOptions out;
   out.gamma = o.gamma() == 0 ? 1.0 : o.gamma();
   if (!std::isfinite(out.gamma) || out.gamma < 1 || out.gamma > kMaxGamma)
-    return Status::InvalidArgument("options.gamma must be finite and in [1, 1000] (0 means 1.0), "
-                                   "got " + Num(o.gamma()));
+    return Status::InvalidArgument(
+        "options.gamma must be finite and in [1, 1000] (0 means 1.0), "
+        "got " +
+        Num(o.gamma()));
   switch (o.connectivity()) {
     case pb::CONNECTIVITY_UNSPECIFIED:
     case pb::CONNECTIVITY_EIGHT: out.search.connectivity = Connectivity::kEight; break;
@@ -189,11 +197,10 @@ Result<PlanOptions> ToPlanOptions(const pb::PlanOptions& o, const Limits& limits
   }
   if (o.exact_state_budget() != 0) out.exact_state_budget = o.exact_state_budget();
   if (out.exact_state_budget > limits.max_exact_states)
-    return Status::InvalidArgument("options.exact_state_budget " +
-                                   std::to_string(out.exact_state_budget) +
-                                   " is above the server's maximum of " +
-                                   std::to_string(limits.max_exact_states) +
-                                   " (--max-exact-states)");
+    return Status::InvalidArgument(
+        "options.exact_state_budget " + std::to_string(out.exact_state_budget) +
+        " is above the server's maximum of " + std::to_string(limits.max_exact_states) +
+        " (--max-exact-states)");
   if (Status s = ValidateOptions(out); !s.ok()) return s;
   return out;
 }
@@ -231,13 +238,15 @@ Result<PlanRequest> ToPlanRequest(const pb::PlanRequest& r, const MapSet& maps,
     case pb::STRATEGY_PESSIMISTIC: out.strategy.kind = StrategyKind::kPessimistic; break;
     case pb::STRATEGY_EXACT: out.strategy.kind = StrategyKind::kExact; break;
     case pb::STRATEGY_EVALUATED:
-      return Status::InvalidArgument("strategy STRATEGY_EVALUATED only labels EvaluatePath "
-                                     "responses; ask for a search strategy");
+      return Status::InvalidArgument(
+          "strategy STRATEGY_EVALUATED only labels EvaluatePath "
+          "responses; ask for a search strategy");
     // On the prior (no belief, or use_prior) the mission strategies are SPEC 7's own.
     case pb::STRATEGY_FREESPACE: out.strategy.kind = StrategyKind::kOptimistic; break;
     case pb::STRATEGY_MOST_LIKELY: out.strategy.kind = StrategyKind::kMapK; break;
     default:
-      return Status::InvalidArgument("strategy: unknown value " + std::to_string(int(r.strategy())));
+      return Status::InvalidArgument("strategy: unknown value " +
+                                     std::to_string(int(r.strategy())));
   }
   if (r.strategy() == pb::STRATEGY_MOST_LIKELY) {
     if (r.map_index() != 0)
@@ -349,10 +358,9 @@ Result<GeneratorOptions> ToGeneratorOptions(const pb::GenerateHypothesesRequest&
                                    std::to_string(kMaxGeneratorIterations) + " (0 means 50), got " +
                                    std::to_string(o.max_iterations));
   if (o.clusters > limits.max_hypotheses)
-    return Status::ResourceExhausted("clusters " + std::to_string(o.clusters) +
-                                     " is above the server's limit of " +
-                                     std::to_string(limits.max_hypotheses) +
-                                     " hypotheses per session (--max-hypotheses)");
+    return Status::ResourceExhausted(
+        "clusters " + std::to_string(o.clusters) + " is above the server's limit of " +
+        std::to_string(limits.max_hypotheses) + " hypotheses per session (--max-hypotheses)");
   return o;
 }
 
@@ -465,8 +473,8 @@ void FillStrategyReport(const StrategyResult& r, const MapSet& maps,
 
 void FillPlanResponse(const PlanReport& report, const MapSet& maps, bool omit_paths,
                       pb::PlanResponse* out) {
-  FillStrategyReport(report.primary, maps, report.opt_lengths, report.clairvoyant_bound,
-                     omit_paths, out->mutable_primary());
+  FillStrategyReport(report.primary, maps, report.opt_lengths, report.clairvoyant_bound, omit_paths,
+                     out->mutable_primary());
   for (const StrategyResult& b : report.baselines)
     FillStrategyReport(b, maps, report.opt_lengths, report.clairvoyant_bound, omit_paths,
                        out->add_baselines());
@@ -493,9 +501,10 @@ void FillPlanResponse(const PlanReport& report, const MapSet& maps, bool omit_pa
   out->set_seconds(report.seconds);
   // Issue 14: exact's optimality depends on the rule (planner.proto, Strategy).
   if (report.primary.spec.kind == StrategyKind::kExact && report.repair == RepairRule::kLocal)
-    out->set_note("STRATEGY_EXACT minimises L_w under the replan repair rule; these obs paths use "
-                  "the local rule, under which exact is not optimal and other strategies may beat "
-                  "it. Set options.repair = REPAIR_RULE_REPLAN for the optimum exact finds.");
+    out->set_note(
+        "STRATEGY_EXACT minimises L_w under the replan repair rule; these obs paths use "
+        "the local rule, under which exact is not optimal and other strategies may beat "
+        "it. Set options.repair = REPAIR_RULE_REPLAN for the optimum exact finds.");
 }
 
 }  // namespace rescueplan::api

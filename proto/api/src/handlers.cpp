@@ -39,8 +39,10 @@ Result<int> ToPageSize(const pb::ListSessionsRequest& request) {
 Status ToPageToken(const pb::ListSessionsRequest& request) {
   if (request.page_token().empty()) return Status::Ok();
   if (IsSessionId(request.page_token())) return Status::Ok();
-  return Status::InvalidArgument("page_token must be empty or the next_page_token of a previous "
-                                 "page (a session id), got " + Quoted(request.page_token()));
+  return Status::InvalidArgument(
+      "page_token must be empty or the next_page_token of a previous "
+      "page (a session id), got " +
+      Quoted(request.page_token()));
 }
 
 Result<PlanCall> PreparePlan(const pb::PlanRequest& request, const MapSet& maps,

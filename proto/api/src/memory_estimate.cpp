@@ -10,11 +10,11 @@
 namespace rescueplan::api {
 namespace {
 
-constexpr std::int64_t kAStarBytesPerCell = 16 + 32;       // Node + one heap entry.
-constexpr std::int64_t kFusedBytesPerCell = 16 + 32 + 8;   // CellState + open entry + eg row.
-constexpr std::int64_t kFieldBytesPerCell = 8 + 1 + 4;     // double + settled flag + ring slot.
+constexpr std::int64_t kAStarBytesPerCell = 16 + 32;      // Node + one heap entry.
+constexpr std::int64_t kFusedBytesPerCell = 16 + 32 + 8;  // CellState + open entry + eg row.
+constexpr std::int64_t kFieldBytesPerCell = 8 + 1 + 4;    // double + settled flag + ring slot.
 constexpr std::int64_t kExactBytesPerState = 24 + 1 + 8 + 32;
-constexpr std::int64_t kPathBytesPerCell = 4;               // A path is a vector of int.
+constexpr std::int64_t kPathBytesPerCell = 4;  // A path is a vector of int.
 
 bool UsesExact(const PlanCall& call) {
   return call.request.include_baselines || call.request.strategy.kind == StrategyKind::kExact ||
@@ -30,8 +30,8 @@ bool UsesFused(const PlanCall& call) {
 // grid cannot hold that many.
 std::int64_t ExactStates(std::uint64_t budget, std::int64_t cells, int hypotheses) {
   const int bits = std::min(hypotheses, 40);
-  const std::int64_t by_grid = cells > (std::int64_t(1) << 62) >> bits ? std::int64_t(1) << 62
-                                                                        : cells << bits;
+  const std::int64_t by_grid =
+      cells > (std::int64_t(1) << 62) >> bits ? std::int64_t(1) << 62 : cells << bits;
   return std::min<std::int64_t>(std::int64_t(std::min<std::uint64_t>(budget, 1ull << 62)), by_grid);
 }
 
@@ -49,8 +49,8 @@ std::int64_t RepairBytes(const MapSet& maps, RepairRule rule) {
 std::int64_t EstimateMapSetBytes(std::int64_t cells, int hypotheses) {
   // The grids, the fixed and any-blocked grids, the per-cell blocked masks, names.
   return std::int64_t(sizeof(MapSet)) +
-         std::int64_t(hypotheses) * (cells + std::int64_t(sizeof(Hypothesis)) + 80) +
-         2 * cells + 8 * cells;
+         std::int64_t(hypotheses) * (cells + std::int64_t(sizeof(Hypothesis)) + 80) + 2 * cells +
+         8 * cells;
 }
 
 std::int64_t EstimatePlanBytes(const PlanCall& call, const MapSet& maps) {
@@ -63,8 +63,8 @@ std::int64_t EstimatePlanBytes(const PlanCall& call, const MapSet& maps) {
   bytes += RepairBytes(maps, call.request.options.repair);
   if (UsesExact(call)) {
     if (call.request.options.repair != RepairRule::kReplan) bytes += n * cells * kFieldBytesPerCell;
-    bytes += ExactStates(call.request.options.exact_state_budget, cells, int(n)) *
-             kExactBytesPerState;
+    bytes +=
+        ExactStates(call.request.options.exact_state_budget, cells, int(n)) * kExactBytesPerState;
   }
   return bytes;
 }

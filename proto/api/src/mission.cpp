@@ -145,7 +145,8 @@ Result<MissionStrategy> ToMissionStrategy(pb::Strategy strategy, double gamma,
     case pb::STRATEGY_EXACT: out.kind = MissionStrategyKind::kExact; break;
     case pb::STRATEGY_MOST_LIKELY: out.kind = MissionStrategyKind::kMostLikely; break;
     case pb::STRATEGY_MAP_K:
-      return Status::InvalidArgument(field + ": STRATEGY_MAP_K is not available under a belief "
+      return Status::InvalidArgument(field +
+                                     ": STRATEGY_MAP_K is not available under a belief "
                                      "(use STRATEGY_MOST_LIKELY, or use_prior to plan on the "
                                      "prior hypotheses)");
     default:
@@ -206,8 +207,8 @@ void FillBeliefInfo(const SessionSnapshot& session, bool include_known_rows, pb:
 Result<BeliefPlanCall> PrepareBeliefPlan(const pb::PlanRequest& r, const MapSet& maps,
                                          const Limits& limits) {
   BeliefPlanCall call;
-  Result<Cell> robot =
-      ResolveLocation(r.has_start(), r.start(), r.has_start_world(), r.start_world(), maps, "start");
+  Result<Cell> robot = ResolveLocation(r.has_start(), r.start(), r.has_start_world(),
+                                       r.start_world(), maps, "start");
   if (!robot.ok()) return robot.status();
   Result<Cell> goal =
       ResolveLocation(r.has_goal(), r.goal(), r.has_goal_world(), r.goal_world(), maps, "goal");
@@ -217,7 +218,8 @@ Result<BeliefPlanCall> PrepareBeliefPlan(const pb::PlanRequest& r, const MapSet&
   Result<PlanOptions> options = ToPlanOptions(r.options(), limits);
   if (!options.ok()) return options.status();
   call.options = *options;
-  Result<MissionStrategy> strategy = ToMissionStrategy(r.strategy(), call.options.gamma, "strategy");
+  Result<MissionStrategy> strategy =
+      ToMissionStrategy(r.strategy(), call.options.gamma, "strategy");
   if (!strategy.ok()) return strategy.status();
   call.strategy = *strategy;
   call.proto_strategy = ToProtoStrategy(call.strategy.kind);
@@ -285,8 +287,8 @@ Status RunBeliefPlan(const BeliefPlanCall& call, const BeliefState& state,
 Result<ObserveCall> PrepareObserve(const pb::ObserveRequest& r, const MapSet& maps,
                                    const Limits& limits) {
   ObserveCall call;
-  Result<Cell> robot =
-      ResolveLocation(r.has_robot(), r.robot(), r.has_robot_world(), r.robot_world(), maps, "robot");
+  Result<Cell> robot = ResolveLocation(r.has_robot(), r.robot(), r.has_robot_world(),
+                                       r.robot_world(), maps, "robot");
   if (!robot.ok()) return robot.status();
   call.robot = *robot;
   if (Status s = ToCells(r.free_cells(), maps, "free_cells", &call.observation.free_cells); !s.ok())
@@ -429,8 +431,8 @@ Result<SimulateCall> PrepareSimulate(const pb::SimulateMissionRequest& r,
   Result<Grid> truth = ToGrid(r.truth(), session.geometry, "truth");
   if (!truth.ok()) return truth.status();
   in.truth = std::move(truth).value();
-  Result<Cell> start =
-      ResolveLocation(r.has_start(), r.start(), r.has_start_world(), r.start_world(), maps, "start");
+  Result<Cell> start = ResolveLocation(r.has_start(), r.start(), r.has_start_world(),
+                                       r.start_world(), maps, "start");
   if (!start.ok()) return start.status();
   Result<Cell> goal =
       ResolveLocation(r.has_goal(), r.goal(), r.has_goal_world(), r.goal_world(), maps, "goal");

@@ -1,4 +1,5 @@
-// Streamed hypothesis upload: row chunks, text rows / bytes / sparse cells, an optional fixed layer.
+// Streamed hypothesis upload: row chunks, text rows / bytes / sparse cells, an optional fixed
+// layer.
 #include "rescueplan/api/upload_assembler.h"
 
 #include <cmath>
@@ -31,8 +32,9 @@ Status UploadAssembler::AddData(const google::protobuf::RepeatedPtrField<std::st
     return Status::InvalidArgument(where + ": a chunk carries rows or cells, not both");
   const bool dense = rows.size() > 0 || !cells.empty();
   if ((dense && b->sparse) || (blocked.size() > 0 && b->dense))
-    return Status::InvalidArgument(where + ": mixes dense rows/cells with sparse blocked_cells; "
-                                           "use one encoding per layer");
+    return Status::InvalidArgument(where +
+                                   ": mixes dense rows/cells with sparse blocked_cells; "
+                                   "use one encoding per layer");
   const int cols = geometry_.cols;
   for (int k = 0; k < rows.size(); ++k) {
     const int r = b->rows_done;
@@ -64,8 +66,8 @@ Status UploadAssembler::AddData(const google::protobuf::RepeatedPtrField<std::st
     const int n = int(cells.size() / std::size_t(cols));
     if (b->rows_done + n > geometry_.rows)
       return Status::InvalidArgument(where + ": cells bring the rows to " +
-                                     std::to_string(b->rows_done + n) + ", more than the session's " +
-                                     std::to_string(geometry_.rows));
+                                     std::to_string(b->rows_done + n) +
+                                     ", more than the session's " + std::to_string(geometry_.rows));
     for (int k = 0; k < n; ++k)
       for (int c = 0; c < cols; ++c)
         b->grid->SetBlocked(b->rows_done + k, c, cells[std::size_t(k) * cols + c] != 0);
@@ -77,8 +79,8 @@ Status UploadAssembler::AddData(const google::protobuf::RepeatedPtrField<std::st
     if (!b->grid->Inside(c.row(), c.col()))
       return Status::InvalidArgument(where + ", blocked_cells[" + std::to_string(k) + "] " +
                                      FormatCell(c.row(), c.col()) + " is outside the " +
-                                     std::to_string(geometry_.rows) + " x " +
-                                     std::to_string(cols) + " grid");
+                                     std::to_string(geometry_.rows) + " x " + std::to_string(cols) +
+                                     " grid");
     b->grid->SetBlocked(c.row(), c.col(), true);
     b->sparse = true;
   }
@@ -139,10 +141,9 @@ Status UploadAssembler::Add(const pb::UploadHypothesesRequest& m) {
       const std::string hyp_where = msg + ", hypothesis " + std::to_string(hypothesis_count());
       if (Status s = CheckName(h.name(), hyp_where + ": name"); !s.ok()) return s;
       if (!std::isfinite(h.weight()) || h.weight() <= 0 || h.weight() > kMaxWeight)
-        return Status::InvalidArgument(hyp_where +
-                                       (h.name().empty() ? "" : " (" + Quoted(h.name()) + ")") +
-                                       ": weight must be finite and in (0, 1e+06], got " +
-                                       std::to_string(h.weight()));
+        return Status::InvalidArgument(
+            hyp_where + (h.name().empty() ? "" : " (" + Quoted(h.name()) + ")") +
+            ": weight must be finite and in (0, 1e+06], got " + std::to_string(h.weight()));
       Hypothesis hyp;
       hyp.name = h.name();
       hyp.weight = h.weight();
@@ -152,8 +153,9 @@ Status UploadAssembler::Add(const pb::UploadHypothesesRequest& m) {
       hypothesis_open_ = true;
     } else {
       if (!hypothesis_open_)
-        return Status::InvalidArgument(msg + ": a continuation chunk with no hypothesis before it "
-                                             "in this stream (set continuation = false to start one)");
+        return Status::InvalidArgument(msg +
+                                       ": a continuation chunk with no hypothesis before it "
+                                       "in this stream (set continuation = false to start one)");
       const Hypothesis& cur = hypotheses_.back();
       if (!h.name().empty() && h.name() != cur.name)
         return Status::InvalidArgument(msg + ": continuation chunk names " + Quoted(h.name()) +
@@ -180,8 +182,9 @@ Status UploadAssembler::Add(const pb::UploadHypothesesRequest& m) {
       fixed_started_ = true;
       fixed_open_ = true;
     } else if (!fixed_open_) {
-      return Status::InvalidArgument(msg + ": a fixed_layer continuation chunk with no open fixed "
-                                           "layer before it");
+      return Status::InvalidArgument(msg +
+                                     ": a fixed_layer continuation chunk with no open fixed "
+                                     "layer before it");
     }
     if (Status s = AddData(f.rows(), f.cells(), f.blocked_cells(), &fixed_, msg + ", fixed_layer");
         !s.ok())
@@ -198,8 +201,9 @@ Status UploadAssembler::Finish() {
   if (fixed_started_)
     if (Status s = Complete(fixed_, "end of upload, fixed_layer"); !s.ok()) return s;
   if (mode_ == pb::UPLOAD_MODE_REPLACE && hypotheses_.empty())
-    return Status::InvalidArgument("the upload carried no hypothesis (replace mode needs at least "
-                                   "one)");
+    return Status::InvalidArgument(
+        "the upload carried no hypothesis (replace mode needs at least "
+        "one)");
   if (mode_ == pb::UPLOAD_MODE_APPEND && hypotheses_.empty() && !fixed_started_)
     return Status::InvalidArgument("the upload carried no hypothesis and no fixed layer");
   return Status::Ok();
@@ -211,12 +215,11 @@ Status CheckUploadedCount(const UploadAssembler& upload, const SessionSnapshot& 
   const int existing = append && current.maps ? current.maps->size() : 0;
   const int total = existing + upload.hypothesis_count();
   if (total <= limits.max_hypotheses) return Status::Ok();
-  return Status::ResourceExhausted("the session would hold " + std::to_string(total) +
-                                   " hypotheses (" + std::to_string(existing) + " + " +
-                                   std::to_string(upload.hypothesis_count()) +
-                                   " uploaded), above the server's limit of " +
-                                   std::to_string(limits.max_hypotheses) +
-                                   " (--max-hypotheses); the session is unchanged");
+  return Status::ResourceExhausted(
+      "the session would hold " + std::to_string(total) + " hypotheses (" +
+      std::to_string(existing) + " + " + std::to_string(upload.hypothesis_count()) +
+      " uploaded), above the server's limit of " + std::to_string(limits.max_hypotheses) +
+      " (--max-hypotheses); the session is unchanged");
 }
 
 Result<MapSet> BuildUploadedMapSet(UploadAssembler& upload, const SessionSnapshot& current,

@@ -65,11 +65,11 @@ struct ObserveResult {
 
 // Per-hypothesis belief.
 struct HypothesisBelief {
-  double weight = 0;      // Posterior, normalised over all hypotheses; 0 when eliminated.
-  double log_weight = 0;  // ln w_i + m_i ln eps + k_i ln(1 - eps); -inf when eliminated.
-  bool consistent = true; // m_i == 0: agrees with every observed cell.
-  int wrong = 0;          // m_i: observed cells this hypothesis has the other value for.
-  int right = 0;          // k_i: observed cells this hypothesis has right.
+  double weight = 0;        // Posterior, normalised over all hypotheses; 0 when eliminated.
+  double log_weight = 0;    // ln w_i + m_i ln eps + k_i ln(1 - eps); -inf when eliminated.
+  bool consistent = true;   // m_i == 0: agrees with every observed cell.
+  int wrong = 0;            // m_i: observed cells this hypothesis has the other value for.
+  int right = 0;            // k_i: observed cells this hypothesis has right.
   bool negligible = false;  // Zero, or below kNegligibleRelativeWeight x the largest posterior.
 };
 

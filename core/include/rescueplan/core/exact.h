@@ -19,10 +19,10 @@
 namespace rescueplan {
 
 struct ExactResult {
-  Path planning_path;               // start .. goal; may revisit cells.
-  double weighted_length = 0;       // L_w under replan, cell units.
-  std::uint64_t states = 0;         // (cell, alive set) states created.
-  std::uint64_t expansions = 0;     // States popped and closed.
+  Path planning_path;            // start .. goal; may revisit cells.
+  double weighted_length = 0;    // L_w under replan, cell units.
+  std::uint64_t states = 0;      // (cell, alive set) states created.
+  std::uint64_t expansions = 0;  // States popped and closed.
 };
 
 // `distance_fields` may hold the N DistanceField results to the goal (one per hypothesis) when

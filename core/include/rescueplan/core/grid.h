@@ -50,7 +50,7 @@ struct Offset {
   int dr;
   int dc;
 };
-inline constexpr Offset kNeighbourOffsets[8] = {{-1, 0}, {0, -1}, {0, 1},  {1, 0},
+inline constexpr Offset kNeighbourOffsets[8] = {{-1, 0},  {0, -1}, {0, 1},  {1, 0},
                                                 {-1, -1}, {-1, 1}, {1, -1}, {1, 1}};
 inline constexpr int NeighbourCount(Connectivity c) { return c == Connectivity::kEight ? 8 : 4; }
 

@@ -45,9 +45,9 @@
 namespace rescueplan {
 
 struct UncertainObstacle {
-  std::string name;          // Optional, e.g. "rubble-3".
+  std::string name;              // Optional, e.g. "rubble-3".
   std::vector<CellIndex> cells;  // Row-major cell indices covered by the obstacle.
-  double probability = 0.5;  // Chance the obstacle is present, in [0, 1].
+  double probability = 0.5;      // Chance the obstacle is present, in [0, 1].
 };
 
 // A rectangle of cells [row0, row0 + height) x [col0, col0 + width) as an obstacle's cell list,

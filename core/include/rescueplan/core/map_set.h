@@ -24,9 +24,9 @@ inline constexpr int kMaxHypotheses = 64;
 inline constexpr std::size_t kMaxGridCells = std::size_t(1) << 26;
 
 struct Hypothesis {
-  std::string name;    // Free text, e.g. "map1"; empty names become "map<k>" (1-based).
-  double weight = 0;   // Subjective probability w_i, finite and > 0.
-  Grid grid;           // Occupancy of this world (after the fixed layer is OR-ed in).
+  std::string name;   // Free text, e.g. "map1"; empty names become "map<k>" (1-based).
+  double weight = 0;  // Subjective probability w_i, finite and > 0.
+  Grid grid;          // Occupancy of this world (after the fixed layer is OR-ed in).
 };
 
 // Input of MapSet::Create.

@@ -16,11 +16,11 @@ namespace rescueplan {
 // atan2(|a x b|, a . b); a vertex with angle > 1e-9 is a turn, and a sharp turn when the angle
 // exceeds 90 by more than 1e-9 (so a right angle is never sharp through rounding).
 struct TurnStats {
-  int turns = 0;             // T: number of turning vertices.
-  int sharp_turns = 0;       // Z: turns with angle > 90 degrees.
-  double angle_std = 0;      // M: population std of the turn angles over turning vertices
-                             //    (0 when T < 2), degrees.
-  int consecutive_turns = 0; // S: turning vertices j whose vertex j-1 is a turn too.
+  int turns = 0;               // T: number of turning vertices.
+  int sharp_turns = 0;         // Z: turns with angle > 90 degrees.
+  double angle_std = 0;        // M: population std of the turn angles over turning vertices
+                               //    (0 when T < 2), degrees.
+  int consecutive_turns = 0;   // S: turning vertices j whose vertex j-1 is a turn too.
   std::vector<double> angles;  // Angle at every interior vertex j = 1 .. k-1 (0 for straight).
 };
 TurnStats ComputeTurnStats(const Path& path, int cols);

@@ -28,10 +28,10 @@ namespace rescueplan {
 
 // Why a hypothesis is or is not part of one plan's effective map set.
 enum class HypothesisUse {
-  kUsed = 0,             // In the effective map set with its posterior weight.
-  kNegligible = 1,       // Posterior zero or below kNegligibleRelativeWeight x the largest.
-  kRobotCellBlocked = 2, // The robot's (unknown) cell is blocked in it: it cannot be the world.
-  kGoalUnreachable = 3,  // After the overlay the goal cannot be reached from the robot's cell.
+  kUsed = 0,              // In the effective map set with its posterior weight.
+  kNegligible = 1,        // Posterior zero or below kNegligibleRelativeWeight x the largest.
+  kRobotCellBlocked = 2,  // The robot's (unknown) cell is blocked in it: it cannot be the world.
+  kGoalUnreachable = 3,   // After the overlay the goal cannot be reached from the robot's cell.
 };
 const char* HypothesisUseName(HypothesisUse u);  // "used", "negligible", ...
 
@@ -39,9 +39,9 @@ struct BeliefMapSet {
   // True when no hypothesis is usable: `maps` then holds one hypothesis, the known world
   // (KnownWorld with prior fixed obstacles, or without them when those wall the goal off).
   bool fallback = false;
-  std::string fallback_reason;  // Why, in words; empty unless fallback.
-  MapSet maps;                  // Effective hypotheses (overlay applied), posterior weights.
-  std::vector<int> source;      // Prior index of each hypothesis of `maps` (empty on fallback).
+  std::string fallback_reason;     // Why, in words; empty unless fallback.
+  MapSet maps;                     // Effective hypotheses (overlay applied), posterior weights.
+  std::vector<int> source;         // Prior index of each hypothesis of `maps` (empty on fallback).
   std::vector<HypothesisUse> use;  // Per prior hypothesis.
 };
 
@@ -76,15 +76,15 @@ struct MissionStrategy {
 std::string MissionStrategyLabel(const MissionStrategy& s);
 
 struct MissionPlan {
-  Path path;                 // robot .. goal, cell indices.
-  double length = 0;         // L(path), cell units.
+  Path path;          // robot .. goal, cell indices.
+  double length = 0;  // L(path), cell units.
   // L_w under repair = replan over the effective map set (cell units): what the plan expects to
   // drive if the world is one of the usable hypotheses.
   double expected_length = 0;
-  std::string planner;       // What planned it: a label, plus "<- <label> had no path" fallbacks.
+  std::string planner;  // What planned it: a label, plus "<- <label> had no path" fallbacks.
   bool strategy_fallback = false;  // The requested strategy had no path; another planned.
   bool belief_fallback = false;    // No usable hypothesis: planned on the known world.
-  std::string auto_pick;     // For kAuto: the chosen candidate's label.
+  std::string auto_pick;           // For kAuto: the chosen candidate's label.
   std::string fallback_reason;     // Why belief_fallback, in words (else empty).
   std::vector<HypothesisUse> use;  // Per prior hypothesis: how it took part (BeliefMapSet::use).
   std::vector<double> weights;     // Per prior hypothesis: effective weight (0 unless used).
@@ -136,31 +136,31 @@ struct MissionInput {
 };
 
 struct BeliefTraceEntry {
-  int step = 0;                  // Steps driven when the observation was made (0 = at start).
+  int step = 0;  // Steps driven when the observation was made (0 = at start).
   int known_cells = 0;
-  std::vector<double> weights;   // Posterior per prior hypothesis.
+  std::vector<double> weights;  // Posterior per prior hypothesis.
 };
 
 // The first observation that made hypothesis `hypothesis` inconsistent (m_i > 0).
 struct HypothesisDeath {
   int hypothesis = 0;
-  int step = 0;   // Steps driven at that moment.
-  Cell robot;     // Where the robot stood.
-  Cell cell;      // The first (lowest index) newly observed cell it got wrong.
+  int step = 0;  // Steps driven at that moment.
+  Cell robot;    // Where the robot stood.
+  Cell cell;     // The first (lowest index) newly observed cell it got wrong.
 };
 
 struct MissionResult {
-  Path driven;                  // start .. end, legal in the true world.
+  Path driven;  // start .. end, legal in the true world.
   bool reached_goal = false;
-  bool step_bound_hit = false;  // Stopped by the step bound before the goal.
-  int steps = 0;                // Moves driven.
-  double driven_length = 0;     // Metres.
-  double optimal_length = 0;    // Metres: traditional A* on the true world.
-  double ratio = 0;             // driven / optimal (>= 1 when the goal is reached).
-  int replans = 0;              // Plans made after the first.
-  int belief_fallback_plans = 0;    // Plans made on the known world (no usable hypothesis).
-  int strategy_fallback_plans = 0;  // Plans where the strategy had no path and another planned.
-  double planning_seconds = 0;  // Wall time in planning (reported, never asserted).
+  bool step_bound_hit = false;          // Stopped by the step bound before the goal.
+  int steps = 0;                        // Moves driven.
+  double driven_length = 0;             // Metres.
+  double optimal_length = 0;            // Metres: traditional A* on the true world.
+  double ratio = 0;                     // driven / optimal (>= 1 when the goal is reached).
+  int replans = 0;                      // Plans made after the first.
+  int belief_fallback_plans = 0;        // Plans made on the known world (no usable hypothesis).
+  int strategy_fallback_plans = 0;      // Plans where the strategy had no path and another planned.
+  double planning_seconds = 0;          // Wall time in planning (reported, never asserted).
   std::vector<BeliefTraceEntry> trace;  // When record_trace.
   std::vector<HypothesisDeath> deaths;  // In the order they happened.
   std::vector<double> final_weights;    // Posterior per prior hypothesis at the end.

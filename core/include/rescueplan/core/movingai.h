@@ -22,11 +22,11 @@ Result<Grid> ReadMovingAiMap(const std::string& path);  // Error messages start 
 
 struct ScenQuery {
   int bucket = 0;
-  std::string map;          // Map path as written in the file.
+  std::string map;  // Map path as written in the file.
   int map_width = 0, map_height = 0;
-  Cell start, goal;         // (row, col): the file's y is the row, x the column.
+  Cell start, goal;  // (row, col): the file's y is the row, x the column.
   double optimal_length = 0;
-  std::string optimal_text; // The length as printed, for the precision rule of SPEC 3.
+  std::string optimal_text;  // The length as printed, for the precision rule of SPEC 3.
 };
 
 // `.scen`: "version 1" (or "version 1.0") then rows of 9 tab-separated columns (a row without
@@ -45,9 +45,9 @@ double LastDigitUnit(const std::string& printed);
 // rounded sqrt(2). Both readings need the right step counts, so neither hides a wrong path
 // (docs/decisions.md).
 enum class ScenVerdict {
-  kMatch = 0,               // Within one unit with the true sqrt(2).
-  kMatchRoundedSqrt2 = 1,   // Within one unit only with sqrt(2) = 1.414213562.
-  kMismatch = 2,            // Neither.
+  kMatch = 0,              // Within one unit with the true sqrt(2).
+  kMatchRoundedSqrt2 = 1,  // Within one unit only with sqrt(2) = 1.414213562.
+  kMismatch = 2,           // Neither.
 };
 struct ScenCheck {
   ScenVerdict verdict = ScenVerdict::kMismatch;

@@ -17,9 +17,9 @@
 namespace rescueplan {
 
 struct RepairResult {
-  Path obs_path;          // Legal in the hypothesis; starts at c_0, ends at the goal.
-  double length = 0;      // L(obs_path) in cell units.
-  int conflicts = 0;      // How many conflicts were met and repaired (0: path legal as it is).
+  Path obs_path;            // Legal in the hypothesis; starts at c_0, ends at the goal.
+  double length = 0;        // L(obs_path) in cell units.
+  int conflicts = 0;        // How many conflicts were met and repaired (0: path legal as it is).
   int first_conflict = -1;  // Step j of the first conflict (c_{j-1} -> c_j), -1 when none.
 };
 

@@ -19,18 +19,18 @@
 namespace rescueplan {
 
 enum class StatusCode {
-  kOk = 0,               // Success.
-  kInvalidArgument,      // Malformed input: sizes differ, bad weight, start == goal, bad option.
-  kFailedPrecondition,   // Well-formed but unplannable here: start/goal blocked or goal
-                         // unreachable in some hypothesis, or no hypotheses at all.
-  kNotFound,             // The search finished and found no path (e.g. fused search, SPEC 4.5).
-  kResourceExhausted,    // A limit was hit (state budget of the exact search, sizes).
-  kDeadlineExceeded,     // The stop check reported that the deadline passed.
-  kCancelled,            // The stop check reported that the caller went away.
-  kInternal,             // A bug: an invariant of the core does not hold.
-  kUnauthenticated,      // The caller gave no valid credentials (the service's token check;
-                         // the core itself never returns it).
-  kUnavailable,          // A service the caller depends on (the session store) is unreachable.
+  kOk = 0,              // Success.
+  kInvalidArgument,     // Malformed input: sizes differ, bad weight, start == goal, bad option.
+  kFailedPrecondition,  // Well-formed but unplannable here: start/goal blocked or goal
+                        // unreachable in some hypothesis, or no hypotheses at all.
+  kNotFound,            // The search finished and found no path (e.g. fused search, SPEC 4.5).
+  kResourceExhausted,   // A limit was hit (state budget of the exact search, sizes).
+  kDeadlineExceeded,    // The stop check reported that the deadline passed.
+  kCancelled,           // The stop check reported that the caller went away.
+  kInternal,            // A bug: an invariant of the core does not hold.
+  kUnauthenticated,     // The caller gave no valid credentials (the service's token check;
+                        // the core itself never returns it).
+  kUnavailable,         // A service the caller depends on (the session store) is unreachable.
 };
 
 // Short upper-case name of a code, e.g. "INVALID_ARGUMENT".
@@ -42,14 +42,24 @@ class [[nodiscard]] Status {
   Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}
 
   static Status Ok() { return Status(); }
-  static Status InvalidArgument(std::string m) { return {StatusCode::kInvalidArgument, std::move(m)}; }
-  static Status FailedPrecondition(std::string m) { return {StatusCode::kFailedPrecondition, std::move(m)}; }
+  static Status InvalidArgument(std::string m) {
+    return {StatusCode::kInvalidArgument, std::move(m)};
+  }
+  static Status FailedPrecondition(std::string m) {
+    return {StatusCode::kFailedPrecondition, std::move(m)};
+  }
   static Status NotFound(std::string m) { return {StatusCode::kNotFound, std::move(m)}; }
-  static Status ResourceExhausted(std::string m) { return {StatusCode::kResourceExhausted, std::move(m)}; }
-  static Status DeadlineExceeded(std::string m) { return {StatusCode::kDeadlineExceeded, std::move(m)}; }
+  static Status ResourceExhausted(std::string m) {
+    return {StatusCode::kResourceExhausted, std::move(m)};
+  }
+  static Status DeadlineExceeded(std::string m) {
+    return {StatusCode::kDeadlineExceeded, std::move(m)};
+  }
   static Status Cancelled(std::string m) { return {StatusCode::kCancelled, std::move(m)}; }
   static Status Internal(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
-  static Status Unauthenticated(std::string m) { return {StatusCode::kUnauthenticated, std::move(m)}; }
+  static Status Unauthenticated(std::string m) {
+    return {StatusCode::kUnauthenticated, std::move(m)};
+  }
   static Status Unavailable(std::string m) { return {StatusCode::kUnavailable, std::move(m)}; }
 
   bool ok() const { return code_ == StatusCode::kOk; }
@@ -74,9 +84,9 @@ Status OkStatusWithoutValue();
 template <typename T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : value_(std::move(value)) {}                 // NOLINT: implicit on purpose
+  Result(T value) : value_(std::move(value)) {}  // NOLINT: implicit on purpose
   // An OK `status` is a caller's bug (there is no value): the Result then holds kInternal.
-  Result(Status status)                                         // NOLINT: implicit on purpose
+  Result(Status status)  // NOLINT: implicit on purpose
       : status_(status.ok() ? internal::OkStatusWithoutValue() : std::move(status)) {}
 
   bool ok() const { return value_.has_value(); }

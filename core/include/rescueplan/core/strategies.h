@@ -42,12 +42,12 @@ std::string StrategyLabel(const StrategySpec& spec);
 
 // What one hypothesis sees of one strategy's planning path.
 struct HypothesisOutcome {
-  Path obs_path;             // The planning path repaired for this hypothesis (SPEC 5).
-  double obs_length = 0;     // L(obs_path_i), metres.
-  int conflicts = 0;         // Conflicts the repair met.
-  Closeness closeness;       // C_i (metres) and CP_i (percent) against opt_path_i.
-  TurnStats turns;           // T, Z, M, S of obs_path_i.
-  double cev = 0;            // CEV of obs_path_i over the report's CEV set.
+  Path obs_path;          // The planning path repaired for this hypothesis (SPEC 5).
+  double obs_length = 0;  // L(obs_path_i), metres.
+  int conflicts = 0;      // Conflicts the repair met.
+  Closeness closeness;    // C_i (metres) and CP_i (percent) against opt_path_i.
+  TurnStats turns;        // T, Z, M, S of obs_path_i.
+  double cev = 0;         // CEV of obs_path_i over the report's CEV set.
 };
 
 struct StrategyResult {
@@ -57,15 +57,15 @@ struct StrategyResult {
   // path), kResourceExhausted (exact state budget). The figures below are unset when not OK.
   Status status;
   Path planning_path;
-  double planning_length = 0;  // L(P), metres.
+  double planning_length = 0;                     // L(P), metres.
   std::vector<HypothesisOutcome> per_hypothesis;  // One per hypothesis, in map set order.
-  double weighted_length = 0;  // L_w (Formula 9), metres.
-  double redundancy = 0;       // R (Formula 10), percent.
-  double gap = 0;              // G, percent.
-  double closeness_mean = 0;   // Mean of CP_i, percent.
-  double closeness_std = 0;    // Population std of CP_i, percent.
-  TurnStats planning_turns;    // T, Z, M, S of the planning path itself.
-  std::string auto_pick;       // For kAuto: the label of the candidate it chose.
+  double weighted_length = 0;                     // L_w (Formula 9), metres.
+  double redundancy = 0;                          // R (Formula 10), percent.
+  double gap = 0;                                 // G, percent.
+  double closeness_mean = 0;                      // Mean of CP_i, percent.
+  double closeness_std = 0;                       // Population std of CP_i, percent.
+  TurnStats planning_turns;                       // T, Z, M, S of the planning path itself.
+  std::string auto_pick;                          // For kAuto: the label of the candidate it chose.
   // Search expansions spent on the planning path. For kAuto: the sum over all its candidates
   // (what auto costs when run alone), while the figures above are its pick's.
   std::uint64_t expansions = 0;
@@ -92,14 +92,14 @@ struct PlanRequest {
 struct PlanReport {
   RepairRule repair = RepairRule::kLocal;  // The rule every obs_path of this report used.
   SearchOptions search;
-  std::vector<Path> opt_paths;       // opt_path_i per hypothesis (traditional A*).
-  std::vector<double> opt_lengths;   // L(opt_path_i), metres.
-  double clairvoyant_bound = 0;      // B, metres.
-  StrategyResult primary;            // The requested strategy.
+  std::vector<Path> opt_paths;            // opt_path_i per hypothesis (traditional A*).
+  std::vector<double> opt_lengths;        // L(opt_path_i), metres.
+  double clairvoyant_bound = 0;           // B, metres.
+  StrategyResult primary;                 // The requested strategy.
   std::vector<StrategyResult> baselines;  // Every other strategy, when asked.
   // Which paths CEV was normalised over, in words (SPEC 6 asks reports to say so).
   std::string cev_set;
-  double seconds = 0;                // Wall time of the whole plan.
+  double seconds = 0;  // Wall time of the whole plan.
 };
 
 // The gamma of "fused at the requested gamma" among the baselines and auto's candidates:
@@ -142,7 +142,8 @@ Result<PlanReport> Plan(const MapSet& maps, const PlanRequest& request,
 // goal = last cell). The result has label "evaluated" (its spec is left default and means
 // nothing), closeness against opt_path_i, G against B, and CEV normalised over its own N
 // obs_paths.
-Result<StrategyResult> EvaluatePath(const MapSet& maps, const Path& path, const PlanOptions& options,
+Result<StrategyResult> EvaluatePath(const MapSet& maps, const Path& path,
+                                    const PlanOptions& options,
                                     const StopCheck& stop = NeverStop());
 
 // B (SPEC 6) of a result that reports no opt paths (an EvaluatePath result): with

@@ -39,8 +39,7 @@ Result<Grid> ToGrid(const pb::CellLayer& layer, const SessionGeometry& geometry,
 
 // Plan options; `time_limit_ms` is resolved against the limits into *budget_ms.
 Result<PlanOptions> ToPlanOptions(const pb::PlanOptions& options, const Limits& limits);
-Status ToTimeBudget(std::uint32_t time_limit_ms, const Limits& limits,
-                    std::int64_t* budget_ms);
+Status ToTimeBudget(std::uint32_t time_limit_ms, const Limits& limits, std::int64_t* budget_ms);
 
 // Plan request: start/goal (cells or world points), options, strategy.
 Result<PlanRequest> ToPlanRequest(const pb::PlanRequest& request, const MapSet& maps,

@@ -20,10 +20,10 @@ inline constexpr std::int64_t kMaxAddressableCells = std::numeric_limits<std::in
 // figure the planner computes finite: a resolution of 1e308 m made lengths infinite.
 inline constexpr double kMinResolution = 1e-6;  // Metres per cell, CreateSession.resolution.
 inline constexpr double kMaxResolution = 1e6;
-inline constexpr double kMaxAbsOrigin = 1e9;    // |origin_x|, |origin_y|, metres.
-inline constexpr double kMaxAbsWorld = 1e12;    // |x|, |y| of a WorldPoint, metres.
-inline constexpr double kMaxGamma = 1000;       // PlanOptions.gamma in [1, kMaxGamma].
-inline constexpr double kMaxWeight = 1e6;       // HypothesisChunk.weight in (0, kMaxWeight].
+inline constexpr double kMaxAbsOrigin = 1e9;        // |origin_x|, |origin_y|, metres.
+inline constexpr double kMaxAbsWorld = 1e12;        // |x|, |y| of a WorldPoint, metres.
+inline constexpr double kMaxGamma = 1000;           // PlanOptions.gamma in [1, kMaxGamma].
+inline constexpr double kMaxWeight = 1e6;           // HypothesisChunk.weight in (0, kMaxWeight].
 inline constexpr std::size_t kMaxLabelBytes = 256;  // CreateSession.label.
 inline constexpr std::size_t kMaxNameBytes = 64;    // Hypothesis and obstacle names.
 inline constexpr int kMaxGeneratorIterations = 10'000;  // GenerateHypotheses.max_iterations.

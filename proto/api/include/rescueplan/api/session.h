@@ -30,8 +30,8 @@ struct SessionGeometry {
 // Per-map-set counts reported by GetSession / ListSessions, computed once at commit (O(cells))
 // so that reporting a session costs O(hypotheses).
 struct CellCounts {
-  std::int64_t fixed_cells = 0;   // Blocked in every hypothesis.
-  std::int64_t random_cells = 0;  // Blocked in some hypotheses only.
+  std::int64_t fixed_cells = 0;             // Blocked in every hypothesis.
+  std::int64_t random_cells = 0;            // Blocked in some hypotheses only.
   std::vector<std::int64_t> blocked_cells;  // Per hypothesis, in index order.
 };
 CellCounts CountCells(const MapSet& maps);
@@ -55,9 +55,9 @@ struct SessionSnapshot {
   std::string tenant;
   std::string label;
   SessionGeometry geometry;
-  std::shared_ptr<const MapSet> maps;         // Null until the first successful commit.
-  std::shared_ptr<const CellCounts> counts;   // Set exactly when maps is.
-  std::uint64_t generation = 0;               // 0 when empty; +1 per successful commit.
+  std::shared_ptr<const MapSet> maps;        // Null until the first successful commit.
+  std::shared_ptr<const CellCounts> counts;  // Set exactly when maps is.
+  std::uint64_t generation = 0;              // 0 when empty; +1 per successful commit.
   std::int64_t ttl_s = 0;
   std::int64_t created_unix_ms = 0;
   std::int64_t expires_unix_ms = 0;

@@ -70,7 +70,7 @@ class UploadAssembler {
   bool normalise_ = false;
   int messages_ = 0;
   std::vector<Hypothesis> hypotheses_;
-  Building current_;   // Data of hypotheses_.back() while it is open.
+  Building current_;  // Data of hypotheses_.back() while it is open.
   bool hypothesis_open_ = false;
   Building fixed_;
   Grid fixed_grid_;
