@@ -16,8 +16,7 @@
 #   6. runs docker/compose.yaml's smoke profile: the server with its health check and a one-shot
 #      smoke service that waits for service_healthy, uploads the bundled scenario and plans
 #      through the compose network; the smoke service's exit code is the result;
-#   7. only with RESCUEPLAN_SMOKE_SCALE=1 (known failing, see step 7 below): runs the compose
-#      "scale" profile: Redis, two replicas sharing it, nginx (grpc_pass) in
+#   7. runs the compose "scale" profile: Redis, two replicas sharing it, nginx (grpc_pass) in
 #      front, and a one-shot scale-smoke service that uploads through one replica, plans through
 #      the other and through the balancer; its exit code is the result;
 #   8. always (trap on EXIT) tears down: containers, networks, images, the daemon (by PID), its
@@ -543,14 +542,6 @@ COMPOSE_S=$((SECONDS - t0))
 log "compose smoke test passed in ${COMPOSE_S}s (server exited 0 on stop)"
 
 # ---------------------------------------------------------------------------------------------
-# Step 7 runs only with RESCUEPLAN_SMOKE_SCALE=1: on the merged tree of 2026-12-15 its balancer
-# (or a replica) reported unhealthy seconds after it was created, not yet diagnosed; until it is,
-# CI runs steps 1-6 and says so. On a failure the services' logs and health probes are printed.
-if [ "${RESCUEPLAN_SMOKE_SCALE:-0}" != 1 ]; then
-  log "step 7 (compose scale profile) skipped: set RESCUEPLAN_SMOKE_SCALE=1 (known failing, see the comment above)"
-  log "summary: image $((size / 1000000)) MB; build ${BUILD_S}s; healthy ${HEALTHY_S}s; stop ${STOP_S}s; compose ${COMPOSE_S}s"
-  exit 0
-fi
 log "step 7: docker-compose scale profile (Redis + two replicas + nginx grpc_pass)"
 t0=$SECONDS
 for target in redis balancer; do
