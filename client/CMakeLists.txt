@@ -20,7 +20,7 @@ add_library(rescueplan_client_io STATIC
   io/pgm.cpp
   io/ros_yaml.cpp)
 target_include_directories(rescueplan_client_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rescueplan_client_io PUBLIC rescueplan::core rescueplan::proto
+target_link_libraries(rescueplan_client_io PUBLIC rescueplan::core rescueplan::proto rescueplan::api
   PRIVATE yaml-cpp)
 
 add_library(rescueplan_client_render STATIC

@@ -26,6 +26,7 @@ add_library(rescueplan_api STATIC
   api/src/convert.cpp
   api/src/grpc_status.cpp
   api/src/handlers.cpp
+  api/src/json.cpp
   api/src/memory_estimate.cpp
   api/src/mission.cpp
   api/src/safe_text.cpp

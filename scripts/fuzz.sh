@@ -9,12 +9,16 @@
 # Environment:
 #   RESCUEPLAN_FUZZ_SECONDS  seconds per target (default 60, CI's bound)
 #   RESCUEPLAN_FUZZ_JOBS     targets run at once (default: nproc)
+#   RESCUEPLAN_FUZZ_SEED     libFuzzer's -seed (default 1, so CI explores the same inputs on every
+#                            run and a red run is reproducible; 0 = a new random seed, for
+#                            exploring: `RESCUEPLAN_FUZZ_SEED=0 RESCUEPLAN_FUZZ_SECONDS=600 ...`)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 BUILD=$ROOT/build/fuzz
 SECONDS_EACH=${RESCUEPLAN_FUZZ_SECONDS:-60}
 JOBS=${RESCUEPLAN_FUZZ_JOBS:-$(nproc 2>/dev/null || echo 2)}
+SEED=${RESCUEPLAN_FUZZ_SEED:-1}
 ALL_TARGETS=(movingai_map movingai_scen ros_map manifest upload convert)
 
 make_seeds=0
@@ -22,7 +26,7 @@ targets=()
 for a in "$@"; do
   case "$a" in
     --make-seeds) make_seeds=1 ;;
-    -h | --help) sed -n '2,12p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,15p' "$0"; exit 0 ;;
     *) targets+=("$a") ;;
   esac
 done
@@ -52,7 +56,7 @@ run_one() {
   # New inputs go to the build tree's copy; the committed seeds are read only.
   ASAN_OPTIONS=abort_on_error=1:detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     timeout $((SECONDS_EACH + 120)) "$BUILD/tests/fuzz/rescueplan_fuzz_$t" \
-    -max_total_time="$SECONDS_EACH" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    -max_total_time="$SECONDS_EACH" -seed="$SEED" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$art" "$work" "$ROOT/tests/fuzz/corpus/$t" >"$log" 2>&1
 }
 

@@ -11,6 +11,7 @@
 
 #include "http_events.h"
 #include "rescueplan/api/grpc_status.h"
+#include "rescueplan/api/json.h"
 
 namespace rescueplan::server {
 namespace {
@@ -239,11 +240,9 @@ std::string ToJson(const google::protobuf::Message& message) {
 
 grpc::Status FromJson(const std::string& json, const std::string& what,
                       google::protobuf::Message* message) {
-  google::protobuf::util::JsonParseOptions options;
-  options.ignore_unknown_fields = false;
-  const auto status = google::protobuf::util::JsonStringToMessage(json, message, options);
+  const rescueplan::Status status = rescueplan::api::ParseJsonStrict(json, message);
   if (status.ok()) return grpc::Status::OK;
-  return Invalid(what + " is not valid: " + std::string(status.message()));
+  return Invalid(what + " is not valid: " + status.message());
 }
 
 grpc::Status SetFieldFromText(const std::string& name, const std::string& text,

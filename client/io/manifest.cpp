@@ -10,6 +10,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include "io/map_formats.h"
+#include "rescueplan/api/json.h"
 #include "rescueplan/core/cell_text.h"
 
 namespace rescueplan::client {
@@ -83,10 +84,8 @@ void CanonicaliseZeros(google::protobuf::Message* message) {
 
 Result<Manifest> ParseManifestJson(const std::string& json, const std::string& name) {
   Manifest manifest;
-  google::protobuf::util::JsonParseOptions options;
   // Unknown fields are an error: a typo such as "wieght" must not silently drop a weight.
-  options.ignore_unknown_fields = false;
-  const auto status = google::protobuf::util::JsonStringToMessage(json, &manifest, options);
+  const Status status = rescueplan::api::ParseJsonStrict(json, &manifest);
   if (!status.ok()) {
     // protobuf's message holds no line number. Its parser appends the text around the error and
     // a caret line ("^" indented to the error's offset in that text); finding that text in the

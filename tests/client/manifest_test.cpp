@@ -102,6 +102,10 @@ TEST_F(ManifestFiles, ErrorsNameFileAndLine) {
       {"{\n  \"rows\": 2,\n  \"cols\": ,\n}\n", "manifest.json:3: invalid manifest JSON"},
       // Unknown field (a typo must not silently drop a weight).
       {"{\"hypotheses\": [{\"wieght\": 1, \"file\": \"a.txt\"}]}", "invalid manifest JSON"},
+      // An empty key inside a hypothesis (protobuf's parser would file it as an unknown field;
+      // found by the manifest fuzzer).
+      {"{\"hypotheses\": [{\"weight\": 1, \"file\": \"a.txt\", \"\": {}}]}",
+       "hypotheses[0]: a key names no field"},
       {"{\"rows\": 2}", "lists no hypotheses"},
       // A missing map file: the reader names it.
       {"{\n\"hypotheses\": [\n{\"weight\": 1, \"file\": \"nope.txt\"}]}", "nope.txt: cannot open"},

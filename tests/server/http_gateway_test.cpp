@@ -294,6 +294,12 @@ TEST_F(GatewayFixture, ErrorsKeepTheServiceCodeAndMessage) {
   Reply unknown = Send("POST", "/v1/sessions/" + id + ":plan", R"({"strat": 1})");
   EXPECT_EQ(unknown.status, 400);
   EXPECT_NE(ErrorMessage(unknown).find("strat"), std::string::npos) << unknown.body;
+  // An empty key in an element of a repeated field: protobuf's parser alone would accept it.
+  Reply empty_key = Send("POST", "/v1/sessions/" + id + ":observe",
+                         R"({"robot": {}, "freeCells": [{"row": 0, "": {}}]})");
+  EXPECT_EQ(empty_key.status, 400) << empty_key.body;
+  EXPECT_NE(ErrorMessage(empty_key).find("freeCells[0]: a key names no field"), std::string::npos)
+      << empty_key.body;
   // A body naming another session than the path.
   Reply other = Send("POST", "/v1/sessions/" + id + ":plan", R"({"session_id": "abc"})");
   EXPECT_EQ(other.status, 400);
