@@ -10,12 +10,14 @@
 //     build/release/bench/search_probe fields 1024 16 batch
 //
 // `astar MAP` runs A* once on the same .scen sample as astar_bench (every k-th query, ~200);
+// `astar-all MAP` runs every query of the .scen and prints the summed search time per expansion;
 // `field MAP` computes one distance field to the goal of the map's last query. Each prints the
 // work done (expansions or settled cells) and a checksum of the results, so instruction counts
 // can be divided by it and two builds can be checked to agree. `fields SIZE N each|batch|update`
 // computes the N distance fields of generated_map_set.h's SIZE x SIZE map set: one DistanceField
 // per hypothesis, DistanceFields on all of them, or (for comparison) a GoalField on the
 // optimistic grid repaired into each hypothesis.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -107,6 +109,27 @@ int Run(const std::string& mode, const std::string& map) {
                 (unsigned long long)expansions, sum);
     return 0;
   }
+  if (mode == "astar-all") {
+    // Every query of the file, each timed alone (steady_clock around AStar::Search only), for
+    // the side-by-side with another planner's per-query times (bench/warthog_side_by_side.sh).
+    AStar astar;
+    std::uint64_t expansions = 0;
+    std::int64_t nanos = 0;
+    double sum = 0;
+    for (const ScenQuery& q : *queries) {
+      const auto t0 = std::chrono::steady_clock::now();
+      auto r = astar.Search(*grid, grid->Index(q.start), grid->Index(q.goal), options);
+      const auto t1 = std::chrono::steady_clock::now();
+      if (!r.ok()) return Fail(r.status().ToString());
+      nanos += std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
+      expansions += r->expansions;
+      sum += r->length;
+    }
+    std::printf("queries %zu expansions %llu nanos %lld ns/expansion %.1f length-sum %.6f\n",
+                queries->size(), (unsigned long long)expansions, (long long)nanos,
+                expansions ? double(nanos) / double(expansions) : 0.0, sum);
+    return 0;
+  }
   if (mode == "field") {
     const int goal = grid->Index(queries->back().goal);
     auto d = DistanceField(*grid, goal, options);
@@ -121,7 +144,7 @@ int Run(const std::string& mode, const std::string& map) {
     std::printf("settled %llu checksum %.6f\n", (unsigned long long)settled, sum);
     return 0;
   }
-  return Fail("unknown mode '" + mode + "' (astar or field)");
+  return Fail("unknown mode '" + mode + "' (astar, astar-all or field)");
 }
 
 }  // namespace
@@ -132,7 +155,7 @@ int main(int argc, char** argv) {
     return rescueplan::RunFields(std::atoi(argv[2]), std::atoi(argv[3]), argv[4]);
   if (argc != 3) {
     std::fprintf(stderr,
-                 "usage: search_probe astar|field MAP (a file of tests/data/movingai)\n"
+                 "usage: search_probe astar|astar-all|field MAP (a file of tests/data/movingai)\n"
                  "       search_probe fields SIZE N each|batch|update\n");
     return 2;
   }

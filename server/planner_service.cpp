@@ -116,6 +116,14 @@ Result<SessionSnapshot> PlannerService::RequireSession(const std::string& tenant
   return store_->Get(tenant, id);
 }
 
+Result<SessionSnapshot> PlannerService::CallerSession(grpc::CallbackServerContext* context,
+                                                      CallLog* log) {
+  Result<std::string> tenant = Authenticate(context);
+  if (!tenant.ok()) return tenant.status();
+  log->tenant = *tenant;
+  return RequireSession(log->tenant, log->session);
+}
+
 Status PlannerService::Busy() const {
   return Status::ResourceExhausted(
       "the server is busy: " + std::to_string(pool_.threads()) + " workers are running and " +
@@ -173,10 +181,7 @@ grpc::ServerUnaryReactor* PlannerService::GetSession(grpc::CallbackServerContext
     FinishUnary(reactor, log, api::ToGrpcStatus(s));
     return reactor;
   };
-  Result<std::string> tenant = Authenticate(context);
-  if (!tenant.ok()) return finish(tenant.status());
-  log.tenant = *tenant;
-  Result<SessionSnapshot> snap = RequireSession(log.tenant, request->session_id());
+  Result<SessionSnapshot> snap = CallerSession(context, &log);
   if (!snap.ok()) return finish(snap.status());
   const bool rows = request->include_rows(), known_rows = request->include_known_rows();
   if (!(rows || known_rows) || !snap->maps) {  // O(hypotheses): the counts are kept.
@@ -260,10 +265,7 @@ grpc::ServerUnaryReactor* PlannerService::GenerateHypotheses(
     FinishUnary(reactor, log, api::ToGrpcStatus(s));
     return reactor;
   };
-  Result<std::string> tenant = Authenticate(context);
-  if (!tenant.ok()) return fail(tenant.status());
-  log.tenant = *tenant;
-  Result<SessionSnapshot> snap = RequireSession(log.tenant, request->session_id());
+  Result<SessionSnapshot> snap = CallerSession(context, &log);
   if (!snap.ok()) return fail(snap.status());
   Result<api::GenerateCall> call = api::PrepareGenerate(*request, snap->geometry, config_.limits);
   if (!call.ok()) return fail(call.status());
@@ -318,10 +320,7 @@ grpc::ServerUnaryReactor* PlannerService::RunOnMaps(const char* method,
     FinishUnary(reactor, log, api::ToGrpcStatus(s));
     return reactor;
   };
-  Result<std::string> tenant = Authenticate(context);
-  if (!tenant.ok()) return fail(tenant.status());
-  log.tenant = *tenant;
-  Result<SessionSnapshot> snap = RequireSession(log.tenant, request->session_id());
+  Result<SessionSnapshot> snap = CallerSession(context, &log);
   if (!snap.ok()) return fail(snap.status());
   if (Status s = api::RequireMaps(*snap); !s.ok()) return fail(s);
   auto call = prepare(*request, *snap->maps, config_.limits);

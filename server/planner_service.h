@@ -137,6 +137,9 @@ class PlannerService final : public pb::PlannerService::WithRawCallbackMethod_Up
   // The session `id` of `tenant` (kInvalidArgument when malformed, kNotFound when unknown or
   // another tenant's).
   Result<SessionSnapshot> RequireSession(const std::string& tenant, const std::string& id);
+  // Both for the call of `log`: authenticates, records the tenant in `log`, then returns the
+  // session `log->session` of that tenant (Authenticate's and RequireSession's errors).
+  Result<SessionSnapshot> CallerSession(grpc::CallbackServerContext* context, CallLog* log);
   // Plan and EvaluatePath: the session's map set, Prepare on this thread, the workspaces
   // (Estimate) charged to the budget, Run on a worker.
   template <class Request, class Response, class Prepare, class Estimate, class Run>

@@ -57,10 +57,7 @@ grpc::ServerUnaryReactor* PlannerService::Observe(grpc::CallbackServerContext* c
     FinishUnary(reactor, log, api::ToGrpcStatus(s));
     return reactor;
   };
-  Result<std::string> tenant = Authenticate(context);
-  if (!tenant.ok()) return fail(tenant.status());
-  log.tenant = *tenant;
-  Result<SessionSnapshot> snap = RequireSession(log.tenant, request->session_id());
+  Result<SessionSnapshot> snap = CallerSession(context, &log);
   if (!snap.ok()) return fail(snap.status());
   if (Status s = api::RequireMaps(*snap); !s.ok()) return fail(s);
   Result<api::ObserveCall> call = api::PrepareObserve(*request, *snap->maps, config_.limits);
@@ -160,10 +157,7 @@ grpc::ServerUnaryReactor* PlannerService::ResetBelief(grpc::CallbackServerContex
                                                       pb::ResetBeliefResponse* response) {
   auto* reactor = context->DefaultReactor();
   CallLog log{"ResetBelief", request->session_id(), SteadyClock::now()};
-  Result<std::string> tenant = Authenticate(context);
-  if (tenant.ok()) log.tenant = *tenant;
-  Result<SessionSnapshot> snap = tenant.ok() ? RequireSession(log.tenant, request->session_id())
-                                             : Result<SessionSnapshot>(tenant.status());
+  Result<SessionSnapshot> snap = CallerSession(context, &log);
   if (!snap.ok()) {
     FinishUnary(reactor, log, api::ToGrpcStatus(snap.status()));
     return reactor;
@@ -196,10 +190,7 @@ grpc::ServerUnaryReactor* PlannerService::SimulateMission(grpc::CallbackServerCo
     FinishUnary(reactor, log, api::ToGrpcStatus(s));
     return reactor;
   };
-  Result<std::string> tenant = Authenticate(context);
-  if (!tenant.ok()) return fail(tenant.status());
-  log.tenant = *tenant;
-  Result<SessionSnapshot> snap = RequireSession(log.tenant, request->session_id());
+  Result<SessionSnapshot> snap = CallerSession(context, &log);
   if (!snap.ok()) return fail(snap.status());
   if (Status s = api::RequireMaps(*snap); !s.ok()) return fail(s);
   std::int64_t budget_ms = 0;

@@ -14,7 +14,8 @@ std::int64_t ReplanCache::EntryBytes(const MapSet& maps) {
   const std::int64_t cells = std::int64_t(maps.cells());
   const std::int64_t per_hypothesis =
       cells * std::int64_t(sizeof(std::uint8_t) + sizeof(StepCount) + sizeof(double));
-  return per_hypothesis * maps.size() + cells;
+  // + the followed overlay, + the effective map set the fields keep for warm plans.
+  return per_hypothesis * maps.size() + cells + BeliefFields::EffectiveMapSetBytes(maps);
 }
 
 void ReplanCache::EraseLocked(const Key& key) {

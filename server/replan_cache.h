@@ -84,7 +84,8 @@ class ReplanCache {
   Stats stats() const;
 
   // Bytes an entry for `maps` reserves: per hypothesis its effective grid and field (1 + 16
-  // bytes per cell), plus the followed overlay (1 byte per cell).
+  // bytes per cell), plus the followed overlay (1 byte per cell), plus the effective map set the
+  // fields keep for warm plans (BeliefFields::EffectiveMapSetBytes: N + 10 bytes per cell).
   static std::int64_t EntryBytes(const MapSet& maps);
 
  private:

@@ -288,6 +288,10 @@ Status BeliefFields::Update(const Belief& belief, const std::vector<CellChange>&
   if (maps.size() != size() || (size() > 0 && maps.cells() != grids_[0].size()))
     return Status::FailedPrecondition("belief fields follow another map set");
   repaired_ = 0;
+  // The kept effective map set follows the grids while it is ours alone; else it is dropped.
+  if (kept_.maps && kept_.maps.use_count() > 1) kept_ = Kept();
+  std::vector<int> kept_position(std::size_t(size()), -1);
+  for (std::size_t k = 0; k < kept_.source.size(); ++k) kept_position[kept_.source[k]] = int(k);
   for (int i = 0; i < size(); ++i) {
     std::vector<int> changed;
     for (const CellChange& ch : changes) {
@@ -296,14 +300,55 @@ Status BeliefFields::Update(const Belief& belief, const std::vector<CellChange>&
                                                            : ch.after == CellKnowledge::kBlocked;
       if (grids_[i].Blocked(ch.index) != now) {
         grids_[i].SetBlocked(ch.index, now);
+        if (kept_position[i] >= 0) kept_.maps->SetCell(kept_position[i], ch.index, now);
         changed.push_back(ch.index);
       }
     }
     if (changed.empty()) continue;
     ++repaired_;
-    if (Status s = fields_[i].Update(grids_[i], changed, stop); !s.ok()) return s;
+    if (Status s = fields_[i].Update(grids_[i], changed, stop); !s.ok()) {
+      kept_ = Kept();
+      return s;
+    }
   }
   return Status::Ok();
+}
+
+Result<std::shared_ptr<const MapSet>> BeliefFields::EffectiveMapSet(
+    const MapSet& prior, const std::vector<int>& source, const std::vector<double>& weights) const {
+  if (source.size() != weights.size())
+    return Status::InvalidArgument("effective map set: " + std::to_string(weights.size()) +
+                                   " weights for " + std::to_string(source.size()) + " hypotheses");
+  for (int i : source)
+    if (i < 0 || i >= size() || i >= prior.size())
+      return Status::InvalidArgument("effective map set: no hypothesis " + std::to_string(i));
+  if (kept_.maps && kept_.source == source && kept_.maps.use_count() == 1) {
+    if (Status s = kept_.maps->SetWeights(weights); !s.ok()) return s;
+    return std::shared_ptr<const MapSet>(kept_.maps);
+  }
+  // Another subset: the kept map set's grids (equal to grids_, Update keeps them in step) are
+  // moved into the new one instead of copied when no one else holds it.
+  std::vector<Grid> reuse(static_cast<std::size_t>(size()));
+  if (kept_.maps && kept_.maps.use_count() == 1) {
+    std::vector<Hypothesis> old = kept_.maps->TakeHypotheses();
+    for (std::size_t k = 0; k < old.size(); ++k) reuse[kept_.source[k]] = std::move(old[k].grid);
+  }
+  kept_ = Kept();
+  MapSetInput in = InputLike(prior);
+  for (std::size_t k = 0; k < source.size(); ++k) {
+    Grid& g = reuse[source[k]];
+    in.hypotheses.push_back({prior.hypothesis(source[k]).name, weights[k],
+                             g.size() == 0 ? grids_[source[k]] : std::move(g)});
+  }
+  Result<MapSet> m = MapSet::Create(std::move(in));
+  if (!m.ok()) return m.status();
+  kept_.source = source;
+  kept_.maps = std::make_shared<MapSet>(std::move(m).value());
+  return std::shared_ptr<const MapSet>(kept_.maps);
+}
+
+std::int64_t BeliefFields::EffectiveMapSetBytes(const MapSet& prior) {
+  return std::int64_t(prior.cells()) * (prior.size() + 10);
 }
 
 }  // namespace rescueplan

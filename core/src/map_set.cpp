@@ -1,5 +1,6 @@
 #include "rescueplan/core/map_set.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -111,13 +112,21 @@ Result<MapSet> MapSet::Create(MapSetInput input) {
   m.all_mask_ = n == 64 ? ~std::uint64_t(0) : ((std::uint64_t(1) << n) - 1);
   m.mask_.assign(cells, 0);
   const std::uint8_t* fixed_in = has_fixed_layer ? input.fixed_layer.data().data() : nullptr;
-  for (int i = 0; i < n; ++i) {
-    std::uint8_t* g = input.hypotheses[i].grid.data().data();
-    const std::uint64_t bit = std::uint64_t(1) << i;
-    for (std::size_t k = 0; k < cells; ++k) {
-      const std::uint8_t b = (g[k] != 0 || (fixed_in != nullptr && fixed_in[k] != 0)) ? 1 : 0;
-      g[k] = b;
-      if (b) m.mask_[k] |= bit;
+  // Block by block of cells, every hypothesis in turn, so the block's mask words stay in L1;
+  // branch-free, so the compiler vectorises the inner loops (the mission loop rebuilds effective
+  // map sets of 16 x 1024 x 1024 cells when a hypothesis leaves them).
+  constexpr std::size_t kBlock = 4096;
+  std::uint64_t* mask = m.mask_.data();
+  for (std::size_t k0 = 0; k0 < cells; k0 += kBlock) {
+    const std::size_t k1 = std::min(cells, k0 + kBlock);
+    for (int i = 0; i < n; ++i) {
+      std::uint8_t* g = input.hypotheses[i].grid.data().data();
+      if (fixed_in != nullptr) {
+        for (std::size_t k = k0; k < k1; ++k) g[k] = (g[k] | fixed_in[k]) != 0 ? 1 : 0;
+      } else {
+        for (std::size_t k = k0; k < k1; ++k) g[k] = g[k] != 0 ? 1 : 0;
+      }
+      for (std::size_t k = k0; k < k1; ++k) mask[k] |= std::uint64_t(g[k]) << i;
     }
   }
   m.fixed_ = Grid(input.rows, input.cols);
@@ -142,6 +151,41 @@ std::size_t MapSet::MemoryBytes() const {
   bytes += fixed_.data().capacity() + any_blocked_.data().capacity();
   bytes += mask_.capacity() * sizeof(std::uint64_t);
   return bytes;
+}
+
+MapSetInput InputLike(const MapSet& maps) {
+  MapSetInput in;
+  in.rows = maps.rows();
+  in.cols = maps.cols();
+  in.resolution = maps.resolution();
+  in.origin_x = maps.origin_x();
+  in.origin_y = maps.origin_y();
+  in.normalise_weights = true;
+  return in;
+}
+
+void MapSet::SetCell(int i, CellIndex index, bool blocked) {
+  hypotheses_[i].grid.SetBlocked(index, blocked);
+  const std::uint64_t bit = std::uint64_t(1) << i;
+  mask_[index] = blocked ? (mask_[index] | bit) : (mask_[index] & ~bit);
+  fixed_.SetBlocked(index, mask_[index] == all_mask_);
+  any_blocked_.SetBlocked(index, mask_[index] != 0);
+}
+
+Status MapSet::SetWeights(const std::vector<double>& weights) {
+  if (int(weights.size()) != size())
+    return Status::InvalidArgument("SetWeights: " + std::to_string(weights.size()) +
+                                   " weights for " + std::to_string(size()) + " hypotheses");
+  double sum = 0;  // Summed and divided in Create's order, so the weights are bit for bit its.
+  for (int i = 0; i < size(); ++i) {
+    if (!std::isfinite(weights[i]) || !(weights[i] > 0))
+      return Status::InvalidArgument("weight of " + HypName(i, hypotheses_[i].name) +
+                                     " must be finite and > 0, got " + Num(weights[i]));
+    sum += weights[i];
+  }
+  if (!std::isfinite(sum)) return Status::InvalidArgument("weights: their sum is not finite");
+  for (int i = 0; i < size(); ++i) hypotheses_[i].weight = weights[i] / sum;
+  return Status::Ok();
 }
 
 bool MapSet::CellAt(double x, double y, Cell* out) const {

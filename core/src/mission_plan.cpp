@@ -109,7 +109,7 @@ struct PlanContext {
 
 Status EnsureFields(PlanContext& ctx, const BeliefFields* fields) {
   if (!ctx.d.empty()) return Status::Ok();
-  const MapSet& m = ctx.bms.maps;
+  const MapSet& m = *ctx.bms.maps;
   for (int k = 0; k < m.size(); ++k) {
     if (fields != nullptr && !ctx.bms.fallback) {
       ctx.d.push_back(&fields->field(ctx.bms.source[k]).distances());
@@ -132,7 +132,7 @@ int MostLikelyIndex(const MapSet& m) {
 
 // One candidate plan: its path, or the status saying why it has none.
 Result<Path> CandidatePath(PlanContext& ctx, const MissionStrategy& s, const BeliefFields* fields) {
-  const MapSet& m = ctx.bms.maps;
+  const MapSet& m = *ctx.bms.maps;
   const SearchOptions& so = ctx.options.search;
   switch (s.kind) {
     case MissionStrategyKind::kFreeSpace: {
@@ -206,7 +206,7 @@ Status PlanAuto(PlanContext& ctx, const BeliefFields* fields, double gamma, Miss
       if (Aborts(p.status())) return p.status();
       continue;
     }
-    const double lw = ReplanExpectedLength(ctx.bms.maps, *p, ctx.d, ctx.options.search);
+    const double lw = ReplanExpectedLength(*ctx.bms.maps, *p, ctx.d, ctx.options.search);
     if (lw < best - kCostEpsilon) {
       best = lw;
       out->path = std::move(p).value();
@@ -250,13 +250,8 @@ Result<BeliefMapSet> BuildBeliefMapSet(const Belief& belief, Cell robot_cell, Ce
   const int goal = goal_cell.row * prior.cols() + goal_cell.col;
   const BeliefSnapshot snap = belief.Snapshot();
   BeliefMapSet out;
-  MapSetInput in;
-  in.rows = prior.rows();
-  in.cols = prior.cols();
-  in.resolution = prior.resolution();
-  in.origin_x = prior.origin_x();
-  in.origin_y = prior.origin_y();
-  in.normalise_weights = true;
+  MapSetInput in = InputLike(prior);
+  std::vector<double> weights;
   AStar astar;
   for (int i = 0; i < prior.size(); ++i) {
     const HypothesisBelief& h = snap.hypotheses[i];
@@ -264,7 +259,9 @@ Result<BeliefMapSet> BuildBeliefMapSet(const Belief& belief, Cell robot_cell, Ce
       out.use.push_back(HypothesisUse::kNegligible);
       continue;
     }
-    Grid g = fields != nullptr ? fields->grid(i) : EffectiveGrid(belief, i);
+    // With fields their grids are read in place; without, each plan makes its own.
+    Grid own = fields != nullptr ? Grid() : EffectiveGrid(belief, i);
+    const Grid& g = fields != nullptr ? fields->grid(i) : own;
     HypothesisUse use = HypothesisUse::kUsed;
     if (g.Blocked(robot)) {
       use = HypothesisUse::kRobotCellBlocked;
@@ -279,21 +276,29 @@ Result<BeliefMapSet> BuildBeliefMapSet(const Belief& belief, Cell robot_cell, Ce
     out.use.push_back(use);
     if (use != HypothesisUse::kUsed) continue;
     out.source.push_back(i);
-    in.hypotheses.push_back({prior.hypothesis(i).name, h.weight, std::move(g)});
+    weights.push_back(h.weight);
+    if (fields == nullptr)
+      in.hypotheses.push_back({prior.hypothesis(i).name, h.weight, std::move(own)});
   }
-  if (in.hypotheses.empty()) {
+  if (out.source.empty()) {
     out.fallback = true;
-    out.source.clear();
     out.fallback_reason = !snap.usable ? "every hypothesis is eliminated (zero posterior)"
                                        : "no hypothesis can reach the goal from the robot cell";
     Grid world;
     Result<SearchResult> r = KnownWorldPath(belief, robot, goal, options, stop, &world);
     if (!r.ok()) return r.status();
+    in.hypotheses.clear();
     in.hypotheses.push_back({"known_world", 1.0, std::move(world)});
+  } else if (fields != nullptr) {
+    // The fields keep the effective map set between plans (no copy of N grids when warm).
+    Result<std::shared_ptr<const MapSet>> m = fields->EffectiveMapSet(prior, out.source, weights);
+    if (!m.ok()) return Status::Internal("effective map set: " + m.status().message());
+    out.maps = std::move(m).value();
+    return out;
   }
   Result<MapSet> m = MapSet::Create(std::move(in));
   if (!m.ok()) return Status::Internal("effective map set: " + m.status().message());
-  out.maps = std::move(m).value();
+  out.maps = std::make_shared<const MapSet>(std::move(m).value());
   return out;
 }
 
@@ -330,11 +335,11 @@ Result<MissionPlan> PlanUnderBelief(const Belief& belief, Cell robot_cell, Cell 
   plan.use = ctx.bms.use;
   plan.weights.assign(std::size_t(belief.prior().size()), 0.0);
   for (std::size_t k = 0; k < ctx.bms.source.size(); ++k)
-    plan.weights[std::size_t(ctx.bms.source[k])] = ctx.bms.maps.weight(int(k));
+    plan.weights[std::size_t(ctx.bms.source[k])] = ctx.bms.maps->weight(int(k));
   if (ctx.bms.fallback) {
     // Every strategy reduces to A* on the known world when no hypothesis is usable.
     Result<SearchResult> r =
-        ctx.astar.Search(ctx.bms.maps.grid(0), ctx.robot, ctx.goal, options.search, stop);
+        ctx.astar.Search(ctx.bms.maps->grid(0), ctx.robot, ctx.goal, options.search, stop);
     if (!r.ok()) return r.status();
     plan.path = std::move(r->path);
     plan.planner =
@@ -364,7 +369,7 @@ Result<MissionPlan> PlanUnderBelief(const Belief& belief, Cell robot_cell, Cell 
   }
   plan.length = PathLengthCells(plan.path, cols);
   if (Status s = EnsureFields(ctx, fields); !s.ok()) return s;
-  plan.expected_length = ReplanExpectedLength(ctx.bms.maps, plan.path, ctx.d, options.search);
+  plan.expected_length = ReplanExpectedLength(*ctx.bms.maps, plan.path, ctx.d, options.search);
   return plan;
 }
 

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -275,13 +276,13 @@ TEST(BeliefOverlay, ObservedCellsOverrideFixedAndRandomObstacles) {
   Result<BeliefMapSet> m = BuildBeliefMapSet(b, {1, 0}, {1, 4}, SearchOptions());
   ASSERT_TRUE(m.ok()) << m.status().ToString();
   ASSERT_FALSE(m->fallback);
-  ASSERT_EQ(m->maps.size(), 2);
-  EXPECT_FALSE(m->maps.fixed().Blocked(1, 2));
-  EXPECT_TRUE(m->maps.fixed().Blocked(2, 2));
+  ASSERT_EQ(m->maps->size(), 2);
+  EXPECT_FALSE(m->maps->fixed().Blocked(1, 2));
+  EXPECT_TRUE(m->maps->fixed().Blocked(2, 2));
   // Posterior: h0 has all three wrong (m0 = 3, k0 = 0); h1 has (0,2) right and the other two
   // wrong (m1 = 2, k1 = 1).
   const double u0 = 0.6 * std::pow(0.1, 3), u1 = 0.4 * 0.01 * 0.9;
-  EXPECT_NEAR(m->maps.weight(0), u0 / (u0 + u1), 1e-12);
+  EXPECT_NEAR(m->maps->weight(0), u0 / (u0 + u1), 1e-12);
   // The known world keeps unobserved fixed obstacles only when asked.
   const Grid known = KnownWorld(b, true);
   EXPECT_FALSE(known.Blocked(1, 2));
@@ -306,8 +307,8 @@ TEST(BeliefOverlay, AllHypothesesEliminatedFallsBackToTheKnownWorld) {
   ASSERT_TRUE(m.ok()) << m.status().ToString();
   EXPECT_TRUE(m->fallback);
   EXPECT_NE(m->fallback_reason.find("eliminated"), std::string::npos);
-  ASSERT_EQ(m->maps.size(), 1);
-  EXPECT_EQ(m->maps.grid(0).data(), KnownWorld(b, true).data());
+  ASSERT_EQ(m->maps->size(), 1);
+  EXPECT_EQ(m->maps->grid(0).data(), KnownWorld(b, true).data());
   for (MissionStrategyKind k : {MissionStrategyKind::kExact, MissionStrategyKind::kFused,
                                 MissionStrategyKind::kAuto, MissionStrategyKind::kFreeSpace}) {
     Result<MissionPlan> p = PlanUnderBelief(b, {2, 0}, {2, 4}, {k, 1.0}, PlanOptions());
@@ -331,13 +332,81 @@ TEST(BeliefOverlay, HypothesisWithGoalWalledOffIsDroppedNotFatal) {
   EXPECT_EQ(m->use[0], HypothesisUse::kGoalUnreachable);
   EXPECT_EQ(m->use[1], HypothesisUse::kUsed);
   ASSERT_EQ(m->source, std::vector<int>{1});
-  EXPECT_DOUBLE_EQ(m->maps.weight(0), 1.0);
+  EXPECT_DOUBLE_EQ(m->maps->weight(0), 1.0);
   // The same with precomputed fields.
   Result<BeliefFields> f = BeliefFields::Create(b, {1, 4}, SearchOptions());
   ASSERT_TRUE(f.ok());
   Result<BeliefMapSet> m2 = BuildBeliefMapSet(b, {1, 0}, {1, 4}, SearchOptions(), &*f);
   ASSERT_TRUE(m2.ok());
   EXPECT_EQ(m2->use, m->use);
+}
+
+// Every field of two map sets, bit for bit (weights compared as doubles with ==).
+void ExpectSameMapSet(const MapSet& a, const MapSet& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (int i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a.hypothesis(i).name, b.hypothesis(i).name);
+    EXPECT_EQ(a.weight(i), b.weight(i)) << "hypothesis " << i;
+    EXPECT_EQ(a.grid(i).data(), b.grid(i).data()) << "hypothesis " << i;
+  }
+  EXPECT_EQ(a.blocked_mask(), b.blocked_mask());
+  EXPECT_EQ(a.fixed().data(), b.fixed().data());
+  EXPECT_EQ(a.any_blocked().data(), b.any_blocked().data());
+  EXPECT_EQ(a.all_mask(), b.all_mask());
+}
+
+// The effective map set the fields keep (changed in place by Update and by new weights) is, after
+// every one of a seeded run of observations, the map set BuildBeliefMapSet builds without fields;
+// and a map set a plan still holds is never changed under it.
+TEST(BeliefOverlay, KeptEffectiveMapSetEqualsAFreshOne) {
+  std::mt19937 rng(7);
+  constexpr int kRows = 12, kCols = 12, kN = 5;
+  std::vector<std::vector<std::string>> grids(kN, std::vector<std::string>(kRows));
+  std::bernoulli_distribution wall(0.2);
+  for (auto& g : grids)
+    for (auto& row : g)
+      for (int c = 0; c < kCols; ++c) row += wall(rng) ? '#' : '.';
+  for (auto& g : grids) g[0][0] = g[kRows - 1][kCols - 1] = '.';
+  Belief b = Make(Maps(grids, {0.3, 0.2, 0.2, 0.2, 0.1}), 0.1);
+  const Cell goal{kRows - 1, kCols - 1};
+  Result<BeliefFields> f = BeliefFields::Create(b, goal, SearchOptions());
+  ASSERT_TRUE(f.ok());
+  std::uniform_int_distribution<int> cell(0, kRows * kCols - 1);
+  std::shared_ptr<const MapSet> held;
+  MapSet held_copy;  // What `held` was when taken.
+  int compared = 0, subsets = 0;
+  std::vector<int> last_source;
+  for (int step = 0; step < 80; ++step) {
+    Observation o;
+    for (int k = 0; k < 3; ++k) {
+      const int c = cell(rng);
+      if (c == goal.row * kCols + goal.col) continue;
+      (wall(rng) ? o.blocked_cells : o.free_cells).push_back({c / kCols, c % kCols});
+    }
+    Result<ObserveResult> r = b.Observe(o);
+    if (!r.ok()) continue;  // A contradiction within the call: the belief is unchanged.
+    ASSERT_TRUE(f->Update(b, r->changes).ok());
+    const Cell robot{0, 0};
+    if (b.Known(0) == CellKnowledge::kBlocked) break;
+    Result<BeliefMapSet> warm = BuildBeliefMapSet(b, robot, goal, SearchOptions(), &*f);
+    Result<BeliefMapSet> cold = BuildBeliefMapSet(b, robot, goal, SearchOptions());
+    ASSERT_EQ(warm.ok(), cold.ok());
+    if (!warm.ok()) break;  // The goal is walled off in the known world.
+    ASSERT_EQ(warm->source, cold->source);
+    ASSERT_EQ(warm->fallback, cold->fallback);
+    ExpectSameMapSet(*warm->maps, *cold->maps);
+    if (held) ExpectSameMapSet(*held, held_copy);  // Held across updates: unchanged.
+    subsets += step > 0 && warm->source != last_source;
+    last_source = warm->source;
+    ++compared;
+    if (step % 7 == 0) {  // A plan that keeps its map set for a while.
+      held = warm->maps;
+      held_copy = *held;
+    }
+    if (step % 7 == 3) held.reset();
+  }
+  EXPECT_GT(compared, 40);
+  EXPECT_GE(subsets, 1);  // The kept map set was also rebuilt for another subset.
 }
 
 TEST(BeliefOverlay, PlanRequestErrors) {

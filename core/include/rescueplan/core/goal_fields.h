@@ -17,6 +17,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "rescueplan/core/belief.h"
@@ -91,12 +92,44 @@ class BeliefFields {
   // Hypotheses whose field the last Update repaired.
   int last_update_hypotheses() const { return repaired_; }
 
+  // The map set of the effective grids of the hypotheses `source` (prior indices, increasing,
+  // not empty) with `weights` (one per source, finite and > 0) divided by their sum, with the
+  // names and geometry of `prior`: what MapSet::Create would build from them, bit for bit.
+  // The last one is kept: while no one else holds it, the next call for the same hypotheses only
+  // replaces its weights, and Update changes its cells with the grids', so a warm plan costs no
+  // copy of N grids. A returned map set is never changed afterwards. Errors: MapSet::Create's.
+  // Like Update, not to be called from two threads at once; copies of these fields do not share
+  // the kept map set.
+  Result<std::shared_ptr<const MapSet>> EffectiveMapSet(const MapSet& prior,
+                                                        const std::vector<int>& source,
+                                                        const std::vector<double>& weights) const;
+
+  // Bytes EffectiveMapSet may keep beyond the grids and fields, for a map set like `prior`: its
+  // own copy of the grids, mask, fixed and any-blocked layers (N + 10 bytes per cell).
+  static std::int64_t EffectiveMapSetBytes(const MapSet& prior);
+
  private:
+  // EffectiveMapSet's kept map set; a copy starts without one.
+  struct Kept {
+    std::vector<int> source;
+    std::shared_ptr<MapSet> maps;
+    Kept() = default;
+    Kept(const Kept&) {}
+    Kept& operator=(const Kept&) {
+      source.clear();
+      maps.reset();
+      return *this;
+    }
+    Kept(Kept&&) = default;
+    Kept& operator=(Kept&&) = default;
+  };
+
   int goal_ = 0;
   SearchOptions options_;
   std::vector<Grid> grids_;
   std::vector<GoalField> fields_;
   int repaired_ = 0;
+  mutable Kept kept_;
 };
 
 // The effective grid of hypothesis i under `belief` (its grid, known cells as observed).

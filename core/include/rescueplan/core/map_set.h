@@ -43,6 +43,11 @@ struct MapSetInput {
   bool normalise_weights = false;
 };
 
+class MapSet;
+// An input with `maps`' size, resolution and origin and normalise_weights set, no hypotheses:
+// the start of a map set derived from another (the effective map sets of the mission loop).
+MapSetInput InputLike(const MapSet& maps);
+
 class MapSet {
  public:
   // Validates the input (kInvalidArgument naming the field: a size that differs, a weight that is
@@ -81,6 +86,18 @@ class MapSet {
 
   // Bytes held by this map set (for session memory accounting).
   std::size_t MemoryBytes() const;
+
+  // Changes for the owner of a private, non-const map set that follows small changes instead of
+  // rebuilding it (the mission loop's BeliefFields::EffectiveMapSet). A map set shared as const
+  // is never changed. Both leave it exactly as Create would have built it from the changed input.
+  // Sets cell `index` of hypothesis i and re-derives that cell's fixed, any-blocked and mask.
+  void SetCell(int i, CellIndex index, bool blocked);
+  // Replaces the weights by `weights` (size() entries, finite and > 0) divided by their sum, as
+  // Create does with normalise_weights. kInvalidArgument (map set unchanged) otherwise.
+  Status SetWeights(const std::vector<double>& weights);
+  // Moves the hypotheses out (their grids to reuse in another map set); leaves this map set
+  // without hypotheses, to be destroyed.
+  std::vector<Hypothesis> TakeHypotheses() { return std::move(hypotheses_); }
 
   // World frame (metres) <-> cell, ROS map_server style: (origin_x, origin_y) is the lower-left
   // corner of the grid, i.e. the outer corner of cell (rows-1, 0); x grows with col, y grows

@@ -39,8 +39,9 @@ struct BeliefMapSet {
   // True when no hypothesis is usable: `maps` then holds one hypothesis, the known world
   // (KnownWorld with prior fixed obstacles, or without them when those wall the goal off).
   bool fallback = false;
-  std::string fallback_reason;     // Why, in words; empty unless fallback.
-  MapSet maps;                     // Effective hypotheses (overlay applied), posterior weights.
+  std::string fallback_reason;  // Why, in words; empty unless fallback.
+  // Effective hypotheses (overlay applied), posterior weights; never null on success.
+  std::shared_ptr<const MapSet> maps;
   std::vector<int> source;         // Prior index of each hypothesis of `maps` (empty on fallback).
   std::vector<HypothesisUse> use;  // Per prior hypothesis.
 };
