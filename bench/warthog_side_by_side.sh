@@ -30,10 +30,10 @@ for m in tests/data/movingai/*.map; do
   on=$(awk '{print $6}' <<<"$ours")
   # Warthog prints one line per query: id alg expanded generated reopen surplus heapops nanos ...
   read -r we wn wq < <("$WARTHOG" --alg astar --checkopt --scen "$m.scen" --map "$m" 2>/dev/null |
-    awk 'NR > 1 { e += $3; n += $8; q += 1 } END { printf "%d %d %d\n", e, n, q }')
+    awk 'NR > 1 { e += $3; n += $8; q += 1 } END { printf "%.0f %.0f %d\n", e, n, q }')
   [ "$wq" = "$q" ] || { echo "$name: warthog solved $wq of $q queries" >&2; exit 1; }
   awk -v n="$name" -v q="$q" -v oe="$oe" -v on="$on" -v we="$we" -v wn="$wn" 'BEGIN {
-    printf "%-16s %8d | %12d %9.1f %9.1f | %12d %9.1f %9.1f | %6.2f\n", n, q, oe, on / oe,
+    printf "%-16s %8d | %12.0f %9.1f %9.1f | %12.0f %9.1f %9.1f | %6.2f\n", n, q, oe, on / oe,
       on / q / 1000, we, wn / we, wn / q / 1000, wn / on }'
 done
 echo "ratio = Warthog's summed search time / ours (above 1: ours is faster)"
