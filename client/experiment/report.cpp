@@ -1,6 +1,7 @@
 #include "experiment/report.h"
 
 #include <chrono>
+#include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <thread>
@@ -187,9 +188,13 @@ std::string RenderReport(const ReportInputs& in, const PaperResults& paper,
   const std::time_t now = std::time(nullptr);
   char when[64];
   std::strftime(when, sizeof when, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+  // The 1-minute load average as the report is written: wall-clock times grow with it.
+  double load[1] = {-1};
+  const std::string load_text =
+      getloadavg(load, 1) == 1 ? "load average " + Fixed(load[0], 2) : "load average unknown";
   out += "Run on " + MachineLine() + ", " + when + ", with " + std::to_string(in.suite.threads) +
-         " worker threads for the suite (the machine was shared "
-         "with other builds, so times are upper bounds). Paper tables: " +
+         " worker threads for the suite (" + load_text +
+         " when it ended; times are wall clock and grow with the load). Paper tables: " +
          Fixed(paper.seconds, 1) + " s; suite: " + Fixed(suite.seconds, 1) +
          " s. The numbers "
          "do not depend on the thread count.\n\n";
