@@ -58,6 +58,19 @@ if(RESCUEPLAN_BUILD_SERVICE)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/client/CMakeLists.txt)
     add_subdirectory(client)
   endif()
+  # The service and client libraries compile in unity batches: each of their files pulls in the
+  # gRPC, protobuf and CLI11 headers, whose inline code was compiled again for every file (the
+  # two builds were 23 of CI's 39 minutes). The core stays one file per object, so its
+  # benchmarks measure the code as written.
+  option(RESCUEPLAN_UNITY_BUILD "Compile the service and client libraries in unity batches" ON)
+  if(RESCUEPLAN_UNITY_BUILD)
+    foreach(target rescueplan_api rescueplan_server_lib rescueplan_client_io rescueplan_client_lib
+                   rescueplan_experiment)
+      if(TARGET ${target})
+        set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+      endif()
+    endforeach()
+  endif()
 endif()
 
 if(RESCUEPLAN_BUILD_TESTS)

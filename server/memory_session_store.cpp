@@ -4,21 +4,13 @@
 #include <cstdio>
 
 #include "rescueplan/api/safe_text.h"
+#include "store_common.h"
 
 namespace rescueplan::server {
 namespace {
 
 std::int64_t UnixMs(std::chrono::system_clock::time_point t) {
   return std::chrono::duration_cast<std::chrono::milliseconds>(t.time_since_epoch()).count();
-}
-
-Status Expiry(const std::string& id) {
-  return Status::NotFound("session " + api::Quoted(id) + " expired (idle longer than its TTL)");
-}
-
-// The one answer for an id the caller may not see: unknown, or another tenant's.
-Status Unknown(const std::string& id) {
-  return Status::NotFound("unknown session " + api::Quoted(id));
 }
 
 }  // namespace
@@ -73,12 +65,12 @@ std::map<std::string, MemorySessionStore::Entry>::iterator MemorySessionStore::F
     const std::string& tenant, const std::string& id, Clock::time_point now, Status* why) {
   auto it = sessions_.find(id);
   if (it == sessions_.end() || it->second.tenant != tenant) {
-    *why = Unknown(id);
+    *why = UnknownSession(id);
     return sessions_.end();
   }
   if (Expired(it->second, now)) {
     ExpireLocked(it);
-    *why = Expiry(id);
+    *why = ExpiredSession(id);
     return sessions_.end();
   }
   return it;
@@ -235,7 +227,7 @@ Result<SessionSnapshot> MemorySessionStore::Commit(const std::string& tenant,
                             " (deleted or expired during the call)");
   if (Expired(it->second, now)) {
     ExpireLocked(it);
-    return Expiry(id);
+    return ExpiredSession(id);
   }
   Entry& e = it->second;
   if (e.generation != current.generation || e.belief_generation != current.belief_generation)
@@ -274,14 +266,14 @@ Status MemorySessionStore::Delete(const std::string& tenant, const std::string& 
   {
     std::lock_guard<std::mutex> lock(mu_);
     auto it = sessions_.find(id);
-    if (it == sessions_.end() || it->second.tenant != tenant) return Unknown(id);
+    if (it == sessions_.end() || it->second.tenant != tenant) return UnknownSession(id);
     expired = Expired(it->second, Now());
     if (expired) ExpireLocked(it);
     else EraseLocked(it);
   }
   if (!expired) return Status::Ok();
   NotifyExpired();
-  return Expiry(id);
+  return ExpiredSession(id);
 }
 
 Result<std::vector<SessionSnapshot>> MemorySessionStore::List(const std::string& tenant,

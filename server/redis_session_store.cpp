@@ -8,6 +8,7 @@
 
 #include "redis_scripts.h"
 #include "rescueplan/api/safe_text.h"
+#include "store_common.h"
 
 namespace rescueplan::server {
 namespace {
@@ -43,13 +44,9 @@ std::uint64_t ToU64(const std::string& s) {
   return v;
 }
 
-Status Expiry(const std::string& id) {
-  return Status::NotFound("session " + api::Quoted(id) + " expired (idle longer than its TTL)");
-}
-
 // Codes 1 and 2 of every script (see redis_scripts.h); 1 is also another tenant's session.
 Status Gone(long long code, const std::string& id, bool during_call) {
-  if (code == 2) return Expiry(id);
+  if (code == 2) return ExpiredSession(id);
   return Status::NotFound("unknown session " + api::Quoted(id) +
                           (during_call ? " (deleted or expired during the call)" : ""));
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "rescueplan/api/safe_text.h"
+#include "store_common.h"
 
 namespace rescueplan::server {
 namespace {
@@ -70,15 +71,6 @@ class Stmt {
 };
 
 bool Done(int rc) { return rc == SQLITE_DONE || rc == SQLITE_ROW; }
-
-Status Expiry(const std::string& id) {
-  return Status::NotFound("session " + api::Quoted(id) + " expired (idle longer than its TTL)");
-}
-
-// The one answer for an id the caller may not see: unknown, or another tenant's.
-Status Unknown(const std::string& id) {
-  return Status::NotFound("unknown session " + api::Quoted(id));
-}
 
 }  // namespace
 
@@ -212,9 +204,9 @@ Result<SqliteSessionStore::Row> SqliteSessionStore::ReadLiveLocked(const std::st
   Stmt q(db_, "SELECT generation, expires_ms, map_bytes, head, tenant FROM sessions WHERE id = ?");
   q.Text(1, id);
   const int rc = q.Step();
-  if (rc == SQLITE_DONE) return Unknown(id);
+  if (rc == SQLITE_DONE) return UnknownSession(id);
   if (rc != SQLITE_ROW) return Error(rc, "cannot read session " + api::Quoted(id));
-  if (q.ColBytes(4) != tenant) return Unknown(id);  // Not even its expiry is revealed.
+  if (q.ColBytes(4) != tenant) return UnknownSession(id);  // Not even its expiry is revealed.
   Row row;
   row.id = id;
   row.generation = std::uint64_t(q.ColInt(0));
@@ -227,7 +219,7 @@ Result<SqliteSessionStore::Row> SqliteSessionStore::ReadLiveLocked(const std::st
     if (Status s = DeleteLocked(id); !s.ok()) return s;
     if (int c = tx.Commit(); c != SQLITE_OK) return Error(c, "cannot delete an expired session");
     ForgetLocked(id, row.map_bytes);
-    return Expiry(id);
+    return ExpiredSession(id);
   }
   if (row.generation > 0) {
     row.cached = cache_.Find(id, row.generation);
@@ -418,7 +410,7 @@ Result<SessionSnapshot> SqliteSessionStore::Commit(const std::string& id,
     if (Status s = DeleteLocked(id); !s.ok()) return s;
     if (int c = tx.Commit(); c != SQLITE_OK) return Error(c, "cannot delete an expired session");
     ForgetLocked(id, old_bytes);
-    return Expiry(id);
+    return ExpiredSession(id);
   }
   SessionSnapshot stored;
   if (Status s = DecodeSessionHead(q.ColBytes(4), &stored); !s.ok()) return s;
@@ -465,7 +457,7 @@ Status SqliteSessionStore::Delete(const std::string& tenant, const std::string& 
   if (tx.begin_rc() != SQLITE_OK) return Error(tx.begin_rc(), "cannot start the delete");
   Stmt q(db_, "SELECT expires_ms, map_bytes, tenant FROM sessions WHERE id = ?");
   const int rc = q.Text(1, id).Step();
-  if (rc == SQLITE_DONE || (rc == SQLITE_ROW && q.ColBytes(2) != tenant)) return Unknown(id);
+  if (rc == SQLITE_DONE || (rc == SQLITE_ROW && q.ColBytes(2) != tenant)) return UnknownSession(id);
   if (rc != SQLITE_ROW) return Error(rc, "cannot read session " + api::Quoted(id));
   const bool expired = q.ColInt(0) <= Now();
   const std::int64_t bytes = q.ColInt(1);
@@ -473,7 +465,7 @@ Status SqliteSessionStore::Delete(const std::string& tenant, const std::string& 
   if (int c = tx.Commit(); c != SQLITE_OK)
     return Error(c, "cannot delete session " + api::Quoted(id));
   ForgetLocked(id, bytes);
-  return expired ? Expiry(id) : Status::Ok();
+  return expired ? ExpiredSession(id) : Status::Ok();
 }
 
 Result<std::vector<SessionSnapshot>> SqliteSessionStore::List(const std::string& tenant,

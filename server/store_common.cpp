@@ -7,6 +7,14 @@
 
 namespace rescueplan::server {
 
+Status ExpiredSession(const std::string& id) {
+  return Status::NotFound("session " + api::Quoted(id) + " expired (idle longer than its TTL)");
+}
+
+Status UnknownSession(const std::string& id) {
+  return Status::NotFound("unknown session " + api::Quoted(id));
+}
+
 std::string RandomSessionId() {
   static std::mutex mu;  // std::random_device is not guaranteed to be thread-safe.
   static std::random_device random;

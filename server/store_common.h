@@ -1,4 +1,5 @@
-// Parts shared by the durable session stores (SQLite, Redis): random session ids, the per-session
+// Parts shared by the session stores: the NOT_FOUND answers (all three); for the durable ones
+// (SQLite, Redis): random session ids, the per-session
 // writer locks that make Update calls of one process take turns, the in-memory cache of decoded
 // map sets keyed by (id, generation), and a periodic background thread (expiry sweeps, health
 // probes).
@@ -28,6 +29,11 @@ namespace rescueplan::server {
 // 128 bits from std::random_device (the OS entropy source on Linux) as 32 hex digits: ids are
 // capabilities, so they must not be guessable from other ids.
 std::string RandomSessionId();
+
+// The NOT_FOUND answers every store gives: the session's TTL ran out, or the id is unknown (or
+// another tenant's: the same answer, so ids of other tenants cannot be probed).
+Status ExpiredSession(const std::string& id);
+Status UnknownSession(const std::string& id);
 
 // The current wall-clock time in Unix milliseconds (what the durable stores keep expiries in).
 std::int64_t WallClockUnixMs();

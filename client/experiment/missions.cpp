@@ -25,8 +25,6 @@
 namespace rescueplan::client::experiment {
 namespace {
 
-constexpr int kMaxRedraws = 20;
-constexpr int kPairTries = 200;
 constexpr int kFreshTries = 50;
 
 bool DrawPair(const MapSet& maps, int side, Rng& rng, Cell* start, Cell* goal) {

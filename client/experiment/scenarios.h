@@ -21,6 +21,11 @@
 
 namespace rescueplan::client::experiment {
 
+// Drawing a random scenario (the suite and the mission experiment): at most kMaxRedraws map sets
+// are drawn for one scenario, and at most kPairTries start/goal pairs for one map set.
+inline constexpr int kMaxRedraws = 20;
+inline constexpr int kPairTries = 200;
+
 // One planning query of a scenario (0-based cells).
 struct ScenarioQuery {
   std::string name;

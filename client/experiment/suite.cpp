@@ -24,9 +24,6 @@
 namespace rescueplan::client::experiment {
 namespace {
 
-constexpr int kMaxRedraws = 20;
-constexpr int kPairTries = 200;
-
 SuiteRuleOutcome Evaluate(const SuiteCase& c, RepairRule rule) {
   SuiteRuleOutcome o;
   o.rule = rule;

@@ -2,24 +2,13 @@
 #include "rescueplan/api/convert.h"
 
 #include <cmath>
-#include <sstream>
 #include <string_view>
 
-#include "rescueplan/api/safe_text.h"
-
 #include "rescueplan/api/mission.h"
+#include "rescueplan/api/safe_text.h"
 #include "rescueplan/core/cell_text.h"
 
 namespace rescueplan::api {
-namespace {
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
-}  // namespace
 
 void FillTurns(const TurnStats& t, pb::TurnStats* out) {
   out->set_turns(t.turns);
@@ -53,15 +42,16 @@ Result<Cell> ResolveLocation(bool has_cell, const pb::Cell& cell, bool has_world
       return Status::InvalidArgument(field +
                                      "_world x and y must be finite with |x|, |y| <= "
                                      "1e+12 m, got (" +
-                                     Num(world.x()) + ", " + Num(world.y()) + ")");
+                                     FormatNumber(world.x()) + ", " + FormatNumber(world.y()) +
+                                     ")");
     Cell c;
     if (!maps.CellAt(world.x(), world.y(), &c)) {
       const double w = maps.cols() * maps.resolution(), h = maps.rows() * maps.resolution();
-      return Status::InvalidArgument(field + "_world (" + Num(world.x()) + ", " + Num(world.y()) +
-                                     ") m is outside the grid, which covers x in [" +
-                                     Num(maps.origin_x()) + ", " + Num(maps.origin_x() + w) +
-                                     ") and y in [" + Num(maps.origin_y()) + ", " +
-                                     Num(maps.origin_y() + h) + ")");
+      return Status::InvalidArgument(
+          field + "_world (" + FormatNumber(world.x()) + ", " + FormatNumber(world.y()) +
+          ") m is outside the grid, which covers x in [" + FormatNumber(maps.origin_x()) + ", " +
+          FormatNumber(maps.origin_x() + w) + ") and y in [" + FormatNumber(maps.origin_y()) +
+          ", " + FormatNumber(maps.origin_y() + h) + ")");
     }
     return c;
   }
@@ -97,13 +87,13 @@ Status ToSessionGeometry(const pb::CreateSessionRequest& r, const Limits& limits
     return Status::InvalidArgument(
         "resolution must be finite and in [1e-06, 1e+06] metres per "
         "cell (0 means 1.0), got " +
-        Num(r.resolution()));
+        FormatNumber(r.resolution()));
   if (!std::isfinite(r.origin_x()) || std::fabs(r.origin_x()) > kMaxAbsOrigin)
     return Status::InvalidArgument("origin_x must be finite with |origin_x| <= 1e+09 m, got " +
-                                   Num(r.origin_x()));
+                                   FormatNumber(r.origin_x()));
   if (!std::isfinite(r.origin_y()) || std::fabs(r.origin_y()) > kMaxAbsOrigin)
     return Status::InvalidArgument("origin_y must be finite with |origin_y| <= 1e+09 m, got " +
-                                   Num(r.origin_y()));
+                                   FormatNumber(r.origin_y()));
   if (r.label().size() > kMaxLabelBytes)
     return Status::InvalidArgument("label is " + std::to_string(r.label().size()) +
                                    " bytes, at most 256 are allowed");
@@ -169,7 +159,7 @@ Result<PlanOptions> ToPlanOptions(const pb::PlanOptions& o, const Limits& limits
     return Status::InvalidArgument(
         "options.gamma must be finite and in [1, 1000] (0 means 1.0), "
         "got " +
-        Num(o.gamma()));
+        FormatNumber(o.gamma()));
   switch (o.connectivity()) {
     case pb::CONNECTIVITY_UNSPECIFIED:
     case pb::CONNECTIVITY_EIGHT: out.search.connectivity = Connectivity::kEight; break;
@@ -308,7 +298,7 @@ Result<HypothesisPrior> ToPrior(const pb::GenerateHypothesesRequest& r, const Se
     if (Status s = CheckName(o.name(), where + ".name"); !s.ok()) return s;
     if (!std::isfinite(o.probability()) || o.probability() < 0 || o.probability() > 1)
       return Status::InvalidArgument(where + ".probability must be in [0, 1], got " +
-                                     Num(o.probability()));
+                                     FormatNumber(o.probability()));
     UncertainObstacle u;
     u.name = o.name();
     u.probability = o.probability();

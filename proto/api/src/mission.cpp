@@ -3,9 +3,9 @@
 
 #include <chrono>
 #include <cmath>
-#include <sstream>
 
 #include "rescueplan/api/handlers.h"
+#include "rescueplan/api/safe_text.h"
 #include "rescueplan/core/cell_text.h"
 #include "rescueplan/core/metrics.h"
 
@@ -13,12 +13,6 @@ namespace rescueplan::api {
 namespace {
 
 using SteadyClock = std::chrono::steady_clock;
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
 
 std::string GridSize(const MapSet& maps) {
   return std::to_string(maps.rows()) + " x " + std::to_string(maps.cols());
@@ -128,7 +122,7 @@ void FillKnownRows(const Belief& belief, int rows, int cols, pb::BeliefInfo* out
 
 Status CheckMismatchFactor(double eps, const std::string& field) {
   if (std::isfinite(eps) && eps >= 0 && eps < 1) return Status::Ok();
-  return Status::InvalidArgument(field + " must be finite and in [0, 1), got " + Num(eps));
+  return Status::InvalidArgument(field + " must be finite and in [0, 1), got " + FormatNumber(eps));
 }
 
 Result<MissionStrategy> ToMissionStrategy(pb::Strategy strategy, double gamma,

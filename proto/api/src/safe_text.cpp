@@ -1,7 +1,15 @@
 // Bounded, escaped quoting of user strings, and the session id format (see safe_text.h).
 #include "rescueplan/api/safe_text.h"
 
+#include <sstream>
+
 namespace rescueplan::api {
+
+std::string FormatNumber(double value) {
+  std::ostringstream os;
+  os << value;
+  return os.str();
+}
 
 std::string Quoted(std::string_view text, std::size_t max_bytes) {
   static const char kHex[] = "0123456789abcdef";

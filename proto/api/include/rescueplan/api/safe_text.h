@@ -22,6 +22,9 @@ inline constexpr std::size_t kMaxQuotedBytes = 40;
 // \xHH); at most `max_bytes` input bytes, then "'... (N bytes)".
 std::string Quoted(std::string_view text, std::size_t max_bytes = kMaxQuotedBytes);
 
+// A number in a message, as `std::ostream <<` writes it ("0.5", "1e+308").
+std::string FormatNumber(double value);
+
 // Session ids are 32 lower-case hex digits (128 random bits).
 inline constexpr std::size_t kSessionIdLength = 32;
 bool IsSessionId(std::string_view id);
