@@ -150,10 +150,9 @@ Status PlannerService::CheckRowsFit(const api::SessionGeometry& g, int hypothese
 
 // --- Sessions -------------------------------------------------------------------------------
 
-grpc::ServerUnaryReactor* PlannerService::CreateSession(grpc::CallbackServerContext* context,
-                                                        const pb::CreateSessionRequest* request,
-                                                        pb::CreateSessionResponse* response) {
-  auto* reactor = context->DefaultReactor();
+grpc::ServerUnaryReactor* PlannerService::ServeCreateSession(
+    grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+    const pb::CreateSessionRequest* request, pb::CreateSessionResponse* response) {
   CallLog log{"CreateSession", "", SteadyClock::now()};
   auto finish = [&](const Status& s) {
     FinishUnary(reactor, log, api::ToGrpcStatus(s));
@@ -172,10 +171,10 @@ grpc::ServerUnaryReactor* PlannerService::CreateSession(grpc::CallbackServerCont
   return finish(Status::Ok());
 }
 
-grpc::ServerUnaryReactor* PlannerService::GetSession(grpc::CallbackServerContext* context,
-                                                     const pb::GetSessionRequest* request,
-                                                     pb::GetSessionResponse* response) {
-  auto* reactor = context->DefaultReactor();
+grpc::ServerUnaryReactor* PlannerService::ServeGetSession(grpc::ServerUnaryReactor* reactor,
+                                                          grpc::CallbackServerContext* context,
+                                                          const pb::GetSessionRequest* request,
+                                                          pb::GetSessionResponse* response) {
   CallLog log{"GetSession", request->session_id(), SteadyClock::now()};
   auto finish = [&](const Status& s) {
     FinishUnary(reactor, log, api::ToGrpcStatus(s));
@@ -213,10 +212,10 @@ grpc::ServerUnaryReactor* PlannerService::GetSession(grpc::CallbackServerContext
   return reactor;
 }
 
-grpc::ServerUnaryReactor* PlannerService::ListSessions(grpc::CallbackServerContext* context,
-                                                       const pb::ListSessionsRequest* request,
-                                                       pb::ListSessionsResponse* response) {
-  auto* reactor = context->DefaultReactor();
+grpc::ServerUnaryReactor* PlannerService::ServeListSessions(grpc::ServerUnaryReactor* reactor,
+                                                            grpc::CallbackServerContext* context,
+                                                            const pb::ListSessionsRequest* request,
+                                                            pb::ListSessionsResponse* response) {
   CallLog log{"ListSessions", "", SteadyClock::now()};
   auto finish = [&](const Status& s) {
     FinishUnary(reactor, log, api::ToGrpcStatus(s));
@@ -237,10 +236,9 @@ grpc::ServerUnaryReactor* PlannerService::ListSessions(grpc::CallbackServerConte
   return finish(Status::Ok());
 }
 
-grpc::ServerUnaryReactor* PlannerService::DeleteSession(grpc::CallbackServerContext* context,
-                                                        const pb::DeleteSessionRequest* request,
-                                                        pb::DeleteSessionResponse* response) {
-  auto* reactor = context->DefaultReactor();
+grpc::ServerUnaryReactor* PlannerService::ServeDeleteSession(
+    grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+    const pb::DeleteSessionRequest* request, pb::DeleteSessionResponse* response) {
   CallLog log{"DeleteSession", request->session_id(), SteadyClock::now()};
   Result<std::string> tenant = Authenticate(context);
   if (tenant.ok()) log.tenant = *tenant;
@@ -256,10 +254,9 @@ grpc::ServerUnaryReactor* PlannerService::DeleteSession(grpc::CallbackServerCont
 
 // --- Generate -------------------------------------------------------------------------------
 
-grpc::ServerUnaryReactor* PlannerService::GenerateHypotheses(
-    grpc::CallbackServerContext* context, const pb::GenerateHypothesesRequest* request,
-    pb::GenerateHypothesesResponse* response) {
-  auto* reactor = context->DefaultReactor();
+grpc::ServerUnaryReactor* PlannerService::ServeGenerateHypotheses(
+    grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+    const pb::GenerateHypothesesRequest* request, pb::GenerateHypothesesResponse* response) {
   CallLog log{"GenerateHypotheses", request->session_id(), SteadyClock::now()};
   auto fail = [&](const Status& s) {
     FinishUnary(reactor, log, api::ToGrpcStatus(s));
@@ -311,10 +308,10 @@ grpc::ServerUnaryReactor* PlannerService::GenerateHypotheses(
 
 template <class Request, class Response, class Prepare, class Estimate, class Run>
 grpc::ServerUnaryReactor* PlannerService::RunOnMaps(const char* method,
+                                                    grpc::ServerUnaryReactor* reactor,
                                                     grpc::CallbackServerContext* context,
                                                     const Request* request, Response* response,
                                                     Prepare prepare, Estimate estimate, Run run) {
-  auto* reactor = context->DefaultReactor();
   CallLog log{method, request->session_id(), SteadyClock::now()};
   auto fail = [&](const Status& s) {
     FinishUnary(reactor, log, api::ToGrpcStatus(s));
@@ -349,27 +346,121 @@ grpc::ServerUnaryReactor* PlannerService::RunOnMaps(const char* method,
   return reactor;
 }
 
-grpc::ServerUnaryReactor* PlannerService::Plan(grpc::CallbackServerContext* context,
-                                               const pb::PlanRequest* request,
-                                               pb::PlanResponse* response) {
+grpc::ServerUnaryReactor* PlannerService::ServePlan(grpc::ServerUnaryReactor* reactor,
+                                                    grpc::CallbackServerContext* context,
+                                                    const pb::PlanRequest* request,
+                                                    pb::PlanResponse* response) {
   // A session with a belief plans under it unless the request asks for the prior.
   if (!request->use_prior()) {
     Result<std::string> tenant = Authenticate(context);
     if (tenant.ok()) {
       Result<SessionSnapshot> snap = RequireSession(*tenant, request->session_id());
       if (snap.ok() && snap->belief && snap->maps)
-        return PlanOnBelief(context, request, response, *snap);
+        return PlanOnBelief(reactor, context, request, response, *snap);
     }
   }
-  return RunOnMaps("Plan", context, request, response, api::PreparePlan, api::EstimatePlanBytes,
-                   api::RunPlan);
+  return RunOnMaps("Plan", reactor, context, request, response, api::PreparePlan,
+                   api::EstimatePlanBytes, api::RunPlan);
+}
+
+grpc::ServerUnaryReactor* PlannerService::ServeEvaluatePath(grpc::ServerUnaryReactor* reactor,
+                                                            grpc::CallbackServerContext* context,
+                                                            const pb::EvaluatePathRequest* request,
+                                                            pb::EvaluatePathResponse* response) {
+  return RunOnMaps("EvaluatePath", reactor, context, request, response, api::PrepareEvaluate,
+                   api::EstimateEvaluateBytes, api::RunEvaluate);
+}
+
+// --- Dispatch: every unary RPC through OffCallbackThread ------------------------------------
+
+grpc::ServerUnaryReactor* PlannerService::CreateSession(grpc::CallbackServerContext* context,
+                                                        const pb::CreateSessionRequest* request,
+                                                        pb::CreateSessionResponse* response) {
+  return OffCallbackThread(context, "CreateSession", "",
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             return ServeCreateSession(reactor, context, request, response);
+                           });
+}
+
+grpc::ServerUnaryReactor* PlannerService::GenerateHypotheses(
+    grpc::CallbackServerContext* context, const pb::GenerateHypothesesRequest* request,
+    pb::GenerateHypothesesResponse* response) {
+  return OffCallbackThread(context, "GenerateHypotheses", request->session_id(),
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             return ServeGenerateHypotheses(reactor, context, request, response);
+                           });
+}
+
+grpc::ServerUnaryReactor* PlannerService::Plan(grpc::CallbackServerContext* context,
+                                               const pb::PlanRequest* request,
+                                               pb::PlanResponse* response) {
+  return OffCallbackThread(context, "Plan", request->session_id(),
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             return ServePlan(reactor, context, request, response);
+                           });
 }
 
 grpc::ServerUnaryReactor* PlannerService::EvaluatePath(grpc::CallbackServerContext* context,
                                                        const pb::EvaluatePathRequest* request,
                                                        pb::EvaluatePathResponse* response) {
-  return RunOnMaps("EvaluatePath", context, request, response, api::PrepareEvaluate,
-                   api::EstimateEvaluateBytes, api::RunEvaluate);
+  return OffCallbackThread(context, "EvaluatePath", request->session_id(),
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             return ServeEvaluatePath(reactor, context, request, response);
+                           });
+}
+
+grpc::ServerUnaryReactor* PlannerService::GetSession(grpc::CallbackServerContext* context,
+                                                     const pb::GetSessionRequest* request,
+                                                     pb::GetSessionResponse* response) {
+  return OffCallbackThread(context, "GetSession", request->session_id(),
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             return ServeGetSession(reactor, context, request, response);
+                           });
+}
+
+grpc::ServerUnaryReactor* PlannerService::ListSessions(grpc::CallbackServerContext* context,
+                                                       const pb::ListSessionsRequest* request,
+                                                       pb::ListSessionsResponse* response) {
+  return OffCallbackThread(context, "ListSessions", "",
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             return ServeListSessions(reactor, context, request, response);
+                           });
+}
+
+grpc::ServerUnaryReactor* PlannerService::DeleteSession(grpc::CallbackServerContext* context,
+                                                        const pb::DeleteSessionRequest* request,
+                                                        pb::DeleteSessionResponse* response) {
+  return OffCallbackThread(context, "DeleteSession", request->session_id(),
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             return ServeDeleteSession(reactor, context, request, response);
+                           });
+}
+
+grpc::ServerUnaryReactor* PlannerService::Observe(grpc::CallbackServerContext* context,
+                                                  const pb::ObserveRequest* request,
+                                                  pb::ObserveResponse* response) {
+  return OffCallbackThread(context, "Observe", request->session_id(),
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             return ServeObserve(reactor, context, request, response);
+                           });
+}
+
+grpc::ServerUnaryReactor* PlannerService::ResetBelief(grpc::CallbackServerContext* context,
+                                                      const pb::ResetBeliefRequest* request,
+                                                      pb::ResetBeliefResponse* response) {
+  return OffCallbackThread(context, "ResetBelief", request->session_id(),
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             return ServeResetBelief(reactor, context, request, response);
+                           });
+}
+
+grpc::ServerUnaryReactor* PlannerService::SimulateMission(grpc::CallbackServerContext* context,
+                                                          const pb::SimulateMissionRequest* request,
+                                                          pb::SimulateMissionResponse* response) {
+  return OffCallbackThread(context, "SimulateMission", request->session_id(),
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             return ServeSimulateMission(reactor, context, request, response);
+                           });
 }
 
 }  // namespace rescueplan::server

@@ -143,9 +143,57 @@ class PlannerService final : public pb::PlannerService::WithRawCallbackMethod_Up
   // Plan and EvaluatePath: the session's map set, Prepare on this thread, the workspaces
   // (Estimate) charged to the budget, Run on a worker.
   template <class Request, class Response, class Prepare, class Estimate, class Run>
-  grpc::ServerUnaryReactor* RunOnMaps(const char* method, grpc::CallbackServerContext* context,
-                                      const Request* request, Response* response, Prepare prepare,
-                                      Estimate estimate, Run run);
+  grpc::ServerUnaryReactor* RunOnMaps(const char* method, grpc::ServerUnaryReactor* reactor,
+                                      grpc::CallbackServerContext* context, const Request* request,
+                                      Response* response, Prepare prepare, Estimate estimate,
+                                      Run run);
+  // Every unary RPC: its body Serve<Rpc> runs on the gRPC callback thread when the store answers
+  // from memory, and on a worker when its reads may block (SessionStore::ReadsMayBlock: a durable
+  // store does I/O and may decode a whole map set), so the callback threads, which health
+  // answers on, never wait for a store. `session` names the call if the pool is full.
+  template <class Body>
+  grpc::ServerUnaryReactor* OffCallbackThread(grpc::CallbackServerContext* context,
+                                              const char* method, const std::string& session,
+                                              Body body);
+  grpc::ServerUnaryReactor* ServeCreateSession(grpc::ServerUnaryReactor* reactor,
+                                               grpc::CallbackServerContext* context,
+                                               const pb::CreateSessionRequest* request,
+                                               pb::CreateSessionResponse* response);
+  grpc::ServerUnaryReactor* ServeGenerateHypotheses(grpc::ServerUnaryReactor* reactor,
+                                                    grpc::CallbackServerContext* context,
+                                                    const pb::GenerateHypothesesRequest* request,
+                                                    pb::GenerateHypothesesResponse* response);
+  grpc::ServerUnaryReactor* ServePlan(grpc::ServerUnaryReactor* reactor,
+                                      grpc::CallbackServerContext* context,
+                                      const pb::PlanRequest* request, pb::PlanResponse* response);
+  grpc::ServerUnaryReactor* ServeEvaluatePath(grpc::ServerUnaryReactor* reactor,
+                                              grpc::CallbackServerContext* context,
+                                              const pb::EvaluatePathRequest* request,
+                                              pb::EvaluatePathResponse* response);
+  grpc::ServerUnaryReactor* ServeGetSession(grpc::ServerUnaryReactor* reactor,
+                                            grpc::CallbackServerContext* context,
+                                            const pb::GetSessionRequest* request,
+                                            pb::GetSessionResponse* response);
+  grpc::ServerUnaryReactor* ServeListSessions(grpc::ServerUnaryReactor* reactor,
+                                              grpc::CallbackServerContext* context,
+                                              const pb::ListSessionsRequest* request,
+                                              pb::ListSessionsResponse* response);
+  grpc::ServerUnaryReactor* ServeDeleteSession(grpc::ServerUnaryReactor* reactor,
+                                               grpc::CallbackServerContext* context,
+                                               const pb::DeleteSessionRequest* request,
+                                               pb::DeleteSessionResponse* response);
+  grpc::ServerUnaryReactor* ServeObserve(grpc::ServerUnaryReactor* reactor,
+                                         grpc::CallbackServerContext* context,
+                                         const pb::ObserveRequest* request,
+                                         pb::ObserveResponse* response);
+  grpc::ServerUnaryReactor* ServeResetBelief(grpc::ServerUnaryReactor* reactor,
+                                             grpc::CallbackServerContext* context,
+                                             const pb::ResetBeliefRequest* request,
+                                             pb::ResetBeliefResponse* response);
+  grpc::ServerUnaryReactor* ServeSimulateMission(grpc::ServerUnaryReactor* reactor,
+                                                 grpc::CallbackServerContext* context,
+                                                 const pb::SimulateMissionRequest* request,
+                                                 pb::SimulateMissionResponse* response);
   // Submits `job` to the pool, or finishes the call with RESOURCE_EXHAUSTED when it is full. An
   // exception escaping `job` finishes the call with INTERNAL (the process goes on).
   template <class Job>
@@ -157,7 +205,8 @@ class PlannerService final : public pb::PlannerService::WithRawCallbackMethod_Up
   // RESOURCE_EXHAUSTED when text rows of `hypotheses` grids would not fit in one message.
   Status CheckRowsFit(const api::SessionGeometry& geometry, int hypotheses) const;
   // Plan on a session with a belief (Plan's path when the session has one and !use_prior).
-  grpc::ServerUnaryReactor* PlanOnBelief(grpc::CallbackServerContext* context,
+  grpc::ServerUnaryReactor* PlanOnBelief(grpc::ServerUnaryReactor* reactor,
+                                         grpc::CallbackServerContext* context,
                                          const pb::PlanRequest* request, pb::PlanResponse* response,
                                          const SessionSnapshot& session);
   // Observe's worker part: commit the belief, then plan when asked.

@@ -48,10 +48,10 @@ void PlannerService::EndWatches() { hub_.Shutdown(); }
 
 // --- Observe --------------------------------------------------------------------------------
 
-grpc::ServerUnaryReactor* PlannerService::Observe(grpc::CallbackServerContext* context,
-                                                  const pb::ObserveRequest* request,
-                                                  pb::ObserveResponse* response) {
-  auto* reactor = context->DefaultReactor();
+grpc::ServerUnaryReactor* PlannerService::ServeObserve(grpc::ServerUnaryReactor* reactor,
+                                                       grpc::CallbackServerContext* context,
+                                                       const pb::ObserveRequest* request,
+                                                       pb::ObserveResponse* response) {
   CallLog log{"Observe", request->session_id(), SteadyClock::now()};
   auto fail = [&](const Status& s) {
     FinishUnary(reactor, log, api::ToGrpcStatus(s));
@@ -113,11 +113,11 @@ Status PlannerService::ObserveOnWorker(const std::string& tenant, const std::str
 
 // --- Plan under a belief --------------------------------------------------------------------
 
-grpc::ServerUnaryReactor* PlannerService::PlanOnBelief(grpc::CallbackServerContext* context,
+grpc::ServerUnaryReactor* PlannerService::PlanOnBelief(grpc::ServerUnaryReactor* reactor,
+                                                       grpc::CallbackServerContext* context,
                                                        const pb::PlanRequest* request,
                                                        pb::PlanResponse* response,
                                                        const SessionSnapshot& session) {
-  auto* reactor = context->DefaultReactor();
   CallLog log{"Plan", request->session_id(), SteadyClock::now(), session.tenant};
   Result<api::BeliefPlanCall> call =
       api::PrepareBeliefPlan(*request, *session.maps, config_.limits);
@@ -152,10 +152,10 @@ grpc::ServerUnaryReactor* PlannerService::PlanOnBelief(grpc::CallbackServerConte
 
 // --- ResetBelief ----------------------------------------------------------------------------
 
-grpc::ServerUnaryReactor* PlannerService::ResetBelief(grpc::CallbackServerContext* context,
-                                                      const pb::ResetBeliefRequest* request,
-                                                      pb::ResetBeliefResponse* response) {
-  auto* reactor = context->DefaultReactor();
+grpc::ServerUnaryReactor* PlannerService::ServeResetBelief(grpc::ServerUnaryReactor* reactor,
+                                                           grpc::CallbackServerContext* context,
+                                                           const pb::ResetBeliefRequest* request,
+                                                           pb::ResetBeliefResponse* response) {
   CallLog log{"ResetBelief", request->session_id(), SteadyClock::now()};
   Result<SessionSnapshot> snap = CallerSession(context, &log);
   if (!snap.ok()) {
@@ -181,10 +181,9 @@ grpc::ServerUnaryReactor* PlannerService::ResetBelief(grpc::CallbackServerContex
 
 // --- SimulateMission ------------------------------------------------------------------------
 
-grpc::ServerUnaryReactor* PlannerService::SimulateMission(grpc::CallbackServerContext* context,
-                                                          const pb::SimulateMissionRequest* request,
-                                                          pb::SimulateMissionResponse* response) {
-  auto* reactor = context->DefaultReactor();
+grpc::ServerUnaryReactor* PlannerService::ServeSimulateMission(
+    grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+    const pb::SimulateMissionRequest* request, pb::SimulateMissionResponse* response) {
   CallLog log{"SimulateMission", request->session_id(), SteadyClock::now()};
   auto fail = [&](const Status& s) {
     FinishUnary(reactor, log, api::ToGrpcStatus(s));

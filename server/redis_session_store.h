@@ -70,6 +70,7 @@ class RedisSessionStore final : public SessionStore {
                                             int limit, std::string* next) override;
   int SweepExpired() override;
   Status Ping() override;
+  bool ReadsMayBlock() const override { return true; }
   int session_count() const override;
   std::int64_t memory_bytes() const override;
 

@@ -31,6 +31,17 @@ inline double SecondsSince(SteadyClock::time_point t) {
   return std::chrono::duration<double>(SteadyClock::now() - t).count();
 }
 
+template <class Body>
+grpc::ServerUnaryReactor* PlannerService::OffCallbackThread(grpc::CallbackServerContext* context,
+                                                            const char* method,
+                                                            const std::string& session, Body body) {
+  auto* reactor = context->DefaultReactor();
+  if (!store_->ReadsMayBlock()) return body(reactor);
+  Submit(reactor, CallLog{method, session, SteadyClock::now()},
+         [reactor, body = std::move(body)]() mutable { body(reactor); });
+  return reactor;
+}
+
 template <class Job>
 void PlannerService::Submit(grpc::ServerUnaryReactor* reactor, const CallLog& log, Job job) {
   // Jobs finish their reactor as their last step, so an exception always comes before it.

@@ -18,7 +18,8 @@
 //
 // Thread-safety: every method of every implementation is safe to call from many threads at once.
 // Update may block (it waits for the session's other writer and runs `build`): call it from a
-// worker, never from a gRPC callback thread. The other methods only take short locks.
+// worker, never from a gRPC callback thread. The other methods take only short locks in the
+// memory store; in the durable ones they may block too (ReadsMayBlock).
 #pragma once
 
 #include <cstdint>
@@ -91,6 +92,11 @@ class SessionStore {
   virtual void SetExpiryListener(std::function<void(const std::string&)> listener) {
     (void)listener;
   }
+
+  // True when Get, List, Create or Delete may block: network or disk I/O, or a whole map set
+  // decoded on a cache miss (the durable stores). The service then calls them on a worker, never
+  // on a gRPC callback thread.
+  virtual bool ReadsMayBlock() const { return false; }
 
   // OK when the backend answers (the health probe); kUnavailable with the reason otherwise.
   virtual Status Ping() = 0;

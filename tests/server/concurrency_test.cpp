@@ -3,12 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdlib>
+#include <filesystem>
 #include <condition_variable>
 #include <future>
 #include <map>
 #include <mutex>
 #include <thread>
 
+#include "generic_call.h"
 #include "service_fixture.h"
 
 namespace rescueplan::server::testing {
@@ -129,6 +132,61 @@ TEST_F(ConcurrencyTest, CallDeadlineOfOneMillisecondIsDeadlineExceeded) {
   const std::string small = CreateSession();
   ASSERT_TRUE(Upload(small, DefaultHypotheses()).ok());
   EXPECT_TRUE(Plan(PlanRequestFor(small, 0, 0, 0, 9), &resp).ok());
+}
+
+// A GetSession started while every worker is held: whether it answered within `wait`, and that
+// health (on the callback threads) answered SERVING meanwhile. The call completes once the
+// holder lets the workers go (the caller's WorkerHold), and its status is returned in *status.
+bool GetSessionAnswersWhileWorkersAreHeld(PlannerService& service, pb::PlannerService::Stub* stub,
+                                          const std::shared_ptr<grpc::Channel>& channel,
+                                          const std::string& id, grpc::Status* status) {
+  pb::GetSessionRequest req;
+  req.set_session_id(id);
+  pb::GetSessionResponse resp;
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx);
+  std::promise<grpc::Status> done;
+  std::future<grpc::Status> answered = done.get_future();
+  bool answered_early = false;
+  {
+    WorkerHold hold(service);
+    stub->async()->GetSession(&ctx, &req, &resp, [&done](grpc::Status st) { done.set_value(st); });
+    std::string health;
+    const grpc::Status h = RawUnary(channel, "/grpc.health.v1.Health/Check", "", &health);
+    EXPECT_TRUE(h.ok()) << h.error_message();
+    EXPECT_EQ(health, std::string("\x08\x01", 2));  // status: SERVING
+    answered_early = answered.wait_for(500ms) == std::future_status::ready;
+  }
+  EXPECT_EQ(answered.wait_for(60s), std::future_status::ready);
+  *status = answered.get();
+  return answered_early;
+}
+
+// A durable store's reads may block (file or network I/O, a whole map set decoded on a cache
+// miss), so the service makes them on a worker, never on a gRPC callback thread: with every worker
+// held, a GetSession on a SQLite session waits while health still answers. The memory store's
+// reads take short locks only: there GetSession answers at once.
+TEST_F(ConcurrencyTest, DurableStoreReadsWaitForAWorkerNotTheCallbackThreads) {
+  const std::string memory_id = CreateSession();
+  ASSERT_TRUE(Upload(memory_id, DefaultHypotheses()).ok());
+  grpc::Status st;
+  EXPECT_TRUE(GetSessionAnswersWhileWorkersAreHeld(server_->service(), stub_.get(), channel_,
+                                                   memory_id, &st));
+  EXPECT_TRUE(st.ok()) << st.error_message();
+
+  char dir[] = "/tmp/rescueplan-offcb-XXXXXX";
+  ASSERT_NE(mkdtemp(dir), nullptr);
+  StopServer();
+  ServerConfig config = TestConfig();
+  config.store = std::string("sqlite:") + dir + "/sessions.db";
+  StartServer(config);
+  const std::string id = CreateSession();
+  ASSERT_TRUE(Upload(id, DefaultHypotheses()).ok());
+  EXPECT_FALSE(
+      GetSessionAnswersWhileWorkersAreHeld(server_->service(), stub_.get(), channel_, id, &st));
+  EXPECT_TRUE(st.ok()) << st.error_message();
+  StopServer();
+  std::filesystem::remove_all(dir);
 }
 
 TEST_F(ConcurrencyTest, ClientCancelIsCancelled) {
