@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "http_events.h"
+#include "rescueplan/api/safe_text.h"
 #include "rescueplan/api/grpc_status.h"
 #include "rescueplan/api/json.h"
 
@@ -93,7 +94,7 @@ grpc::Status BuildRequestMessage(const ApiRequest& in, Message* message) {
     if (!s.ok()) return s;
   }
   for (const auto& [name, value] : in.query) {
-    grpc::Status s = SetFieldFromText(name, value, "query parameter '" + name + "'", message);
+    grpc::Status s = SetFieldFromText(name, value, "query parameter " + api::Quoted(name), message);
     if (!s.ok()) return s;
   }
   return ApplyPathParams(in, message);

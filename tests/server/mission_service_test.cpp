@@ -199,6 +199,14 @@ TEST_F(MissionServiceTest, BadObservationsAreRejectedAndChangeNothing) {
   p->add_rows(".x.");
   cases.push_back({"patch char", bad_char, grpc::StatusCode::INVALID_ARGUMENT,
                    "patches[0].rows[1] character 1"});
+  // A newline in a patch row is escaped in the message (and so in the log line): it cannot
+  // forge a log line.
+  pb::ObserveRequest newline = ObserveAt(id, 8, 4);
+  p = newline.add_patches();
+  *p->mutable_top_left() = MakeCell(0, 0);
+  p->add_rows(".\nINFO forged");
+  cases.push_back({"patch newline", newline, grpc::StatusCode::INVALID_ARGUMENT,
+                   "patches[0].rows[0] character 1: unknown character '\\n'"});
   pb::ObserveRequest patch_out = ObserveAt(id, 8, 4);
   p = patch_out.add_patches();
   *p->mutable_top_left() = MakeCell(9, 8);
@@ -241,6 +249,7 @@ TEST_F(MissionServiceTest, BadObservationsAreRejectedAndChangeNothing) {
     grpc::Status st = Observe(c.request, &r);
     EXPECT_EQ(st.error_code(), c.code) << c.what << ": " << st.error_message();
     EXPECT_THAT(st.error_message(), HasSubstr(c.message)) << c.what;
+    EXPECT_EQ(st.error_message().find('\n'), std::string::npos) << c.what;
     EXPECT_EQ(StoredState(id), stored) << c.what << " changed the session";
   }
   EXPECT_EQ(Observe(ObserveAt(std::string(32, 'f'), 1, 1), &resp).error_code(),

@@ -58,8 +58,8 @@ Status ToPatch(const pb::ObservedPatch& in, const MapSet& maps, const std::strin
       const int v = CellCharValue(row[k]);
       if (v < 0)
         return Status::InvalidArgument(where + " character " + std::to_string(k) +
-                                       ": unknown character '" + std::string(1, row[k]) +
-                                       "' (use '.' free, '#' blocked, '?' not observed)");
+                                       ": unknown character " + Quoted(std::string(1, row[k])) +
+                                       " (" + AcceptedCellChars() + "; '?' not observed)");
       const int r = out->top_left.row + j, c = out->top_left.col + int(k);
       if (Status s = InsideGrid(r, c, maps, where + " character " + std::to_string(k) + ", cell");
           !s.ok())
