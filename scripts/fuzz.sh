@@ -7,7 +7,7 @@
 # Usage: scripts/fuzz.sh [--make-seeds] [TARGET...]     (default: every target)
 #   --make-seeds  also rewrite the generated binary seeds (upload, convert) in the repo
 # Environment:
-#   RESCUEPLAN_FUZZ_SECONDS  seconds per target (default 30, CI's bound)
+#   RESCUEPLAN_FUZZ_SECONDS  seconds per target (default 60, the bound issue 10 set for CI)
 #   RESCUEPLAN_FUZZ_JOBS     targets run at once (default: nproc)
 #   RESCUEPLAN_FUZZ_SEED     libFuzzer's -seed (default 1, so CI explores the same inputs on every
 #                            run and a red run is reproducible; 0 = a new random seed, for
@@ -16,7 +16,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 BUILD=$ROOT/build/fuzz
-SECONDS_EACH=${RESCUEPLAN_FUZZ_SECONDS:-30}
+SECONDS_EACH=${RESCUEPLAN_FUZZ_SECONDS:-60}
 JOBS=${RESCUEPLAN_FUZZ_JOBS:-$(nproc 2>/dev/null || echo 2)}
 SEED=${RESCUEPLAN_FUZZ_SEED:-1}
 ALL_TARGETS=(movingai_map movingai_scen ros_map manifest upload convert)

@@ -43,7 +43,7 @@ step "ThreadSanitizer tests"
 TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$(pwd)/tests/tsan.supp" \
   RESCUEPLAN_SANITIZED=1 ctest --test-dir build/tsan --output-on-failure -j "$jobs"
 
-step "fuzzing (libFuzzer, ${RESCUEPLAN_FUZZ_SECONDS:-30} s per target)"
+step "fuzzing (libFuzzer, ${RESCUEPLAN_FUZZ_SECONDS:-60} s per target)"
 bash scripts/fuzz.sh
 
 if [ "${CI:-}" = "true" ] || [ "${RESCUEPLAN_DOCKER_TEST:-}" = "1" ]; then

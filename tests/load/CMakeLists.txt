@@ -1,6 +1,7 @@
 # A bounded load test of the real rescueplan-server on 127.0.0.1 (label "load"): 64 concurrent
 # clients for RESCUEPLAN_LOAD_SECONDS (default 30) seconds. Not a unit test: it checks the
-# server's design (health never waits for workers) under load, with generous bounds.
+# server's design (health never waits for workers) under load. It runs alone (RUN_SERIAL): its
+# health bound is a latency, which other tests on the same 2 cores would distort.
 if(TARGET rescueplan-server)
   find_package(gRPC CONFIG REQUIRED)
   add_executable(load_server_load_test server_load_test.cpp)
@@ -12,5 +13,5 @@ if(TARGET rescueplan-server)
     RESCUEPLAN_SERVER_BIN="$<TARGET_FILE:rescueplan-server>")
   add_dependencies(load_server_load_test rescueplan-server)
   add_test(NAME load_server_load_test COMMAND load_server_load_test)
-  set_tests_properties(load_server_load_test PROPERTIES LABELS load TIMEOUT 300)
+  set_tests_properties(load_server_load_test PROPERTIES LABELS load TIMEOUT 300 RUN_SERIAL TRUE)
 endif()

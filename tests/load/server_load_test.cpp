@@ -3,8 +3,8 @@
 // small sessions; 16 flood GetSession on one large session (2 of them with include_rows). A
 // health checker calls grpc.health.v1.Health/Check every 50 ms. Checked: every call answers OK
 // (zero unexpected codes), no planning path enters a fixed obstacle and no obs_path enters a cell
-// blocked in its hypothesis, and every health check answers SERVING within 1 s (half an
-// orchestrator probe's deadline). The worst health latency is printed.
+// blocked in its hypothesis, and every health check answers SERVING within 200 ms (an
+// orchestrator's probe has 2 s). The worst health latency is printed.
 #include <gmock/gmock.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
@@ -42,11 +42,11 @@ int LoadSeconds() {
   return s > 0 && s <= 600 ? s : fallback;
 }
 
-// Half an orchestrator probe's 2 s deadline (the one the original failure missed: GetSession
-// scans on the callback threads held health for seconds), not a latency target: CI runs other
-// tests beside this one on 2 cores, and a 200 ms bound failed there at 240 ms with no fault in
-// the server. Latency itself is measured by the benchmarks.
-double HealthBoundMs() { return 1000; }
+// Issue 10's bound: health answers within 200 ms throughout (an orchestrator's probe has 2 s;
+// the original failure held health for seconds behind GetSession scans on the callback threads).
+// The test runs alone (RUN_SERIAL in tests/load/CMakeLists.txt): with other tests beside it on 2
+// cores a probe once took 240 ms with nothing wrong in the server.
+double HealthBoundMs() { return 200; }
 
 void Deadline(grpc::ClientContext* ctx, int seconds = 60) {
   ctx->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(seconds));
