@@ -3,8 +3,8 @@
 // small sessions; 16 flood GetSession on one large session (2 of them with include_rows). A
 // health checker calls grpc.health.v1.Health/Check every 50 ms. Checked: every call answers OK
 // (zero unexpected codes), no planning path enters a fixed obstacle and no obs_path enters a cell
-// blocked in its hypothesis, and every health check answers SERVING within 200 ms (an
-// orchestrator's probe has 2 s). The worst health latency is printed.
+// blocked in its hypothesis, and every health check answers SERVING within 200 ms (400 ms under
+// the sanitizers; an orchestrator's probe has 2 s). The worst health latency is printed.
 #include <gmock/gmock.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
@@ -45,8 +45,11 @@ int LoadSeconds() {
 // Issue 10's bound: health answers within 200 ms throughout (an orchestrator's probe has 2 s;
 // the original failure held health for seconds behind GetSession scans on the callback threads).
 // The test runs alone (RUN_SERIAL in tests/load/CMakeLists.txt): with other tests beside it on 2
-// cores a probe once took 240 ms with nothing wrong in the server.
-double HealthBoundMs() { return 200; }
+// cores a probe once took 240 ms with nothing wrong in the server. Under the sanitizers every
+// instruction of the server and of the 64 clients costs several times more, so the same load
+// delays a probe longer (184 ms seen under ASan with a build beside it): there the bound is
+// 400 ms, still a fifth of an orchestrator's deadline; the Release run holds 200 ms.
+double HealthBoundMs() { return Sanitized() ? 400 : 200; }
 
 void Deadline(grpc::ClientContext* ctx, int seconds = 60) {
   ctx->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(seconds));
