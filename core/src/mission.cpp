@@ -180,9 +180,10 @@ bool Mission::NextStepKnownLegal() const {
     return belief_.Known(r * cols_ + c) == CellKnowledge::kFree;
   };
   if (!known_free(b.row, b.col)) return false;
-  if (dr != 0 && dc != 0 && !in_.options.search.allow_corner_cutting)
-    return known_free(a.row + dr, a.col) && known_free(a.row, a.col + dc);
-  return true;
+  if (dr == 0 || dc == 0) return true;
+  // Both side cells are inside: each shares its row or column with a or b.
+  return CornerRulePasses(true, known_free(a.row + dr, a.col), known_free(a.row, a.col + dc),
+                          in_.options.search.allow_corner_cutting);
 }
 
 Status Mission::Run(MissionResult* out) {
