@@ -63,8 +63,8 @@ Status Collect(const MapSet& maps, const Observation& obs, std::vector<Observed>
         const bool inside = r >= 0 && c >= 0 && r < maps.rows() && c < maps.cols();
         if ((v != 0 && v != 1) || !inside) {
           const std::string where = "patches[" + std::to_string(p) + "] row " + std::to_string(j) +
-                                    " value " + std::to_string(k) + " (cell (row " +
-                                    std::to_string(r) + ", col " + std::to_string(c) + "))";
+                                    " value " + std::to_string(k) + " (cell " + FormatCell(r, c) +
+                                    ")";
           if (v != 0 && v != 1)
             return Status::InvalidArgument(where + " is " + std::to_string(int(v)) +
                                            "; values are 0 free, 1 blocked, -1 not observed");

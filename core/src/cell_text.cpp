@@ -3,7 +3,7 @@
 
 namespace rescueplan {
 
-std::string FormatCell(int row, int col) {
+std::string FormatCell(std::int64_t row, std::int64_t col) {
   // Built with append: GCC 12 warns falsely (-Wrestrict) on "(" + std::to_string(...).
   std::string s = "(row ";
   s.append(std::to_string(row)).append(", col ").append(std::to_string(col)).append(")");

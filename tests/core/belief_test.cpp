@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -214,6 +215,12 @@ TEST(BeliefObserve, OutsideCellIsInvalidAndChangesNothing) {
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("(row 0, col 4)"), std::string::npos) << r.status().message();
   ExpectUnchanged(copy, b);
+  // A patch reaching past INT_MAX names the cell as computed, not wrapped to a negative row.
+  o.patches[0] = {{std::numeric_limits<int>::max(), 0}, {{-1}, {0}}};
+  r = b.Observe(o);
+  EXPECT_NE(r.status().message().find("row 1 value 0 (cell (row 2147483648, col 0)) is outside"),
+            std::string::npos)
+      << r.status().message();
   o.patches[0] = {{-1, 0}, {{0}}};
   EXPECT_EQ(b.Observe(o).status().code(), StatusCode::kInvalidArgument);
   o.patches[0] = {{0, 0}, {{2}}};

@@ -9,14 +9,16 @@
 // Thread-safety: pure functions.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "rescueplan/core/grid.h"
 
 namespace rescueplan {
 
-// "(row 0, col 49)".
-std::string FormatCell(int row, int col);
+// "(row 0, col 49)". 64-bit, so a cell computed outside the grid (an observed patch reaching
+// past INT_MAX) is shown as computed, not wrapped.
+std::string FormatCell(std::int64_t row, std::int64_t col);
 std::string FormatCell(Cell cell);
 // The cell of row-major `index` in a grid of `cols` columns.
 std::string FormatCellIndex(int index, int cols);
