@@ -7,14 +7,14 @@
 #pragma once
 
 #include <cstdint>
-#include <limits>
 
 #include "rescueplan/core/map_set.h"
 
 namespace rescueplan::api {
 
-// Most cells a grid may have: a cell index is a 32-bit int (row * cols + col).
-inline constexpr std::int64_t kMaxAddressableCells = std::numeric_limits<std::int32_t>::max();
+// Most cells a grid may have: a cell index is a 32-bit int (row * cols + col). The core's one
+// definition (grid.h), so the server's --max-cells bound and Grid agree.
+using ::rescueplan::kMaxAddressableCells;
 
 // Fixed bounds of request fields (documented in planner.proto; not server flags). They keep every
 // figure the planner computes finite: a resolution of 1e308 m made lengths infinite.
