@@ -129,24 +129,11 @@ Result<GoalField> GoalField::Compute(const Grid& grid, int goal, const SearchOpt
   return f;
 }
 
-// Two phases (docs/decisions.md, "Mission loop"):
-// 1. Raise: a reached cell is kept only while some legal move leads to a neighbour whose label
-//    plus the step equals its own (it is "supported"); otherwise it becomes unreached and its
-//    neighbours are checked again. Seeds: the changed cells and their neighbourhoods. Afterwards
-//    every label is the length of a real path in the new grid (an upper bound).
-// 2. Lower: every seed and raised cell takes the best label its legal moves offer; those that
-//    improve start a Dijkstra (exact keys) that lowers labels outwards until nothing improves.
-// Every move whose legality changed has both ends among the seeds, so afterwards each legal move
-// satisfies d(u) <= d(v) + step and the labels are the exact distances.
+// Two phases (docs/decisions.md, "Mission loop"), Raise then Lower. Every move whose legality
+// changed has both ends among the seeds, so afterwards each legal move satisfies
+// d(u) <= d(v) + step and the labels are the exact distances.
 Status GoalField::Update(const Grid& grid, const std::vector<int>& changed, const StopCheck& stop) {
-  if (grid.rows() != rows_ || grid.cols() != cols_)
-    return Status::InvalidArgument("goal field update: grid is " + std::to_string(grid.rows()) +
-                                   " x " + std::to_string(grid.cols()) + ", field is " +
-                                   std::to_string(rows_) + " x " + std::to_string(cols_));
-  for (int c : changed)
-    if (c < 0 || std::size_t(c) >= grid.size())
-      return Status::InvalidArgument("goal field update: changed cell " + std::to_string(c) +
-                                     " is outside the grid");
+  if (Status s = CheckUpdate(grid, changed); !s.ok()) return s;
   const StopCheck& check = stop ? stop : kNoStop;
   if (Status s = check(); !s.ok()) return s;
   relabelled_ = 0;
@@ -158,8 +145,32 @@ Status GoalField::Update(const Grid& grid, const std::vector<int>& changed, cons
     dist_.assign(grid.size(), kInf);
     return Status::Ok();
   }
-  // Phase 1: raise unsupported labels.
-  std::vector<int> seeds, stack;
+  std::vector<int> seeds;
+  std::size_t work = 0;  // cells handled by both phases, for the stop check's poll interval
+  if (Status s = Raise(grid, changed, check, &seeds, &work); !s.ok()) return s;
+  return Lower(grid, seeds, check, &work);
+}
+
+Status GoalField::CheckUpdate(const Grid& grid, const std::vector<int>& changed) const {
+  if (grid.rows() != rows_ || grid.cols() != cols_)
+    return Status::InvalidArgument("goal field update: grid is " + std::to_string(grid.rows()) +
+                                   " x " + std::to_string(grid.cols()) + ", field is " +
+                                   std::to_string(rows_) + " x " + std::to_string(cols_));
+  for (int c : changed)
+    if (c < 0 || std::size_t(c) >= grid.size())
+      return Status::InvalidArgument("goal field update: changed cell " + std::to_string(c) +
+                                     " is outside the grid");
+  return Status::Ok();
+}
+
+// Phase 1: a reached cell is kept only while some legal move leads to a neighbour whose label
+// plus the step equals its own (it is "supported"); otherwise it becomes unreached and its
+// neighbours are checked again. Seeds: the changed cells and their neighbourhoods, plus every
+// raised cell. Afterwards every label is the length of a real path in the new grid (an upper
+// bound).
+Status GoalField::Raise(const Grid& grid, const std::vector<int>& changed, const StopCheck& check,
+                        std::vector<int>* seeds, std::size_t* work) {
+  std::vector<int> stack;
   // Per-cell marks (0 unseen, 1 on the stack, 2 checked) in a scratch array reused on this
   // thread; only the cells marked here are cleared again, so an update costs nothing per cell
   // of the grid.
@@ -177,16 +188,15 @@ Status GoalField::Update(const Grid& grid, const std::vector<int>& changed, cons
       if (queued[v] == 0) {
         queued[v] = 1;
         touched.push_back(v);
-        seeds.push_back(v);
+        seeds->push_back(v);
         stack.push_back(v);
       }
     });
-  std::size_t work = 0;
   while (!stack.empty()) {
     const int u = stack.back();
     stack.pop_back();
     queued[u] = 2;  // seen (kept apart from "on the stack")
-    if (++work % kStopPollInterval == 0) {
+    if (++*work % kStopPollInterval == 0) {
       if (Status s = check(); !s.ok()) return s;
     }
     if (!Reached(steps_[u]) || u == goal_) continue;
@@ -201,7 +211,7 @@ Status GoalField::Update(const Grid& grid, const std::vector<int>& changed, cons
     if (supported) continue;
     Set(u, StepCount{kUnreachedSteps, 0});
     ++relabelled_;
-    seeds.push_back(u);
+    seeds->push_back(u);
     // Cells that may have leaned on u: u's move-model neighbours (moves are symmetric).
     const int r = u / cols_, c = u % cols_;
     for (int k = 0; k < NeighbourCount(options_.connectivity); ++k) {
@@ -215,7 +225,13 @@ Status GoalField::Update(const Grid& grid, const std::vector<int>& changed, cons
       }
     }
   }
-  // Phase 2: lower from the seeds.
+  return Status::Ok();
+}
+
+// Phase 2: every seed takes the best label its legal moves offer; those that improve start a
+// Dijkstra (exact keys) that lowers labels outwards until nothing improves.
+Status GoalField::Lower(const Grid& grid, const std::vector<int>& seeds, const StopCheck& check,
+                        std::size_t* work) {
   std::priority_queue<HeapItem, std::vector<HeapItem>, HeapAfter> heap;
   if (!Same(steps_[goal_], StepCount{0, 0})) {
     Set(goal_, StepCount{0, 0});
@@ -239,7 +255,7 @@ Status GoalField::Update(const Grid& grid, const std::vector<int>& changed, cons
     const HeapItem top = heap.top();
     heap.pop();
     if (!Same(top.key, steps_[top.cell])) continue;  // stale
-    if (++work % kStopPollInterval == 0) {
+    if (++*work % kStopPollInterval == 0) {
       if (Status s = check(); !s.ok()) return s;
     }
     ForMoves(grid, top.cell, options_, [&](int v, bool diagonal) {

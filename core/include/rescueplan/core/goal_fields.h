@@ -63,6 +63,14 @@ class GoalField {
 
   void Set(int cell, StepCount s);
   Status RunFromScratch(const Grid& grid, const StopCheck& stop);
+  // Update's phases (goal_fields.cpp): its argument checks, then raise the labels the change
+  // left unsupported (collecting the seeds), then lower from the seeds. `work` counts the cells
+  // both phases handle, for the stop check's poll interval.
+  Status CheckUpdate(const Grid& grid, const std::vector<int>& changed) const;
+  Status Raise(const Grid& grid, const std::vector<int>& changed, const StopCheck& check,
+               std::vector<int>* seeds, std::size_t* work);
+  Status Lower(const Grid& grid, const std::vector<int>& seeds, const StopCheck& check,
+               std::size_t* work);
 };
 
 // Per-hypothesis fields on the belief's effective grids, for one goal and move model.
