@@ -28,9 +28,8 @@ std::string HypName(int i, const std::string& name) {
   return "hypothesis " + std::to_string(i) + " '" + name + "'";
 }
 
-}  // namespace
-
-Result<MapSet> MapSet::Create(MapSetInput input) {
+// Create's checks of the sizes, resolution, origin and hypothesis count, in that order.
+Status CheckGeometry(const MapSetInput& input) {
   if (input.rows < 1 || input.cols < 1) {
     return Status::InvalidArgument("rows and cols must be >= 1, got " + std::to_string(input.rows) +
                                    " x " + std::to_string(input.cols));
@@ -50,7 +49,6 @@ Result<MapSet> MapSet::Create(MapSetInput input) {
   if (!std::isfinite(input.origin_y)) {
     return Status::InvalidArgument("origin_y must be finite, got " + Num(input.origin_y));
   }
-  const int n = int(input.hypotheses.size());
   if (input.hypotheses.empty()) {
     return Status::InvalidArgument("hypotheses: a map set needs at least one hypothesis, got 0");
   }
@@ -59,19 +57,27 @@ Result<MapSet> MapSet::Create(MapSetInput input) {
                                    " hypotheses are supported, got " +
                                    std::to_string(input.hypotheses.size()));
   }
+  return Status::Ok();
+}
+
+// Create's per-hypothesis checks (grid size, weight) and the weight sum; names the unnamed
+// hypotheses and, when normalising, divides the weights by their sum.
+Status CheckHypotheses(MapSetInput* input) {
+  const int n = int(input->hypotheses.size());
   // Default names first, so that every later message can name the hypothesis.
   for (int i = 0; i < n; ++i) {
-    if (input.hypotheses[i].name.empty()) input.hypotheses[i].name = "map" + std::to_string(i + 1);
+    if (input->hypotheses[i].name.empty())
+      input->hypotheses[i].name = "map" + std::to_string(i + 1);
   }
   double sum = 0;
   for (int i = 0; i < n; ++i) {
-    const Hypothesis& h = input.hypotheses[i];
-    if (h.grid.rows() != input.rows || h.grid.cols() != input.cols ||
-        h.grid.size() != std::size_t(input.rows) * input.cols) {
+    const Hypothesis& h = input->hypotheses[i];
+    if (h.grid.rows() != input->rows || h.grid.cols() != input->cols ||
+        h.grid.size() != std::size_t(input->rows) * input->cols) {
       return Status::InvalidArgument(HypName(i, h.name) + " is " + std::to_string(h.grid.rows()) +
                                      " x " + std::to_string(h.grid.cols()) +
-                                     " cells but the map set is " + std::to_string(input.rows) +
-                                     " x " + std::to_string(input.cols));
+                                     " cells but the map set is " + std::to_string(input->rows) +
+                                     " x " + std::to_string(input->cols));
     }
     if (!std::isfinite(h.weight) || !(h.weight > 0)) {
       return Status::InvalidArgument("weight of " + HypName(i, h.name) +
@@ -82,17 +88,25 @@ Result<MapSet> MapSet::Create(MapSetInput input) {
   if (!std::isfinite(sum)) {
     return Status::InvalidArgument("weights: their sum is not finite");
   }
-  if (input.normalise_weights) {
-    for (Hypothesis& h : input.hypotheses) h.weight /= sum;
+  if (input->normalise_weights) {
+    for (Hypothesis& h : input->hypotheses) h.weight /= sum;
   } else if (std::fabs(sum - 1.0) > 1e-6) {
     return Status::InvalidArgument(
         "weights must sum to 1 within 1e-6 (or set normalise_weights), "
         "got a sum of " +
         Num(sum, 10));
   }
-  const bool has_fixed_layer = input.fixed_layer.size() != 0 || input.fixed_layer.rows() != 0 ||
-                               input.fixed_layer.cols() != 0;
-  if (has_fixed_layer &&
+  return Status::Ok();
+}
+
+bool HasFixedLayer(const MapSetInput& input) {
+  return input.fixed_layer.size() != 0 || input.fixed_layer.rows() != 0 ||
+         input.fixed_layer.cols() != 0;
+}
+
+// Create's last check: the fixed layer is empty or rows x cols.
+Status CheckFixedLayer(const MapSetInput& input) {
+  if (HasFixedLayer(input) &&
       (input.fixed_layer.rows() != input.rows || input.fixed_layer.cols() != input.cols ||
        input.fixed_layer.size() != std::size_t(input.rows) * input.cols)) {
     return Status::InvalidArgument("fixed_layer is " + std::to_string(input.fixed_layer.rows()) +
@@ -101,26 +115,22 @@ Result<MapSet> MapSet::Create(MapSetInput input) {
                                    " x " + std::to_string(input.cols) +
                                    " (leave it empty for none)");
   }
+  return Status::Ok();
+}
 
-  MapSet m;
-  m.rows_ = input.rows;
-  m.cols_ = input.cols;
-  m.resolution_ = input.resolution;
-  m.origin_x_ = input.origin_x;
-  m.origin_y_ = input.origin_y;
-  const std::size_t cells = std::size_t(input.rows) * input.cols;
-  m.all_mask_ = n == 64 ? ~std::uint64_t(0) : ((std::uint64_t(1) << n) - 1);
-  m.mask_.assign(cells, 0);
-  const std::uint8_t* fixed_in = has_fixed_layer ? input.fixed_layer.data().data() : nullptr;
-  // Block by block of cells, every hypothesis in turn, so the block's mask words stay in L1;
-  // branch-free, so the compiler vectorises the inner loops (the mission loop rebuilds effective
-  // map sets of 16 x 1024 x 1024 cells when a hypothesis leaves them).
+// ORs `fixed_in` (when not null) into every hypothesis' grid, stores blocked as 1 and sets bit i
+// of mask[k] where cell k is blocked in hypothesis i (mask starts at 0).
+// Block by block of cells, every hypothesis in turn, so the block's mask words stay in L1;
+// branch-free, so the compiler vectorises the inner loops (the mission loop rebuilds effective
+// map sets of 16 x 1024 x 1024 cells when a hypothesis leaves them).
+void BuildMask(std::vector<Hypothesis>& hypotheses, const std::uint8_t* fixed_in, std::size_t cells,
+               std::uint64_t* mask) {
+  const int n = int(hypotheses.size());
   constexpr std::size_t kBlock = 4096;
-  std::uint64_t* mask = m.mask_.data();
   for (std::size_t k0 = 0; k0 < cells; k0 += kBlock) {
     const std::size_t k1 = std::min(cells, k0 + kBlock);
     for (int i = 0; i < n; ++i) {
-      std::uint8_t* g = input.hypotheses[i].grid.data().data();
+      std::uint8_t* g = hypotheses[i].grid.data().data();
       if (fixed_in != nullptr) {
         for (std::size_t k = k0; k < k1; ++k) g[k] = (g[k] | fixed_in[k]) != 0 ? 1 : 0;
       } else {
@@ -129,6 +139,27 @@ Result<MapSet> MapSet::Create(MapSetInput input) {
       for (std::size_t k = k0; k < k1; ++k) mask[k] |= std::uint64_t(g[k]) << i;
     }
   }
+}
+
+}  // namespace
+
+Result<MapSet> MapSet::Create(MapSetInput input) {
+  if (Status s = CheckGeometry(input); !s.ok()) return s;
+  if (Status s = CheckHypotheses(&input); !s.ok()) return s;
+  if (Status s = CheckFixedLayer(input); !s.ok()) return s;
+
+  MapSet m;
+  m.rows_ = input.rows;
+  m.cols_ = input.cols;
+  m.resolution_ = input.resolution;
+  m.origin_x_ = input.origin_x;
+  m.origin_y_ = input.origin_y;
+  const int n = int(input.hypotheses.size());
+  const std::size_t cells = std::size_t(input.rows) * input.cols;
+  m.all_mask_ = n == 64 ? ~std::uint64_t(0) : ((std::uint64_t(1) << n) - 1);
+  m.mask_.assign(cells, 0);
+  const std::uint8_t* fixed_in = HasFixedLayer(input) ? input.fixed_layer.data().data() : nullptr;
+  BuildMask(input.hypotheses, fixed_in, cells, m.mask_.data());
   m.fixed_ = Grid(input.rows, input.cols);
   m.any_blocked_ = Grid(input.rows, input.cols);
   std::uint8_t* fixed = m.fixed_.data().data();
