@@ -13,17 +13,12 @@
 
 namespace rescueplan::server {
 
-Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool* exit_now,
-                   int* exit_code) {
-  *exit_now = false;
-  *exit_code = 0;
-  ServerConfig& c = *config;
-  CLI::App app{
-      "rescueplan-server: the multi-map planning service (gRPC, package rescueplan.v1).\n"
-      "Every flag can also be set by the environment variable shown after it; a flag on the\n"
-      "command line wins. Sessions live in memory unless --store names SQLite or Redis.",
-      "rescueplan-server"};
-  app.set_version_flag("--version", "rescueplan-server 0.1.0");
+namespace {
+
+// ParseConfig's flags in groups, in --help order.
+
+// Where the server listens and reports its ports.
+void AddNetworkFlags(CLI::App& app, ServerConfig& c) {
   app.add_option("--listen", c.listen, "host:port to listen on (port 0: pick a free port)")
       ->envname("RESCUEPLAN_LISTEN")
       ->capture_default_str();
@@ -35,6 +30,10 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
   app.add_option("--http-port-file", c.http_port_file,
                  "write the bound HTTP port to this file once listening")
       ->envname("RESCUEPLAN_HTTP_PORT_FILE");
+}
+
+// Where sessions live.
+void AddStoreFlags(CLI::App& app, ServerConfig& c) {
   app.add_option("--store", c.store,
                  "where sessions live: memory, sqlite:PATH or redis://HOST:PORT[/DB]")
       ->envname("RESCUEPLAN_STORE")
@@ -43,6 +42,10 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
                  "period of the session-store health probe, milliseconds")
       ->envname("RESCUEPLAN_STORE_PROBE_INTERVAL_MS")
       ->capture_default_str();
+}
+
+// What one request or session may ask for (api::Limits) and the gRPC message size.
+void AddLimitFlags(CLI::App& app, ServerConfig& c) {
   app.add_option("--max-cells", c.limits.max_cells,
                  "most cells (rows * cols) of one session's grid")
       ->envname("RESCUEPLAN_MAX_CELLS")
@@ -79,6 +82,10 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
   app.add_option("--max-session-ttl-s", c.limits.max_ttl_s, "largest TTL a session may ask for")
       ->envname("RESCUEPLAN_MAX_SESSION_TTL_S")
       ->capture_default_str();
+}
+
+// Background sweeps, the worker pool and shutdown.
+void AddWorkerFlags(CLI::App& app, ServerConfig& c) {
   app.add_option("--sweep-interval-ms", c.sweep_interval_ms,
                  "period of the expired-session sweep, milliseconds")
       ->envname("RESCUEPLAN_SWEEP_INTERVAL_MS")
@@ -95,6 +102,10 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
                  "on SIGTERM/SIGINT, seconds in-flight calls may run before they are cancelled")
       ->envname("RESCUEPLAN_SHUTDOWN_GRACE_S")
       ->capture_default_str();
+}
+
+// The mission loop: the belief, WatchSession and the replanning cache.
+void AddMissionFlags(CLI::App& app, ServerConfig& c) {
   app.add_option("--max-observed-cells", c.limits.max_observed_cells,
                  "most cells one session's belief may know (Observe past it: RESOURCE_EXHAUSTED)")
       ->envname("RESCUEPLAN_MAX_OBSERVED_CELLS")
@@ -107,9 +118,17 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
                  "most entries of the fast-replanning cache (0: off)")
       ->envname("RESCUEPLAN_REPLAN_CACHE_ENTRIES")
       ->capture_default_str();
+}
+
+// Logging.
+void AddLogFlags(CLI::App& app, ServerConfig& c) {
   app.add_option("--log-level", c.log_level, "trace, debug, info, warn, error, critical or off")
       ->envname("RESCUEPLAN_LOG_LEVEL")
       ->capture_default_str();
+}
+
+// Tokens, TLS, reflection and the insecure-listen override (ValidateSecurity).
+void AddSecurityFlags(CLI::App& app, ServerConfig& c) {
   app.add_option("--auth-tokens-file", c.auth_tokens_file,
                  "lines 'SHA256_HEX TENANT': calls need 'authorization: Bearer <token>'")
       ->envname("RESCUEPLAN_AUTH_TOKENS_FILE");
@@ -126,6 +145,28 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
   app.add_flag("--allow-insecure", c.allow_insecure,
                "allow a non-loopback --listen without TLS and tokens")
       ->envname("RESCUEPLAN_ALLOW_INSECURE");
+}
+
+}  // namespace
+
+Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool* exit_now,
+                   int* exit_code) {
+  *exit_now = false;
+  *exit_code = 0;
+  ServerConfig& c = *config;
+  CLI::App app{
+      "rescueplan-server: the multi-map planning service (gRPC, package rescueplan.v1).\n"
+      "Every flag can also be set by the environment variable shown after it; a flag on the\n"
+      "command line wins. Sessions live in memory unless --store names SQLite or Redis.",
+      "rescueplan-server"};
+  app.set_version_flag("--version", "rescueplan-server 0.1.0");
+  AddNetworkFlags(app, c);
+  AddStoreFlags(app, c);
+  AddLimitFlags(app, c);
+  AddWorkerFlags(app, c);
+  AddMissionFlags(app, c);
+  AddLogFlags(app, c);
+  AddSecurityFlags(app, c);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
