@@ -99,6 +99,161 @@ double MsSince(Clock::time_point t) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
 }
 
+void SetDeadline(grpc::ClientContext* ctx) {
+  ctx->set_deadline(std::chrono::system_clock::now() + std::chrono::minutes(10));
+}
+
+// The session under test and the TRUE world the robot observes.
+struct Mission {
+  std::string session_id;
+  std::string truth;  // rows x cols bytes, non-zero blocked
+  int goal_r = 0, goal_c = 0;
+};
+
+// What the phases measured.
+struct Timings {
+  double cold_observe = -1;
+  std::vector<double> warm_observe, warm_plan;
+};
+
+// The session and its hypotheses, then the truth (drawn in this order from `rng`). False after
+// printing the failed call.
+bool CreateMission(pb::PlannerService::Stub& stub, const Options& o, std::mt19937& rng,
+                   Mission* mission) {
+  std::vector<int> fixed;
+  std::uniform_int_distribution<int> row(0, o.rows - 1), col(0, o.cols - 1);
+  for (int k = 0; k < o.rows * o.cols / 400; ++k) {
+    fixed.push_back(row(rng));
+    fixed.push_back(col(rng));
+  }
+  pb::CreateSessionRequest create;
+  create.set_rows(o.rows);
+  create.set_cols(o.cols);
+  create.set_label("mission-bench");
+  pb::CreateSessionResponse created;
+  {
+    grpc::ClientContext ctx;
+    SetDeadline(&ctx);
+    grpc::Status st = stub.CreateSession(&ctx, create, &created);
+    if (!st.ok())
+      return std::fprintf(stderr, "CreateSession: %s\n", st.error_message().c_str()), false;
+  }
+  const std::string id = created.session().session_id();
+  {
+    pb::UploadHypothesesResponse up;
+    grpc::ClientContext ctx;
+    SetDeadline(&ctx);
+    auto writer = stub.UploadHypotheses(&ctx, &up);
+    for (int i = 0; i < o.hypotheses; ++i) {
+      pb::UploadHypothesesRequest m;
+      if (i == 0) m.set_session_id(id);
+      m.mutable_hypothesis()->set_weight(1.0 / o.hypotheses);
+      m.mutable_hypothesis()->set_cells(Layer(o, fixed, rng));
+      m.set_normalise_weights(true);
+      if (!writer->Write(m)) break;
+    }
+    writer->WritesDone();
+    grpc::Status st = writer->Finish();
+    if (!st.ok()) return std::fprintf(stderr, "Upload: %s\n", st.error_message().c_str()), false;
+  }
+  mission->session_id = id;
+  mission->truth = Layer(o, fixed, rng);
+  mission->goal_r = o.rows - 2;
+  mission->goal_c = o.cols - 2;
+  return true;
+}
+
+// An Observe of the square of radius o.radius around the robot in the truth, asking for a plan.
+pb::ObserveRequest ObserveAround(const Options& o, const Mission& mission, int robot_r,
+                                 int robot_c) {
+  auto truth_at = [&](int r, int c) {
+    return mission.truth[std::size_t(r) * std::size_t(o.cols) + std::size_t(c)] != 0;
+  };
+  pb::ObserveRequest req;
+  req.set_session_id(mission.session_id);
+  *req.mutable_robot() = [&] {
+    pb::Cell c;
+    c.set_row(robot_r);
+    c.set_col(robot_c);
+    return c;
+  }();
+  pb::ObservedPatch* patch = req.add_patches();
+  const int top = std::max(0, robot_r - o.radius), left = std::max(0, robot_c - o.radius);
+  patch->mutable_top_left()->set_row(top);
+  patch->mutable_top_left()->set_col(left);
+  for (int r = top; r <= std::min(o.rows - 1, robot_r + o.radius); ++r) {
+    std::string line;
+    for (int c = left; c <= std::min(o.cols - 1, robot_c + o.radius); ++c)
+      line += truth_at(r, c) ? '#' : '.';
+    patch->add_rows(line);
+  }
+  req.mutable_plan()->mutable_goal()->set_row(mission.goal_r);
+  req.mutable_plan()->mutable_goal()->set_col(mission.goal_c);
+  req.mutable_plan()->set_strategy(o.strategy);
+  req.mutable_plan()->set_omit_paths(false);
+  return req;
+}
+
+// The mission: observe a square around the robot, replan, move one cell; --steps warm steps
+// after the cold one, or until the goal. Leaves the robot's cell in *robot_r, *robot_c.
+bool RunMission(pb::PlannerService::Stub& stub, const Options& o, const Mission& mission,
+                int* robot_r, int* robot_c, Timings* timings) {
+  for (int step = 0; step <= o.steps; ++step) {
+    const pb::ObserveRequest req = ObserveAround(o, mission, *robot_r, *robot_c);
+    pb::ObserveResponse resp;
+    grpc::ClientContext ctx;
+    SetDeadline(&ctx);
+    const auto t = Clock::now();
+    grpc::Status st = stub.Observe(&ctx, req, &resp);
+    const double ms = MsSince(t);
+    if (!st.ok()) return std::fprintf(stderr, "Observe: %s\n", st.error_message().c_str()), false;
+    if (step == 0) timings->cold_observe = ms;
+    else timings->warm_observe.push_back(ms);
+    const auto& path = resp.plan().primary().planning_path();
+    if (path.size() < 2) break;  // At the goal.
+    *robot_r = path[1].row();
+    *robot_c = path[1].col();
+  }
+  return true;
+}
+
+// --plans Plan calls from the robot's cell under the warm cache.
+bool RunPlans(pb::PlannerService::Stub& stub, const Options& o, const Mission& mission, int robot_r,
+              int robot_c, Timings* timings) {
+  for (int k = 0; k < o.plans; ++k) {
+    pb::PlanRequest req;
+    req.set_session_id(mission.session_id);
+    req.mutable_start()->set_row(robot_r);
+    req.mutable_start()->set_col(robot_c);
+    req.mutable_goal()->set_row(mission.goal_r);
+    req.mutable_goal()->set_col(mission.goal_c);
+    req.set_strategy(o.strategy);
+    req.set_omit_paths(true);
+    pb::PlanResponse resp;
+    grpc::ClientContext ctx;
+    SetDeadline(&ctx);
+    const auto t = Clock::now();
+    grpc::Status st = stub.Plan(&ctx, req, &resp);
+    if (!st.ok()) return std::fprintf(stderr, "Plan: %s\n", st.error_message().c_str()), false;
+    timings->warm_plan.push_back(MsSince(t));
+  }
+  return true;
+}
+
+void PrintReport(const Options& o, const Timings& timings,
+                 rescueplan::server::PlannerServer& server) {
+  const auto stats = server.service().replan_cache().stats();
+  std::printf("%d x %d x %d, radius %d, strategy %s, seed %u\n", o.rows, o.cols, o.hypotheses,
+              o.radius, pb::Strategy_Name(o.strategy).c_str(), o.seed);
+  std::printf("%-28s %9.3f ms\n", "Observe + replan (cold)", timings.cold_observe);
+  Report("Observe + replan (warm)", timings.warm_observe);
+  Report("Plan under belief (warm)", timings.warm_plan);
+  std::printf("cache: %llu hits, %llu misses, %llu repairs, %llu evictions, %llu refused\n",
+              (unsigned long long)stats.hits, (unsigned long long)stats.misses,
+              (unsigned long long)stats.repairs, (unsigned long long)stats.evictions,
+              (unsigned long long)stats.refused);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -125,121 +280,15 @@ int main(int argc, char** argv) {
   args.SetMaxReceiveMessageSize(config.max_message_bytes);
   args.SetMaxSendMessageSize(config.max_message_bytes);
   auto stub = pb::PlannerService::NewStub((*server)->grpc_server().InProcessChannel(args));
-  auto deadline = [](grpc::ClientContext* ctx) {
-    ctx->set_deadline(std::chrono::system_clock::now() + std::chrono::minutes(10));
-  };
 
-  // The session and its hypotheses.
   std::mt19937 rng(o.seed);
-  std::vector<int> fixed;
-  std::uniform_int_distribution<int> row(0, o.rows - 1), col(0, o.cols - 1);
-  for (int k = 0; k < o.rows * o.cols / 400; ++k) {
-    fixed.push_back(row(rng));
-    fixed.push_back(col(rng));
-  }
-  pb::CreateSessionRequest create;
-  create.set_rows(o.rows);
-  create.set_cols(o.cols);
-  create.set_label("mission-bench");
-  pb::CreateSessionResponse created;
-  {
-    grpc::ClientContext ctx;
-    deadline(&ctx);
-    grpc::Status st = stub->CreateSession(&ctx, create, &created);
-    if (!st.ok()) return std::fprintf(stderr, "CreateSession: %s\n", st.error_message().c_str()), 1;
-  }
-  const std::string id = created.session().session_id();
-  {
-    pb::UploadHypothesesResponse up;
-    grpc::ClientContext ctx;
-    deadline(&ctx);
-    auto writer = stub->UploadHypotheses(&ctx, &up);
-    for (int i = 0; i < o.hypotheses; ++i) {
-      pb::UploadHypothesesRequest m;
-      if (i == 0) m.set_session_id(id);
-      m.mutable_hypothesis()->set_weight(1.0 / o.hypotheses);
-      m.mutable_hypothesis()->set_cells(Layer(o, fixed, rng));
-      m.set_normalise_weights(true);
-      if (!writer->Write(m)) break;
-    }
-    writer->WritesDone();
-    grpc::Status st = writer->Finish();
-    if (!st.ok()) return std::fprintf(stderr, "Upload: %s\n", st.error_message().c_str()), 1;
-  }
-  const std::string truth = Layer(o, fixed, rng);
-  auto truth_at = [&](int r, int c) {
-    return truth[std::size_t(r) * std::size_t(o.cols) + std::size_t(c)] != 0;
-  };
-
-  // The mission: observe a square around the robot, replan, move one cell.
+  Mission mission;
+  if (!CreateMission(*stub, o, rng, &mission)) return 1;
   int robot_r = 1, robot_c = 1;
-  const int goal_r = o.rows - 2, goal_c = o.cols - 2;
-  std::vector<double> warm_observe, warm_plan;
-  double cold_observe = -1;
-  for (int step = 0; step <= o.steps; ++step) {
-    pb::ObserveRequest req;
-    req.set_session_id(id);
-    *req.mutable_robot() = [&] {
-      pb::Cell c;
-      c.set_row(robot_r);
-      c.set_col(robot_c);
-      return c;
-    }();
-    pb::ObservedPatch* patch = req.add_patches();
-    const int top = std::max(0, robot_r - o.radius), left = std::max(0, robot_c - o.radius);
-    patch->mutable_top_left()->set_row(top);
-    patch->mutable_top_left()->set_col(left);
-    for (int r = top; r <= std::min(o.rows - 1, robot_r + o.radius); ++r) {
-      std::string line;
-      for (int c = left; c <= std::min(o.cols - 1, robot_c + o.radius); ++c)
-        line += truth_at(r, c) ? '#' : '.';
-      patch->add_rows(line);
-    }
-    req.mutable_plan()->mutable_goal()->set_row(goal_r);
-    req.mutable_plan()->mutable_goal()->set_col(goal_c);
-    req.mutable_plan()->set_strategy(o.strategy);
-    req.mutable_plan()->set_omit_paths(false);
-    pb::ObserveResponse resp;
-    grpc::ClientContext ctx;
-    deadline(&ctx);
-    const auto t = Clock::now();
-    grpc::Status st = stub->Observe(&ctx, req, &resp);
-    const double ms = MsSince(t);
-    if (!st.ok()) return std::fprintf(stderr, "Observe: %s\n", st.error_message().c_str()), 1;
-    if (step == 0) cold_observe = ms;
-    else warm_observe.push_back(ms);
-    const auto& path = resp.plan().primary().planning_path();
-    if (path.size() < 2) break;  // At the goal.
-    robot_r = path[1].row();
-    robot_c = path[1].col();
-  }
-  for (int k = 0; k < o.plans; ++k) {
-    pb::PlanRequest req;
-    req.set_session_id(id);
-    req.mutable_start()->set_row(robot_r);
-    req.mutable_start()->set_col(robot_c);
-    req.mutable_goal()->set_row(goal_r);
-    req.mutable_goal()->set_col(goal_c);
-    req.set_strategy(o.strategy);
-    req.set_omit_paths(true);
-    pb::PlanResponse resp;
-    grpc::ClientContext ctx;
-    deadline(&ctx);
-    const auto t = Clock::now();
-    grpc::Status st = stub->Plan(&ctx, req, &resp);
-    if (!st.ok()) return std::fprintf(stderr, "Plan: %s\n", st.error_message().c_str()), 1;
-    warm_plan.push_back(MsSince(t));
-  }
-  const auto stats = (*server)->service().replan_cache().stats();
-  std::printf("%d x %d x %d, radius %d, strategy %s, seed %u\n", o.rows, o.cols, o.hypotheses,
-              o.radius, pb::Strategy_Name(o.strategy).c_str(), o.seed);
-  std::printf("%-28s %9.3f ms\n", "Observe + replan (cold)", cold_observe);
-  Report("Observe + replan (warm)", warm_observe);
-  Report("Plan under belief (warm)", warm_plan);
-  std::printf("cache: %llu hits, %llu misses, %llu repairs, %llu evictions, %llu refused\n",
-              (unsigned long long)stats.hits, (unsigned long long)stats.misses,
-              (unsigned long long)stats.repairs, (unsigned long long)stats.evictions,
-              (unsigned long long)stats.refused);
+  Timings timings;
+  if (!RunMission(*stub, o, mission, &robot_r, &robot_c, &timings)) return 1;
+  if (!RunPlans(*stub, o, mission, robot_r, robot_c, &timings)) return 1;
+  PrintReport(o, timings, **server);
   (*server)->Shutdown(std::chrono::milliseconds(0));
   return 0;
 }
