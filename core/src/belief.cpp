@@ -24,7 +24,7 @@ Status CheckEps(double eps) {
 
 // One observed (cell index, value) pair.
 struct Observed {
-  int index;
+  CellIndex index;
   std::int8_t value;
 };
 
@@ -115,7 +115,7 @@ Result<Belief> Belief::Create(std::shared_ptr<const MapSet> prior, double mismat
 
 // Adds (sign = +1) or removes (sign = -1) the contribution of `value` observed at `index` to every
 // hypothesis' counts: the hypotheses whose own value equals it got it right.
-void Belief::Count(int index, std::int8_t value, int sign) {
+void Belief::Count(CellIndex index, std::int8_t value, int sign) {
   const std::uint64_t blocked = prior_->blocked_mask()[index];
   const std::uint64_t agree = value == 1 ? blocked : (~blocked & prior_->all_mask());
   for (int i = 0; i < prior_->size(); ++i) {

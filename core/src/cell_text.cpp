@@ -12,7 +12,7 @@ std::string FormatCell(std::int64_t row, std::int64_t col) {
 
 std::string FormatCell(Cell cell) { return FormatCell(cell.row, cell.col); }
 
-std::string FormatCellIndex(int index, int cols) {
+std::string FormatCellIndex(CellIndex index, int cols) {
   return cols > 0 ? FormatCell(index / cols, index % cols) : FormatCell(index, 0);
 }
 

@@ -71,7 +71,7 @@ struct HeapAfter {  // min-heap on the exact key, then the cell index
 
 }  // namespace
 
-void GoalField::Set(int cell, StepCount s) {
+void GoalField::Set(CellIndex cell, StepCount s) {
   steps_[cell] = s;
   dist_[cell] = Value(s);
 }
@@ -112,7 +112,7 @@ Status GoalField::RunFromScratch(const Grid& grid, const StopCheck& stop) {
   return Status::Ok();
 }
 
-Result<GoalField> GoalField::Compute(const Grid& grid, int goal, const SearchOptions& options,
+Result<GoalField> GoalField::Compute(const Grid& grid, CellIndex goal, const SearchOptions& options,
                                      const StopCheck& stop) {
   if (goal < 0 || std::size_t(goal) >= grid.size())
     return Status::InvalidArgument("goal field: goal index " + std::to_string(goal) +
@@ -132,7 +132,8 @@ Result<GoalField> GoalField::Compute(const Grid& grid, int goal, const SearchOpt
 // Two phases (docs/decisions.md, "Mission loop"), Raise then Lower. Every move whose legality
 // changed has both ends among the seeds, so afterwards each legal move satisfies
 // d(u) <= d(v) + step and the labels are the exact distances.
-Status GoalField::Update(const Grid& grid, const std::vector<int>& changed, const StopCheck& stop) {
+Status GoalField::Update(const Grid& grid, const std::vector<CellIndex>& changed,
+                         const StopCheck& stop) {
   if (Status s = CheckUpdate(grid, changed); !s.ok()) return s;
   const StopCheck& check = stop ? stop : kNoStop;
   if (Status s = check(); !s.ok()) return s;
@@ -145,18 +146,18 @@ Status GoalField::Update(const Grid& grid, const std::vector<int>& changed, cons
     dist_.assign(grid.size(), kInf);
     return Status::Ok();
   }
-  std::vector<int> seeds;
+  std::vector<CellIndex> seeds;
   std::size_t work = 0;  // cells handled by both phases, for the stop check's poll interval
   if (Status s = Raise(grid, changed, check, &seeds, &work); !s.ok()) return s;
   return Lower(grid, seeds, check, &work);
 }
 
-Status GoalField::CheckUpdate(const Grid& grid, const std::vector<int>& changed) const {
+Status GoalField::CheckUpdate(const Grid& grid, const std::vector<CellIndex>& changed) const {
   if (grid.rows() != rows_ || grid.cols() != cols_)
     return Status::InvalidArgument("goal field update: grid is " + std::to_string(grid.rows()) +
                                    " x " + std::to_string(grid.cols()) + ", field is " +
                                    std::to_string(rows_) + " x " + std::to_string(cols_));
-  for (int c : changed)
+  for (CellIndex c : changed)
     if (c < 0 || std::size_t(c) >= grid.size())
       return Status::InvalidArgument("goal field update: changed cell " + std::to_string(c) +
                                      " is outside the grid");
@@ -168,8 +169,8 @@ Status GoalField::CheckUpdate(const Grid& grid, const std::vector<int>& changed)
 // neighbours are checked again. Seeds: the changed cells and their neighbourhoods, plus every
 // raised cell. Afterwards every label is the length of a real path in the new grid (an upper
 // bound).
-Status GoalField::Raise(const Grid& grid, const std::vector<int>& changed, const StopCheck& check,
-                        std::vector<int>* seeds, std::size_t* work) {
+Status GoalField::Raise(const Grid& grid, const std::vector<CellIndex>& changed,
+                        const StopCheck& check, std::vector<CellIndex>* seeds, std::size_t* work) {
   std::vector<int> stack;
   // Per-cell marks (0 unseen, 1 on the stack, 2 checked) in a scratch array reused on this
   // thread; only the cells marked here are cleared again, so an update costs nothing per cell
@@ -183,7 +184,7 @@ Status GoalField::Raise(const Grid& grid, const std::vector<int>& changed, const
       for (int v : touched) queued[v] = 0;
     }
   } clear_on_exit;
-  for (int c : changed)
+  for (CellIndex c : changed)
     ForNeighbourhood(rows_, cols_, c, [&](int v) {
       if (queued[v] == 0) {
         queued[v] = 1;
@@ -230,15 +231,15 @@ Status GoalField::Raise(const Grid& grid, const std::vector<int>& changed, const
 
 // Phase 2: every seed takes the best label its legal moves offer; those that improve start a
 // Dijkstra (exact keys) that lowers labels outwards until nothing improves.
-Status GoalField::Lower(const Grid& grid, const std::vector<int>& seeds, const StopCheck& check,
-                        std::size_t* work) {
+Status GoalField::Lower(const Grid& grid, const std::vector<CellIndex>& seeds,
+                        const StopCheck& check, std::size_t* work) {
   std::priority_queue<HeapItem, std::vector<HeapItem>, HeapAfter> heap;
   if (!Same(steps_[goal_], StepCount{0, 0})) {
     Set(goal_, StepCount{0, 0});
     ++relabelled_;
     heap.push({steps_[goal_], goal_});
   }
-  for (int u : seeds) {
+  for (CellIndex u : seeds) {
     if (grid.Blocked(u)) continue;
     StepCount best = steps_[u];
     ForMoves(grid, u, options_, [&](int v, bool diagonal) {
@@ -309,7 +310,7 @@ Status BeliefFields::Update(const Belief& belief, const std::vector<CellChange>&
   std::vector<int> kept_position(std::size_t(size()), -1);
   for (std::size_t k = 0; k < kept_.source.size(); ++k) kept_position[kept_.source[k]] = int(k);
   for (int i = 0; i < size(); ++i) {
-    std::vector<int> changed;
+    std::vector<CellIndex> changed;
     for (const CellChange& ch : changes) {
       // A cell that became unknown again (a reset followed) takes the hypothesis' own value.
       const bool now = ch.after == CellKnowledge::kUnknown ? maps.grid(i).Blocked(ch.index)

@@ -52,7 +52,7 @@ struct Observation {
 
 // One cell whose known value an observation changed.
 struct CellChange {
-  int index = 0;                                   // Row-major cell index.
+  CellIndex index = 0;                             // Row-major cell index.
   CellKnowledge before = CellKnowledge::kUnknown;  // Known value before the call.
   CellKnowledge after = CellKnowledge::kUnknown;   // Known value after (never kUnknown).
 };
@@ -108,7 +108,7 @@ class Belief {
   // Normalised posterior weights in map set order (all 0 when the belief is not usable).
   std::vector<double> PosteriorWeights() const;
 
-  CellKnowledge Known(int index) const { return CellKnowledge(overlay_[index]); }
+  CellKnowledge Known(CellIndex index) const { return CellKnowledge(overlay_[index]); }
   // Per cell, row-major: -1 unknown, 0 free, 1 blocked.
   const std::vector<std::int8_t>& overlay() const { return overlay_; }
   int known_cells() const { return known_cells_; }
@@ -127,7 +127,7 @@ class Belief {
   int known_cells_ = 0;
   std::uint64_t generation_ = 0;
 
-  void Count(int index, std::int8_t value, int sign);
+  void Count(CellIndex index, std::int8_t value, int sign);
 };
 
 // The known world of a belief: observed cells as observed, unknown cells free, except that, when

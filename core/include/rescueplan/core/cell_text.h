@@ -21,7 +21,7 @@ namespace rescueplan {
 std::string FormatCell(std::int64_t row, std::int64_t col);
 std::string FormatCell(Cell cell);
 // The cell of row-major `index` in a grid of `cols` columns.
-std::string FormatCellIndex(int index, int cols);
+std::string FormatCellIndex(CellIndex index, int cols);
 
 // Which characters a reader accepts: MovingAI .map files are strict; text rows and uploads also
 // take '#'.

@@ -35,7 +35,7 @@ class GoalField {
   // Dijkstra from `goal` over the free cells of `grid` (moves are symmetric). A blocked goal
   // gives a field that is +inf everywhere. kInvalidArgument when the goal is outside the grid;
   // stop-check statuses (polled before and every kStopPollInterval settled cells).
-  static Result<GoalField> Compute(const Grid& grid, int goal, const SearchOptions& options,
+  static Result<GoalField> Compute(const Grid& grid, CellIndex goal, const SearchOptions& options,
                                    const StopCheck& stop = NeverStop());
 
   // Repairs the field for `grid`, the new grid, where `changed` lists every cell whose blocked
@@ -43,33 +43,34 @@ class GoalField {
   // harmless; a missing one leaves the field wrong). The result equals Compute(grid, ...) bit for
   // bit. kInvalidArgument when the grid size differs or a changed cell is outside; stop-check
   // statuses leave the field invalid (recompute it).
-  Status Update(const Grid& grid, const std::vector<int>& changed,
+  Status Update(const Grid& grid, const std::vector<CellIndex>& changed,
                 const StopCheck& stop = NeverStop());
 
   // Distance to the goal per cell, cell units, +inf where unreachable or blocked.
   const std::vector<double>& distances() const { return dist_; }
   const std::vector<StepCount>& steps() const { return steps_; }
-  int goal() const { return goal_; }
+  CellIndex goal() const { return goal_; }
   const SearchOptions& options() const { return options_; }
   // Cells whose label the last Update rewrote (raised or lowered): the work it did.
   std::size_t last_update_relabelled() const { return relabelled_; }
 
  private:
-  int rows_ = 0, cols_ = 0, goal_ = 0;
+  int rows_ = 0, cols_ = 0;
+  CellIndex goal_ = 0;
   SearchOptions options_;
   std::vector<StepCount> steps_;
   std::vector<double> dist_;
   std::size_t relabelled_ = 0;
 
-  void Set(int cell, StepCount s);
+  void Set(CellIndex cell, StepCount s);
   Status RunFromScratch(const Grid& grid, const StopCheck& stop);
   // Update's phases (goal_fields.cpp): its argument checks, then raise the labels the change
   // left unsupported (collecting the seeds), then lower from the seeds. `work` counts the cells
   // both phases handle, for the stop check's poll interval.
-  Status CheckUpdate(const Grid& grid, const std::vector<int>& changed) const;
-  Status Raise(const Grid& grid, const std::vector<int>& changed, const StopCheck& check,
-               std::vector<int>* seeds, std::size_t* work);
-  Status Lower(const Grid& grid, const std::vector<int>& seeds, const StopCheck& check,
+  Status CheckUpdate(const Grid& grid, const std::vector<CellIndex>& changed) const;
+  Status Raise(const Grid& grid, const std::vector<CellIndex>& changed, const StopCheck& check,
+               std::vector<CellIndex>* seeds, std::size_t* work);
+  Status Lower(const Grid& grid, const std::vector<CellIndex>& seeds, const StopCheck& check,
                std::size_t* work);
 };
 
@@ -92,7 +93,7 @@ class BeliefFields {
                 const StopCheck& stop = NeverStop());
 
   int size() const { return int(fields_.size()); }
-  int goal() const { return goal_; }
+  CellIndex goal() const { return goal_; }
   const SearchOptions& options() const { return options_; }
   // Effective grid of hypothesis i: its own grid with every known cell as observed.
   const Grid& grid(int i) const { return grids_[i]; }
@@ -132,7 +133,7 @@ class BeliefFields {
     Kept& operator=(Kept&&) = default;
   };
 
-  int goal_ = 0;
+  CellIndex goal_ = 0;
   SearchOptions options_;
   std::vector<Grid> grids_;
   std::vector<GoalField> fields_;
