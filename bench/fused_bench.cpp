@@ -89,8 +89,8 @@ const MapSet* Maps(int n, bool identical) {
 
 // The timed queries, out of line so that callgrind can count their instructions alone
 // (load-independent; Ir / expansions is the instructions per expansion):
-//   valgrind --tool=callgrind --toggle-collect='*TimedFused*' build/release/bench/fused_bench \
-//       --benchmark_filter='BM_Fused/32$' --benchmark_min_time=0.01
+//   valgrind --tool=callgrind --toggle-collect='*TimedFused*' build/release/bench/fused_bench
+//       --benchmark_filter='BM_Fused/32$' --benchmark_min_time=0.01     (one command line)
 // (and --toggle-collect='*TimedAStar*' with --benchmark_filter=BM_AStar).
 __attribute__((noinline)) Result<FusedResult> TimedFused(FusedAStar& fused, const MapSet& maps,
                                                          CellIndex start, CellIndex goal) {

@@ -156,7 +156,9 @@ TEST(GeneratorTest, WeightsAreGroupSizesOverMAndOrdered) {
       EXPECT_GT(sizes[i], 0) << "empty group kept";
       EXPECT_NEAR(m->weight(i), sizes[i] / 90.0, 1e-15);
       EXPECT_EQ(m->hypothesis(i).name, "map" + std::to_string(i + 1));
-      if (i > 0) EXPECT_GE(m->weight(i - 1), m->weight(i));
+      if (i > 0) {
+        EXPECT_GE(m->weight(i - 1), m->weight(i));
+      }
       sum += m->weight(i);
     }
     EXPECT_NEAR(sum, 1.0, 1e-12);

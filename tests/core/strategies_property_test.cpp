@@ -137,18 +137,22 @@ void CheckReport(const Scenario& sc, const PlanRequest& req, const PlanReport& r
     EXPECT_GE(s->weighted_length, r.clairvoyant_bound - 1e-9) << where << s->label;
     EXPECT_GE(s->gap, -1e-7) << where << s->label;
     EXPECT_NEAR(s->redundancy, (lw - s->planning_length) / s->planning_length * 100, 1e-7);
-    if (s->spec.kind == StrategyKind::kPessimistic) EXPECT_NEAR(s->redundancy, 0.0, 1e-9) << where;
+    if (s->spec.kind == StrategyKind::kPessimistic) {
+      EXPECT_NEAR(s->redundancy, 0.0, 1e-9) << where;
+    }
   }
   // Auto (the primary) is no worse than any candidate; every baseline is one.
   ASSERT_TRUE(r.primary.status.ok()) << where;
   for (const StrategyResult& b : r.baselines)
-    if (b.status.ok())
+    if (b.status.ok()) {
       EXPECT_LE(r.primary.weighted_length, b.weighted_length + 1e-9) << where << b.label;
+    }
   // Under replan, exact is optimal among all paths (SPEC 7.1), so no strategy beats it.
   if (req.options.repair == RepairRule::kReplan && exact != nullptr)
     for (const StrategyResult* s : All(r))
-      if (s->status.ok())
+      if (s->status.ok()) {
         EXPECT_LE(exact->weighted_length, s->weighted_length + 1e-7) << where << s->label;
+      }
 }
 
 TEST(PlanPropertyTest, RandomMapSets) {

@@ -346,7 +346,9 @@ TEST(PlanTest, AutoPicksTheLeastWeightedLengthAmongTheBaselines) {
     EXPECT_EQ(a.weighted_length, pick->weighted_length);
     EXPECT_EQ(a.gap, pick->gap);
     for (const StrategyResult& b : r->baselines)
-      if (b.status.ok()) EXPECT_LE(a.weighted_length, b.weighted_length + 1e-9) << b.label;
+      if (b.status.ok()) {
+        EXPECT_LE(a.weighted_length, b.weighted_length + 1e-9) << b.label;
+      }
     if (rule == RepairRule::kLocal) {
       // By hand: map1 and pessimistic reach 2 + 2 sqrt2 (the same A* on the same grid), below
       // map2 / optimistic (5). Fused through (2,2): the replacement rule gives r = (2,3) and

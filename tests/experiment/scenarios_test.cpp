@@ -101,8 +101,9 @@ TEST(Scenarios, RegenerationIsByteIdenticalToCommittedFiles) {
   for (const char* set : {"base", "large", "six"})
     for (const auto& e : fs::directory_iterator(committed + "/" + set)) {
       const std::string rel = std::string(set) + "/" + e.path().filename().string();
-      if (e.path().extension() == ".map" || e.path().filename() == "manifest.json")
+      if (e.path().extension() == ".map" || e.path().filename() == "manifest.json") {
         EXPECT_TRUE(made.count(rel)) << "stale committed file scenarios/" << rel;
+      }
     }
   fs::remove_all(tmp);
 }

@@ -111,7 +111,9 @@ TEST(Suite, CountsAreConsistent) {
       if (!x.error.empty()) continue;
       // B is a lower bound of every strategy's L_w (SPEC 6).
       for (int k = 0; k < kSuiteStrategyCount; ++k)
-        if (x.has[k]) EXPECT_GE(x.lw[k], x.bound - 1e-9) << SuiteStrategyName(k);
+        if (x.has[k]) {
+          EXPECT_GE(x.lw[k], x.bound - 1e-9) << SuiteStrategyName(k);
+        }
       // Best map k is no worse than the most likely and the average map k.
       EXPECT_LE(x.lw[kSBestMap], x.lw[kSMostLikely] + 1e-12);
       EXPECT_LE(x.lw[kSBestMap], x.lw[kSAverageMap] + 1e-12);
@@ -119,10 +121,14 @@ TEST(Suite, CountsAreConsistent) {
       if (x.has[kSAuto])
         for (int k :
              {kSFused10, kSFused12, kSFused14, kSBestMap, kSOptimistic, kSPessimistic, kSExact})
-          if (x.has[k]) EXPECT_LE(x.lw[kSAuto], x.lw[k] + 1e-9) << SuiteStrategyName(k);
+          if (x.has[k]) {
+            EXPECT_LE(x.lw[kSAuto], x.lw[k] + 1e-9) << SuiteStrategyName(k);
+          }
       if (s.rule == RepairRule::kReplan && x.has[kSExact])
         for (int k = 0; k < kSuiteStrategyCount; ++k)
-          if (x.has[k]) EXPECT_LE(x.lw[kSExact], x.lw[k] + 1e-6) << SuiteStrategyName(k);
+          if (x.has[k]) {
+            EXPECT_LE(x.lw[kSExact], x.lw[k] + 1e-6) << SuiteStrategyName(k);
+          }
       if (x.has[kSFused10] && x.has[kSBestMap]) {
         ++n_best;
         nw_best += x.lw[kSFused10] <= x.lw[kSBestMap] + 1e-9;
@@ -130,7 +136,9 @@ TEST(Suite, CountsAreConsistent) {
     }
     EXPECT_EQ(s.compared[0], n_best);
     EXPECT_EQ(s.no_worse[0], nw_best);
-    if (s.rule == RepairRule::kReplan) EXPECT_EQ(s.exact_beaten, 0);
+    if (s.rule == RepairRule::kReplan) {
+      EXPECT_EQ(s.exact_beaten, 0);
+    }
   }
   const std::string md = RenderSuite(*res);
   EXPECT_NE(md.find("Repair rule: local"), std::string::npos);

@@ -169,7 +169,9 @@ TYPED_TEST(StoreContractTest, IdleTtlExpiresAndEveryAccessRenewsIt) {
   this->clock_.Advance(std::chrono::seconds(9));
   auto renewed = store->Get(kT, a->id);  // Renews: idle time starts again.
   ASSERT_TRUE(renewed.ok()) << renewed.status().ToString();
-  if (TypeParam::kDurable) EXPECT_EQ(renewed->expires_unix_ms, this->clock_.unix_ms + 10'000);
+  if (TypeParam::kDurable) {
+    EXPECT_EQ(renewed->expires_unix_ms, this->clock_.unix_ms + 10'000);
+  }
   this->clock_.Advance(std::chrono::seconds(9));
   EXPECT_TRUE(store->Get(kT, a->id).ok());
   this->clock_.Advance(std::chrono::seconds(10));
@@ -202,7 +204,9 @@ TYPED_TEST(StoreContractTest, ListPagesThroughLiveSessionsInIdOrder) {
     auto s = store->Create(kT, "s" + std::to_string(i), SmallGeometry(), i == 6 ? 5 : 60);
     ASSERT_TRUE(s.ok());
     ids.insert(s->id);
-    if (i == 0) ASSERT_TRUE(store->Update(kT, s->id, Store(SmallMaps(2))).ok());
+    if (i == 0) {
+      ASSERT_TRUE(store->Update(kT, s->id, Store(SmallMaps(2))).ok());
+    }
   }
   std::string short_lived;
   for (const std::string& id : ids)
@@ -331,8 +335,12 @@ TYPED_TEST(StoreContractTest, ADurableStoreReopensWithEverySessionIntact) {
   ASSERT_TRUE(listed.ok());
   ASSERT_EQ(listed->size(), 2u);
   for (const SessionSnapshot& s : *listed) {
-    if (s.id == a->id) EXPECT_EQ(s.expires_unix_ms, before->expires_unix_ms);  // Not touched.
-    if (s.id == empty->id) EXPECT_EQ(s.maps, nullptr);
+    if (s.id == a->id) {
+      EXPECT_EQ(s.expires_unix_ms, before->expires_unix_ms);  // Not touched.
+    }
+    if (s.id == empty->id) {
+      EXPECT_EQ(s.maps, nullptr);
+    }
   }
   auto after = store->Get(kT, a->id);
   ASSERT_TRUE(after.ok()) << after.status().ToString();
