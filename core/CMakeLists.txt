@@ -4,6 +4,7 @@ add_library(rescueplan_core STATIC
   src/astar.cpp
   src/belief.cpp
   src/cell_text.cpp
+  src/distance_field.cpp
   src/exact.cpp
   src/fused_astar.cpp
   src/goal_fields.cpp
