@@ -4,10 +4,14 @@
 
 #include "commands.h"
 #include "experiment/experiment_command.h"
+#include "rescueplan/core/allocator.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
       "rescueplan: multi-map path planning for rescue robots (client of rescueplan-server)"};
+  // Plans and experiments free large blocks again and again; keep them for reuse (up to the
+  // server's default memory budget; docs/decisions.md, "Freed memory is kept for reuse").
+  rescueplan::KeepFreedMemory(std::int64_t(1) << 30);
   int exit_code = 0;
   rescueplan::client::AddAllCommands(app, &exit_code);
   rescueplan::client::AddExperimentCommand(app, &exit_code);

@@ -1,6 +1,7 @@
 # rescueplan_core: the planner library. Pure C++20; no gRPC, protobuf or spdlog. The build type
 # decides the optimisation flags (Release: CMake's -O3 -DNDEBUG).
 add_library(rescueplan_core STATIC
+  src/allocator.cpp
   src/astar.cpp
   src/belief.cpp
   src/cell_text.cpp

@@ -1,6 +1,7 @@
 # One GoogleTest executable per test file listed here, each linked to the core only.
 # Files named *_slow_test get the CTest label "slow" (still run by CI).
 set(RESCUEPLAN_CORE_TESTS
+  allocator_test
   astar_property_test
   astar_test
   belief_test

@@ -1,0 +1,31 @@
+// Process-wide allocator setting for processes that plan again and again (the server, the CLI's
+// experiments). The core itself never calls it: it changes the whole process, so only a main()
+// may (docs/decisions.md, "Freed memory is kept for reuse").
+//
+// Why: a plan on a large map set allocates tens to hundreds of MB (an exact plan on 1024 x 1024 x
+// 16 holds 128 MB of distance fields) and frees it at the end. glibc then returns that memory to
+// the kernel (its dynamic trim and mmap thresholds), and the next plan faults every page in
+// again. On the development VM, first-touching 128 MB costs about 370 ms; writing it again
+// costs about 5 ms (docs/performance.md, "Fresh memory").
+//
+// Thread-safety: call once from main() before other threads allocate.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace rescueplan {
+
+struct AllocatorSetting {
+  bool applied = false;  // false where the allocator is not glibc's (e.g. under a sanitizer)
+  std::int64_t keep_bytes = 0;         // free memory each malloc arena may keep, at its top
+  std::int64_t mmap_threshold = 0;     // blocks at least this large are mapped and unmapped
+  std::string Describe() const;        // one line for the log
+};
+
+// Keeps up to `keep_bytes` (clamped to [1 MiB, 2^31 - 1]) of freed memory per malloc arena for
+// reuse, and serves blocks up to 32 MiB (glibc's largest mmap threshold) from the arenas instead
+// of mapping each one afresh. Blocks above 32 MiB are still mapped and unmapped per use.
+AllocatorSetting KeepFreedMemory(std::int64_t keep_bytes);
+
+}  // namespace rescueplan
