@@ -307,17 +307,17 @@ grpc::ServerUnaryReactor* PlannerService::ServeGenerateHypotheses(
 // --- Plan and EvaluatePath ------------------------------------------------------------------
 
 template <class Request, class Response, class Prepare, class Estimate, class Run>
-grpc::ServerUnaryReactor* PlannerService::RunOnMaps(const char* method,
-                                                    grpc::ServerUnaryReactor* reactor,
+grpc::ServerUnaryReactor* PlannerService::RunOnMaps(grpc::ServerUnaryReactor* reactor,
                                                     grpc::CallbackServerContext* context,
+                                                    const CallLog& log,
+                                                    const Result<SessionSnapshot>& snap,
                                                     const Request* request, Response* response,
                                                     Prepare prepare, Estimate estimate, Run run) {
-  CallLog log{method, request->session_id(), SteadyClock::now()};
+  const char* method = log.method;
   auto fail = [&](const Status& s) {
     FinishUnary(reactor, log, api::ToGrpcStatus(s));
     return reactor;
   };
-  Result<SessionSnapshot> snap = CallerSession(context, &log);
   if (!snap.ok()) return fail(snap.status());
   if (Status s = api::RequireMaps(*snap); !s.ok()) return fail(s);
   auto call = prepare(*request, *snap->maps, config_.limits);
@@ -350,16 +350,12 @@ grpc::ServerUnaryReactor* PlannerService::ServePlan(grpc::ServerUnaryReactor* re
                                                     grpc::CallbackServerContext* context,
                                                     const pb::PlanRequest* request,
                                                     pb::PlanResponse* response) {
+  CallLog log{"Plan", request->session_id(), SteadyClock::now()};
+  Result<SessionSnapshot> snap = CallerSession(context, &log);
   // A session with a belief plans under it unless the request asks for the prior.
-  if (!request->use_prior()) {
-    Result<std::string> tenant = Authenticate(context);
-    if (tenant.ok()) {
-      Result<SessionSnapshot> snap = RequireSession(*tenant, request->session_id());
-      if (snap.ok() && snap->belief && snap->maps)
-        return PlanOnBelief(reactor, context, request, response, *snap);
-    }
-  }
-  return RunOnMaps("Plan", reactor, context, request, response, api::PreparePlan,
+  if (snap.ok() && !request->use_prior() && snap->belief && snap->maps)
+    return PlanOnBelief(reactor, context, request, response, *snap);
+  return RunOnMaps(reactor, context, log, snap, request, response, api::PreparePlan,
                    api::EstimatePlanBytes, api::RunPlan);
 }
 
@@ -367,7 +363,9 @@ grpc::ServerUnaryReactor* PlannerService::ServeEvaluatePath(grpc::ServerUnaryRea
                                                             grpc::CallbackServerContext* context,
                                                             const pb::EvaluatePathRequest* request,
                                                             pb::EvaluatePathResponse* response) {
-  return RunOnMaps("EvaluatePath", reactor, context, request, response, api::PrepareEvaluate,
+  CallLog log{"EvaluatePath", request->session_id(), SteadyClock::now()};
+  Result<SessionSnapshot> snap = CallerSession(context, &log);
+  return RunOnMaps(reactor, context, log, snap, request, response, api::PrepareEvaluate,
                    api::EstimateEvaluateBytes, api::RunEvaluate);
 }
 

@@ -140,11 +140,13 @@ class PlannerService final : public pb::PlannerService::WithRawCallbackMethod_Up
   // Both for the call of `log`: authenticates, records the tenant in `log`, then returns the
   // session `log->session` of that tenant (Authenticate's and RequireSession's errors).
   Result<SessionSnapshot> CallerSession(grpc::CallbackServerContext* context, CallLog* log);
-  // Plan and EvaluatePath: the session's map set, Prepare on this thread, the workspaces
-  // (Estimate) charged to the budget, Run on a worker.
+  // Plan and EvaluatePath on `snap`, the session CallerSession(context, &log) read (its error
+  // ends the call): Prepare on this thread, the workspaces (Estimate) charged to the budget, Run
+  // on a worker. The caller reads the session once, so Plan costs one store read, not two.
   template <class Request, class Response, class Prepare, class Estimate, class Run>
-  grpc::ServerUnaryReactor* RunOnMaps(const char* method, grpc::ServerUnaryReactor* reactor,
-                                      grpc::CallbackServerContext* context, const Request* request,
+  grpc::ServerUnaryReactor* RunOnMaps(grpc::ServerUnaryReactor* reactor,
+                                      grpc::CallbackServerContext* context, const CallLog& log,
+                                      const Result<SessionSnapshot>& snap, const Request* request,
                                       Response* response, Prepare prepare, Estimate estimate,
                                       Run run);
   // Every unary RPC: its body Serve<Rpc> runs on the gRPC callback thread when the store answers
