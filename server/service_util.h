@@ -56,6 +56,14 @@ void PlannerService::Submit(grpc::ServerUnaryReactor* reactor, const CallLog& lo
       FinishUnary(reactor, log, api::ToGrpcStatus(Status::Internal("the server failed")));
     }
   };
+  // Already on a worker (OffCallbackThread ran the whole RPC there): run here. A second hop
+  // would queue the call again behind others, and could even find the queue full and refuse a
+  // call that was already admitted. Every caller returns right after Submit, so nothing runs
+  // after the job has finished the reactor.
+  if (pool_.OnWorkerThread()) {
+    guarded();
+    return;
+  }
   if (!pool_.TrySubmit(std::move(guarded))) FinishUnary(reactor, log, api::ToGrpcStatus(Busy()));
 }
 

@@ -7,6 +7,10 @@
 
 namespace rescueplan::server {
 
+namespace {
+thread_local const WorkerPool* current_pool = nullptr;  // The pool whose worker this thread is.
+}  // namespace
+
 WorkerPool::WorkerPool(int threads, int max_queued) : max_queued_(max_queued) {
   if (threads < 1) threads = 1;
   threads_.reserve(std::size_t(threads));
@@ -25,6 +29,8 @@ bool WorkerPool::TrySubmit(std::function<void()> job) {
   return true;
 }
 
+bool WorkerPool::OnWorkerThread() const { return current_pool == this; }
+
 int WorkerPool::queued() {
   std::lock_guard<std::mutex> lock(mu_);
   return int(queue_.size());
@@ -41,6 +47,7 @@ void WorkerPool::Stop() {
 }
 
 void WorkerPool::Run() {
+  current_pool = this;
   for (;;) {
     std::function<void()> job;
     {

@@ -33,6 +33,8 @@ class WorkerPool {
   int threads() const { return int(threads_.size()); }
   int max_queued() const { return max_queued_; }
   int queued();  // Jobs waiting for a worker now (tests use it to see a call's job arrive).
+  // True on one of this pool's worker threads (inside a job).
+  bool OnWorkerThread() const;
 
  private:
   void Run();
