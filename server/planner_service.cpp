@@ -374,91 +374,69 @@ grpc::ServerUnaryReactor* PlannerService::ServeEvaluatePath(grpc::ServerUnaryRea
 grpc::ServerUnaryReactor* PlannerService::CreateSession(grpc::CallbackServerContext* context,
                                                         const pb::CreateSessionRequest* request,
                                                         pb::CreateSessionResponse* response) {
-  return OffCallbackThread(context, "CreateSession", "",
-                           [=, this](grpc::ServerUnaryReactor* reactor) {
-                             return ServeCreateSession(reactor, context, request, response);
-                           });
+  return OffCallbackThread("CreateSession", &PlannerService::ServeCreateSession, context, request,
+                           response);
 }
 
 grpc::ServerUnaryReactor* PlannerService::GenerateHypotheses(
     grpc::CallbackServerContext* context, const pb::GenerateHypothesesRequest* request,
     pb::GenerateHypothesesResponse* response) {
-  return OffCallbackThread(context, "GenerateHypotheses", request->session_id(),
-                           [=, this](grpc::ServerUnaryReactor* reactor) {
-                             return ServeGenerateHypotheses(reactor, context, request, response);
-                           });
+  return OffCallbackThread("GenerateHypotheses", &PlannerService::ServeGenerateHypotheses, context,
+                           request, response);
 }
 
 grpc::ServerUnaryReactor* PlannerService::Plan(grpc::CallbackServerContext* context,
                                                const pb::PlanRequest* request,
                                                pb::PlanResponse* response) {
-  return OffCallbackThread(context, "Plan", request->session_id(),
-                           [=, this](grpc::ServerUnaryReactor* reactor) {
-                             return ServePlan(reactor, context, request, response);
-                           });
+  return OffCallbackThread("Plan", &PlannerService::ServePlan, context, request, response);
 }
 
 grpc::ServerUnaryReactor* PlannerService::EvaluatePath(grpc::CallbackServerContext* context,
                                                        const pb::EvaluatePathRequest* request,
                                                        pb::EvaluatePathResponse* response) {
-  return OffCallbackThread(context, "EvaluatePath", request->session_id(),
-                           [=, this](grpc::ServerUnaryReactor* reactor) {
-                             return ServeEvaluatePath(reactor, context, request, response);
-                           });
+  return OffCallbackThread("EvaluatePath", &PlannerService::ServeEvaluatePath, context, request,
+                           response);
 }
 
 grpc::ServerUnaryReactor* PlannerService::GetSession(grpc::CallbackServerContext* context,
                                                      const pb::GetSessionRequest* request,
                                                      pb::GetSessionResponse* response) {
-  return OffCallbackThread(context, "GetSession", request->session_id(),
-                           [=, this](grpc::ServerUnaryReactor* reactor) {
-                             return ServeGetSession(reactor, context, request, response);
-                           });
+  return OffCallbackThread("GetSession", &PlannerService::ServeGetSession, context, request,
+                           response);
 }
 
 grpc::ServerUnaryReactor* PlannerService::ListSessions(grpc::CallbackServerContext* context,
                                                        const pb::ListSessionsRequest* request,
                                                        pb::ListSessionsResponse* response) {
-  return OffCallbackThread(context, "ListSessions", "",
-                           [=, this](grpc::ServerUnaryReactor* reactor) {
-                             return ServeListSessions(reactor, context, request, response);
-                           });
+  return OffCallbackThread("ListSessions", &PlannerService::ServeListSessions, context, request,
+                           response);
 }
 
 grpc::ServerUnaryReactor* PlannerService::DeleteSession(grpc::CallbackServerContext* context,
                                                         const pb::DeleteSessionRequest* request,
                                                         pb::DeleteSessionResponse* response) {
-  return OffCallbackThread(context, "DeleteSession", request->session_id(),
-                           [=, this](grpc::ServerUnaryReactor* reactor) {
-                             return ServeDeleteSession(reactor, context, request, response);
-                           });
+  return OffCallbackThread("DeleteSession", &PlannerService::ServeDeleteSession, context, request,
+                           response);
 }
 
 grpc::ServerUnaryReactor* PlannerService::Observe(grpc::CallbackServerContext* context,
                                                   const pb::ObserveRequest* request,
                                                   pb::ObserveResponse* response) {
-  return OffCallbackThread(context, "Observe", request->session_id(),
-                           [=, this](grpc::ServerUnaryReactor* reactor) {
-                             return ServeObserve(reactor, context, request, response);
-                           });
+  return OffCallbackThread("Observe", &PlannerService::ServeObserve, context, request, response);
 }
 
 grpc::ServerUnaryReactor* PlannerService::ResetBelief(grpc::CallbackServerContext* context,
                                                       const pb::ResetBeliefRequest* request,
                                                       pb::ResetBeliefResponse* response) {
-  return OffCallbackThread(context, "ResetBelief", request->session_id(),
-                           [=, this](grpc::ServerUnaryReactor* reactor) {
-                             return ServeResetBelief(reactor, context, request, response);
-                           });
+  return OffCallbackThread("ResetBelief", &PlannerService::ServeResetBelief, context, request,
+                           response);
 }
 
 grpc::ServerUnaryReactor* PlannerService::SimulateMission(grpc::CallbackServerContext* context,
                                                           const pb::SimulateMissionRequest* request,
                                                           pb::SimulateMissionResponse* response) {
-  return OffCallbackThread(context, "SimulateMission", request->session_id(),
-                           [=, this](grpc::ServerUnaryReactor* reactor) {
-                             return ServeSimulateMission(reactor, context, request, response);
-                           });
+  return OffCallbackThread("SimulateMission", &PlannerService::ServeSimulateMission, context,
+                           request, response);
 }
 
 }  // namespace rescueplan::server

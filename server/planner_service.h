@@ -149,14 +149,20 @@ class PlannerService final : public pb::PlannerService::WithRawCallbackMethod_Up
                                       const Result<SessionSnapshot>& snap, const Request* request,
                                       Response* response, Prepare prepare, Estimate estimate,
                                       Run run);
-  // Every unary RPC: its body Serve<Rpc> runs on the gRPC callback thread when the store answers
-  // from memory, and on a worker when its reads may block (SessionStore::ReadsMayBlock: a durable
-  // store does I/O and may decode a whole map set), so the callback threads, which health
-  // answers on, never wait for a store. `session` names the call if the pool is full.
-  template <class Body>
-  grpc::ServerUnaryReactor* OffCallbackThread(grpc::CallbackServerContext* context,
-                                              const char* method, const std::string& session,
-                                              Body body);
+  // Every unary RPC: its body `serve` (Serve<Rpc>) runs on the gRPC callback thread when the
+  // store answers from memory, and on a worker when its reads may block
+  // (SessionStore::ReadsMayBlock: a durable store does I/O and may decode a whole map set), so
+  // the callback threads, which health answers on, never wait for a store. The request's session
+  // id, if it has one, names the call if the pool is full.
+  template <class Request, class Response>
+  using ServeMethod = grpc::ServerUnaryReactor* (PlannerService::*)(grpc::ServerUnaryReactor*,
+                                                                    grpc::CallbackServerContext*,
+                                                                    const Request*, Response*);
+  template <class Request, class Response>
+  grpc::ServerUnaryReactor* OffCallbackThread(const char* method,
+                                              ServeMethod<Request, Response> serve,
+                                              grpc::CallbackServerContext* context,
+                                              const Request* request, Response* response);
   grpc::ServerUnaryReactor* ServeCreateSession(grpc::ServerUnaryReactor* reactor,
                                                grpc::CallbackServerContext* context,
                                                const pb::CreateSessionRequest* request,

@@ -31,14 +31,20 @@ inline double SecondsSince(SteadyClock::time_point t) {
   return std::chrono::duration<double>(SteadyClock::now() - t).count();
 }
 
-template <class Body>
-grpc::ServerUnaryReactor* PlannerService::OffCallbackThread(grpc::CallbackServerContext* context,
-                                                            const char* method,
-                                                            const std::string& session, Body body) {
+template <class Request, class Response>
+grpc::ServerUnaryReactor* PlannerService::OffCallbackThread(const char* method,
+                                                            ServeMethod<Request, Response> serve,
+                                                            grpc::CallbackServerContext* context,
+                                                            const Request* request,
+                                                            Response* response) {
   auto* reactor = context->DefaultReactor();
-  if (!store_->ReadsMayBlock()) return body(reactor);
-  Submit(reactor, CallLog{method, session, SteadyClock::now()},
-         [reactor, body = std::move(body)]() mutable { body(reactor); });
+  if (!store_->ReadsMayBlock()) return (this->*serve)(reactor, context, request, response);
+  std::string session;
+  if constexpr (requires { request->session_id(); }) session = request->session_id();
+  Submit(reactor, CallLog{method, std::move(session), SteadyClock::now()},
+         [this, serve, reactor, context, request, response] {
+           (this->*serve)(reactor, context, request, response);
+         });
   return reactor;
 }
 

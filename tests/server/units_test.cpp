@@ -197,8 +197,9 @@ TEST(WorkerPoolTest, KnowsItsOwnWorkerThreads) {
   WorkerPool pool(1, 4), other(1, 4);
   EXPECT_FALSE(pool.OnWorkerThread());
   std::promise<std::pair<bool, bool>> seen;
-  ASSERT_TRUE(pool.TrySubmit(
-      [&] { seen.set_value({pool.OnWorkerThread(), other.OnWorkerThread()}); }));
+  ASSERT_TRUE(pool.TrySubmit([&] {
+    seen.set_value({pool.OnWorkerThread(), other.OnWorkerThread()});
+  }));
   const std::pair<bool, bool> inside = seen.get_future().get();
   EXPECT_TRUE(inside.first);
   EXPECT_FALSE(inside.second) << "another pool's worker is not this pool's";

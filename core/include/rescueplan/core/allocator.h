@@ -17,10 +17,14 @@
 namespace rescueplan {
 
 struct AllocatorSetting {
-  bool applied = false;  // false where the allocator is not glibc's (e.g. under a sanitizer)
-  std::int64_t keep_bytes = 0;         // free memory each malloc arena may keep, at its top
-  std::int64_t mmap_threshold = 0;     // blocks at least this large are mapped and unmapped
-  std::string Describe() const;        // one line for the log
+  // False where the allocator is not glibc's malloc (e.g. under a sanitizer): nothing was set.
+  bool applied = false;
+  // Free memory each malloc arena may keep at its top instead of returning it to the kernel.
+  std::int64_t keep_bytes = 0;
+  // Blocks at least this large are mapped on allocation and unmapped on free.
+  std::int64_t mmap_threshold = 0;
+  // One line for the log.
+  std::string Describe() const;
 };
 
 // Keeps up to `keep_bytes` (clamped to [1 MiB, 2^31 - 1]) of freed memory per malloc arena for
