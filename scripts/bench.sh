@@ -27,7 +27,12 @@ run astar "$B/bench/astar_bench" --benchmark_filter='AStar/sample|DistanceField'
 run fused "$B/bench/fused_bench" \
   --benchmark_filter='BM_AStar|BM_Fused/(1|8|32)$|BM_FusedIdentical/(1|32)$' \
   --benchmark_min_time=1 --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
-run fields "$B/bench/exact_bench" --benchmark_filter='BM_ExactFields/1024/16' \
+run fields "$B/bench/exact_bench" --benchmark_filter='BM_Exact(Fields|Whole)/1024/16' \
+  --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+# The same with glibc's thresholds as rescueplan-server sets them for its default budget and two
+# workers (core/allocator.h: KeepFreedMemory(1 GiB / 2)); the core bench itself leaves them alone.
+run fields_kept env GLIBC_TUNABLES=glibc.malloc.trim_threshold=536870912:glibc.malloc.mmap_threshold=33554432 \
+  "$B/bench/exact_bench" --benchmark_filter='BM_Exact(Fields|Whole)/1024/16' \
   --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 for c in 'BM_Objects/1000/8$' 'BM_PerCell/1000/8$'; do
   run "hypotheses_${c//[^A-Za-z0-9]/_}" "$B/bench/hypotheses_bench" --benchmark_filter="$c"

@@ -67,10 +67,9 @@ void InitLabels(const Grid& grid, std::vector<std::uint64_t>& labels) {
 //
 // Costs are exact (straight, diagonal) step counts, compared as StepKey values, and a label is
 // replaced only when strictly smaller, so the field is the unique exact minimum whatever the
-// processing order. A cell improved after it was queued leaves a stale entry behind: when its
-// label now lies in an earlier bucket the entry is skipped, and when it was queued twice into
-// one bucket it is expanded twice, the second time without effect (its neighbours already hold
-// at most its label plus the step).
+// processing order. A cell improved within the bucket it is queued in is not queued again; one
+// improved into an earlier bucket is queued there, and the entry it leaves behind is skipped
+// (its label no longer lies in that bucket). So every cell is expanded once.
 //
 // Measured on the MovingAI maps of tests/data against a branch-free relaxation (label stored
 // back and the cell written into its bucket's next slot either way): branch-free was 1.1-2.3x
@@ -109,7 +108,11 @@ Status RunDial(const Grid& grid, CellIndex goal, const StopCheck& stop, FieldScr
           __attribute__((always_inline)) {
         if (cand < lv) {
           labels[v] = cand;
-          const int b = int(BucketOf(cand) & 3);
+          // Still queued in the candidate's bucket (not yet scanned: a candidate lies beyond
+          // bucket k) when its old label was there too; the entry reads the new label.
+          const std::uint64_t bucket = BucketOf(cand);
+          if (bucket == BucketOf(lv)) return;
+          const int b = int(bucket & 3);
           if (len[b] == s.ring[b].size()) room(b, len[b] + 1);
           buf[b][len[b]++] = v;
           ++pending;
