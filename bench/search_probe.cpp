@@ -16,7 +16,9 @@
 // can be divided by it and two builds can be checked to agree. `fields SIZE N each|batch|update`
 // computes the N distance fields of generated_map_set.h's SIZE x SIZE map set: one DistanceField
 // per hypothesis, DistanceFields on all of them, or (for comparison) a GoalField on the
-// optimistic grid repaired into each hypothesis.
+// optimistic grid repaired into each hypothesis; `differ` prints the share of each field's
+// cells that differ from the optimistic grid's field (what a shared pass would correct).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -67,8 +69,28 @@ int Fail(const std::string& what) {
   return 2;
 }
 
+// How much of each hypothesis' field a shared pass would have to correct: the share of cells
+// whose distance differs from the field on the optimistic map (fixed obstacles only).
+int PrintDifferFromOptimistic(const bench::Instance& inst) {
+  const std::vector<double> base = DistanceField(inst.maps.fixed(), inst.goal, {}).value();
+  double lo = 1, hi = 0, sum = 0;
+  for (const std::vector<double>& f : inst.fields) {
+    std::size_t differ = 0;
+    for (std::size_t c = 0; c < f.size(); ++c) differ += f[c] != base[c];
+    const double share = double(differ) / double(f.size());
+    lo = std::min(lo, share);
+    hi = std::max(hi, share);
+    sum += share;
+  }
+  std::printf(
+      "cells whose distance differs from the optimistic field: min %.3f mean %.3f max %.3f\n", lo,
+      sum / double(inst.fields.size()), hi);
+  return 0;
+}
+
 int RunFields(int size, int n, const std::string& how) {
   const bench::Instance inst = bench::MakeInstance(size, n, 1000u + unsigned(size) + unsigned(n));
+  if (how == "differ") return PrintDifferFromOptimistic(inst);
   const std::vector<std::vector<double>> fields = bench::Fields(inst.maps, inst.goal, how);
   double sum = 0;
   std::uint64_t settled = 0;
@@ -156,7 +178,7 @@ int main(int argc, char** argv) {
   if (argc != 3) {
     std::fprintf(stderr,
                  "usage: search_probe astar|astar-all|field MAP (a file of tests/data/movingai)\n"
-                 "       search_probe fields SIZE N each|batch|update\n");
+                 "       search_probe fields SIZE N each|batch|update|differ\n");
     return 2;
   }
   return rescueplan::Run(argv[1], argv[2]);
