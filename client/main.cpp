@@ -9,8 +9,9 @@
 int main(int argc, char** argv) {
   CLI::App app{
       "rescueplan: multi-map path planning for rescue robots (client of rescueplan-server)"};
-  // Plans and experiments free large blocks again and again; keep them for reuse (up to the
-  // server's default memory budget; docs/decisions.md, "Freed memory is kept for reuse").
+  // Plans and experiments free large blocks again and again; keep up to 1 GiB per arena for
+  // reuse (the CLI has no memory budget; docs/decisions.md, "Freed memory and the memory
+  // budget").
   rescueplan::KeepFreedMemory(std::int64_t(1) << 30);
   int exit_code = 0;
   rescueplan::client::AddAllCommands(app, &exit_code);

@@ -68,9 +68,6 @@ int main(int argc, char** argv) {
       config.limits.max_cells, config.limits.max_hypotheses, config.limits.max_sessions,
       config.limits.max_memory_bytes, config.max_message_bytes, config.limits.default_plan_ms,
       config.limits.max_plan_ms, config.limits.default_ttl_s, (*server)->service().workers());
-  spdlog::info("{}", rescueplan::server::KeepFreedPlanMemory(config.limits.max_memory_bytes,
-                                                             (*server)->service().workers())
-                         .Describe());
   if (!config.port_file.empty() && !WritePortFile(config.port_file, (*server)->port())) {
     spdlog::critical("could not write the port file '{}'", config.port_file);
     (*server)->Shutdown(std::chrono::milliseconds(0));

@@ -276,9 +276,6 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", server.status().ToString().c_str());
     return 1;
   }
-  // As rescueplan-server runs (main.cpp).
-  rescueplan::server::KeepFreedPlanMemory(config.limits.max_memory_bytes,
-                                          (*server)->service().workers());
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(config.max_message_bytes);
   args.SetMaxSendMessageSize(config.max_message_bytes);

@@ -8,7 +8,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include <algorithm>
 #include <cmath>
 
 #include "grpc/health/v1/health.pb.h"
@@ -17,10 +16,6 @@
 #include "tls.h"
 
 namespace rescueplan::server {
-
-AllocatorSetting KeepFreedPlanMemory(std::int64_t max_memory_bytes, int workers) {
-  return KeepFreedMemory(max_memory_bytes / std::max(1, workers));
-}
 namespace {
 
 // Server reflection for one builder, on or off. Linking grpc++_reflection registers its plugin

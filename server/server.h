@@ -21,17 +21,10 @@
 
 #include "config.h"
 #include "planner_service.h"
-#include "rescueplan/core/allocator.h"
 #include "rescueplan/core/status.h"
 #include "store_common.h"
 
 namespace rescueplan::server {
-
-// KeepFreedMemory (core/allocator.h) sized for a server: each malloc arena keeps up to the memory
-// budget's share of one worker (max_memory_bytes / workers), so what the process keeps stays near
-// the budget (docs/decisions.md, "Freed memory is kept for reuse"). Process-wide: main() and the
-// service benchmarks call it once, after Start.
-AllocatorSetting KeepFreedPlanMemory(std::int64_t max_memory_bytes, int workers);
 
 class PlannerServer {
  public:

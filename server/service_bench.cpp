@@ -175,9 +175,6 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", server.status().ToString().c_str());
     return 1;
   }
-  // As rescueplan-server runs (main.cpp).
-  rescueplan::server::KeepFreedPlanMemory(config.limits.max_memory_bytes,
-                                          (*server)->service().workers());
   auto stub = pb::PlannerService::NewStub(
       grpc::CreateChannel((*server)->address(), grpc::InsecureChannelCredentials()));
   std::vector<rescueplan::Grid> grids;

@@ -1,12 +1,14 @@
-// Process-wide allocator setting for processes that plan again and again (the server, the CLI's
-// experiments). The core itself never calls it: it changes the whole process, so only a main()
-// may (docs/decisions.md, "Freed memory is kept for reuse").
+// Process-wide allocator setting for a process that plans again and again with no memory
+// budget to keep: the `rescueplan` CLI (local plans, scen, experiments). The core itself never
+// calls it (it changes the whole process), and rescueplan-server does not either: there the
+// memory budget must bound resident memory, and memory kept in glibc's arenas is outside it
+// (docs/decisions.md, "Freed memory and the memory budget").
 //
-// Why: a plan on a large map set allocates tens to hundreds of MB (an exact plan on 1024 x 1024 x
-// 16 holds 128 MB of distance fields) and frees it at the end. glibc then returns that memory to
-// the kernel (its dynamic trim and mmap thresholds), and the next plan faults every page in
-// again. On the development VM, first-touching 128 MB costs about 370 ms; writing it again
-// costs about 5 ms (docs/performance.md, "Fresh memory").
+// Why: a plan on a large map set allocates and frees tens to hundreds of MB (an exact plan on
+// 1024 x 1024 x 16 holds 128 MB of distance fields). glibc's defaults return that memory to the
+// kernel (its dynamic trim and mmap thresholds), and the next plan faults every page in again.
+// On the development VM, first-touching 128 MB costs about 370 ms; writing it again costs about
+// 5 ms (docs/performance.md, "Fresh memory").
 //
 // Thread-safety: call once from main() before other threads allocate.
 #pragma once
