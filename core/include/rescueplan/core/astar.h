@@ -54,6 +54,7 @@ class AStar {
 // must not ask (the repair never does). kDeadlineExceeded / kCancelled from the stop check (an
 // empty one never stops).
 // Values are exact step counts rounded once, a + b * kSqrt2 (as GoalField's, bit for bit).
+// Defined in core/src/distance_field.cpp, as is DistanceFields.
 Result<std::vector<double>> DistanceField(const Grid& grid, CellIndex goal,
                                           const SearchOptions& options,
                                           const StopCheck& stop = NeverStop());
