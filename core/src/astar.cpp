@@ -84,9 +84,6 @@ Layout PackedLayout(const Grid& grid) {
   return l;
 }
 
-// An empty StopCheck means "never stop"; binding to this avoids copying a std::function.
-const StopCheck kNeverStop = [] { return Status::Ok(); };
-
 }  // namespace
 
 // Per-cell state in one 16-byte record, so a relaxation touches one cache line. `g` is the exact
@@ -279,7 +276,7 @@ Result<SearchResult> AStar::Search(const Grid& grid, CellIndex start, CellIndex 
 
   Workspace& ws = *ws_;
   ws.Prepare(grid.size());
-  const StopCheck& check = stop ? stop : kNeverStop;
+  const StopCheck& check = OrNeverStop(stop);
   const bool eight = options.connectivity == Connectivity::kEight;
   const bool cut = options.allow_corner_cutting;
   const bool euclid = options.heuristic == Heuristic::kEuclidean;

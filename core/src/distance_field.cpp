@@ -192,9 +192,6 @@ Status CheckFieldGoal(const Grid& grid, CellIndex goal) {
   return Status::Ok();
 }
 
-// An empty StopCheck means "never stop"; binding to this avoids copying a std::function.
-const StopCheck kNeverStop = [] { return Status::Ok(); };
-
 }  // namespace
 
 Result<std::vector<double>> DistanceField(const Grid& grid, CellIndex goal,
@@ -205,7 +202,7 @@ Result<std::vector<double>> DistanceField(const Grid& grid, CellIndex goal,
   }
   thread_local FieldScratch scratch;
   std::vector<double> dist;
-  if (Status s = FieldInto(grid, goal, options, stop ? stop : kNeverStop, scratch, dist); !s.ok())
+  if (Status s = FieldInto(grid, goal, options, OrNeverStop(stop), scratch, dist); !s.ok())
     return s;
   return dist;
 }
@@ -228,8 +225,7 @@ Result<std::vector<std::vector<double>>> DistanceFields(const std::vector<const 
   thread_local FieldScratch scratch;
   std::vector<std::vector<double>> fields(grids.size());
   for (std::size_t i = 0; i < grids.size(); ++i) {
-    if (Status s =
-            FieldInto(*grids[i], goal, options, stop ? stop : kNeverStop, scratch, fields[i]);
+    if (Status s = FieldInto(*grids[i], goal, options, OrNeverStop(stop), scratch, fields[i]);
         !s.ok())
       return s;
   }

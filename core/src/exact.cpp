@@ -111,9 +111,6 @@ class StateIndex {
 using detail::CostKey;
 using detail::KeyedEntry;
 
-// An empty StopCheck means "never stop"; binding to this avoids copying a std::function.
-const StopCheck kNeverStop = [] { return Status::Ok(); };
-
 // Per-thread workspace, reused across plans so a small search allocates nothing once warm
 // (allocating and zeroing fresh arrays cost more than a whole 100 x 100 search). After a large
 // search the memory above kRetainBytes is given back, so a server thread does not keep the peak
@@ -405,7 +402,7 @@ Result<ExactResult> ExactPlanImpl(const MapSet& maps, CellIndex start, CellIndex
                                   const SearchOptions& options, std::uint64_t state_budget,
                                   const FieldPointers* distance_fields, const StopCheck& stop) {
   if (Status s = ValidateInput(maps, start, goal, state_budget, distance_fields); !s.ok()) return s;
-  const StopCheck& check = stop ? stop : kNeverStop;
+  const StopCheck& check = OrNeverStop(stop);
   if (Status s = check(); !s.ok()) return s;
 
   std::vector<std::vector<double>> own_fields;

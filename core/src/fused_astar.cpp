@@ -116,9 +116,6 @@ using detail::CostKey;
 // FusedAStar slot value of a cell whose g row is its parent's plus one step (not yet written).
 constexpr std::uint32_t kLazyRow = 0xFFFFFFFFu;
 
-// An empty StopCheck means "never stop"; binding to this avoids copying a std::function.
-const StopCheck kNeverStop = [] { return Status::Ok(); };
-
 // The constants of one search, specialised on the move model and heuristic.
 template <bool kEight, bool kEuclid>
 struct SearchConstants {
@@ -545,7 +542,7 @@ Result<FusedResult> FusedAStar::Search(const MapSet& maps, CellIndex start, Cell
   if (mask.size() != cells)
     return Status::Internal("the map set's blocked mask has " + std::to_string(mask.size()) +
                             " cells, expected " + std::to_string(cells));
-  const StopCheck& check = stop ? stop : kNeverStop;
+  const StopCheck& check = OrNeverStop(stop);
   if (Status s = check(); !s.ok()) return s;
 
   Workspace& ws = *ws_;

@@ -14,7 +14,6 @@ namespace rescueplan {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-const StopCheck kNoStop = [] { return Status::Ok(); };
 
 // The exact order and the one rounding are shared with A* and DistanceField (step_cost.h).
 bool Reached(StepCount s) { return detail::StepsReached(s); }
@@ -118,7 +117,7 @@ Result<GoalField> GoalField::Compute(const Grid& grid, CellIndex goal, const Sea
     return Status::InvalidArgument("goal field: goal index " + std::to_string(goal) +
                                    " is outside the " + std::to_string(grid.rows()) + " x " +
                                    std::to_string(grid.cols()) + " grid");
-  const StopCheck& check = stop ? stop : kNoStop;
+  const StopCheck& check = OrNeverStop(stop);
   if (Status s = check(); !s.ok()) return s;
   GoalField f;
   f.rows_ = grid.rows();
@@ -135,7 +134,7 @@ Result<GoalField> GoalField::Compute(const Grid& grid, CellIndex goal, const Sea
 Status GoalField::Update(const Grid& grid, const std::vector<CellIndex>& changed,
                          const StopCheck& stop) {
   if (Status s = CheckUpdate(grid, changed); !s.ok()) return s;
-  const StopCheck& check = stop ? stop : kNoStop;
+  const StopCheck& check = OrNeverStop(stop);
   if (Status s = check(); !s.ok()) return s;
   relabelled_ = 0;
   if (changed.empty()) return Status::Ok();

@@ -247,7 +247,7 @@ Result<MapSet> GenerateHypotheses(const HypothesisPrior& prior, const GeneratorO
 Result<MapSet> GenerateHypothesesWithTrace(const HypothesisPrior& prior,
                                            const GeneratorOptions& options, GeneratorTrace* trace,
                                            const StopCheck& stop) {
-  const StopCheck& check = stop ? stop : NeverStop();
+  const StopCheck& check = OrNeverStop(stop);
   if (Status s = ValidatePrior(prior, options); !s.ok()) return s;
   if (Status s = check(); !s.ok()) return s;
   if (trace != nullptr) *trace = GeneratorTrace();

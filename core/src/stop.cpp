@@ -6,6 +6,11 @@ StopCheck NeverStop() {
   return [] { return Status::Ok(); };
 }
 
+const StopCheck& OrNeverStop(const StopCheck& stop) {
+  static const StopCheck never = NeverStop();
+  return stop ? stop : never;
+}
+
 StopCheck StopAtDeadline(std::chrono::steady_clock::time_point deadline) {
   return [deadline] {
     if (std::chrono::steady_clock::now() >= deadline)

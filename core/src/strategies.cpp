@@ -451,7 +451,7 @@ double RequestedGamma(const PlanRequest& request) {
 
 Result<PlanReport> Plan(const MapSet& maps, const PlanRequest& request, const StopCheck& stop) {
   const Clock::time_point t0 = Clock::now();
-  const StopCheck& check = stop ? stop : NeverStop();
+  const StopCheck& check = OrNeverStop(stop);
   if (Status s = ValidateOptions(request.options); !s.ok()) return s;
   if (Status s = ValidateSpec(maps, request.strategy); !s.ok()) return s;
   std::vector<SearchResult> optimal;
@@ -498,7 +498,7 @@ Result<PlanReport> Plan(const MapSet& maps, const PlanRequest& request, const St
 
 Result<StrategyResult> EvaluatePath(const MapSet& maps, const Path& path,
                                     const PlanOptions& options, const StopCheck& stop) {
-  const StopCheck& check = stop ? stop : NeverStop();
+  const StopCheck& check = OrNeverStop(stop);
   if (Status s = ValidateOptions(options); !s.ok()) return s;
   if (path.empty()) return Status::InvalidArgument("path is empty: it needs at least 2 cells");
   const Grid& fixed = maps.fixed();

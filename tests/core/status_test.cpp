@@ -1,11 +1,14 @@
 // Tests of Status and Result (status.h): a Result holds a value or an error, never an OK status
-// without a value, and reading the value of an error aborts loudly in every build type.
+// without a value, and reading the value of an error aborts loudly in every build type. Also
+// OrNeverStop (stop.h), the stop check a search polls.
 #include "rescueplan/core/status.h"
 
 #include <gtest/gtest.h>
 
 #include <memory>
 #include <string>
+
+#include "rescueplan/core/stop.h"
 
 namespace rescueplan {
 namespace {
@@ -59,6 +62,16 @@ TEST(StatusTest, NamesEveryCode) {
   EXPECT_EQ(Status::Ok().ToString(), "OK");
   EXPECT_STREQ(StatusCodeName(StatusCode::kResourceExhausted), "RESOURCE_EXHAUSTED");
   EXPECT_EQ(Status::Cancelled("gone").ToString(), "CANCELLED: gone");
+}
+
+TEST(StopTest, AnEmptyCheckBecomesOneSharedNeverStop) {
+  const StopCheck empty;
+  const StopCheck& a = OrNeverStop(empty);
+  EXPECT_TRUE(a().ok());
+  EXPECT_EQ(&a, &OrNeverStop(StopCheck())) << "one shared object, not a copy per call";
+  const StopCheck cancel = [] { return Status::Cancelled("gone"); };
+  EXPECT_EQ(&OrNeverStop(cancel), &cancel) << "a given check is passed through";
+  EXPECT_EQ(OrNeverStop(cancel)().code(), StatusCode::kCancelled);
 }
 
 }  // namespace

@@ -23,6 +23,10 @@ inline constexpr int kStopPollInterval = 4096;
 // A stop check that never stops.
 StopCheck NeverStop();
 
+// `stop`, or a never-stopping check when `stop` is empty: what a search polls. The latter is one
+// shared object, so a search that was given no check copies no std::function.
+const StopCheck& OrNeverStop(const StopCheck& stop);
+
 // A stop check that returns kDeadlineExceeded once `deadline` has passed.
 StopCheck StopAtDeadline(std::chrono::steady_clock::time_point deadline);
 
