@@ -18,6 +18,7 @@
 // per hypothesis, DistanceFields on all of them, or (for comparison) a GoalField on the
 // optimistic grid repaired into each hypothesis; `differ` prints the share of each field's
 // cells that differ from the optimistic grid's field (what a shared pass would correct).
+// `fresh-memory default|keep` times allocating, filling and freeing 128 MB, five times.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -28,6 +29,7 @@
 #include <vector>
 
 #include "generated_map_set.h"
+#include "rescueplan/core/allocator.h"
 #include "rescueplan/core/astar.h"
 #include "rescueplan/core/goal_fields.h"
 #include "rescueplan/core/movingai.h"
@@ -85,6 +87,27 @@ int PrintDifferFromOptimistic(const bench::Instance& inst) {
   std::printf(
       "cells whose distance differs from the optimistic field: min %.3f mean %.3f max %.3f\n", lo,
       sum / double(inst.fields.size()), hi);
+  return 0;
+}
+
+// Five rounds of what the 16 fields of a 1024 x 1024 exact plan do to memory: allocate 16
+// vectors of 2^20 doubles, fill them, free them; prints each round's milliseconds. `keep` first
+// calls KeepFreedMemory(1 GiB) as the CLI does (docs/performance.md, "Fresh memory").
+int RunFreshMemory(const std::string& how) {
+  if (how == "keep") std::printf("%s\n", KeepFreedMemory(std::int64_t(1) << 30).Describe().c_str());
+  else if (how != "default") return Fail("fresh-memory takes default or keep, got '" + how + "'");
+  for (int round = 0; round < 5; ++round) {
+    const auto t0 = std::chrono::steady_clock::now();
+    double sum = 0;
+    {
+      std::vector<std::vector<double>> fields(16);
+      for (std::vector<double>& f : fields) f.assign(std::size_t(1) << 20, 1.0);
+      for (const std::vector<double>& f : fields) sum += f[12345];
+    }
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("round %d: %.1f ms (checksum %.0f)\n", round + 1, ms, sum);
+  }
   return 0;
 }
 
@@ -173,12 +196,15 @@ int Run(const std::string& mode, const std::string& map) {
 }  // namespace rescueplan
 
 int main(int argc, char** argv) {
+  if (argc == 3 && std::strcmp(argv[1], "fresh-memory") == 0)
+    return rescueplan::RunFreshMemory(argv[2]);
   if (argc == 5 && std::strcmp(argv[1], "fields") == 0)
     return rescueplan::RunFields(std::atoi(argv[2]), std::atoi(argv[3]), argv[4]);
   if (argc != 3) {
     std::fprintf(stderr,
                  "usage: search_probe astar|astar-all|field MAP (a file of tests/data/movingai)\n"
-                 "       search_probe fields SIZE N each|batch|update|differ\n");
+                 "       search_probe fields SIZE N each|batch|update|differ\n"
+                 "       search_probe fresh-memory default|keep\n");
     return 2;
   }
   return rescueplan::Run(argv[1], argv[2]);

@@ -29,8 +29,9 @@ run fused "$B/bench/fused_bench" \
   --benchmark_min_time=1 --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 run fields "$B/bench/exact_bench" --benchmark_filter='BM_Exact(Fields|Whole)/1024/16' \
   --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
-# The same with freed memory kept in glibc's arenas (thresholds as KeepFreedMemory sets them,
-# core/allocator.h; the CLI does this, the server does not); the core bench leaves them alone.
+# The same with freed memory kept in glibc's arenas: trim threshold 512 MiB (above the 128 MB the
+# plan frees) and mmap threshold 32 MiB, as KeepFreedMemory sets them (core/allocator.h; the CLI
+# keeps 1 GiB, the server keeps glibc's defaults); the core bench leaves them alone.
 run fields_kept env GLIBC_TUNABLES=glibc.malloc.trim_threshold=536870912:glibc.malloc.mmap_threshold=33554432 \
   "$B/bench/exact_bench" --benchmark_filter='BM_Exact(Fields|Whole)/1024/16' \
   --benchmark_repetitions=3 --benchmark_report_aggregates_only=true

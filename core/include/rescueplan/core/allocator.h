@@ -7,7 +7,7 @@
 // Why: a plan on a large map set allocates and frees tens to hundreds of MB (an exact plan on
 // 1024 x 1024 x 16 holds 128 MB of distance fields). glibc's defaults return that memory to the
 // kernel (its dynamic trim and mmap thresholds), and the next plan faults every page in again.
-// On the development VM, first-touching 128 MB costs about 370 ms; writing it again costs about
+// On the development VM, first-touching 128 MB costs 370-400 ms; writing it again costs about
 // 5 ms (docs/performance.md, "Fresh memory").
 //
 // Thread-safety: call once from main() before other threads allocate.
