@@ -1,7 +1,8 @@
 cmake_minimum_required(VERSION 3.25)
 project(rescueplan VERSION 0.1.0 LANGUAGES CXX)
 
-# One library per folder: core (pure C++), proto (generated once), server, client.
+# One library per folder: core (pure C++), proto (generated once), api (messages <-> core, the RPC
+# bodies), server, client. Dependencies point one way: core <- api <- server / client.
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -52,6 +53,7 @@ set(RESCUEPLAN_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/tests/data)
 add_subdirectory(core)
 if(RESCUEPLAN_BUILD_SERVICE)
   add_subdirectory(proto)
+  add_subdirectory(api)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/server/CMakeLists.txt)
     add_subdirectory(server)
   endif()

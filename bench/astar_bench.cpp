@@ -1,13 +1,13 @@
-// Traditional A* (SPEC 3) and the Dijkstra distance field on the six MovingAI maps of
+// Traditional A* (algorithms.md §3) and the Dijkstra distance field on the six MovingAI maps of
 // tests/data/movingai. Each A* benchmark runs a fixed sample of the map's .scen queries per
 // iteration (every k-th query, ~200, so short and long buckets are both in it) on one reused
 // workspace, and reports time per expansion and per query. Results go in docs/performance.md.
 //
 //   build/<dir>/bench/astar_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only
 //
-// The issue 13 targets, one command each: A* per expansion on the .scen samples (take the median
-// of the six maps' per_expansion), the distance field per settled cell, and 16 fields on
-// 1024 x 1024 (exact_bench):
+// The single-map search targets (docs/performance.md), one command each: A* per expansion on the
+// .scen samples (take the median of the six maps' per_expansion), the distance field per settled
+// cell, and 16 fields on 1024 x 1024 (exact_bench):
 //   build/release/bench/astar_bench --benchmark_filter='AStar/sample' --benchmark_repetitions=5
 //   build/release/bench/astar_bench --benchmark_filter='DistanceField' --benchmark_repetitions=5
 //   build/release/bench/exact_bench --benchmark_filter='BM_ExactFields/1024/16'

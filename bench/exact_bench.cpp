@@ -1,7 +1,7 @@
-// Benchmarks of the exact strategy (SPEC 7.1): whole plans (distance fields + state search) on
-// seeded generated map sets, the two parts separately, and the constructed worst case for the
-// state count. Figures and the command line are in docs/performance.md, section "exact". The
-// map sets are generated_map_set.h's.
+// Benchmarks of the exact strategy (algorithms.md §7.1): whole plans (distance fields + state
+// search) on seeded generated map sets, the two parts separately, and the constructed worst case
+// for the state count. Figures and the command line are in docs/performance.md, section "exact".
+// The map sets are generated_map_set.h's.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>

@@ -1,9 +1,9 @@
-// Cost of the fused multi-map A* (SPEC 4) per expansion and per query as the number of
+// Cost of the fused multi-map A* (algorithms.md §4) per expansion and per query as the number of
 // hypotheses grows, on a generated 1024 x 1024 map set, against traditional A* on one grid.
 //
 // Map set (seeded, deterministic): 1400 fixed rectangles (2..24 cells a side) and a pool of 900
 // uncertain rectangles (2..8 a side); each hypothesis contains each uncertain rectangle with
-// probability 1/2 (SPEC 8 style objects; the draws are hypothesis-major, so the first k
+// probability 1/2 (algorithms.md §8 style objects; the draws are hypothesis-major, so the first k
 // hypotheses of a larger set are the k hypotheses of the smaller one). Weights are equal. Query:
 // (8, 8) -> (1015, 1015), with the 16 x 16 squares around both ends cleared.
 //

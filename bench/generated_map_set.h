@@ -2,9 +2,9 @@
 // bench code; not thread-safe (plain functions on values).
 //
 // Map sets: fixed obstacles are random rectangles; the uncertain obstacles are a pool of random
-// rectangles, each present in each hypothesis independently with probability 0.4 (SPEC 8's
-// obstacle-level model), so hypotheses share structure as real ones do. Start and goal sit near
-// opposite corners, cleared in every hypothesis; a draw where some hypothesis cannot reach the
+// rectangles, each present in each hypothesis independently with probability 0.4 (algorithms.md
+// §8's obstacle-level model), so hypotheses share structure as real ones do. Start and goal sit
+// near opposite corners, cleared in every hypothesis; a draw where some hypothesis cannot reach the
 // goal is redrawn with the next seed.
 #pragma once
 
@@ -35,8 +35,8 @@ inline void FillRect(Grid& g, int r0, int c0, int h, int w) {
 // ones, sides 2 .. 12 cells scaled with the grid side, so the 1024 grid is the same kind of map
 // at a finer resolution (about 6 % fixed and 5 % uncertain cells per hypothesis).
 // Style kClutter instead draws 400 uncertain obstacles of 1 .. 3 cells a side per 100 x 100 area
-// (about 15 % uncertain cells per hypothesis): many small conflicts, closer to SPEC 9's per-cell
-// draws, and harder for the exact search.
+// (about 15 % uncertain cells per hypothesis): many small conflicts, closer to algorithms.md §9's
+// per-cell draws, and harder for the exact search.
 enum Style { kRectangles = 0, kClutter = 1 };
 
 inline Instance MakeInstance(int size, int n, unsigned seed, Style style = kRectangles) {

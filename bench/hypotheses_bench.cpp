@@ -1,9 +1,9 @@
-// Cost of the hypothesis generator (SPEC 8, GenerateHypotheses) in time and memory on a
+// Cost of the hypothesis generator (algorithms.md §8, GenerateHypotheses) in time and memory on a
 // 1024 x 1024 prior, as the number of samples M and of clusters K grow.
 //
 // Priors (seeded, deterministic):
 //   BM_Objects/M/K  1400 fixed rectangles (2..24 cells a side) and 3000 uncertain rectangles
-//                   (2..32 a side, probability 0.1..0.9): SPEC 8's object-level prior.
+//                   (2..32 a side, probability 0.1..0.9): algorithms.md §8's object-level prior.
 //   BM_PerCell/M/K  a per-cell probability grid: every 4th cell of every 2nd row (131,072 cells)
 //                   is a one-cell obstacle with probability 0.1..0.9, so there are many
 //                   obstacles and the draws dominate.

@@ -7,7 +7,7 @@
 # a bearer token: mount a directory at /etc/rescueplan holding tls/server.pem, tls/server.key
 # (a certificate valid for 127.0.0.1, which the health check uses, and for the names clients
 # use), tls/ca.pem (the CA that signed it, for the health check) and tokens.txt (lines
-# `SHA256_HEX TENANT`; README "Security"). Without them it refuses to start.
+# `SHA256_HEX TENANT`; docs/deploy.md, "TLS and tokens"). Without them it refuses to start.
 #
 # Two stages so the image carries no compiler: "build" has Debian 12's -dev packages and compiles
 # the two binaries; the runtime stage is debian:bookworm-slim with only the shared libraries they
@@ -31,6 +31,7 @@ WORKDIR /src
 COPY CMakeLists.txt ./
 COPY core core
 COPY proto proto
+COPY api api
 COPY server server
 COPY client client
 # Parallel compile jobs; the default is every CPU the build container sees.

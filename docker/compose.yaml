@@ -21,7 +21,7 @@
 # 127.0.0.1, default 50051; 0 picks a free one: `docker-compose port server 50051` tells which),
 # RESCUEPLAN_SECRETS (host directory mounted read-only at /etc/rescueplan, default ./secrets next
 # to this file: tls/server.pem, tls/server.key and tls/ca.pem for a certificate valid for
-# `server` and 127.0.0.1, and tokens.txt; README "Security" says how to make them), and for the
+# `server` and 127.0.0.1, and tokens.txt; docs/deploy.md, "TLS and tokens", says how to make them), and for the
 # smoke profile RESCUEPLAN_TOKEN (a token whose hash is in tokens.txt).
 
 services:

@@ -1,8 +1,6 @@
-# proto/ is the API:
-# - rescueplan_proto: the versioned messages and service (rescueplan/v1), generated once.
-# - rescueplan_api (proto/api): everything that converts between those messages and core types,
-#   the one status mapping, the limits, and the RPC bodies as plain functions. Server and client
-#   both link it; it links no server code.
+# proto/ is the versioned API: rescueplan_proto holds the messages and service (rescueplan/v1),
+# generated once. The library that converts them to core types and serves the RPC bodies is
+# rescueplan_api (api/).
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 set(RESCUEPLAN_PROTOS
@@ -21,20 +19,6 @@ protobuf_generate(TARGET rescueplan_proto LANGUAGE grpc
   GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
   PLUGIN "protoc-gen-grpc=${RESCUEPLAN_GRPC_PLUGIN}"
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${RESCUEPLAN_PROTO_OUT})
-
-add_library(rescueplan_api STATIC
-  api/src/convert.cpp
-  api/src/grpc_status.cpp
-  api/src/handlers.cpp
-  api/src/json.cpp
-  api/src/memory_estimate.cpp
-  api/src/mission.cpp
-  api/src/safe_text.cpp
-  api/src/session.cpp
-  api/src/upload_assembler.cpp)
-add_library(rescueplan::api ALIAS rescueplan_api)
-target_include_directories(rescueplan_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/api/include)
-target_link_libraries(rescueplan_api PUBLIC rescueplan::core rescueplan::proto)
 
 # A descriptor set with every comment (source info) and its imports, for tools without server
 # reflection's gaps: `grpcurl -protoset rescueplan.protoset ... describe` shows the comments

@@ -39,9 +39,9 @@ for c in 'BM_Objects/1000/8$' 'BM_PerCell/1000/8$'; do
   run "hypotheses_${c//[^A-Za-z0-9]/_}" "$B/bench/hypotheses_bench" --benchmark_filter="$c"
 done
 S=scenarios/base
-run service_fused "$B/server/rescueplan-service-bench" --plans 300 --weights 0.4,0.3,0.3 \
+run service_fused "$B/bench/rescueplan-service-bench" --plans 300 --weights 0.4,0.3,0.3 \
   "$S/map1.map" "$S/map2.map" "$S/map3.map"
-run service_full "$B/server/rescueplan-service-bench" --plans 100 --baselines \
+run service_full "$B/bench/rescueplan-service-bench" --plans 100 --baselines \
   --weights 0.4,0.3,0.3 "$S/map1.map" "$S/map2.map" "$S/map3.map"
 for m in tests/data/movingai/*.map; do
   n=$(basename "$m" .map)

@@ -15,7 +15,7 @@ OUT=build/bench/stores
 mkdir -p "$OUT"
 cmake -S . -B "$B" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$B" -j "$(nproc)" --target rescueplan-store-bench >/dev/null
-BENCH=$B/server/rescueplan-store-bench
+BENCH=$B/bench/rescueplan-store-bench
 
 TMP=$(mktemp -d /tmp/rescueplan-bench-stores-XXXXXX)
 PORT=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')

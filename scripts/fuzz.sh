@@ -7,7 +7,7 @@
 # Usage: scripts/fuzz.sh [--make-seeds] [TARGET...]     (default: every target)
 #   --make-seeds  also rewrite the generated binary seeds (upload, convert) in the repo
 # Environment:
-#   RESCUEPLAN_FUZZ_SECONDS  seconds per target (default 60, the bound issue 10 set for CI)
+#   RESCUEPLAN_FUZZ_SECONDS  seconds per target (default 60, the bound CI uses)
 #   RESCUEPLAN_FUZZ_JOBS     targets run at once (default: nproc)
 #   RESCUEPLAN_FUZZ_SEED     libFuzzer's -seed (default 1, so CI explores the same inputs on every
 #                            run and a red run is reproducible; 0 = a new random seed, for

@@ -19,7 +19,7 @@ using detail::CostKey;
 using detail::kDiagonalKey;
 using detail::kStraightKey;
 
-// Open-list keys (SPEC 3; docs/decisions.md, "Single-map search"). With the move-model
+// Open-list keys (algorithms.md §3; docs/decisions.md, "Single-map search"). With the move-model
 // heuristic f and h are exact step keys (g is a sum of step keys, h the key of the octile or
 // Manhattan distance), so every tie is a real tie and the tie rule decides it. The Euclidean
 // heuristic is irrational, so there f and h are doubles compared by bit pattern: h =
@@ -188,7 +188,7 @@ Status AStar::Workspace::Run(const Grid& grid, CellIndex start, CellIndex goal,
     const int r = u / cols, c = u - (u / cols) * cols;
 
     // Relax v, reached from u by a step whose key is `step`; (vr, vc) is v's cell. The cost is
-    // replaced only when strictly smaller (exact keys: SPEC 3's rule without an epsilon).
+    // replaced only when strictly smaller (exact keys: algorithms.md §3's rule without an epsilon).
     // Forced inline: it is called up to 8 times per expansion, and GCC 12 otherwise outlines it
     // (measured: 45 % of the time was the call and its captured-state loads).
     auto relax = [&](CellIndex v, std::uint64_t step, int vr, int vc, std::uint32_t dir)

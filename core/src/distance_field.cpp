@@ -1,5 +1,5 @@
 // DistanceField and DistanceFields (declared in astar.h): Dijkstra from the goal on exact step
-// keys (step_cost.h), as a bucket queue. SPEC 3's moves; SPEC 7.1's d_i.
+// keys (step_cost.h), as a bucket queue. algorithms.md §2's moves; algorithms.md §7.1's d_i.
 #include <algorithm>
 #include <cstdint>
 #include <limits>

@@ -1,5 +1,5 @@
-// The exact strategy (SPEC 7.1): A* over (cell, alive set) states whose cost is the expected
-// driven length under repair = replan.
+// The exact strategy (algorithms.md §7.1): A* over (cell, alive set) states whose cost is the
+// expected driven length under repair = replan.
 //
 // Why (cell, alive set) is a proper search state although the driven length `len` is not in it.
 // Take a path prefix ending at cell c with alive set A, driven length len, and dead fixed costs
@@ -21,12 +21,12 @@
 // and a dying i contributes w_i d_i(c) both to the step cost and to h(c, A)), so a closed state
 // is final and the first goal state popped is optimal.
 //
-// Ties (SPEC 3, 7.1): f, then smaller h, then lower cell index, then lower alive mask. The open
-// list (the core's SearchHeap, with lazy deletion) orders by (f, h, key) with a 64-bit key; when
-// the cell index and the N-bit mask fit in 64 bits together the key is (cell << N) | mask, which is
-// exactly that order. Otherwise (many hypotheses on a large grid) the key holds the cell and the
-// mask's high bits, and entries whose (f, h, key) are equal are resolved by the full mask here, at
-// pop time.
+// Ties (algorithms.md §3, 7.1): f, then smaller h, then lower cell index, then lower alive mask.
+// The open list (the core's SearchHeap, with lazy deletion) orders by (f, h, key) with a 64-bit
+// key; when the cell index and the N-bit mask fit in 64 bits together the key is (cell << N) |
+// mask, which is exactly that order. Otherwise (many hypotheses on a large grid) the key holds the
+// cell and the mask's high bits, and entries whose (f, h, key) are equal are resolved by the full
+// mask here, at pop time.
 #include "rescueplan/core/exact.h"
 
 #include <algorithm>

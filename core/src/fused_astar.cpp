@@ -1,4 +1,4 @@
-// Improved (fused) multi-map A* (SPEC 4).
+// Improved (fused) multi-map A* (algorithms.md §4).
 //
 // Vectorisation over hypotheses: for a move p -> n the map set's blocked masks of n and of the two
 // side cells give, with a few bit operations, the set of hypotheses in which the move is legal,
@@ -271,8 +271,8 @@ std::size_t FusedAStar::Workspace::Bytes() const {
 
 std::size_t FusedAStar::WorkspaceBytes() const { return ws_->Bytes(); }
 
-// The replacement rule (SPEC 4), once for all hypotheses in `replace` of the move p -> p +
-// kNeighbourOffsets[k]: the candidate cells r (inside, not closed) are visited in (h(r), index)
+// The replacement rule (algorithms.md §4), once for all hypotheses in `replace` of the move p -> p
+// + kNeighbourOffsets[k]: the candidate cells r (inside, not closed) are visited in (h(r), index)
 // order and each is given to the hypotheses still unassigned in which it is free; add[i] receives
 // D(p, r_i). False when some hypothesis has no replacement cell: its cand_i, and so E, is +inf.
 template <bool kEight, bool kEuclid>
@@ -338,7 +338,7 @@ inline double FusedAStar::Workspace::MixedCandidates(const SearchConstants<kEigh
 }
 
 // Evaluates the move p -> q = p + kNeighbourOffsets[k] (q inside the grid) for every hypothesis
-// at once and, when its E_g improves q's (SPEC 3 replace rule), records q's new g vector,
+// at once and, when its E_g improves q's (algorithms.md §3 replace rule), records q's new g vector,
 // parent direction and heap entry. kOne: the map set has one hypothesis, so E = w_0 * (g_0 + d)
 // (what WeightedSum gives for n = 1) and a move is legal in all hypotheses or in none.
 template <bool kEight, bool kCut, bool kEuclid, bool kOne>
@@ -384,7 +384,7 @@ inline void FusedAStar::Workspace::RelaxMove(const SearchConstants<kEight, kEucl
     if (!std::isfinite(e)) return;
   }
   const bool reached = stamp == sc.open_stamp;
-  if (reached && !(e < qs.eg - kCostEpsilon)) return;  // SPEC 3 replace rule
+  if (reached && !(e < qs.eg - kCostEpsilon)) return;  // algorithms.md §3 replace rule
   if constexpr (kOne) {
     g[q] = g[x.p_slot] + d;  // one hypothesis: g is indexed by cell
     if (!reached) ++next_slot;
@@ -561,7 +561,8 @@ Result<FusedResult> FusedAStar::Search(const MapSet& maps, CellIndex start, Cell
   if (status.code() == StatusCode::kNotFound) {
     return Status::NotFound(
         "there is no fused planning path from " + FormatCellIndex(start, cols) + " to " +
-        FormatCellIndex(goal, cols) + ": the fused search (SPEC 4) ran out of cells after " +
+        FormatCellIndex(goal, cols) +
+        ": the fused search (algorithms.md §4) ran out of cells after " +
         std::to_string(expansions) +
         " expansions; a random obstacle two or more cells thick in one hypothesis is impassable "
         "for it even when every hypothesis has a path");

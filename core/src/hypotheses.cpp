@@ -1,6 +1,6 @@
-// The hypothesis generator (SPEC 8). The random generator, draw order, seeding and k-medoids
-// rules are documented in hypotheses.h; this file keeps to them exactly, because the committed
-// scenario files were made with them.
+// The hypothesis generator (algorithms.md §8). The random generator, draw order, seeding and
+// k-medoids rules are documented in hypotheses.h; this file keeps to them exactly, because the
+// committed scenario files were made with them.
 //
 // Sample maps are held as bitsets over the "random cells" (cells covered by some uncertain
 // obstacle and not fixed), so the Hamming distance of two maps is a popcount of their xor and

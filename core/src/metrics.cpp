@@ -1,4 +1,4 @@
-// Path metrics (SPEC 6, paper Formulas 7-10).
+// Path metrics (algorithms.md §6, paper Formulas 7-10).
 #include "rescueplan/core/metrics.h"
 
 #include <algorithm>
@@ -9,8 +9,8 @@ namespace rescueplan {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-// A vertex is a turn when its angle exceeds this (SPEC 6); the same tolerance keeps a right
-// angle, whose atan2 value may round a hair above 90, from counting as sharp.
+// A vertex is a turn when its angle exceeds this (algorithms.md §6); the same tolerance keeps a
+// right angle, whose atan2 value may round a hair above 90, from counting as sharp.
 constexpr double kAngleEpsilon = 1e-9;
 
 }  // namespace

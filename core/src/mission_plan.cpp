@@ -72,7 +72,7 @@ Result<SearchResult> KnownWorldPath(const Belief& belief, int robot, int goal,
                                     " even with every unknown cell free");
 }
 
-// L_w under repair = replan (SPEC 5, Formula 9) of `path` over `maps` with fields `d`.
+// L_w under repair = replan (algorithms.md §5, Formula 9) of `path` over `maps` with fields `d`.
 double ReplanExpectedLength(const MapSet& maps, const Path& path,
                             const std::vector<const std::vector<double>*>& d,
                             const SearchOptions& o) {

@@ -1,5 +1,5 @@
-// Repair of a planning path into obs_path_i (SPEC 5): the paper's local detour with loop cutting
-// after the discovery point, or a full replan at the first conflict.
+// Repair of a planning path into obs_path_i (algorithms.md §5): the paper's local detour with loop
+// cutting after the discovery point, or a full replan at the first conflict.
 #include "rescueplan/core/repair.h"
 
 #include <cmath>
@@ -17,8 +17,8 @@ bool StepLegal(const Grid& grid, CellIndex from, CellIndex to, bool allow_corner
 }
 
 // The path must be inside the grid, start free, end free and be a chain of moves of the model.
-// Anything else means a caller broke an invariant (the request checks of SPEC 2 guarantee a free
-// start and goal, and every search returns chains), hence kInternal.
+// Anything else means a caller broke an invariant (the request checks of algorithms.md §2 guarantee
+// a free start and goal, and every search returns chains), hence kInternal.
 Status CheckPlanningPath(const Grid& grid, const Path& path, const SearchOptions& options) {
   if (path.empty()) return Status::Internal("repair: the planning path is empty");
   const std::size_t cells = grid.size();
@@ -52,9 +52,9 @@ Status CheckPlanningPath(const Grid& grid, const Path& path, const SearchOptions
   return Status::Ok();
 }
 
-// SPEC 5 loop cutting on path[from..]: scanning from `from`, when a cell appears again, everything
-// after its first visit up to and including the repeat is dropped. path[0 .. from) is kept as it
-// is, even where the rest goes back through it: the robot really drove that part.
+// algorithms.md §5 loop cutting on path[from..]: scanning from `from`, when a cell appears again,
+// everything after its first visit up to and including the repeat is dropped. path[0 .. from) is
+// kept as it is, even where the rest goes back through it: the robot really drove that part.
 void CutLoopsFrom(Path& path, std::size_t from) {
   std::unordered_map<CellIndex, std::size_t> first_visit;
   first_visit.reserve(path.size() - from);

@@ -1,6 +1,6 @@
 // SearchHeap: the one open list of the core's searches (A*, fused A*, exact), private to core/src.
-// SPEC 3's tie rule is the entry type's Before: f, then smaller h, then the lower tie key (the
-// row-major cell index; for the exact search the cell index and then the alive mask).
+// algorithms.md §3's tie rule is the entry type's Before: f, then smaller h, then the lower tie key
+// (the row-major cell index; for the exact search the cell index and then the alive mask).
 //
 // A 4-ary heap: half the depth of a binary one, and a node's four 24-byte children span two
 // cache lines (measured on the MovingAI maps against 2: 0-10 % faster). The pop is Floyd's

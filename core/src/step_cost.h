@@ -1,5 +1,5 @@
-// Exact costs of the single-map searches (SPEC 3), private to core/src: a cost is a count of
-// straight steps a and diagonal steps b, worth a + b sqrt(2), and costs are ordered without
+// Exact costs of the single-map searches (algorithms.md §3), private to core/src: a cost is a count
+// of straight steps a and diagonal steps b, worth a + b sqrt(2), and costs are ordered without
 // rounding. Two interchangeable forms of that one order:
 //
 // - StepsLess(x, y) on StepCount pairs, by integer squares (GoalField).
@@ -67,7 +67,7 @@ inline StepScale ScaleFor(std::uint64_t max_diagonal) {
   return StepScale{p, p + prev};
 }
 
-// The key of the octile (or Manhattan) distance of a row/column difference: SPEC 3's
+// The key of the octile (or Manhattan) distance of a row/column difference: algorithms.md §3's
 // (max - min) straight and min diagonal steps, or |dr| + |dc| straight steps; in the default
 // scale unless one is given.
 template <bool kEight>
@@ -98,8 +98,8 @@ inline bool StepsLess(StepCount x, StepCount y) {
   return da * da > 2 * db * db;              // da < 0, db < 0
 }
 
-// The one rounding of an exact cost to a double (SPEC 3's octile formula evaluates the same
-// way): a + b * kSqrt2, +inf when unreached.
+// The one rounding of an exact cost to a double (algorithms.md §3's octile formula evaluates the
+// same way): a + b * kSqrt2, +inf when unreached.
 inline double StepsValue(StepCount s) {
   return StepsReached(s) ? double(s.straight) + double(s.diagonal) * kSqrt2
                          : std::numeric_limits<double>::infinity();

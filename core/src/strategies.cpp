@@ -1,7 +1,7 @@
-// The strategies report (SPEC 6-7). One PlanContext per call holds what every strategy of the
-// report shares: opt_path_i, B, the distance fields (computed once, only when the replan repair or
-// the exact strategy needs them) and the search workspaces, so N repairs of M strategies allocate
-// per-node state once. Strategies are computed at most once per call and reused: auto's
+// The strategies report (algorithms.md §6-7). One PlanContext per call holds what every strategy of
+// the report shares: opt_path_i, B, the distance fields (computed once, only when the replan repair
+// or the exact strategy needs them) and the search workspaces, so N repairs of M strategies
+// allocate per-node state once. Strategies are computed at most once per call and reused: auto's
 // candidates are the baselines' own results when both are asked for.
 #include "rescueplan/core/strategies.h"
 
@@ -27,7 +27,7 @@ double SecondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// The gammas auto always tries and the baselines always list (SPEC 7, paper section 4.3).
+// The gammas auto always tries and the baselines always list (algorithms.md §7, paper section 4.3).
 constexpr double kStandardGammas[3] = {1.0, 1.2, 1.4};
 // Two gammas name the same strategy when they are this close (labels print to 1e-10).
 constexpr double kGammaEpsilon = 1e-12;
@@ -73,7 +73,7 @@ class PlanContext {
   FusedAStar& fused() { return fused_; }
 
   // opt_path_i (traditional A* on each hypothesis, found by ValidateRequest's reachability
-  // check) and B (SPEC 6).
+  // check) and B (algorithms.md §6).
   Status SetOptimal(std::vector<SearchResult> optimal) {
     if (int(optimal.size()) != maps_.size())
       return Status::Internal("ValidateRequest returned " + std::to_string(optimal.size()) +
@@ -102,7 +102,7 @@ class PlanContext {
   }
 
   // Fills every figure of `out` from its planning path: repair for every hypothesis, lengths,
-  // closeness, turns, L_w, R, G (SPEC 5-6). CEV is set later over the report's set.
+  // closeness, turns, L_w, R, G (algorithms.md §5-6). CEV is set later over the report's set.
   Status Score(StrategyResult& out) {
     const double res = maps_.resolution();
     const int cols = maps_.cols();
@@ -269,8 +269,8 @@ class StrategyMemo {
   }
 
  private:
-  // SPEC 7 auto: least L_w among its candidates. The candidate list is built fused first, by
-  // ascending gamma, then map 1..N, optimistic, pessimistic, exact; a later candidate wins only
+  // algorithms.md §7 auto: least L_w among its candidates. The candidate list is built fused first,
+  // by ascending gamma, then map 1..N, optimistic, pessimistic, exact; a later candidate wins only
   // when its L_w is lower by more than 1e-9, so ties go to fused, then to the lower gamma, then
   // to the earlier candidate of that list.
   Result<StrategyResult> RunAuto(const StrategySpec& spec) {
@@ -344,8 +344,8 @@ std::vector<StrategySpec> BaselineOrder(int n, double requested_gamma) {
   return out;
 }
 
-// CEV over the report's set (SPEC 6): every obs_path of every strategy with a path, auto's pick
-// counted once (auto copies its pick's values when the pick is in the report).
+// CEV over the report's set (algorithms.md §6): every obs_path of every strategy with a path,
+// auto's pick counted once (auto copies its pick's values when the pick is in the report).
 void AssignCev(PlanReport& report) {
   std::vector<StrategyResult*> all;
   all.push_back(&report.primary);

@@ -67,7 +67,7 @@ TEST(FillSessionInfoTest, ReportsTheCountsKeptInTheSnapshot) {
 TEST(HandlersTest, SessionChecksNameWhatIsMissing) {
   EXPECT_EQ(RequireSessionId("").code(), StatusCode::kInvalidArgument);
   EXPECT_TRUE(RequireSessionId("0123456789abcdef0123456789abcdef").ok());
-  // Ids are 32 lower-case hex digits (issue 10); anything else is refused, quoted and bounded.
+  // Ids are 32 lower-case hex digits; anything else is refused, quoted and bounded.
   EXPECT_THAT(RequireSessionId("a\nb").message(), HasSubstr("'a\\nb'"));
   EXPECT_THAT(RequireSessionId("a\nb").message(), HasSubstr("'a\\nb'"));
   EXPECT_EQ(RequireSessionId("0123456789ABCDEF0123456789ABCDEF").code(),
@@ -117,7 +117,7 @@ TEST(HandlersTest, EvaluatingThePlannedPathGivesThePlansBound) {
   ASSERT_TRUE(ecall.ok()) << ecall.status().ToString();
   pb::EvaluatePathResponse out;
   ASSERT_TRUE(RunEvaluate(*ecall, *maps, false, NeverStop(), &out).ok());
-  // B from the evaluation's closeness equals B from the plan's opt paths (SPEC 6).
+  // B from the evaluation's closeness equals B from the plan's opt paths (algorithms.md §6).
   EXPECT_NEAR(out.evaluation().summary().clairvoyant_bound(), plan.clairvoyant_bound(), 1e-9);
   EXPECT_NEAR(out.evaluation().summary().weighted_length(),
               plan.primary().summary().weighted_length(), 1e-9);

@@ -1,4 +1,4 @@
-// Drives the console (server/console) in headless Chromium through puppeteer-core, against a
+// Drives the console (server/src/http/console) in headless Chromium through puppeteer-core, against a
 // running rescueplan-server: opens two MovingAI maps through the page's file input, shows a bad
 // weight's message beside that weight, uploads, clicks start and goal, shows the start == goal
 // message beside start, plans, and checks that the drawn planning path has as many cells as the

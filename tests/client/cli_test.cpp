@@ -146,7 +146,7 @@ TEST(LocalPlanTest, JsonIsAPlanResponseWithLegalPaths) {
   EXPECT_NEAR(p.clairvoyant_bound(), kBound, 1e-9);
   EXPECT_EQ(p.start().row(), 2);
   EXPECT_EQ(p.goal().col(), 6);
-  // Every obs path runs start -> goal; no plan fixed in advance beats B (SPEC 6).
+  // Every obs path runs start -> goal; no plan fixed in advance beats B (algorithms.md §6).
   ASSERT_TRUE(p.primary().has_path());
   for (const auto& h : p.primary().hypotheses()) {
     ASSERT_GE(h.obs_path_size(), 2);

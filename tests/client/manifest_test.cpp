@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "cli_runner.h"
-#include "io/manifest.h"
-#include "io/map_formats.h"
+#include "rescueplan/client/io/manifest.h"
+#include "rescueplan/client/io/map_formats.h"
 
 namespace rescueplan::client {
 namespace {

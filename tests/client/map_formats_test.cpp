@@ -7,7 +7,7 @@
 #include <string>
 
 #include "cli_runner.h"
-#include "io/map_formats.h"
+#include "rescueplan/client/io/map_formats.h"
 
 namespace rescueplan::client {
 namespace {

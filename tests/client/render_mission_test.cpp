@@ -4,8 +4,8 @@
 
 #include <string>
 
-#include "mission_cli.h"
-#include "render_mission.h"
+#include "rescueplan/client/mission_cli.h"
+#include "rescueplan/client/render_mission.h"
 
 namespace rescueplan::client {
 namespace {

@@ -21,9 +21,9 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// The move rule written out again, from SPEC 2: target inside and free; a diagonal (8-connected
-// only) needs both orthogonal side cells free unless corner cutting is allowed. The source cell
-// is not checked.
+// The move rule written out again, from algorithms.md §2: target inside and free; a diagonal
+// (8-connected only) needs both orthogonal side cells free unless corner cutting is allowed. The
+// source cell is not checked.
 struct RefGrid {
   int rows, cols;
   std::vector<char> blocked;  // row-major, 1 = blocked
@@ -212,10 +212,10 @@ struct Exact {
   friend bool operator==(const Exact& x, const Exact& y) { return x.a == y.a && x.b == y.b; }
 };
 
-// SPEC 3's A* written out again, slowly and literally: the open list is a std::set ordered by
-// (f, h, row-major index) on exact costs; neighbours in the order N, W, E, S, NW, NE, SW, SE; a
-// cost is replaced only when strictly smaller; closed cells are never reopened. Returns the path
-// (empty when there is none).
+// algorithms.md §3's A* written out again, slowly and literally: the open list is a std::set
+// ordered by (f, h, row-major index) on exact costs; neighbours in the order N, W, E, S, NW, NE,
+// SW, SE; a cost is replaced only when strictly smaller; closed cells are never reopened. Returns
+// the path (empty when there is none).
 std::vector<int> RefAStar(const RefGrid& g, int start, int goal, bool eight, bool cut) {
   const int n = g.rows * g.cols;
   const int kDr[8] = {-1, 0, 0, 1, -1, -1, 1, 1}, kDc[8] = {0, -1, 1, 0, -1, 1, -1, 1};

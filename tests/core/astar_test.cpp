@@ -1,6 +1,6 @@
-// Hand-built cases for traditional A* (SPEC 3) and the distance field: exact lengths and paths
-// worked out by hand in the comments, the corner rule, 4-connectivity, the Euclidean heuristic,
-// blocked starts, no-path and stop-check behaviour, determinism and workspace reuse.
+// Hand-built cases for traditional A* (algorithms.md §3) and the distance field: exact lengths and
+// paths worked out by hand in the comments, the corner rule, 4-connectivity, the Euclidean
+// heuristic, blocked starts, no-path and stop-check behaviour, determinism and workspace reuse.
 #include "rescueplan/core/astar.h"
 
 #include <gtest/gtest.h>

@@ -1,6 +1,7 @@
-// Tests of the exact strategy (SPEC 7.1). The expected values come from references written here,
-// independent of the core: a Dijkstra distance field, a replan evaluator of L_w (SPEC 5 replan,
-// SPEC 6 Formula 9) and a brute-force enumeration of every admissible path (revisits allowed).
+// Tests of the exact strategy (algorithms.md §7.1). The expected values come from references
+// written here, independent of the core: a Dijkstra distance field, a replan evaluator of L_w
+// (algorithms.md §5 replan, algorithms.md §6 Formula 9) and a brute-force enumeration of every
+// admissible path (revisits allowed).
 #include "rescueplan/core/exact.h"
 
 #include <gtest/gtest.h>
@@ -62,7 +63,8 @@ bool RefFree(const RefWorld& w, int i, int r, int c) {
   return r >= 0 && c >= 0 && r < w.rows && c < w.cols && !w.blocked[i][r * w.cols + c];
 }
 
-// Move (r, c) -> (r + dr, c + dc) legal in hypothesis i (SPEC 2: no corner cutting by default).
+// Move (r, c) -> (r + dr, c + dc) legal in hypothesis i (algorithms.md §2: no corner cutting by
+// default).
 bool RefLegal(const RefWorld& w, int i, int r, int c, int dr, int dc) {
   if (!RefFree(w, i, r + dr, c + dc)) return false;
   if (dr != 0 && dc != 0 && !w.cut) return RefFree(w, i, r + dr, c) && RefFree(w, i, r, c + dc);
@@ -114,7 +116,7 @@ std::vector<std::vector<double>> RefDistances(const RefWorld& w, int goal) {
 }
 
 // L(obs_path_i) under replan for every hypothesis: drive until the first illegal step, then the
-// hypothesis' own distance from there (SPEC 5 replan).
+// hypothesis' own distance from there (algorithms.md §5 replan).
 std::vector<double> RefReplanLengths(const RefWorld& w, const std::vector<std::vector<double>>& d,
                                      const Path& p) {
   std::vector<double> out;
@@ -141,7 +143,8 @@ double RefWeighted(const RefWorld& w, const std::vector<std::vector<double>>& d,
   return s;
 }
 
-// SPEC 7.1's admissible paths: every step legal in at least one hypothesis not yet conflicted.
+// algorithms.md §7.1's admissible paths: every step legal in at least one hypothesis not yet
+// conflicted.
 bool RefAdmissible(const RefWorld& w, const Path& p) {
   std::vector<bool> alive(w.blocked.size(), true);
   for (std::size_t j = 1; j < p.size(); ++j) {
@@ -377,7 +380,7 @@ TEST(ExactPlanTest, HandBuiltCorridorChoice) {
   }
 }
 
-// Exact's path may revisit a cell (SPEC 7.1): probing a dead end that only one hypothesis
+// Exact's path may revisit a cell (algorithms.md §7.1): probing a dead end that only one hypothesis
 // blocks tells the robot which world it is in. S = (1,0), G = (1,6). Hypothesis A: the top
 // corridor (length 6) is open and (0,0) is a free dead end above S. Hypothesis B: (0,0) and
 // (1,5) are blocked, so B must take the bottom way (2 + 6 + 2 = 10; the corner rule forbids the
@@ -516,7 +519,8 @@ TEST(ExactPlanTest, NoWorseThanOtherStrategiesOnRandomScenarios) {
     FusedAStar fused;
     for (double gamma : {1.0, 1.2, 1.4}) {
       Result<FusedResult> f = fused.Search(maps, sc.start, sc.goal, o, gamma);
-      if (f.ok()) candidates.push_back(f->planning_path);  // kNotFound is allowed (SPEC 4.5)
+      if (f.ok())
+        candidates.push_back(f->planning_path);  // kNotFound is allowed (algorithms.md §4.5)
     }
     bool better_than_all = true;
     for (const Path& p : candidates) {
@@ -629,8 +633,8 @@ TEST(ExactPlanTest, ManyHypothesesBeyondTheCompositeTieKey) {
   EXPECT_GE(checked, 10);
 }
 
-// A map set whose alive sets multiply (the worst case of SPEC 7.1's state count), with n + 2
-// hypotheses. Gates: wall k (k < n, column 6k + 2) has two openings, rows 2 and 4, equally far
+// A map set whose alive sets multiply (the worst case of algorithms.md §7.1's state count), with n
+// + 2 hypotheses. Gates: wall k (k < n, column 6k + 2) has two openings, rows 2 and 4, equally far
 // from the centre row 3, and a fixed block three columns on (rows 2 and 4) sends every path back
 // to row 3, so the choice at each gate is free; hypothesis k blocks the top opening of wall k.
 // Passing it kills k at no expected cost (the survivors move optimally, so f does not change), so

@@ -1,8 +1,8 @@
-// The fused search (SPEC 4) against a plain reference written here from the SPEC text alone: one
-// hypothesis at a time, Grid::MoveLegal for legality, an explicit scan of n's 8 neighbours for the
-// replacement rule, a std::priority_queue for the open list. The production code computes the
-// same thing with bit masks and a shared replacement walk; on seeded random map sets both must
-// give the same planning path, the same g vector and the same number of expansions.
+// The fused search (algorithms.md §4) against a plain reference written here from the contract text
+// alone: one hypothesis at a time, Grid::MoveLegal for legality, an explicit scan of n's 8
+// neighbours for the replacement rule, a std::priority_queue for the open list. The production code
+// computes the same thing with bit masks and a shared replacement walk; on seeded random map sets
+// both must give the same planning path, the same g vector and the same number of expansions.
 //
 // The only thing copied from the production code is the order in which E = sum_i w_i cand_i is
 // summed (four partial sums), because ties in f are compared exactly and a different rounding of
@@ -163,7 +163,7 @@ MapSet RandomMapSet(std::mt19937& rng, int n_hyp, int* start, int* goal) {
     h.grid = fixed;
     for (int c = 0; c < rows * cols; ++c)
       if (u(rng) < random_density) h.grid.SetBlocked(c, true);
-    // Rectangles make random obstacles thicker than one cell (SPEC 4.5 cases).
+    // Rectangles make random obstacles thicker than one cell (algorithms.md §4.5 cases).
     for (int q = int(u(rng) * 3); q > 0; --q) {
       const int r0 = int(u(rng) * rows), c0 = int(u(rng) * cols);
       for (int r = r0; r < std::min(rows, r0 + 3); ++r)

@@ -1,6 +1,6 @@
-// Tests of the improved (fused) multi-map A* (SPEC 4). Small cases are worked out by hand in the
-// comments (expansion by expansion where the order matters); the larger ones are properties
-// checked against traditional A* (SPEC 3) on seeded random grids.
+// Tests of the improved (fused) multi-map A* (algorithms.md §4). Small cases are worked out by hand
+// in the comments (expansion by expansion where the order matters); the larger ones are properties
+// checked against traditional A* (algorithms.md §3) on seeded random grids.
 #include "rescueplan/core/fused_astar.h"
 
 #include <gtest/gtest.h>
@@ -159,11 +159,11 @@ TEST(FusedAStarTest, ThreeHypothesesCorridorHandComputed) {
 //   row 1:  . . . .
 //   row 2:  # # . #
 // H0 free as drawn; H1 also blocks (1,1); H2 blocks (1,1), (1,2); H3 blocks (1,1), (1,2), (0,2).
-// w = (0.4, 0.3, 0.2, 0.1); start (1,0), goal (1,3). Fused::Search does not run the SPEC 2
-// request checks (ValidateRequest does), so H2 and H3 need not have a path for the rule to apply.
-// Expand (1,0): only E (1,1) is not a fixed obstacle. H0 legal: 1. For H1-H3 the candidate cells
-// r (neighbours of (1,1) at Chebyshev distance 2 from (1,0)) in (h, index) order are (1,2) h=1,
-// (0,2) h=sqrt2 index 2, (2,2) h=sqrt2 index 10:
+// w = (0.4, 0.3, 0.2, 0.1); start (1,0), goal (1,3). Fused::Search does not run the algorithms.md
+// §2 request checks (ValidateRequest does), so H2 and H3 need not have a path for the rule to
+// apply. Expand (1,0): only E (1,1) is not a fixed obstacle. H0 legal: 1. For H1-H3 the candidate
+// cells r (neighbours of (1,1) at Chebyshev distance 2 from (1,0)) in (h, index) order are (1,2)
+// h=1, (0,2) h=sqrt2 index 2, (2,2) h=sqrt2 index 10:
 //   (1,2) is free in H1 only -> H1: 1 * (0 + D(0,2)) = 2;
 //   (0,2) is free in H2 (not H3) -> H2: D(-1,2) = 1 + sqrt2;  (2,2) -> H3: 1 + sqrt2.
 // Expand (1,1): E (1,2) legal in H0, H1 (2, 3); H2, H3 blocked: r = (1,3) (the only candidate
@@ -267,7 +267,7 @@ TEST(FusedAStarTest, MoveIllegalInEveryHypothesisIsNotConsidered) {
 
 // ------------------------------------------------------------------------------ no fused path
 
-// SPEC 4.5. Two corridors between the left and right columns:
+// algorithms.md §4.5. Two corridors between the left and right columns:
 //   row 0: . . . . . .   H1 blocks (0,2), (0,3)
 //   row 1: . # # # # .
 //   row 2: . # # # # .
@@ -350,8 +350,8 @@ struct RandomCase {
   int start = 0, goal = 0;
 };
 
-// Fixed obstacles plus per-hypothesis random cells and rectangles (SPEC 8 style objects), with
-// start and goal free in every hypothesis. Weights are random and normalised.
+// Fixed obstacles plus per-hypothesis random cells and rectangles (algorithms.md §8 style objects),
+// with start and goal free in every hypothesis. Weights are random and normalised.
 RandomCase MakeRandomCase(std::mt19937& rng, int n_hyp, bool identical) {
   std::uniform_int_distribution<int> size(6, 28);
   const int rows = size(rng), cols = size(rng);
@@ -413,10 +413,10 @@ TEST(FusedAStarPropertyTest, OneHypothesisEqualsAStar) {
       }
       ++found;
       EXPECT_NEAR(f->expected_g, a->length, 1e-9) << "case " << t;
-      // A* breaks ties between equal-length paths exactly (SPEC 3: step counts), the fused search
-      // on its floating-point E_g (SPEC 4: a weighted sum in the documented order), so among
-      // several optimal paths the two may pick different ones (docs/decisions.md, "Fused
-      // search"). The fused path must be a legal path of exactly the optimal length.
+      // A* breaks ties between equal-length paths exactly (algorithms.md §3: step counts), the
+      // fused search on its floating-point E_g (algorithms.md §4: a weighted sum in the documented
+      // order), so among several optimal paths the two may pick different ones (docs/decisions.md,
+      // "Fused search"). The fused path must be a legal path of exactly the optimal length.
       EXPECT_NEAR(PathLengthCells(f->planning_path, rc.maps.cols()), a->length, 1e-9)
           << "case " << t;
       EXPECT_TRUE(PathLegal(rc.maps.grid(0), f->planning_path, o)) << "case " << t;

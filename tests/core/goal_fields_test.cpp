@@ -24,7 +24,7 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Independent reference: heap Dijkstra from the goal in long double, written from SPEC 2.
+// Independent reference: heap Dijkstra from the goal in long double, written from algorithms.md §2.
 std::vector<double> RefField(const Grid& g, int goal, const SearchOptions& o) {
   const int n = int(g.size());
   std::vector<long double> d(n, std::numeric_limits<long double>::infinity());

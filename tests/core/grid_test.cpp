@@ -122,7 +122,7 @@ TEST(GridTest, PathLengthCells) {
   EXPECT_DOUBLE_EQ(PathLengthCells({0, 1, 6, 10}, 4), 2 + kSqrt2);
   EXPECT_EQ(PathLengthCells({5}, 4), 0.0);
   EXPECT_EQ(PathLengthCells({}, 4), 0.0);
-  // A path may revisit cells (SPEC 5): 0 -> 1 -> 0 is 2.
+  // A path may revisit cells (algorithms.md §5): 0 -> 1 -> 0 is 2.
   EXPECT_DOUBLE_EQ(PathLengthCells({0, 1, 0}, 4), 2.0);
 }
 

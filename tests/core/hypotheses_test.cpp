@@ -1,7 +1,7 @@
-// Tests of the hypothesis generator (SPEC 8): the documented draw order against an independent
-// SplitMix64 (anchored on the generator's published first output), determinism, weights, the
-// fixed / never-present cases, merging when K exceeds the distinct samples, the medoid property
-// by brute force at cell level, and the named errors for bad priors.
+// Tests of the hypothesis generator (algorithms.md §8): the documented draw order against an
+// independent SplitMix64 (anchored on the generator's published first output), determinism,
+// weights, the fixed / never-present cases, merging when K exceeds the distinct samples, the medoid
+// property by brute force at cell level, and the named errors for bad priors.
 #include "rescueplan/core/hypotheses.h"
 
 #include <gtest/gtest.h>

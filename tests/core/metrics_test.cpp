@@ -1,4 +1,4 @@
-// Tests of the path metrics (SPEC 6, paper Formulas 7-10) on paths worked out by hand.
+// Tests of the path metrics (algorithms.md §6, paper Formulas 7-10) on paths worked out by hand.
 #include "rescueplan/core/metrics.h"
 
 #include <gtest/gtest.h>

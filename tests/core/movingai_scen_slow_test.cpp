@@ -1,7 +1,7 @@
-// Correctness bar of SPEC 3: every query of every MovingAI .scen file in tests/data/movingai
-// (six maps, ~17,600 queries) must come out at its optimal length within one unit of the last
-// printed digit. Under RESCUEPLAN_SANITIZED=1 (the ASan/UBSan CI run, 5-10x slower) only every
-// 10th query is checked, and the test log says so.
+// Correctness bar of algorithms.md §3: every query of every MovingAI .scen file in
+// tests/data/movingai (six maps, ~17,600 queries) must come out at its optimal length within one
+// unit of the last printed digit. Under RESCUEPLAN_SANITIZED=1 (the ASan/UBSan CI run, 5-10x
+// slower) only every 10th query is checked, and the test log says so.
 //
 // One wrinkle, measured on the data: Berlin_1_256.map.scen prints 8 decimals but its generator
 // used sqrt(2) = 1.414213562, so long paths are up to 6.6 units of the last digit below the true

@@ -1,7 +1,7 @@
-// Tests of the repair of a planning path into obs_path_i (SPEC 5), both rules. Hand cases are
-// worked out in the comments; the property test checks, on seeded random map sets, what SPEC 5
-// promises of every obs_path (legal in its hypothesis, start to goal, no shorter than optimal,
-// replan length = driven length + distance to goal from the discovery point).
+// Tests of the repair of a planning path into obs_path_i (algorithms.md §5), both rules. Hand cases
+// are worked out in the comments; the property test checks, on seeded random map sets, what
+// algorithms.md §5 promises of every obs_path (legal in its hypothesis, start to goal, no shorter
+// than optimal, replan length = driven length + distance to goal from the discovery point).
 #include "rescueplan/core/repair.h"
 
 #include <gtest/gtest.h>
@@ -66,7 +66,8 @@ TEST(RepairTest, EmptyStopCheckNeverStops) {
   }
 }
 
-// The detour goes back along the driven part, and the revisit is kept (SPEC 5: never cut before s).
+// The detour goes back along the driven part, and the revisit is kept (algorithms.md §5: never cut
+// before s).
 //   row 0:  . . . # .       planning path (0,0) (0,1) (0,2) (0,3) (0,4); (0,3) is blocked here.
 //   row 1:  . # # # .
 //   row 2:  . . . . .

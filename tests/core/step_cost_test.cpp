@@ -136,7 +136,8 @@ TEST(StepCostTest, KeysGiveTheirCountsBack) {
 }
 
 // The keys add exactly (a path's key is its parent's plus the step's), and the octile key is the
-// key of SPEC 3's (max - min, min) counts, whose one rounding is MoveDistance bit for bit.
+// key of algorithms.md §3's (max - min, min) counts, whose one rounding is MoveDistance bit for
+// bit.
 TEST(StepCostTest, KeysAddAndMatchTheOctileFormula) {
   EXPECT_EQ(StepKey(3, 4) + detail::kStraightKey, StepKey(4, 4));
   EXPECT_EQ(StepKey(3, 4) + detail::kDiagonalKey, StepKey(3, 5));

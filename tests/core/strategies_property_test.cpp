@@ -21,7 +21,7 @@
 namespace rescueplan {
 namespace {
 
-// Tiny reference Dijkstra written from SPEC 2 (not the core's A*).
+// Tiny reference Dijkstra written from algorithms.md §2 (not the core's A*).
 double RefDistance(const Grid& g, int s, int t, const SearchOptions& o) {
   const int n = int(g.size());
   std::vector<double> d(n, std::numeric_limits<double>::infinity());
@@ -147,7 +147,7 @@ void CheckReport(const Scenario& sc, const PlanRequest& req, const PlanReport& r
     if (b.status.ok()) {
       EXPECT_LE(r.primary.weighted_length, b.weighted_length + 1e-9) << where << b.label;
     }
-  // Under replan, exact is optimal among all paths (SPEC 7.1), so no strategy beats it.
+  // Under replan, exact is optimal among all paths (algorithms.md §7.1), so no strategy beats it.
   if (req.options.repair == RepairRule::kReplan && exact != nullptr)
     for (const StrategyResult* s : All(r))
       if (s->status.ok()) {
@@ -217,7 +217,7 @@ TEST(PlanPropertyTest, RandomMapSets) {
 }
 
 TEST(PlanPropertyTest, GeneratedMapSets) {
-  // Obstacle-level priors through the generator (SPEC 8), then the same report checks.
+  // Obstacle-level priors through the generator (algorithms.md §8), then the same report checks.
   int planned = 0;
   for (std::uint64_t seed = 1; seed <= 24; ++seed) {
     std::mt19937_64 rng(seed);

@@ -1,6 +1,6 @@
-// Tests of Plan (SPEC 6-7) on small hand-built map sets whose figures are derived by hand in the
-// comments: opt lengths, B, the single-map baselines, pessimistic R = 0, auto's choice and tie
-// rule, the baselines list, the CEV set, and every error status.
+// Tests of Plan (algorithms.md §6-7) on small hand-built map sets whose figures are derived by hand
+// in the comments: opt lengths, B, the single-map baselines, pessimistic R = 0, auto's choice and
+// tie rule, the baselines list, the CEV set, and every error status.
 #include "rescueplan/core/strategies.h"
 
 #include <gtest/gtest.h>
@@ -196,7 +196,7 @@ TEST(PlanTest, OptimisticAndPessimistic) {
   ASSERT_TRUE(p.ok());
   EXPECT_NEAR(p->primary.planning_length, 2 + 2 * kSqrt2, kTol);
   for (int c : p->primary.planning_path) EXPECT_FALSE(maps.any_blocked().Blocked(c));
-  // SPEC 6: R = 0 for the pessimistic path by construction.
+  // algorithms.md §6: R = 0 for the pessimistic path by construction.
   EXPECT_NEAR(p->primary.redundancy, 0.0, 1e-12);
   EXPECT_NEAR(p->primary.weighted_length, p->primary.planning_length, 1e-12);
 }

@@ -192,7 +192,7 @@ TEST_F(RedisStoreE2eTest, RedisDownIsUnavailableAndNotServingThenFullServiceAfte
   std::string error;
   ASSERT_TRUE(redis_.Restart(&error)) << error;
   EXPECT_TRUE(WaitForHealth(channel, 1)) << "health never reported SERVING again";
-  // A test Redis keeps nothing across its restart (see the README: Redis persistence).
+  // A test Redis keeps nothing across its restart (see docs/deploy.md: Redis persistence).
   EXPECT_EQ(GetSession(stub.get(), id, &info).error_code(), grpc::StatusCode::NOT_FOUND);
   ASSERT_TRUE(CreateSession(stub.get(), kRows, kCols, "after", &id).ok());
   const auto maps = RandomMaps(kRows, kCols, 2, 7);

@@ -2,8 +2,8 @@
 // uploaded over TCP in row chunks, a plan checked against the core library's own Plan on the same
 // maps (same planning path, same L_w for every strategy), then SIGTERM and exit code 0.
 //
-// The scenario is the paper's base scenario from scenarios/base/ when present (SPEC 9: weights
-// 0.4 / 0.3 / 0.3, start (44,4), goal (5,48)); otherwise a 50 x 50 map set built below.
+// The scenario is the paper's base scenario from scenarios/base/ when present (algorithms.md §9:
+// weights 0.4 / 0.3 / 0.3, start (44,4), goal (5,48)); otherwise a 50 x 50 map set built below.
 #include <gmock/gmock.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>

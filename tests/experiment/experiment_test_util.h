@@ -19,7 +19,8 @@ inline bool Sanitized() {
   return s && std::string(s) == "1";
 }
 
-// A legal 8-connected move without corner cutting (SPEC 2), written independently of the core.
+// A legal 8-connected move without corner cutting (algorithms.md §2), written independently of the
+// core.
 inline bool Legal(const rescueplan::Grid& g, int r, int c, int dr, int dc) {
   const int nr = r + dr, nc = c + dc;
   if (nr < 0 || nc < 0 || nr >= g.rows() || nc >= g.cols()) return false;
@@ -77,7 +78,7 @@ inline bool PathLegalIn(const rescueplan::Grid& g, const std::vector<int>& p) {
 struct Turns {
   double t = 0, z = 0, m = 0, s = 0;
 };
-// T, Z, M, S of SPEC 6 from the turn angles in degrees (angle via the dot product and
+// T, Z, M, S of algorithms.md §6 from the turn angles in degrees (angle via the dot product and
 // std::acos on integer vectors, rounded so collinear steps give exactly 0).
 inline Turns TurnFigures(const std::vector<int>& p, int cols) {
   Turns out;

@@ -7,9 +7,9 @@
 #include <cmath>
 #include <queue>
 
-#include "experiment/markdown.h"
-#include "experiment/missions.h"
-#include "experiment/suite.h"
+#include "rescueplan/client/experiment/markdown.h"
+#include "rescueplan/client/experiment/missions.h"
+#include "rescueplan/client/experiment/suite.h"
 #include "experiment_test_util.h"
 
 namespace {

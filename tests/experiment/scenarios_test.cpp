@@ -10,8 +10,8 @@
 
 #include <gtest/gtest.h>
 
-#include "experiment/rng.h"
-#include "experiment/scenarios.h"
+#include "rescueplan/client/experiment/rng.h"
+#include "rescueplan/client/experiment/scenarios.h"
 #include "experiment_test_util.h"
 
 namespace {
@@ -116,7 +116,7 @@ struct Expected {
 };
 
 TEST(Scenarios, CommittedFilesLoadAndEveryQueryIsValid) {
-  // Sizes, weights and queries as SPEC 9 gives them (0-based cells).
+  // Sizes, weights and queries as algorithms.md §9 gives them (0-based cells).
   const std::vector<Expected> expected = {
       {"base", 50, {0.4, 0.3, 0.3}, {{{44, 4}, {5, 48}}, {{44, 48}, {4, 4}}}},
       {"large", 100, {0.4, 0.3, 0.3}, {{{92, 6}, {11, 97}}}},

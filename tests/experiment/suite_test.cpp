@@ -2,7 +2,7 @@
 // counts agree with each other and with a recount from the per-scenario outcomes.
 #include <gtest/gtest.h>
 
-#include "experiment/suite.h"
+#include "rescueplan/client/experiment/suite.h"
 #include "experiment_test_util.h"
 #include "rescueplan/core/metrics.h"
 
@@ -109,7 +109,7 @@ TEST(Suite, CountsAreConsistent) {
     for (const SuiteScenarioOutcome& sc : res->scenarios) {
       const SuiteRuleOutcome& x = sc.rules[r];
       if (!x.error.empty()) continue;
-      // B is a lower bound of every strategy's L_w (SPEC 6).
+      // B is a lower bound of every strategy's L_w (algorithms.md §6).
       for (int k = 0; k < kSuiteStrategyCount; ++k)
         if (x.has[k]) {
           EXPECT_GE(x.lw[k], x.bound - 1e-9) << SuiteStrategyName(k);

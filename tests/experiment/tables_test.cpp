@@ -10,11 +10,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "experiment/evaluation.h"
-#include "experiment/experiment_command.h"
-#include "experiment/markdown.h"
-#include "experiment/scenarios.h"
-#include "experiment/tables.h"
+#include "rescueplan/client/experiment/evaluation.h"
+#include "rescueplan/client/experiment/experiment_command.h"
+#include "rescueplan/client/experiment/markdown.h"
+#include "rescueplan/client/experiment/scenarios.h"
+#include "rescueplan/client/experiment/tables.h"
 #include "experiment_test_util.h"
 
 namespace {

@@ -5,7 +5,7 @@
 
 # --- What the targets link: the one place to update when code moves between libraries -------
 # (the matching headers are named in fuzz_api.h). The client library holds the map and manifest
-# readers (client/io); the API library the conversions and the upload assembler.
+# readers (client/src/io); the API library the conversions and the upload assembler.
 set(RESCUEPLAN_FUZZ_READERS_LIB rescueplan_client_io)
 set(RESCUEPLAN_FUZZ_API_LIB rescueplan_api)
 # fuzz_api.h includes both sides' headers, so every target links both.

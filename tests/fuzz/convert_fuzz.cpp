@@ -22,7 +22,7 @@ namespace api = fuzz::api;
 constexpr int kRows = 12, kCols = 12;
 constexpr int kStopPolls = 8;  // Searches poll every kStopPollInterval expansions.
 // Generation cost grows with samples^2 (clustering); larger requests are the memory budget's
-// business (issue 10), checked by the service tests, not here.
+// business, checked by the service tests, not here.
 constexpr int kMaxFuzzSamples = 400;
 
 const MapSet& Maps() {

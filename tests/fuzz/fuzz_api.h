@@ -26,10 +26,10 @@
 #include "rescueplan/core/stop.h"
 
 // --- Project headers under test (update here when they move) -------------------------------
-#include "io/manifest.h"                      // client io: ParseManifestJson, ManifestQueries
-#include "io/map_formats.h"                   // client io: ParsePgm, ParseRosYaml, ReadRosMap
-#include "rescueplan/api/convert.h"           // API: To* conversions and Fill* responses
-#include "rescueplan/api/upload_assembler.h"  // API: UploadAssembler
+#include "rescueplan/client/io/manifest.h"     // client io: ParseManifestJson, ManifestQueries
+#include "rescueplan/client/io/map_formats.h"  // client io: ParsePgm, ParseRosYaml, ReadRosMap
+#include "rescueplan/api/convert.h"            // API: To* conversions and Fill* responses
+#include "rescueplan/api/upload_assembler.h"   // API: UploadAssembler
 
 namespace rescueplan::fuzz {
 

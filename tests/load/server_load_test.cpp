@@ -42,7 +42,7 @@ int LoadSeconds() {
   return s > 0 && s <= 600 ? s : fallback;
 }
 
-// Issue 10's bound: health answers within 200 ms throughout (an orchestrator's probe has 2 s;
+// The bound: health answers within 200 ms throughout (an orchestrator's probe has 2 s;
 // the original failure held health for seconds behind GetSession scans on the callback threads).
 // The test runs alone (RUN_SERIAL in tests/load/CMakeLists.txt): with other tests beside it on 2
 // cores a probe once took 240 ms with nothing wrong in the server. Under the sanitizers every

@@ -13,10 +13,10 @@
 #include <google/protobuf/util/json_util.h>
 #include <httplib.h>
 
-#include "auth.h"
-#include "config.h"
-#include "http_gateway.h"
-#include "memory_session_store.h"
+#include "rescueplan/server/security/auth.h"
+#include "rescueplan/server/config.h"
+#include "rescueplan/server/http/http_gateway.h"
+#include "rescueplan/server/store/memory_session_store.h"
 #include "service_fixture.h"
 
 namespace rescueplan::server::testing {

@@ -1,4 +1,4 @@
-// A table of bad requests over every RPC (issue 10): each must fail with the right code and a
+// A table of bad requests over every RPC: each must fail with the right code and a
 // message naming the field at fault, and leave the stored session exactly as it was (generation,
 // hypotheses, weights, rows, fixed layer). The session holds two hypotheses and an explicit fixed
 // cell, so an append that dropped the fixed layer or a half-committed upload would show.
@@ -649,7 +649,7 @@ TEST_F(BadInputTest, RowsOverTheMessageLimitAreRefusedUpFront) {
 }
 
 TEST_F(BadInputTest, RandomBytesAsAUnaryRequestGetGrpcsOwnAnswer) {
-  // The README's status table says what gRPC C++ answers before any service code runs.
+  // docs/api.md's status table says what gRPC C++ answers before any service code runs.
   const std::string before = StoredState(id_);
   std::string response;
   grpc::Status st = RawUnary(channel_, "/rescueplan.v1.PlannerService/Plan",

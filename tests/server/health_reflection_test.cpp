@@ -168,7 +168,7 @@ TEST_F(HealthReflectionTest, ReflectionListsTheServiceAndServesItsDescriptor) {
     EXPECT_EQ(file.package(), "rescueplan.v1");
     ASSERT_EQ(file.service_size(), 1);
     EXPECT_EQ(file.service(0).name(), "PlannerService");
-    // 8 session and planning RPCs and the 4 of the mission loop (issue 11).
+    // 8 session and planning RPCs and the 4 of the mission loop.
     EXPECT_EQ(file.service(0).method_size(), 12);
     found = true;
   }

@@ -12,8 +12,8 @@
 #include <mutex>
 #include <thread>
 
-#include "http_api.h"
-#include "http_gateway.h"
+#include "rescueplan/server/http/http_api.h"
+#include "rescueplan/server/http/http_gateway.h"
 #include "rescueplan/api/grpc_status.h"
 #include "service_fixture.h"
 

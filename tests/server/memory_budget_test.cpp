@@ -1,6 +1,6 @@
 // MemoryBudget: reservations count, release on destruction, refuse past the limit with a message
 // naming it, and stay counted while an attached object is referenced.
-#include "memory_budget.h"
+#include "rescueplan/server/memory_budget.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
-// The one memory budget (--max-memory-bytes) against the requests that once ran past it
-// (issue 10), scaled down to a 64 MiB budget: each must be refused with RESOURCE_EXHAUSTED
+// The one memory budget (--max-memory-bytes) against the requests that once ran past it,
+// scaled down to a 64 MiB budget: each must be refused with RESOURCE_EXHAUSTED
 // naming the limit before it allocates its bulk, and this process's peak RSS (VmHWM, reset
 // before each case) must stay below what it was idle plus the limit plus a small slack for
 // gRPC's own buffers. Also: a map set replaced while a plan still holds it stays counted.
@@ -11,7 +11,7 @@
 #include <future>
 #include <thread>
 
-#include "memory_session_store.h"
+#include "rescueplan/server/store/memory_session_store.h"
 #include "service_fixture.h"
 
 namespace rescueplan::server::testing {

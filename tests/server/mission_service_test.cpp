@@ -1,6 +1,6 @@
 // Observe, ResetBelief, Plan under a belief and SimulateMission through the in-process service
-// (issue 11). The world is service_fixture.h's: A (w 0.6, (8,5) blocked) and B (w 0.4); the wall
-// col 5, rows 0..7, is fixed. Belief figures are derived by hand in each test.
+// (algorithms.md §10). The world is service_fixture.h's: A (w 0.6, (8,5) blocked) and B (w 0.4);
+// the wall col 5, rows 0..7, is fixed. Belief figures are derived by hand in each test.
 #include <gmock/gmock.h>
 
 #include <cmath>
@@ -128,7 +128,8 @@ TEST_F(MissionServiceTest, PlanUsesTheBeliefUnlessAskedForThePrior) {
   req.set_strategy(pb::STRATEGY_MOST_LIKELY);
   pb::PlanResponse prior;
   ASSERT_TRUE(Plan(req, &prior).ok());
-  EXPECT_FALSE(prior.has_belief());  // Nothing observed yet: SPEC 7's report on the prior.
+  EXPECT_FALSE(
+      prior.has_belief());  // Nothing observed yet: algorithms.md §7's report on the prior.
   EXPECT_NEAR(prior.primary().summary().planning_length(), kLengthA, 1e-9);  // A is heavier.
 
   pb::ObserveResponse obs;

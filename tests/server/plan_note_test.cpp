@@ -1,4 +1,4 @@
-// PlanResponse.note (issue 14): set when STRATEGY_EXACT is asked for under the local repair rule,
+// PlanResponse.note: set when STRATEGY_EXACT is asked for under the local repair rule,
 // where exact is not optimal; empty otherwise. And the descriptor set CMake writes carries the
 // proto comments (what `grpcurl -protoset ... describe` shows).
 #include <google/protobuf/descriptor.pb.h>

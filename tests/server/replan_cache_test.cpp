@@ -1,4 +1,4 @@
-// The fast-replanning cache (issue 11 item 2): its fields equal fields computed from scratch
+// The fast-replanning cache: its fields equal fields computed from scratch
 // after any sequence of belief changes (resets included), it is bounded by entries and by the
 // memory budget (least recently used first out), and through the service a cached and an
 // uncached server answer a seeded random sequence of Observe / Plan / ResetBelief calls
@@ -9,7 +9,7 @@
 #include <random>
 
 #include "mission_fixture.h"
-#include "replan_cache.h"
+#include "rescueplan/server/rpc/replan_cache.h"
 
 namespace rescueplan::server::testing {
 namespace {

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "rescueplan/v1/planner.grpc.pb.h"
-#include "server.h"
+#include "rescueplan/server/server.h"
 
 namespace rescueplan::server::testing {
 

@@ -5,7 +5,7 @@
 
 #include <cstring>
 
-#include "session_codec.h"
+#include "rescueplan/server/store/session_codec.h"
 #include "store_backends.h"
 
 namespace rescueplan::server::testing {

@@ -13,10 +13,10 @@
 #include <memory>
 #include <string>
 
-#include "memory_session_store.h"
+#include "rescueplan/server/store/memory_session_store.h"
 #include "redis_process.h"
-#include "redis_session_store.h"
-#include "sqlite_session_store.h"
+#include "rescueplan/server/store/redis_session_store.h"
+#include "rescueplan/server/store/sqlite_session_store.h"
 
 namespace rescueplan::server::testing {
 

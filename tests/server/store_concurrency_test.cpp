@@ -11,8 +11,8 @@
 #include <thread>
 #include <vector>
 
-#include "memory_session_store.h"
-#include "worker_pool.h"
+#include "rescueplan/server/store/memory_session_store.h"
+#include "rescueplan/server/rpc/worker_pool.h"
 
 namespace rescueplan::server {
 namespace {
@@ -27,7 +27,8 @@ std::shared_ptr<const MapSet> Maps(int hypotheses) {
   return std::make_shared<const MapSet>(std::move(m).value());
 }
 
-// Every session belongs to one tenant (server/auth.h); this test needs only one.
+// Every session belongs to one tenant (server/include/rescueplan/server/security/auth.h); this test
+// needs only one.
 const std::string kTenant = "t";
 
 TEST(StoreConcurrencyTest, WritersReadersAndDeletersKeepOneConsistentState) {

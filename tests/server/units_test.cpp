@@ -9,9 +9,9 @@
 #include <future>
 #include <stdexcept>
 
-#include "config.h"
-#include "memory_session_store.h"
-#include "worker_pool.h"
+#include "rescueplan/server/config.h"
+#include "rescueplan/server/store/memory_session_store.h"
+#include "rescueplan/server/rpc/worker_pool.h"
 
 namespace rescueplan::server {
 namespace {

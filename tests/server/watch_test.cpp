@@ -1,13 +1,13 @@
-// WatchSession (issue 11): the bounded subscriber queue and hub on their own (deterministic: a
+// WatchSession: the bounded subscriber queue and hub on their own (deterministic: a
 // fake transport whose writes never complete), then the RPC: delivery to two subscribers in
 // order, ends on delete, the slow-subscriber rule, cancel, and shutdown with open streams.
 #include <gmock/gmock.h>
 
 #include <thread>
 
-#include "memory_session_store.h"
+#include "rescueplan/server/store/memory_session_store.h"
 #include "mission_fixture.h"
-#include "session_events.h"
+#include "rescueplan/server/rpc/session_events.h"
 
 namespace rescueplan::server::testing {
 namespace {

@@ -1,8 +1,8 @@
-// Traditional A* on one grid (SPEC 3) and the Dijkstra distance field used by the replan repair
-// and the exact strategy.
+// Traditional A* on one grid (algorithms.md §3) and the Dijkstra distance field used by the replan
+// repair and the exact strategy.
 //
-// Tie rule (SPEC 3, shared with the fused and exact searches): the open list orders by f, then
-// by smaller h, then by lower row-major cell index; neighbours are generated in the order of
+// Tie rule (algorithms.md §3, shared with the fused and exact searches): the open list orders by f,
+// then by smaller h, then by lower row-major cell index; neighbours are generated in the order of
 // kNeighbourOffsets; a cell's cost is replaced only when the new one is smaller. Both searches
 // here compare costs exactly, as counts of straight and diagonal steps (a + b sqrt(2) ordered
 // without rounding), so the rule, not rounding, decides every tie; with the Euclidean heuristic

@@ -1,7 +1,7 @@
-// Belief over a map set during a mission (issue 11; rules in docs/decisions.md, "Mission loop"):
-// the known overlay (every observed cell, free or blocked, overriding every hypothesis) and the
-// posterior weights w_i ~ w_i * eps^m_i * (1 - eps)^k_i of the hypotheses, m_i / k_i the observed
-// cells hypothesis i got wrong / right and eps the mismatch factor.
+// Belief over a map set during a mission (algorithms.md §10; rules in docs/decisions.md, "Mission
+// loop"): the known overlay (every observed cell, free or blocked, overriding every hypothesis) and
+// the posterior weights w_i ~ w_i * eps^m_i * (1 - eps)^k_i of the hypotheses, m_i / k_i the
+// observed cells hypothesis i got wrong / right and eps the mismatch factor.
 //
 // The overlay and the per-hypothesis counts are kept incrementally, so an observation costs
 // O(observed cells x hypotheses); posterior weights are computed from the counts in log space on

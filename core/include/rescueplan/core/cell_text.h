@@ -2,7 +2,7 @@
 // "(row 0, col 49)", and CellCharValue is THE table of text-row characters, used by
 // Grid::FromText, the MovingAI reader, the API's uploads and the client's map readers.
 //
-// Characters (SPEC 3's MovingAI set, plus '#' outside MovingAI files):
+// Characters (algorithms.md §3's MovingAI set, plus '#' outside MovingAI files):
 //   free:    '.' 'G' 'S'
 //   blocked: '@' 'O' 'T' 'W', and '#' (text rows, uploads; not in a MovingAI .map)
 //

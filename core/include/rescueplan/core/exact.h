@@ -1,6 +1,7 @@
-// The exact strategy (SPEC 7.1, beyond the paper): the path with the least expected driven length
-// L_w under repair = replan, found by A* over (cell, alive set) states, with per-hypothesis
-// distance-to-goal fields as the heuristic. Alive sets are 64-bit masks (up to kMaxHypotheses).
+// The exact strategy (algorithms.md §7.1, beyond the paper): the path with the least expected
+// driven length L_w under repair = replan, found by A* over (cell, alive set) states, with
+// per-hypothesis distance-to-goal fields as the heuristic. Alive sets are 64-bit masks (up to
+// kMaxHypotheses).
 //
 // Thread-safety: a free function; safe to call from many threads at once (each thread reuses its
 // own thread_local workspace, freed after a plan when it grew above 32 MB). The stop check must

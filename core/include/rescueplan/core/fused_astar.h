@@ -1,5 +1,5 @@
-// Improved (fused) multi-map A* (SPEC 4, paper sections 2.3-2.4): one planning_path for the whole
-// map set, ordered by f = E_g + h with E_g = sum_i w_i g_i (paper Formulas 4-6), with the
+// Improved (fused) multi-map A* (algorithms.md §4, paper sections 2.3-2.4): one planning_path for
+// the whole map set, ordered by f = E_g + h with E_g = sum_i w_i g_i (paper Formulas 4-6), with the
 // corner rule, the random-obstacle replacement rule and the penalty factor gamma.
 //
 // The per-cell g vectors are evaluated for all hypotheses at once from the map set's per-cell
@@ -29,9 +29,9 @@ struct FusedResult {
 
 class FusedAStar {
  public:
-  // kNotFound when the open list empties first (SPEC 4.5: possible although every hypothesis has
-  // a path); kInvalidArgument for gamma < 1 or not finite; stop-check statuses (an empty stop
-  // check never stops).
+  // kNotFound when the open list empties first (algorithms.md §4.5: possible although every
+  // hypothesis has a path); kInvalidArgument for gamma < 1 or not finite; stop-check statuses (an
+  // empty stop check never stops).
   Result<FusedResult> Search(const MapSet& maps, CellIndex start, CellIndex goal,
                              const SearchOptions& options, double gamma,
                              const StopCheck& stop = NeverStop());

@@ -1,9 +1,9 @@
-// Goal distance fields for fast replanning (issue 11; SPEC 7.1's d_i): exact per-cell distances
+// Goal distance fields for fast replanning (algorithms.md §7.1's d_i): exact per-cell distances
 // to one goal that are repaired in place when a few cells change, instead of recomputed.
 //
 // A field stores for every cell the numbers a (straight) and b (diagonal) of steps of a shortest
-// path to the goal, compared exactly as a + b sqrt(2) (SPEC 3; sqrt(2) is irrational, so the
-// minimal pair is unique), and the value a + b * kSqrt2 rounded once. Any correct algorithm
+// path to the goal, compared exactly as a + b sqrt(2) (algorithms.md §3; sqrt(2) is irrational, so
+// the minimal pair is unique), and the value a + b * kSqrt2 rounded once. Any correct algorithm
 // therefore yields the same bits, which is what makes "incremental == from scratch" exact.
 // Values equal DistanceField's bit for bit (it computes the same exact minimum and rounds it the
 // same way).

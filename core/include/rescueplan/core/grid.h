@@ -1,7 +1,7 @@
 // Grid geometry: cells, the move model and its corner rule, heuristics and the Grid occupancy
-// raster. A cell is (row, col), 0-based, row 0 at the top, col 0 at the left (SPEC 2). Cells are
-// addressed by their row-major index `row * cols + col` (a CellIndex) everywhere inside the core.
-// All search lengths inside the core are in cell units (a straight step costs 1); reports
+// raster. A cell is (row, col), 0-based, row 0 at the top, col 0 at the left (algorithms.md §2).
+// Cells are addressed by their row-major index `row * cols + col` (a CellIndex) everywhere inside
+// the core. All search lengths inside the core are in cell units (a straight step costs 1); reports
 // multiply by the map set's resolution to give metres.
 //
 // Thread-safety: Grid is a value; const access is safe from many threads.
@@ -31,11 +31,11 @@ struct Cell {
 };
 
 inline constexpr double kSqrt2 = 1.41421356237309504880;
-// Two costs are equal when they differ by at most this (SPEC 3 tie rule).
+// Two costs are equal when they differ by at most this (algorithms.md §3 tie rule).
 inline constexpr double kCostEpsilon = 1e-9;
 
-// An exact path cost (SPEC 3): `straight` steps of 1 and `diagonal` steps of sqrt(2), worth
-// straight + diagonal * sqrt(2). `straight == kUnreachedSteps` means unreachable (+inf).
+// An exact path cost (algorithms.md §3): `straight` steps of 1 and `diagonal` steps of sqrt(2),
+// worth straight + diagonal * sqrt(2). `straight == kUnreachedSteps` means unreachable (+inf).
 // GoalField stores these; A* and DistanceField compare the same order as integer keys.
 struct StepCount {
   std::uint32_t straight = 0;
@@ -43,7 +43,7 @@ struct StepCount {
 };
 inline constexpr std::uint32_t kUnreachedSteps = 0xffffffffu;
 
-// Neighbour offsets in the fixed generation order used by every search (SPEC 3): the four
+// Neighbour offsets in the fixed generation order used by every search (algorithms.md §3): the four
 // straight moves N, W, E, S first, then the diagonals NW, NE, SW, SE. 4-connected searches use
 // the first four only.
 struct Offset {
@@ -65,8 +65,8 @@ inline double MoveDistance(int dr, int dc, Connectivity c) {
   return (hi - lo) + kSqrt2 * lo;
 }
 
-// SPEC 3's corner rule, the one definition every search and check uses: a diagonal move from
-// (r, c) by (dr, dc) into a free target is legal when corner cutting is allowed, and otherwise
+// algorithms.md §2's corner rule, the one definition every search and check uses: a diagonal move
+// from (r, c) by (dr, dc) into a free target is legal when corner cutting is allowed, and otherwise
 // only when both side cells (r + dr, c) and (r, c + dc) are free. This returns where the side
 // cells let the move pass. `Bits` is bool for one world, or a per-hypothesis mask (bit i =
 // hypothesis i) for the multi-map searches, which so get every hypothesis at once.
@@ -138,7 +138,7 @@ class Grid {
   std::vector<std::uint8_t> blocked_;
 };
 
-// A path: the sequence of cell indices c_0 .. c_k. It may visit a cell twice (SPEC 5).
+// A path: the sequence of cell indices c_0 .. c_k. It may visit a cell twice (algorithms.md §5).
 using Path = std::vector<CellIndex>;
 
 // L(P) in cell units: the sum of step lengths (1 or sqrt(2)). Multiply by resolution for metres.

@@ -1,5 +1,5 @@
-// The hypothesis generator (SPEC 8, paper section 2.1): from a prior of fixed obstacles plus
-// uncertain obstacles (each a set of cells with a probability of being present), draw M sample
+// The hypothesis generator (algorithms.md §8, paper section 2.1): from a prior of fixed obstacles
+// plus uncertain obstacles (each a set of cells with a probability of being present), draw M sample
 // maps, cluster them into K groups by Hamming distance (k-medoids), and return each group's
 // medoid with weight group size / M (empty groups dropped, identical medoids merged).
 //

@@ -1,5 +1,6 @@
 // MapSet: N hypotheses (possible worlds) of one size, resolution and origin, with weights that
-// sum to 1 (SPEC 1). Fixed and random obstacles are derived here, never trusted from input.
+// sum to 1 (algorithms.md §1). Fixed and random obstacles are derived here, never trusted from
+// input.
 //
 // Build one with MapSet::Create, which validates and derives; a MapSet is immutable afterwards,
 // so const access from many threads is safe.
@@ -119,8 +120,8 @@ class MapSet {
   std::uint64_t all_mask_ = 0;
 };
 
-// SPEC 2 request checks, in this order, each naming the hypothesis (by 0-based index and name)
-// and cell: start or goal outside the grid (kInvalidArgument); start equals goal
+// algorithms.md §2 request checks, in this order, each naming the hypothesis (by 0-based index and
+// name) and cell: start or goal outside the grid (kInvalidArgument); start equals goal
 // (kInvalidArgument); start or goal blocked in some hypothesis (kFailedPrecondition); goal not
 // reachable from start in some hypothesis (kFailedPrecondition, checked with traditional A*).
 //

@@ -1,6 +1,6 @@
-// Path metrics (SPEC 6, paper Formulas 7-10): lengths, turning statistics, CEV, closeness,
-// weighted length L_w, redundancy R, and beyond the paper the clairvoyant bound B and the
-// expected-length gap G. Lengths here are in metres (cell units times resolution) unless a name
+// Path metrics (algorithms.md §6, paper Formulas 7-10): lengths, turning statistics, CEV,
+// closeness, weighted length L_w, redundancy R, and beyond the paper the clairvoyant bound B and
+// the expected-length gap G. Lengths here are in metres (cell units times resolution) unless a name
 // says cells.
 //
 // Thread-safety: pure functions.
@@ -12,7 +12,7 @@
 
 namespace rescueplan {
 
-// Turning statistics of one path (SPEC 6). Angles in degrees in [0, 180], computed as
+// Turning statistics of one path (algorithms.md §6). Angles in degrees in [0, 180], computed as
 // atan2(|a x b|, a . b); a vertex with angle > 1e-9 is a turn, and a sharp turn when the angle
 // exceeds 90 by more than 1e-9 (so a right angle is never sharp through rounding).
 struct TurnStats {
@@ -25,8 +25,8 @@ struct TurnStats {
 };
 TurnStats ComputeTurnStats(const Path& path, int cols);
 
-// CEV = 0.2 T' + 0.3 Z' + 0.2 M' + 0.3 S' with X' min-max normalised over `set` (SPEC 6); 0 for
-// a component where max == min. Returns one CEV per entry of `set`, in order.
+// CEV = 0.2 T' + 0.3 Z' + 0.2 M' + 0.3 S' with X' min-max normalised over `set` (algorithms.md §6);
+// 0 for a component where max == min. Returns one CEV per entry of `set`, in order.
 std::vector<double> ComputeCev(const std::vector<TurnStats>& set);
 
 // Closeness (Formula 7): C = L_obs - L_opt (metres) and CP = (1 - C / L_opt) * 100 (percent).

@@ -1,10 +1,10 @@
-// Planning during a mission (issue 11; rules in docs/decisions.md, "Mission loop"): the
+// Planning during a mission (algorithms.md §10; rules in docs/decisions.md, "Mission loop"): the
 // effective map set of a belief, the mission strategies (FREESPACE, most likely, pessimistic,
 // fused, exact, auto) planned from the robot's cell, and the closed-loop SimulateMission in
 // which a robot drives one cell at a time in a TRUE world, observes with a line-of-sight sensor,
 // updates its belief and replans.
 //
-// Cells are (row, col) as in SPEC 2; lengths are cell units unless a name says metres.
+// Cells are (row, col) as in algorithms.md §2; lengths are cell units unless a name says metres.
 // Thread-safety: free functions; they only read their inputs (BeliefFields* arguments are
 // updated and must not be shared across threads).
 #pragma once
@@ -63,9 +63,9 @@ enum class MissionStrategyKind {
   kFreeSpace = 0,    // A* on the known world, unknown cells free (prior fixed obstacles known).
   kMostLikely = 1,   // A* on the effective hypothesis with the largest posterior.
   kPessimistic = 2,  // A* with every unknown cell blocked in some usable hypothesis blocked.
-  kFused = 3,        // Fused multi-map A* (SPEC 4) on the effective map set at `gamma`.
-  kExact = 4,        // SPEC 7.1's exact plan (least L_w under replan) on the effective map set.
-  kAuto = 5,         // Least L_w under replan among the candidates (docs/decisions.md).
+  kFused = 3,        // Fused multi-map A* (algorithms.md §4) on the effective map set at `gamma`.
+  kExact = 4,  // algorithms.md §7.1's exact plan (least L_w under replan) on the effective map set.
+  kAuto = 5,   // Least L_w under replan among the candidates (docs/decisions.md).
 };
 
 struct MissionStrategy {

@@ -26,7 +26,7 @@ struct ScenQuery {
   int map_width = 0, map_height = 0;
   Cell start, goal;  // (row, col): the file's y is the row, x the column.
   double optimal_length = 0;
-  std::string optimal_text;  // The length as printed, for the precision rule of SPEC 3.
+  std::string optimal_text;  // The length as printed, for the precision rule of algorithms.md §3.
 };
 
 // `.scen`: "version 1" (or "version 1.0") then rows of 9 tab-separated columns (a row without
@@ -38,8 +38,8 @@ Result<std::vector<ScenQuery>> ReadMovingAiScen(const std::string& path);
 // One unit of the last printed digit of `printed` ("3.82843" -> 1e-5, "4786" -> 1).
 double LastDigitUnit(const std::string& printed);
 
-// How a path's length compares with a query's printed optimum (SPEC 3: within one unit of the
-// last printed digit). Berlin_1_256.map.scen was generated with sqrt(2) rounded to 1.414213562,
+// How a path's length compares with a query's printed optimum (algorithms.md §3: within one unit of
+// the last printed digit). Berlin_1_256.map.scen was generated with sqrt(2) rounded to 1.414213562,
 // which puts long paths up to 6.6 units below the true length, so a second reading counts too:
 // the printed value recomputed from the path's own straight and diagonal step counts with that
 // rounded sqrt(2). Both readings need the right step counts, so neither hides a wrong path

@@ -1,6 +1,6 @@
 // Repair of a planning path into obs_path_i, what the robot drives if hypothesis i is the true
-// world (SPEC 5): the paper's local A* detour with loop cutting after the discovery point, or a
-// full replan to the goal at the first conflict.
+// world (algorithms.md §5): the paper's local A* detour with loop cutting after the discovery
+// point, or a full replan to the goal at the first conflict.
 //
 // Thread-safety: free functions; the AStar workspace passed in must not be shared across threads.
 #pragma once
@@ -28,7 +28,7 @@ struct RepairResult {
 // needed for the length; the path is still built with A*); pass nullptr to compute on demand.
 // kInternal if the path is empty, leaves the grid, does not start and end free or is not a chain
 // of moves; kInvalidArgument if `distance_to_goal` does not have one entry per cell; kNotFound
-// (only without the SPEC 2 checks) if the goal cannot be reached from a discovery point;
+// (only without the algorithms.md §2 checks) if the goal cannot be reached from a discovery point;
 // stop-check statuses (an empty stop check never stops). `first_conflict` is the step index j
 // in `planning_path`.
 Result<RepairResult> RepairPath(const Grid& grid, const Path& planning_path, RepairRule rule,

@@ -1,7 +1,7 @@
 // Status and Result: how the core reports failure. Nothing in core/ throws across its API;
 // every fallible call returns a Status (or a Result<T>) whose code classifies the failure and
 // whose message names the bad field, hypothesis or cell. The service maps codes to gRPC status
-// codes in exactly one place (proto/api: api::ToGrpcStatus).
+// codes in exactly one place (api/: api::ToGrpcStatus).
 //
 // Both are [[nodiscard]]: a dropped Status is a dropped error. Reading the value of a Result
 // that holds an error is a bug; it prints the status to stderr and aborts in every build type
@@ -23,14 +23,14 @@ enum class StatusCode {
   kInvalidArgument,     // Malformed input: sizes differ, bad weight, start == goal, bad option.
   kFailedPrecondition,  // Well-formed but unplannable here: start/goal blocked or goal
                         // unreachable in some hypothesis, or no hypotheses at all.
-  kNotFound,            // The search finished and found no path (e.g. fused search, SPEC 4.5).
-  kResourceExhausted,   // A limit was hit (state budget of the exact search, sizes).
-  kDeadlineExceeded,    // The stop check reported that the deadline passed.
-  kCancelled,           // The stop check reported that the caller went away.
-  kInternal,            // A bug: an invariant of the core does not hold.
-  kUnauthenticated,     // The caller gave no valid credentials (the service's token check;
-                        // the core itself never returns it).
-  kUnavailable,         // A service the caller depends on (the session store) is unreachable.
+  kNotFound,  // The search finished and found no path (e.g. fused search, algorithms.md §4.5).
+  kResourceExhausted,  // A limit was hit (state budget of the exact search, sizes).
+  kDeadlineExceeded,   // The stop check reported that the deadline passed.
+  kCancelled,          // The stop check reported that the caller went away.
+  kInternal,           // A bug: an invariant of the core does not hold.
+  kUnauthenticated,    // The caller gave no valid credentials (the service's token check;
+                       // the core itself never returns it).
+  kUnavailable,        // A service the caller depends on (the session store) is unreachable.
 };
 
 // Short upper-case name of a code, e.g. "INVALID_ARGUMENT".

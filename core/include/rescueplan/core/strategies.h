@@ -1,6 +1,6 @@
-// The strategies report (SPEC 6-7): plans one request on a map set with the requested strategy,
-// repairs its planning path for every hypothesis, computes opt_path_i, every metric, and when
-// asked the same figures for every other strategy (the baselines), so users see which plan is
+// The strategies report (algorithms.md §6-7): plans one request on a map set with the requested
+// strategy, repairs its planning path for every hypothesis, computes opt_path_i, every metric, and
+// when asked the same figures for every other strategy (the baselines), so users see which plan is
 // better and by how much. This is the one entry point the server and the client call.
 //
 // Lengths in this header are metres (cell units times the map set's resolution).
@@ -22,12 +22,12 @@
 namespace rescueplan {
 
 enum class StrategyKind {
-  kFused = 0,        // Fused multi-map A* at a gamma (SPEC 4).
+  kFused = 0,        // Fused multi-map A* at a gamma (algorithms.md §4).
   kMapK = 1,         // Traditional A* on hypothesis k alone (paper's mapk_planning_path).
   kOptimistic = 2,   // Traditional A* with only fixed obstacles.
   kPessimistic = 3,  // Traditional A* with every random obstacle blocked (may not exist).
-  kExact = 4,        // Least L_w under replan, found exactly (SPEC 7.1).
-  kAuto = 5,         // The candidate with the least L_w under the report's repair rule (SPEC 7).
+  kExact = 4,        // Least L_w under replan, found exactly (algorithms.md §7.1).
+  kAuto = 5,  // The candidate with the least L_w under the report's repair rule (algorithms.md §7).
 };
 
 struct StrategySpec {
@@ -42,7 +42,7 @@ std::string StrategyLabel(const StrategySpec& spec);
 
 // What one hypothesis sees of one strategy's planning path.
 struct HypothesisOutcome {
-  Path obs_path;          // The planning path repaired for this hypothesis (SPEC 5).
+  Path obs_path;          // The planning path repaired for this hypothesis (algorithms.md §5).
   double obs_length = 0;  // L(obs_path_i), metres.
   int conflicts = 0;      // Conflicts the repair met.
   Closeness closeness;    // C_i (metres) and CP_i (percent) against opt_path_i.
@@ -83,9 +83,9 @@ struct PlanRequest {
   // options.gamma (see RequestedGamma). For kMapK, map_index must name a hypothesis (else
   // kInvalidArgument naming "strategy.map_index").
   StrategySpec strategy;
-  // When true, the report also holds every other strategy of SPEC 7: fused at the requested
-  // gamma and at 1.0 / 1.2 / 1.4, every map k, optimistic, pessimistic, exact and auto (each
-  // once; the primary is not repeated).
+  // When true, the report also holds every other strategy of algorithms.md §7: fused at the
+  // requested gamma and at 1.0 / 1.2 / 1.4, every map k, optimistic, pessimistic, exact and auto
+  // (each once; the primary is not repeated).
   bool include_baselines = false;
 };
 
@@ -97,7 +97,7 @@ struct PlanReport {
   double clairvoyant_bound = 0;           // B, metres.
   StrategyResult primary;                 // The requested strategy.
   std::vector<StrategyResult> baselines;  // Every other strategy, when asked.
-  // Which paths CEV was normalised over, in words (SPEC 6 asks reports to say so).
+  // Which paths CEV was normalised over, in words (algorithms.md §6 asks reports to say so).
   std::string cev_set;
   double seconds = 0;  // Wall time of the whole plan.
 };
@@ -106,24 +106,24 @@ struct PlanReport {
 // strategy.gamma when the primary is fused, otherwise options.gamma.
 double RequestedGamma(const PlanRequest& request);
 
-// Validates options, the strategy and the request (SPEC 2, ValidateRequest, whose status is
-// returned as it is), then plans.
+// Validates options, the strategy and the request (algorithms.md §2, ValidateRequest, whose status
+// is returned as it is), then plans.
 //
-// Auto (SPEC 7) picks the least L_w among fused at 1.0 / 1.2 / 1.4 and the requested gamma, every
-// map k, optimistic, pessimistic and exact; candidates without a path are skipped. A candidate
-// replaces the best so far only when its L_w is lower by more than 1e-9, and the candidates are
-// tried fused first by ascending gamma, then map 1..N, optimistic, pessimistic, exact: so ties go
-// to fused, then the lower gamma, then the earlier candidate of that order.
-// Under repair = local the exact strategy's path (optimal only under replan, SPEC 7.1) is repaired
-// like any other path.
+// Auto (algorithms.md §7) picks the least L_w among fused at 1.0 / 1.2 / 1.4 and the requested
+// gamma, every map k, optimistic, pessimistic and exact; candidates without a path are skipped. A
+// candidate replaces the best so far only when its L_w is lower by more than 1e-9, and the
+// candidates are tried fused first by ascending gamma, then map 1..N, optimistic, pessimistic,
+// exact: so ties go to fused, then the lower gamma, then the earlier candidate of that order. Under
+// repair = local the exact strategy's path (optimal only under replan, algorithms.md §7.1) is
+// repaired like any other path.
 //
 // Baselines, in this order, each once and without the primary: fused at the requested gamma,
 // fused at 1.0 / 1.2 / 1.4 (duplicates skipped), map 1..N, optimistic, pessimistic, exact, auto.
 // Every strategy is computed once per call; auto reuses the baselines' results.
 //
-// CEV set (SPEC 6): every obs_path of every strategy with a path in the report; auto's paths are
-// not added again when its pick is in the report (auto then copies its pick's CEV values), and
-// are the set's members when auto is reported alone. PlanReport::cev_set says which.
+// CEV set (algorithms.md §6): every obs_path of every strategy with a path in the report; auto's
+// paths are not added again when its pick is in the report (auto then copies its pick's CEV
+// values), and are the set's members when auto is reported alone. PlanReport::cev_set says which.
 //
 // A baseline with no path is not an error of Plan: the report says so in its status. The caller
 // asked for exactly the primary, though, so Plan returns the primary's status (kNotFound /
@@ -146,7 +146,7 @@ Result<StrategyResult> EvaluatePath(const MapSet& maps, const Path& path,
                                     const PlanOptions& options,
                                     const StopCheck& stop = NeverStop());
 
-// B (SPEC 6) of a result that reports no opt paths (an EvaluatePath result): with
+// B (algorithms.md §6) of a result that reports no opt paths (an EvaluatePath result): with
 // C_i = L(obs_i) - L(opt_i), B = sum_i w_i (L(obs_i) - C_i) = sum_i w_i L(opt_i), through
 // ClairvoyantBound. 0 when the result has no per-hypothesis figures.
 double ClairvoyantBound(const MapSet& maps, const StrategyResult& result);

@@ -1,0 +1,442 @@
+// The PlannerService reactors. See planner_service.h for the threading model; the RPC bodies are
+// in rescueplan_api (api/handlers.h).
+#include "rescueplan/server/rpc/planner_service.h"
+
+#include <spdlog/spdlog.h>
+
+#include <exception>
+#include <thread>
+
+#include "rescueplan/server/store/memory_session_store.h"
+#include "rescueplan/api/grpc_status.h"
+#include "rescueplan/api/memory_estimate.h"
+#include "rescueplan/api/mission.h"
+#include "rescueplan/api/safe_text.h"
+#include "rescueplan/server/rpc/service_util.h"
+
+namespace rescueplan::server {
+
+namespace {
+
+int WorkerCount(const ServerConfig& c) {
+  if (c.workers > 0) return c.workers;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw == 0 ? 2 : int(hw);
+}
+
+std::unique_ptr<SessionStore> MakeStore(const ServerConfig& c, MemoryBudget* budget) {
+  auto store = std::make_unique<MemorySessionStore>(c.limits, nullptr, budget);
+  store->StartSweeper(std::chrono::milliseconds(c.sweep_interval_ms));
+  return store;
+}
+
+// Response fields only the server knows (the client's --local leaves them unset).
+void StampServerTime(pb::PlanResponse* response, SteadyClock::time_point start) {
+  response->set_server_seconds(SecondsSince(start));
+}
+void StampServerTime(pb::EvaluatePathResponse*, SteadyClock::time_point) {}
+
+}  // namespace
+
+void LogRpc(const char* method, const std::string& tenant, const std::string& session,
+            const grpc::Status& status, SteadyClock::time_point start) {
+  const double ms = SecondsSince(start) * 1e3;
+  const char* code = api::GrpcCodeName(status.error_code());
+  // Tenants come from the tokens file (a checked character set); ids from the request.
+  const std::string who = tenant.empty() ? "-" : tenant;
+  const std::string sid = session.empty() ? "-" : api::Quoted(session);
+  if (status.ok()) {
+    spdlog::info("rpc {} tenant={} session={} status={} {:.3f} ms", method, who, sid, code, ms);
+  } else if (status.error_code() == grpc::StatusCode::INTERNAL ||
+             status.error_code() == grpc::StatusCode::UNKNOWN) {
+    spdlog::error("rpc {} tenant={} session={} status={} {:.3f} ms: {}", method, who, sid, code, ms,
+                  status.error_message());
+  } else {
+    spdlog::info("rpc {} tenant={} session={} status={} {:.3f} ms: {}", method, who, sid, code, ms,
+                 status.error_message());
+  }
+}
+
+PlannerService::PlannerService(const ServerConfig& config, Authenticator auth,
+                               const StoreMaker& make_store)
+    : config_(config),
+      auth_(std::move(auth)),
+      budget_(config.limits.max_memory_bytes),
+      cache_(&budget_, config.replan_cache_entries),
+      store_(make_store ? make_store(&budget_) : MakeStore(config, &budget_)),
+      pool_(WorkerCount(config), config.max_queued_jobs) {
+  if (store_)
+    store_->SetExpiryListener(
+        [this](const std::string& id) { OnSessionGone(id, pb::WATCH_END_REASON_SESSION_EXPIRED); });
+}
+
+PlannerService::~PlannerService() {
+  EndWatches();
+  StopWorkers();
+}
+
+void PlannerService::StopWorkers() { pool_.Stop(); }
+
+StopCheck PlannerService::MakeStopCheck(grpc::CallbackServerContext* context,
+                                        std::int64_t budget_ms, const char* budget_hint) {
+  const auto steady_now = SteadyClock::now();
+  const auto budget = std::chrono::milliseconds(budget_ms);
+  SteadyClock::time_point deadline = steady_now + budget;
+  bool by_call = false;
+  // The call's deadline is a system_clock time (time_point::max() when none): compare before
+  // subtracting so an infinite deadline cannot overflow.
+  const auto sys_now = std::chrono::system_clock::now();
+  const auto call_deadline = context->deadline();
+  if (call_deadline < sys_now + budget) {
+    deadline =
+        steady_now + std::chrono::duration_cast<SteadyClock::duration>(call_deadline - sys_now);
+    by_call = true;
+  }
+  return [context, deadline, by_call, budget_ms, budget_hint]() -> Status {
+    if (SteadyClock::now() >= deadline) {
+      if (by_call)
+        return Status::DeadlineExceeded("the call's deadline passed; the search was stopped");
+      return Status::DeadlineExceeded("the time budget of " + std::to_string(budget_ms) +
+                                      " ms passed; the search was stopped (" +
+                                      std::string(budget_hint) + ")");
+    }
+    if (context->IsCancelled())
+      return Status::Cancelled("the client cancelled the call; the search was stopped");
+    return Status::Ok();
+  };
+}
+
+Result<std::string> PlannerService::Authenticate(grpc::CallbackServerContext* context) const {
+  return auth_.Authenticate(context->client_metadata());
+}
+
+Result<SessionSnapshot> PlannerService::RequireSession(const std::string& tenant,
+                                                       const std::string& id) {
+  if (Status s = api::RequireSessionId(id); !s.ok()) return s;
+  return store_->Get(tenant, id);
+}
+
+Result<SessionSnapshot> PlannerService::CallerSession(grpc::CallbackServerContext* context,
+                                                      CallLog* log) {
+  Result<std::string> tenant = Authenticate(context);
+  if (!tenant.ok()) return tenant.status();
+  log->tenant = *tenant;
+  return RequireSession(log->tenant, log->session);
+}
+
+Status PlannerService::Busy() const {
+  return Status::ResourceExhausted(
+      "the server is busy: " + std::to_string(pool_.threads()) + " workers are running and " +
+      std::to_string(pool_.max_queued()) + " jobs are queued (--max-queued-jobs); retry later");
+}
+
+Result<std::shared_ptr<Reservation>> PlannerService::Charge(std::int64_t bytes,
+                                                            const std::string& what) {
+  Result<Reservation> r = budget_.Reserve(bytes, what);
+  if (!r.ok()) return r.status();
+  return std::make_shared<Reservation>(std::move(r).value());
+}
+
+Status PlannerService::CheckRowsFit(const api::SessionGeometry& g, int hypotheses) const {
+  const std::int64_t bytes = api::EstimateRowsBytes(g.rows, g.cols, hypotheses);
+  if (bytes <= config_.max_message_bytes) return Status::Ok();
+  return Status::ResourceExhausted(
+      "include_rows: the text rows of " + std::to_string(hypotheses) + " hypotheses of " +
+      std::to_string(g.rows) + " x " + std::to_string(g.cols) + " cells make a response of about " +
+      std::to_string(bytes) + " bytes, above the server's message limit of " +
+      std::to_string(config_.max_message_bytes) +
+      " bytes (--max-message-bytes); ask without include_rows");
+}
+
+// --- Sessions -------------------------------------------------------------------------------
+
+grpc::ServerUnaryReactor* PlannerService::ServeCreateSession(
+    grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+    const pb::CreateSessionRequest* request, pb::CreateSessionResponse* response) {
+  CallLog log{"CreateSession", "", SteadyClock::now()};
+  auto finish = [&](const Status& s) {
+    FinishUnary(reactor, log, api::ToGrpcStatus(s));
+    return reactor;
+  };
+  Result<std::string> tenant = Authenticate(context);
+  if (!tenant.ok()) return finish(tenant.status());
+  log.tenant = *tenant;
+  Result<api::CreateSessionCall> call = api::PrepareCreateSession(*request, config_.limits);
+  if (!call.ok()) return finish(call.status());
+  Result<SessionSnapshot> snap =
+      store_->Create(log.tenant, call->label, call->geometry, call->ttl_s, call->mismatch_factor);
+  if (!snap.ok()) return finish(snap.status());
+  log.session = snap->id;
+  api::FillSessionInfo(*snap, false, response->mutable_session());
+  return finish(Status::Ok());
+}
+
+grpc::ServerUnaryReactor* PlannerService::ServeGetSession(grpc::ServerUnaryReactor* reactor,
+                                                          grpc::CallbackServerContext* context,
+                                                          const pb::GetSessionRequest* request,
+                                                          pb::GetSessionResponse* response) {
+  CallLog log{"GetSession", request->session_id(), SteadyClock::now()};
+  auto finish = [&](const Status& s) {
+    FinishUnary(reactor, log, api::ToGrpcStatus(s));
+    return reactor;
+  };
+  Result<SessionSnapshot> snap = CallerSession(context, &log);
+  if (!snap.ok()) return finish(snap.status());
+  const bool rows = request->include_rows(), known_rows = request->include_known_rows();
+  if (!(rows || known_rows) || !snap->maps) {  // O(hypotheses): the counts are kept.
+    api::FillSessionInfo(*snap, false, response->mutable_session());
+    return finish(Status::Ok());
+  }
+  // The rows are O(cells) to write out: check they fit one message, charge them, and let a
+  // worker write them.
+  if (rows) {
+    if (Status s = CheckRowsFit(snap->geometry, snap->maps->size()); !s.ok()) return finish(s);
+  }
+  Result<std::shared_ptr<Reservation>> charge = Charge(
+      (rows ? api::EstimateRowsBytes(snap->geometry.rows, snap->geometry.cols, snap->maps->size())
+            : 0) +
+          (known_rows ? api::EstimateRowsBytes(snap->geometry.rows, snap->geometry.cols, 1) : 0),
+      "the text rows of session " + api::Quoted(snap->id));
+  if (!charge.ok()) return finish(charge.status());
+  Submit(
+      reactor, log, [reactor, log, response, rows, known_rows, snap = *snap, charge = *charge]() {
+        api::FillSessionInfo(snap, rows, response->mutable_session());
+        if (known_rows) {
+          response->mutable_session()->clear_belief();
+          api::FillBeliefInfo(snap, true, response->mutable_session()->mutable_belief());
+        }
+        charge
+            ->Release();  // Before Finish: the client may look at the budget as soon as it answers.
+        FinishUnary(reactor, log, grpc::Status::OK);
+      });
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* PlannerService::ServeListSessions(grpc::ServerUnaryReactor* reactor,
+                                                            grpc::CallbackServerContext* context,
+                                                            const pb::ListSessionsRequest* request,
+                                                            pb::ListSessionsResponse* response) {
+  CallLog log{"ListSessions", "", SteadyClock::now()};
+  auto finish = [&](const Status& s) {
+    FinishUnary(reactor, log, api::ToGrpcStatus(s));
+    return reactor;
+  };
+  Result<std::string> tenant = Authenticate(context);
+  if (!tenant.ok()) return finish(tenant.status());
+  log.tenant = *tenant;
+  Result<int> size = api::ToPageSize(*request);
+  if (!size.ok()) return finish(size.status());
+  if (Status s = api::ToPageToken(*request); !s.ok()) return finish(s);
+  std::string next;
+  Result<std::vector<SessionSnapshot>> page =
+      store_->List(log.tenant, request->page_token(), *size, &next);
+  if (!page.ok()) return finish(page.status());
+  for (const SessionSnapshot& s : *page) api::FillSessionInfo(s, false, response->add_sessions());
+  response->set_next_page_token(next);
+  return finish(Status::Ok());
+}
+
+grpc::ServerUnaryReactor* PlannerService::ServeDeleteSession(
+    grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+    const pb::DeleteSessionRequest* request, pb::DeleteSessionResponse* response) {
+  CallLog log{"DeleteSession", request->session_id(), SteadyClock::now()};
+  Result<std::string> tenant = Authenticate(context);
+  if (tenant.ok()) log.tenant = *tenant;
+  Status s = tenant.ok() ? api::RequireSessionId(request->session_id()) : tenant.status();
+  if (s.ok()) s = store_->Delete(log.tenant, request->session_id());
+  if (s.ok()) {
+    response->set_session_id(request->session_id());
+    OnSessionGone(request->session_id(), pb::WATCH_END_REASON_SESSION_DELETED);
+  }
+  FinishUnary(reactor, log, api::ToGrpcStatus(s));
+  return reactor;
+}
+
+// --- Generate -------------------------------------------------------------------------------
+
+grpc::ServerUnaryReactor* PlannerService::ServeGenerateHypotheses(
+    grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+    const pb::GenerateHypothesesRequest* request, pb::GenerateHypothesesResponse* response) {
+  CallLog log{"GenerateHypotheses", request->session_id(), SteadyClock::now()};
+  auto fail = [&](const Status& s) {
+    FinishUnary(reactor, log, api::ToGrpcStatus(s));
+    return reactor;
+  };
+  Result<SessionSnapshot> snap = CallerSession(context, &log);
+  if (!snap.ok()) return fail(snap.status());
+  Result<api::GenerateCall> call = api::PrepareGenerate(*request, snap->geometry, config_.limits);
+  if (!call.ok()) return fail(call.status());
+  if (request->include_rows())
+    if (Status s = CheckRowsFit(snap->geometry, call->options.clusters); !s.ok()) return fail(s);
+  // The sample pool and the new map set, charged before the first draw.
+  Result<std::shared_ptr<Reservation>> pool =
+      Charge(api::EstimateGenerateBytes(*call),
+             "GenerateHypotheses (" + std::to_string(call->options.samples) + " samples on a " +
+                 std::to_string(snap->geometry.rows) + " x " + std::to_string(snap->geometry.cols) +
+                 " grid)");
+  if (!pool.ok())
+    return fail(Status(pool.status().code(),
+                       pool.status().message() + "; draw fewer samples or cover fewer cells"));
+  StopCheck stop =
+      MakeStopCheck(context, call->budget_ms, "generation has the server's --default-plan-ms");
+  Submit(reactor, log,
+         [this, reactor, log, request, response, stop, pool = *pool,
+          call = std::move(call).value()]() {
+           // Generate first, then take the session's writer turn only for the swap.
+           Result<MapSet> maps = api::RunGenerate(call, stop);
+           if (!maps.ok()) return FinishUnary(reactor, log, api::ToGrpcStatus(maps.status()));
+           auto shared = std::make_shared<const MapSet>(std::move(maps).value());
+           pool->Release();  // The store charges the map set itself at commit.
+           Result<SessionSnapshot> done = store_->Update(
+               log.tenant, log.session, [&](const SessionSnapshot&) -> Result<api::SessionChange> {
+                 api::SessionChange change = api::SessionChange::ReplaceMaps(shared);
+                 change.on_commit = [this](const SessionSnapshot& c) { OnMapSetCommitted(c); };
+                 return change;
+               });
+           if (done.ok())
+             api::FillSessionInfo(*done, request->include_rows(), response->mutable_session());
+           const grpc::Status st = api::ToGrpcStatus(done.status());
+           done = Status::Cancelled(
+               "released");  // The map set's last holder may be this job: not now.
+           shared.reset();
+           FinishUnary(reactor, log, st);
+         });
+  return reactor;
+}
+
+// --- Plan and EvaluatePath ------------------------------------------------------------------
+
+template <class Request, class Response, class Prepare, class Estimate, class Run>
+grpc::ServerUnaryReactor* PlannerService::RunOnMaps(grpc::ServerUnaryReactor* reactor,
+                                                    grpc::CallbackServerContext* context,
+                                                    const CallLog& log,
+                                                    const Result<SessionSnapshot>& snap,
+                                                    const Request* request, Response* response,
+                                                    Prepare prepare, Estimate estimate, Run run) {
+  const char* method = log.method;
+  auto fail = [&](const Status& s) {
+    FinishUnary(reactor, log, api::ToGrpcStatus(s));
+    return reactor;
+  };
+  if (!snap.ok()) return fail(snap.status());
+  if (Status s = api::RequireMaps(*snap); !s.ok()) return fail(s);
+  auto call = prepare(*request, *snap->maps, config_.limits);
+  if (!call.ok()) return fail(call.status());
+  // The searches' workspaces and distance fields, charged before the search starts.
+  Result<std::shared_ptr<Reservation>> workspace =
+      Charge(estimate(*call, *snap->maps),
+             std::string(method) + " on session " + api::Quoted(snap->id) + " (search workspaces)");
+  if (!workspace.ok()) return fail(workspace.status());
+  StopCheck stop = MakeStopCheck(context, call->budget_ms);
+  // The job runs on the snapshot's map set: uploads or deletes meanwhile do not disturb it (and
+  // it stays charged to the budget while the job holds it).
+  Submit(reactor, log,
+         [reactor, log, request, response, stop, run, maps = snap->maps, workspace = *workspace,
+          generation = snap->generation, call = std::move(call).value()]() {
+           Status s = stop();
+           if (s.ok()) s = run(call, *maps, request->omit_paths(), stop, response);
+           if (s.ok()) {
+             response->set_session_id(request->session_id());
+             response->set_session_generation(generation);
+             StampServerTime(response, log.start);
+           }
+           workspace->Release();  // Before Finish: the search is over.
+           FinishUnary(reactor, log, api::ToGrpcStatus(s));
+         });
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* PlannerService::ServePlan(grpc::ServerUnaryReactor* reactor,
+                                                    grpc::CallbackServerContext* context,
+                                                    const pb::PlanRequest* request,
+                                                    pb::PlanResponse* response) {
+  CallLog log{"Plan", request->session_id(), SteadyClock::now()};
+  Result<SessionSnapshot> snap = CallerSession(context, &log);
+  // A session with a belief plans under it unless the request asks for the prior.
+  if (snap.ok() && !request->use_prior() && snap->belief && snap->maps)
+    return PlanOnBelief(reactor, context, request, response, *snap);
+  return RunOnMaps(reactor, context, log, snap, request, response, api::PreparePlan,
+                   api::EstimatePlanBytes, api::RunPlan);
+}
+
+grpc::ServerUnaryReactor* PlannerService::ServeEvaluatePath(grpc::ServerUnaryReactor* reactor,
+                                                            grpc::CallbackServerContext* context,
+                                                            const pb::EvaluatePathRequest* request,
+                                                            pb::EvaluatePathResponse* response) {
+  CallLog log{"EvaluatePath", request->session_id(), SteadyClock::now()};
+  Result<SessionSnapshot> snap = CallerSession(context, &log);
+  return RunOnMaps(reactor, context, log, snap, request, response, api::PrepareEvaluate,
+                   api::EstimateEvaluateBytes, api::RunEvaluate);
+}
+
+// --- Dispatch: every unary RPC through OffCallbackThread ------------------------------------
+
+grpc::ServerUnaryReactor* PlannerService::CreateSession(grpc::CallbackServerContext* context,
+                                                        const pb::CreateSessionRequest* request,
+                                                        pb::CreateSessionResponse* response) {
+  return OffCallbackThread("CreateSession", &PlannerService::ServeCreateSession, context, request,
+                           response);
+}
+
+grpc::ServerUnaryReactor* PlannerService::GenerateHypotheses(
+    grpc::CallbackServerContext* context, const pb::GenerateHypothesesRequest* request,
+    pb::GenerateHypothesesResponse* response) {
+  return OffCallbackThread("GenerateHypotheses", &PlannerService::ServeGenerateHypotheses, context,
+                           request, response);
+}
+
+grpc::ServerUnaryReactor* PlannerService::Plan(grpc::CallbackServerContext* context,
+                                               const pb::PlanRequest* request,
+                                               pb::PlanResponse* response) {
+  return OffCallbackThread("Plan", &PlannerService::ServePlan, context, request, response);
+}
+
+grpc::ServerUnaryReactor* PlannerService::EvaluatePath(grpc::CallbackServerContext* context,
+                                                       const pb::EvaluatePathRequest* request,
+                                                       pb::EvaluatePathResponse* response) {
+  return OffCallbackThread("EvaluatePath", &PlannerService::ServeEvaluatePath, context, request,
+                           response);
+}
+
+grpc::ServerUnaryReactor* PlannerService::GetSession(grpc::CallbackServerContext* context,
+                                                     const pb::GetSessionRequest* request,
+                                                     pb::GetSessionResponse* response) {
+  return OffCallbackThread("GetSession", &PlannerService::ServeGetSession, context, request,
+                           response);
+}
+
+grpc::ServerUnaryReactor* PlannerService::ListSessions(grpc::CallbackServerContext* context,
+                                                       const pb::ListSessionsRequest* request,
+                                                       pb::ListSessionsResponse* response) {
+  return OffCallbackThread("ListSessions", &PlannerService::ServeListSessions, context, request,
+                           response);
+}
+
+grpc::ServerUnaryReactor* PlannerService::DeleteSession(grpc::CallbackServerContext* context,
+                                                        const pb::DeleteSessionRequest* request,
+                                                        pb::DeleteSessionResponse* response) {
+  return OffCallbackThread("DeleteSession", &PlannerService::ServeDeleteSession, context, request,
+                           response);
+}
+
+grpc::ServerUnaryReactor* PlannerService::Observe(grpc::CallbackServerContext* context,
+                                                  const pb::ObserveRequest* request,
+                                                  pb::ObserveResponse* response) {
+  return OffCallbackThread("Observe", &PlannerService::ServeObserve, context, request, response);
+}
+
+grpc::ServerUnaryReactor* PlannerService::ResetBelief(grpc::CallbackServerContext* context,
+                                                      const pb::ResetBeliefRequest* request,
+                                                      pb::ResetBeliefResponse* response) {
+  return OffCallbackThread("ResetBelief", &PlannerService::ServeResetBelief, context, request,
+                           response);
+}
+
+grpc::ServerUnaryReactor* PlannerService::SimulateMission(grpc::CallbackServerContext* context,
+                                                          const pb::SimulateMissionRequest* request,
+                                                          pb::SimulateMissionResponse* response) {
+  return OffCallbackThread("SimulateMission", &PlannerService::ServeSimulateMission, context,
+                           request, response);
+}
+
+}  // namespace rescueplan::server
