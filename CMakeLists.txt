@@ -18,11 +18,16 @@ option(RESCUEPLAN_BUILD_SERVICE "Build proto, server and client (needs gRPC and 
 option(RESCUEPLAN_FUZZ "Build the libFuzzer targets of tests/fuzz (Clang only; ASan + UBSan)" OFF)
 option(RESCUEPLAN_TSAN "Build everything with ThreadSanitizer (for the concurrency tests)" OFF)
 
-add_compile_options(-Wall -Wextra -Wpedantic)
-# GCC 12 at -O2/-O3 reports false -Wrestrict overlaps inside std::string's operator+ (a known
-# compiler bug fixed in GCC 13); the noise would hide real warnings in the build log.
+option(RESCUEPLAN_WERROR "Treat warnings as errors (scripts/test.sh turns it on)" OFF)
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+if(RESCUEPLAN_WERROR)
+  add_compile_options(-Werror)
+endif()
+# GCC 12 at -O2/-O3 reports false -Wrestrict overlaps inside std::string's operator+, and a false
+# -Wstringop-overread bound inside std::vector<unsigned char>'s operator<=> (known compiler bugs
+# fixed in GCC 13); the noise would hide real warnings and break -Werror.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  add_compile_options(-Wno-restrict)
+  add_compile_options(-Wno-restrict -Wno-stringop-overread)
 endif()
 if(RESCUEPLAN_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

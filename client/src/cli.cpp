@@ -15,6 +15,8 @@ void AddAllCommands(CLI::App& app, int* exit_code) {
   AddScenCommand(app, exit_code);
   AddSimulateCommand(app, exit_code);
   AddObserveCommand(app, exit_code);
+  // The version comes from project(VERSION) in CMakeLists.txt, as the server's does.
+  app.set_version_flag("--version", "rescueplan " RESCUEPLAN_VERSION);
   // Every subcommand that talks to a server also takes the token and TLS options.
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
     if (sub->get_option_no_throw("--address") != nullptr) AddConnectionOptions(sub);
@@ -26,6 +28,9 @@ int RunClient(CLI::App& app, int argc, char** argv, const int* exit_code) {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
     std::cout << app.help();
+    return kExitOk;
+  } catch (const CLI::CallForVersion& e) {
+    std::cout << e.what() << "\n";
     return kExitOk;
   } catch (const CLI::CallForAllHelp&) {
     std::cout << app.help("", CLI::AppFormatMode::All);

@@ -144,7 +144,7 @@ Status AStar::Workspace::Run(const Grid& grid, CellIndex start, CellIndex goal,
                              const Layout& layout, const StopCheck& stop,
                              std::uint64_t* expansions) {
   using Entry = OpenEntry<kPacked>;
-  auto& heap = [this]() -> auto& {
+  auto& open_list = [this]() -> auto& {
     if constexpr (kPacked) return packed_heap;
     else return this->heap;
   }
@@ -154,24 +154,24 @@ Status AStar::Workspace::Run(const Grid& grid, CellIndex start, CellIndex goal,
   const std::uint64_t straight = sc.straight, diagonal = sc.diagonal;
   const int rows = grid.rows(), cols = grid.cols();
   const std::uint8_t* blocked = grid.data().data();
-  Node* nodes = this->nodes.data();
-  auto track = [nodes](std::uint32_t node, std::uint32_t slot) { nodes[node].pos = slot; };
+  Node* node_at = this->nodes.data();
+  auto track = [node_at](std::uint32_t node, std::uint32_t slot) { node_at[node].pos = slot; };
   const std::uint32_t open_stamp = generation << 3, closed_stamp = (generation + 1) << 3;
   const int goal_r = goal / cols, goal_c = goal % cols;
   const int start_r = start / cols, start_c = start % cols;
 
   {
-    Node& s = nodes[start];
+    Node& s = node_at[start];
     s.g = 0;
     s.tag = open_stamp;
     const Keys k = OpenKeys<kEight, kEuclid>(sc, 0, start_r - goal_r, start_c - goal_c);
-    heap.Push(Entry::Make(k, std::uint32_t(start), f_shift), track);
+    open_list.Push(Entry::Make(k, std::uint32_t(start), f_shift), track);
   }
 
   std::uint64_t expanded = 0;
-  while (!heap.Empty()) {
-    const CellIndex u = CellIndex(detail::NodeOf(heap.Pop(track)));
-    Node& nu = nodes[u];
+  while (!open_list.Empty()) {
+    const CellIndex u = CellIndex(detail::NodeOf(open_list.Pop(track)));
+    Node& nu = node_at[u];
     nu.tag = closed_stamp | (nu.tag & 7u);  // keep the parent direction
     ++expanded;
     if (u == goal) {
@@ -193,7 +193,7 @@ Status AStar::Workspace::Run(const Grid& grid, CellIndex start, CellIndex goal,
     // (measured: 45 % of the time was the call and its captured-state loads).
     auto relax = [&](CellIndex v, std::uint64_t step, int vr, int vc, std::uint32_t dir)
         __attribute__((always_inline)) {
-      Node& nv = nodes[v];
+      Node& nv = node_at[v];
       const std::uint64_t ng = gu + step;
       const std::uint32_t st = nv.tag & ~7u;
       if (st == open_stamp) {
@@ -201,13 +201,13 @@ Status AStar::Workspace::Run(const Grid& grid, CellIndex start, CellIndex goal,
           nv.g = ng;
           nv.tag = open_stamp | dir;
           const Keys k = OpenKeys<kEight, kEuclid>(sc, ng, vr - goal_r, vc - goal_c);
-          heap.DecreaseKey(nv.pos, Entry::Make(k, std::uint32_t(v), f_shift), track);
+          open_list.DecreaseKey(nv.pos, Entry::Make(k, std::uint32_t(v), f_shift), track);
         }
       } else if (st != closed_stamp) {
         nv.g = ng;
         nv.tag = open_stamp | dir;
         const Keys k = OpenKeys<kEight, kEuclid>(sc, ng, vr - goal_r, vc - goal_c);
-        heap.Push(Entry::Make(k, std::uint32_t(v), f_shift), track);
+        open_list.Push(Entry::Make(k, std::uint32_t(v), f_shift), track);
       }
     };
 

@@ -159,7 +159,7 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
       "Every flag can also be set by the environment variable shown after it; a flag on the\n"
       "command line wins. Sessions live in memory unless --store names SQLite or Redis.",
       "rescueplan-server"};
-  app.set_version_flag("--version", "rescueplan-server 0.1.0");
+  app.set_version_flag("--version", "rescueplan-server " RESCUEPLAN_VERSION);
   AddNetworkFlags(app, c);
   AddStoreFlags(app, c);
   AddLimitFlags(app, c);

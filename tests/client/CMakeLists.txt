@@ -14,7 +14,8 @@ foreach(name ${RESCUEPLAN_CLIENT_TESTS})
     RESCUEPLAN_TEST_DATA="${RESCUEPLAN_TEST_DATA}"
     RESCUEPLAN_CLIENT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
     RESCUEPLAN_CLIENT_BINARY="$<TARGET_FILE:rescueplan>"
-    RESCUEPLAN_SERVER_BINARY="$<TARGET_FILE:rescueplan-server>")
+    RESCUEPLAN_SERVER_BINARY="$<TARGET_FILE:rescueplan-server>"
+    RESCUEPLAN_PROJECT_VERSION="${PROJECT_VERSION}")
   # The CLI tests run these binaries, so build them first.
   add_dependencies(client_${name} rescueplan rescueplan-server)
   if(name MATCHES "_slow_test$")

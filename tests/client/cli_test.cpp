@@ -105,6 +105,16 @@ TEST(CliTest, HelpOnEverySubcommand) {
   }
 }
 
+// Both binaries print the one version project(VERSION) sets in CMakeLists.txt.
+TEST(CliTest, BothBinariesPrintTheProjectVersion) {
+  RunResult client = Cli({"--version"});
+  EXPECT_EQ(client.exit_code, 0) << client.err;
+  EXPECT_EQ(client.out, "rescueplan " RESCUEPLAN_PROJECT_VERSION "\n");
+  RunResult server = client::testing::Run({RESCUEPLAN_SERVER_BINARY, "--version"});
+  EXPECT_EQ(server.exit_code, 0) << server.err;
+  EXPECT_EQ(server.out, "rescueplan-server " RESCUEPLAN_PROJECT_VERSION "\n");
+}
+
 TEST(CliTest, UsageErrorsAreOneLine) {
   RunResult unknown = Cli({"plan", "--no-such-flag"});
   EXPECT_EQ(unknown.exit_code, 2);

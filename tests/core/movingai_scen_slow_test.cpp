@@ -79,8 +79,8 @@ TEST_P(ScenTest, EveryQueryHasTheOptimalLength) {
 INSTANTIATE_TEST_SUITE_P(MovingAi, ScenTest,
                          testing::Values("den312d.map", "arena2.map", "Berlin_1_256.map",
                                          "random512-10-0.map", "16room_000.map", "maze512-1-0.map"),
-                         [](const testing::TestParamInfo<const char*>& info) {
-                           std::string name = info.param;
+                         [](const testing::TestParamInfo<const char*>& param_info) {
+                           std::string name = param_info.param;
                            name = name.substr(0, name.find('.'));
                            for (char& c : name)
                              if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';

@@ -157,7 +157,9 @@ TEST_P(TablesTest, AutoWithoutExactIsTheLeastNonExactCandidate) {
 
 INSTANTIATE_TEST_SUITE_P(BothRules, TablesTest,
                          testing::Values(RepairRule::kLocal, RepairRule::kReplan),
-                         [](const auto& info) { return std::string(RepairRuleName(info.param)); });
+                         [](const auto& param_info) {
+                           return std::string(RepairRuleName(param_info.param));
+                         });
 
 TEST(ExperimentCommand, PaperWritesEveryTable) {
   const std::string out =

@@ -135,11 +135,11 @@ void PeriodicThread::Start(std::chrono::milliseconds interval, std::function<voi
   if (thread_.joinable()) return;
   stop_ = false;
   thread_ = std::thread([this, interval, fn = std::move(fn)] {
-    std::unique_lock<std::mutex> lock(mu_);
-    while (!cv_.wait_for(lock, interval, [this] { return stop_; })) {
-      lock.unlock();
+    std::unique_lock<std::mutex> held(mu_);
+    while (!cv_.wait_for(held, interval, [this] { return stop_; })) {
+      held.unlock();
       fn();
-      lock.lock();
+      held.lock();
     }
   });
 }
