@@ -2,6 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 # Where the copied benchmark data lives (tests/data, see tests/data/README.md).
 set(RESCUEPLAN_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+# Helpers shared by tests of several folders (tests/support/*.h), header-only.
+include_directories(${CMAKE_CURRENT_SOURCE_DIR}/support)
 set(RESCUEPLAN_TEST_DIRS core)
 if(RESCUEPLAN_BUILD_SERVICE)
   # These need the proto and API libraries, the server and the client.
