@@ -25,6 +25,7 @@ add_library(rescueplan_server_lib STATIC
   src/memory_budget.cpp
   src/server.cpp
   src/http/http_api.cpp
+  src/http/http_call.cpp
   src/http/http_events.cpp
   src/http/http_gateway.cpp
   src/rpc/planner_service.cpp

@@ -107,7 +107,8 @@ Result<std::unique_ptr<PlannerServer>> PlannerServer::Start(const ServerConfig& 
 
 void PlannerServer::ProbeStore() {
   const Status s = service_->store().Ping();
-  const bool was = store_reachable_.exchange(s.ok());
+  const bool was = store_reachable_;
+  store_reachable_ = s.ok();
   if (was == s.ok()) return;
   if (s.ok()) {
     spdlog::info("the session store is reachable again; health: SERVING");

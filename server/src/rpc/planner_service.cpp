@@ -7,12 +7,10 @@
 #include <exception>
 #include <thread>
 
-#include "rescueplan/server/store/memory_session_store.h"
 #include "rescueplan/api/grpc_status.h"
 #include "rescueplan/api/memory_estimate.h"
 #include "rescueplan/api/mission.h"
 #include "rescueplan/api/safe_text.h"
-#include "rescueplan/server/rpc/service_util.h"
 
 namespace rescueplan::server {
 
@@ -24,12 +22,6 @@ int WorkerCount(const ServerConfig& c) {
   return hw == 0 ? 2 : int(hw);
 }
 
-std::unique_ptr<SessionStore> MakeStore(const ServerConfig& c, MemoryBudget* budget) {
-  auto store = std::make_unique<MemorySessionStore>(c.limits, nullptr, budget);
-  store->StartSweeper(std::chrono::milliseconds(c.sweep_interval_ms));
-  return store;
-}
-
 // Response fields only the server knows (the client's --local leaves them unset).
 void StampServerTime(pb::PlanResponse* response, SteadyClock::time_point start) {
   response->set_server_seconds(SecondsSince(start));
@@ -37,6 +29,10 @@ void StampServerTime(pb::PlanResponse* response, SteadyClock::time_point start) 
 void StampServerTime(pb::EvaluatePathResponse*, SteadyClock::time_point) {}
 
 }  // namespace
+
+double SecondsSince(SteadyClock::time_point t) {
+  return std::chrono::duration<double>(SteadyClock::now() - t).count();
+}
 
 void LogRpc(const char* method, const std::string& tenant, const std::string& session,
             const grpc::Status& status, SteadyClock::time_point start) {
@@ -57,13 +53,20 @@ void LogRpc(const char* method, const std::string& tenant, const std::string& se
   }
 }
 
+void FinishUnary(grpc::ServerUnaryReactor* reactor, const PlannerService::CallLog& log,
+                 const Status& status) {
+  const grpc::Status st = api::ToGrpcStatus(status);
+  LogRpc(log.method, log.tenant, log.session, st, log.start);
+  reactor->Finish(st);
+}
+
 PlannerService::PlannerService(const ServerConfig& config, Authenticator auth,
                                const StoreMaker& make_store)
     : config_(config),
       auth_(std::move(auth)),
       budget_(config.limits.max_memory_bytes),
       cache_(&budget_, config.replan_cache_entries),
-      store_(make_store ? make_store(&budget_) : MakeStore(config, &budget_)),
+      store_(make_store ? make_store(&budget_) : nullptr),
       pool_(WorkerCount(config), config.max_queued_jobs) {
   if (store_)
     store_->SetExpiryListener(
@@ -124,6 +127,46 @@ Result<SessionSnapshot> PlannerService::CallerSession(grpc::CallbackServerContex
   return RequireSession(log->tenant, log->session);
 }
 
+Status PlannerService::RequireMapSet(const Result<SessionSnapshot>& snap) {
+  return snap.ok() ? api::RequireMaps(*snap) : snap.status();
+}
+
+grpc::ServerUnaryReactor* PlannerService::OffCallbackThread(
+    grpc::CallbackServerContext* context, const char* method, const std::string& session,
+    std::function<void(grpc::ServerUnaryReactor*)> serve) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (!store_->ReadsMayBlock()) {
+    serve(reactor);
+  } else {
+    Submit(reactor, CallLog{method, session, SteadyClock::now()},
+           [reactor, serve = std::move(serve)] { serve(reactor); });
+  }
+  return reactor;
+}
+
+void PlannerService::Submit(grpc::ServerUnaryReactor* reactor, const CallLog& log,
+                            std::function<void()> job) {
+  // Jobs finish their reactor as their last step, so an exception always comes before it.
+  auto guarded = [reactor, log, job = std::move(job)] {
+    try {
+      job();
+    } catch (const std::exception& e) {
+      FinishUnary(reactor, log, Status::Internal(std::string("the server failed: ") + e.what()));
+    } catch (...) {
+      FinishUnary(reactor, log, Status::Internal("the server failed"));
+    }
+  };
+  // Already on a worker (OffCallbackThread ran the whole RPC there): run here. A second hop
+  // would queue the call again behind others, and could even find the queue full and refuse a
+  // call that was already admitted. Every caller returns right after Submit, so nothing runs
+  // after the job has finished the reactor.
+  if (pool_.OnWorkerThread()) {
+    guarded();
+    return;
+  }
+  if (!pool_.TrySubmit(std::move(guarded))) FinishUnary(reactor, log, Busy());
+}
+
 Status PlannerService::Busy() const {
   return Status::ResourceExhausted(
       "the server is busy: " + std::to_string(pool_.threads()) + " workers are running and " +
@@ -150,54 +193,48 @@ Status PlannerService::CheckRowsFit(const api::SessionGeometry& g, int hypothese
 
 // --- Sessions -------------------------------------------------------------------------------
 
-grpc::ServerUnaryReactor* PlannerService::ServeCreateSession(
-    grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
-    const pb::CreateSessionRequest* request, pb::CreateSessionResponse* response) {
+void PlannerService::ServeCreateSession(grpc::ServerUnaryReactor* reactor,
+                                        grpc::CallbackServerContext* context,
+                                        const pb::CreateSessionRequest* request,
+                                        pb::CreateSessionResponse* response) {
   CallLog log{"CreateSession", "", SteadyClock::now()};
-  auto finish = [&](const Status& s) {
-    FinishUnary(reactor, log, api::ToGrpcStatus(s));
-    return reactor;
-  };
   Result<std::string> tenant = Authenticate(context);
-  if (!tenant.ok()) return finish(tenant.status());
+  if (!tenant.ok()) return FinishUnary(reactor, log, tenant.status());
   log.tenant = *tenant;
   Result<api::CreateSessionCall> call = api::PrepareCreateSession(*request, config_.limits);
-  if (!call.ok()) return finish(call.status());
+  if (!call.ok()) return FinishUnary(reactor, log, call.status());
   Result<SessionSnapshot> snap =
       store_->Create(log.tenant, call->label, call->geometry, call->ttl_s, call->mismatch_factor);
-  if (!snap.ok()) return finish(snap.status());
+  if (!snap.ok()) return FinishUnary(reactor, log, snap.status());
   log.session = snap->id;
   api::FillSessionInfo(*snap, false, response->mutable_session());
-  return finish(Status::Ok());
+  FinishUnary(reactor, log, Status::Ok());
 }
 
-grpc::ServerUnaryReactor* PlannerService::ServeGetSession(grpc::ServerUnaryReactor* reactor,
-                                                          grpc::CallbackServerContext* context,
-                                                          const pb::GetSessionRequest* request,
-                                                          pb::GetSessionResponse* response) {
+void PlannerService::ServeGetSession(grpc::ServerUnaryReactor* reactor,
+                                     grpc::CallbackServerContext* context,
+                                     const pb::GetSessionRequest* request,
+                                     pb::GetSessionResponse* response) {
   CallLog log{"GetSession", request->session_id(), SteadyClock::now()};
-  auto finish = [&](const Status& s) {
-    FinishUnary(reactor, log, api::ToGrpcStatus(s));
-    return reactor;
-  };
   Result<SessionSnapshot> snap = CallerSession(context, &log);
-  if (!snap.ok()) return finish(snap.status());
+  if (!snap.ok()) return FinishUnary(reactor, log, snap.status());
   const bool rows = request->include_rows(), known_rows = request->include_known_rows();
   if (!(rows || known_rows) || !snap->maps) {  // O(hypotheses): the counts are kept.
     api::FillSessionInfo(*snap, false, response->mutable_session());
-    return finish(Status::Ok());
+    return FinishUnary(reactor, log, Status::Ok());
   }
   // The rows are O(cells) to write out: check they fit one message, charge them, and let a
   // worker write them.
   if (rows) {
-    if (Status s = CheckRowsFit(snap->geometry, snap->maps->size()); !s.ok()) return finish(s);
+    if (Status s = CheckRowsFit(snap->geometry, snap->maps->size()); !s.ok())
+      return FinishUnary(reactor, log, s);
   }
   Result<std::shared_ptr<Reservation>> charge = Charge(
       (rows ? api::EstimateRowsBytes(snap->geometry.rows, snap->geometry.cols, snap->maps->size())
             : 0) +
           (known_rows ? api::EstimateRowsBytes(snap->geometry.rows, snap->geometry.cols, 1) : 0),
       "the text rows of session " + api::Quoted(snap->id));
-  if (!charge.ok()) return finish(charge.status());
+  if (!charge.ok()) return FinishUnary(reactor, log, charge.status());
   Submit(
       reactor, log, [reactor, log, response, rows, known_rows, snap = *snap, charge = *charge]() {
         api::FillSessionInfo(snap, rows, response->mutable_session());
@@ -207,38 +244,34 @@ grpc::ServerUnaryReactor* PlannerService::ServeGetSession(grpc::ServerUnaryReact
         }
         charge
             ->Release();  // Before Finish: the client may look at the budget as soon as it answers.
-        FinishUnary(reactor, log, grpc::Status::OK);
+        FinishUnary(reactor, log, Status::Ok());
       });
-  return reactor;
 }
 
-grpc::ServerUnaryReactor* PlannerService::ServeListSessions(grpc::ServerUnaryReactor* reactor,
-                                                            grpc::CallbackServerContext* context,
-                                                            const pb::ListSessionsRequest* request,
-                                                            pb::ListSessionsResponse* response) {
+void PlannerService::ServeListSessions(grpc::ServerUnaryReactor* reactor,
+                                       grpc::CallbackServerContext* context,
+                                       const pb::ListSessionsRequest* request,
+                                       pb::ListSessionsResponse* response) {
   CallLog log{"ListSessions", "", SteadyClock::now()};
-  auto finish = [&](const Status& s) {
-    FinishUnary(reactor, log, api::ToGrpcStatus(s));
-    return reactor;
-  };
   Result<std::string> tenant = Authenticate(context);
-  if (!tenant.ok()) return finish(tenant.status());
+  if (!tenant.ok()) return FinishUnary(reactor, log, tenant.status());
   log.tenant = *tenant;
   Result<int> size = api::ToPageSize(*request);
-  if (!size.ok()) return finish(size.status());
-  if (Status s = api::ToPageToken(*request); !s.ok()) return finish(s);
+  if (!size.ok()) return FinishUnary(reactor, log, size.status());
+  if (Status s = api::ToPageToken(*request); !s.ok()) return FinishUnary(reactor, log, s);
   std::string next;
   Result<std::vector<SessionSnapshot>> page =
       store_->List(log.tenant, request->page_token(), *size, &next);
-  if (!page.ok()) return finish(page.status());
+  if (!page.ok()) return FinishUnary(reactor, log, page.status());
   for (const SessionSnapshot& s : *page) api::FillSessionInfo(s, false, response->add_sessions());
   response->set_next_page_token(next);
-  return finish(Status::Ok());
+  FinishUnary(reactor, log, Status::Ok());
 }
 
-grpc::ServerUnaryReactor* PlannerService::ServeDeleteSession(
-    grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
-    const pb::DeleteSessionRequest* request, pb::DeleteSessionResponse* response) {
+void PlannerService::ServeDeleteSession(grpc::ServerUnaryReactor* reactor,
+                                        grpc::CallbackServerContext* context,
+                                        const pb::DeleteSessionRequest* request,
+                                        pb::DeleteSessionResponse* response) {
   CallLog log{"DeleteSession", request->session_id(), SteadyClock::now()};
   Result<std::string> tenant = Authenticate(context);
   if (tenant.ok()) log.tenant = *tenant;
@@ -248,26 +281,23 @@ grpc::ServerUnaryReactor* PlannerService::ServeDeleteSession(
     response->set_session_id(request->session_id());
     OnSessionGone(request->session_id(), pb::WATCH_END_REASON_SESSION_DELETED);
   }
-  FinishUnary(reactor, log, api::ToGrpcStatus(s));
-  return reactor;
+  FinishUnary(reactor, log, s);
 }
 
 // --- Generate -------------------------------------------------------------------------------
 
-grpc::ServerUnaryReactor* PlannerService::ServeGenerateHypotheses(
-    grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
-    const pb::GenerateHypothesesRequest* request, pb::GenerateHypothesesResponse* response) {
+void PlannerService::ServeGenerateHypotheses(grpc::ServerUnaryReactor* reactor,
+                                             grpc::CallbackServerContext* context,
+                                             const pb::GenerateHypothesesRequest* request,
+                                             pb::GenerateHypothesesResponse* response) {
   CallLog log{"GenerateHypotheses", request->session_id(), SteadyClock::now()};
-  auto fail = [&](const Status& s) {
-    FinishUnary(reactor, log, api::ToGrpcStatus(s));
-    return reactor;
-  };
   Result<SessionSnapshot> snap = CallerSession(context, &log);
-  if (!snap.ok()) return fail(snap.status());
+  if (!snap.ok()) return FinishUnary(reactor, log, snap.status());
   Result<api::GenerateCall> call = api::PrepareGenerate(*request, snap->geometry, config_.limits);
-  if (!call.ok()) return fail(call.status());
+  if (!call.ok()) return FinishUnary(reactor, log, call.status());
   if (request->include_rows())
-    if (Status s = CheckRowsFit(snap->geometry, call->options.clusters); !s.ok()) return fail(s);
+    if (Status s = CheckRowsFit(snap->geometry, call->options.clusters); !s.ok())
+      return FinishUnary(reactor, log, s);
   // The sample pool and the new map set, charged before the first draw.
   Result<std::shared_ptr<Reservation>> pool =
       Charge(api::EstimateGenerateBytes(*call),
@@ -275,8 +305,10 @@ grpc::ServerUnaryReactor* PlannerService::ServeGenerateHypotheses(
                  std::to_string(snap->geometry.rows) + " x " + std::to_string(snap->geometry.cols) +
                  " grid)");
   if (!pool.ok())
-    return fail(Status(pool.status().code(),
-                       pool.status().message() + "; draw fewer samples or cover fewer cells"));
+    return FinishUnary(
+        reactor, log,
+        Status(pool.status().code(),
+               pool.status().message() + "; draw fewer samples or cover fewer cells"));
   StopCheck stop =
       MakeStopCheck(context, call->budget_ms, "generation has the server's --default-plan-ms");
   Submit(reactor, log,
@@ -284,7 +316,7 @@ grpc::ServerUnaryReactor* PlannerService::ServeGenerateHypotheses(
           call = std::move(call).value()]() {
            // Generate first, then take the session's writer turn only for the swap.
            Result<MapSet> maps = api::RunGenerate(call, stop);
-           if (!maps.ok()) return FinishUnary(reactor, log, api::ToGrpcStatus(maps.status()));
+           if (!maps.ok()) return FinishUnary(reactor, log, maps.status());
            auto shared = std::make_shared<const MapSet>(std::move(maps).value());
            pool->Release();  // The store charges the map set itself at commit.
            Result<SessionSnapshot> done = store_->Update(
@@ -295,38 +327,29 @@ grpc::ServerUnaryReactor* PlannerService::ServeGenerateHypotheses(
                });
            if (done.ok())
              api::FillSessionInfo(*done, request->include_rows(), response->mutable_session());
-           const grpc::Status st = api::ToGrpcStatus(done.status());
+           const Status st = done.status();
            done = Status::Cancelled(
                "released");  // The map set's last holder may be this job: not now.
            shared.reset();
            FinishUnary(reactor, log, st);
          });
-  return reactor;
 }
 
 // --- Plan and EvaluatePath ------------------------------------------------------------------
 
 template <class Request, class Response, class Prepare, class Estimate, class Run>
-grpc::ServerUnaryReactor* PlannerService::RunOnMaps(grpc::ServerUnaryReactor* reactor,
-                                                    grpc::CallbackServerContext* context,
-                                                    const CallLog& log,
-                                                    const Result<SessionSnapshot>& snap,
-                                                    const Request* request, Response* response,
-                                                    Prepare prepare, Estimate estimate, Run run) {
-  const char* method = log.method;
-  auto fail = [&](const Status& s) {
-    FinishUnary(reactor, log, api::ToGrpcStatus(s));
-    return reactor;
-  };
-  if (!snap.ok()) return fail(snap.status());
-  if (Status s = api::RequireMaps(*snap); !s.ok()) return fail(s);
+void PlannerService::RunOnMaps(grpc::ServerUnaryReactor* reactor,
+                               grpc::CallbackServerContext* context, const CallLog& log,
+                               const Result<SessionSnapshot>& snap, const Request* request,
+                               Response* response, Prepare prepare, Estimate estimate, Run run) {
+  if (Status s = RequireMapSet(snap); !s.ok()) return FinishUnary(reactor, log, s);
   auto call = prepare(*request, *snap->maps, config_.limits);
-  if (!call.ok()) return fail(call.status());
+  if (!call.ok()) return FinishUnary(reactor, log, call.status());
   // The searches' workspaces and distance fields, charged before the search starts.
   Result<std::shared_ptr<Reservation>> workspace =
-      Charge(estimate(*call, *snap->maps),
-             std::string(method) + " on session " + api::Quoted(snap->id) + " (search workspaces)");
-  if (!workspace.ok()) return fail(workspace.status());
+      Charge(estimate(*call, *snap->maps), std::string(log.method) + " on session " +
+                                               api::Quoted(snap->id) + " (search workspaces)");
+  if (!workspace.ok()) return FinishUnary(reactor, log, workspace.status());
   StopCheck stop = MakeStopCheck(context, call->budget_ms);
   // The job runs on the snapshot's map set: uploads or deletes meanwhile do not disturb it (and
   // it stays charged to the budget while the job holds it).
@@ -341,102 +364,122 @@ grpc::ServerUnaryReactor* PlannerService::RunOnMaps(grpc::ServerUnaryReactor* re
              StampServerTime(response, log.start);
            }
            workspace->Release();  // Before Finish: the search is over.
-           FinishUnary(reactor, log, api::ToGrpcStatus(s));
+           FinishUnary(reactor, log, s);
          });
-  return reactor;
 }
 
-grpc::ServerUnaryReactor* PlannerService::ServePlan(grpc::ServerUnaryReactor* reactor,
-                                                    grpc::CallbackServerContext* context,
-                                                    const pb::PlanRequest* request,
-                                                    pb::PlanResponse* response) {
+void PlannerService::ServePlan(grpc::ServerUnaryReactor* reactor,
+                               grpc::CallbackServerContext* context, const pb::PlanRequest* request,
+                               pb::PlanResponse* response) {
   CallLog log{"Plan", request->session_id(), SteadyClock::now()};
   Result<SessionSnapshot> snap = CallerSession(context, &log);
   // A session with a belief plans under it unless the request asks for the prior.
   if (snap.ok() && !request->use_prior() && snap->belief && snap->maps)
     return PlanOnBelief(reactor, context, request, response, *snap);
-  return RunOnMaps(reactor, context, log, snap, request, response, api::PreparePlan,
-                   api::EstimatePlanBytes, api::RunPlan);
+  RunOnMaps(reactor, context, log, snap, request, response, api::PreparePlan,
+            api::EstimatePlanBytes, api::RunPlan);
 }
 
-grpc::ServerUnaryReactor* PlannerService::ServeEvaluatePath(grpc::ServerUnaryReactor* reactor,
-                                                            grpc::CallbackServerContext* context,
-                                                            const pb::EvaluatePathRequest* request,
-                                                            pb::EvaluatePathResponse* response) {
+void PlannerService::ServeEvaluatePath(grpc::ServerUnaryReactor* reactor,
+                                       grpc::CallbackServerContext* context,
+                                       const pb::EvaluatePathRequest* request,
+                                       pb::EvaluatePathResponse* response) {
   CallLog log{"EvaluatePath", request->session_id(), SteadyClock::now()};
   Result<SessionSnapshot> snap = CallerSession(context, &log);
-  return RunOnMaps(reactor, context, log, snap, request, response, api::PrepareEvaluate,
-                   api::EstimateEvaluateBytes, api::RunEvaluate);
+  RunOnMaps(reactor, context, log, snap, request, response, api::PrepareEvaluate,
+            api::EstimateEvaluateBytes, api::RunEvaluate);
 }
 
-// --- Dispatch: every unary RPC through OffCallbackThread ------------------------------------
+// --- The overrides: each runs its Serve<Rpc> through OffCallbackThread ----------------------
 
 grpc::ServerUnaryReactor* PlannerService::CreateSession(grpc::CallbackServerContext* context,
                                                         const pb::CreateSessionRequest* request,
                                                         pb::CreateSessionResponse* response) {
-  return OffCallbackThread("CreateSession", &PlannerService::ServeCreateSession, context, request,
-                           response);
+  return OffCallbackThread(context, "CreateSession", "",
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             ServeCreateSession(reactor, context, request, response);
+                           });
 }
 
 grpc::ServerUnaryReactor* PlannerService::GenerateHypotheses(
     grpc::CallbackServerContext* context, const pb::GenerateHypothesesRequest* request,
     pb::GenerateHypothesesResponse* response) {
-  return OffCallbackThread("GenerateHypotheses", &PlannerService::ServeGenerateHypotheses, context,
-                           request, response);
+  return OffCallbackThread(context, "GenerateHypotheses", request->session_id(),
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             ServeGenerateHypotheses(reactor, context, request, response);
+                           });
 }
 
 grpc::ServerUnaryReactor* PlannerService::Plan(grpc::CallbackServerContext* context,
                                                const pb::PlanRequest* request,
                                                pb::PlanResponse* response) {
-  return OffCallbackThread("Plan", &PlannerService::ServePlan, context, request, response);
+  return OffCallbackThread(context, "Plan", request->session_id(),
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             ServePlan(reactor, context, request, response);
+                           });
 }
 
 grpc::ServerUnaryReactor* PlannerService::EvaluatePath(grpc::CallbackServerContext* context,
                                                        const pb::EvaluatePathRequest* request,
                                                        pb::EvaluatePathResponse* response) {
-  return OffCallbackThread("EvaluatePath", &PlannerService::ServeEvaluatePath, context, request,
-                           response);
+  return OffCallbackThread(context, "EvaluatePath", request->session_id(),
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             ServeEvaluatePath(reactor, context, request, response);
+                           });
 }
 
 grpc::ServerUnaryReactor* PlannerService::GetSession(grpc::CallbackServerContext* context,
                                                      const pb::GetSessionRequest* request,
                                                      pb::GetSessionResponse* response) {
-  return OffCallbackThread("GetSession", &PlannerService::ServeGetSession, context, request,
-                           response);
+  return OffCallbackThread(context, "GetSession", request->session_id(),
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             ServeGetSession(reactor, context, request, response);
+                           });
 }
 
 grpc::ServerUnaryReactor* PlannerService::ListSessions(grpc::CallbackServerContext* context,
                                                        const pb::ListSessionsRequest* request,
                                                        pb::ListSessionsResponse* response) {
-  return OffCallbackThread("ListSessions", &PlannerService::ServeListSessions, context, request,
-                           response);
+  return OffCallbackThread(context, "ListSessions", "",
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             ServeListSessions(reactor, context, request, response);
+                           });
 }
 
 grpc::ServerUnaryReactor* PlannerService::DeleteSession(grpc::CallbackServerContext* context,
                                                         const pb::DeleteSessionRequest* request,
                                                         pb::DeleteSessionResponse* response) {
-  return OffCallbackThread("DeleteSession", &PlannerService::ServeDeleteSession, context, request,
-                           response);
+  return OffCallbackThread(context, "DeleteSession", request->session_id(),
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             ServeDeleteSession(reactor, context, request, response);
+                           });
 }
 
 grpc::ServerUnaryReactor* PlannerService::Observe(grpc::CallbackServerContext* context,
                                                   const pb::ObserveRequest* request,
                                                   pb::ObserveResponse* response) {
-  return OffCallbackThread("Observe", &PlannerService::ServeObserve, context, request, response);
+  return OffCallbackThread(context, "Observe", request->session_id(),
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             ServeObserve(reactor, context, request, response);
+                           });
 }
 
 grpc::ServerUnaryReactor* PlannerService::ResetBelief(grpc::CallbackServerContext* context,
                                                       const pb::ResetBeliefRequest* request,
                                                       pb::ResetBeliefResponse* response) {
-  return OffCallbackThread("ResetBelief", &PlannerService::ServeResetBelief, context, request,
-                           response);
+  return OffCallbackThread(context, "ResetBelief", request->session_id(),
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             ServeResetBelief(reactor, context, request, response);
+                           });
 }
 
 grpc::ServerUnaryReactor* PlannerService::SimulateMission(grpc::CallbackServerContext* context,
                                                           const pb::SimulateMissionRequest* request,
                                                           pb::SimulateMissionResponse* response) {
-  return OffCallbackThread("SimulateMission", &PlannerService::ServeSimulateMission, context,
-                           request, response);
+  return OffCallbackThread(context, "SimulateMission", request->session_id(),
+                           [=, this](grpc::ServerUnaryReactor* reactor) {
+                             ServeSimulateMission(reactor, context, request, response);
+                           });
 }
 
 }  // namespace rescueplan::server

@@ -8,7 +8,6 @@
 #include "rescueplan/server/rpc/planner_service.h"
 #include "rescueplan/api/grpc_status.h"
 #include "rescueplan/api/mission.h"
-#include "rescueplan/server/rpc/service_util.h"
 
 namespace rescueplan::server {
 namespace {
@@ -48,26 +47,20 @@ void PlannerService::EndWatches() { hub_.Shutdown(); }
 
 // --- Observe --------------------------------------------------------------------------------
 
-grpc::ServerUnaryReactor* PlannerService::ServeObserve(grpc::ServerUnaryReactor* reactor,
-                                                       grpc::CallbackServerContext* context,
-                                                       const pb::ObserveRequest* request,
-                                                       pb::ObserveResponse* response) {
+void PlannerService::ServeObserve(grpc::ServerUnaryReactor* reactor,
+                                  grpc::CallbackServerContext* context,
+                                  const pb::ObserveRequest* request,
+                                  pb::ObserveResponse* response) {
   CallLog log{"Observe", request->session_id(), SteadyClock::now()};
-  auto fail = [&](const Status& s) {
-    FinishUnary(reactor, log, api::ToGrpcStatus(s));
-    return reactor;
-  };
   Result<SessionSnapshot> snap = CallerSession(context, &log);
-  if (!snap.ok()) return fail(snap.status());
-  if (Status s = api::RequireMaps(*snap); !s.ok()) return fail(s);
+  if (Status s = RequireMapSet(snap); !s.ok()) return FinishUnary(reactor, log, s);
   Result<api::ObserveCall> call = api::PrepareObserve(*request, *snap->maps, config_.limits);
-  if (!call.ok()) return fail(call.status());
+  if (!call.ok()) return FinishUnary(reactor, log, call.status());
   StopCheck stop = MakeStopCheck(context, call->budget_ms);
   Submit(reactor, log, [this, reactor, log, response, stop, call = std::move(call).value()]() {
-    Status s = ObserveOnWorker(log.tenant, log.session, call, stop, log.start, response);
-    FinishUnary(reactor, log, api::ToGrpcStatus(s));
+    FinishUnary(reactor, log,
+                ObserveOnWorker(log.tenant, log.session, call, stop, log.start, response));
   });
-  return reactor;
 }
 
 Status PlannerService::ObserveOnWorker(const std::string& tenant, const std::string& id,
@@ -113,18 +106,14 @@ Status PlannerService::ObserveOnWorker(const std::string& tenant, const std::str
 
 // --- Plan under a belief --------------------------------------------------------------------
 
-grpc::ServerUnaryReactor* PlannerService::PlanOnBelief(grpc::ServerUnaryReactor* reactor,
-                                                       grpc::CallbackServerContext* context,
-                                                       const pb::PlanRequest* request,
-                                                       pb::PlanResponse* response,
-                                                       const SessionSnapshot& session) {
+void PlannerService::PlanOnBelief(grpc::ServerUnaryReactor* reactor,
+                                  grpc::CallbackServerContext* context,
+                                  const pb::PlanRequest* request, pb::PlanResponse* response,
+                                  const SessionSnapshot& session) {
   CallLog log{"Plan", request->session_id(), SteadyClock::now(), session.tenant};
   Result<api::BeliefPlanCall> call =
       api::PrepareBeliefPlan(*request, *session.maps, config_.limits);
-  if (!call.ok()) {
-    FinishUnary(reactor, log, api::ToGrpcStatus(call.status()));
-    return reactor;
-  }
+  if (!call.ok()) return FinishUnary(reactor, log, call.status());
   StopCheck stop = MakeStopCheck(context, call->budget_ms);
   // The job runs on the snapshot's belief: observations meanwhile do not disturb it.
   Submit(reactor, log,
@@ -145,23 +134,19 @@ grpc::ServerUnaryReactor* PlannerService::PlanOnBelief(grpc::ServerUnaryReactor*
              response->set_session_generation(map_generation);
              response->set_server_seconds(SecondsSince(log.start));
            }
-           FinishUnary(reactor, log, api::ToGrpcStatus(s));
+           FinishUnary(reactor, log, s);
          });
-  return reactor;
 }
 
 // --- ResetBelief ----------------------------------------------------------------------------
 
-grpc::ServerUnaryReactor* PlannerService::ServeResetBelief(grpc::ServerUnaryReactor* reactor,
-                                                           grpc::CallbackServerContext* context,
-                                                           const pb::ResetBeliefRequest* request,
-                                                           pb::ResetBeliefResponse* response) {
+void PlannerService::ServeResetBelief(grpc::ServerUnaryReactor* reactor,
+                                      grpc::CallbackServerContext* context,
+                                      const pb::ResetBeliefRequest* request,
+                                      pb::ResetBeliefResponse* response) {
   CallLog log{"ResetBelief", request->session_id(), SteadyClock::now()};
   Result<SessionSnapshot> snap = CallerSession(context, &log);
-  if (!snap.ok()) {
-    FinishUnary(reactor, log, api::ToGrpcStatus(snap.status()));
-    return reactor;
-  }
+  if (!snap.ok()) return FinishUnary(reactor, log, snap.status());
   // Update waits for the session's writer turn: a worker does it.
   Submit(reactor, log, [this, reactor, log, request, response]() {
     Result<SessionSnapshot> committed =
@@ -174,27 +159,22 @@ grpc::ServerUnaryReactor* PlannerService::ServeResetBelief(grpc::ServerUnaryReac
           return change;
         });
     if (committed.ok()) api::FillBeliefInfo(*committed, false, response->mutable_belief());
-    FinishUnary(reactor, log, api::ToGrpcStatus(committed.status()));
+    FinishUnary(reactor, log, committed.status());
   });
-  return reactor;
 }
 
 // --- SimulateMission ------------------------------------------------------------------------
 
-grpc::ServerUnaryReactor* PlannerService::ServeSimulateMission(
-    grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
-    const pb::SimulateMissionRequest* request, pb::SimulateMissionResponse* response) {
+void PlannerService::ServeSimulateMission(grpc::ServerUnaryReactor* reactor,
+                                          grpc::CallbackServerContext* context,
+                                          const pb::SimulateMissionRequest* request,
+                                          pb::SimulateMissionResponse* response) {
   CallLog log{"SimulateMission", request->session_id(), SteadyClock::now()};
-  auto fail = [&](const Status& s) {
-    FinishUnary(reactor, log, api::ToGrpcStatus(s));
-    return reactor;
-  };
   Result<SessionSnapshot> snap = CallerSession(context, &log);
-  if (!snap.ok()) return fail(snap.status());
-  if (Status s = api::RequireMaps(*snap); !s.ok()) return fail(s);
+  if (Status s = RequireMapSet(snap); !s.ok()) return FinishUnary(reactor, log, s);
   std::int64_t budget_ms = 0;
   if (Status s = api::ToTimeBudget(request->time_limit_ms(), config_.limits, &budget_ms); !s.ok())
-    return fail(s);
+    return FinishUnary(reactor, log, s);
   StopCheck stop = MakeStopCheck(context, budget_ms);
   // Reading the truth layer is O(cells): the worker validates the request too.
   Submit(reactor, log, [this, reactor, log, request, response, stop, snap = *snap]() {
@@ -204,9 +184,8 @@ grpc::ServerUnaryReactor* PlannerService::ServeSimulateMission(
       response->set_session_id(snap.id);
       response->set_session_generation(snap.generation);
     }
-    FinishUnary(reactor, log, api::ToGrpcStatus(s));
+    FinishUnary(reactor, log, s);
   });
-  return reactor;
 }
 
 // --- WatchSession ---------------------------------------------------------------------------

@@ -20,8 +20,6 @@
 
 namespace rescueplan::server {
 
-using SteadyClock = std::chrono::steady_clock;
-
 // Reads the stream message by message into an api::UploadAssembler; at the end of the stream the
 // commit (api::BuildUploadedMapSet inside SessionStore::Update) runs on a worker. On any error it
 // finishes at once; the session is untouched because nothing was committed.

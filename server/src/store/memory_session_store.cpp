@@ -1,19 +1,9 @@
 // In-memory sessions with idle TTL, bounded count and bounded map-set memory.
 #include "rescueplan/server/store/memory_session_store.h"
 
-#include <cstdio>
-
 #include "rescueplan/api/safe_text.h"
-#include "rescueplan/server/store/store_common.h"
 
 namespace rescueplan::server {
-namespace {
-
-std::int64_t UnixMs(std::chrono::system_clock::time_point t) {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(t.time_since_epoch()).count();
-}
-
-}  // namespace
 
 MemorySessionStore::MemorySessionStore(const api::Limits& limits,
                                        std::function<Clock::time_point()> now, MemoryBudget* budget)
@@ -22,14 +12,7 @@ MemorySessionStore::MemorySessionStore(const api::Limits& limits,
       budget_(budget ? budget : own_budget_.get()),
       now_(std::move(now)) {}
 
-MemorySessionStore::~MemorySessionStore() {
-  {
-    std::lock_guard<std::mutex> lock(sweep_mu_);
-    stop_sweeper_ = true;
-  }
-  sweep_cv_.notify_all();
-  if (sweeper_.joinable()) sweeper_.join();
-}
+MemorySessionStore::~MemorySessionStore() { sweeper_.Stop(); }
 
 MemorySessionStore::Clock::time_point MemorySessionStore::Now() const {
   return now_ ? now_() : Clock::now();
@@ -56,8 +39,8 @@ SessionSnapshot MemorySessionStore::SnapshotLocked(const std::string& id, const 
   s.created_unix_ms = e.created_unix_ms;
   // Wall-clock expiry: now (system) plus the steady-clock time left.
   const auto left = (e.last_access + std::chrono::seconds(e.ttl_s)) - now;
-  s.expires_unix_ms = UnixMs(std::chrono::system_clock::now()) +
-                      std::chrono::duration_cast<std::chrono::milliseconds>(left).count();
+  s.expires_unix_ms =
+      WallClockUnixMs() + std::chrono::duration_cast<std::chrono::milliseconds>(left).count();
   return s;
 }
 
@@ -118,14 +101,8 @@ int MemorySessionStore::SweepLocked(Clock::time_point now) {
 }
 
 std::string MemorySessionStore::NewIdLocked() {
-  // 128 bits from std::random_device (the OS entropy source on Linux), as 32 hex digits: ids are
-  // capabilities, so they must not be guessable from other ids.
   for (;;) {
-    char buf[33];
-    unsigned words[4];
-    for (unsigned& w : words) w = static_cast<unsigned>(random_()) & 0xffffffffu;
-    std::snprintf(buf, sizeof buf, "%08x%08x%08x%08x", words[0], words[1], words[2], words[3]);
-    std::string id(buf, 32);
+    std::string id = RandomSessionId();
     if (!sessions_.count(id)) return id;
   }
 }
@@ -133,16 +110,11 @@ std::string MemorySessionStore::NewIdLocked() {
 Result<SessionSnapshot> MemorySessionStore::Create(const std::string& tenant, std::string label,
                                                    SessionGeometry geometry, std::int64_t ttl_s,
                                                    double mismatch_factor) {
-  struct Notify {
-    MemorySessionStore* store;
-    ~Notify() { store->NotifyExpired(); }
-  } notify{this};
+  NotifyExpiredOnExit notify{this};
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
   if (int(sessions_.size()) >= max_sessions_) SweepLocked(now);
-  if (int(sessions_.size()) >= max_sessions_)
-    return Status::ResourceExhausted("session limit reached: " + std::to_string(max_sessions_) +
-                                     " sessions exist (server flag --max-sessions); delete one");
+  if (int(sessions_.size()) >= max_sessions_) return SessionLimitReached(max_sessions_);
   const std::string id = NewIdLocked();
   Entry e;
   e.tenant = tenant;
@@ -150,7 +122,7 @@ Result<SessionSnapshot> MemorySessionStore::Create(const std::string& tenant, st
   e.geometry = geometry;
   e.ttl_s = ttl_s;
   e.mismatch_factor = mismatch_factor;
-  e.created_unix_ms = UnixMs(std::chrono::system_clock::now());
+  e.created_unix_ms = WallClockUnixMs();
   e.last_access = now;
   e.writer = std::make_shared<std::mutex>();
   auto [it, inserted] = sessions_.emplace(id, std::move(e));
@@ -222,18 +194,14 @@ Result<SessionSnapshot> MemorySessionStore::Commit(const std::string& tenant,
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
   auto it = sessions_.find(id);
-  if (it == sessions_.end() || it->second.tenant != tenant)
-    return Status::NotFound("unknown session " + api::Quoted(id) +
-                            " (deleted or expired during the call)");
+  if (it == sessions_.end() || it->second.tenant != tenant) return GoneDuringCall(id);
   if (Expired(it->second, now)) {
     ExpireLocked(it);
     return ExpiredSession(id);
   }
   Entry& e = it->second;
   if (e.generation != current.generation || e.belief_generation != current.belief_generation)
-    return Status::FailedPrecondition(
-        "session " + api::Quoted(id) + " changed during the call (generation " +
-        std::to_string(current.generation) + " -> " + std::to_string(e.generation) + "); retry");
+    return ChangedDuringCall(id, current.generation, e.generation);
   // Only the new part is charged: a new map set (the belief goes with the old one), or a new
   // belief on the map set already counted. The charge is attached to that new object, so a
   // replaced map set or belief stays counted until its last holder (this entry, or a running
@@ -279,10 +247,7 @@ Status MemorySessionStore::Delete(const std::string& tenant, const std::string& 
 Result<std::vector<SessionSnapshot>> MemorySessionStore::List(const std::string& tenant,
                                                               const std::string& after, int limit,
                                                               std::string* next) {
-  struct Notify {
-    MemorySessionStore* store;
-    ~Notify() { store->NotifyExpired(); }
-  } notify{this};
+  NotifyExpiredOnExit notify{this};
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
   SweepLocked(now);
@@ -311,15 +276,7 @@ int MemorySessionStore::SweepExpired() {
 }
 
 void MemorySessionStore::StartSweeper(std::chrono::milliseconds interval) {
-  if (sweeper_.joinable()) return;
-  sweeper_ = std::thread([this, interval] {
-    std::unique_lock<std::mutex> lock(sweep_mu_);
-    while (!sweep_cv_.wait_for(lock, interval, [this] { return stop_sweeper_; })) {
-      lock.unlock();
-      SweepExpired();
-      lock.lock();
-    }
-  });
+  sweeper_.Start(interval, [this] { SweepExpired(); });
 }
 
 int MemorySessionStore::session_count() const {

@@ -47,23 +47,20 @@ std::uint64_t ToU64(const std::string& s) {
 // Codes 1 and 2 of every script (see redis_scripts.h); 1 is also another tenant's session.
 Status Gone(long long code, const std::string& id, bool during_call) {
   if (code == 2) return ExpiredSession(id);
-  return Status::NotFound("unknown session " + api::Quoted(id) +
-                          (during_call ? " (deleted or expired during the call)" : ""));
+  return during_call ? GoneDuringCall(id) : UnknownSession(id);
 }
 
 }  // namespace
 
 RedisSessionStore::RedisSessionStore(Options options, const api::Limits& limits,
                                      MemoryBudget* budget)
-    : options_(std::move(options)),
+    : DurableSessionStore(limits, budget),
+      options_(std::move(options)),
       url_("redis://" + options_.host + ":" + std::to_string(options_.port) + "/" +
-           std::to_string(options_.db)),
-      max_sessions_(limits.max_sessions),
-      max_memory_bytes_(limits.max_memory_bytes),
-      cache_(limits.max_memory_bytes, budget) {}
+           std::to_string(options_.db)) {}
 
 RedisSessionStore::~RedisSessionStore() {
-  sweeper_.Stop();
+  StopSweeper();
   for (redisContext* c : idle_) redisFree(c);
 }
 
@@ -230,13 +227,7 @@ void RedisSessionStore::CacheBelief(const std::string& id, std::uint64_t belief_
 Result<SessionSnapshot> RedisSessionStore::Create(const std::string& tenant, std::string label,
                                                   SessionGeometry geometry, std::int64_t ttl_s,
                                                   double mismatch_factor) {
-  SessionSnapshot s;
-  s.tenant = tenant;
-  s.mismatch_factor = mismatch_factor;
-  s.label = std::move(label);
-  s.geometry = geometry;
-  s.ttl_s = ttl_s;
-  s.created_unix_ms = WallClockUnixMs();
+  SessionSnapshot s = NewSession(tenant, std::move(label), geometry, ttl_s, mismatch_factor);
   const EncodedSession record = EncodeSession(s);
   for (int attempt = 0; attempt < 4; ++attempt) {
     s.id = RandomSessionId();
@@ -246,9 +237,7 @@ Result<SessionSnapshot> RedisSessionStore::Create(const std::string& tenant, std
     if (!r.ok()) return r.status();
     const long long code = r->elements[0].integer;
     if (code == 6) continue;  // Id collision: draw again.
-    if (code == 5)
-      return Status::ResourceExhausted("session limit reached: " + std::to_string(max_sessions_) +
-                                       " sessions exist (server flag --max-sessions); delete one");
+    if (code == 5) return SessionLimitReached(max_sessions_);
     s.expires_unix_ms = r->elements.at(1).integer;
     return s;
   }
@@ -284,26 +273,6 @@ Result<SessionSnapshot> RedisSessionStore::Get(const std::string& tenant, const 
   return Fetch(tenant, id, true);
 }
 
-Result<SessionSnapshot> RedisSessionStore::Update(const std::string& tenant, const std::string& id,
-                                                  const BuildFn& build) {
-  std::shared_ptr<std::mutex> writer = writers_.For(id);
-  std::lock_guard<std::mutex> turn(*writer);
-  for (int attempt = 0; attempt < kUpdateAttempts; ++attempt) {
-    Result<SessionSnapshot> current = Get(tenant, id);
-    if (!current.ok()) return current.status();
-    Result<api::SessionChange> change = build(*current);
-    if (!change.ok()) return change.status();
-    if (!change->maps && !change->change_belief) return current;
-    bool moved = false;
-    Result<SessionSnapshot> done = CommitOnce(id, *current, *change, &moved);
-    if (done.ok() && change->on_commit) change->on_commit(*done);  // Still in the writer's turn.
-    if (!moved) return done;
-  }
-  return Status::FailedPrecondition(
-      "session " + api::Quoted(id) + " was changed by other replicas " +
-      std::to_string(kUpdateAttempts) + " times during this update; retry");
-}
-
 Result<SessionSnapshot> RedisSessionStore::CommitOnce(const std::string& id,
                                                       const SessionSnapshot& current,
                                                       const api::SessionChange& change,
@@ -336,12 +305,7 @@ Result<SessionSnapshot> RedisSessionStore::CommitOnce(const std::string& id,
     case 3:
       *moved = true;
       return Status::FailedPrecondition("session " + api::Quoted(id) + " changed during the call");
-    case 4:
-      return Status::ResourceExhausted(
-          "session memory limit: the session's new state needs " + std::to_string(bytes) +
-          " bytes, " + std::to_string(e.at(1).integer) + " of " +
-          std::to_string(max_memory_bytes_) +
-          " bytes are held by other sessions (server flag --max-memory-bytes)");
+    case 4: return MemoryLimitReached(bytes, e.at(1).integer, max_memory_bytes_);
     default:
       return Status::Internal("the session store " + url_ + " gave an unknown commit result");
   }
@@ -387,10 +351,6 @@ Result<std::vector<SessionSnapshot>> RedisSessionStore::List(const std::string& 
 int RedisSessionStore::SweepExpired() {
   Result<Value> r = Script(redis_lua::kSweep, {std::to_string(Now())});
   return r.ok() ? int(r->integer) : 0;
-}
-
-void RedisSessionStore::StartSweeper(std::chrono::milliseconds interval) {
-  sweeper_.Start(interval, [this] { SweepExpired(); });
 }
 
 Status RedisSessionStore::Ping() {

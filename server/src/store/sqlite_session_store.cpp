@@ -127,15 +127,10 @@ Result<std::unique_ptr<SqliteSessionStore>> SqliteSessionStore::Open(const std::
 
 SqliteSessionStore::SqliteSessionStore(sqlite3* db, std::string path, const api::Limits& limits,
                                        WallClock now, MemoryBudget* budget)
-    : db_(db),
-      path_(std::move(path)),
-      max_sessions_(limits.max_sessions),
-      max_memory_bytes_(limits.max_memory_bytes),
-      now_(std::move(now)),
-      cache_(limits.max_memory_bytes, budget) {}
+    : DurableSessionStore(limits, budget), db_(db), path_(std::move(path)), now_(std::move(now)) {}
 
 SqliteSessionStore::~SqliteSessionStore() {
-  sweeper_.Stop();
+  StopSweeper();
   sqlite3_close(db_);
 }
 
@@ -326,20 +321,12 @@ Result<std::shared_ptr<const api::BeliefState>> SqliteSessionStore::LoadBelief(
 Result<SessionSnapshot> SqliteSessionStore::Create(const std::string& tenant, std::string label,
                                                    SessionGeometry geometry, std::int64_t ttl_s,
                                                    double mismatch_factor) {
-  SessionSnapshot s;
-  s.tenant = tenant;
-  s.mismatch_factor = mismatch_factor;
-  s.label = std::move(label);
-  s.geometry = geometry;
-  s.ttl_s = ttl_s;
-  s.created_unix_ms = WallClockUnixMs();
+  SessionSnapshot s = NewSession(tenant, std::move(label), geometry, ttl_s, mismatch_factor);
   const EncodedSession record = EncodeSession(s);
   std::lock_guard<std::mutex> lock(mu_);
   const std::int64_t now = Now();
   if (count_ >= max_sessions_) SweepLocked(now);
-  if (count_ >= max_sessions_)
-    return Status::ResourceExhausted("session limit reached: " + std::to_string(max_sessions_) +
-                                     " sessions exist (server flag --max-sessions); delete one");
+  if (count_ >= max_sessions_) return SessionLimitReached(max_sessions_);
   s.expires_unix_ms = now + ttl_s * 1000;
   for (int attempt = 0;; ++attempt) {
     s.id = RandomSessionId();
@@ -369,23 +356,10 @@ Result<SessionSnapshot> SqliteSessionStore::Get(const std::string& tenant, const
   return Load(row);
 }
 
-Result<SessionSnapshot> SqliteSessionStore::Update(const std::string& tenant, const std::string& id,
-                                                   const BuildFn& build) {
-  std::shared_ptr<std::mutex> writer = writers_.For(id);
-  std::lock_guard<std::mutex> turn(*writer);
-  Result<SessionSnapshot> current = Get(tenant, id);
-  if (!current.ok()) return current.status();
-  Result<api::SessionChange> change = build(*current);
-  if (!change.ok()) return change.status();
-  if (!change->maps && !change->change_belief) return current;
-  Result<SessionSnapshot> done = Commit(id, *current, *change);
-  if (done.ok() && change->on_commit) change->on_commit(*done);  // Still in the writer's turn.
-  return done;
-}
-
-Result<SessionSnapshot> SqliteSessionStore::Commit(const std::string& id,
-                                                   const SessionSnapshot& current,
-                                                   const api::SessionChange& change) {
+Result<SessionSnapshot> SqliteSessionStore::CommitOnce(const std::string& id,
+                                                       const SessionSnapshot& current,
+                                                       const api::SessionChange& change,
+                                                       bool* /*moved*/) {
   // Everything O(cells) happens before the connection is locked.
   const bool new_maps = change.maps != nullptr;
   SessionSnapshot next = NextSnapshot(current, change);
@@ -401,8 +375,7 @@ Result<SessionSnapshot> SqliteSessionStore::Commit(const std::string& id,
   Stmt q(db_, "SELECT generation, expires_ms, map_bytes, tenant, head FROM sessions WHERE id = ?");
   const int rc = q.Text(1, id).Step();
   if (rc == SQLITE_DONE || (rc == SQLITE_ROW && q.ColBytes(3) != current.tenant))
-    return Status::NotFound("unknown session " + api::Quoted(id) +
-                            " (deleted or expired during the call)");
+    return GoneDuringCall(id);
   if (rc != SQLITE_ROW) return Error(rc, "cannot read session " + api::Quoted(id));
   const std::uint64_t generation = std::uint64_t(q.ColInt(0));
   const std::int64_t old_bytes = q.ColInt(2);
@@ -415,15 +388,10 @@ Result<SessionSnapshot> SqliteSessionStore::Commit(const std::string& id,
   SessionSnapshot stored;
   if (Status s = DecodeSessionHead(q.ColBytes(4), &stored); !s.ok()) return s;
   if (generation != current.generation || stored.belief_generation != current.belief_generation)
-    return Status::FailedPrecondition(
-        "session " + api::Quoted(id) + " changed during the call (generation " +
-        std::to_string(current.generation) + " -> " + std::to_string(generation) + "); retry");
+    return ChangedDuringCall(id, current.generation, generation);
   const std::int64_t others = total_bytes_ - old_bytes;
   if (others + bytes > max_memory_bytes_)
-    return Status::ResourceExhausted(
-        "session memory limit: the session's new state needs " + std::to_string(bytes) +
-        " bytes, " + std::to_string(others) + " of " + std::to_string(max_memory_bytes_) +
-        " bytes are held by other sessions (server flag --max-memory-bytes)");
+    return MemoryLimitReached(bytes, others, max_memory_bytes_);
   next.expires_unix_ms = now + next.ttl_s * 1000;
   Stmt u(db_,
          "UPDATE sessions SET generation = ?, expires_ms = ?, map_bytes = ?, head = ? "
@@ -521,10 +489,6 @@ int SqliteSessionStore::SweepLocked(std::int64_t now) {
 int SqliteSessionStore::SweepExpired() {
   std::lock_guard<std::mutex> lock(mu_);
   return SweepLocked(Now());
-}
-
-void SqliteSessionStore::StartSweeper(std::chrono::milliseconds interval) {
-  sweeper_.Start(interval, [this] { SweepExpired(); });
 }
 
 Status SqliteSessionStore::Ping() {

@@ -1,4 +1,5 @@
-// Ids, writer locks, the map set cache and the periodic thread of the durable stores.
+// Ids, answers and new sessions of every store; writer locks, the map set cache, the periodic
+// thread and the Update of the durable stores.
 #include "rescueplan/server/store/store_common.h"
 
 #include <cstdio>
@@ -13,6 +14,42 @@ Status ExpiredSession(const std::string& id) {
 
 Status UnknownSession(const std::string& id) {
   return Status::NotFound("unknown session " + api::Quoted(id));
+}
+
+Status GoneDuringCall(const std::string& id) {
+  return Status::NotFound("unknown session " + api::Quoted(id) +
+                          " (deleted or expired during the call)");
+}
+
+Status ChangedDuringCall(const std::string& id, std::uint64_t seen, std::uint64_t now) {
+  return Status::FailedPrecondition("session " + api::Quoted(id) +
+                                    " changed during the call (generation " + std::to_string(seen) +
+                                    " -> " + std::to_string(now) + "); retry");
+}
+
+Status SessionLimitReached(int max_sessions) {
+  return Status::ResourceExhausted("session limit reached: " + std::to_string(max_sessions) +
+                                   " sessions exist (server flag --max-sessions); delete one");
+}
+
+Status MemoryLimitReached(std::int64_t bytes, std::int64_t others, std::int64_t max_bytes) {
+  return Status::ResourceExhausted(
+      "session memory limit: the session's new state needs " + std::to_string(bytes) + " bytes, " +
+      std::to_string(others) + " of " + std::to_string(max_bytes) +
+      " bytes are held by other sessions (server flag --max-memory-bytes)");
+}
+
+api::SessionSnapshot NewSession(const std::string& tenant, std::string label,
+                                const api::SessionGeometry& geometry, std::int64_t ttl_s,
+                                double mismatch_factor) {
+  api::SessionSnapshot s;
+  s.tenant = tenant;
+  s.mismatch_factor = mismatch_factor;
+  s.label = std::move(label);
+  s.geometry = geometry;
+  s.ttl_s = ttl_s;
+  s.created_unix_ms = WallClockUnixMs();
+  return s;
 }
 
 std::string RandomSessionId() {
@@ -185,6 +222,35 @@ Status ChargeNewPart(MapSetCache* cache, bool new_maps, const std::string& id,
     next->belief = Attach(std::move(next->belief), std::move(charge).value());
   }
   return Status::Ok();
+}
+
+DurableSessionStore::DurableSessionStore(const api::Limits& limits, MemoryBudget* budget)
+    : max_sessions_(limits.max_sessions),
+      max_memory_bytes_(limits.max_memory_bytes),
+      cache_(limits.max_memory_bytes, budget) {}
+
+Result<SessionSnapshot> DurableSessionStore::Update(const std::string& tenant,
+                                                    const std::string& id, const BuildFn& build) {
+  std::shared_ptr<std::mutex> writer = writers_.For(id);
+  std::lock_guard<std::mutex> turn(*writer);
+  for (int attempt = 0; attempt < kUpdateAttempts; ++attempt) {
+    Result<SessionSnapshot> current = Get(tenant, id);
+    if (!current.ok()) return current.status();
+    Result<api::SessionChange> change = build(*current);
+    if (!change.ok()) return change.status();
+    if (!change->maps && !change->change_belief) return current;
+    bool moved = false;
+    Result<SessionSnapshot> done = CommitOnce(id, *current, *change, &moved);
+    if (done.ok() && change->on_commit) change->on_commit(*done);  // Still in the writer's turn.
+    if (!moved) return done;
+  }
+  return Status::FailedPrecondition(
+      "session " + api::Quoted(id) + " was changed by other replicas " +
+      std::to_string(kUpdateAttempts) + " times during this update; retry");
+}
+
+void DurableSessionStore::StartSweeper(std::chrono::milliseconds interval) {
+  sweeper_.Start(interval, [this] { SweepExpired(); });
 }
 
 }  // namespace rescueplan::server

@@ -12,7 +12,6 @@
 // calls from gRPC's threads.
 #pragma once
 
-#include <atomic>
 #include <chrono>
 #include <memory>
 #include <string>
@@ -47,8 +46,6 @@ class PlannerServer {
   void Shutdown(std::chrono::milliseconds grace);
 
   PlannerService& service() { return *service_; }
-  // Whether the last store probe reached the store.
-  bool store_reachable() const { return store_reachable_.load(); }
   grpc::Server& grpc_server() { return *server_; }
 
  private:
@@ -56,7 +53,9 @@ class PlannerServer {
   void ProbeStore();
   std::unique_ptr<PlannerService> service_;
   PeriodicThread probe_;
-  std::atomic<bool> store_reachable_{true};
+  // Whether the last probe reached the store (ProbeStore alone reads and writes it: in Start,
+  // then on the probe's thread).
+  bool store_reachable_ = true;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
   std::string address_;

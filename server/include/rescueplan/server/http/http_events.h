@@ -9,9 +9,14 @@
 // the gRPC events into a bounded queue. The destructor cancels the call and joins that thread.
 #pragma once
 
-#include "rescueplan/server/http/http_api.h"
+#include <string>
+
+#include "rescueplan/server/http/http_call.h"
+#include "rescueplan/v1/planner.grpc.pb.h"
 
 namespace rescueplan::server {
+
+namespace pb = ::rescueplan::v1;
 
 // The opener of the events route. Query parameter send_current=true starts the stream with the
 // session's current belief.

@@ -43,17 +43,18 @@
 namespace rescueplan::server {
 
 namespace pb = ::rescueplan::v1;
+using SteadyClock = std::chrono::steady_clock;
 
 class PlannerService final : public pb::PlannerService::WithRawCallbackMethod_UploadHypotheses<
                                  pb::PlannerService::CallbackService> {
  public:
-  // Makes the session store around the service's memory budget (see MakeSessionStore).
+  // Makes the session store around the service's memory budget, which the service owns (the
+  // wiring decides which store: PlannerServer::Start asks MakeSessionStore for --store's).
   using StoreMaker = std::function<std::unique_ptr<SessionStore>(MemoryBudget*)>;
-  // `auth`: the token table (default: none, every caller is the anonymous tenant).
-  // `make_store`: default a MemorySessionStore; a maker that returns null leaves the service
-  // without a store (PlannerServer::Start then fails before serving).
-  explicit PlannerService(const ServerConfig& config, Authenticator auth = Authenticator(),
-                          const StoreMaker& make_store = nullptr);
+  // `auth`: the token table (Authenticator(): none, every caller is the anonymous tenant).
+  // `make_store`: called once, here; when it returns null the service has no store
+  // (PlannerServer::Start then fails before serving).
+  PlannerService(const ServerConfig& config, Authenticator auth, const StoreMaker& make_store);
   ~PlannerService() override;
 
   grpc::ServerUnaryReactor* CreateSession(grpc::CallbackServerContext* context,
@@ -112,7 +113,7 @@ class PlannerService final : public pb::PlannerService::WithRawCallbackMethod_Up
   struct CallLog {
     const char* method;
     std::string session;  // As the request gave it (quoted and bounded when logged).
-    std::chrono::steady_clock::time_point start;
+    SteadyClock::time_point start;
     std::string tenant = {};  // Set once the call is authenticated.
   };
 
@@ -140,72 +141,60 @@ class PlannerService final : public pb::PlannerService::WithRawCallbackMethod_Up
   // Both for the call of `log`: authenticates, records the tenant in `log`, then returns the
   // session `log->session` of that tenant (Authenticate's and RequireSession's errors).
   Result<SessionSnapshot> CallerSession(grpc::CallbackServerContext* context, CallLog* log);
+  // kFailedPrecondition when the session read has no map set yet (api::RequireMaps), else the
+  // read's own error.
+  static Status RequireMapSet(const Result<SessionSnapshot>& snap);
   // Plan and EvaluatePath on `snap`, the session CallerSession(context, &log) read (its error
   // ends the call): Prepare on this thread, the workspaces (Estimate) charged to the budget, Run
   // on a worker. The caller reads the session once, so Plan costs one store read, not two.
+  // Left a template on purpose: the two RPCs differ only in their request and response types and
+  // in the three api functions each caller names in its one call (api::PreparePlan,
+  // api::EstimatePlanBytes, api::RunPlan). A struct of the prepared call would move Prepare back
+  // into both callers, with the session and map set checks it needs first.
   template <class Request, class Response, class Prepare, class Estimate, class Run>
-  grpc::ServerUnaryReactor* RunOnMaps(grpc::ServerUnaryReactor* reactor,
-                                      grpc::CallbackServerContext* context, const CallLog& log,
-                                      const Result<SessionSnapshot>& snap, const Request* request,
-                                      Response* response, Prepare prepare, Estimate estimate,
-                                      Run run);
-  // Every unary RPC: its body `serve` (Serve<Rpc>) runs on the gRPC callback thread when the
-  // store answers from memory, and on a worker when its reads may block
-  // (SessionStore::ReadsMayBlock: a durable store does I/O and may decode a whole map set), so
-  // the callback threads, which health answers on, never wait for a store. The request's session
-  // id, if it has one, names the call if the pool is full.
-  template <class Request, class Response>
-  using ServeMethod = grpc::ServerUnaryReactor* (PlannerService::*)(grpc::ServerUnaryReactor*,
-                                                                    grpc::CallbackServerContext*,
-                                                                    const Request*, Response*);
-  template <class Request, class Response>
-  grpc::ServerUnaryReactor* OffCallbackThread(const char* method,
-                                              ServeMethod<Request, Response> serve,
-                                              grpc::CallbackServerContext* context,
-                                              const Request* request, Response* response);
-  grpc::ServerUnaryReactor* ServeCreateSession(grpc::ServerUnaryReactor* reactor,
-                                               grpc::CallbackServerContext* context,
-                                               const pb::CreateSessionRequest* request,
-                                               pb::CreateSessionResponse* response);
-  grpc::ServerUnaryReactor* ServeGenerateHypotheses(grpc::ServerUnaryReactor* reactor,
-                                                    grpc::CallbackServerContext* context,
-                                                    const pb::GenerateHypothesesRequest* request,
-                                                    pb::GenerateHypothesesResponse* response);
-  grpc::ServerUnaryReactor* ServePlan(grpc::ServerUnaryReactor* reactor,
-                                      grpc::CallbackServerContext* context,
-                                      const pb::PlanRequest* request, pb::PlanResponse* response);
-  grpc::ServerUnaryReactor* ServeEvaluatePath(grpc::ServerUnaryReactor* reactor,
-                                              grpc::CallbackServerContext* context,
-                                              const pb::EvaluatePathRequest* request,
-                                              pb::EvaluatePathResponse* response);
-  grpc::ServerUnaryReactor* ServeGetSession(grpc::ServerUnaryReactor* reactor,
-                                            grpc::CallbackServerContext* context,
-                                            const pb::GetSessionRequest* request,
-                                            pb::GetSessionResponse* response);
-  grpc::ServerUnaryReactor* ServeListSessions(grpc::ServerUnaryReactor* reactor,
-                                              grpc::CallbackServerContext* context,
-                                              const pb::ListSessionsRequest* request,
-                                              pb::ListSessionsResponse* response);
-  grpc::ServerUnaryReactor* ServeDeleteSession(grpc::ServerUnaryReactor* reactor,
-                                               grpc::CallbackServerContext* context,
-                                               const pb::DeleteSessionRequest* request,
-                                               pb::DeleteSessionResponse* response);
-  grpc::ServerUnaryReactor* ServeObserve(grpc::ServerUnaryReactor* reactor,
-                                         grpc::CallbackServerContext* context,
-                                         const pb::ObserveRequest* request,
-                                         pb::ObserveResponse* response);
-  grpc::ServerUnaryReactor* ServeResetBelief(grpc::ServerUnaryReactor* reactor,
-                                             grpc::CallbackServerContext* context,
-                                             const pb::ResetBeliefRequest* request,
-                                             pb::ResetBeliefResponse* response);
-  grpc::ServerUnaryReactor* ServeSimulateMission(grpc::ServerUnaryReactor* reactor,
-                                                 grpc::CallbackServerContext* context,
-                                                 const pb::SimulateMissionRequest* request,
-                                                 pb::SimulateMissionResponse* response);
+  void RunOnMaps(grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+                 const CallLog& log, const Result<SessionSnapshot>& snap, const Request* request,
+                 Response* response, Prepare prepare, Estimate estimate, Run run);
+  // Every unary RPC override: runs `serve` (the RPC's Serve<Rpc>, given the call's reactor) on
+  // the gRPC callback thread when the store answers from memory, and on a worker when its reads
+  // may block (SessionStore::ReadsMayBlock: a durable store does I/O and may decode a whole map
+  // set), so the callback threads, which health answers on, never wait for a store. `method` and
+  // the request's `session` id name the call if the pool is full. Returns the call's reactor.
+  grpc::ServerUnaryReactor* OffCallbackThread(grpc::CallbackServerContext* context,
+                                              const char* method, const std::string& session,
+                                              std::function<void(grpc::ServerUnaryReactor*)> serve);
+  // The bodies of the unary RPCs: find the session, Prepare, Run (on the pool), log, Finish.
+  void ServeCreateSession(grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+                          const pb::CreateSessionRequest* request,
+                          pb::CreateSessionResponse* response);
+  void ServeGenerateHypotheses(grpc::ServerUnaryReactor* reactor,
+                               grpc::CallbackServerContext* context,
+                               const pb::GenerateHypothesesRequest* request,
+                               pb::GenerateHypothesesResponse* response);
+  void ServePlan(grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+                 const pb::PlanRequest* request, pb::PlanResponse* response);
+  void ServeEvaluatePath(grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+                         const pb::EvaluatePathRequest* request,
+                         pb::EvaluatePathResponse* response);
+  void ServeGetSession(grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+                       const pb::GetSessionRequest* request, pb::GetSessionResponse* response);
+  void ServeListSessions(grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+                         const pb::ListSessionsRequest* request,
+                         pb::ListSessionsResponse* response);
+  void ServeDeleteSession(grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+                          const pb::DeleteSessionRequest* request,
+                          pb::DeleteSessionResponse* response);
+  void ServeObserve(grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+                    const pb::ObserveRequest* request, pb::ObserveResponse* response);
+  void ServeResetBelief(grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+                        const pb::ResetBeliefRequest* request, pb::ResetBeliefResponse* response);
+  void ServeSimulateMission(grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+                            const pb::SimulateMissionRequest* request,
+                            pb::SimulateMissionResponse* response);
   // Submits `job` to the pool, or finishes the call with RESOURCE_EXHAUSTED when it is full. An
-  // exception escaping `job` finishes the call with INTERNAL (the process goes on).
-  template <class Job>
-  void Submit(grpc::ServerUnaryReactor* reactor, const CallLog& log, Job job);
+  // exception escaping `job` finishes the call with INTERNAL (the process goes on). On a worker
+  // already (OffCallbackThread ran the whole RPC there), runs `job` at once.
+  void Submit(grpc::ServerUnaryReactor* reactor, const CallLog& log, std::function<void()> job);
   // RESOURCE_EXHAUSTED: the pool's queue is full.
   Status Busy() const;
   // Charges `bytes` for `what` to the budget, shared so that a copyable job can hold it.
@@ -213,15 +202,13 @@ class PlannerService final : public pb::PlannerService::WithRawCallbackMethod_Up
   // RESOURCE_EXHAUSTED when text rows of `hypotheses` grids would not fit in one message.
   Status CheckRowsFit(const api::SessionGeometry& geometry, int hypotheses) const;
   // Plan on a session with a belief (Plan's path when the session has one and !use_prior).
-  grpc::ServerUnaryReactor* PlanOnBelief(grpc::ServerUnaryReactor* reactor,
-                                         grpc::CallbackServerContext* context,
-                                         const pb::PlanRequest* request, pb::PlanResponse* response,
-                                         const SessionSnapshot& session);
+  void PlanOnBelief(grpc::ServerUnaryReactor* reactor, grpc::CallbackServerContext* context,
+                    const pb::PlanRequest* request, pb::PlanResponse* response,
+                    const SessionSnapshot& session);
   // Observe's worker part: commit the belief, then plan when asked.
   Status ObserveOnWorker(const std::string& tenant, const std::string& id,
                          const api::ObserveCall& call, const StopCheck& stop,
-                         std::chrono::steady_clock::time_point start,
-                         pb::ObserveResponse* response);
+                         SteadyClock::time_point start, pb::ObserveResponse* response);
   // Publishes a BeliefChanged event of the committed snapshot.
   void PublishBelief(const SessionSnapshot& committed, pb::BeliefChangeReason reason,
                      const Cell* robot, int changed_cells);
@@ -244,6 +231,14 @@ class PlannerService final : public pb::PlannerService::WithRawCallbackMethod_Up
 // One line per RPC: "rpc Plan tenant=<t> session='<id>' status=OK 12.3 ms [message]". The id is
 // the request's, quoted and bounded (api::Quoted); the tenant is "-" when anonymous or unknown.
 void LogRpc(const char* method, const std::string& tenant, const std::string& session,
-            const grpc::Status& status, std::chrono::steady_clock::time_point start);
+            const grpc::Status& status, SteadyClock::time_point start);
+
+// How every unary RPC ends: its LogRpc line for the call of `log`, then Finish with `status`
+// mapped by api::ToGrpcStatus.
+void FinishUnary(grpc::ServerUnaryReactor* reactor, const PlannerService::CallLog& log,
+                 const Status& status);
+
+// Seconds since `t` (the log line's time and the responses' server_seconds).
+double SecondsSince(SteadyClock::time_point t);
 
 }  // namespace rescueplan::server

@@ -12,16 +12,14 @@
 #pragma once
 
 #include <chrono>
-#include <condition_variable>
 #include <functional>
 #include <map>
 #include <mutex>
-#include <random>
-#include <thread>
 
 #include "rescueplan/server/memory_budget.h"
 #include "rescueplan/api/limits.h"
 #include "rescueplan/server/store/session_store.h"
+#include "rescueplan/server/store/store_common.h"
 
 namespace rescueplan::server {
 
@@ -97,6 +95,12 @@ class MemorySessionStore final : public SessionStore {
   void ExpireLocked(std::map<std::string, Entry>::iterator it);
   // Tells the listener about the sessions ExpireLocked erased. Call without mu_.
   void NotifyExpired();
+  // Calls NotifyExpired when it goes out of scope: declared before a lock of mu_, it runs after
+  // the lock is released, on every return path.
+  struct NotifyExpiredOnExit {
+    MemorySessionStore* store;
+    ~NotifyExpiredOnExit() { store->NotifyExpired(); }
+  };
   int SweepLocked(Clock::time_point now);
   std::string NewIdLocked();
 
@@ -107,14 +111,10 @@ class MemorySessionStore final : public SessionStore {
   mutable std::mutex mu_;
   std::map<std::string, Entry> sessions_;  // Ordered by id, for ListSessions paging.
   std::int64_t total_bytes_ = 0;
-  std::random_device random_;         // Guarded by mu_ (not guaranteed thread-safe).
   std::vector<std::string> expired_;  // Guarded by mu_: erased, listener not yet told.
   std::function<void(const std::string&)> on_expired_;
 
-  std::mutex sweep_mu_;
-  std::condition_variable sweep_cv_;
-  bool stop_sweeper_ = false;
-  std::thread sweeper_;
+  PeriodicThread sweeper_;
 };
 
 }  // namespace rescueplan::server

@@ -5,7 +5,8 @@
 //
 // - Every change is one script, atomic in Redis: the generation check and the commit cannot
 //   interleave with another replica's commit. When another replica moved the generation, Update
-//   rebuilds on the newer state (up to kUpdateAttempts times), so neither update is lost.
+//   (DurableSessionStore's) rebuilds on the newer state (up to kUpdateAttempts times), so neither
+//   update is lost.
 // - TTLs are Redis expiries (PEXPIRE), renewed on every touch; the absolute expiry is also kept
 //   and checked against the caller's clock, so both agree and tests can drive time.
 // - Each replica caches decoded map sets by (id, generation): a Get fetches the small head and the
@@ -36,9 +37,8 @@ struct redisContext;
 
 namespace rescueplan::server {
 
-class RedisSessionStore final : public SessionStore {
+class RedisSessionStore final : public DurableSessionStore {
  public:
-  static constexpr int kUpdateAttempts = 8;
   struct Options {
     std::string host = "127.0.0.1";
     int port = 6379;
@@ -63,19 +63,14 @@ class RedisSessionStore final : public SessionStore {
                                  SessionGeometry geometry, std::int64_t ttl_s,
                                  double mismatch_factor = kDefaultMismatchFactor) override;
   Result<SessionSnapshot> Get(const std::string& tenant, const std::string& id) override;
-  Result<SessionSnapshot> Update(const std::string& tenant, const std::string& id,
-                                 const BuildFn& build) override;
   Status Delete(const std::string& tenant, const std::string& id) override;
   Result<std::vector<SessionSnapshot>> List(const std::string& tenant, const std::string& after,
                                             int limit, std::string* next) override;
   int SweepExpired() override;
   Status Ping() override;
-  bool ReadsMayBlock() const override { return true; }
   int session_count() const override;
   std::int64_t memory_bytes() const override;
 
-  void StartSweeper(std::chrono::milliseconds interval);
-  const MapSetCache& cache() const { return cache_; }
   // "redis://HOST:PORT/DB", for messages.
   const std::string& url() const { return url_; }
 
@@ -106,9 +101,9 @@ class RedisSessionStore final : public SessionStore {
   Result<SessionSnapshot> Decode(const std::string& id, const Value& head, const Value& gen,
                                  std::int64_t expires_ms, const Value& maps, std::int64_t map_bytes,
                                  const Value& belief, bool belief_sent);
-  // One commit attempt; *moved when another writer moved a generation first.
+  // One commit script; *moved when another replica moved a generation first.
   Result<SessionSnapshot> CommitOnce(const std::string& id, const SessionSnapshot& current,
-                                     const api::SessionChange& change, bool* moved);
+                                     const api::SessionChange& change, bool* moved) override;
   // The decoded belief cached for `id`: its belief generation and the state (null: no belief).
   std::optional<std::pair<std::uint64_t, std::shared_ptr<const api::BeliefState>>> CachedBelief(
       const std::string& id) const;
@@ -119,15 +114,10 @@ class RedisSessionStore final : public SessionStore {
 
   const Options options_;
   const std::string url_;
-  const int max_sessions_;
-  const std::int64_t max_memory_bytes_;
   mutable std::mutex pool_mu_;
   mutable std::vector<redisContext*> idle_;
-  WriterLocks writers_;
-  MapSetCache cache_;
   mutable std::mutex belief_mu_;  // Guards beliefs_.
   std::map<std::string, std::pair<std::uint64_t, std::shared_ptr<const api::BeliefState>>> beliefs_;
-  PeriodicThread sweeper_;
 };
 
 }  // namespace rescueplan::server

@@ -37,7 +37,7 @@ struct sqlite3;
 
 namespace rescueplan::server {
 
-class SqliteSessionStore final : public SessionStore {
+class SqliteSessionStore final : public DurableSessionStore {
  public:
   // Wall-clock Unix milliseconds; tests drive it. Default: the system clock.
   using WallClock = std::function<std::int64_t()>;
@@ -58,21 +58,13 @@ class SqliteSessionStore final : public SessionStore {
                                  SessionGeometry geometry, std::int64_t ttl_s,
                                  double mismatch_factor = kDefaultMismatchFactor) override;
   Result<SessionSnapshot> Get(const std::string& tenant, const std::string& id) override;
-  Result<SessionSnapshot> Update(const std::string& tenant, const std::string& id,
-                                 const BuildFn& build) override;
   Status Delete(const std::string& tenant, const std::string& id) override;
   Result<std::vector<SessionSnapshot>> List(const std::string& tenant, const std::string& after,
                                             int limit, std::string* next) override;
   int SweepExpired() override;
   Status Ping() override;
-  bool ReadsMayBlock() const override { return true; }
   int session_count() const override;
   std::int64_t memory_bytes() const override;
-
-  // Starts a thread calling SweepExpired every `interval` until destruction.
-  void StartSweeper(std::chrono::milliseconds interval);
-  // Decoded map sets held by the cache (tests).
-  const MapSetCache& cache() const { return cache_; }
 
  private:
   struct Row;  // One `sessions` row.
@@ -87,8 +79,10 @@ class SqliteSessionStore final : public SessionStore {
   Status TouchLocked(Row* row, std::int64_t now);
   // The decoded snapshot of `row`, its map set from the cache or the file.
   Result<SessionSnapshot> Load(const Row& row);
-  Result<SessionSnapshot> Commit(const std::string& id, const SessionSnapshot& current,
-                                 const api::SessionChange& change);
+  // One transaction. *moved is never set: the file is this process's alone (EXCLUSIVE), and
+  // Update's writer turn keeps the session's other writers out.
+  Result<SessionSnapshot> CommitOnce(const std::string& id, const SessionSnapshot& current,
+                                     const api::SessionChange& change, bool* moved) override;
   // The session's belief (null when none) at `s`'s generations: the cached copy or decoded
   // from `data`.
   Result<std::shared_ptr<const api::BeliefState>> LoadBelief(const std::string& id,
@@ -104,17 +98,12 @@ class SqliteSessionStore final : public SessionStore {
 
   sqlite3* db_;
   const std::string path_;
-  const int max_sessions_;
-  const std::int64_t max_memory_bytes_;
   WallClock now_;
   mutable std::mutex mu_;         // Guards db_ and the two counters.
   int count_ = 0;                 // Rows of `sessions`.
   std::int64_t total_bytes_ = 0;  // Sum of their map_bytes.
-  WriterLocks writers_;
-  MapSetCache cache_;
   // Decoded beliefs by session id with the belief generation they belong to (guarded by mu_).
   std::map<std::string, std::pair<std::uint64_t, std::shared_ptr<const api::BeliefState>>> beliefs_;
-  PeriodicThread sweeper_;
 };
 
 }  // namespace rescueplan::server

@@ -1,8 +1,9 @@
-// Parts shared by the session stores: the NOT_FOUND answers (all three); for the durable ones
-// (SQLite, Redis): random session ids, the per-session
-// writer locks that make Update calls of one process take turns, the in-memory cache of decoded
-// map sets keyed by (id, generation), and a periodic background thread (expiry sweeps, health
-// probes).
+// Parts shared by the session stores: random session ids, a new session's fields, the answers
+// every store gives (NOT_FOUND, the session and memory limits, a session changed or gone during
+// a call), and a periodic background thread (expiry sweeps, health probes). For the durable ones
+// (SQLite, Redis): their common base DurableSessionStore (Update's writer turn and retries, the
+// sweeper), the per-session writer locks that make Update calls of one process take turns, and
+// the in-memory cache of decoded map sets keyed by (id, generation).
 //
 // Thread-safety: every class here is safe to use from many threads at once.
 #pragma once
@@ -23,6 +24,7 @@
 #include "rescueplan/api/session.h"
 #include "rescueplan/core/map_set.h"
 #include "rescueplan/server/store/session_codec.h"
+#include "rescueplan/server/store/session_store.h"
 
 namespace rescueplan::server {
 
@@ -34,6 +36,22 @@ std::string RandomSessionId();
 // another tenant's: the same answer, so ids of other tenants cannot be probed).
 Status ExpiredSession(const std::string& id);
 Status UnknownSession(const std::string& id);
+// NOT_FOUND: the session went (deleted or expired) between the call's read and its commit.
+Status GoneDuringCall(const std::string& id);
+// FAILED_PRECONDITION: another writer moved the session's generation from `seen` to `now`
+// between the call's read and its commit.
+Status ChangedDuringCall(const std::string& id, std::uint64_t seen, std::uint64_t now);
+// RESOURCE_EXHAUSTED: `max_sessions` sessions exist (--max-sessions).
+Status SessionLimitReached(int max_sessions);
+// RESOURCE_EXHAUSTED: a session's new state of `bytes` does not fit beside the `others` bytes
+// the other sessions hold (--max-memory-bytes, `max_bytes`).
+Status MemoryLimitReached(std::int64_t bytes, std::int64_t others, std::int64_t max_bytes);
+
+// A new session of `tenant` as Create makes it, before it has an id and an expiry: no map set
+// (generation 0), created now.
+api::SessionSnapshot NewSession(const std::string& tenant, std::string label,
+                                const api::SessionGeometry& geometry, std::int64_t ttl_s,
+                                double mismatch_factor);
 
 // The current wall-clock time in Unix milliseconds (what the durable stores keep expiries in).
 std::int64_t WallClockUnixMs();
@@ -120,6 +138,44 @@ class PeriodicThread {
   std::condition_variable cv_;
   bool stop_ = false;
   std::thread thread_;
+};
+
+// The base of the durable stores (SQLite, Redis): their Update (the writer turn, `build`, the
+// commit, on_commit; built again when another replica moved a generation first), their
+// expiry sweeper, the map set cache and the limits they enforce. Reads may block (I/O).
+class DurableSessionStore : public SessionStore {
+ public:
+  // How many times Update builds and commits before it gives up on a session that other
+  // replicas keep changing (kFailedPrecondition).
+  static constexpr int kUpdateAttempts = 8;
+
+  Result<SessionSnapshot> Update(const std::string& tenant, const std::string& id,
+                                 const BuildFn& build) final;
+  bool ReadsMayBlock() const final { return true; }
+  // Starts a thread calling SweepExpired every `interval` until StopSweeper.
+  void StartSweeper(std::chrono::milliseconds interval);
+  // Decoded map sets held by the cache (tests).
+  const MapSetCache& cache() const { return cache_; }
+
+ protected:
+  // Enforces limits.max_sessions and limits.max_memory_bytes; decoded and committed map sets
+  // are charged to `budget` (null: one of the cache's own of limits.max_memory_bytes).
+  DurableSessionStore(const api::Limits& limits, MemoryBudget* budget);
+  // Every derived destructor calls it first: the sweep runs the derived SweepExpired.
+  void StopSweeper() { sweeper_.Stop(); }
+
+  // One commit of `change` on `current`, the state `build` saw; *moved when another replica
+  // moved a generation first (Update then builds again on the newer state).
+  virtual Result<SessionSnapshot> CommitOnce(const std::string& id, const SessionSnapshot& current,
+                                             const api::SessionChange& change, bool* moved) = 0;
+
+  const int max_sessions_;
+  const std::int64_t max_memory_bytes_;
+  MapSetCache cache_;
+
+ private:
+  WriterLocks writers_;
+  PeriodicThread sweeper_;
 };
 
 }  // namespace rescueplan::server
