@@ -1,14 +1,60 @@
 // Conversions between rescueplan.v1 messages and core types (see convert.h).
 #include "rescueplan/api/convert.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string_view>
 
-#include "rescueplan/api/mission.h"
 #include "rescueplan/api/safe_text.h"
+#include "rescueplan/core/belief.h"
 #include "rescueplan/core/cell_text.h"
 
 namespace rescueplan::api {
+namespace {
+
+// ResolveStartGoal for any request with start / start_world and goal / goal_world fields.
+template <typename Request>
+Status ResolveRequestEnds(const Request& r, const MapSet& maps, Cell* start, Cell* goal) {
+  Result<Cell> s = ResolveLocation(r.has_start(), r.start(), r.has_start_world(), r.start_world(),
+                                   maps, "start");
+  if (!s.ok()) return s.status();
+  Result<Cell> g =
+      ResolveLocation(r.has_goal(), r.goal(), r.has_goal_world(), r.goal_world(), maps, "goal");
+  if (!g.ok()) return g.status();
+  *start = *s;
+  *goal = *g;
+  return Status::Ok();
+}
+
+void FillPriorBelief(const MapSet& maps, pb::BeliefInfo* out) {
+  double largest = 0;
+  for (int i = 0; i < maps.size(); ++i) largest = std::max(largest, maps.weight(i));
+  for (int i = 0; i < maps.size(); ++i) {
+    pb::HypothesisBelief* h = out->add_hypotheses();
+    h->set_index(i);
+    h->set_name(maps.hypothesis(i).name);
+    h->set_prior_weight(maps.weight(i));
+    h->set_weight(maps.weight(i));
+    h->set_consistent(true);
+    h->set_negligible(maps.weight(i) <= kNegligibleRelativeWeight * largest);
+  }
+  out->set_usable(true);
+}
+
+void FillKnownRows(const Belief& belief, int rows, int cols, pb::BeliefInfo* out) {
+  const std::vector<std::int8_t>& overlay = belief.overlay();
+  for (int r = 0; r < rows; ++r) {
+    std::string row(std::size_t(cols), '?');
+    for (int c = 0; c < cols; ++c) {
+      const std::int8_t v = overlay[std::size_t(r) * std::size_t(cols) + std::size_t(c)];
+      if (v == 0) row[std::size_t(c)] = '.';
+      else if (v == 1) row[std::size_t(c)] = '#';
+    }
+    out->add_known_rows(std::move(row));
+  }
+}
+
+}  // namespace
 
 void FillTurns(const TurnStats& t, pb::TurnStats* out) {
   out->set_turns(t.turns);
@@ -59,6 +105,16 @@ Result<Cell> ResolveLocation(bool has_cell, const pb::Cell& cell, bool has_world
                                  "_world as a point in metres)");
 }
 
+Status ResolveStartGoal(const pb::PlanRequest& request, const MapSet& maps, Cell* start,
+                        Cell* goal) {
+  return ResolveRequestEnds(request, maps, start, goal);
+}
+
+Status ResolveStartGoal(const pb::SimulateMissionRequest& request, const MapSet& maps, Cell* start,
+                        Cell* goal) {
+  return ResolveRequestEnds(request, maps, start, goal);
+}
+
 Status CheckName(const std::string& name, const std::string& field) {
   if (name.size() > kMaxNameBytes)
     return Status::InvalidArgument(field + " is " + std::to_string(name.size()) +
@@ -68,6 +124,11 @@ Status CheckName(const std::string& name, const std::string& field) {
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
       return Status::InvalidArgument(field + " must not hold control characters: " + Quoted(name));
   return Status::Ok();
+}
+
+Status CheckMismatchFactor(double eps, const std::string& field) {
+  if (std::isfinite(eps) && eps >= 0 && eps < 1) return Status::Ok();
+  return Status::InvalidArgument(field + " must be finite and in [0, 1), got " + FormatNumber(eps));
 }
 
 Status ToSessionGeometry(const pb::CreateSessionRequest& r, const Limits& limits,
@@ -208,14 +269,7 @@ Status ToTimeBudget(std::uint32_t time_limit_ms, const Limits& limits, std::int6
 Result<PlanRequest> ToPlanRequest(const pb::PlanRequest& r, const MapSet& maps,
                                   const Limits& limits) {
   PlanRequest out;
-  Result<Cell> start = ResolveLocation(r.has_start(), r.start(), r.has_start_world(),
-                                       r.start_world(), maps, "start");
-  if (!start.ok()) return start.status();
-  Result<Cell> goal =
-      ResolveLocation(r.has_goal(), r.goal(), r.has_goal_world(), r.goal_world(), maps, "goal");
-  if (!goal.ok()) return goal.status();
-  out.start = *start;
-  out.goal = *goal;
+  if (Status s = ResolveStartGoal(r, maps, &out.start, &out.goal); !s.ok()) return s;
   Result<PlanOptions> options = ToPlanOptions(r.options(), limits);
   if (!options.ok()) return options.status();
   out.options = *options;
@@ -410,6 +464,41 @@ void FillSessionInfo(const SessionSnapshot& s, bool include_rows, pb::SessionInf
       }
     }
   }
+}
+
+void FillBeliefInfo(const SessionSnapshot& session, bool include_known_rows, pb::BeliefInfo* out) {
+  out->set_generation(session.belief_generation);
+  out->set_mismatch_factor(session.mismatch_factor);
+  if (!session.maps) {
+    out->set_usable(true);
+    return;
+  }
+  const BeliefState* state = session.belief.get();
+  if (state == nullptr) {
+    FillPriorBelief(*session.maps, out);
+    return;
+  }
+  const Belief& belief = state->belief;
+  const BeliefSnapshot snap = belief.Snapshot();
+  out->set_active(true);
+  out->set_known_cells(snap.known_cells);
+  out->set_known_blocked_cells(state->known_blocked);
+  out->set_known_free_cells(snap.known_cells - state->known_blocked);
+  out->set_usable(snap.usable);
+  const MapSet& maps = belief.prior();
+  for (int i = 0; i < maps.size(); ++i) {
+    const HypothesisBelief& hb = snap.hypotheses[std::size_t(i)];
+    pb::HypothesisBelief* h = out->add_hypotheses();
+    h->set_index(i);
+    h->set_name(maps.hypothesis(i).name);
+    h->set_prior_weight(maps.weight(i));
+    h->set_weight(hb.weight);
+    h->set_consistent(hb.consistent);
+    h->set_wrong_cells(hb.wrong);
+    h->set_right_cells(hb.right);
+    h->set_negligible(hb.negligible);
+  }
+  if (include_known_rows) FillKnownRows(belief, maps.rows(), maps.cols(), out);
 }
 
 void FillStrategyReport(const StrategyResult& r, const MapSet& maps,

@@ -1,7 +1,6 @@
 // The RPC bodies shared by the server's reactors and the client's --local mode (see handlers.h).
 #include "rescueplan/api/handlers.h"
 
-#include "rescueplan/api/mission.h"
 #include "rescueplan/api/safe_text.h"
 
 namespace rescueplan::api {

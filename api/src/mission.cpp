@@ -90,40 +90,32 @@ Status RobotNotBlocked(const ObserveCall& call) {
   return Status::Ok();
 }
 
-void FillPriorBelief(const MapSet& maps, pb::BeliefInfo* out) {
-  double largest = 0;
-  for (int i = 0; i < maps.size(); ++i) largest = std::max(largest, maps.weight(i));
-  for (int i = 0; i < maps.size(); ++i) {
-    pb::HypothesisBelief* h = out->add_hypotheses();
-    h->set_index(i);
-    h->set_name(maps.hypothesis(i).name);
-    h->set_prior_weight(maps.weight(i));
-    h->set_weight(maps.weight(i));
-    h->set_consistent(true);
-    h->set_negligible(maps.weight(i) <= kNegligibleRelativeWeight * largest);
+// The proto value a strategy under a belief reports (PlanResponse.primary.strategy): the mission
+// kinds are not the prior's StrategyKind (convert.h's ToProtoStrategy), and OPTIMISTIC asked
+// under a belief reports FREESPACE, which it means there.
+pb::Strategy MissionProtoStrategy(MissionStrategyKind kind) {
+  switch (kind) {
+    case MissionStrategyKind::kFreeSpace: return pb::STRATEGY_FREESPACE;
+    case MissionStrategyKind::kMostLikely: return pb::STRATEGY_MOST_LIKELY;
+    case MissionStrategyKind::kPessimistic: return pb::STRATEGY_PESSIMISTIC;
+    case MissionStrategyKind::kFused: return pb::STRATEGY_FUSED;
+    case MissionStrategyKind::kExact: return pb::STRATEGY_EXACT;
+    case MissionStrategyKind::kAuto: return pb::STRATEGY_AUTO;
   }
-  out->set_usable(true);
+  return pb::STRATEGY_UNSPECIFIED;
 }
 
-void FillKnownRows(const Belief& belief, int rows, int cols, pb::BeliefInfo* out) {
-  const std::vector<std::int8_t>& overlay = belief.overlay();
-  for (int r = 0; r < rows; ++r) {
-    std::string row(std::size_t(cols), '?');
-    for (int c = 0; c < cols; ++c) {
-      const std::int8_t v = overlay[std::size_t(r) * std::size_t(cols) + std::size_t(c)];
-      if (v == 0) row[std::size_t(c)] = '.';
-      else if (v == 1) row[std::size_t(c)] = '#';
-    }
-    out->add_known_rows(std::move(row));
-  }
+// ToMissionStrategy into *strategy, and the proto value it reports into *proto.
+Status ToBeliefStrategy(pb::Strategy requested, double gamma, const std::string& field,
+                        MissionStrategy* strategy, pb::Strategy* proto) {
+  Result<MissionStrategy> converted = ToMissionStrategy(requested, gamma, field);
+  if (!converted.ok()) return converted.status();
+  *strategy = *converted;
+  *proto = MissionProtoStrategy(strategy->kind);
+  return Status::Ok();
 }
 
 }  // namespace
-
-Status CheckMismatchFactor(double eps, const std::string& field) {
-  if (std::isfinite(eps) && eps >= 0 && eps < 1) return Status::Ok();
-  return Status::InvalidArgument(field + " must be finite and in [0, 1), got " + FormatNumber(eps));
-}
 
 Result<MissionStrategy> ToMissionStrategy(pb::Strategy strategy, double gamma,
                                           const std::string& field) {
@@ -149,74 +141,19 @@ Result<MissionStrategy> ToMissionStrategy(pb::Strategy strategy, double gamma,
   return out;
 }
 
-pb::Strategy ToProtoStrategy(MissionStrategyKind kind) {
-  switch (kind) {
-    case MissionStrategyKind::kFreeSpace: return pb::STRATEGY_FREESPACE;
-    case MissionStrategyKind::kMostLikely: return pb::STRATEGY_MOST_LIKELY;
-    case MissionStrategyKind::kPessimistic: return pb::STRATEGY_PESSIMISTIC;
-    case MissionStrategyKind::kFused: return pb::STRATEGY_FUSED;
-    case MissionStrategyKind::kExact: return pb::STRATEGY_EXACT;
-    case MissionStrategyKind::kAuto: return pb::STRATEGY_AUTO;
-  }
-  return pb::STRATEGY_UNSPECIFIED;
-}
-
-void FillBeliefInfo(const SessionSnapshot& session, bool include_known_rows, pb::BeliefInfo* out) {
-  out->set_generation(session.belief_generation);
-  out->set_mismatch_factor(session.mismatch_factor);
-  if (!session.maps) {
-    out->set_usable(true);
-    return;
-  }
-  const BeliefState* state = session.belief.get();
-  if (state == nullptr) {
-    FillPriorBelief(*session.maps, out);
-    return;
-  }
-  const Belief& belief = state->belief;
-  const BeliefSnapshot snap = belief.Snapshot();
-  out->set_active(true);
-  out->set_known_cells(snap.known_cells);
-  out->set_known_blocked_cells(state->known_blocked);
-  out->set_known_free_cells(snap.known_cells - state->known_blocked);
-  out->set_usable(snap.usable);
-  const MapSet& maps = belief.prior();
-  for (int i = 0; i < maps.size(); ++i) {
-    const HypothesisBelief& hb = snap.hypotheses[std::size_t(i)];
-    pb::HypothesisBelief* h = out->add_hypotheses();
-    h->set_index(i);
-    h->set_name(maps.hypothesis(i).name);
-    h->set_prior_weight(maps.weight(i));
-    h->set_weight(hb.weight);
-    h->set_consistent(hb.consistent);
-    h->set_wrong_cells(hb.wrong);
-    h->set_right_cells(hb.right);
-    h->set_negligible(hb.negligible);
-  }
-  if (include_known_rows) FillKnownRows(belief, maps.rows(), maps.cols(), out);
-}
-
 // --- Plan under a belief ---------------------------------------------------------------------
 
 Result<BeliefPlanCall> PrepareBeliefPlan(const pb::PlanRequest& r, const MapSet& maps,
                                          const Limits& limits) {
   BeliefPlanCall call;
-  Result<Cell> robot = ResolveLocation(r.has_start(), r.start(), r.has_start_world(),
-                                       r.start_world(), maps, "start");
-  if (!robot.ok()) return robot.status();
-  Result<Cell> goal =
-      ResolveLocation(r.has_goal(), r.goal(), r.has_goal_world(), r.goal_world(), maps, "goal");
-  if (!goal.ok()) return goal.status();
-  call.robot = *robot;
-  call.goal = *goal;
+  if (Status s = ResolveStartGoal(r, maps, &call.robot, &call.goal); !s.ok()) return s;
   Result<PlanOptions> options = ToPlanOptions(r.options(), limits);
   if (!options.ok()) return options.status();
   call.options = *options;
-  Result<MissionStrategy> strategy =
-      ToMissionStrategy(r.strategy(), call.options.gamma, "strategy");
-  if (!strategy.ok()) return strategy.status();
-  call.strategy = *strategy;
-  call.proto_strategy = ToProtoStrategy(call.strategy.kind);
+  if (Status s = ToBeliefStrategy(r.strategy(), call.options.gamma, "strategy", &call.strategy,
+                                  &call.proto_strategy);
+      !s.ok())
+    return s;
   if (r.map_index() != 0)
     return Status::InvalidArgument("map_index is only meaningful with STRATEGY_MAP_K");
   call.omit_paths = r.omit_paths();
@@ -315,11 +252,10 @@ Result<ObserveCall> PrepareObserve(const pb::ObserveRequest& r, const MapSet& ma
     Result<PlanOptions> options = ToPlanOptions(p.options(), limits);
     if (!options.ok()) return Prefixed("plan.", options.status());
     plan.options = *options;
-    Result<MissionStrategy> strategy =
-        ToMissionStrategy(p.strategy(), plan.options.gamma, "plan.strategy");
-    if (!strategy.ok()) return strategy.status();
-    plan.strategy = *strategy;
-    plan.proto_strategy = ToProtoStrategy(plan.strategy.kind);
+    if (Status s = ToBeliefStrategy(p.strategy(), plan.options.gamma, "plan.strategy",
+                                    &plan.strategy, &plan.proto_strategy);
+        !s.ok())
+      return s;
     plan.omit_paths = p.omit_paths();
     time_limit_ms = p.time_limit_ms();
     call.plan = plan;
@@ -425,14 +361,7 @@ Result<SimulateCall> PrepareSimulate(const pb::SimulateMissionRequest& r,
   Result<Grid> truth = ToGrid(r.truth(), session.geometry, "truth");
   if (!truth.ok()) return truth.status();
   in.truth = std::move(truth).value();
-  Result<Cell> start = ResolveLocation(r.has_start(), r.start(), r.has_start_world(),
-                                       r.start_world(), maps, "start");
-  if (!start.ok()) return start.status();
-  Result<Cell> goal =
-      ResolveLocation(r.has_goal(), r.goal(), r.has_goal_world(), r.goal_world(), maps, "goal");
-  if (!goal.ok()) return goal.status();
-  in.start = *start;
-  in.goal = *goal;
+  if (Status s = ResolveStartGoal(r, maps, &in.start, &in.goal); !s.ok()) return s;
   in.sensor.radius = r.sensor_radius() == 0 ? 1 : r.sensor_radius();
   if (in.sensor.radius < 1 || in.sensor.radius > 64)
     return Status::InvalidArgument("sensor_radius must be in 0..64 cells (0 means 1), got " +
@@ -440,10 +369,10 @@ Result<SimulateCall> PrepareSimulate(const pb::SimulateMissionRequest& r,
   Result<PlanOptions> options = ToPlanOptions(r.options(), limits);
   if (!options.ok()) return options.status();
   in.options = *options;
-  Result<MissionStrategy> strategy = ToMissionStrategy(r.strategy(), in.options.gamma, "strategy");
-  if (!strategy.ok()) return strategy.status();
-  in.strategy = *strategy;
-  call.proto_strategy = ToProtoStrategy(in.strategy.kind);
+  if (Status s = ToBeliefStrategy(r.strategy(), in.options.gamma, "strategy", &in.strategy,
+                                  &call.proto_strategy);
+      !s.ok())
+    return s;
   in.mismatch_factor = session.mismatch_factor;
   if (r.has_mismatch_factor()) {
     if (Status s = CheckMismatchFactor(r.mismatch_factor(), "mismatch_factor"); !s.ok()) return s;

@@ -21,7 +21,7 @@ class LocalBackend final : public PlannerBackend {
     Result<api::PlanCall> call = api::PreparePlan(request, *maps_, limits_);
     if (!call.ok()) return FromStatus(call.status());
     const Status s =
-        api::RunPlan(*call, *maps_, request.omit_paths(), StopAfter(call->budget_ms), out);
+        api::RunPlan(*call, *maps_, request.omit_paths(), StopAfterMs(call->budget_ms), out);
     if (!s.ok()) return FromStatus(s);
     out->set_session_id(session_id());
     return std::nullopt;
@@ -31,7 +31,7 @@ class LocalBackend final : public PlannerBackend {
     Result<api::EvaluateCall> call = api::PrepareEvaluate(request, *maps_, limits_);
     if (!call.ok()) return FromStatus(call.status());
     const Status s =
-        api::RunEvaluate(*call, *maps_, request.omit_paths(), StopAfter(call->budget_ms), out);
+        api::RunEvaluate(*call, *maps_, request.omit_paths(), StopAfterMs(call->budget_ms), out);
     if (!s.ok()) return FromStatus(s);
     out->set_session_id(session_id());
     return std::nullopt;
@@ -43,11 +43,6 @@ class LocalBackend final : public PlannerBackend {
   }
 
  private:
-  static StopCheck StopAfter(std::int64_t budget_ms) {
-    if (budget_ms <= 0) return NeverStop();
-    return StopAtDeadline(std::chrono::steady_clock::now() + std::chrono::milliseconds(budget_ms));
-  }
-
   std::shared_ptr<const MapSet> maps_;
   const api::Limits limits_;  // The defaults: what a default server enforces.
 };
@@ -63,20 +58,12 @@ class RemoteBackend final : public PlannerBackend {
 
   Outcome Plan(pb::PlanRequest request, pb::PlanResponse* out) override {
     request.set_session_id(session_id_);
-    grpc::ClientContext context;
-    SetTimeout(&context, timeout_);
-    const grpc::Status s = stub_->Plan(&context, request, out);
-    if (!s.ok()) return FromGrpc(s);
-    return std::nullopt;
+    return CallRemote(*stub_, &pb::PlannerService::Stub::Plan, request, out, timeout_);
   }
 
   Outcome Evaluate(pb::EvaluatePathRequest request, pb::EvaluatePathResponse* out) override {
     request.set_session_id(session_id_);
-    grpc::ClientContext context;
-    SetTimeout(&context, timeout_);
-    const grpc::Status s = stub_->EvaluatePath(&context, request, out);
-    if (!s.ok()) return FromGrpc(s);
-    return std::nullopt;
+    return CallRemote(*stub_, &pb::PlannerService::Stub::EvaluatePath, request, out, timeout_);
   }
 
   Outcome Maps(std::shared_ptr<const MapSet>* out) override {
@@ -84,10 +71,9 @@ class RemoteBackend final : public PlannerBackend {
     request.set_session_id(session_id_);
     request.set_include_rows(true);
     pb::GetSessionResponse response;
-    grpc::ClientContext context;
-    SetTimeout(&context, timeout_);
-    const grpc::Status s = stub_->GetSession(&context, request, &response);
-    if (!s.ok()) return FromGrpc(s);
+    if (Outcome bad =
+            CallRemote(*stub_, &pb::PlannerService::Stub::GetSession, request, &response, timeout_))
+      return bad;
     const pb::SessionInfo& info = response.session();
     MapSetInput input;
     input.rows = info.rows();

@@ -1,6 +1,7 @@
 // Shared client pieces (see common.h).
 #include "rescueplan/client/common.h"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -130,6 +131,11 @@ void SetTimeout(grpc::ClientContext* context, double seconds) {
   if (seconds <= 0) return;
   context->set_deadline(std::chrono::system_clock::now() +
                         std::chrono::microseconds(std::int64_t(seconds * 1e6)));
+}
+
+StopCheck StopAfterMs(std::int64_t budget_ms) {
+  if (budget_ms <= 0) return NeverStop();
+  return StopAtDeadline(std::chrono::steady_clock::now() + std::chrono::milliseconds(budget_ms));
 }
 
 void AddMapSourceOptions(CLI::App* sub, MapSourceOptions* o) {

@@ -2,8 +2,6 @@
 // mission_backend.h).
 #include "rescueplan/client/mission_backend.h"
 
-#include <chrono>
-
 #include "rescueplan/api/limits.h"
 #include "rescueplan/api/mission.h"
 #include "rescueplan/api/session.h"
@@ -12,11 +10,6 @@ namespace rescueplan::client {
 namespace {
 
 namespace pb = rescueplan::v1;
-
-StopCheck StopAfter(std::int64_t budget_ms) {
-  if (budget_ms <= 0) return NeverStop();
-  return StopAtDeadline(std::chrono::steady_clock::now() + std::chrono::milliseconds(budget_ms));
-}
 
 // One in-memory session run through the server's own RPC bodies, committed the way a session
 // store commits a SessionChange (belief, eps, belief generation + 1).
@@ -45,7 +38,7 @@ class LocalMissionBackend final : public MissionBackend {
       return FromStatus(s);
     Result<api::SimulateCall> call = api::PrepareSimulate(request, session_, limits_);
     if (!call.ok()) return FromStatus(call.status());
-    if (Status s = api::RunSimulate(*call, StopAfter(budget_ms), out); !s.ok())
+    if (Status s = api::RunSimulate(*call, StopAfterMs(budget_ms), out); !s.ok())
       return FromStatus(s);
     out->set_session_id(session_.id);
     out->set_session_generation(session_.generation);
@@ -56,7 +49,7 @@ class LocalMissionBackend final : public MissionBackend {
     request.set_session_id(session_.id);
     Result<api::ObserveCall> call = api::PrepareObserve(request, *session_.maps, limits_);
     if (!call.ok()) return FromStatus(call.status());
-    const StopCheck stop = StopAfter(call->budget_ms);
+    const StopCheck stop = StopAfterMs(call->budget_ms);
     Result<api::ObserveOutcome> outcome = api::ApplyObserve(*call, session_, limits_);
     if (!outcome.ok()) return FromStatus(outcome.status());
     Commit(outcome->change);
@@ -96,20 +89,12 @@ class RemoteMissionBackend final : public MissionBackend {
 
   Outcome Simulate(pb::SimulateMissionRequest request, pb::SimulateMissionResponse* out) override {
     request.set_session_id(session_id_);
-    grpc::ClientContext context;
-    SetTimeout(&context, timeout_);
-    const grpc::Status s = stub_->SimulateMission(&context, request, out);
-    if (!s.ok()) return FromGrpc(s);
-    return std::nullopt;
+    return CallRemote(*stub_, &pb::PlannerService::Stub::SimulateMission, request, out, timeout_);
   }
 
   Outcome Observe(pb::ObserveRequest request, pb::ObserveResponse* out) override {
     request.set_session_id(session_id_);
-    grpc::ClientContext context;
-    SetTimeout(&context, timeout_);
-    const grpc::Status s = stub_->Observe(&context, request, out);
-    if (!s.ok()) return FromGrpc(s);
-    return std::nullopt;
+    return CallRemote(*stub_, &pb::PlannerService::Stub::Observe, request, out, timeout_);
   }
 
  private:

@@ -30,6 +30,19 @@ Result<Cell> CellOf(const pb::Cell& c, const Grid& g, const std::string& what) {
   return Cell{c.row(), c.col()};
 }
 
+// Each ROW,COL argument of `flag` parsed and appended to `out`.
+Status AddCellArgs(const std::vector<std::string>& args, const std::string& flag,
+                   google::protobuf::RepeatedPtrField<pb::Cell>* out) {
+  for (const std::string& t : args) {
+    Result<Cell> c = ParseCellArg(t, flag);
+    if (!c.ok()) return c.status();
+    pb::Cell* cell = out->Add();
+    cell->set_row(c->row);
+    cell->set_col(c->col);
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Result<pb::Strategy> ParseMissionStrategy(const std::string& text) {
@@ -69,20 +82,10 @@ pb::CellLayer ToCellLayer(const Grid& grid) {
 Status AddObservedCells(const std::vector<std::string>& free_cells,
                         const std::vector<std::string>& blocked_cells, const std::string& patch_at,
                         const std::vector<std::string>& patch_rows, pb::ObserveRequest* request) {
-  for (const std::string& t : free_cells) {
-    Result<Cell> c = ParseCellArg(t, "--free");
-    if (!c.ok()) return c.status();
-    pb::Cell* out = request->add_free_cells();
-    out->set_row(c->row);
-    out->set_col(c->col);
-  }
-  for (const std::string& t : blocked_cells) {
-    Result<Cell> c = ParseCellArg(t, "--blocked");
-    if (!c.ok()) return c.status();
-    pb::Cell* out = request->add_blocked_cells();
-    out->set_row(c->row);
-    out->set_col(c->col);
-  }
+  if (Status s = AddCellArgs(free_cells, "--free", request->mutable_free_cells()); !s.ok())
+    return s;
+  if (Status s = AddCellArgs(blocked_cells, "--blocked", request->mutable_blocked_cells()); !s.ok())
+    return s;
   if (patch_rows.empty()) {
     if (!patch_at.empty())
       return Status::InvalidArgument("--patch-at needs --patch-row or --patch-file");

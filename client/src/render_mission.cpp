@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "rescueplan/client/svg_text.h"
 #include "rescueplan/core/cell_text.h"
 
 namespace rescueplan::client {
@@ -22,20 +23,6 @@ std::string N(double v) {
   char buf[48];
   std::snprintf(buf, sizeof buf, "%.2f", v);
   return buf;
-}
-
-std::string Escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
 }
 
 // Horizontal runs of cells with the same non-zero `level`, one rect each, in `cls`.
@@ -107,7 +94,7 @@ void Deaths(std::ostringstream& svg, const MissionDrawing& d, double x0, double 
         << "\" fill=\"none\" stroke=\"" << kDeathColour << "\" stroke-width=\"1.5\"/>";
     svg << "<text x=\"" << N(rx + arm + 2) << "\" y=\"" << N(ry - arm - 2 + 11.0 * (k % 3))
         << "\" font-family=\"sans-serif\" font-size=\"11\" fill=\"" << kDeathColour << "\">"
-        << Escape(HypothesisLabel(d, x.hypothesis)) << " @" << x.step << "</text></g>\n";
+        << EscapeSvgText(HypothesisLabel(d, x.hypothesis)) << " @" << x.step << "</text></g>\n";
   }
 }
 
@@ -180,7 +167,8 @@ Result<std::string> RenderMissionSvg(const MissionDrawing& d, double pixels) {
   svg << "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
   if (!d.title.empty())
     svg << "<text x=\"" << N(margin) << "\" y=\"" << N(margin + 14)
-        << "\" font-family=\"sans-serif\" font-size=\"15\">" << Escape(d.title) << "</text>\n";
+        << "\" font-family=\"sans-serif\" font-size=\"15\">" << EscapeSvgText(d.title)
+        << "</text>\n";
   svg << "<rect x=\"" << N(x0) << "\" y=\"" << N(y0) << "\" width=\"" << N(cols * s)
       << "\" height=\"" << N(rows * s) << "\" fill=\"#ffffff\" stroke=\"#9e9e9e\"/>\n";
   // Hypotheses faintly: the number of hypotheses blocking each cell.

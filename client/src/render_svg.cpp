@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "rescueplan/client/common.h"
+#include "rescueplan/client/svg_text.h"
 
 extern char** environ;
 
@@ -29,20 +30,6 @@ constexpr const char* kFixedColour = "#000000";
 constexpr const char* kRandomColour = "#9e9e9e";
 constexpr const char* kStartColour = "#e53935";
 constexpr const char* kGoalColour = "#1e40ff";
-
-std::string Escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 std::string N(double v) { return Fixed(v, 2); }
 
@@ -142,7 +129,7 @@ void WriteHeader(std::ostringstream& svg, const Layout& l, const std::string& ti
       << "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
   if (!title.empty())
     svg << "<text x=\"" << N(l.margin) << "\" y=\"" << N(l.margin + 16) << "\" font-size=\"16\">"
-        << Escape(title) << "</text>\n";
+        << EscapeSvgText(title) << "</text>\n";
 }
 
 // 0 free, 1 fixed obstacle, 2 random obstacle present in `g`.
@@ -201,7 +188,8 @@ void WritePanel(std::ostringstream& svg, const MapSet& maps, const pb::PlanRespo
   if (plan != nullptr && i < plan->primary().hypotheses_size() && plan->primary().has_path())
     title += "  obs " + Fixed(plan->primary().hypotheses(i).obs_length(), 2) + " m, opt " +
              Fixed(plan->primary().hypotheses(i).opt_length(), 2) + " m";
-  svg << "<text x=\"" << N(x0) << "\" y=\"" << N(ty + 15) << "\">" << Escape(title) << "</text>\n";
+  svg << "<text x=\"" << N(x0) << "\" y=\"" << N(ty + 15) << "\">" << EscapeSvgText(title)
+      << "</text>\n";
   svg << "<rect x=\"" << N(x0) << "\" y=\"" << N(y0) << "\" width=\"" << N(l.pw) << "\" height=\""
       << N(l.ph) << "\" fill=\"#ffffff\" stroke=\"#444444\" stroke-width=\"1\"/>\n";
   WriteObstacles(svg, maps, h.grid, l, x0, y0);
@@ -231,7 +219,7 @@ void WriteLegend(std::ostringstream& svg, const std::vector<LegendEntry>& legend
         svg << "<circle cx=\"" << N(x + 7) << "\" cy=\"" << N(y + 10) << "\" r=\"6\" fill=\""
             << e.colour << "\"/>\n";
     }
-    svg << "<text x=\"" << N(x + 24) << "\" y=\"" << N(y + 15) << "\">" << Escape(e.label)
+    svg << "<text x=\"" << N(x + 24) << "\" y=\"" << N(y + 15) << "\">" << EscapeSvgText(e.label)
         << "</text>\n";
   }
   svg << "</g>\n";

@@ -122,10 +122,9 @@ class ScenSolver {
     request.set_strategy(rescueplan::v1::STRATEGY_MAP_K);
     request.set_map_index(0);
     rescueplan::v1::PlanResponse response;
-    grpc::ClientContext context;
-    SetTimeout(&context, o_.timeout);
-    const grpc::Status s = stub_->Plan(&context, request, &response);
-    if (!s.ok()) return QueryFailure(o_, i, FromGrpc(s));
+    if (Outcome bad = CallRemote(*stub_, &rescueplan::v1::PlannerService::Stub::Plan, request,
+                                 &response, o_.timeout))
+      return QueryFailure(o_, i, *bad);
     if (response.hypotheses_size() != 1)
       return Failure{"INTERNAL", "server returned " + std::to_string(response.hypotheses_size()) +
                                      " hypothesis references, expected 1"};

@@ -72,10 +72,9 @@ Outcome UploadMapSource(const std::shared_ptr<grpc::Channel>& channel, const Map
     request.set_label(source.label);
     request.set_ttl_seconds(settings.ttl_seconds);
     pb::CreateSessionResponse response;
-    grpc::ClientContext context;
-    SetTimeout(&context, settings.timeout_seconds);
-    const grpc::Status s = stub->CreateSession(&context, request, &response);
-    if (!s.ok()) return FromGrpc(s);
+    if (Outcome bad = CallRemote(*stub, &pb::PlannerService::Stub::CreateSession, request,
+                                 &response, settings.timeout_seconds))
+      return bad;
     session_id = response.session().session_id();
   }
 

@@ -85,6 +85,18 @@ Result<SearchResult> Detour(const Grid& grid, CellIndex from, CellIndex to,
   return workspace.Search(grid, from, to, options, stop);
 }
 
+// Detour from `from` to the goal; kNotFound naming both cells when the goal is walled off from
+// `from` in this hypothesis (other statuses, such as the stop check's, as they are).
+Result<SearchResult> DetourToGoal(const Grid& grid, CellIndex from, CellIndex goal,
+                                  const SearchOptions& options, AStar& workspace,
+                                  const StopCheck& stop) {
+  Result<SearchResult> detour = Detour(grid, from, goal, options, workspace, stop);
+  if (detour.ok() || detour.status().code() != StatusCode::kNotFound) return detour;
+  return Status::NotFound("repair: the goal " + FormatCellIndex(goal, grid.cols()) +
+                          " cannot be reached from " + FormatCellIndex(from, grid.cols()) +
+                          " in this hypothesis");
+}
+
 Result<RepairResult> RepairLocal(const Grid& grid, const Path& planning_path,
                                  const SearchOptions& options, AStar& workspace,
                                  const StopCheck& stop) {
@@ -116,13 +128,8 @@ Result<RepairResult> RepairLocal(const Grid& grid, const Path& planning_path,
       next.insert(next.end(), cur.begin() + t_idx + 1, cur.end());
     } else if (detour.status().code() == StatusCode::kNotFound) {
       // t is walled off from s in this hypothesis: go to the goal instead and drop the rest.
-      Result<SearchResult> to_goal = Detour(grid, s, goal, options, workspace, stop);
-      if (!to_goal.ok()) {
-        if (to_goal.status().code() != StatusCode::kNotFound) return to_goal.status();
-        return Status::NotFound("repair: the goal " + FormatCellIndex(goal, grid.cols()) +
-                                " cannot be reached from " + FormatCellIndex(s, grid.cols()) +
-                                " in this hypothesis");
-      }
+      Result<SearchResult> to_goal = DetourToGoal(grid, s, goal, options, workspace, stop);
+      if (!to_goal.ok()) return to_goal.status();
       next.insert(next.end(), to_goal->path.begin(), to_goal->path.end());
     } else {
       return detour.status();
@@ -157,13 +164,8 @@ Result<RepairResult> RepairReplan(const Grid& grid, const Path& planning_path,
   // The driven part c_0 .. s, then the optimal way on from s (no loop cutting).
   Path driven(planning_path.begin(), planning_path.begin() + j);
   const double driven_length = PathLengthCells(driven, grid.cols());
-  Result<SearchResult> rest = Detour(grid, s, goal, options, workspace, stop);
-  if (!rest.ok()) {
-    if (rest.status().code() != StatusCode::kNotFound) return rest.status();
-    return Status::NotFound("repair: the goal " + FormatCellIndex(goal, grid.cols()) +
-                            " cannot be reached from " + FormatCellIndex(s, grid.cols()) +
-                            " in this hypothesis");
-  }
+  Result<SearchResult> rest = DetourToGoal(grid, s, goal, options, workspace, stop);
+  if (!rest.ok()) return rest.status();
   const double rest_length = PathLengthCells(rest->path, grid.cols());
   double d_s = rest_length;
   if (distance_to_goal != nullptr) {

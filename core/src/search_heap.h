@@ -82,7 +82,6 @@ class SearchHeap {
 
   void Clear() { heap_.clear(); }
   bool Empty() const { return heap_.empty(); }
-  std::size_t Size() const { return heap_.size(); }
   std::size_t CapacityBytes() const { return heap_.capacity() * sizeof(Entry); }
   void Release() { std::vector<Entry>().swap(heap_); }
 

@@ -2,8 +2,6 @@
 
 #include <cmath>
 
-#include "rescueplan/core/metrics.h"
-
 namespace rescueplan::client::experiment {
 
 Result<PlanReport> PlanAllStrategies(const MapSet& maps, Cell start, Cell goal, RepairRule rule,
@@ -79,10 +77,6 @@ MapBaselines SingleMapBaselines(const MapSet& maps, const PlanReport& report) {
   b.average_lw = sum / maps.size();
   b.most_likely_lw = FindResult(report, StrategyKind::kMapK, b.most_likely)->weighted_length;
   return b;
-}
-
-double GapOf(const PlanReport& report, double weighted_length) {
-  return ExpectedLengthGap(weighted_length, report.clairvoyant_bound);
 }
 
 }  // namespace rescueplan::client::experiment

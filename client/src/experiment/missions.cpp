@@ -155,18 +155,8 @@ Result<MissionCase> MakeMissionCase(const MissionSuiteOptions& o, int index) {
     c.redraws = redraw;
     c.requested_hypotheses = rng.UniformInt(o.min_hypotheses, o.max_hypotheses);
     c.density = rng.UniformInt(0, 2);
-    PriorParams p;
-    p.rows = p.cols = o.side;
-    p.fixed_density = kDensityLevels[c.density].fixed;
-    p.uncertain_density = kDensityLevels[c.density].uncertain;
-    p.p_min = 0.1;
-    p.p_max = 0.9;
-    c.prior = MakeObstaclePrior(p, rng);
-    GeneratorOptions g;
-    g.samples = o.samples;
-    g.clusters = c.requested_hypotheses;
-    g.seed = rng.Next();
-    Result<MapSet> maps = GenerateHypotheses(c.prior, g);
+    Result<MapSet> maps =
+        DrawScenarioMaps(o.side, c.density, c.requested_hypotheses, o.samples, rng, &c.prior);
     if (!maps.ok())
       return Status(maps.status().code(),
                     "mission scenario " + std::to_string(index) + ": " + maps.status().message());

@@ -170,6 +170,22 @@ GapStats ComputeGapStats(std::vector<double> v) {
   return g;
 }
 
+Result<MapSet> DrawScenarioMaps(int side, int density, int clusters, int samples, Rng& rng,
+                                HypothesisPrior* prior) {
+  PriorParams p;
+  p.rows = p.cols = side;
+  p.fixed_density = kDensityLevels[density].fixed;
+  p.uncertain_density = kDensityLevels[density].uncertain;
+  p.p_min = 0.1;
+  p.p_max = 0.9;
+  *prior = MakeObstaclePrior(p, rng);
+  GeneratorOptions g;
+  g.samples = samples;
+  g.clusters = clusters;
+  g.seed = rng.Next();
+  return GenerateHypotheses(*prior, g);
+}
+
 Result<SuiteCase> MakeSuiteCase(const SuiteOptions& options, int index) {
   Rng rng(DeriveSeed(options.seed, std::uint64_t(index)));
   for (int redraw = 0; redraw < kMaxRedraws; ++redraw) {
@@ -179,18 +195,9 @@ Result<SuiteCase> MakeSuiteCase(const SuiteOptions& options, int index) {
     const int side = rng.UniformInt(options.min_side, options.max_side);
     c.requested_hypotheses = rng.UniformInt(options.min_hypotheses, options.max_hypotheses);
     c.density = rng.UniformInt(0, 2);
-    PriorParams p;
-    p.rows = p.cols = side;
-    p.fixed_density = kDensityLevels[c.density].fixed;
-    p.uncertain_density = kDensityLevels[c.density].uncertain;
-    p.p_min = 0.1;
-    p.p_max = 0.9;
-    HypothesisPrior prior = MakeObstaclePrior(p, rng);
-    GeneratorOptions g;
-    g.samples = options.samples;
-    g.clusters = c.requested_hypotheses;
-    g.seed = rng.Next();
-    Result<MapSet> maps = GenerateHypotheses(prior, g);
+    HypothesisPrior prior;
+    Result<MapSet> maps =
+        DrawScenarioMaps(side, c.density, c.requested_hypotheses, options.samples, rng, &prior);
     if (!maps.ok())
       return Status(maps.status().code(),
                     "suite scenario " + std::to_string(index) + ": " + maps.status().message());

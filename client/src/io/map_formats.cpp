@@ -43,15 +43,6 @@ Result<MapFileFormat> InferMapFormat(const std::string& path) {
                                  "MovingAI, .yaml ROS map_server or .txt text rows)");
 }
 
-const char* MapFileFormatName(MapFileFormat f) {
-  switch (f) {
-    case MapFileFormat::kMovingAi: return "movingai";
-    case MapFileFormat::kRosYaml: return "ros_yaml";
-    case MapFileFormat::kTextRows: return "text_rows";
-  }
-  return "unknown";
-}
-
 // ---------------------------------------------------------------------------------------------
 // Text rows
 

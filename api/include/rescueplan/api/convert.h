@@ -32,6 +32,9 @@ Status ToSessionGeometry(const pb::CreateSessionRequest& request, const Limits& 
 // in messages). kInvalidArgument naming `field`.
 Status CheckName(const std::string& name, const std::string& field);
 
+// A belief's mismatch factor eps: kInvalidArgument naming `field` unless finite and in [0, 1).
+Status CheckMismatchFactor(double eps, const std::string& field);
+
 // A whole layer (GenerateHypotheses' fixed obstacles): empty means all free. `field` names it in
 // errors, e.g. "fixed".
 Result<Grid> ToGrid(const pb::CellLayer& layer, const SessionGeometry& geometry,
@@ -58,6 +61,10 @@ Result<GeneratorOptions> ToGeneratorOptions(const pb::GenerateHypothesesRequest&
 // Responses.
 // Costs O(hypotheses) (the counts were computed at commit) unless include_rows asks for the grids.
 void FillSessionInfo(const SessionSnapshot& snapshot, bool include_rows, pb::SessionInfo* out);
+// The belief message of a session (GetSession, WatchSession, the mission RPCs): its active
+// belief, or the prior weights when it has none. known_rows only when `include_known_rows`
+// (O(cells)).
+void FillBeliefInfo(const SessionSnapshot& session, bool include_known_rows, pb::BeliefInfo* out);
 // `opt_lengths` may be empty (EvaluatePath): opt_length is then L(obs) - C.
 void FillStrategyReport(const StrategyResult& result, const MapSet& maps,
                         const std::vector<double>& opt_lengths, double clairvoyant_bound,
@@ -71,6 +78,12 @@ void FillPlanResponse(const PlanReport& report, const MapSet& maps, bool omit_pa
 Result<Cell> ResolveLocation(bool has_cell, const pb::Cell& cell, bool has_world,
                              const pb::WorldPoint& world, const MapSet& maps,
                              const std::string& field);
+// A request's start and goal (the cell or world forms of "start" and "goal"), resolved as
+// ResolveLocation does, the start first.
+Status ResolveStartGoal(const pb::PlanRequest& request, const MapSet& maps, Cell* start,
+                        Cell* goal);
+Status ResolveStartGoal(const pb::SimulateMissionRequest& request, const MapSet& maps, Cell* start,
+                        Cell* goal);
 void FillPath(const Path& path, int cols, google::protobuf::RepeatedPtrField<pb::Cell>* out);
 void FillTurns(const TurnStats& t, pb::TurnStats* out);
 

@@ -1,7 +1,8 @@
 // mission: conversions and RPC bodies of the mission loop (algorithms.md §10; docs/decisions.md,
-// "Mission loop"): Observe, ResetBelief, Plan under a session's belief, SimulateMission, and the
-// belief messages of GetSession and WatchSession. Like handlers.h, each CPU-bound RPC has a Prepare
-// (validation against the session and the limits, errors naming the field) and a Run/Apply part.
+// "Mission loop"): Observe, ResetBelief, Plan under a session's belief and SimulateMission (the
+// belief message of GetSession and WatchSession, FillBeliefInfo, is convert.h's). Like handlers.h,
+// each CPU-bound RPC has a Prepare (validation against the session and the limits, errors naming
+// the field) and a Run/Apply part.
 //
 // A session's belief changes only through SessionStore::Update: ApplyObserve / ResetChange build
 // the api::SessionChange that Update commits, from the session's current state (in the writer's
@@ -27,18 +28,10 @@
 
 namespace rescueplan::api {
 
-// eps: kInvalidArgument naming `field` unless finite and in [0, 1).
-Status CheckMismatchFactor(double eps, const std::string& field);
-
 // A strategy under a belief (see the note after the proto's Strategy enum): MAP_K is rejected
 // naming `field`; OPTIMISTIC means FREESPACE; gamma is the options' gamma.
 Result<MissionStrategy> ToMissionStrategy(pb::Strategy strategy, double gamma,
                                           const std::string& field);
-pb::Strategy ToProtoStrategy(MissionStrategyKind kind);
-
-// The belief message of a session: its active belief, or the prior weights when it has none.
-// known_rows only when `include_known_rows` (O(cells)).
-void FillBeliefInfo(const SessionSnapshot& session, bool include_known_rows, pb::BeliefInfo* out);
 
 // --- Plan under a belief ---------------------------------------------------------------------
 

@@ -5,6 +5,7 @@
 // Thread-safety: free functions; the client is single-threaded.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -18,6 +19,7 @@
 #include "rescueplan/core/grid.h"
 #include "rescueplan/core/map_set.h"
 #include "rescueplan/core/status.h"
+#include "rescueplan/core/stop.h"
 
 namespace rescueplan::client {
 
@@ -65,6 +67,24 @@ void AddConnectionOptions(CLI::App* sub);
 std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address);
 // Sets the call deadline `seconds` from now (no deadline when seconds <= 0).
 void SetTimeout(grpc::ClientContext* context, double seconds);
+
+// One unary call of a remote RPC, e.g. CallRemote(*stub, &PlannerService::Stub::Plan, request,
+// &response, timeout): the deadline is `timeout_seconds` from now (none when <= 0), the token
+// and TLS are the channel's (MakeChannel), and a failed call is its gRPC status as a Failure.
+template <typename Stub, typename Request, typename Response>
+Outcome CallRemote(Stub& stub,
+                   grpc::Status (Stub::*rpc)(grpc::ClientContext*, const Request&, Response*),
+                   const Request& request, Response* response, double timeout_seconds) {
+  grpc::ClientContext context;
+  SetTimeout(&context, timeout_seconds);
+  const grpc::Status status = (stub.*rpc)(&context, request, response);
+  if (!status.ok()) return FromGrpc(status);
+  return std::nullopt;
+}
+
+// The StopCheck of an in-process (--local) call with a time budget: `budget_ms` from now, or
+// never when budget_ms <= 0.
+StopCheck StopAfterMs(std::int64_t budget_ms);
 
 // ParseCellArg, ParsePointArg: io/cell_args.h.
 

@@ -117,7 +117,6 @@ class Belief {
   std::uint64_t generation() const { return generation_; }
   double mismatch_factor() const { return eps_; }
   const MapSet& prior() const { return *prior_; }
-  const std::shared_ptr<const MapSet>& prior_ptr() const { return prior_; }
 
  private:
   std::shared_ptr<const MapSet> prior_;

@@ -12,7 +12,7 @@
 #include <cstdint>
 #include <string>
 
-#include "rescueplan/core/grid.h"
+#include "rescueplan/core/cell.h"
 
 namespace rescueplan {
 

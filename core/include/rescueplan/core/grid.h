@@ -9,26 +9,16 @@
 
 #include <cmath>
 #include <cstdint>
-#include <limits>
 #include <string>
 #include <vector>
 
+#include "rescueplan/core/cell.h"
 #include "rescueplan/core/options.h"
 #include "rescueplan/core/status.h"
 
 namespace rescueplan {
 
-// A row-major cell index, row * cols + col. 32 bits, so a Grid holds at most
-// kMaxAddressableCells cells (MapSet's kMaxGridCells is a smaller, memory-based limit).
-using CellIndex = std::int32_t;
-inline constexpr std::int64_t kMaxAddressableCells =
-    std::int64_t(std::numeric_limits<CellIndex>::max()) + 1;
-
-struct Cell {
-  int row = 0;
-  int col = 0;
-  friend bool operator==(const Cell&, const Cell&) = default;
-};
+// Cell, CellIndex and kMaxAddressableCells: cell.h.
 
 inline constexpr double kSqrt2 = 1.41421356237309504880;
 // Two costs are equal when they differ by at most this (algorithms.md §3 tie rule).

@@ -49,7 +49,4 @@ struct MapBaselines {
 };
 MapBaselines SingleMapBaselines(const MapSet& maps, const PlanReport& report);
 
-// G (percent) of a weighted length against the report's bound B.
-double GapOf(const PlanReport& report, double weighted_length);
-
 }  // namespace rescueplan::client::experiment

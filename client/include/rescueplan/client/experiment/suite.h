@@ -15,7 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "rescueplan/client/experiment/rng.h"
 #include "rescueplan/core/grid.h"
+#include "rescueplan/core/hypotheses.h"
 #include "rescueplan/core/map_set.h"
 #include "rescueplan/core/options.h"
 #include "rescueplan/core/status.h"
@@ -44,6 +46,13 @@ struct DensityLevel {
 };
 inline constexpr DensityLevel kDensityLevels[3] = {
     {"sparse", 0.08, 0.05}, {"medium", 0.14, 0.09}, {"dense", 0.20, 0.13}};
+
+// The random world of one scenario, drawn the same way by the suite and the mission experiment:
+// the prior (MakeObstaclePrior on side x side at kDensityLevels[density], no corridor, no
+// keep-free zone, probabilities in [0.1, 0.9]) into *prior, then the generator seed Next() and
+// `clusters` hypotheses from `samples` samples. Errors are GenerateHypotheses'.
+Result<MapSet> DrawScenarioMaps(int side, int density, int clusters, int samples, Rng& rng,
+                                HypothesisPrior* prior);
 
 // One generated scenario.
 struct SuiteCase {

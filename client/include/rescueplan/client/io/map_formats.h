@@ -32,7 +32,6 @@ enum class MapFileFormat {
 // ".map" -> kMovingAi, ".yaml"/".yml" -> kRosYaml, ".txt" -> kTextRows; kInvalidArgument
 // naming the file otherwise.
 Result<MapFileFormat> InferMapFormat(const std::string& path);
-const char* MapFileFormatName(MapFileFormat f);  // "movingai" / "ros_yaml" / "text_rows"
 
 // A decoded PGM image (grayscale), values in [0, maxval], row 0 at the top.
 struct PgmImage {
