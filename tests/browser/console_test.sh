@@ -7,6 +7,7 @@
 # failure too.
 # Exit 77 (CTest: skipped) only outside CI when node, npm or chromium is missing and cannot be
 # installed; in CI (CI=true) that is a failure.
+# The console's speed figures (issue 23) come from console_bench.sh, run by hand, not from here.
 # Usage: console_test.sh SERVER_BINARY SOURCE_DIR WORK_DIR
 set -uo pipefail
 server_bin=$1 src=$2 work=$3
@@ -42,7 +43,9 @@ fi
 cp "$src/tests/browser/console_test.mjs" "$node_dir/"
 
 log=$work/server.log
-rm -f "$work/port" "$work/http_port" "$work/console.png"
+shots="console.png zoomed.png stale.png warning.png"
+for f in $shots; do rm -f "$work/$f"; done
+rm -f "$work/port" "$work/http_port"
 "$server_bin" --listen 127.0.0.1:0 --port-file "$work/port" --http-listen 127.0.0.1:0 \
   --http-port-file "$work/http_port" --log-level info >"$log" 2>&1 &
 server_pid=$!
@@ -95,5 +98,5 @@ trap - EXIT
 [ $server_rc -eq 0 ] || { echo "server exit code $server_rc after SIGTERM"; cat "$log"; exit 1; }
 [ $readme_rc -eq 0 ] || exit 1
 [ $test_rc -eq 0 ] || { echo "browser test failed ($test_rc); server log:"; cat "$log"; exit 1; }
-[ -s "$work/console.png" ] || { echo "no screenshot"; exit 1; }
-echo "OK (screenshot: $work/console.png)"
+for f in $shots; do [ -s "$work/$f" ] || { echo "no screenshot $f"; exit 1; }; done
+echo "OK (screenshots: $work/{${shots// /,}})"

@@ -17,18 +17,27 @@ RP.api = (function () {
   // An optional bearer token (docs/deploy.md, "TLS and tokens"), kept for this page only.
   let token = "";
 
-  async function call(method, path, body) {
+  // opts.signal: an AbortSignal (Cancel buttons); an aborted call rejects with status CANCELLED.
+  async function call(method, path, body, opts) {
     const headers = { "Content-Type": "application/json" };
     if (token) headers["Authorization"] = "Bearer " + token;
     let res;
     try {
       res = await fetch(path, {
         method, headers, body: body === undefined ? undefined : JSON.stringify(body),
+        signal: opts && opts.signal,
       });
     } catch (e) {
+      if (e.name === "AbortError") throw new ApiError(0, "CANCELLED", "cancelled by the operator");
       throw new ApiError(0, "UNAVAILABLE", "cannot reach the server: " + e.message);
     }
-    const text = await res.text();
+    let text;
+    try {
+      text = await res.text();
+    } catch (e) {
+      if (e.name === "AbortError") throw new ApiError(0, "CANCELLED", "cancelled by the operator");
+      throw new ApiError(0, "UNAVAILABLE", "the answer was cut off: " + e.message);
+    }
     let json = null;
     try { json = text ? JSON.parse(text) : {}; } catch (e) { json = null; }
     if (!res.ok) {
@@ -45,12 +54,16 @@ RP.api = (function () {
     setToken: (t) => { token = t; },
     capabilities: () => call("GET", "/v1/capabilities"),
     createSession: (req) => call("POST", "/v1/sessions", req),
-    getSession: (id) => call("GET", sessionPath(id)),
+    getSession: (id, q) => call("GET", sessionPath(id) +
+      (q ? "?" + new URLSearchParams(q).toString() : "")),
+    listSessions: (pageToken) => call("GET", "/v1/sessions?page_size=1000" +
+      (pageToken ? "&page_token=" + encodeURIComponent(pageToken) : "")),
+    token: () => token,
     deleteSession: (id) => call("DELETE", sessionPath(id)),
     upload: (id, messages) => call("POST", sessionPath(id) + "/hypotheses", messages),
-    plan: (id, req) => call("POST", sessionPath(id) + ":plan", req),
+    plan: (id, req, signal) => call("POST", sessionPath(id) + ":plan", req, { signal }),
     // Shown only when the server lists the route (GET /v1/capabilities); see app.js observeCell.
     observe: (id, req) => call("POST", sessionPath(id) + ":observe", req),
-    simulate: (id, req) => call("POST", sessionPath(id) + ":simulate", req),
+    simulate: (id, req, signal) => call("POST", sessionPath(id) + ":simulate", req, { signal }),
   };
 })();

@@ -14,16 +14,19 @@ RP.maps = (function () {
     return text.split("\n").map((l) => (l.endsWith("\r") ? l.slice(0, -1) : l));
   }
 
+  // One map row to '.'/'#' text; whole-row regular expressions, so a 2048-wide row costs three
+  // native passes rather than 2048 string appends.
+  const VALID = /^[.GS#@OTW]*$/;
   function cellRow(row, where) {
-    let out = "";
-    for (let c = 0; c < row.length; c++) {
-      const ch = row[c];
-      if (FREE.includes(ch)) out += ".";
-      else if (BLOCKED.includes(ch)) out += "#";
-      else throw new Error(`${where}: unknown character '${ch}' at column ${c} ` +
-                           "(free: . G S, blocked: # @ O T W)");
+    if (!VALID.test(row)) {
+      for (let c = 0; c < row.length; c++) {
+        const ch = row[c];
+        if (!FREE.includes(ch) && !BLOCKED.includes(ch))
+          throw new Error(`${where}: unknown character '${ch}' at column ${c} ` +
+                          "(free: . G S, blocked: # @ O T W)");
+      }
     }
-    return out;
+    return row.replace(/[GS]/g, ".").replace(/[@OTW]/g, "#");
   }
 
   // MovingAI: "type octile", "height H", "width W", "map", then H rows of W characters.
@@ -192,11 +195,11 @@ RP.maps = (function () {
     const meta = parseRosYaml(yamlText, yamlName);
     const img = parsePgm(pgmBytes, pgmName);
     const rows = [];
+    const chars = new Array(img.width);
     for (let r = 0; r < img.height; r++) {
-      let row = "";
       for (let c = 0; c < img.width; c++)
-        row += rosOccupancy(img.pixels[r * img.width + c], img.maxval, meta) === 0 ? "." : "#";
-      rows.push(row);
+        chars[c] = rosOccupancy(img.pixels[r * img.width + c], img.maxval, meta) === 0 ? "." : "#";
+      rows.push(chars.join(""));
     }
     return { rows, resolution: meta.resolution, origin_x: meta.origin_x, origin_y: meta.origin_y };
   }

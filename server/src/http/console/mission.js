@@ -1,18 +1,20 @@
-// The console's mission views. Live: follows GET /v1/sessions/{id}/events (Server-Sent Events
-// fed by WatchSession), read with fetch so the page's token goes along, and draws the robot, the path driven so far (the
-// robot cells of the Observe events) and the belief bars as events arrive. Simulated: calls
-// :simulate with a truth world (one of the hypotheses or an opened map), start, goal, strategy
-// and sensor radius, then plays back the returned driven path and belief trace (play, pause,
-// step, slider). Plain JS and SVG; app.js calls init once with its helpers.
+// The console's mission views, drawn on the one map view (view.js, robot layer). Live: follows
+// GET /v1/sessions/{id}/events (Server-Sent Events fed by WatchSession), read with fetch so the
+// page's token goes along; every Observe, from this page or any other client, moves the robot,
+// extends the driven path and hands the belief to app.js (posterior, known cells, stale mark).
+// Simulated: calls :simulate (busy state, Cancel) with a truth world (one of the hypotheses or an
+// opened map), start, goal, strategy and sensor radius, then plays back the driven path and the
+// belief trace: play/pause, step, a speed in steps per second, and a slider to scrub.
 "use strict";
 
 window.RP = window.RP || {};
 
 RP.mission = (function () {
   const $ = (id) => document.getElementById(id);
-  let app = null;  // {state, renderBelief(box, entries), showError, clearErrors, cellText}
+  let app = null;
   const live = { source: null, sessionId: null, events: 0, path: [], robot: null, last: "" };
-  const sim = { response: null, truthRows: null, step: 0, timer: null, uploadedTruth: null };
+  const sim = { response: null, truthRows: null, step: 0, playing: false, raf: 0, acc: 0, t: 0,
+                uploadedTruth: null, traceIndex: -2, sessionId: null };
 
   // --- live view --------------------------------------------------------------------------
 
@@ -64,7 +66,7 @@ RP.mission = (function () {
     return { close: () => controller.abort() };
   }
 
-  // Follows the uploaded session's events (with the page's token, if any).
+  // Follows the shown session's events (with the page's token, if any).
   function follow(session) {
     stopLive();
     Object.assign(live, { sessionId: session ? session.sessionId : null, events: 0, path: [], robot: null, last: "" });
@@ -91,41 +93,43 @@ RP.mission = (function () {
         renderLive();
       },
     });
+    renderLive();
   }
 
   function onEvent(ev, kind) {
     live.events += 1;
-    live.last = `event ${ev.sequence}: ${kind}`;
+    live.last = `event ${ev.sequence}: ${kind} at ${new Date(Number(ev.unixMs)).toLocaleTimeString()}`;
   }
 
   function onBelief(ev) {
     onEvent(ev, "belief_changed");
     const b = ev.beliefChanged;
-    live.last += ` (${b.reason.replace("BELIEF_CHANGE_REASON_", "").toLowerCase()})`;
+    live.last += ` (${b.reason.replace("BELIEF_CHANGE_REASON_", "").toLowerCase()}, belief generation ${b.belief ? b.belief.generation : "?"})`;
     if (b.reason === "BELIEF_CHANGE_REASON_OBSERVE" && b.robot) {
       const prev = live.path[live.path.length - 1];
       if (!prev || prev.row !== b.robot.row || prev.col !== b.robot.col) live.path.push(b.robot);
       live.robot = b.robot;
+      $("sim-show").checked = false;  // the map shows the live robot again
     }
     if (b.reason === "BELIEF_CHANGE_REASON_MAP_SET_REPLACED" || b.reason === "BELIEF_CHANGE_REASON_RESET") {
       live.path = [];
       live.robot = null;
     }
-    const st = app.state;
-    st.posterior = { sessionId: ev.sessionId, generation: b.sessionGeneration,
-                     hypotheses: (b.belief && b.belief.hypotheses) || [] };
-    if (st.session && st.session.sessionId === ev.sessionId) app.renderBelief($("belief"), st.posterior.hypotheses);
+    app.onStreamBelief(ev);
     renderLive();
   }
 
+  function showingSim() { return !!sim.response && $("sim-show").checked; }
+
   function renderLive() {
-    $("live-status").textContent = live.sessionId
-      ? `${live.source ? "following" : "not following"} session ${live.sessionId}: ${live.events} events; ${live.last}`
+    const status = $("live-status");
+    status.textContent = live.sessionId
+      ? `${live.source ? "following" : "not following"} ${live.sessionId.slice(0, 8)}…: ${live.events} events, ` +
+        `${live.path.length} robot cells; ${live.last}`
       : "no session";
-    $("live-status").dataset.events = String(live.events);
-    const maps = app.state.maps;
-    RP.draw.mission($("live-view"), maps.length ? maps[0].rows : null, live.path, live.robot,
-                    app.state.marks.start, app.state.marks.goal, "live");
+    status.dataset.events = String(live.events);
+    status.dataset.following = live.source ? "true" : "false";
+    if (!showingSim()) RP.view.setOverlay({ robot: live.robot, driven: live.path });
   }
 
   // --- simulated mission ------------------------------------------------------------------
@@ -152,56 +156,86 @@ RP.mission = (function () {
     }
   }
 
+  function clearSim() {
+    pause();
+    sim.response = null;
+    $("sim-playback").hidden = true;
+    $("sim-belief").replaceChildren();
+    $("sim-summary").textContent = "";
+    renderLive();
+  }
+
+  // A session change drops the old simulation and its busy label.
+  function dropSim() {
+    clearSim();
+    $("sim-busy").textContent = "";
+  }
+
   async function simulate() {
     app.clearErrors();
     pause();
     const st = app.state;
     if (!st.session) return app.showError(new Error("create the session and upload first"), "err-simulate");
-    if (!st.marks.start) return app.showError(new Error("start: click a cell on a map"), "err-start");
-    if (!st.marks.goal) return app.showError(new Error("goal: click a cell on a map"), "err-goal");
+    if (!st.marks.start) return app.showError(new Error("start: click a cell on the map"), "err-start");
+    if (!st.marks.goal) return app.showError(new Error("goal: click a cell on the map"), "err-goal");
     const choice = $("sim-truth").value;
     const truth = choice === "file" ? sim.uploadedTruth : st.maps[Number(choice)];
     if (!truth) return app.showError(new Error("truth: pick a hypothesis or open a map"), "err-sim-truth");
+    clearSim();
+    const busy = app.startBusy("simulating", $("sim-run"), $("sim-cancel"), $("sim-busy"));
     try {
       const resp = await RP.api.simulate(st.session.sessionId, {
         truth: { rows: truth.rows }, start: st.marks.start, goal: st.marks.goal,
         strategy: $("sim-strategy").value, sensor_radius: Number($("sim-sensor").value) || 0,
         options: { gamma: Number($("gamma").value) || 0, connectivity: $("connectivity").value },
-      });
+      }, busy.controller.signal);
+      busy.done(`simulated in ${app.num(busy.seconds(), 2)} s`);
       sim.response = resp;
       sim.truthRows = truth.rows;
       sim.step = 0;
+      sim.traceIndex = -2;
       $("sim-slider").max = String(Math.max(0, resp.drivenPath.length - 1));
       $("sim-playback").hidden = false;
+      $("sim-show").checked = true;
       $("sim-summary").textContent =
-        `${resp.strategyLabel}: ${resp.reachedGoal ? "reached the goal" : "stopped"} after ${resp.steps} moves, ` +
-        `driven ${Number(resp.drivenLength).toFixed(2)} m, optimum ${Number(resp.optimalLength).toFixed(2)} m, ` +
-        `${resp.replans} replans`;
+        `${resp.strategyLabel}: ${resp.reachedGoal ? "reached the goal" : "stopped"} after ${resp.steps} moves; ` +
+        `driven ${app.metres(resp.drivenLength)}, optimum ${app.metres(resp.optimalLength)} ` +
+        `(ratio ${app.num(resp.ratio, 3)}), ${resp.replans} replans, planning ${app.num(resp.planningSeconds * 1000, 0)} ms`;
       renderSim();
     } catch (e) {
-      app.showError(e, "err-simulate");
+      if (e.status === "CANCELLED") busy.done(`cancelled after ${app.num(busy.seconds(), 1)} s`);
+      else { busy.done(""); app.showError(e, "err-simulate"); }
     }
   }
 
-  // The belief after `step` moves: the last trace point at or before it.
-  function weightsAt(step) {
-    let point = null;
-    for (const t of sim.response.trace || []) if (t.step <= step) point = t;
-    const hyps = app.state.session ? app.state.session.hypotheses : [];
-    const weights = point ? point.weights : sim.response.finalWeights;
-    return hyps.map((h, i) => ({ name: h.name, weight: weights[i] || 0 }));
+  // Index of the last trace point at or before `step` (binary search; the trace is in step order).
+  function traceAt(step) {
+    const t = sim.response.trace || [];
+    let lo = 0, hi = t.length - 1, best = -1;
+    while (lo <= hi) {
+      const mid = (lo + hi) >> 1;
+      if (t[mid].step <= step) { best = mid; lo = mid + 1; } else hi = mid - 1;
+    }
+    return best;
   }
 
   function renderSim() {
     const resp = sim.response;
     if (!resp) return;
     const path = resp.drivenPath || [];
-    const k = Math.min(sim.step, Math.max(0, path.length - 1));
+    const last = Math.max(0, path.length - 1);
+    const k = Math.min(sim.step, last);
     $("sim-slider").value = String(k);
-    $("sim-step").textContent = `step ${k} of ${Math.max(0, path.length - 1)}`;
+    $("sim-step").textContent = `step ${k} of ${last}`;
     $("sim-step").dataset.step = String(k);
-    RP.draw.mission($("sim-view"), sim.truthRows, path.slice(0, k + 1), path[k], resp.start, resp.goal, "sim");
-    app.renderBelief($("sim-belief"), weightsAt(k));
+    if (showingSim()) RP.view.setOverlay({ robot: path[k] || null, driven: path.slice(0, k + 1) });
+    const ti = traceAt(k);
+    if (ti !== sim.traceIndex) {  // The bars only change when the trace point does.
+      sim.traceIndex = ti;
+      const hyps = app.state.session ? app.state.session.hypotheses : [];
+      const weights = ti >= 0 ? resp.trace[ti].weights : resp.finalWeights;
+      app.renderBelief($("sim-belief"), hyps.map((h, i) => ({ name: h.name, weight: weights[i] || 0 })));
+    }
   }
 
   function stepTo(k) {
@@ -212,17 +246,33 @@ RP.mission = (function () {
   }
 
   function pause() {
-    if (sim.timer) clearInterval(sim.timer);
-    sim.timer = null;
+    if (sim.raf) cancelAnimationFrame(sim.raf);
+    sim.raf = 0;
+    sim.playing = false;
     $("sim-play").textContent = "play";
   }
 
+  // Playback at the chosen steps per second, on animation frames (several steps per frame when
+  // the rate is above the frame rate), so a 1,000-move mission plays in seconds and stays smooth.
+  function frame(t) {
+    const rate = Number($("sim-speed").value) || 25;
+    sim.acc += ((t - sim.t) / 1000) * rate;
+    sim.t = t;
+    const n = Math.floor(sim.acc);
+    if (n > 0) { sim.acc -= n; stepTo(sim.step + n); }
+    if (sim.playing) sim.raf = requestAnimationFrame(frame);
+  }
+
   function playPause() {
-    if (sim.timer) return pause();
+    if (sim.playing) return pause();
     if (!sim.response) return;
     if (sim.step >= sim.response.drivenPath.length - 1) sim.step = 0;
+    $("sim-show").checked = true;
     $("sim-play").textContent = "pause";
-    sim.timer = setInterval(() => stepTo(sim.step + 1), 120);
+    sim.playing = true;
+    sim.acc = 0;
+    sim.t = performance.now();
+    sim.raf = requestAnimationFrame(frame);
   }
 
   // --- wiring -----------------------------------------------------------------------------
@@ -232,11 +282,13 @@ RP.mission = (function () {
     const has = (suffix) => capabilities.some((p) => p.endsWith(suffix));
     $("live-section").hidden = !has("/events");
     $("simulate-section").hidden = !has(":simulate");
+    $("sim-section").hidden = !has(":simulate");
     $("sim-run").addEventListener("click", simulate);
     $("sim-play").addEventListener("click", playPause);
     $("sim-back").addEventListener("click", () => { pause(); stepTo(sim.step - 1); });
     $("sim-forward").addEventListener("click", () => { pause(); stepTo(sim.step + 1); });
     $("sim-slider").addEventListener("input", (e) => { pause(); stepTo(Number(e.target.value)); });
+    $("sim-show").addEventListener("change", () => { if (showingSim()) renderSim(); else renderLive(); });
     $("sim-truth-file").addEventListener("change", (e) => { openTruth(e.target.files); e.target.value = ""; });
   }
 
@@ -246,14 +298,8 @@ RP.mission = (function () {
     if (!$("live-section").hidden && (session ? session.sessionId : null) !== live.sessionId) follow(session);
     else renderLive();
     truthOptions();
-    if (!session || (sim.response && sim.response.sessionId !== session.sessionId)) {
-      pause();
-      sim.response = null;
-      $("sim-playback").hidden = true;
-      $("sim-view").replaceChildren();
-      $("sim-belief").replaceChildren();
-      $("sim-summary").textContent = "";
-    }
+    const id = session ? session.sessionId : null;
+    if (id !== sim.sessionId) { sim.sessionId = id; dropSim(); }
   }
 
   return { init, update, live, sim };
