@@ -18,6 +18,8 @@ add_library(rescueplan_core STATIC
   src/mission_plan.cpp
   src/movingai.cpp
   src/options.cpp
+  src/posterior.cpp
+  src/prior_model.cpp
   src/repair.cpp
   src/status.cpp
   src/stop.cpp
@@ -25,3 +27,7 @@ add_library(rescueplan_core STATIC
 )
 add_library(rescueplan::core ALIAS rescueplan_core)
 target_include_directories(rescueplan_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Eigen (header-only) for the posterior's component tables (posterior.cpp); private: no public
+# core header includes it.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+target_link_libraries(rescueplan_core PRIVATE Eigen3::Eigen)

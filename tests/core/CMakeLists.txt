@@ -20,6 +20,7 @@ set(RESCUEPLAN_CORE_TESTS
   movingai_scen_slow_test
   movingai_test
   options_test
+  posterior_test
   repair_test
   rng_test
   status_test
