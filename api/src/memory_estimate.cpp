@@ -82,6 +82,61 @@ std::int64_t EstimateGenerateBytes(const GenerateCall& call) {
          2 * EstimateMapSetBytes(cells, call.options.clusters);
 }
 
+namespace {
+
+// A goal field kept per hypothesis (algorithms.md §10.8): its grid byte, step counts and value,
+// plus the bucket queue of its computation.
+constexpr std::int64_t kGoalFieldBytesPerCell =
+    1 + std::int64_t(sizeof(StepCount)) + 8 + kFieldBytesPerCell;
+
+// The strategy's own workspaces under a belief, on a map set of `n` hypotheses.
+std::int64_t MissionStrategyBytes(const MissionStrategy& s, const PlanOptions& options,
+                                  std::int64_t cells, std::int64_t n) {
+  const bool exact = s.kind == MissionStrategyKind::kExact || s.kind == MissionStrategyKind::kAuto;
+  const bool fused = exact || s.kind == MissionStrategyKind::kFused;  // exact falls back to fused
+  std::int64_t bytes = cells * kAStarBytesPerCell;  // A* (most likely, pessimistic, fallbacks)
+  if (fused) bytes += cells * (kFusedBytesPerCell + 8 * n);
+  if (exact) bytes += ExactStates(options.exact_state_budget, cells, int(n)) * kExactBytesPerState;
+  return bytes;
+}
+
+// The known world (two grids while its walled-off case is tried) and a path of every cell.
+std::int64_t KnownWorldBytes(std::int64_t cells) { return 2 * cells + cells * kPathBytesPerCell; }
+
+}  // namespace
+
+std::int64_t EstimateBeliefPlanBytes(const BeliefPlanCall& call, const MapSet& maps,
+                                     bool with_fields) {
+  const std::int64_t cells = std::int64_t(maps.cells());
+  const std::int64_t n = maps.size();
+  std::int64_t bytes =
+      KnownWorldBytes(cells) + MissionStrategyBytes(call.strategy, call.options, cells, n);
+  if (!with_fields) {
+    // Effective grids, their map set, the reachability A*, a goal field per hypothesis.
+    bytes += n * cells + EstimateMapSetBytes(cells, int(n)) + cells * kAStarBytesPerCell +
+             n * cells * kGoalFieldBytesPerCell;
+  }
+  return bytes;
+}
+
+std::int64_t EstimateSimulateBytes(const SimulateCall& call) {
+  const MissionInput& in = call.input;
+  const std::int64_t cells = std::int64_t(in.maps->cells());
+  const std::int64_t n = in.maps->size();
+  // The belief (overlay) and the truth; the optimum's A*; the loop's plan lookup and visits.
+  std::int64_t bytes = cells + cells + cells * kAStarBytesPerCell + 12 * cells;
+  // The mission's goal fields with their effective grids and the effective map set they keep.
+  bytes += n * cells * kGoalFieldBytesPerCell + cells + cells * (n + 10);
+  // One plan at a time, with those fields.
+  bytes += KnownWorldBytes(cells) + MissionStrategyBytes(in.strategy, in.options, cells, n);
+  // The driven path and the trace (one entry per observation that changed a cell, at most one a
+  // step and one per cell, plus the prior's), at their bounds.
+  const std::int64_t steps = in.step_bound > 0 ? in.step_bound : 4 * cells;
+  bytes += (steps + 1) * kPathBytesPerCell;
+  if (in.record_trace) bytes += (std::min(steps, cells) + 2) * (8 * n + 40);
+  return bytes;
+}
+
 std::int64_t EstimateRowsBytes(int rows, int cols, int hypotheses) {
   // Each row: tag (1) + length varint (<= 5) + cols bytes; each summary: a few dozen more.
   return std::int64_t(hypotheses) * (std::int64_t(rows) * (cols + 6) + 64);

@@ -107,8 +107,8 @@ pb::Strategy MissionProtoStrategy(MissionStrategyKind kind) {
 
 // ToMissionStrategy into *strategy, and the proto value it reports into *proto.
 Status ToBeliefStrategy(pb::Strategy requested, double gamma, const std::string& field,
-                        MissionStrategy* strategy, pb::Strategy* proto) {
-  Result<MissionStrategy> converted = ToMissionStrategy(requested, gamma, field);
+                        StrategyUse use, MissionStrategy* strategy, pb::Strategy* proto) {
+  Result<MissionStrategy> converted = ToMissionStrategy(requested, gamma, field, use);
   if (!converted.ok()) return converted.status();
   *strategy = *converted;
   *proto = MissionProtoStrategy(strategy->kind);
@@ -118,7 +118,7 @@ Status ToBeliefStrategy(pb::Strategy requested, double gamma, const std::string&
 }  // namespace
 
 Result<MissionStrategy> ToMissionStrategy(pb::Strategy strategy, double gamma,
-                                          const std::string& field) {
+                                          const std::string& field, StrategyUse use) {
   MissionStrategy out;
   out.gamma = gamma;
   switch (strategy) {
@@ -126,6 +126,13 @@ Result<MissionStrategy> ToMissionStrategy(pb::Strategy strategy, double gamma,
     case pb::STRATEGY_FUSED: out.kind = MissionStrategyKind::kFused; break;
     case pb::STRATEGY_AUTO: out.kind = MissionStrategyKind::kAuto; break;
     case pb::STRATEGY_OPTIMISTIC:
+      if (use == StrategyUse::kMission)
+        return Status::InvalidArgument(
+            field +
+            ": STRATEGY_OPTIMISTIC is not a mission strategy (it would ignore what the robot "
+            "observes); use STRATEGY_FREESPACE, A* on the known world");
+      out.kind = MissionStrategyKind::kFreeSpace;
+      break;
     case pb::STRATEGY_FREESPACE: out.kind = MissionStrategyKind::kFreeSpace; break;
     case pb::STRATEGY_PESSIMISTIC: out.kind = MissionStrategyKind::kPessimistic; break;
     case pb::STRATEGY_EXACT: out.kind = MissionStrategyKind::kExact; break;
@@ -135,8 +142,13 @@ Result<MissionStrategy> ToMissionStrategy(pb::Strategy strategy, double gamma,
                                      ": STRATEGY_MAP_K is not available under a belief "
                                      "(use STRATEGY_MOST_LIKELY, or use_prior to plan on the "
                                      "prior hypotheses)");
+    case pb::STRATEGY_EVALUATED:
+      return Status::InvalidArgument(field +
+                                     ": STRATEGY_EVALUATED is a response value only (a path "
+                                     "scored by EvaluatePath); ask for a strategy that plans");
     default:
-      return Status::InvalidArgument(field + ": unknown value " + std::to_string(int(strategy)));
+      return Status::InvalidArgument(field + ": unknown Strategy value " +
+                                     std::to_string(int(strategy)));
   }
   return out;
 }
@@ -150,8 +162,8 @@ Result<BeliefPlanCall> PrepareBeliefPlan(const pb::PlanRequest& r, const MapSet&
   Result<PlanOptions> options = ToPlanOptions(r.options(), limits);
   if (!options.ok()) return options.status();
   call.options = *options;
-  if (Status s = ToBeliefStrategy(r.strategy(), call.options.gamma, "strategy", &call.strategy,
-                                  &call.proto_strategy);
+  if (Status s = ToBeliefStrategy(r.strategy(), call.options.gamma, "strategy", StrategyUse::kPlan,
+                                  &call.strategy, &call.proto_strategy);
       !s.ok())
     return s;
   if (r.map_index() != 0)
@@ -253,7 +265,7 @@ Result<ObserveCall> PrepareObserve(const pb::ObserveRequest& r, const MapSet& ma
     if (!options.ok()) return Prefixed("plan.", options.status());
     plan.options = *options;
     if (Status s = ToBeliefStrategy(p.strategy(), plan.options.gamma, "plan.strategy",
-                                    &plan.strategy, &plan.proto_strategy);
+                                    StrategyUse::kMission, &plan.strategy, &plan.proto_strategy);
         !s.ok())
       return s;
     plan.omit_paths = p.omit_paths();
@@ -369,8 +381,8 @@ Result<SimulateCall> PrepareSimulate(const pb::SimulateMissionRequest& r,
   Result<PlanOptions> options = ToPlanOptions(r.options(), limits);
   if (!options.ok()) return options.status();
   in.options = *options;
-  if (Status s = ToBeliefStrategy(r.strategy(), in.options.gamma, "strategy", &in.strategy,
-                                  &call.proto_strategy);
+  if (Status s = ToBeliefStrategy(r.strategy(), in.options.gamma, "strategy", StrategyUse::kMission,
+                                  &in.strategy, &call.proto_strategy);
       !s.ok())
     return s;
   in.mismatch_factor = session.mismatch_factor;
@@ -417,6 +429,7 @@ Status RunSimulate(const SimulateCall& call, const StopCheck& stop,
   out->set_optimal_length(m.optimal_length);
   out->set_ratio(m.ratio);
   out->set_replans(m.replans);
+  out->set_max_cell_visits(m.max_cell_visits);
   out->set_belief_fallback_plans(m.belief_fallback_plans);
   out->set_strategy_fallback_plans(m.strategy_fallback_plans);
   out->set_planning_seconds(m.planning_seconds);

@@ -129,19 +129,21 @@ struct SearchConstants {
   double weight_sum = 0, low_factor = 1;
   double rep_dist[8][5] = {};  // D(p, r) of every replacement offset, for this move model
 
-  SearchConstants(const MapSet& maps, CellIndex goal, double gamma_in, std::uint32_t generation)
+  // `active`: the hypotheses that take part (the others have weight 0 in `w` and never veto).
+  SearchConstants(const MapSet& maps, CellIndex goal, double gamma_in, std::uint32_t generation,
+                  std::uint64_t active, const double* w)
       : n(maps.size()),
         rows(maps.rows()),
         cols(maps.cols()),
         goal_r(goal / cols),
         goal_c(goal % cols),
         mask(maps.blocked_mask().data()),
-        all(maps.all_mask()),
+        all(maps.all_mask() & active),
         open_stamp(generation << 3),
         closed_stamp((generation + 1) << 3),
         gamma(gamma_in),
         low_factor(1.0 - double(maps.size() + 8) * 0x1.0p-50) {
-    for (int i = 0; i < n; ++i) weight_sum += maps.weight(i);
+    for (int i = 0; i < n; ++i) weight_sum += w[i];
     for (int k = 0; k < 8; ++k)
       for (int j = 0; j < kReplacement[k].count; ++j)
         rep_dist[k][j] =
@@ -192,8 +194,9 @@ struct FusedAStar::Workspace {
   std::uint32_t generation = 0;
   detail::SearchHeap<CellEntry> heap;  // decrease-key through CellState::pos: no stale entries
   // Per-search scratch of N entries each (sized once per N, reused).
-  std::vector<double> w;    // weights
-  std::vector<double> add;  // per-hypothesis replacement distance D(p, r_i)
+  std::vector<double> w;     // weights
+  std::vector<double> add;   // per-hypothesis replacement distance D(p, r_i)
+  std::uint64_t active = 0;  // hypotheses taking part (FusedAStar::Search's weight cut)
 
   void Prepare(std::size_t cell_count, int n);
   std::uint32_t NewSlot(int n);
@@ -427,7 +430,7 @@ inline std::uint32_t FusedAStar::Workspace::Materialise(CellIndex p, int n, int 
 template <bool kEight, bool kCut, bool kEuclid, bool kOne>
 Status FusedAStar::Workspace::Run(const MapSet& maps, CellIndex start, CellIndex goal, double gamma,
                                   const StopCheck& stop, std::uint64_t* expansions_out) {
-  const SearchConstants<kEight, kEuclid> sc(maps, goal, gamma, generation);
+  const SearchConstants<kEight, kEuclid> sc(maps, goal, gamma, generation, active, w.data());
   const int n = sc.n, rows = sc.rows, cols = sc.cols;
   {
     CellState& s = cells[start];
@@ -514,11 +517,17 @@ Status FusedAStar::Workspace::Dispatch(bool eight, bool cut, bool euclid, const 
 
 Result<FusedResult> FusedAStar::Search(const MapSet& maps, CellIndex start, CellIndex goal,
                                        const SearchOptions& options, double gamma,
-                                       const StopCheck& stop) {
+                                       const StopCheck& stop, double min_relative_weight) {
   if (!std::isfinite(gamma) || gamma < 1.0) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%g", gamma);
     return Status::InvalidArgument(std::string("gamma must be finite and >= 1, got ") + buf);
+  }
+  if (!(min_relative_weight >= 0 && min_relative_weight <= 1)) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", min_relative_weight);
+    return Status::InvalidArgument(std::string("min_relative_weight must be in [0, 1], got ") +
+                                   buf);
   }
   const int n_hyp = maps.size();
   if (n_hyp < 1 || n_hyp > kMaxHypotheses)
@@ -547,16 +556,33 @@ Result<FusedResult> FusedAStar::Search(const MapSet& maps, CellIndex start, Cell
 
   Workspace& ws = *ws_;
   ws.Prepare(cells, n_hyp);
-  for (int i = 0; i < n_hyp; ++i) ws.w[i] = maps.weight(i);
+  // The weight cut (docs/decisions.md, "Fused search under a belief: the near-dead cut"): a
+  // hypothesis lighter than min_relative_weight x the heaviest takes no part, and the others'
+  // weights are renormalised. Without a cut the weights are the map set's, bit for bit.
+  double heaviest = 0;
+  for (int i = 0; i < n_hyp; ++i) heaviest = std::max(heaviest, maps.weight(i));
+  ws.active = 0;
+  double active_sum = 0;
+  for (int i = 0; i < n_hyp; ++i) {
+    if (maps.weight(i) >= min_relative_weight * heaviest) {
+      ws.active |= std::uint64_t(1) << i;
+      active_sum += maps.weight(i);
+    }
+  }
+  const bool cut = ws.active != maps.all_mask();
+  for (int i = 0; i < n_hyp; ++i)
+    ws.w[i] = !(ws.active >> i & 1) ? 0.0 : cut ? maps.weight(i) / active_sum : maps.weight(i);
   std::uint64_t expansions = 0;
   const bool eight = options.connectivity == Connectivity::kEight;
-  const bool cut = options.allow_corner_cutting;
+  const bool corner_cut = options.allow_corner_cutting;
   const bool euclid = options.heuristic == Heuristic::kEuclidean;
   Status status;
   if (n_hyp == 1) {
-    status = ws.Dispatch<true>(eight, cut, euclid, maps, start, goal, gamma, check, &expansions);
+    status =
+        ws.Dispatch<true>(eight, corner_cut, euclid, maps, start, goal, gamma, check, &expansions);
   } else {
-    status = ws.Dispatch<false>(eight, cut, euclid, maps, start, goal, gamma, check, &expansions);
+    status =
+        ws.Dispatch<false>(eight, corner_cut, euclid, maps, start, goal, gamma, check, &expansions);
   }
   if (status.code() == StatusCode::kNotFound) {
     return Status::NotFound(
@@ -575,6 +601,8 @@ Result<FusedResult> FusedAStar::Search(const MapSet& maps, CellIndex start, Cell
   const std::size_t goal_slot = n == 1 ? std::size_t(goal) : ws.slot[goal];
   result.expected_g = ws.cells[goal].eg;
   result.g.assign(ws.g.begin() + goal_slot * n, ws.g.begin() + (goal_slot + 1) * n);
+  for (int i = 0; i < n; ++i)
+    if (!(ws.active >> i & 1)) result.g[i] = std::numeric_limits<double>::quiet_NaN();
   // Parents (by direction) form a tree rooted at start; the bound only guards against a
   // corrupted workspace.
   for (CellIndex c = goal, steps = 0;;) {

@@ -1,8 +1,10 @@
 // The sensor model and the closed-loop SimulateMission (mission.h).
 #include "rescueplan/core/mission.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 #include <cstdlib>
 #include <string>
 #include <utility>
@@ -64,6 +66,9 @@ Status ValidateMission(const MissionInput& in) {
   if (!std::isfinite(in.strategy.gamma) || in.strategy.gamma < 1)
     return Status::InvalidArgument("strategy.gamma must be finite and >= 1, got " +
                                    std::to_string(in.strategy.gamma));
+  if (!(in.commit_margin >= 0 && in.commit_margin < 1))
+    return Status::InvalidArgument("commit margin must be in [0, 1), got " +
+                                   std::to_string(in.commit_margin));
   if (Status s = ValidateOptions(in.options); !s.ok()) return s;
   if (in.truth.Blocked(in.start.row, in.start.col))
     return Status::FailedPrecondition("start " + FormatCell(in.start) +
@@ -105,9 +110,13 @@ class Mission {
   int Index(Cell c) const { return c.row * cols_ + c.col; }
   Cell CellOf(int i) const { return {i / cols_, i % cols_}; }
   Status ObserveHere(std::vector<CellChange>* changes);
-  Status Replan();
+  // Plans again; whether the new plan replaces the current one is the commitment rule's (first
+  // plan and forced replans always adopt it).
+  Status Replan(bool forced);
   bool NearRemainingPath(const std::vector<CellChange>& changes) const;
   bool NextStepKnownLegal() const;
+  bool RemainderContradicted() const;
+  bool KnownIllegalMove(Cell a, Cell b) const;
 };
 
 Status Mission::ObserveHere(std::vector<CellChange>* changes) {
@@ -134,16 +143,33 @@ Status Mission::ObserveHere(std::vector<CellChange>* changes) {
   return s;
 }
 
-Status Mission::Replan() {
+Status Mission::Replan(bool forced) {
   const Clock::time_point t0 = Clock::now();
   Result<MissionPlan> p =
       PlanUnderBelief(belief_, robot_, in_.goal, in_.strategy, in_.options, &fields_, stop_);
-  out_->planning_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   if (!p.ok()) return p.status();
+  if (p->belief_fallback) ++out_->belief_fallback_plans;
+  if (p->strategy_fallback) ++out_->strategy_fallback_plans;
+  const bool first = plan_.path.empty();
+  if (!first) {
+    // The commitment rule (algorithms.md §10.10).
+    forced = forced || RemainderContradicted();
+    if (in_.commit && !forced) {
+      const Path remainder(plan_.path.begin() + std::ptrdiff_t(pos_), plan_.path.end());
+      Result<double> current = ExpectedLengthUnderBelief(belief_, remainder, in_.goal,
+                                                         in_.options.search, &fields_, stop_);
+      if (!current.ok()) return current.status();
+      if (!(p->expected_length < (1 - in_.commit_margin) * *current - kCostEpsilon)) {
+        out_->planning_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+        return Status::Ok();  // keep the current plan
+      }
+    }
+    ++out_->plan_switches;
+    if (forced) ++out_->forced_switches;
+  }
+  out_->planning_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   plan_ = std::move(p).value();
   pos_ = 0;
-  if (plan_.belief_fallback) ++out_->belief_fallback_plans;
-  if (plan_.strategy_fallback) ++out_->strategy_fallback_plans;
   ++stamp_;
   for (std::size_t j = 0; j < plan_.path.size(); ++j) {
     plan_stamp_[plan_.path[j]] = stamp_;
@@ -165,6 +191,27 @@ bool Mission::NearRemainingPath(const std::vector<CellChange>& changes) const {
         if (plan_stamp_[v] == stamp_ && plan_last_[v] >= int(pos_)) return true;
       }
   }
+  return false;
+}
+
+// The move a -> b is known illegal: not a move of the move model, its target known blocked, or,
+// without corner cutting, a diagonal past a known blocked side cell.
+bool Mission::KnownIllegalMove(Cell a, Cell b) const {
+  const int dr = b.row - a.row, dc = b.col - a.col;
+  if (std::abs(dr) > 1 || std::abs(dc) > 1 || (dr == 0 && dc == 0)) return true;
+  if (dr != 0 && dc != 0 && in_.options.search.connectivity == Connectivity::kFour) return true;
+  auto known_blocked = [&](int r, int c) {
+    return belief_.Known(r * cols_ + c) == CellKnowledge::kBlocked;
+  };
+  if (known_blocked(b.row, b.col)) return true;
+  if (dr == 0 || dc == 0 || in_.options.search.allow_corner_cutting) return false;
+  return known_blocked(a.row + dr, a.col) || known_blocked(a.row, a.col + dc);
+}
+
+// The current plan is contradicted: some move of its remainder is known illegal.
+bool Mission::RemainderContradicted() const {
+  for (std::size_t j = pos_; j + 1 < plan_.path.size(); ++j)
+    if (KnownIllegalMove(CellOf(plan_.path[j]), CellOf(plan_.path[j + 1]))) return true;
   return false;
 }
 
@@ -196,7 +243,10 @@ Status Mission::Run(MissionResult* out) {
   if (in_.record_trace) out->trace.push_back({0, 0, belief_.PosteriorWeights()});
   std::vector<CellChange> changes;
   if (Status s = ObserveHere(&changes); !s.ok()) return s;
-  if (Status s = Replan(); !s.ok()) return s;
+  if (Status s = Replan(true); !s.ok()) return s;
+  std::vector<int> visits(in_.maps->cells(), 0);
+  visits[std::size_t(Index(robot_))] = 1;
+  out->max_cell_visits = 1;
   const int bound = in_.step_bound > 0 ? in_.step_bound : 4 * int(in_.maps->cells());
   while (!(robot_ == in_.goal)) {
     if (out->steps >= bound) {
@@ -207,7 +257,7 @@ Status Mission::Run(MissionResult* out) {
       if (Status s = stop_(); !s.ok()) return s;
     }
     if (!NextStepKnownLegal()) {
-      if (Status s = Replan(); !s.ok()) return s;
+      if (Status s = Replan(true); !s.ok()) return s;
       ++out->replans;
       if (!NextStepKnownLegal())
         return Status::Internal("mission: the new plan's first step from " + FormatCell(robot_) +
@@ -216,11 +266,12 @@ Status Mission::Run(MissionResult* out) {
     robot_ = CellOf(plan_.path[++pos_]);
     out->driven.push_back(Index(robot_));
     ++out->steps;
+    out->max_cell_visits = std::max(out->max_cell_visits, ++visits[std::size_t(Index(robot_))]);
     if (robot_ == in_.goal) break;
     if (Status s = ObserveHere(&changes); !s.ok()) return s;
     if (in_.replan == ReplanRule::kEveryStep || NearRemainingPath(changes) ||
         !NextStepKnownLegal()) {
-      if (Status s = Replan(); !s.ok()) return s;
+      if (Status s = Replan(!NextStepKnownLegal()); !s.ok()) return s;
       ++out->replans;
     }
   }

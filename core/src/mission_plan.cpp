@@ -151,7 +151,8 @@ Result<Path> CandidatePath(PlanContext& ctx, const MissionStrategy& s, const Bel
     }
     case MissionStrategyKind::kFused: {
       FusedAStar fused;
-      Result<FusedResult> r = fused.Search(m, ctx.robot, ctx.goal, so, s.gamma, ctx.stop);
+      Result<FusedResult> r =
+          fused.Search(m, ctx.robot, ctx.goal, so, s.gamma, ctx.stop, kFusedMinRelativeWeight);
       if (!r.ok()) return r.status();
       return std::move(r->planning_path);
     }
@@ -371,6 +372,25 @@ Result<MissionPlan> PlanUnderBelief(const Belief& belief, Cell robot_cell, Cell 
   if (Status s = EnsureFields(ctx, fields); !s.ok()) return s;
   plan.expected_length = ReplanExpectedLength(*ctx.bms.maps, plan.path, ctx.d, options.search);
   return plan;
+}
+
+Result<double> ExpectedLengthUnderBelief(const Belief& belief, const Path& path, Cell goal_cell,
+                                         const SearchOptions& options, const BeliefFields* fields,
+                                         const StopCheck& stop) {
+  const int cols = belief.prior().cols();
+  if (path.size() < 2 || path.back() != goal_cell.row * cols + goal_cell.col)
+    return Status::InvalidArgument("the path must have two or more cells and end at the goal");
+  const Cell robot{path.front() / cols, path.front() % cols};
+  if (fields != nullptr && fields->goal() != path.back())
+    return Status::InvalidArgument("belief fields are for another goal");
+  Result<BeliefMapSet> bms = BuildBeliefMapSet(belief, robot, goal_cell, options, fields, stop);
+  if (!bms.ok()) return bms.status();
+  PlanOptions plan_options;
+  plan_options.search = options;
+  PlanContext ctx{belief, path.front(), path.back(), plan_options, stop, std::move(bms).value(),
+                  {},     {},           AStar()};
+  if (Status s = EnsureFields(ctx, fields); !s.ok()) return s;
+  return ReplanExpectedLength(*ctx.bms.maps, path, ctx.d, options);
 }
 
 }  // namespace rescueplan

@@ -7,7 +7,9 @@
 
 #include "rescueplan/server/rpc/planner_service.h"
 #include "rescueplan/api/grpc_status.h"
+#include "rescueplan/api/memory_estimate.h"
 #include "rescueplan/api/mission.h"
+#include "rescueplan/api/safe_text.h"
 
 namespace rescueplan::server {
 namespace {
@@ -17,6 +19,14 @@ Status AfterCommit(const Status& s, std::uint64_t belief_generation) {
   return Status(s.code(), "the observation was recorded (belief generation " +
                               std::to_string(belief_generation) +
                               "), but the plan failed: " + s.message());
+}
+
+// What a plan under a belief charges to the memory budget, in words.
+std::string BeliefPlanCharge(const char* method, const std::string& session, bool with_fields) {
+  return std::string(method) + " on session " + api::Quoted(session) +
+         (with_fields ? " (plan under the belief: search workspaces)"
+                      : " (plan under the belief without a replanning cache entry: effective "
+                        "grids, goal fields and search workspaces)");
 }
 
 }  // namespace
@@ -30,7 +40,31 @@ void PlannerService::PublishBelief(const SessionSnapshot& committed, pb::BeliefC
   api::FillBeliefInfo(committed, false, b->mutable_belief());
   if (robot != nullptr) *b->mutable_robot() = api::ToProtoCell(*robot);
   b->set_changed_cells(changed_cells);
-  hub_.Publish(committed.id, std::move(event));
+  Announce(committed.id, std::move(event));
+}
+
+void PlannerService::Announce(const std::string& id, pb::SessionEvent event) {
+  if (!store_->BroadcastsEvents()) {
+    hub_.Publish(id, std::move(event));
+    return;
+  }
+  const std::string bytes = event.SerializeAsString();  // Before the hub stamps its sequence.
+  hub_.Publish(id, std::move(event));
+  store_->Broadcast(id, bytes);
+}
+
+void PlannerService::OnReplicaEvent(const std::string& id, const std::string& bytes) {
+  pb::SessionEvent event;
+  if (!event.ParseFromString(bytes)) return;  // Not one of ours: nothing to deliver.
+  if (event.has_ended()) {
+    cache_.DropSession(id);
+    hub_.Close(id, event.ended().reason());
+    return;
+  }
+  if (event.has_belief_changed() &&
+      event.belief_changed().reason() == pb::BELIEF_CHANGE_REASON_MAP_SET_REPLACED)
+    cache_.DropSession(id);
+  hub_.Publish(id, std::move(event));
 }
 
 void PlannerService::OnMapSetCommitted(const SessionSnapshot& committed) {
@@ -41,6 +75,11 @@ void PlannerService::OnMapSetCommitted(const SessionSnapshot& committed) {
 void PlannerService::OnSessionGone(const std::string& id, pb::WatchEndReason reason) {
   cache_.DropSession(id);
   hub_.Close(id, reason);
+  if (store_->BroadcastsEvents()) {
+    pb::SessionEvent ended;
+    ended.mutable_ended()->set_reason(reason);
+    store_->Broadcast(id, ended.SerializeAsString());
+  }
 }
 
 void PlannerService::EndWatches() { hub_.Shutdown(); }
@@ -91,16 +130,21 @@ Status PlannerService::ObserveOnWorker(const std::string& tenant, const std::str
       cache_.Acquire(id, committed->generation, generation, state.belief, call.plan->goal,
                      call.plan->options.search, stop);
   if (!lease.ok()) return AfterCommit(lease.status(), generation);
+  Result<std::shared_ptr<Reservation>> workspace = Charge(
+      api::EstimateBeliefPlanBytes(*call.plan, state.belief.prior(), lease->fields() != nullptr),
+      BeliefPlanCharge("Observe", id, lease->fields() != nullptr));
+  if (!workspace.ok()) return AfterCommit(workspace.status(), generation);
   pb::PlanResponse* plan = response->mutable_plan();
   Status s = api::RunBeliefPlan(*call.plan, state, generation, lease->fields(), lease->cached(),
                                 stop, plan);
+  (*workspace)->Release();
   if (!s.ok()) return AfterCommit(s, generation);
   plan->set_session_id(id);
   plan->set_session_generation(committed->generation);
   plan->set_server_seconds(SecondsSince(start));
   pb::SessionEvent event;
   *event.mutable_plan() = *plan;
-  hub_.Publish(id, std::move(event));
+  Announce(id, std::move(event));
   return Status::Ok();
 }
 
@@ -126,9 +170,16 @@ void PlannerService::PlanOnBelief(grpc::ServerUnaryReactor* reactor,
                                        state->belief, call.goal, call.options.search, stop)
                       : Result<ReplanCache::Lease>(s);
            if (!lease.ok()) s = lease.status();
+           Result<std::shared_ptr<Reservation>> workspace =
+               s.ok() ? Charge(api::EstimateBeliefPlanBytes(call, state->belief.prior(),
+                                                            lease->fields() != nullptr),
+                               BeliefPlanCharge("Plan", log.session, lease->fields() != nullptr))
+                      : Result<std::shared_ptr<Reservation>>(s);
+           if (!workspace.ok()) s = workspace.status();
            if (s.ok())
              s = api::RunBeliefPlan(call, *state, belief_generation, lease->fields(),
                                     lease->cached(), stop, response);
+           if (workspace.ok()) (*workspace)->Release();
            if (s.ok()) {
              response->set_session_id(log.session);
              response->set_session_generation(map_generation);
@@ -179,7 +230,16 @@ void PlannerService::ServeSimulateMission(grpc::ServerUnaryReactor* reactor,
   // Reading the truth layer is O(cells): the worker validates the request too.
   Submit(reactor, log, [this, reactor, log, request, response, stop, snap = *snap]() {
     Result<api::SimulateCall> call = api::PrepareSimulate(*request, snap, config_.limits);
-    Status s = call.ok() ? api::RunSimulate(*call, stop, response) : call.status();
+    Status s = call.status();
+    // The mission's belief, goal fields and plan workspaces, charged before the mission starts.
+    Result<std::shared_ptr<Reservation>> workspace =
+        s.ok() ? Charge(api::EstimateSimulateBytes(*call),
+                        "SimulateMission on session " + api::Quoted(snap.id) +
+                            " (belief, goal fields and plan workspaces)")
+               : Result<std::shared_ptr<Reservation>>(s);
+    if (!workspace.ok()) s = workspace.status();
+    if (s.ok()) s = api::RunSimulate(*call, stop, response);
+    if (workspace.ok()) (*workspace)->Release();
     if (s.ok()) {
       response->set_session_id(snap.id);
       response->set_session_generation(snap.generation);

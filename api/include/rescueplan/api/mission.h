@@ -28,10 +28,17 @@
 
 namespace rescueplan::api {
 
-// A strategy under a belief (see the note after the proto's Strategy enum): MAP_K is rejected
-// naming `field`; OPTIMISTIC means FREESPACE; gamma is the options' gamma.
+// Who asks for a strategy under a belief.
+enum class StrategyUse {
+  kPlan,     // Plan on a session with a belief: OPTIMISTIC means FREESPACE (reported as such),
+             // so one Plan request works on the prior and under a belief.
+  kMission,  // Observe's plan and SimulateMission: every accepted strategy runs as itself.
+};
+// A strategy under a belief (see the note after the proto's Strategy enum); gamma is the
+// options' gamma. kInvalidArgument naming `field` and the value for MAP_K, EVALUATED (response
+// only), a value the enum does not have, and for kMission OPTIMISTIC (use FREESPACE).
 Result<MissionStrategy> ToMissionStrategy(pb::Strategy strategy, double gamma,
-                                          const std::string& field);
+                                          const std::string& field, StrategyUse use);
 
 // --- Plan under a belief ---------------------------------------------------------------------
 

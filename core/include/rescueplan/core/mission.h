@@ -102,6 +102,15 @@ Result<MissionPlan> PlanUnderBelief(const Belief& belief, Cell robot, Cell goal,
                                     const BeliefFields* fields = nullptr,
                                     const StopCheck& stop = NeverStop());
 
+// L_w under repair = replan (as MissionPlan::expected_length) of `path`, which runs from the
+// robot's cell to `goal`, over the effective map set of `belief` from its first cell: what the
+// mission's commitment rule compares a new plan with. Errors: a path of fewer than two cells or
+// not ending at the goal, fields for another goal (kInvalidArgument); BuildBeliefMapSet's.
+Result<double> ExpectedLengthUnderBelief(const Belief& belief, const Path& path, Cell goal,
+                                         const SearchOptions& options,
+                                         const BeliefFields* fields = nullptr,
+                                         const StopCheck& stop = NeverStop());
+
 // ------------------------------------------------------------------ sensor and simulation
 
 // Line-of-sight range sensor: sees cell (r + dr, c + dc) when dr^2 + dc^2 <= radius (radius + 1)
@@ -121,6 +130,13 @@ enum class ReplanRule {
   kEveryStep = 1,  // After every step.
 };
 
+// The commitment rule's margin (algorithms.md §10.10): a replan not forced by a contradiction
+// replaces the current plan only when the new plan's expected length is below (1 - margin) x the
+// expected length of the current plan's remainder minus kCostEpsilon, both under the belief of
+// that moment. 0: any strict improvement switches, a tie or a worse plan never does (measured
+// best of 0, 0.02 and 0.1; docs/decisions.md, "Mission loop: commitment").
+inline constexpr double kCommitMargin = 0.0;
+
 struct MissionInput {
   std::shared_ptr<const MapSet> maps;  // Hypotheses and prior weights.
   Grid truth;                          // The true world, same size; need not be a hypothesis.
@@ -134,6 +150,11 @@ struct MissionInput {
   int step_bound = 0;
   PlanOptions options;       // Move model, corner rule, gamma (auto's fused), exact budget.
   bool record_trace = true;  // Keep the belief trace (weights after every overlay change).
+  // The commitment rule (algorithms.md §10.10): keep the current plan unless it is contradicted
+  // (a move of its remainder is known illegal) or a new plan is better by kCommitMargin. False:
+  // every replan adopts the new plan (the loop before the rule; for comparison only).
+  bool commit = true;
+  double commit_margin = kCommitMargin;  // The rule's margin, in [0, 1).
 };
 
 struct BeliefTraceEntry {
@@ -153,12 +174,15 @@ struct HypothesisDeath {
 struct MissionResult {
   Path driven;  // start .. end, legal in the true world.
   bool reached_goal = false;
-  bool step_bound_hit = false;          // Stopped by the step bound before the goal.
-  int steps = 0;                        // Moves driven.
-  double driven_length = 0;             // Metres.
-  double optimal_length = 0;            // Metres: traditional A* on the true world.
-  double ratio = 0;                     // driven / optimal (>= 1 when the goal is reached).
-  int replans = 0;                      // Plans made after the first.
+  bool step_bound_hit = false;  // Stopped by the step bound before the goal.
+  int steps = 0;                // Moves driven.
+  double driven_length = 0;     // Metres.
+  double optimal_length = 0;    // Metres: traditional A* on the true world.
+  double ratio = 0;             // driven / optimal (>= 1 when the goal is reached).
+  int replans = 0;              // Plans made after the first.
+  int plan_switches = 0;    // Replans whose plan was adopted (the others kept the current plan).
+  int forced_switches = 0;  // Of those, the ones forced by a contradicted current plan.
+  int max_cell_visits = 0;  // The most times the robot stood on one cell (the start counts once).
   int belief_fallback_plans = 0;        // Plans made on the known world (no usable hypothesis).
   int strategy_fallback_plans = 0;      // Plans where the strategy had no path and another planned.
   double planning_seconds = 0;          // Wall time in planning (reported, never asserted).
