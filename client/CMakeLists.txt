@@ -57,6 +57,7 @@ add_library(rescueplan_client_lib STATIC
   src/render_command.cpp
   src/render_svg.cpp
   src/report.cpp
+  src/reset_belief_command.cpp
   src/scen_command.cpp
   src/table.cpp
   src/upload_command.cpp)

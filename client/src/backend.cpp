@@ -42,6 +42,11 @@ class LocalBackend final : public PlannerBackend {
     return std::nullopt;
   }
 
+  Outcome Belief(pb::BeliefInfo* out) override {
+    out->Clear();
+    return std::nullopt;
+  }
+
  private:
   std::shared_ptr<const MapSet> maps_;
   const api::Limits limits_;  // The defaults: what a default server enforces.
@@ -94,6 +99,17 @@ class RemoteBackend final : public PlannerBackend {
     if (input.hypotheses.empty())
       return Failure{"FAILED_PRECONDITION", "session " + session_id_ + " holds no hypotheses yet"};
     return BuildMapSet(std::move(input), out);
+  }
+
+  Outcome Belief(pb::BeliefInfo* out) override {
+    pb::GetSessionRequest request;
+    request.set_session_id(session_id_);
+    pb::GetSessionResponse response;
+    if (Outcome bad =
+            CallRemote(*stub_, &pb::PlannerService::Stub::GetSession, request, &response, timeout_))
+      return bad;
+    *out = response.session().belief();
+    return std::nullopt;
   }
 
  private:

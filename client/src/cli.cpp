@@ -15,6 +15,7 @@ void AddAllCommands(CLI::App& app, int* exit_code) {
   AddScenCommand(app, exit_code);
   AddSimulateCommand(app, exit_code);
   AddObserveCommand(app, exit_code);
+  AddResetBeliefCommand(app, exit_code);
   // The version comes from project(VERSION) in CMakeLists.txt, as the server's does.
   app.set_version_flag("--version", "rescueplan " RESCUEPLAN_VERSION);
   // Every subcommand that talks to a server also takes the token and TLS options.

@@ -154,6 +154,29 @@ void AddMapSourceOptions(CLI::App* sub, MapSourceOptions* o) {
   sub->add_option("--label", o->label, "Session label (default: the manifest's)");
 }
 
+std::vector<std::string> NamesFromFiles(const std::vector<std::string>& files) {
+  std::vector<std::string> names;
+  for (const std::string& file : files) {
+    const std::size_t slash = file.find_last_of('/');
+    std::string stem = slash == std::string::npos ? file : file.substr(slash + 1);
+    const std::size_t dot = stem.find_last_of('.');
+    if (dot != std::string::npos && dot > 0) stem.resize(dot);
+    if (stem.empty()) stem = "map" + std::to_string(names.size() + 1);
+    names.push_back(stem);
+  }
+  // The same stem twice (a/map.map, b/map.map): number every copy, in order.
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    int copies = 0;
+    for (const std::string& n : names) copies += n == names[i] ? 1 : 0;
+    if (copies < 2) continue;
+    const std::string stem = names[i];
+    int k = 0;
+    for (std::string& n : names)
+      if (n == stem) n = stem + "_" + std::to_string(++k);
+  }
+  return names;
+}
+
 bool HasMapSource(const MapSourceOptions& o) { return !o.manifest.empty() || !o.maps.empty(); }
 
 Result<MapSource> LoadMapSource(const MapSourceOptions& o) {
@@ -186,11 +209,12 @@ Result<MapSource> LoadMapSource(const MapSourceOptions& o) {
     return Status::InvalidArgument(std::to_string(o.maps.size()) + " --map files but " +
                                    std::to_string(o.names.size()) + " --name values");
   rescueplan::v1::Manifest manifest;
+  const std::vector<std::string> names = o.names.empty() ? NamesFromFiles(o.maps) : o.names;
   for (std::size_t i = 0; i < o.maps.size(); ++i) {
     auto* h = manifest.add_hypotheses();
     h->set_file(o.maps[i]);
     h->set_weight(o.weights[i]);
-    if (!o.names.empty()) h->set_name(o.names[i]);
+    h->set_name(names[i]);
   }
   manifest.set_fixed_layer_file(o.fixed);
   manifest.set_normalise_weights(o.normalise);

@@ -10,6 +10,7 @@
 #include "rescueplan/client/mission_backend.h"
 #include "rescueplan/client/mission_cli.h"
 #include "rescueplan/client/plan_options.h"
+#include "rescueplan/client/progress.h"
 #include "rescueplan/client/report.h"
 
 namespace rescueplan::client {
@@ -116,7 +117,11 @@ int RunSimulate(const SimulateOptions& o) {
   Result<pb::SimulateMissionRequest> request = BuildSimulateRequest(o, *truth, target.queries);
   if (!request.ok()) return ReportFailure("simulate", FromStatus(request.status()));
   pb::SimulateMissionResponse response;
-  if (Outcome bad = backend->Simulate(*request, &response)) return ReportFailure("simulate", *bad);
+  // A long mission (a large map, exact) shows its elapsed time on a terminal.
+  ElapsedTicker ticker("simulate");
+  Outcome simulated = backend->Simulate(*request, &response);
+  ticker.Stop();
+  if (simulated) return ReportFailure("simulate", *simulated);
   std::shared_ptr<const MapSet> maps;
   if (!o.svg.empty() || !o.json) {
     if (Outcome bad = target.backend->Maps(&maps)) return ReportFailure("simulate", *bad);

@@ -71,6 +71,26 @@ std::string Title(const RenderCliOptions& o, const rescueplan::v1::PlanResponse*
          " m, G " + Fixed(p.summary().gap_percent(), 2) + " %";
 }
 
+// The weights to draw when the session has a belief: the plan's (a plan under a belief says
+// which weight each hypothesis had), else the session's current posterior; empty on the prior.
+Outcome PosteriorWeights(PlannerBackend& backend, const rescueplan::v1::PlanResponse* plan, int n,
+                         std::vector<double>* out) {
+  out->clear();
+  if (plan != nullptr && plan->has_belief()) {
+    out->assign(std::size_t(n), 0.0);
+    for (const auto& h : plan->belief().hypotheses())
+      if (h.index() >= 0 && h.index() < n) (*out)[std::size_t(h.index())] = h.weight();
+    return std::nullopt;
+  }
+  rescueplan::v1::BeliefInfo belief;
+  if (Outcome bad = backend.Belief(&belief)) return bad;
+  if (!belief.active()) return std::nullopt;
+  out->assign(std::size_t(n), 0.0);
+  for (const auto& h : belief.hypotheses())
+    if (h.index() >= 0 && h.index() < n) (*out)[std::size_t(h.index())] = h.weight();
+  return std::nullopt;
+}
+
 // SVG as it is, or PNG through a temporary SVG and rsvg-convert.
 Status WriteImage(const std::string& svg, const std::string& output) {
   if (!EndsWithPng(output)) return WriteWholeFile(output, svg);
@@ -98,6 +118,8 @@ int RunRender(const RenderCliOptions& o) {
   options.panel_pixels = o.panel_pixels;
   options.columns = o.columns;
   options.title = Title(o, plan);
+  if (Outcome bad = PosteriorWeights(*target.backend, plan, maps->size(), &options.posterior))
+    return ReportFailure("render", *bad);
   if (Status s = WriteImage(RenderSvg(*maps, plan, options), o.output); !s.ok())
     return ReportFailure("render", FromStatus(s));
   std::cout << "wrote " << o.output << " (" << maps->size() << " panels)" << std::endl;

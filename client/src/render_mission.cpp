@@ -77,28 +77,122 @@ std::string HypothesisLabel(const MissionDrawing& d, int k) {
   return "h" + std::to_string(k + 1);
 }
 
-void Deaths(std::ostringstream& svg, const MissionDrawing& d, double x0, double y0, double s) {
-  const double arm = std::max(2.0, s * 0.45);
+// Sizes that scale with the drawn map: a line or marker is at least a fixed share of the map's
+// longest side, so a 256 x 256 map at 2 px a cell still shows them, and grows with the cell.
+struct Sizes {
+  double line = 0, marker = 0, arm = 0, thin = 0;
+};
+Sizes SizesFor(double s, int rows, int cols) {
+  const double side = s * std::max(rows, cols);
+  Sizes z;
+  z.line = std::max(s * 0.35, side / 250);
+  z.marker = std::max(s * 0.6, side / 80);
+  z.arm = std::max(s * 0.45, side / 110);
+  z.thin = std::max(1.0, side / 400);
+  return z;
+}
+
+// An axis-aligned box, pixels.
+struct Box {
+  double x0, y0, x1, y1;
+  bool Overlaps(const Box& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
+};
+Box Around(double cx, double cy, double r) { return {cx - r, cy - r, cx + r, cy + r}; }
+
+constexpr double kLabelFont = 11;
+// 11 px sans-serif averages under 6.5 px per character.
+double LabelWidth(const std::string& text) { return 6.5 * double(text.size()) + 2; }
+
+// Where a label of `width` x kLabelFont goes near (ax, ay): the first of the candidate places
+// around the anchor, at growing distances, that covers no marker and no earlier label, kept
+// inside [0, max_x] x [0, max_y]; the first candidate when none is free.
+Box PlaceLabel(double ax, double ay, double gap, double width, const std::vector<Box>& taken,
+               double max_x, double max_y) {
+  const double h = kLabelFont + 2;
+  Box first{};
+  bool have_first = false;
+  for (int ring = 0; ring < 8; ++ring) {
+    const double d = gap + ring * h;
+    const Box candidates[] = {{ax + d, ay - h / 2, ax + d + width, ay + h / 2},      // right
+                              {ax - d - width, ay - h / 2, ax - d, ay + h / 2},      // left
+                              {ax - width / 2, ay - d - h, ax + width / 2, ay - d},  // above
+                              {ax - width / 2, ay + d, ax + width / 2, ay + d + h},  // below
+                              {ax + d, ay - d - h, ax + d + width, ay - d},          // above right
+                              {ax + d, ay + d, ax + d + width, ay + d + h},          // below right
+                              {ax - d - width, ay - d - h, ax - d, ay - d},          // above left
+                              {ax - d - width, ay + d, ax - d, ay + d + h}};         // below left
+    for (const Box& b : candidates) {
+      if (b.x0 < 0 || b.y0 < 0 || b.x1 > max_x || b.y1 > max_y) continue;
+      if (!have_first) {
+        first = b;
+        have_first = true;
+      }
+      bool free = true;
+      for (const Box& t : taken)
+        if (b.Overlaps(t)) {
+          free = false;
+          break;
+        }
+      if (free) return b;
+    }
+  }
+  return have_first ? first : Box{ax + gap, ay - h / 2, ax + gap + width, ay + h / 2};
+}
+
+// Death marks (a cross at the robot, a ring on the cell it got wrong); their labels come later
+// (DeathLabels), once every marker's place is known.
+void Deaths(std::ostringstream& svg, const MissionDrawing& d, double x0, double y0, double s,
+            const Sizes& z) {
+  const double arm = z.arm;
   for (std::size_t k = 0; k < d.deaths.size(); ++k) {
     const HypothesisDeath& x = d.deaths[k];
     const double rx = x0 + (x.robot.col + 0.5) * s, ry = y0 + (x.robot.row + 0.5) * s;
     const double cx = x0 + (x.cell.col + 0.5) * s, cy = y0 + (x.cell.row + 0.5) * s;
     svg << "<g class=\"death\" data-hypothesis=\"" << x.hypothesis << "\">";
     svg << "<line x1=\"" << N(rx) << "\" y1=\"" << N(ry) << "\" x2=\"" << N(cx) << "\" y2=\""
-        << N(cy) << "\" stroke=\"" << kDeathColour
-        << "\" stroke-width=\"1\" stroke-dasharray=\"2,2\"/>";
+        << N(cy) << "\" stroke=\"" << kDeathColour << "\" stroke-width=\"" << N(z.thin)
+        << "\" stroke-dasharray=\"" << N(2 * z.thin) << ',' << N(2 * z.thin) << "\"/>";
     svg << "<path d=\"M" << N(rx - arm) << ',' << N(ry - arm) << " L" << N(rx + arm) << ','
         << N(ry + arm) << " M" << N(rx - arm) << ',' << N(ry + arm) << " L" << N(rx + arm) << ','
-        << N(ry - arm) << "\" stroke=\"" << kDeathColour << "\" stroke-width=\"2\"/>";
-    svg << "<circle cx=\"" << N(cx) << "\" cy=\"" << N(cy) << "\" r=\"" << N(s * 0.55)
-        << "\" fill=\"none\" stroke=\"" << kDeathColour << "\" stroke-width=\"1.5\"/>";
-    svg << "<text x=\"" << N(rx + arm + 2) << "\" y=\"" << N(ry - arm - 2 + 11.0 * (k % 3))
-        << "\" font-family=\"sans-serif\" font-size=\"11\" fill=\"" << kDeathColour << "\">"
-        << EscapeSvgText(HypothesisLabel(d, x.hypothesis)) << " @" << x.step << "</text></g>\n";
+        << N(ry - arm) << "\" stroke=\"" << kDeathColour << "\" stroke-width=\"" << N(2 * z.thin)
+        << "\"/>";
+    svg << "<circle cx=\"" << N(cx) << "\" cy=\"" << N(cy) << "\" r=\""
+        << N(std::max(s * 0.55, z.marker * 0.8)) << "\" fill=\"none\" stroke=\"" << kDeathColour
+        << "\" stroke-width=\"" << N(1.5 * z.thin) << "\"/></g>\n";
   }
 }
 
-void Legend(std::ostringstream& svg, double x, double y, bool hypotheses) {
+// Each death's label "name @step" beside its cross, placed so that it covers neither the start,
+// the goal, a cross or ring, nor another label; drawn last, with a white halo.
+void DeathLabels(std::ostringstream& svg, const MissionDrawing& d, double x0, double y0, double s,
+                 const Sizes& z, double max_x, double max_y) {
+  std::vector<Box> taken;
+  auto centre = [&](Cell c) { return std::pair{x0 + (c.col + 0.5) * s, y0 + (c.row + 0.5) * s}; };
+  for (Cell c : {d.start, d.goal}) {
+    const auto [cx, cy] = centre(c);
+    taken.push_back(Around(cx, cy, z.marker + 1));
+  }
+  for (const HypothesisDeath& x : d.deaths) {
+    const auto [rx, ry] = centre(x.robot);
+    taken.push_back(Around(rx, ry, z.arm + 1));
+    const auto [cx, cy] = centre(x.cell);
+    taken.push_back(Around(cx, cy, std::max(s * 0.55, z.marker * 0.8) + 1));
+  }
+  for (const HypothesisDeath& x : d.deaths) {
+    const std::string text = HypothesisLabel(d, x.hypothesis) + " @" + std::to_string(x.step);
+    const auto [rx, ry] = centre(x.robot);
+    const Box b = PlaceLabel(rx, ry, z.arm + 2, LabelWidth(text), taken, max_x, max_y);
+    taken.push_back(b);
+    svg << "<text class=\"death-label\" x=\"" << N(b.x0 + 1) << "\" y=\"" << N(b.y1 - 3)
+        << "\" font-family=\"sans-serif\" font-size=\"" << N(kLabelFont) << "\" fill=\""
+        << kDeathColour << "\" stroke=\"#ffffff\" stroke-width=\"3\" paint-order=\"stroke\">"
+        << EscapeSvgText(text) << "</text>\n";
+  }
+}
+
+// The legend lists only what the figure draws.
+void Legend(std::ostringstream& svg, double x, double y, const MissionDrawing& d) {
+  const bool hypotheses = !d.hypotheses.empty();
   struct Entry {
     const char* label;
     const char* colour;
@@ -106,10 +200,11 @@ void Legend(std::ostringstream& svg, double x, double y, bool hypotheses) {
   };
   std::vector<Entry> entries = {{"true obstacle", kTruthColour, 0}};
   if (hypotheses) entries.push_back({"hypotheses' obstacles (darker: more)", kHypothesisColour, 0});
-  entries.push_back({"driven path", kDrivenColour, 1});
+  if (!d.driven.empty()) entries.push_back({"driven path", kDrivenColour, 1});
   entries.push_back({"start", kStartColour, 2});
   entries.push_back({"goal", kGoalColour, 2});
-  entries.push_back({"hypothesis died (robot; ring: cell it got wrong)", kDeathColour, 3});
+  if (!d.deaths.empty())
+    entries.push_back({"hypothesis died (robot; ring: cell it got wrong)", kDeathColour, 3});
   svg << "<g class=\"legend\" font-family=\"sans-serif\" font-size=\"12\">\n";
   for (std::size_t i = 0; i < entries.size(); ++i) {
     const double ex = x + (i % 2) * 300, ey = y + (i / 2) * 18;
@@ -156,6 +251,7 @@ Result<std::string> RenderMissionSvg(const MissionDrawing& d, double pixels) {
   const double s = std::min(16.0, std::max(1.0, pixels) / std::max(rows, cols));
   const double margin = 16, title_h = d.title.empty() ? 0 : 26;
   const double x0 = margin, y0 = margin + title_h;
+  const Sizes z = SizesFor(s, rows, cols);
   const int legend_lines = 3;  // Up to six entries in two columns.
   // 15 px sans-serif averages under 8 px per character: room for the title.
   const double width = std::max(
@@ -181,22 +277,23 @@ Result<std::string> RenderMissionSvg(const MissionDrawing& d, double pixels) {
   Runs(svg, level, rows, cols, x0, y0, s, "truth-obstacle", kTruthColour, 0);
   if (!d.driven.empty()) {
     svg << "<polyline class=\"driven\" fill=\"none\" stroke=\"" << kDrivenColour
-        << "\" stroke-width=\"" << N(std::max(1.5, s * 0.35))
+        << "\" stroke-width=\"" << N(z.line)
         << "\" stroke-linejoin=\"round\" stroke-linecap=\"round\" points=\"";
     for (std::size_t k = 0; k < d.driven.size(); ++k)
       svg << (k ? " " : "") << N(x0 + (d.driven[k] % cols + 0.5) * s) << ','
           << N(y0 + (d.driven[k] / cols + 0.5) * s);
     svg << "\"/>\n";
   }
-  Deaths(svg, d, x0, y0, s);
-  const double rad = std::max(3.0, s * 0.6);
+  Deaths(svg, d, x0, y0, s, z);
+  const double rad = z.marker;
   svg << "<circle class=\"start\" cx=\"" << N(x0 + (d.start.col + 0.5) * s) << "\" cy=\""
       << N(y0 + (d.start.row + 0.5) * s) << "\" r=\"" << N(rad) << "\" fill=\"" << kStartColour
       << "\"/>\n";
   svg << "<circle class=\"goal\" cx=\"" << N(x0 + (d.goal.col + 0.5) * s) << "\" cy=\""
       << N(y0 + (d.goal.row + 0.5) * s) << "\" r=\"" << N(rad) << "\" fill=\"" << kGoalColour
       << "\"/>\n";
-  Legend(svg, margin, y0 + rows * s + 14, !d.hypotheses.empty());
+  DeathLabels(svg, d, x0, y0, s, z, width, y0 + rows * s + 12);
+  Legend(svg, margin, y0 + rows * s + 14, d);
   svg << "</svg>\n";
   return svg.str();
 }

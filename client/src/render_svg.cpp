@@ -65,23 +65,41 @@ struct Layout {
   double margin = 16, title_h = 22, gap = 18;
   int per_row = 1, panel_rows = 1;
   double header_h = 0;
-  double line_w = 1;
+  double line_w = 1;       // Path width: scales with the cell and with the panel.
+  double marker_r = 3;     // Start and goal radius.
+  double marker_ring = 1;  // Their white outline.
   double width = 0, height = 0;
   double panels_top = 0, legend_top = 0;
   std::vector<std::pair<double, double>> legend_at;  // (x, y offset from legend_top)
 };
 
-std::vector<LegendEntry> Legend(const MapSet& maps, const pb::PlanResponse* plan) {
-  std::vector<LegendEntry> legend{{"fixed obstacle", 0, kFixedColour},
-                                  {"random obstacle", 0, kRandomColour},
-                                  {"free", 0, "#ffffff"},
-                                  {"start", 3, kStartColour},
-                                  {"goal", 3, kGoalColour}};
-  if (plan == nullptr) return legend;
-  legend.push_back({"planning path " + plan->primary().label(), 2, kPlanningColour});
+// True when some hypothesis has a cell of `kind` (1 fixed obstacle, 2 random obstacle).
+bool AnyCellOfKind(const MapSet& maps, int kind) {
   for (int i = 0; i < maps.size(); ++i) {
-    legend.push_back({"obs_path " + maps.hypothesis(i).name, 1, kObsColours[i % 8]});
-    legend.push_back({"opt_path " + maps.hypothesis(i).name, 1, kOptColours[i % 8]});
+    const Grid& g = maps.hypothesis(i).grid;
+    for (int idx = 0; idx < g.rows() * g.cols(); ++idx)
+      if (g.Blocked(idx) && (maps.fixed().Blocked(idx) ? 1 : 2) == kind) return true;
+  }
+  return false;
+}
+
+// The legend lists exactly what the panels draw: obstacle kinds that occur, start and goal only
+// with a plan, and each path only when some panel draws it.
+std::vector<LegendEntry> Legend(const MapSet& maps, const pb::PlanResponse* plan) {
+  std::vector<LegendEntry> legend;
+  if (AnyCellOfKind(maps, 1)) legend.push_back({"fixed obstacle", 0, kFixedColour});
+  if (AnyCellOfKind(maps, 2)) legend.push_back({"random obstacle", 0, kRandomColour});
+  legend.push_back({"free", 0, "#ffffff"});
+  if (plan == nullptr) return legend;
+  legend.push_back({"start", 3, kStartColour});
+  legend.push_back({"goal", 3, kGoalColour});
+  if (plan->primary().planning_path_size() > 0)
+    legend.push_back({"planning path " + plan->primary().label(), 2, kPlanningColour});
+  for (int i = 0; i < maps.size(); ++i) {
+    if (i < plan->primary().hypotheses_size() && plan->primary().hypotheses(i).obs_path_size() > 0)
+      legend.push_back({"obs_path " + maps.hypothesis(i).name, 1, kObsColours[i % 8]});
+    if (i < plan->hypotheses_size() && plan->hypotheses(i).opt_path_size() > 0)
+      legend.push_back({"opt_path " + maps.hypothesis(i).name, 1, kOptColours[i % 8]});
   }
   return legend;
 }
@@ -98,7 +116,12 @@ Layout MakeLayout(const MapSet& maps, const std::vector<LegendEntry>& legend,
   l.per_row = std::max(1, std::min(o.columns, l.n));
   l.panel_rows = (l.n + l.per_row - 1) / l.per_row;
   l.header_h = o.title.empty() ? 0 : 28;
-  l.line_w = std::max(1.0, l.s * 0.35);
+  // Lines and markers are at least a share of the panel's longest side, so they stay visible when
+  // a cell is under 2 px (a 256 x 256 map in a 480 px panel), and grow with the cell otherwise.
+  const double side = std::max(l.pw, l.ph);
+  l.line_w = std::max(l.s * 0.35, side / 240);
+  l.marker_r = std::max(l.s * 0.6, side / 70);
+  l.marker_ring = std::max(1.0, l.marker_r / 4);
   // Legend entries flow left to right and wrap; widths estimated from the label length (about
   // 7.5 px per character at 13 px), so long labels never overlap.
   const double legend_item_h = 20;
@@ -169,22 +192,24 @@ void WritePlanOverlay(std::ostringstream& svg, const pb::PlanResponse& plan, int
              l.line_w, false, "obs-path");
   Polyline(svg, plan.primary().planning_path(), x0, y0, l.s, kPlanningColour, l.line_w * 0.8, true,
            "planning-path");
-  const double rad = std::max(2.5, l.s * 0.6);
   for (const auto& [cell, colour] :
        {std::pair{&plan.start(), kStartColour}, std::pair{&plan.goal(), kGoalColour}})
     svg << "<circle cx=\"" << N(x0 + (cell->col() + 0.5) * l.s) << "\" cy=\""
-        << N(y0 + (cell->row() + 0.5) * l.s) << "\" r=\"" << N(rad) << "\" fill=\"" << colour
-        << "\" stroke=\"#ffffff\" stroke-width=\"1\"/>\n";
+        << N(y0 + (cell->row() + 0.5) * l.s) << "\" r=\"" << N(l.marker_r) << "\" fill=\"" << colour
+        << "\" stroke=\"#ffffff\" stroke-width=\"" << N(l.marker_ring) << "\"/>\n";
 }
 
 void WritePanel(std::ostringstream& svg, const MapSet& maps, const pb::PlanResponse* plan, int i,
-                const Layout& l) {
+                const Layout& l, const RenderOptions& o) {
   const double x0 = l.margin + (i % l.per_row) * (l.pw + l.gap);
   const double ty = l.panels_top + (i / l.per_row) * (l.title_h + l.ph + l.gap);
   const double y0 = ty + l.title_h;
   const Hypothesis& h = maps.hypothesis(i);
   svg << "<g class=\"panel\" id=\"panel-" << (i + 1) << "\">\n";
-  std::string title = h.name + "  (w = " + Fixed(h.weight, 3) + ")";
+  std::string title = i < int(o.posterior.size())
+                          ? h.name + "  (posterior w = " + Fixed(o.posterior[i], 3) + ", prior " +
+                                Fixed(h.weight, 3) + ")"
+                          : h.name + "  (w = " + Fixed(h.weight, 3) + ")";
   if (plan != nullptr && i < plan->primary().hypotheses_size() && plan->primary().has_path())
     title += "  obs " + Fixed(plan->primary().hypotheses(i).obs_length(), 2) + " m, opt " +
              Fixed(plan->primary().hypotheses(i).opt_length(), 2) + " m";
@@ -232,7 +257,7 @@ std::string RenderSvg(const MapSet& maps, const pb::PlanResponse* plan, const Re
   const Layout layout = MakeLayout(maps, legend, o);
   std::ostringstream svg;
   WriteHeader(svg, layout, o.title);
-  for (int i = 0; i < maps.size(); ++i) WritePanel(svg, maps, plan, i, layout);
+  for (int i = 0; i < maps.size(); ++i) WritePanel(svg, maps, plan, i, layout, o);
   WriteLegend(svg, legend, layout);
   svg << "</svg>\n";
   return svg.str();

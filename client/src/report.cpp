@@ -186,7 +186,11 @@ std::string FormatEvaluationCsv(const pb::EvaluatePathResponse& r) {
 std::string ToJson(const google::protobuf::Message& message) {
   google::protobuf::util::JsonPrintOptions options;
   options.add_whitespace = true;
-  options.preserve_proto_field_names = true;
+  // Canonical proto3 JSON, as the HTTP API prints it: lowerCamelCase names, zeros and empty
+  // fields printed (so hypotheses[0].index is 0, not missing). The readers of saved output
+  // (--plan-json, --mission-json, evaluate --path) accept both spellings.
+  options.always_print_primitive_fields = true;
+  options.preserve_proto_field_names = false;
   std::string out;
   (void)google::protobuf::util::MessageToJsonString(message, &out, options);
   if (out.empty() || out.back() != '\n') out.push_back('\n');

@@ -10,6 +10,7 @@
 
 #include "rescueplan/client/commands.h"
 #include "rescueplan/client/common.h"
+#include "rescueplan/client/progress.h"
 #include "rescueplan/core/astar.h"
 #include "rescueplan/core/cell_text.h"
 #include "rescueplan/core/movingai.h"
@@ -149,7 +150,10 @@ int RunScen(const ScenOptions& o) {
   Table table({"query", "bucket", "start", "goal", "file", "ours", "diff", "verdict"});
   std::size_t mismatches = 0;
   double worst = 0;
+  ProgressLine progress("scen", "queries");
+  long long done = 0;
   for (std::size_t i : in.chosen) {
+    progress.Update(done++, static_cast<long long>(in.chosen.size()));
     const ScenQuery& q = in.queries[i];
     double ours = 0;
     Path path;
@@ -165,6 +169,8 @@ int RunScen(const ScenOptions& o) {
                     Fixed(ours - q.optimal_length, 8),
                     exact_ok ? "ok" : (rounded_ok ? "ok (file's sqrt2 1.414213562)" : "MISMATCH")});
   }
+  progress.Update(done, static_cast<long long>(in.chosen.size()));
+  progress.Finish();
   if (table.rows() > 0) std::cout << table.ToText();
   std::cout << in.chosen.size() << " queries checked (" << solver.where() << "), " << mismatches
             << " mismatches, largest |diff| " << Fixed(worst, 3)

@@ -2,6 +2,7 @@
 # in-process; the CLI tests run the built `rescueplan` binary as a subprocess, against a real
 # `rescueplan-server` started on 127.0.0.1:0 (--port-file) and in --local mode.
 set(RESCUEPLAN_CLIENT_TESTS
+  cli_output_test
   cli_test
   manifest_test
   map_formats_test

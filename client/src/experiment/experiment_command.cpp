@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -14,6 +15,7 @@
 #include "rescueplan/client/experiment/suite.h"
 #include "rescueplan/client/experiment/tables.h"
 #include "rescueplan/client/io/map_formats.h"
+#include "rescueplan/client/progress.h"
 
 namespace rescueplan::client {
 namespace {
@@ -49,13 +51,22 @@ std::vector<RepairRule> ParseRules(const std::string& text) {
   return {RepairRule::kLocal, RepairRule::kReplan};
 }
 
-// A one-line progress counter on a terminal only (stderr), so piped output stays clean.
-std::function<void(int, int)> Progress() {
-  if (!isatty(STDERR_FILENO)) return {};
-  return [](int done, int count) {
-    if (done % 10 == 0 || done == count)
-      std::fprintf(stderr, "\rsuite: %d/%d scenarios%s", done, count, done == count ? "\n" : "");
+// A one-line progress counter on a terminal only (stderr), so piped output stays clean. The line
+// lives as long as the returned function (shared by its copies).
+std::function<void(int, int)> Progress(const std::string& label) {
+  if (!StderrIsTerminal()) return {};
+  auto line = std::make_shared<ProgressLine>(label, "scenarios");
+  return [line](int done, int count) {
+    line->Update(done, count);
+    if (done == count) line->Finish();
   };
+}
+
+// The paper's tables: a ticker of the elapsed time on a terminal.
+Result<PaperResults> PaperWithProgress(const std::string& scenarios,
+                                       const std::vector<RepairRule>& rules) {
+  ElapsedTicker ticker("paper tables");
+  return RunPaperExperiments(scenarios, rules);
 }
 
 struct Options {
@@ -105,12 +116,7 @@ std::string FigurePath(const Options& o) {
 Result<std::string> MissionSection(const Options& o) {
   MissionSuiteOptions mo = o.missions;
   mo.threads = o.suite.threads;
-  if (isatty(STDERR_FILENO))
-    mo.progress = [](int done, int count) {
-      if (done % 10 == 0 || done == count)
-        std::fprintf(stderr, "\rmissions: %d/%d scenarios%s", done, count,
-                     done == count ? "\n" : "");
-    };
+  mo.progress = Progress("missions");
   Result<MissionSuiteResult> r = RunMissionSuite(mo);
   if (!r.ok()) return r.status();
   const std::string figure = FigurePath(o);
@@ -144,14 +150,14 @@ int RunMakeScenarios(const Options& o) {
 }
 
 int RunPaper(const Options& o) {
-  Result<PaperResults> r = RunPaperExperiments(o.scenarios, ParseRules(o.repair));
+  Result<PaperResults> r = PaperWithProgress(o.scenarios, ParseRules(o.repair));
   if (!r.ok()) return Fail("paper", r.status());
   return Output(RenderPaperTables(*r), o.out, "paper");
 }
 
 int RunSuiteCommand(const Options& o) {
   SuiteOptions so = o.suite;
-  so.progress = Progress();
+  so.progress = Progress("suite");
   Result<SuiteResult> r = RunSuite(so);
   if (!r.ok()) return Fail("suite", r.status());
   return Output(RenderSuite(*r) + "Suite time: " + Fixed(r->seconds, 1) + " s with " +
@@ -176,10 +182,10 @@ std::string ReportCommandLine(const Options& o, const SuiteOptions& so) {
 
 int RunReport(const Options& o) {
   Result<PaperResults> paper =
-      RunPaperExperiments(o.scenarios, {RepairRule::kLocal, RepairRule::kReplan});
+      PaperWithProgress(o.scenarios, {RepairRule::kLocal, RepairRule::kReplan});
   if (!paper.ok()) return Fail("report", paper.status());
   SuiteOptions so = o.suite;
-  so.progress = Progress();
+  so.progress = Progress("suite");
   Result<SuiteResult> s = RunSuite(so);
   if (!s.ok()) return Fail("report", s.status());
   ReportInputs in;

@@ -28,6 +28,8 @@ class PlannerBackend {
                            rescueplan::v1::EvaluatePathResponse* out) = 0;
   // The hypotheses planned on (the server's copy for a remote backend), for drawing.
   virtual Outcome Maps(std::shared_ptr<const MapSet>* out) = 0;
+  // The session's belief (inactive for a local backend, which has no Observe history).
+  virtual Outcome Belief(rescueplan::v1::BeliefInfo* out) = 0;
 };
 
 // In-process on `maps`.

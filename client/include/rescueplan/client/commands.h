@@ -10,14 +10,15 @@
 
 namespace rescueplan::client {
 
-void AddUploadCommand(CLI::App& app, int* exit_code);    // upload_command.cpp
-void AddPlanCommand(CLI::App& app, int* exit_code);      // plan_command.cpp
-void AddEvaluateCommand(CLI::App& app, int* exit_code);  // evaluate_command.cpp
-void AddRenderCommand(CLI::App& app, int* exit_code);    // render_command.cpp
-void AddHealthCommand(CLI::App& app, int* exit_code);    // health_command.cpp
-void AddScenCommand(CLI::App& app, int* exit_code);      // scen_command.cpp
-void AddSimulateCommand(CLI::App& app, int* exit_code);  // mission_commands.cpp
-void AddObserveCommand(CLI::App& app, int* exit_code);   // mission_commands.cpp
+void AddUploadCommand(CLI::App& app, int* exit_code);       // upload_command.cpp
+void AddPlanCommand(CLI::App& app, int* exit_code);         // plan_command.cpp
+void AddEvaluateCommand(CLI::App& app, int* exit_code);     // evaluate_command.cpp
+void AddRenderCommand(CLI::App& app, int* exit_code);       // render_command.cpp
+void AddHealthCommand(CLI::App& app, int* exit_code);       // health_command.cpp
+void AddScenCommand(CLI::App& app, int* exit_code);         // scen_command.cpp
+void AddSimulateCommand(CLI::App& app, int* exit_code);     // mission_commands.cpp
+void AddObserveCommand(CLI::App& app, int* exit_code);      // mission_commands.cpp
+void AddResetBeliefCommand(CLI::App& app, int* exit_code);  // reset_belief_command.cpp
 
 // Registers every subcommand above (main.cpp adds `experiment` separately).
 void AddAllCommands(CLI::App& app, int* exit_code);

@@ -100,6 +100,9 @@ struct MapSourceOptions {
   std::string label;               // --label TEXT for the session.
 };
 void AddMapSourceOptions(CLI::App* sub, MapSourceOptions* options);
+// The hypothesis names of `--map` files without `--name`: each file's name without directory and
+// extension ("scenarios/base/map2.map" -> "map2"); a name that repeats gets _1, _2, ... in order.
+std::vector<std::string> NamesFromFiles(const std::vector<std::string>& files);
 bool HasMapSource(const MapSourceOptions& options);
 
 struct MapSource {

@@ -24,7 +24,8 @@ std::string FormatPlanCsv(const rescueplan::v1::PlanResponse& response);
 std::string FormatEvaluationText(const rescueplan::v1::EvaluatePathResponse& response);
 std::string FormatEvaluationCsv(const rescueplan::v1::EvaluatePathResponse& response);
 
-// Pretty protobuf JSON (proto field names), ending in '\n'.
+// Pretty canonical proto3 JSON (lowerCamelCase names, zeros printed: what the HTTP API prints),
+// ending in '\n'.
 std::string ToJson(const google::protobuf::Message& message);
 
 }  // namespace rescueplan::client
