@@ -26,6 +26,7 @@ add_library(rescueplan_server_lib STATIC
   src/server.cpp
   src/http/http_api.cpp
   src/http/http_call.cpp
+  src/http/http_connections.cpp
   src/http/http_events.cpp
   src/http/http_gateway.cpp
   src/rpc/planner_service.cpp

@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -32,6 +33,44 @@ void AddNetworkFlags(CLI::App& app, ServerConfig& c) {
       ->envname("RESCUEPLAN_HTTP_PORT_FILE");
 }
 
+// The HTTP gateway's browser safety and connection limits (docs/http.md).
+void AddHttpFlags(CLI::App& app, ServerConfig& c) {
+  app.add_option("--http-allowed-hosts", c.http_allowed_hosts,
+                 "comma-separated names the Host header may name besides the listen host and "
+                 "localhost (name or name:port)")
+      ->envname("RESCUEPLAN_HTTP_ALLOWED_HOSTS");
+  app.add_option("--http-allowed-origins", c.http_allowed_origins,
+                 "comma-separated origins (scheme://host[:port]) that may send POST/DELETE "
+                 "requests besides the gateway's own")
+      ->envname("RESCUEPLAN_HTTP_ALLOWED_ORIGINS");
+  app.add_option("--http-threads", c.http_threads, "threads serving HTTP API requests")
+      ->envname("RESCUEPLAN_HTTP_THREADS")
+      ->capture_default_str();
+  app.add_option("--http-max-event-streams", c.http_max_event_streams,
+                 "most open HTTP event streams (each on a thread of its own)")
+      ->envname("RESCUEPLAN_HTTP_MAX_EVENT_STREAMS")
+      ->capture_default_str();
+  app.add_option("--http-max-connections", c.http_max_connections, "most open HTTP connections")
+      ->envname("RESCUEPLAN_HTTP_MAX_CONNECTIONS")
+      ->capture_default_str();
+  app.add_option("--http-header-timeout-ms", c.http_header_timeout_ms,
+                 "a request head must arrive within this time of its first byte (else 408)")
+      ->envname("RESCUEPLAN_HTTP_HEADER_TIMEOUT_MS")
+      ->capture_default_str();
+  app.add_option("--http-body-timeout-ms", c.http_body_timeout_ms,
+                 "longest pause within a request body (else 408)")
+      ->envname("RESCUEPLAN_HTTP_BODY_TIMEOUT_MS")
+      ->capture_default_str();
+  app.add_option("--http-idle-timeout-ms", c.http_idle_timeout_ms,
+                 "an HTTP connection without a request is closed after this time")
+      ->envname("RESCUEPLAN_HTTP_IDLE_TIMEOUT_MS")
+      ->capture_default_str();
+  app.add_option("--http-keep-alive-requests", c.http_keep_alive_requests,
+                 "most requests on one HTTP connection")
+      ->envname("RESCUEPLAN_HTTP_KEEP_ALIVE_REQUESTS")
+      ->capture_default_str();
+}
+
 // Where sessions live.
 void AddStoreFlags(CLI::App& app, ServerConfig& c) {
   app.add_option("--store", c.store,
@@ -41,6 +80,14 @@ void AddStoreFlags(CLI::App& app, ServerConfig& c) {
   app.add_option("--store-probe-interval-ms", c.store_probe_interval_ms,
                  "period of the session-store health probe, milliseconds")
       ->envname("RESCUEPLAN_STORE_PROBE_INTERVAL_MS")
+      ->capture_default_str();
+  app.add_option("--store-timeout-ms", c.store_timeout_ms,
+                 "Redis: most milliseconds one connect, send or reply may wait (then UNAVAILABLE)")
+      ->envname("RESCUEPLAN_STORE_TIMEOUT_MS")
+      ->capture_default_str();
+  app.add_option("--sqlite-reserve-bytes", c.sqlite_reserve_bytes,
+                 "SQLite: disk bytes kept in PATH-reserve so deletes work on a full disk (0: none)")
+      ->envname("RESCUEPLAN_SQLITE_RESERVE_BYTES")
       ->capture_default_str();
 }
 
@@ -55,6 +102,16 @@ void AddLimitFlags(CLI::App& app, ServerConfig& c) {
       ->capture_default_str();
   app.add_option("--max-sessions", c.limits.max_sessions, "most live sessions")
       ->envname("RESCUEPLAN_MAX_SESSIONS")
+      ->capture_default_str();
+  app.add_option("--max-sessions-per-tenant", c.max_sessions_per_tenant,
+                 "most live sessions of one tenant (0: half of --max-sessions with "
+                 "--auth-tokens-file, no quota without)")
+      ->envname("RESCUEPLAN_MAX_SESSIONS_PER_TENANT")
+      ->capture_default_str();
+  app.add_option("--max-memory-bytes-per-tenant", c.max_memory_bytes_per_tenant,
+                 "most bytes one tenant's sessions may hold (0: half of --max-memory-bytes with "
+                 "--auth-tokens-file, no quota without)")
+      ->envname("RESCUEPLAN_MAX_MEMORY_BYTES_PER_TENANT")
       ->capture_default_str();
   app.add_option("--max-memory-bytes", c.limits.max_memory_bytes,
                  "most bytes all sessions' map sets may hold together")
@@ -161,6 +218,7 @@ Status ParseConfig(int argc, const char* const* argv, ServerConfig* config, bool
       "rescueplan-server"};
   app.set_version_flag("--version", "rescueplan-server " RESCUEPLAN_VERSION);
   AddNetworkFlags(app, c);
+  AddHttpFlags(app, c);
   AddStoreFlags(app, c);
   AddLimitFlags(app, c);
   AddWorkerFlags(app, c);
@@ -193,9 +251,26 @@ Status ValidateConfig(const ServerConfig& c) {
     return bad("--listen", "host:port", "'" + c.listen + "'");
   if (!c.http_listen.empty() && c.http_listen.find(':') == std::string::npos)
     return bad("--http-listen", "host:port or empty", "'" + c.http_listen + "'");
+  if (c.http_threads < 1) return bad("--http-threads", ">= 1", c.http_threads);
+  if (c.http_max_event_streams < 1)
+    return bad("--http-max-event-streams", ">= 1", c.http_max_event_streams);
+  if (c.http_max_connections < 1)
+    return bad("--http-max-connections", ">= 1", c.http_max_connections);
+  if (c.http_header_timeout_ms < 1)
+    return bad("--http-header-timeout-ms", ">= 1", c.http_header_timeout_ms);
+  if (c.http_body_timeout_ms < 1)
+    return bad("--http-body-timeout-ms", ">= 1", c.http_body_timeout_ms);
+  if (c.http_idle_timeout_ms < 1)
+    return bad("--http-idle-timeout-ms", ">= 1", c.http_idle_timeout_ms);
+  if (c.http_keep_alive_requests < 1)
+    return bad("--http-keep-alive-requests", ">= 1", c.http_keep_alive_requests);
   if (Result<StoreSpec> store = ParseStoreSpec(c.store); !store.ok()) return store.status();
   if (c.store_probe_interval_ms < 1)
     return bad("--store-probe-interval-ms", ">= 1", c.store_probe_interval_ms);
+  if (c.store_timeout_ms < 1 || c.store_timeout_ms > 600'000)
+    return bad("--store-timeout-ms", "in 1..600000", c.store_timeout_ms);
+  if (c.sqlite_reserve_bytes < 0)
+    return bad("--sqlite-reserve-bytes", ">= 0", c.sqlite_reserve_bytes);
   if (c.limits.max_cells < 1 || c.limits.max_cells > api::kMaxAddressableCells)
     return bad("--max-cells",
                "in 1.." + std::to_string(api::kMaxAddressableCells) +
@@ -206,6 +281,13 @@ Status ValidateConfig(const ServerConfig& c) {
   if (c.limits.max_sessions < 1) return bad("--max-sessions", ">= 1", c.limits.max_sessions);
   if (c.limits.max_memory_bytes < 1)
     return bad("--max-memory-bytes", ">= 1", c.limits.max_memory_bytes);
+  if (c.max_sessions_per_tenant < 0 || c.max_sessions_per_tenant > c.limits.max_sessions)
+    return bad("--max-sessions-per-tenant", "in 0..--max-sessions (0: the default)",
+               c.max_sessions_per_tenant);
+  if (c.max_memory_bytes_per_tenant < 0 ||
+      c.max_memory_bytes_per_tenant > c.limits.max_memory_bytes)
+    return bad("--max-memory-bytes-per-tenant", "in 0..--max-memory-bytes (0: the default)",
+               c.max_memory_bytes_per_tenant);
   if (c.max_message_bytes < 1024) return bad("--max-message-bytes", ">= 1024", c.max_message_bytes);
   if (c.limits.default_plan_ms < 1)
     return bad("--default-plan-ms", ">= 1", c.limits.default_plan_ms);
@@ -233,6 +315,16 @@ Status ValidateConfig(const ServerConfig& c) {
     return bad("--log-level", "one of trace/debug/info/warn/error/critical/off",
                "'" + c.log_level + "'");
   return ValidateSecurity(c);
+}
+
+int EffectiveMaxSessionsPerTenant(const ServerConfig& c) {
+  if (c.max_sessions_per_tenant > 0) return c.max_sessions_per_tenant;
+  return c.auth_tokens_file.empty() ? 0 : std::max(1, c.limits.max_sessions / 2);
+}
+
+std::int64_t EffectiveMaxMemoryBytesPerTenant(const ServerConfig& c) {
+  if (c.max_memory_bytes_per_tenant > 0) return c.max_memory_bytes_per_tenant;
+  return c.auth_tokens_file.empty() ? 0 : std::max<std::int64_t>(1, c.limits.max_memory_bytes / 2);
 }
 
 bool IsLoopbackListen(const std::string& listen) {

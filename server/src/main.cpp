@@ -76,14 +76,8 @@ int main(int argc, char** argv) {
   // --- HTTP gateway: started after, and stopped before, the gRPC server. ---
   std::unique_ptr<rescueplan::server::HttpGateway> http;
   if (!config.http_listen.empty()) {
-    rescueplan::server::HttpGatewayOptions options;
-    options.listen = config.http_listen;
-    // The gateway serves HTTPS with the server's own certificate, key and client CA (mTLS).
-    options.tls_cert_file = config.tls_cert_file;
-    options.tls_key_file = config.tls_key_file;
-    options.tls_client_ca_file = config.tls_client_ca_file;
-    options.max_body_bytes = std::size_t(config.max_message_bytes);
-    options.max_message_bytes = config.max_message_bytes;
+    // The server's certificate, key, client CA, tokens file, message size and --http-* flags.
+    const auto options = rescueplan::server::HttpGatewayOptionsFrom(config);
     auto started = rescueplan::server::HttpGateway::Start(options, (*server)->grpc_server());
     if (!started.ok()) {
       spdlog::critical("{}", started.status().message());

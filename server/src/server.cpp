@@ -62,15 +62,24 @@ Result<std::unique_ptr<PlannerServer>> PlannerServer::Start(const ServerConfig& 
   if (!spec.ok()) return spec.status();
   // The store is made inside the service, which owns the memory budget the store charges.
   Status opened;
+  StoreSettings settings;
+  settings.quota.max_sessions = EffectiveMaxSessionsPerTenant(config);
+  settings.quota.max_bytes = EffectiveMaxMemoryBytesPerTenant(config);
+  settings.timeout_ms = int(config.store_timeout_ms);
+  settings.sqlite_reserve_bytes = config.sqlite_reserve_bytes;
   auto make_store = [&](MemoryBudget* budget) -> std::unique_ptr<SessionStore> {
-    Result<std::unique_ptr<SessionStore>> store = MakeSessionStore(
-        *spec, config.limits, std::chrono::milliseconds(config.sweep_interval_ms), budget);
+    Result<std::unique_ptr<SessionStore>> store =
+        MakeSessionStore(*spec, config.limits, std::chrono::milliseconds(config.sweep_interval_ms),
+                         budget, settings);
     opened = store.status();
     return store.ok() ? std::move(store).value() : nullptr;
   };
   std::unique_ptr<PlannerServer> self(new PlannerServer());
   self->service_ = std::make_unique<PlannerService>(config, std::move(auth).value(), make_store);
   if (!opened.ok()) return opened;
+  if (settings.quota.max_sessions > 0 || settings.quota.max_bytes > 0)
+    spdlog::info("tenant quotas: max_sessions_per_tenant={} max_memory_bytes_per_tenant={}",
+                 settings.quota.max_sessions, settings.quota.max_bytes);
 
   // Touch the health descriptor so the linker keeps health.pb.o (its static initialiser puts
   // grpc.health.v1 into the generated pool, where reflection finds it for grpcurl).

@@ -1,9 +1,6 @@
 // HTTP/JSON routes onto the PlannerService stub (see http_api.h).
 #include "rescueplan/server/http/http_api.h"
 
-#include <google/protobuf/struct.pb.h>
-#include <google/protobuf/util/json_util.h>
-
 #include "rescueplan/server/http/http_events.h"
 
 namespace rescueplan::server {
@@ -101,18 +98,16 @@ std::vector<ApiRoute> PlannerRoutes(pb::PlannerService::Stub* stub, CallGate* ga
 }
 
 std::string CapabilitiesJson(const std::vector<ApiRoute>& routes, bool tls) {
-  google::protobuf::Struct body;
-  auto& list = *(*body.mutable_fields())["routes"].mutable_list_value();
-  for (const ApiRoute& r : routes) {
-    google::protobuf::Struct entry;
-    (*entry.mutable_fields())["method"].set_string_value(r.method);
-    (*entry.mutable_fields())["path"].set_string_value(r.pattern);
-    (*entry.mutable_fields())["rpc"].set_string_value(r.rpc);
-    *list.add_values()->mutable_struct_value() = std::move(entry);
+  // Written directly (JsonString escapes), in route-table order, so the answer is the same bytes
+  // on every start.
+  std::string out = "{\"routes\":[";
+  for (std::size_t i = 0; i < routes.size(); ++i) {
+    const ApiRoute& r = routes[i];
+    if (i > 0) out += ",";
+    out += "{\"method\":" + JsonString(r.method) + ",\"path\":" + JsonString(r.pattern) +
+           ",\"rpc\":" + JsonString(r.rpc) + "}";
   }
-  (*body.mutable_fields())["tls"].set_bool_value(tls);
-  std::string out;
-  (void)google::protobuf::util::MessageToJsonString(body, &out);
+  out += std::string("],\"tls\":") + (tls ? "true" : "false") + "}";
   return out;
 }
 

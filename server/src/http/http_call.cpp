@@ -1,7 +1,6 @@
 // HTTP/JSON <-> protobuf/gRPC conversions of the gateway's route handlers (see http_call.h).
 #include "rescueplan/server/http/http_call.h"
 
-#include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 
 #include <cerrno>
@@ -140,15 +139,59 @@ std::string JsonErrorBody(const grpc::Status& status) {
 }
 
 std::string JsonErrorBody(int http_status, grpc::StatusCode code, const std::string& message) {
-  google::protobuf::Struct error;
-  auto& fields = *error.mutable_fields();
-  fields["code"].set_number_value(http_status);
-  fields["status"].set_string_value(api::GrpcCodeName(code));
-  fields["message"].set_string_value(message);
-  google::protobuf::Struct body;
-  *(*body.mutable_fields())["error"].mutable_struct_value() = std::move(error);
-  std::string out;
-  (void)google::protobuf::util::MessageToJsonString(body, &out);
+  // Written by hand, not through protobuf's Struct printer: the keys keep this order, and the
+  // message escapes only what JSON requires (no \u003c for '<').
+  return "{\"error\":{\"code\":" + std::to_string(http_status) +
+         ",\"status\":" + JsonString(api::GrpcCodeName(code)) +
+         ",\"message\":" + JsonString(message) + "}}";
+}
+
+std::string JsonString(std::string_view text) {
+  std::string out = "\"";
+  out.reserve(text.size() + 2);
+  static const char* kHex = "0123456789abcdef";
+  for (std::size_t i = 0; i < text.size();) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c < 0x80) {
+      switch (c) {
+        case '"': out += "\\\""; break;
+        case '\\': out += "\\\\"; break;
+        case '\n': out += "\\n"; break;
+        case '\r': out += "\\r"; break;
+        case '\t': out += "\\t"; break;
+        default:
+          if (c < 0x20 || c == 0x7f) {
+            out += "\\u00";
+            out += kHex[c >> 4];
+            out += kHex[c & 15];
+          } else {
+            out += char(c);
+          }
+      }
+      ++i;
+      continue;
+    }
+    // A well-formed UTF-8 sequence is copied; anything else becomes U+FFFD.
+    const std::size_t len = c >= 0xf0 ? (c <= 0xf4 ? 4 : 0) : c >= 0xe0 ? 3 : c >= 0xc2 ? 2 : 0;
+    bool ok = len > 0 && i + len <= text.size();
+    for (std::size_t k = 1; ok && k < len; ++k)
+      ok = (static_cast<unsigned char>(text[i + k]) & 0xc0) == 0x80;
+    if (ok && len == 3) {
+      const unsigned char c1 = static_cast<unsigned char>(text[i + 1]);
+      ok = !(c == 0xe0 && c1 < 0xa0) && !(c == 0xed && c1 >= 0xa0);  // Overlong, surrogate.
+    } else if (ok && len == 4) {
+      const unsigned char c1 = static_cast<unsigned char>(text[i + 1]);
+      ok = !(c == 0xf0 && c1 < 0x90) && !(c == 0xf4 && c1 >= 0x90);  // Overlong, > U+10FFFF.
+    }
+    if (ok) {
+      out.append(text.data() + i, len);
+      i += len;
+    } else {
+      out += "\xef\xbf\xbd";
+      ++i;
+    }
+  }
+  out += '"';
   return out;
 }
 

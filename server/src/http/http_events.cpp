@@ -30,8 +30,8 @@ class WatchStream final : public ApiEventStream {
       return gate_->closing()
                  ? grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down")
                  : grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                                "too many open event streams (at most half the gateway's "
-                                "threads); close one and retry");
+                                "too many open event streams (--http-max-event-streams); "
+                                "close one and retry");
     }
     entered_ = true;
     pb::WatchSessionRequest forced = request;

@@ -68,9 +68,19 @@ PlannerService::PlannerService(const ServerConfig& config, Authenticator auth,
       cache_(&budget_, config.replan_cache_entries),
       store_(make_store ? make_store(&budget_) : nullptr),
       pool_(WorkerCount(config), config.max_queued_jobs) {
-  if (store_)
+  if (store_) {
     store_->SetExpiryListener(
         [this](const std::string& id) { OnSessionGone(id, pb::WATCH_END_REASON_SESSION_EXPIRED); });
+    // Replicas on one store share their events; a gap in that feed ends this process's watches
+    // (UNAVAILABLE: watch again, with send_current), since they may have missed some.
+    store_->SetBroadcastListener(
+        [this](const std::string& id, const std::string& bytes) { OnReplicaEvent(id, bytes); },
+        [this] {
+          hub_.EndAll(grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                                   "the replicas' event feed through the session store was "
+                                   "interrupted, so events may have been missed; watch again"));
+        });
+  }
 }
 
 PlannerService::~PlannerService() {

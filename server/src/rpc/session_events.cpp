@@ -186,6 +186,17 @@ void SessionEventHub::Shutdown() {
            /*drain=*/false);
 }
 
+void SessionEventHub::EndAll(const grpc::Status& status) {
+  std::vector<std::shared_ptr<QueuedSubscriber>> subs;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (auto& [id, topic] : topics_)
+      for (auto& s : topic.subscribers) subs.push_back(std::move(s));
+    topics_.clear();
+  }
+  for (const auto& s : subs) s->End(status, nullptr, /*drain=*/false);
+}
+
 std::uint64_t SessionEventHub::overflows() const {
   std::lock_guard<std::mutex> lock(mu_);
   return overflows_;

@@ -6,8 +6,10 @@
 namespace rescueplan::server {
 
 MemorySessionStore::MemorySessionStore(const api::Limits& limits,
-                                       std::function<Clock::time_point()> now, MemoryBudget* budget)
+                                       std::function<Clock::time_point()> now, MemoryBudget* budget,
+                                       TenantQuota quota)
     : max_sessions_(limits.max_sessions),
+      quota_(quota),
       own_budget_(budget ? nullptr : std::make_unique<MemoryBudget>(limits.max_memory_bytes)),
       budget_(budget ? budget : own_budget_.get()),
       now_(std::move(now)) {}
@@ -61,6 +63,11 @@ std::map<std::string, MemorySessionStore::Entry>::iterator MemorySessionStore::F
 
 void MemorySessionStore::EraseLocked(std::map<std::string, Entry>::iterator it) {
   total_bytes_ -= it->second.bytes;
+  auto usage = tenants_.find(it->second.tenant);
+  if (usage != tenants_.end()) {
+    usage->second.bytes -= it->second.bytes;
+    if (--usage->second.sessions <= 0) tenants_.erase(usage);
+  }
   sessions_.erase(it);
 }
 
@@ -113,9 +120,17 @@ Result<SessionSnapshot> MemorySessionStore::Create(const std::string& tenant, st
   NotifyExpiredOnExit notify{this};
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Now();
+  auto tenant_sessions = [&] {
+    auto usage = tenants_.find(tenant);
+    return usage == tenants_.end() ? 0 : usage->second.sessions;
+  };
+  if (quota_.max_sessions > 0 && tenant_sessions() >= quota_.max_sessions) SweepLocked(now);
+  if (quota_.max_sessions > 0 && tenant_sessions() >= quota_.max_sessions)
+    return TenantSessionQuotaReached(tenant, tenant_sessions());
   if (int(sessions_.size()) >= max_sessions_) SweepLocked(now);
   if (int(sessions_.size()) >= max_sessions_) return SessionLimitReached(max_sessions_);
   const std::string id = NewIdLocked();
+  tenants_[tenant].sessions += 1;
   Entry e;
   e.tenant = tenant;
   e.label = std::move(label);
@@ -202,6 +217,9 @@ Result<SessionSnapshot> MemorySessionStore::Commit(const std::string& tenant,
   Entry& e = it->second;
   if (e.generation != current.generation || e.belief_generation != current.belief_generation)
     return ChangedDuringCall(id, current.generation, e.generation);
+  TenantUsage& usage = tenants_[tenant];
+  if (quota_.max_bytes > 0 && usage.bytes - e.bytes + bytes > quota_.max_bytes)
+    return TenantMemoryQuotaReached(tenant, bytes, usage.bytes - e.bytes, quota_.max_bytes);
   // Only the new part is charged: a new map set (the belief goes with the old one), or a new
   // belief on the map set already counted. The charge is attached to that new object, so a
   // replaced map set or belief stays counted until its last holder (this entry, or a running
@@ -210,6 +228,7 @@ Result<SessionSnapshot> MemorySessionStore::Commit(const std::string& tenant,
       budget_->Reserve(new_bytes, "the new state of session " + api::Quoted(id));
   if (!charge.ok()) return charge.status();
   total_bytes_ += bytes - e.bytes;
+  usage.bytes += bytes - e.bytes;
   if (new_maps) {
     maps = Attach(std::move(maps), std::move(charge).value());
   } else if (belief) {

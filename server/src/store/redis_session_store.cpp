@@ -2,8 +2,14 @@
 #include "rescueplan/server/store/redis_session_store.h"
 
 #include <hiredis/hiredis.h>
+#include <poll.h>
+#include <sys/eventfd.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <charconv>
+#include <chrono>
 #include <optional>
 
 #include "rescueplan/server/store/redis_scripts.h"
@@ -44,6 +50,30 @@ std::uint64_t ToU64(const std::string& s) {
   return v;
 }
 
+// Whether the last I/O error of `c` (errno `err` right after it) was a send or reply timeout
+// (SO_SNDTIMEO / SO_RCVTIMEO: EAGAIN on a blocking socket).
+bool IsTimeout(const redisContext* c, int err) {
+#ifdef REDIS_ERR_TIMEOUT
+  if (c->err == REDIS_ERR_TIMEOUT) return true;
+#endif
+  return c->err == REDIS_ERR_IO && (err == EAGAIN || err == EWOULDBLOCK);
+}
+
+// EVAL of `body` (after the prelude) with the key prefix and `args` as ARGV.
+std::vector<std::string> EvalArgs(const char* body, const std::string& prefix,
+                                  std::vector<std::string> args) {
+  std::vector<std::string> all = {"EVAL", std::string(redis_lua::kPrelude) + body, "0", prefix};
+  all.reserve(all.size() + args.size() + 1);
+  for (std::string& a : args) all.push_back(std::move(a));
+  return all;
+}
+
+std::int64_t LocalMicros() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
 // Codes 1 and 2 of every script (see redis_scripts.h); 1 is also another tenant's session.
 Status Gone(long long code, const std::string& id, bool during_call) {
   if (code == 2) return ExpiredSession(id);
@@ -54,12 +84,13 @@ Status Gone(long long code, const std::string& id, bool during_call) {
 
 RedisSessionStore::RedisSessionStore(Options options, const api::Limits& limits,
                                      MemoryBudget* budget)
-    : DurableSessionStore(limits, budget),
+    : DurableSessionStore(limits, budget, options.quota),
       options_(std::move(options)),
       url_("redis://" + options_.host + ":" + std::to_string(options_.port) + "/" +
            std::to_string(options_.db)) {}
 
 RedisSessionStore::~RedisSessionStore() {
+  StopListener();
   StopSweeper();
   for (redisContext* c : idle_) redisFree(c);
 }
@@ -67,6 +98,14 @@ RedisSessionStore::~RedisSessionStore() {
 Status RedisSessionStore::Unavailable(const std::string& why) const {
   return Status::Unavailable("the session store " + url_ + " is unreachable: " + why +
                              "; nothing was changed, retry later");
+}
+
+Status RedisSessionStore::TimedOut() const {
+  return Status::Unavailable("the session store " + url_ + " did not answer within " +
+                             std::to_string(options_.command_timeout_ms) +
+                             " ms (server flag --store-timeout-ms): it is stalled or overloaded; "
+                             "the command was dropped, so nothing was changed unless Redis had "
+                             "already begun it; retry later");
 }
 
 Status RedisSessionStore::ReplyError(const std::string& message) const {
@@ -78,12 +117,14 @@ Status RedisSessionStore::ReplyError(const std::string& message) const {
   return Status::Internal("the session store " + url_ + " answered with an error: " + message);
 }
 
-Result<redisContext*> RedisSessionStore::Connect() const {
-  {
+Result<redisContext*> RedisSessionStore::Connect(bool idle_ok, bool* reused) const {
+  *reused = false;
+  if (idle_ok) {
     std::lock_guard<std::mutex> lock(pool_mu_);
     if (!idle_.empty()) {
       redisContext* c = idle_.back();
       idle_.pop_back();
+      *reused = true;
       return c;
     }
   }
@@ -96,18 +137,83 @@ Result<redisContext*> RedisSessionStore::Connect() const {
     return Unavailable(why);
   }
   redisSetTimeout(c, Millis(options_.command_timeout_ms));
+  {
+    bool timed_out = false;
+    if (!MeasureClock(c, &timed_out) && timed_out) {
+      Release(c, true);
+      return TimedOut();
+    }
+  }
   if (options_.db != 0) {
     const std::string db = std::to_string(options_.db);
     auto* r = static_cast<redisReply*>(redisCommand(c, "SELECT %s", db.c_str()));
-    const bool ok = r && r->type == REDIS_REPLY_STATUS;
-    const std::string why = r && r->str ? std::string(r->str, r->len) : std::string(c->errstr);
-    if (r) freeReplyObject(r);
+    const int err = errno;
+    if (!r) {
+      const bool timed_out = IsTimeout(c, err);
+      const std::string why = c->errstr;
+      Release(c, true);
+      return timed_out ? TimedOut() : Unavailable(why);
+    }
+    const bool ok = r->type == REDIS_REPLY_STATUS;
+    const std::string why = r->str ? std::string(r->str, r->len) : std::string();
+    freeReplyObject(r);
     if (!ok) {
       redisFree(c);
       return Status::Unavailable("the session store " + url_ + " refused SELECT: " + why);
     }
   }
   return c;
+}
+
+bool RedisSessionStore::MeasureClock(redisContext* c, bool* timed_out) const {
+  *timed_out = false;
+  const std::int64_t before = LocalMicros();
+  auto* r = static_cast<redisReply*>(redisCommand(c, "TIME"));
+  const int err = errno;
+  const std::int64_t after = LocalMicros();
+  if (!r) {
+    *timed_out = IsTimeout(c, err);
+    return false;
+  }
+  bool ok = r->type == REDIS_REPLY_ARRAY && r->elements == 2 &&
+            r->element[0]->type == REDIS_REPLY_STRING && r->element[1]->type == REDIS_REPLY_STRING;
+  if (ok) {
+    const std::int64_t redis_us =
+        std::int64_t(ToU64(std::string(r->element[0]->str, r->element[0]->len))) * 1'000'000 +
+        std::int64_t(ToU64(std::string(r->element[1]->str, r->element[1]->len)));
+    clock_offset_us_ = redis_us - (before + after) / 2;
+    clock_known_ = true;
+  }
+  freeReplyObject(r);
+  return ok;
+}
+
+std::string RedisSessionStore::Deadline(std::size_t payload_bytes) const {
+  if (!clock_known_) return std::string();
+  const std::int64_t transfer_us =
+      std::int64_t(payload_bytes) * 1'000'000 / kSlowLinkBytesPerSecond;
+  return std::to_string(LocalMicros() + clock_offset_us_.load() +
+                        std::int64_t(options_.command_timeout_ms) * 1000 + transfer_us);
+}
+
+Result<Value> RedisSessionStore::WriteScript(const char* body, std::vector<std::string> args,
+                                             std::size_t payload_bytes) const {
+  std::vector<std::string> all = EvalArgs(body, options_.key_prefix, std::move(args));
+  all.emplace_back();
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    all.back() = Deadline(payload_bytes);
+    Result<Value> v = CheckedScriptReply(Command(all));
+    if (!v.ok() || v->type != Value::Type::kArray || v->elements[0].integer != 9) return v;
+    // Redis began it past its deadline and changed nothing: it answers again, so its clock may
+    // have been stepped. Measure it again on a new connection and try once more.
+    bool reused = false;
+    Result<redisContext*> c = Connect(false, &reused);
+    if (!c.ok()) return c.status();
+    Release(*c, false);
+  }
+  return Status::Unavailable("the session store " + url_ +
+                             " began the change later than --store-timeout-ms allows (stalled or "
+                             "overloaded, or its clock jumped); nothing was changed, retry later");
 }
 
 void RedisSessionStore::Release(redisContext* c, bool broken) const {
@@ -121,40 +227,52 @@ void RedisSessionStore::Release(redisContext* c, bool broken) const {
     // One broken connection means Redis went away: the idle ones are as dead.
     if (broken) stale.swap(idle_);
   }
+  if (broken && c->fd >= 0) {
+    // Close with a reset, not a FIN: the Redis host's kernel then drops what Redis has not read
+    // yet, so a stalled Redis never runs a command this call already reported as failed.
+    const linger reset{1, 0};
+    setsockopt(c->fd, SOL_SOCKET, SO_LINGER, &reset, sizeof reset);
+  }
   redisFree(c);
   for (redisContext* s : stale) redisFree(s);
 }
 
 Result<Value> RedisSessionStore::Command(const std::vector<std::string>& args) const {
-  Result<redisContext*> c = Connect();
-  if (!c.ok()) return c.status();
   std::vector<const char*> argv;
   std::vector<std::size_t> lens;
   for (const std::string& a : args) {
     argv.push_back(a.data());
     lens.push_back(a.size());
   }
-  auto* reply =
-      static_cast<redisReply*>(redisCommandArgv(*c, int(argv.size()), argv.data(), lens.data()));
-  if (!reply) {
-    const std::string why = (*c)->errstr;
-    Release(*c, true);
-    return Unavailable(why);
+  for (int attempt = 0;; ++attempt) {
+    bool reused = false;
+    Result<redisContext*> c = Connect(attempt == 0, &reused);
+    if (!c.ok()) return c.status();
+    auto* reply =
+        static_cast<redisReply*>(redisCommandArgv(*c, int(argv.size()), argv.data(), lens.data()));
+    const int err = errno;
+    if (!reply) {
+      const bool timed_out = IsTimeout(*c, err);
+      const std::string why = (*c)->errstr;
+      Release(*c, true);
+      if (timed_out) return TimedOut();  // Never retried: the call's wait stays one timeout.
+      // An idle pooled connection that Redis closed (a restart) fails at once; a new one may not.
+      if (reused && attempt == 0) continue;
+      return Unavailable(why);
+    }
+    Value v = Copy(reply);
+    freeReplyObject(reply);
+    Release(*c, false);
+    if (v.type == Value::Type::kError) return ReplyError(v.str);
+    return v;
   }
-  Value v = Copy(reply);
-  freeReplyObject(reply);
-  Release(*c, false);
-  if (v.type == Value::Type::kError) return ReplyError(v.str);
-  return v;
 }
 
 Result<Value> RedisSessionStore::Script(const char* body, std::vector<std::string> args) const {
-  std::vector<std::string> all = {"EVAL", std::string(redis_lua::kPrelude) + body, "0",
-                                  options_.key_prefix};
-  for (std::string& a : args) all.push_back(std::move(a));
-  Result<Value> v = Command(all);
-  // An idle pooled connection that Redis dropped fails once; the retry uses a new one.
-  if (!v.ok() && v.status().code() == StatusCode::kUnavailable) v = Command(all);
+  return CheckedScriptReply(Command(EvalArgs(body, options_.key_prefix, std::move(args))));
+}
+
+Result<Value> RedisSessionStore::CheckedScriptReply(Result<Value> v) const {
   if (v.ok() && (v->type != Value::Type::kArray || v->elements.empty()) &&
       v->type != Value::Type::kInteger)
     return Status::Internal("the session store " + url_ + " gave a malformed script reply");
@@ -232,12 +350,15 @@ Result<SessionSnapshot> RedisSessionStore::Create(const std::string& tenant, std
   for (int attempt = 0; attempt < 4; ++attempt) {
     s.id = RandomSessionId();
     Result<Value> r =
-        Script(redis_lua::kCreate, {tenant, s.id, record.head, std::to_string(Now()),
-                                    std::to_string(ttl_s * 1000), std::to_string(max_sessions_)});
+        WriteScript(redis_lua::kCreate,
+                    {tenant, s.id, record.head, std::to_string(Now()), std::to_string(ttl_s * 1000),
+                     std::to_string(max_sessions_), std::to_string(quota_.max_sessions)},
+                    record.head.size());
     if (!r.ok()) return r.status();
     const long long code = r->elements[0].integer;
     if (code == 6) continue;  // Id collision: draw again.
     if (code == 5) return SessionLimitReached(max_sessions_);
+    if (code == 7) return TenantSessionQuotaReached(tenant, int(r->elements.at(1).integer));
     s.expires_unix_ms = r->elements.at(1).integer;
     return s;
   }
@@ -283,12 +404,13 @@ Result<SessionSnapshot> RedisSessionStore::CommitOnce(const std::string& id,
   const std::int64_t bytes = record.map_bytes + record.belief_bytes;
   // In memory once committed (the cache): charged now, so a refusal changes nothing.
   if (Status s = ChargeNewPart(&cache_, new_maps, id, record, &next); !s.ok()) return s;
-  Result<Value> r =
-      Script(redis_lua::kCommit,
-             {current.tenant, id, std::to_string(Now()), std::to_string(current.generation),
-              std::to_string(current.belief_generation), record.head, new_maps ? "maps" : "belief",
-              new_maps ? record.maps : std::string(), record.belief, std::to_string(bytes),
-              std::to_string(max_memory_bytes_)});
+  Result<Value> r = WriteScript(
+      redis_lua::kCommit,
+      {current.tenant, id, std::to_string(Now()), std::to_string(current.generation),
+       std::to_string(current.belief_generation), record.head, new_maps ? "maps" : "belief",
+       new_maps ? record.maps : std::string(), record.belief, std::to_string(bytes),
+       std::to_string(max_memory_bytes_), std::to_string(quota_.max_bytes)},
+      record.head.size() + (new_maps ? record.maps.size() : 0) + record.belief.size());
   if (!r.ok()) return r.status();
   const std::vector<Value>& e = r->elements;
   switch (e[0].integer) {
@@ -306,13 +428,15 @@ Result<SessionSnapshot> RedisSessionStore::CommitOnce(const std::string& id,
       *moved = true;
       return Status::FailedPrecondition("session " + api::Quoted(id) + " changed during the call");
     case 4: return MemoryLimitReached(bytes, e.at(1).integer, max_memory_bytes_);
+    case 8:
+      return TenantMemoryQuotaReached(current.tenant, bytes, e.at(1).integer, quota_.max_bytes);
     default:
       return Status::Internal("the session store " + url_ + " gave an unknown commit result");
   }
 }
 
 Status RedisSessionStore::Delete(const std::string& tenant, const std::string& id) {
-  Result<Value> r = Script(redis_lua::kDelete, {tenant, id, std::to_string(Now())});
+  Result<Value> r = WriteScript(redis_lua::kDelete, {tenant, id, std::to_string(Now())}, 0);
   if (!r.ok()) return r.status();
   const long long code = r->elements[0].integer;
   if (code != 1) {  // Not another tenant's: it is gone.
@@ -353,11 +477,7 @@ int RedisSessionStore::SweepExpired() {
   return r.ok() ? int(r->integer) : 0;
 }
 
-Status RedisSessionStore::Ping() {
-  Result<Value> r = Command({"PING"});
-  if (!r.ok()) r = Command({"PING"});  // A stale pooled connection fails once.
-  return r.status();
-}
+Status RedisSessionStore::Ping() { return Command({"PING"}).status(); }
 
 int RedisSessionStore::session_count() const {
   Result<Value> r = Script(redis_lua::kStats, {std::to_string(Now())});
@@ -367,6 +487,101 @@ int RedisSessionStore::session_count() const {
 std::int64_t RedisSessionStore::memory_bytes() const {
   Result<Value> r = Script(redis_lua::kStats, {std::to_string(Now())});
   return r.ok() && r->elements.size() > 1 ? r->elements[1].integer : -1;
+}
+
+// --- Events shared by the replicas -----------------------------------------------------------
+
+std::string RedisSessionStore::EventsChannel() const {
+  // Pub/sub channels are not per database: the database is part of the name.
+  return options_.key_prefix + "events@" + std::to_string(options_.db);
+}
+
+void RedisSessionStore::Broadcast(const std::string& id, const std::string& event) {
+  if (id.size() != origin_.size()) return;  // Session ids are 32 hex digits; the message's framing.
+  // Its failure is the receivers' gap: their feed breaks too (an outage) or they miss this one
+  // event of a store that did not answer in time.
+  (void)Command({"PUBLISH", EventsChannel(), origin_ + id + event});
+}
+
+void RedisSessionStore::SetBroadcastListener(
+    std::function<void(const std::string& id, const std::string& event)> on_event,
+    std::function<void()> on_lost) {
+  if (listener_.joinable()) return;
+  on_event_ = std::move(on_event);
+  on_lost_ = std::move(on_lost);
+  stop_fd_ = eventfd(0, EFD_CLOEXEC);
+  if (stop_fd_ < 0) return;
+  listener_ = std::thread([this] { Listen(); });
+}
+
+void RedisSessionStore::StopListener() {
+  if (!listener_.joinable()) return;
+  const std::uint64_t one = 1;
+  if (write(stop_fd_, &one, sizeof one) != sizeof one) {
+    // An eventfd write of 8 bytes cannot fail short; nothing else to do.
+  }
+  listener_.join();
+  close(stop_fd_);
+  stop_fd_ = -1;
+}
+
+bool RedisSessionStore::ListenOnce(redisContext* c, bool after_break) {
+  redisSetTimeout(c, Millis(options_.command_timeout_ms));
+  redisEnableKeepAlive(c);
+  const std::string channel = EventsChannel();
+  auto* r = static_cast<redisReply*>(
+      redisCommand(c, "SUBSCRIBE %b", channel.data(), std::size_t(channel.size())));
+  const bool subscribed = r && r->type == REDIS_REPLY_ARRAY;
+  if (r) freeReplyObject(r);
+  if (!subscribed) return false;
+  // Watchers that joined while the feed was down may have missed events too.
+  if (after_break && on_lost_) on_lost_();
+  for (;;) {
+    pollfd fds[2] = {{c->fd, POLLIN, 0}, {stop_fd_, POLLIN, 0}};
+    if (poll(fds, 2, -1) < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    if (fds[1].revents != 0) return true;
+    if (redisBufferRead(c) != REDIS_OK) return false;  // The connection broke.
+    for (;;) {
+      void* raw = nullptr;
+      if (redisGetReplyFromReader(c, &raw) != REDIS_OK) return false;
+      if (raw == nullptr) break;
+      auto* m = static_cast<redisReply*>(raw);
+      // ["message", channel, origin + id + event]
+      if (m->type == REDIS_REPLY_ARRAY && m->elements == 3 &&
+          m->element[2]->type == REDIS_REPLY_STRING) {
+        const std::string payload(m->element[2]->str, m->element[2]->len);
+        const std::size_t tag = origin_.size();
+        if (payload.size() >= 2 * tag && payload.compare(0, tag, origin_) != 0)
+          on_event_(payload.substr(tag, tag), payload.substr(2 * tag));
+      }
+      freeReplyObject(m);
+    }
+  }
+}
+
+void RedisSessionStore::Listen() {
+  bool after_break = false;  // The feed was down: events may have been missed meanwhile.
+  for (;;) {
+    redisContext* c = redisConnectWithTimeout(options_.host.c_str(), options_.port,
+                                              Millis(options_.connect_timeout_ms));
+    bool was_up = false;
+    if (c && !c->err) {
+      was_up = true;
+      if (ListenOnce(c, after_break)) {
+        redisFree(c);
+        return;
+      }
+    }
+    if (c) redisFree(c);
+    // Tell at once when a working feed broke (and again once it is back, above).
+    if (was_up && on_lost_) on_lost_();
+    after_break = true;
+    pollfd stop = {stop_fd_, POLLIN, 0};
+    if (poll(&stop, 1, 500) > 0) return;
+  }
 }
 
 }  // namespace rescueplan::server

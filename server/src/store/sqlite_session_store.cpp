@@ -1,8 +1,13 @@
 // Sessions in a SQLite file: one transaction per change (see sqlite_session_store.h).
 #include "rescueplan/server/store/sqlite_session_store.h"
 
+#include <fcntl.h>
 #include <sqlite3.h>
+#include <unistd.h>
 
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
 #include <optional>
 #include <vector>
 
@@ -95,6 +100,11 @@ class SqliteTx {
     if (rc_ == SQLITE_OK && !committed_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
   }
   int begin_rc() const { return rc_; }
+  // Ends the transaction now, changing nothing.
+  void Rollback() {
+    if (rc_ == SQLITE_OK && !committed_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    committed_ = true;
+  }
   int Commit() {
     const int rc = sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
     committed_ = rc == SQLITE_OK;
@@ -110,7 +120,8 @@ class SqliteTx {
 Result<std::unique_ptr<SqliteSessionStore>> SqliteSessionStore::Open(const std::string& path,
                                                                      const api::Limits& limits,
                                                                      WallClock now,
-                                                                     MemoryBudget* budget) {
+                                                                     MemoryBudget* budget,
+                                                                     SqliteStoreOptions options) {
   sqlite3* db = nullptr;
   const int rc = sqlite3_open_v2(
       path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
@@ -120,14 +131,19 @@ Result<std::unique_ptr<SqliteSessionStore>> SqliteSessionStore::Open(const std::
     return Status::Unavailable("cannot open the session store 'sqlite:" + path + "': " + why);
   }
   std::unique_ptr<SqliteSessionStore> store(new SqliteSessionStore(
-      db, path, limits, now ? std::move(now) : WallClock(WallClockUnixMs), budget));
+      db, path, limits, now ? std::move(now) : WallClock(WallClockUnixMs), budget, options));
   if (Status s = store->Init(); !s.ok()) return s;
   return store;
 }
 
 SqliteSessionStore::SqliteSessionStore(sqlite3* db, std::string path, const api::Limits& limits,
-                                       WallClock now, MemoryBudget* budget)
-    : DurableSessionStore(limits, budget), db_(db), path_(std::move(path)), now_(std::move(now)) {}
+                                       WallClock now, MemoryBudget* budget,
+                                       SqliteStoreOptions options)
+    : DurableSessionStore(limits, budget, options.quota),
+      db_(db),
+      path_(std::move(path)),
+      reserve_bytes_(options.reserve_bytes),
+      now_(std::move(now)) {}
 
 SqliteSessionStore::~SqliteSessionStore() {
   StopSweeper();
@@ -137,11 +153,16 @@ SqliteSessionStore::~SqliteSessionStore() {
 Status SqliteSessionStore::Error(int rc, const std::string& what) const {
   const std::string msg = "session store 'sqlite:" + path_ + "': " + what + ": " +
                           sqlite3_errstr(rc) + " (" + sqlite3_errmsg(db_) + ")";
+  disk_full_ = (rc & 0xff) == SQLITE_FULL;
   switch (rc & 0xff) {
     case SQLITE_BUSY:
     case SQLITE_LOCKED:
       return Status::Unavailable(msg + "; is another rescueplan-server using this file?");
-    case SQLITE_FULL: return Status::ResourceExhausted(msg);
+    case SQLITE_FULL:
+      return Status::ResourceExhausted(
+          msg +
+          "; the disk holding it is full: nothing was changed; delete sessions (DeleteSession "
+          "works on a full disk, and later uploads reuse their space) or free disk space");
     case SQLITE_IOERR:
     case SQLITE_CANTOPEN:
     case SQLITE_READONLY:
@@ -163,6 +184,17 @@ Status SqliteSessionStore::Init() {
   if (Status s = Exec("PRAGMA locking_mode=EXCLUSIVE"); !s.ok()) return s;
   if (Status s = Exec("PRAGMA journal_mode=WAL"); !s.ok()) return s;
   if (Status s = Exec("PRAGMA synchronous=FULL"); !s.ok()) return s;
+  if (reserve_bytes_ > 0) {
+    // The WAL is checkpointed once it holds a quarter of the reserve (SQLite's default of 1,000
+    // pages at most), so what a checkpoint still has to write into the database after a full
+    // disk (the WAL beyond the last checkpoint, plus the last transaction) fits in the reserve.
+    Stmt page(db_, "PRAGMA page_size");
+    const std::int64_t page_bytes =
+        Done(page.Step()) ? std::max<std::int64_t>(page.ColInt(0), 512) : 4096;
+    const std::int64_t pages = std::clamp<std::int64_t>(reserve_bytes_ / 4 / page_bytes, 100, 1000);
+    const std::string sql = "PRAGMA wal_autocheckpoint=" + std::to_string(pages);
+    if (Status s = Exec(sql.c_str()); !s.ok()) return s;
+  }
   SqliteTx tx(db_);  // Takes the exclusive lock now, not at the first request.
   if (tx.begin_rc() != SQLITE_OK) return Error(tx.begin_rc(), "cannot lock the file");
   Stmt app(db_, "PRAGMA application_id");
@@ -190,6 +222,77 @@ Status SqliteSessionStore::Init() {
   count_ = int(totals.ColInt(0));
   total_bytes_ = totals.ColInt(1);
   SweepLocked(Now());
+  if (reserve_bytes_ <= 0) {
+    ::unlink(reserve_path().c_str());  // Off: give a reserve of an earlier run back.
+  } else {
+    MakeReserveLocked();
+    if (!has_reserve_)
+      spdlog::warn(
+          "session store 'sqlite:{}': cannot reserve {} bytes of disk in '{}' (disk full?); "
+          "deletes may fail while the disk is full, the reserve is tried again at each sweep",
+          path_, reserve_bytes_, reserve_path());
+  }
+  return Status::Ok();
+}
+
+void SqliteSessionStore::MakeReserveLocked() {
+  if (reserve_bytes_ <= 0 || has_reserve_) return;
+  const std::string p = reserve_path();
+  const int fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0600);
+  if (fd < 0) return;
+  // Allocated blocks, not a sparse file: posix_fallocate fails with ENOSPC rather than leave
+  // holes. A reserve already in place from an earlier run is kept as it is.
+  const int rc = posix_fallocate(fd, 0, off_t(reserve_bytes_));
+  if (rc != 0 && ::ftruncate(fd, 0) != 0) {
+    // Nothing more to do: the file is removed below.
+  }
+  ::close(fd);
+  if (rc != 0) {
+    ::unlink(p.c_str());
+    return;
+  }
+  has_reserve_ = true;
+}
+
+bool SqliteSessionStore::ReleaseReserveLocked() {
+  if (!has_reserve_) return false;
+  has_reserve_ = false;
+  return ::unlink(reserve_path().c_str()) == 0;
+}
+
+bool SqliteSessionStore::has_reserve() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return has_reserve_;
+}
+
+Status SqliteSessionStore::DeleteOnFullDiskLocked(const std::function<Status()>& tx) {
+  disk_full_ = false;
+  Status s = tx();
+  if (s.ok() || !disk_full_) return s;
+  const bool released = ReleaseReserveLocked();
+  if (released)
+    spdlog::warn(
+        "session store 'sqlite:{}': the disk is full; gave the {} bytes of '{}' back so that "
+        "deletes go on (made again once the disk has room)",
+        path_, reserve_bytes_, reserve_path());
+  for (int attempt = 0; attempt < 2 && !s.ok() && disk_full_; ++attempt) {
+    // Without a reserve to give back, a checkpoint may still let the WAL be reused in place.
+    if (attempt == 1 || !released)
+      sqlite3_exec(db_, "PRAGMA wal_checkpoint(PASSIVE)", nullptr, nullptr, nullptr);
+    disk_full_ = false;
+    s = tx();
+  }
+  // Copy the WAL into the database now, so the next transactions overwrite the WAL in place
+  // instead of growing it into the space just freed.
+  if (s.ok()) sqlite3_exec(db_, "PRAGMA wal_checkpoint(PASSIVE)", nullptr, nullptr, nullptr);
+  return s;
+}
+
+Status SqliteSessionStore::DeleteSessionTxLocked(const std::string& id) {
+  SqliteTx tx(db_);
+  if (tx.begin_rc() != SQLITE_OK) return Error(tx.begin_rc(), "cannot delete an expired session");
+  if (Status s = DeleteLocked(id); !s.ok()) return s;
+  if (int c = tx.Commit(); c != SQLITE_OK) return Error(c, "cannot delete an expired session");
   return Status::Ok();
 }
 
@@ -209,10 +312,8 @@ Result<SqliteSessionStore::Row> SqliteSessionStore::ReadLiveLocked(const std::st
   row.map_bytes = q.ColInt(2);
   row.head = q.ColBytes(3);
   if (row.expires_ms <= now) {
-    SqliteTx tx(db_);
-    if (tx.begin_rc() != SQLITE_OK) return Error(tx.begin_rc(), "cannot delete an expired session");
-    if (Status s = DeleteLocked(id); !s.ok()) return s;
-    if (int c = tx.Commit(); c != SQLITE_OK) return Error(c, "cannot delete an expired session");
+    if (Status s = DeleteOnFullDiskLocked([&] { return DeleteSessionTxLocked(id); }); !s.ok())
+      return s;
     ForgetLocked(id, row.map_bytes);
     return ExpiredSession(id);
   }
@@ -262,8 +363,11 @@ Status SqliteSessionStore::TouchLocked(Row* row, std::int64_t now) {
   const std::int64_t expires = now + head.ttl_s * 1000;
   if (expires - row->expires_ms < kTouchGranularityMs) return Status::Ok();
   Stmt u(db_, "UPDATE sessions SET expires_ms = ? WHERE id = ?");
-  if (int rc = u.Int(1, expires).Text(2, row->id).Step(); rc != SQLITE_DONE)
+  if (int rc = u.Int(1, expires).Text(2, row->id).Step(); rc != SQLITE_DONE) {
+    // A full disk: serve the read, keep the stored expiry (the next touch tries again).
+    if ((rc & 0xff) == SQLITE_FULL) return Status::Ok();
     return Error(rc, "cannot renew the TTL of session " + api::Quoted(row->id));
+  }
   row->expires_ms = expires;
   return Status::Ok();
 }
@@ -325,6 +429,13 @@ Result<SessionSnapshot> SqliteSessionStore::Create(const std::string& tenant, st
   const EncodedSession record = EncodeSession(s);
   std::lock_guard<std::mutex> lock(mu_);
   const std::int64_t now = Now();
+  if (quota_.max_sessions > 0) {
+    Stmt t(db_, "SELECT count(*) FROM sessions WHERE tenant = ? AND expires_ms > ?");
+    const int trc = t.Text(1, tenant).Int(2, now).Step();
+    if (trc != SQLITE_ROW) return Error(trc, "cannot count the tenant's sessions");
+    if (t.ColInt(0) >= quota_.max_sessions)
+      return TenantSessionQuotaReached(tenant, int(t.ColInt(0)));
+  }
   if (count_ >= max_sessions_) SweepLocked(now);
   if (count_ >= max_sessions_) return SessionLimitReached(max_sessions_);
   s.expires_unix_ms = now + ttl_s * 1000;
@@ -380,8 +491,9 @@ Result<SessionSnapshot> SqliteSessionStore::CommitOnce(const std::string& id,
   const std::uint64_t generation = std::uint64_t(q.ColInt(0));
   const std::int64_t old_bytes = q.ColInt(2);
   if (q.ColInt(1) <= now) {
-    if (Status s = DeleteLocked(id); !s.ok()) return s;
-    if (int c = tx.Commit(); c != SQLITE_OK) return Error(c, "cannot delete an expired session");
+    tx.Rollback();
+    if (Status s = DeleteOnFullDiskLocked([&] { return DeleteSessionTxLocked(id); }); !s.ok())
+      return s;
     ForgetLocked(id, old_bytes);
     return ExpiredSession(id);
   }
@@ -389,6 +501,15 @@ Result<SessionSnapshot> SqliteSessionStore::CommitOnce(const std::string& id,
   if (Status s = DecodeSessionHead(q.ColBytes(4), &stored); !s.ok()) return s;
   if (generation != current.generation || stored.belief_generation != current.belief_generation)
     return ChangedDuringCall(id, current.generation, generation);
+  if (quota_.max_bytes > 0) {
+    Stmt t(db_,
+           "SELECT coalesce(sum(map_bytes), 0) FROM sessions "
+           "WHERE tenant = ? AND id != ? AND expires_ms > ?");
+    const int trc = t.Text(1, current.tenant).Text(2, id).Int(3, now).Step();
+    if (trc != SQLITE_ROW) return Error(trc, "cannot count the tenant's bytes");
+    if (t.ColInt(0) + bytes > quota_.max_bytes)
+      return TenantMemoryQuotaReached(current.tenant, bytes, t.ColInt(0), quota_.max_bytes);
+  }
   const std::int64_t others = total_bytes_ - old_bytes;
   if (others + bytes > max_memory_bytes_)
     return MemoryLimitReached(bytes, others, max_memory_bytes_);
@@ -421,17 +542,24 @@ Result<SessionSnapshot> SqliteSessionStore::CommitOnce(const std::string& id,
 
 Status SqliteSessionStore::Delete(const std::string& tenant, const std::string& id) {
   std::lock_guard<std::mutex> lock(mu_);
-  SqliteTx tx(db_);
-  if (tx.begin_rc() != SQLITE_OK) return Error(tx.begin_rc(), "cannot start the delete");
-  Stmt q(db_, "SELECT expires_ms, map_bytes, tenant FROM sessions WHERE id = ?");
-  const int rc = q.Text(1, id).Step();
-  if (rc == SQLITE_DONE || (rc == SQLITE_ROW && q.ColBytes(2) != tenant)) return UnknownSession(id);
-  if (rc != SQLITE_ROW) return Error(rc, "cannot read session " + api::Quoted(id));
-  const bool expired = q.ColInt(0) <= Now();
-  const std::int64_t bytes = q.ColInt(1);
-  if (Status s = DeleteLocked(id); !s.ok()) return s;
-  if (int c = tx.Commit(); c != SQLITE_OK)
-    return Error(c, "cannot delete session " + api::Quoted(id));
+  bool expired = false;
+  std::int64_t bytes = 0;
+  Status done = DeleteOnFullDiskLocked([&]() -> Status {
+    SqliteTx tx(db_);
+    if (tx.begin_rc() != SQLITE_OK) return Error(tx.begin_rc(), "cannot start the delete");
+    Stmt q(db_, "SELECT expires_ms, map_bytes, tenant FROM sessions WHERE id = ?");
+    const int rc = q.Text(1, id).Step();
+    if (rc == SQLITE_DONE || (rc == SQLITE_ROW && q.ColBytes(2) != tenant))
+      return UnknownSession(id);
+    if (rc != SQLITE_ROW) return Error(rc, "cannot read session " + api::Quoted(id));
+    expired = q.ColInt(0) <= Now();
+    bytes = q.ColInt(1);
+    if (Status s = DeleteLocked(id); !s.ok()) return s;
+    if (int c = tx.Commit(); c != SQLITE_OK)
+      return Error(c, "cannot delete session " + api::Quoted(id));
+    return Status::Ok();
+  });
+  if (!done.ok()) return done;
   ForgetLocked(id, bytes);
   return expired ? ExpiredSession(id) : Status::Ok();
 }
@@ -473,22 +601,34 @@ Result<std::vector<SessionSnapshot>> SqliteSessionStore::List(const std::string&
 }
 
 int SqliteSessionStore::SweepLocked(std::int64_t now) {
-  SqliteTx tx(db_);
-  if (tx.begin_rc() != SQLITE_OK) return 0;
-  Stmt q(db_, "SELECT id, map_bytes FROM sessions WHERE expires_ms <= ?");
-  q.Int(1, now);
   std::vector<std::pair<std::string, std::int64_t>> dead;
-  while (q.Step() == SQLITE_ROW) dead.emplace_back(q.ColBytes(0), q.ColInt(1));
-  for (const auto& d : dead)
-    if (!DeleteLocked(d.first).ok()) return 0;
-  if (dead.empty() || tx.Commit() != SQLITE_OK) return 0;
+  Status swept = DeleteOnFullDiskLocked([&]() -> Status {
+    dead.clear();
+    SqliteTx tx(db_);
+    if (tx.begin_rc() != SQLITE_OK) return Error(tx.begin_rc(), "cannot start the sweep");
+    {
+      Stmt q(db_, "SELECT id, map_bytes FROM sessions WHERE expires_ms <= ?");
+      q.Int(1, now);
+      int rc;
+      while ((rc = q.Step()) == SQLITE_ROW) dead.emplace_back(q.ColBytes(0), q.ColInt(1));
+      if (rc != SQLITE_DONE) return Error(rc, "cannot find the expired sessions");
+    }
+    if (dead.empty()) return Status::Ok();
+    for (const auto& d : dead)
+      if (Status s = DeleteLocked(d.first); !s.ok()) return s;
+    if (int c = tx.Commit(); c != SQLITE_OK) return Error(c, "cannot delete the expired sessions");
+    return Status::Ok();
+  });
+  if (!swept.ok()) return 0;
   for (const auto& [id, bytes] : dead) ForgetLocked(id, bytes);
   return int(dead.size());
 }
 
 int SqliteSessionStore::SweepExpired() {
   std::lock_guard<std::mutex> lock(mu_);
-  return SweepLocked(Now());
+  const int n = SweepLocked(Now());
+  MakeReserveLocked();  // After a full disk: back once there is room again.
+  return n;
 }
 
 Status SqliteSessionStore::Ping() {

@@ -39,6 +39,29 @@ Status MemoryLimitReached(std::int64_t bytes, std::int64_t others, std::int64_t 
       " bytes are held by other sessions (server flag --max-memory-bytes)");
 }
 
+namespace {
+// "tenant 'ops'" or, for the anonymous tenant of a server without tokens, "the anonymous tenant".
+std::string TenantName(const std::string& tenant) {
+  return tenant.empty() ? "the anonymous tenant" : "tenant " + api::Quoted(tenant);
+}
+}  // namespace
+
+Status TenantSessionQuotaReached(const std::string& tenant, int count) {
+  return Status::ResourceExhausted("session quota reached: " + TenantName(tenant) + " has " +
+                                   std::to_string(count) +
+                                   " sessions (server flag --max-sessions-per-tenant); delete one");
+}
+
+Status TenantMemoryQuotaReached(const std::string& tenant, std::int64_t bytes, std::int64_t others,
+                                std::int64_t max_bytes) {
+  return Status::ResourceExhausted(
+      "session memory quota: the session's new state needs " + std::to_string(bytes) + " bytes, " +
+      std::to_string(others) + " of the " + std::to_string(max_bytes) + " bytes of " +
+      TenantName(tenant) +
+      " are held by its other sessions (server flag --max-memory-bytes-per-tenant); delete or "
+      "shrink one of them");
+}
+
 api::SessionSnapshot NewSession(const std::string& tenant, std::string label,
                                 const api::SessionGeometry& geometry, std::int64_t ttl_s,
                                 double mismatch_factor) {
@@ -224,9 +247,11 @@ Status ChargeNewPart(MapSetCache* cache, bool new_maps, const std::string& id,
   return Status::Ok();
 }
 
-DurableSessionStore::DurableSessionStore(const api::Limits& limits, MemoryBudget* budget)
+DurableSessionStore::DurableSessionStore(const api::Limits& limits, MemoryBudget* budget,
+                                         TenantQuota quota)
     : max_sessions_(limits.max_sessions),
       max_memory_bytes_(limits.max_memory_bytes),
+      quota_(quota),
       cache_(limits.max_memory_bytes, budget) {}
 
 Result<SessionSnapshot> DurableSessionStore::Update(const std::string& tenant,

@@ -59,16 +59,20 @@ Result<StoreSpec> ParseStoreSpec(const std::string& spec) {
 Result<std::unique_ptr<SessionStore>> MakeSessionStore(const StoreSpec& spec,
                                                        const api::Limits& limits,
                                                        std::chrono::milliseconds sweep_interval,
-                                                       MemoryBudget* budget) {
+                                                       MemoryBudget* budget,
+                                                       const StoreSettings& settings) {
   switch (spec.kind) {
     case StoreSpec::Kind::kMemory: {
-      auto store = std::make_unique<MemorySessionStore>(limits, nullptr, budget);
+      auto store = std::make_unique<MemorySessionStore>(limits, nullptr, budget, settings.quota);
       store->StartSweeper(sweep_interval);
       return std::unique_ptr<SessionStore>(std::move(store));
     }
     case StoreSpec::Kind::kSqlite: {
+      SqliteStoreOptions options;
+      options.quota = settings.quota;
+      options.reserve_bytes = settings.sqlite_reserve_bytes;
       Result<std::unique_ptr<SqliteSessionStore>> store =
-          SqliteSessionStore::Open(spec.path, limits, nullptr, budget);
+          SqliteSessionStore::Open(spec.path, limits, nullptr, budget, options);
       if (!store.ok()) return store.status();
       (*store)->StartSweeper(sweep_interval);
       return std::unique_ptr<SessionStore>(std::move(store).value());
@@ -78,6 +82,9 @@ Result<std::unique_ptr<SessionStore>> MakeSessionStore(const StoreSpec& spec,
       options.host = spec.host;
       options.port = spec.port;
       options.db = spec.db;
+      options.connect_timeout_ms = settings.timeout_ms;
+      options.command_timeout_ms = settings.timeout_ms;
+      options.quota = settings.quota;
       auto store = std::make_unique<RedisSessionStore>(options, limits, budget);
       store->StartSweeper(sweep_interval);
       return std::unique_ptr<SessionStore>(std::move(store));

@@ -28,6 +28,24 @@ struct ServerConfig {
   std::string http_listen;
   // When not empty, the bound HTTP port is written to this file once the gateway listens.
   std::string http_port_file;
+  // The HTTP gateway's browser safety and connection limits (http_gateway.h, docs/http.md):
+  // comma-separated host names the Host header may name besides the listen host and localhost
+  // ("name" for any port, "name:port"), and origins ("https://console.example:8443") that may
+  // send state-changing requests besides the gateway's own. Default empty.
+  std::string http_allowed_hosts;
+  std::string http_allowed_origins;
+  // Threads for API requests; most open event streams (each on a thread of its own); most open
+  // connections. Defaults 8, 64, 512.
+  int http_threads = 8;
+  int http_max_event_streams = 64;
+  int http_max_connections = 512;
+  // A request head must arrive within http_header_timeout_ms of its first byte; a body may pause
+  // at most http_body_timeout_ms; an idle connection is closed after http_idle_timeout_ms; at
+  // most http_keep_alive_requests requests per connection. Defaults 10000, 10000, 5000, 100.
+  std::int64_t http_header_timeout_ms = 10'000;
+  std::int64_t http_body_timeout_ms = 10'000;
+  std::int64_t http_idle_timeout_ms = 5'000;
+  int http_keep_alive_requests = 100;
 
   // Where sessions live: "memory" (the default; lost on exit), "sqlite:PATH" (one durable file,
   // one server) or "redis://HOST:PORT[/DB]" (shared by replicas). See store_factory.h.
@@ -35,6 +53,19 @@ struct ServerConfig {
   // Period of the session-store health probe, milliseconds: the health service reports
   // NOT_SERVING while the store cannot be reached. Default 1,000.
   std::int64_t store_probe_interval_ms = 1'000;
+  // Redis: the most one connect, one send and one reply wait may take, milliseconds; then the
+  // call fails with UNAVAILABLE naming the store (and the probe reports NOT_SERVING). 1 ..
+  // 600,000. Default 1,000.
+  std::int64_t store_timeout_ms = 1'000;
+  // SQLite: bytes of disk kept allocated in PATH-reserve and given back when a delete finds the
+  // disk full, so deletes work on a full disk. 0: none. Default 64 MiB.
+  std::int64_t sqlite_reserve_bytes = std::int64_t(64) << 20;
+  // Per-tenant quotas: the most live sessions one tenant may have, and the most bytes its
+  // sessions may hold together (the bytes --max-memory-bytes counts). 0 (the default) means half
+  // of --max-sessions / --max-memory-bytes when tokens are configured (several tenants), and no
+  // quota without tokens (one anonymous tenant). See EffectiveMaxSessionsPerTenant.
+  int max_sessions_per_tenant = 0;
+  std::int64_t max_memory_bytes_per_tenant = 0;
 
   // What requests may ask for: --max-cells, --max-hypotheses, --max-sessions,
   // --max-memory-bytes, --max-exact-states, --default-plan-ms, --max-plan-ms, --session-ttl-s
@@ -81,6 +112,11 @@ struct ServerConfig {
   // Default 16.
   int replan_cache_entries = 16;
 };
+
+// The per-tenant quotas in force: the flag when set, else half of the server's limit (at least 1)
+// with --auth-tokens-file, else 0 (no quota: a server without tokens has one tenant).
+int EffectiveMaxSessionsPerTenant(const ServerConfig& config);
+std::int64_t EffectiveMaxMemoryBytesPerTenant(const ServerConfig& config);
 
 // True when `listen`'s host is a loopback address (127.0.0.0/8, ::1, localhost).
 bool IsLoopbackListen(const std::string& listen);

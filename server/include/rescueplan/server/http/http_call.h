@@ -13,6 +13,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -27,11 +28,16 @@ namespace rescueplan::server {
 // CANCELLED 499; UNIMPLEMENTED 501; UNAVAILABLE 503; DEADLINE_EXCEEDED 504; OK 200; else 500.
 int HttpStatusFromGrpc(grpc::StatusCode code);
 
-// {"error": {"code": <HTTP status>, "status": "INVALID_ARGUMENT", "message": "..."}}.
+// THE error body of every HTTP error, whoever finds it (the service, the gateway's gate, httplib,
+// the connection hub): {"error":{"code":<HTTP status>,"status":"INVALID_ARGUMENT","message":
+// "..."}}, keys always in that order, no spaces.
 std::string JsonErrorBody(const grpc::Status& status);
 // The same shape with an explicit HTTP status, for errors the HTTP layer finds itself (no such
-// route 404, body too large 413).
+// route 404, wrong method 405, body too large 413, ...).
 std::string JsonErrorBody(int http_status, grpc::StatusCode code, const std::string& message);
+// `text` as a JSON string literal, quotes included: escapes only '"', '\\' and control
+// characters; invalid UTF-8 becomes U+FFFD, so the body is always valid JSON.
+std::string JsonString(std::string_view text);
 
 // A message as protobuf JSON: lowerCamelCase names, zero values and empty lists printed (so a
 // cell at row 0 reads {"row": 0, "col": 4}), enums by name, 64-bit integers as strings.

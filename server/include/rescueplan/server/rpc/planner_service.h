@@ -214,8 +214,14 @@ class PlannerService final : public pb::PlannerService::WithRawCallbackMethod_Up
                      const Cell* robot, int changed_cells);
   // A new map set was committed: the belief restarts from the prior (event), cached fields go.
   void OnMapSetCommitted(const SessionSnapshot& committed);
-  // The session is gone (deleted or expired): watchers end, cached fields go.
+  // The session is gone (deleted or expired): watchers end, cached fields go; the other
+  // replicas are told (SessionStore::Broadcast).
   void OnSessionGone(const std::string& id, pb::WatchEndReason reason);
+  // Hands `event` to this process's watchers of `id` and to the other replicas'.
+  void Announce(const std::string& id, pb::SessionEvent event);
+  // An event another replica announced (SessionStore::SetBroadcastListener): delivered to this
+  // process's watchers as if it had happened here.
+  void OnReplicaEvent(const std::string& id, const std::string& bytes);
 
   const ServerConfig config_;
   const Authenticator auth_;

@@ -105,6 +105,9 @@ class SessionEventHub {
   void Close(const std::string& session, pb::WatchEndReason reason);
   // Ends every subscriber with UNAVAILABLE (queued events dropped) and refuses new ones.
   void Shutdown();
+  // Ends every subscriber with `status` (queued events dropped) and forgets every session's
+  // sequence; new subscribers are welcome (the replicas' event feed was interrupted).
+  void EndAll(const grpc::Status& status);
 
   std::size_t subscriber_count() const;
   // Subscribers ended for falling behind, since the hub was made.

@@ -4,7 +4,8 @@
 // MemoryBudget (MapSet::MemoryBytes, BeliefState::MemoryBytes) at commit, and the charge is
 // attached to the object itself: a map set replaced or deleted while a plan still holds it stays
 // counted until the plan lets go. A replacing commit therefore needs room for the old and the new
-// map set at once (both are in memory until the swap). The number of sessions is bounded too.
+// map set at once (both are in memory until the swap). The number of sessions is bounded too, and
+// so are one tenant's sessions and their bytes (TenantQuota).
 //
 // Thread-safety: as SessionStore. One mutex guards the map; it is never held while a map set is
 // built, counted or planned on. Each session has its own writer mutex, held by Update around
@@ -26,12 +27,12 @@ namespace rescueplan::server {
 class MemorySessionStore final : public SessionStore {
  public:
   using Clock = std::chrono::steady_clock;
-  // Enforces limits.max_sessions, and charges map sets to `budget` (the server's; when null, a
-  // budget of its own of limits.max_memory_bytes). `now` lets tests drive time; by default the
-  // steady clock.
+  // Enforces limits.max_sessions and the per-tenant `quota`, and charges map sets to `budget`
+  // (the server's; when null, a budget of its own of limits.max_memory_bytes). `now` lets tests
+  // drive time; by default the steady clock.
   explicit MemorySessionStore(const api::Limits& limits,
                               std::function<Clock::time_point()> now = nullptr,
-                              MemoryBudget* budget = nullptr);
+                              MemoryBudget* budget = nullptr, TenantQuota quota = {});
   ~MemorySessionStore() override;  // Stops the sweeper.
   MemorySessionStore(const MemorySessionStore&) = delete;
   MemorySessionStore& operator=(const MemorySessionStore&) = delete;
@@ -104,14 +105,22 @@ class MemorySessionStore final : public SessionStore {
   int SweepLocked(Clock::time_point now);
   std::string NewIdLocked();
 
+  // What one tenant's sessions hold (for the quota), kept at every create, commit and erase.
+  struct TenantUsage {
+    int sessions = 0;
+    std::int64_t bytes = 0;
+  };
+
   const int max_sessions_;
+  const TenantQuota quota_;
   std::unique_ptr<MemoryBudget> own_budget_;  // Only when no budget was given.
   MemoryBudget* budget_;
   std::function<Clock::time_point()> now_;
   mutable std::mutex mu_;
   std::map<std::string, Entry> sessions_;  // Ordered by id, for ListSessions paging.
   std::int64_t total_bytes_ = 0;
-  std::vector<std::string> expired_;  // Guarded by mu_: erased, listener not yet told.
+  std::map<std::string, TenantUsage> tenants_;  // Tenants with sessions only.
+  std::vector<std::string> expired_;            // Guarded by mu_: erased, listener not yet told.
   std::function<void(const std::string&)> on_expired_;
 
   PeriodicThread sweeper_;

@@ -21,7 +21,13 @@
 // nobody touched for ttl, and `prune` then drops them from the index and the total.
 //
 // Results are arrays whose first element is a code: 0 ok, 1 unknown, 2 expired, 3 generation
-// moved, 4 memory limit, 5 session limit, 6 id collision.
+// moved, 4 memory limit, 5 session limit, 6 id collision, 7 the tenant's session quota, 8 the
+// tenant's memory quota, 9 too late.
+//
+// The scripts that change a session (Create, Commit, Delete) take a deadline as their last
+// argument, in Redis' clock (TIME, microseconds; '' for none): one that Redis begins after it
+// changes nothing and answers {9}. The caller gave up on the command by then (its reply wait timed
+// out), so a Redis that was stalled does not make a change later that its caller was told failed.
 //
 // Thread-safety: constants.
 #pragma once
@@ -31,6 +37,12 @@ namespace rescueplan::server::redis_lua {
 // Helpers prepended to every script.
 inline constexpr const char* kPrelude = R"lua(
 local P = ARGV[1]
+-- Whether Redis' clock passed `deadline` (microseconds; '' or nil: no deadline).
+local function late(deadline)
+  if deadline == nil or deadline == '' then return false end
+  local t = redis.call('TIME')
+  return tonumber(t[1]) * 1000000 + tonumber(t[2]) > tonumber(deadline)
+end
 local function drop(id)
   redis.call('DEL', P .. 's:' .. id)
   redis.call('ZREM', P .. 'ids', id)
@@ -68,12 +80,33 @@ local function gone(id, now, tenant)
   return 1
 end
 local function total() return tonumber(redis.call('GET', P .. 'total') or '0') end
+-- The bytes of tenant T's live sessions but `except` (pruning its dead ones).
+local function tenant_bytes(T, except, now)
+  local held = 0
+  for _, sid in ipairs(redis.call('ZRANGE', P .. 't:' .. T, 0, -1)) do
+    if sid ~= except and not dead(sid, now) then
+      held = held + tonumber(redis.call('HGET', P .. 'bytes', sid) or '0')
+    end
+  end
+  return held
+end
 )lua";
 
-// ARGV: P, tenant, id, head, now, ttl_ms, max_sessions.  -> {0, exp} | {5, count} | {6}
+// ARGV: P, tenant, id, head, now, ttl_ms, max_sessions, the tenant's most sessions (0: no quota),
+// deadline.  -> {0, exp} | {5, count} | {6} | {7, the tenant's count} | {9}
 inline constexpr const char* kCreate = R"lua(
+if late(ARGV[9]) then return {9} end
 local T, id, head = ARGV[2], ARGV[3], ARGV[4]
 local now, ttl, max = tonumber(ARGV[5]), tonumber(ARGV[6]), tonumber(ARGV[7])
+local quota = tonumber(ARGV[8])
+if quota > 0 then
+  local tk = P .. 't:' .. T
+  if redis.call('ZCARD', tk) >= quota then
+    for _, sid in ipairs(redis.call('ZRANGE', tk, 0, -1)) do dead(sid, now) end
+  end
+  local held = redis.call('ZCARD', tk)
+  if held >= quota then return {7, held} end
+end
 if redis.call('ZCARD', P .. 'ids') >= max then prune(now) end
 local count = redis.call('ZCARD', P .. 'ids')
 if count >= max then return {5, count} end
@@ -118,18 +151,25 @@ return {0, v[1], v[2], exp, maps, tonumber(redis.call('HGET', P .. 'bytes', id) 
 
 // ARGV: P, tenant, id, now, expected gen, expected bgen, head, what ('maps': a new map set, gen
 // + 1; 'belief': the map set stays), maps ('' for none), belief ('' for none), bytes of the
-// session (map set and belief), max bytes. Either way bgen + 1.
+// session (map set and belief), max bytes, the tenant's most bytes (0: no quota), deadline.
+// Either way bgen + 1.
 // -> {0, gen, exp} | {1} | {2} | {3, gen} | {4, bytes held by the other sessions}
+//    | {8, bytes held by the tenant's other sessions} | {9}
 inline constexpr const char* kCommit = R"lua(
+if late(ARGV[14]) then return {9} end
 local T, id, now, expected, ebgen = ARGV[2], ARGV[3], tonumber(ARGV[4]), ARGV[5], ARGV[6]
 local head, what, maps, belief = ARGV[7], ARGV[8], ARGV[9], ARGV[10]
-local bytes, max = tonumber(ARGV[11]), tonumber(ARGV[12])
+local bytes, max, quota = tonumber(ARGV[11]), tonumber(ARGV[12]), tonumber(ARGV[13])
 local k = P .. 's:' .. id
 local v = redis.call('HMGET', k, 'gen', 'exp', 'ttl', 'tenant', 'bgen')
 if not v[1] then return {gone(id, now, T)} end
 if v[4] ~= T then return {1} end
 if tonumber(v[2]) <= now then drop(id) return {2} end
 if v[1] ~= expected or (v[5] or '0') ~= ebgen then return {3, v[1]} end
+if quota > 0 then
+  local held = tenant_bytes(T, id, now)
+  if held + bytes > quota then return {8, held} end
+end
 local old = tonumber(redis.call('HGET', P .. 'bytes', id) or '0')
 if total() - old + bytes > max then prune(now) end
 if total() - old + bytes > max then return {4, total() - old} end
@@ -147,8 +187,9 @@ redis.call('INCRBY', P .. 'total', bytes - old)
 return {0, gen, exp}
 )lua";
 
-// ARGV: P, tenant, id, now.  -> {0} | {1} | {2}
+// ARGV: P, tenant, id, now, deadline.  -> {0} | {1} | {2} | {9}
 inline constexpr const char* kDelete = R"lua(
+if late(ARGV[5]) then return {9} end
 local T, id, now = ARGV[2], ARGV[3], tonumber(ARGV[4])
 local v = redis.call('HMGET', P .. 's:' .. id, 'exp', 'tenant')
 local exp = v[1]

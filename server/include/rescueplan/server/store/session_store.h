@@ -94,6 +94,27 @@ class SessionStore {
     (void)listener;
   }
 
+  // Replicas sharing one store (Redis) share their WatchSession events through it. Broadcast
+  // hands `event` (a serialized rescueplan.v1.SessionEvent) of session `id` to every other
+  // process on the same store; it may block for one store round trip (bounded like every store
+  // command) and never fails the caller (an event that cannot be sent is dropped, and the
+  // receivers learn of the gap through `on_lost`). The stores of one process do nothing.
+  // True when Broadcast reaches other processes (so events are worth serializing for it).
+  virtual bool BroadcastsEvents() const { return false; }
+  virtual void Broadcast(const std::string& id, const std::string& event) {
+    (void)id;
+    (void)event;
+  }
+  // Receives the events other processes Broadcast (never this store's own), on a thread of the
+  // store's, in the order the store delivered them; `on_lost` is called when the feed broke and
+  // came back (events may have been missed meanwhile). Set it once, before serving.
+  virtual void SetBroadcastListener(
+      std::function<void(const std::string& id, const std::string& event)> on_event,
+      std::function<void()> on_lost) {
+    (void)on_event;
+    (void)on_lost;
+  }
+
   // True when Get, List, Create or Delete may block: network or disk I/O, or a whole map set
   // decoded on a cache miss (the durable stores). The service then calls them on a worker, never
   // on a gRPC callback thread.

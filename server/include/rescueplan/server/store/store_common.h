@@ -47,6 +47,21 @@ Status SessionLimitReached(int max_sessions);
 // the other sessions hold (--max-memory-bytes, `max_bytes`).
 Status MemoryLimitReached(std::int64_t bytes, std::int64_t others, std::int64_t max_bytes);
 
+// What one tenant's sessions may hold together (--max-sessions-per-tenant,
+// --max-memory-bytes-per-tenant), beside the server's limits; 0 means no quota of that kind.
+// Bytes are what the store counts per session (MapSet::MemoryBytes of its map set plus its
+// belief's), the same bytes the server-wide --max-memory-bytes counts.
+struct TenantQuota {
+  int max_sessions = 0;
+  std::int64_t max_bytes = 0;
+};
+// RESOURCE_EXHAUSTED: `tenant` has `count` live sessions, its quota (--max-sessions-per-tenant).
+Status TenantSessionQuotaReached(const std::string& tenant, int count);
+// RESOURCE_EXHAUSTED: the session's new state of `bytes` does not fit beside the `others` bytes
+// the tenant's other sessions hold (--max-memory-bytes-per-tenant, `max_bytes`).
+Status TenantMemoryQuotaReached(const std::string& tenant, std::int64_t bytes, std::int64_t others,
+                                std::int64_t max_bytes);
+
 // A new session of `tenant` as Create makes it, before it has an id and an expiry: no map set
 // (generation 0), created now.
 api::SessionSnapshot NewSession(const std::string& tenant, std::string label,
@@ -158,9 +173,10 @@ class DurableSessionStore : public SessionStore {
   const MapSetCache& cache() const { return cache_; }
 
  protected:
-  // Enforces limits.max_sessions and limits.max_memory_bytes; decoded and committed map sets
-  // are charged to `budget` (null: one of the cache's own of limits.max_memory_bytes).
-  DurableSessionStore(const api::Limits& limits, MemoryBudget* budget);
+  // Enforces limits.max_sessions, limits.max_memory_bytes and the per-tenant `quota`; decoded
+  // and committed map sets are charged to `budget` (null: one of the cache's own of
+  // limits.max_memory_bytes).
+  DurableSessionStore(const api::Limits& limits, MemoryBudget* budget, TenantQuota quota);
   // Every derived destructor calls it first: the sweep runs the derived SweepExpired.
   void StopSweeper() { sweeper_.Stop(); }
 
@@ -171,6 +187,7 @@ class DurableSessionStore : public SessionStore {
 
   const int max_sessions_;
   const std::int64_t max_memory_bytes_;
+  const TenantQuota quota_;
   MapSetCache cache_;
 
  private:

@@ -12,6 +12,8 @@
 #include "rescueplan/api/limits.h"
 #include "rescueplan/core/status.h"
 #include "rescueplan/server/store/session_store.h"
+#include "rescueplan/server/store/sqlite_session_store.h"
+#include "rescueplan/server/store/store_common.h"
 
 namespace rescueplan::server {
 
@@ -27,6 +29,17 @@ struct StoreSpec {
 // kInvalidArgument naming --store and the accepted forms.
 Result<StoreSpec> ParseStoreSpec(const std::string& spec);
 
+// The store flags beside --store (docs/deploy.md, "Session stores").
+struct StoreSettings {
+  // What one tenant's sessions may hold (--max-sessions-per-tenant,
+  // --max-memory-bytes-per-tenant, as resolved by the server: 0 no quota).
+  TenantQuota quota;
+  // Redis: the bound of each connect, send and reply wait (--store-timeout-ms).
+  int timeout_ms = 1000;
+  // SQLite: bytes of the reserve file kept for deletes on a full disk (--sqlite-reserve-bytes).
+  std::int64_t sqlite_reserve_bytes = SqliteStoreOptions().reserve_bytes;
+};
+
 // Opens the store with its expiry sweep running every `sweep_interval`, charging the map sets it
 // holds in memory to `budget` (the server's; null: the store's own of limits.max_memory_bytes).
 // kUnavailable when a SQLite file cannot be opened; a Redis store is made even while Redis is
@@ -34,6 +47,7 @@ Result<StoreSpec> ParseStoreSpec(const std::string& spec);
 Result<std::unique_ptr<SessionStore>> MakeSessionStore(const StoreSpec& spec,
                                                        const api::Limits& limits,
                                                        std::chrono::milliseconds sweep_interval,
-                                                       MemoryBudget* budget = nullptr);
+                                                       MemoryBudget* budget = nullptr,
+                                                       const StoreSettings& settings = {});
 
 }  // namespace rescueplan::server
