@@ -6,6 +6,8 @@ foreach(name astar_bench exact_bench fused_bench hypotheses_bench search_probe)
   target_link_libraries(${name} PRIVATE rescueplan::core benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE RESCUEPLAN_TEST_DATA="${RESCUEPLAN_TEST_DATA_DIR}")
 endforeach()
+# The exact strategy's constructed worst case is the one its tests use (header-only).
+target_include_directories(exact_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
 # Service benchmarks (not tests; figures in docs/performance.md), linked to the server library:
 # - rescueplan-service-bench: the whole service on loopback;

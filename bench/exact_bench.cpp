@@ -15,6 +15,7 @@
 #include "rescueplan/core/astar.h"
 #include "rescueplan/core/exact.h"
 #include "rescueplan/core/map_set.h"
+#include "gate_maps.h"
 #include "generated_map_set.h"
 
 namespace rescueplan {
@@ -36,6 +37,9 @@ const Instance& Cached(int size, int n) {
   return *cache.back().second;
 }
 
+// The state budget of every plan here.
+constexpr std::uint64_t kStateBudget = 50'000'000;
+
 void Report(benchmark::State& state, const ExactResult& r, const MapSet& maps) {
   state.counters["states"] = double(r.states);
   state.counters["expansions"] = double(r.expansions);
@@ -43,21 +47,29 @@ void Report(benchmark::State& state, const ExactResult& r, const MapSet& maps) {
   state.counters["path_len"] = PathLengthCells(r.planning_path, maps.cols());
 }
 
-// A whole exact plan: N distance fields, then the state search.
-void BM_ExactWhole(benchmark::State& state) {
-  const Instance& inst = Cached(int(state.range(0)), int(state.range(1)));
+// One ExactPlan per iteration (with `fields` when given, else computing them), then Report of
+// the last plan. A failed plan skips the benchmark with its error (false).
+bool TimeExactPlans(benchmark::State& state, const MapSet& maps, int start, int goal,
+                    const std::vector<std::vector<double>>* fields) {
   const SearchOptions o;
   ExactResult last;
   for (auto _ : state) {
-    Result<ExactResult> r = ExactPlan(inst.maps, inst.start, inst.goal, o, 50'000'000);
+    Result<ExactResult> r = ExactPlan(maps, start, goal, o, kStateBudget, fields);
     if (!r.ok()) {
       state.SkipWithError(r.status().ToString().c_str());
-      return;
+      return false;
     }
     last = std::move(r).value();
     benchmark::DoNotOptimize(last.weighted_length);
   }
-  Report(state, last, inst.maps);
+  Report(state, last, maps);
+  return true;
+}
+
+// A whole exact plan: N distance fields, then the state search.
+void BM_ExactWhole(benchmark::State& state) {
+  const Instance& inst = Cached(int(state.range(0)), int(state.range(1)));
+  TimeExactPlans(state, inst.maps, inst.start, inst.goal, nullptr);
 }
 
 // The N distance fields alone, computed together as ExactPlan does (DistanceFields); reported
@@ -80,19 +92,7 @@ void BM_ExactFields(benchmark::State& state) {
 // The state search alone, distance fields given.
 void BM_ExactSearch(benchmark::State& state) {
   const Instance& inst = Cached(int(state.range(0)), int(state.range(1)));
-  const SearchOptions o;
-  ExactResult last;
-  for (auto _ : state) {
-    Result<ExactResult> r =
-        ExactPlan(inst.maps, inst.start, inst.goal, o, 50'000'000, &inst.fields);
-    if (!r.ok()) {
-      state.SkipWithError(r.status().ToString().c_str());
-      return;
-    }
-    last = std::move(r).value();
-    benchmark::DoNotOptimize(last.weighted_length);
-  }
-  Report(state, last, inst.maps);
+  TimeExactPlans(state, inst.maps, inst.start, inst.goal, &inst.fields);
 }
 
 // State counts over many seeded 100 x 100 instances (one iteration; the time is the total).
@@ -110,7 +110,7 @@ void BM_ExactCensus(benchmark::State& state) {
     states.clear();
     for (const Instance& inst : insts) {
       Result<ExactResult> r =
-          ExactPlan(inst.maps, inst.start, inst.goal, o, 50'000'000, &inst.fields);
+          ExactPlan(inst.maps, inst.start, inst.goal, o, kStateBudget, &inst.fields);
       if (!r.ok()) {
         state.SkipWithError(r.status().ToString().c_str());
         return;
@@ -125,51 +125,13 @@ void BM_ExactCensus(benchmark::State& state) {
   state.counters["instances"] = seeds;
 }
 
-// The constructed worst case (same as tests/core/exact_test.cpp GateMaps): n free gates, each
-// killing one hypothesis at no expected cost, then a trap that defeats the heuristic, so all 2^n
-// alive subsets are expanded. n + 2 hypotheses.
-MapSet GateMaps(int n, int* start, int* goal) {
-  const int rows = 7, gates = 6 * n + 2, trap = 12, cols = gates + trap + 1;
-  std::vector<std::string> base(rows, std::string(cols, '#'));
-  for (int c = 0; c < gates; ++c)
-    for (int r = 2; r <= 4; ++r) base[r][c] = '.';
-  for (int k = 0; k < n; ++k) {
-    const int c = 6 * k + 2;
-    base[3][c] = '#';
-    base[2][c + 3] = base[4][c + 3] = '#';
-  }
-  for (int r = 0; r < rows; ++r) base[r][gates] = base[r][cols - 1] = '.';
-  for (int c = gates; c < cols; ++c) base[0][c] = base[6][c] = '.';
-  MapSetInput in;
-  in.rows = rows;
-  in.cols = cols;
-  in.normalise_weights = true;
-  for (int k = 0; k < n + 2; ++k) {
-    std::vector<std::string> t = base;
-    if (k < n) t[2][6 * k + 2] = '#';
-    if (k == n) t[0][cols - 3] = '#';
-    if (k == n + 1) t[6][cols - 3] = '#';
-    in.hypotheses.push_back({"", 1.0, Grid::FromText(t).value()});
-  }
-  *start = 3 * cols + 0;
-  *goal = 3 * cols + cols - 1;
-  return MapSet::Create(std::move(in)).value();
-}
-
+// The constructed worst case of the state count (tests/support/gate_maps.h, shared with the
+// exact strategy's tests): n free gates, each killing one hypothesis at no expected cost, then a
+// trap that defeats the heuristic, so all 2^n alive subsets are expanded. n + 2 hypotheses.
 void BM_ExactWorstCase(benchmark::State& state) {
   int start = 0, goal = 0;
-  const MapSet maps = GateMaps(int(state.range(0)), &start, &goal);
-  const SearchOptions o;
-  ExactResult last;
-  for (auto _ : state) {
-    Result<ExactResult> r = ExactPlan(maps, start, goal, o, 50'000'000);
-    if (!r.ok()) {
-      state.SkipWithError(r.status().ToString().c_str());
-      return;
-    }
-    last = std::move(r).value();
-  }
-  Report(state, last, maps);
+  const MapSet maps = testing::GateMaps(int(state.range(0)), &start, &goal).value();
+  if (!TimeExactPlans(state, maps, start, goal, nullptr)) return;
   state.counters["hypotheses"] = maps.size();
   state.counters["cells"] = double(maps.cells());
 }

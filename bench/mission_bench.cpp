@@ -13,7 +13,6 @@
 // Usage: rescueplan-mission-bench [--rows R] [--cols C] [--hypotheses N] [--steps S]
 //        [--plans P] [--radius K] [--strategy exact|fused|auto|most_likely|freespace] [--seed X]
 #include <grpcpp/grpcpp.h>
-#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <chrono>
@@ -23,8 +22,8 @@
 #include <string>
 #include <vector>
 
+#include "bench_server.h"
 #include "rescueplan/v1/planner.grpc.pb.h"
-#include "rescueplan/server/server.h"
 
 namespace pb = ::rescueplan::v1;
 using Clock = std::chrono::steady_clock;
@@ -265,21 +264,15 @@ int main(int argc, char** argv) {
                  argv[0]);
     return 2;
   }
-  spdlog::set_level(spdlog::level::warn);
   rescueplan::server::ServerConfig config;
-  config.listen = "127.0.0.1:0";
-  config.log_level = "warn";
   config.limits.max_memory_bytes = std::int64_t(4) << 30;
   config.max_message_bytes = 256 << 20;
-  auto server = rescueplan::server::PlannerServer::Start(config);
-  if (!server.ok()) {
-    std::fprintf(stderr, "%s\n", server.status().ToString().c_str());
-    return 1;
-  }
+  auto server = rescueplan::bench::StartBenchServer(config);
+  if (!server) return 1;
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(config.max_message_bytes);
   args.SetMaxSendMessageSize(config.max_message_bytes);
-  auto stub = pb::PlannerService::NewStub((*server)->grpc_server().InProcessChannel(args));
+  auto stub = pb::PlannerService::NewStub(server->grpc_server().InProcessChannel(args));
 
   std::mt19937 rng(o.seed);
   Mission mission;
@@ -288,7 +281,7 @@ int main(int argc, char** argv) {
   Timings timings;
   if (!RunMission(*stub, o, mission, &robot_r, &robot_c, &timings)) return 1;
   if (!RunPlans(*stub, o, mission, robot_r, robot_c, &timings)) return 1;
-  PrintReport(o, timings, **server);
-  (*server)->Shutdown(std::chrono::milliseconds(0));
+  PrintReport(o, timings, *server);
+  server->Shutdown(std::chrono::milliseconds(0));
   return 0;
 }

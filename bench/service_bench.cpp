@@ -6,7 +6,6 @@
 // Usage: rescueplan-service-bench [--clients C] [--plans N] [--baselines] MAP1 MAP2 ... --
 //        (weights equal unless --weights w1,w2,...; start/goal default (44,4) -> (5,48)).
 #include <grpcpp/grpcpp.h>
-#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <atomic>
@@ -19,9 +18,9 @@
 #include <thread>
 #include <vector>
 
+#include "bench_server.h"
 #include "rescueplan/core/movingai.h"
 #include "rescueplan/v1/planner.grpc.pb.h"
-#include "rescueplan/server/server.h"
 
 namespace pb = ::rescueplan::v1;
 
@@ -166,17 +165,10 @@ int main(int argc, char** argv) {
                  argv[0]);
     return 2;
   }
-  spdlog::set_level(spdlog::level::warn);
-  rescueplan::server::ServerConfig config;
-  config.listen = "127.0.0.1:0";
-  config.log_level = "warn";
-  auto server = rescueplan::server::PlannerServer::Start(config);
-  if (!server.ok()) {
-    std::fprintf(stderr, "%s\n", server.status().ToString().c_str());
-    return 1;
-  }
+  auto server = rescueplan::bench::StartBenchServer(rescueplan::server::ServerConfig());
+  if (!server) return 1;
   auto stub = pb::PlannerService::NewStub(
-      grpc::CreateChannel((*server)->address(), grpc::InsecureChannelCredentials()));
+      grpc::CreateChannel(server->address(), grpc::InsecureChannelCredentials()));
   std::vector<rescueplan::Grid> grids;
   const std::string id = UploadSession(*stub, o, &grids);
   if (id.empty()) return 1;
@@ -187,8 +179,8 @@ int main(int argc, char** argv) {
   req.mutable_goal()->set_row(o.gr);
   req.mutable_goal()->set_col(o.gc);
   req.set_include_baselines(o.baselines);
-  const BenchResult r = RunClients((*server)->address(), req, o.clients, o.plans);
-  PrintResult(o, grids.size(), (*server)->service().workers(), r);
-  (*server)->Shutdown(std::chrono::milliseconds(0));
+  const BenchResult r = RunClients(server->address(), req, o.clients, o.plans);
+  PrintResult(o, grids.size(), server->service().workers(), r);
+  server->Shutdown(std::chrono::milliseconds(0));
   return r.failures == 0 ? 0 : 1;
 }

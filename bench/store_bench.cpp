@@ -17,7 +17,6 @@
 // Redis must already run (e.g. redis-server --port 6390 --save '' --appendonly no). A SQLite
 // file serves one replica only.
 #include <grpcpp/grpcpp.h>
-#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <atomic>
@@ -29,9 +28,9 @@
 #include <thread>
 #include <vector>
 
+#include "bench_server.h"
 #include "rescueplan/core/movingai.h"
 #include "rescueplan/v1/planner.grpc.pb.h"
-#include "rescueplan/server/server.h"
 
 namespace pb = ::rescueplan::v1;
 using Clock = std::chrono::steady_clock;
@@ -163,22 +162,16 @@ int main(int argc, char** argv) {
   }
   Scenario s;
   if (!LoadScenario(scenario, dir, &s)) return 1;
-  spdlog::set_level(spdlog::level::warn);
   std::vector<std::unique_ptr<rescueplan::server::PlannerServer>> servers;
   std::vector<std::unique_ptr<pb::PlannerService::Stub>> stubs;
   for (int r = 0; r < replicas; ++r) {
     rescueplan::server::ServerConfig config;
-    config.listen = "127.0.0.1:0";
-    config.log_level = "warn";
     config.store = store;
-    auto server = rescueplan::server::PlannerServer::Start(config);
-    if (!server.ok()) {
-      std::fprintf(stderr, "%s\n", server.status().ToString().c_str());
-      return 1;
-    }
+    auto server = rescueplan::bench::StartBenchServer(config);
+    if (!server) return 1;
     stubs.push_back(pb::PlannerService::NewStub(
-        grpc::CreateChannel((*server)->address(), grpc::InsecureChannelCredentials())));
-    servers.push_back(std::move(server).value());
+        grpc::CreateChannel(server->address(), grpc::InsecureChannelCredentials())));
+    servers.push_back(std::move(server));
   }
 
   std::vector<double> upload_ms, cold_ms, plan_ms;

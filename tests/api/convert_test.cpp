@@ -33,28 +33,31 @@ TEST(GrpcStatusTest, StatusMappingIsOneToOne) {
   }
 }
 
+// ToPlanOptions(o) succeeds with these values.
+void ExpectPlanOptions(const pb::PlanOptions& o, const Limits& limits, double gamma,
+                       Connectivity connectivity, Heuristic heuristic, RepairRule repair,
+                       bool allow_corner_cutting) {
+  Result<PlanOptions> p = ToPlanOptions(o, limits);
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  EXPECT_EQ(p->gamma, gamma);
+  EXPECT_EQ(p->search.connectivity, connectivity);
+  EXPECT_EQ(p->search.heuristic, heuristic);
+  EXPECT_EQ(p->repair, repair);
+  EXPECT_EQ(p->search.allow_corner_cutting, allow_corner_cutting);
+}
+
 TEST(ConvertTest, PlanOptionsDefaultsAndRejections) {
   Limits limits;
   pb::PlanOptions o;
-  Result<PlanOptions> d = ToPlanOptions(o, limits);
-  ASSERT_TRUE(d.ok());
-  EXPECT_EQ(d->gamma, 1.0);
-  EXPECT_EQ(d->search.connectivity, Connectivity::kEight);
-  EXPECT_EQ(d->search.heuristic, Heuristic::kMoveModel);
-  EXPECT_EQ(d->repair, RepairRule::kLocal);
-  EXPECT_FALSE(d->search.allow_corner_cutting);
+  ExpectPlanOptions(o, limits, 1.0, Connectivity::kEight, Heuristic::kMoveModel, RepairRule::kLocal,
+                    false);
   o.set_gamma(1.2);
   o.set_connectivity(pb::CONNECTIVITY_FOUR);
   o.set_heuristic(pb::HEURISTIC_EUCLIDEAN);
   o.set_repair(pb::REPAIR_RULE_REPLAN);
   o.set_allow_corner_cutting(true);
-  Result<PlanOptions> s = ToPlanOptions(o, limits);
-  ASSERT_TRUE(s.ok());
-  EXPECT_EQ(s->gamma, 1.2);
-  EXPECT_EQ(s->search.connectivity, Connectivity::kFour);
-  EXPECT_EQ(s->search.heuristic, Heuristic::kEuclidean);
-  EXPECT_EQ(s->repair, RepairRule::kReplan);
-  EXPECT_TRUE(s->search.allow_corner_cutting);
+  ExpectPlanOptions(o, limits, 1.2, Connectivity::kFour, Heuristic::kEuclidean, RepairRule::kReplan,
+                    true);
   o.set_exact_state_budget(limits.max_exact_states + 1);
   EXPECT_THAT(ToPlanOptions(o, limits).status().message(), HasSubstr("exact_state_budget"));
 }

@@ -18,39 +18,28 @@
 #include <cmath>
 #include <regex>
 
-#include "cli_runner.h"
+#include "cli_fixture.h"
 #include "rescueplan/v1/planner.pb.h"
 
 namespace rescueplan::client {
 namespace {
 
+using testing::Cli;
+using testing::ExpectOneErrorLine;
+using testing::kBinary;
+using testing::kManifest;
+using testing::kSmall;
+using testing::kWallOpt;
 using testing::LineCount;
 using testing::Run;
 using testing::RunResult;
-using testing::ServerProcess;
 using testing::Slurp;
 using testing::TempDir;
 using testing::WriteFile;
 namespace pb = rescueplan::v1;
 
-const std::string kBinary = RESCUEPLAN_CLIENT_BINARY;
-const std::string kSmall = std::string(RESCUEPLAN_CLIENT_TEST_DATA) + "/small";
-const std::string kManifest = kSmall + "/manifest.json";
 const std::string kMovingAi = std::string(RESCUEPLAN_TEST_DATA) + "/movingai";
-const double kWallOpt = 4 * std::sqrt(2.0) + 2;
 const double kBound = 0.5 * 6 + 0.5 * kWallOpt;
-
-RunResult Cli(std::vector<std::string> args, const std::vector<std::string>& env = {}) {
-  args.insert(args.begin(), kBinary);
-  return Run(args, 300, env);
-}
-
-// A failure is exactly one stderr line naming the command and a status code.
-void ExpectOneErrorLine(const RunResult& r, const std::string& command, const std::string& code) {
-  EXPECT_NE(r.exit_code, 0) << r.out;
-  EXPECT_EQ(LineCount(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find("rescueplan " + command + ": " + code + ": "), std::string::npos) << r.err;
-}
 
 pb::PlanResponse ParsePlan(const std::string& json) {
   pb::PlanResponse r;
@@ -68,27 +57,7 @@ void ClearVolatile(pb::PlanResponse* r) {
   for (auto& b : *r->mutable_baselines()) b.clear_seconds();
 }
 
-class ServerTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { server_ = new ServerProcess(RESCUEPLAN_SERVER_BINARY); }
-  static void TearDownTestSuite() {
-    delete server_;
-    server_ = nullptr;
-  }
-  void SetUp() override {
-    ASSERT_TRUE(server_->ok()) << "server did not start:\n" << server_->log();
-  }
-  std::string Address() const { return server_->address(); }
-  std::string Upload() {
-    RunResult r = Cli({"upload", "--address", Address(), "--manifest", kManifest});
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    std::string id = r.out;
-    while (!id.empty() && (id.back() == '\n' || id.back() == '\r')) id.pop_back();
-    return id;
-  }
-  static ServerProcess* server_;
-};
-ServerProcess* ServerTest::server_ = nullptr;
+class ServerTest : public testing::CliServerTest {};
 
 // ------------------------------------------------------------------------------------------
 // Command line

@@ -17,37 +17,25 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "cli_runner.h"
+#include "cli_fixture.h"
 #include "rescueplan/v1/planner.pb.h"
 
 namespace rescueplan::client {
 namespace {
 
+using testing::Cli;
+using testing::ExpectOneErrorLine;
+using testing::kManifest;
+using testing::kSmall;
+using testing::kWallOpt;
 using testing::LineCount;
-using testing::Run;
 using testing::RunResult;
-using testing::ServerProcess;
 using testing::Slurp;
 using testing::TempDir;
 using testing::WriteFile;
 namespace pb = rescueplan::v1;
 
-const std::string kBinary = RESCUEPLAN_CLIENT_BINARY;
-const std::string kSmall = std::string(RESCUEPLAN_CLIENT_TEST_DATA) + "/small";
-const std::string kManifest = kSmall + "/manifest.json";
 const std::string kWallTop = kSmall + "/wall_top.txt";
-const double kWallOpt = 4 * std::sqrt(2.0) + 2;
-
-RunResult Cli(std::vector<std::string> args) {
-  args.insert(args.begin(), kBinary);
-  return Run(args, 300);
-}
-
-void ExpectOneErrorLine(const RunResult& r, const std::string& command, const std::string& code) {
-  EXPECT_NE(r.exit_code, 0) << r.out;
-  EXPECT_EQ(LineCount(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find("rescueplan " + command + ": " + code + ": "), std::string::npos) << r.err;
-}
 
 template <typename M>
 M Parse(const std::string& json) {
@@ -310,27 +298,7 @@ TEST(ObserveLocalTest, PatchAndErrors) {
 // ------------------------------------------------------------------------------------------
 // Against a real server
 
-class MissionServerTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { server_ = new ServerProcess(RESCUEPLAN_SERVER_BINARY); }
-  static void TearDownTestSuite() {
-    delete server_;
-    server_ = nullptr;
-  }
-  void SetUp() override {
-    ASSERT_TRUE(server_->ok()) << "server did not start:\n" << server_->log();
-  }
-  std::string Address() const { return server_->address(); }
-  std::string Upload() {
-    RunResult r = Cli({"upload", "--address", Address(), "--manifest", kManifest});
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    std::string id = r.out;
-    while (!id.empty() && (id.back() == '\n' || id.back() == '\r')) id.pop_back();
-    return id;
-  }
-  static ServerProcess* server_;
-};
-ServerProcess* MissionServerTest::server_ = nullptr;
+class MissionServerTest : public testing::CliServerTest {};
 
 void ClearVolatile(pb::SimulateMissionResponse* m) {
   m->clear_session_id();

@@ -72,23 +72,36 @@ std::vector<double> RefDijkstra(const RefGrid& g, int source, bool eight, bool c
   return dist;
 }
 
+// Random case t: a grid (and its copy for the reference) and the move options, which cycle with
+// t: 4-connected every third case, corner cutting every second (8-connected only, for the
+// reference: 4-connected moves have no corner to cut).
 struct Case {
   Grid grid;
-  RefGrid ref;
+  RefGrid ref{};
+  int cells = 0;
+  SearchOptions options;
+  bool eight = true, cut = false;
 };
 
-Case RandomCase(std::mt19937_64& rng) {
+Case RandomCase(std::mt19937_64& rng, int t) {
   std::uniform_int_distribution<int> size(1, 30);
   const int rows = size(rng), cols = size(rng);
   const double densities[] = {0.0, 0.1, 0.2, 0.3, 0.4, 0.5};
   const double density = densities[rng() % 6];
   std::bernoulli_distribution blocked(density);
-  Case c{Grid(rows, cols), RefGrid{rows, cols, std::vector<char>(std::size_t(rows) * cols, 0)}};
+  Case c;
+  c.grid = Grid(rows, cols);
+  c.ref = RefGrid{rows, cols, std::vector<char>(std::size_t(rows) * cols, 0)};
+  c.cells = rows * cols;
   for (int k = 0; k < rows * cols; ++k) {
     const bool b = blocked(rng);
     c.grid.SetBlocked(k, b);
     c.ref.blocked[k] = b ? 1 : 0;
   }
+  c.options.connectivity = (t % 3 == 2) ? Connectivity::kFour : Connectivity::kEight;
+  c.options.allow_corner_cutting = (t % 2 == 1);
+  c.eight = c.options.connectivity == Connectivity::kEight;
+  c.cut = c.options.allow_corner_cutting && c.eight;
   return c;
 }
 
@@ -112,17 +125,13 @@ TEST(AStarPropertyTest, MatchesIndependentDijkstraOnRandomGrids) {
   AStar astar;  // one workspace for all grids: exercises resizing and generation stamps
   int searched = 0, found = 0;
   for (int t = 0; t < 600; ++t) {
-    const Case c = RandomCase(rng);
-    const int n = c.grid.rows() * c.grid.cols();
-    SearchOptions o;
-    o.connectivity = (t % 3 == 2) ? Connectivity::kFour : Connectivity::kEight;
-    o.allow_corner_cutting = (t % 2 == 1);
+    const Case c = RandomCase(rng, t);
+    const int n = c.cells;
+    SearchOptions o = c.options;
     o.heuristic = (t % 5 == 4) ? Heuristic::kEuclidean : Heuristic::kMoveModel;
-    const bool eight = o.connectivity == Connectivity::kEight;
-    const bool cut = o.allow_corner_cutting && eight;
     for (int q = 0; q < 4; ++q) {
       const int start = int(rng() % n), goal = int(rng() % n);  // start may be blocked
-      const std::vector<double> ref = RefDijkstra(c.ref, start, eight, cut);
+      const std::vector<double> ref = RefDijkstra(c.ref, start, c.eight, c.cut);
       auto r = astar.Search(c.grid, start, goal, o);
       ++searched;
       SCOPED_TRACE("grid " + std::to_string(t) + " query " + std::to_string(q));
@@ -139,7 +148,7 @@ TEST(AStarPropertyTest, MatchesIndependentDijkstraOnRandomGrids) {
       ASSERT_TRUE(r.ok()) << r.status().ToString();
       ++found;
       EXPECT_NEAR(r->length, ref[goal], 1e-9);
-      CheckPath(c.ref, r->path, start, goal, eight, cut, r->length);
+      CheckPath(c.ref, r->path, start, goal, c.eight, c.cut, r->length);
       EXPECT_EQ(PathLengthCells(r->path, c.grid.cols()), r->length);
       if (!c.grid.Blocked(start)) {
         EXPECT_TRUE(PathLegal(c.grid, r->path, o));
@@ -158,13 +167,9 @@ TEST(AStarPropertyTest, MatchesIndependentDijkstraOnRandomGrids) {
 TEST(AStarPropertyTest, DistanceFieldMatchesIndependentDijkstra) {
   std::mt19937_64 rng(777);
   for (int t = 0; t < 300; ++t) {
-    const Case c = RandomCase(rng);
-    const int n = c.grid.rows() * c.grid.cols();
-    SearchOptions o;
-    o.connectivity = (t % 3 == 2) ? Connectivity::kFour : Connectivity::kEight;
-    o.allow_corner_cutting = (t % 2 == 1);
-    const bool eight = o.connectivity == Connectivity::kEight;
-    const bool cut = o.allow_corner_cutting && eight;
+    const Case c = RandomCase(rng, t);
+    const int n = c.cells;
+    const SearchOptions& o = c.options;
     const int goal = int(rng() % n);
     auto d = DistanceField(c.grid, goal, o);
     ASSERT_TRUE(d.ok());
@@ -176,7 +181,7 @@ TEST(AStarPropertyTest, DistanceFieldMatchesIndependentDijkstra) {
     }
     // d(v) is the distance from v to the goal over free cells: the reference relaxes
     // backwards with the move v -> u, so the field's use of symmetry is checked, not assumed.
-    const std::vector<double> ref = RefDijkstra(c.ref, goal, eight, cut, /*to_source=*/true);
+    const std::vector<double> ref = RefDijkstra(c.ref, goal, c.eight, c.cut, /*to_source=*/true);
     for (int v = 0; v < n; ++v) {
       if (c.grid.Blocked(v)) {
         EXPECT_EQ((*d)[v], kInf) << v;
@@ -190,7 +195,7 @@ TEST(AStarPropertyTest, DistanceFieldMatchesIndependentDijkstra) {
     for (int k = 0; k < 3; ++k) {
       const int v = int(rng() % n);
       if (c.grid.Blocked(v)) continue;
-      const double fwd = RefDijkstra(c.ref, v, eight, cut)[goal];
+      const double fwd = RefDijkstra(c.ref, v, c.eight, c.cut)[goal];
       if (fwd == kInf) {
         EXPECT_EQ((*d)[v], kInf);
       } else {
@@ -272,18 +277,14 @@ TEST(AStarPropertyTest, TieRuleDecidesEveryTieExactly) {
   AStar astar;
   int compared = 0;
   for (int t = 0; t < 400; ++t) {
-    const Case c = RandomCase(rng);
-    const int n = c.grid.rows() * c.grid.cols();
-    SearchOptions o;
-    o.connectivity = (t % 3 == 2) ? Connectivity::kFour : Connectivity::kEight;
-    o.allow_corner_cutting = (t % 2 == 1);
-    const bool eight = o.connectivity == Connectivity::kEight;
-    const bool cut = o.allow_corner_cutting && eight;
+    const Case c = RandomCase(rng, t);
+    const int n = c.cells;
+    const SearchOptions& o = c.options;
     for (int q = 0; q < 4; ++q) {
       const int start = int(rng() % n), goal = int(rng() % n);
       if (start == goal || c.grid.Blocked(goal)) continue;
       SCOPED_TRACE("grid " + std::to_string(t) + " query " + std::to_string(q));
-      const std::vector<int> ref = RefAStar(c.ref, start, goal, eight, cut);
+      const std::vector<int> ref = RefAStar(c.ref, start, goal, c.eight, c.cut);
       auto r = astar.Search(c.grid, start, goal, o);
       if (ref.empty()) {
         EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
@@ -302,11 +303,9 @@ TEST(AStarPropertyTest, TieRuleDecidesEveryTieExactly) {
 TEST(AStarPropertyTest, DistanceFieldEqualsGoalFieldBitForBit) {
   std::mt19937_64 rng(99);
   for (int t = 0; t < 200; ++t) {
-    const Case c = RandomCase(rng);
-    SearchOptions o;
-    o.connectivity = (t % 3 == 2) ? Connectivity::kFour : Connectivity::kEight;
-    o.allow_corner_cutting = (t % 2 == 1);
-    const int goal = int(rng() % (c.grid.rows() * c.grid.cols()));
+    const Case c = RandomCase(rng, t);
+    const SearchOptions& o = c.options;
+    const int goal = int(rng() % c.cells);
     auto d = DistanceField(c.grid, goal, o);
     auto f = GoalField::Compute(c.grid, goal, o);
     ASSERT_TRUE(d.ok() && f.ok());
@@ -320,7 +319,7 @@ TEST(AStarPropertyTest, DistanceFieldEqualsGoalFieldBitForBit) {
 TEST(AStarPropertyTest, BatchedDistanceFieldsEqualOneAtATime) {
   std::mt19937_64 rng(5150);
   for (int t = 0; t < 60; ++t) {
-    const Case base = RandomCase(rng);
+    const Case base = RandomCase(rng, t);
     const int rows = base.grid.rows(), cols = base.grid.cols(), n = rows * cols;
     std::vector<Grid> grids(1 + rng() % 6, base.grid);
     std::bernoulli_distribution extra(0.15);
@@ -329,9 +328,7 @@ TEST(AStarPropertyTest, BatchedDistanceFieldsEqualOneAtATime) {
         if (extra(rng)) g.SetBlocked(k, true);
     std::vector<const Grid*> ptrs;
     for (const Grid& g : grids) ptrs.push_back(&g);
-    SearchOptions o;
-    o.connectivity = (t % 3 == 2) ? Connectivity::kFour : Connectivity::kEight;
-    o.allow_corner_cutting = (t % 2 == 1);
+    const SearchOptions& o = base.options;
     const int goal = int(rng() % n);
     auto batch = DistanceFields(ptrs, goal, o);
     ASSERT_TRUE(batch.ok()) << batch.status().ToString();

@@ -11,17 +11,14 @@
 #include <vector>
 
 #include "rescueplan/core/grid.h"
+#include "core_builders.h"
 
 namespace rescueplan {
 namespace {
 
 constexpr double kTol = 1e-12;
 
-Grid G(const std::vector<std::string>& rows) {
-  Result<Grid> g = Grid::FromText(rows);
-  EXPECT_TRUE(g.ok()) << g.status().ToString();
-  return std::move(g).value();
-}
+using testing::TextGrid;
 
 SearchOptions Opts(Connectivity c = Connectivity::kEight, bool cut = false,
                    Heuristic h = Heuristic::kMoveModel) {
@@ -41,7 +38,7 @@ Path Cells(const Grid& g, const std::vector<Cell>& cells) {
 // Open 3x3, (0,0) -> (2,2): two diagonal steps through (1,1), 2*sqrt(2); every other path is
 // longer, so the path is unique.
 TEST(AStarTest, OpenGridDiagonal) {
-  const Grid g = G({"...", "...", "..."});
+  const Grid g = TextGrid({"...", "...", "..."});
   AStar astar;
   auto r = astar.Search(g, g.Index(0, 0), g.Index(2, 2), Opts());
   ASSERT_TRUE(r.ok()) << r.status().ToString();
@@ -53,7 +50,7 @@ TEST(AStarTest, OpenGridDiagonal) {
 // . #      (0,0) -> (1,1): the diagonal's side cell (0,1) is blocked, so without corner cutting
 // . .      the path is (0,0),(1,0),(1,1), length 2; with corner cutting the diagonal, sqrt(2).
 TEST(AStarTest, BlockedCornerForbidsDiagonal) {
-  const Grid g = G({".#", ".."});
+  const Grid g = TextGrid({".#", ".."});
   AStar astar;
   auto r = astar.Search(g, g.Index(0, 0), g.Index(1, 1), Opts());
   ASSERT_TRUE(r.ok());
@@ -72,7 +69,7 @@ TEST(AStarTest, BlockedCornerForbidsDiagonal) {
 // With corner cutting: (0,0),(0,1),(0,2) then diagonals (1,3),(2,2), then (2,1),(2,0):
 // 2 + 2*sqrt(2) + 2 = 4 + 2*sqrt(2).
 TEST(AStarTest, WallWithGap) {
-  const Grid g = G({".....", "###.#", "....."});
+  const Grid g = TextGrid({".....", "###.#", "....."});
   AStar astar;
   auto r = astar.Search(g, g.Index(0, 0), g.Index(2, 0), Opts());
   ASSERT_TRUE(r.ok());
@@ -95,7 +92,7 @@ TEST(AStarTest, WallWithGap) {
 // (2,1) (its side cell (1,1) is blocked but cutting is allowed), then (2,2): 2 + sqrt(2).
 // 4-connected: Manhattan 4.
 TEST(AStarTest, BlockedCentre) {
-  const Grid g = G({"...", ".#.", "..."});
+  const Grid g = TextGrid({"...", ".#.", "..."});
   AStar astar;
   auto r = astar.Search(g, g.Index(0, 0), g.Index(2, 2), Opts());
   ASSERT_TRUE(r.ok());
@@ -112,7 +109,7 @@ TEST(AStarTest, BlockedCentre) {
 
 // Open 3x4, 4-connected, (0,0) -> (2,3): Manhattan distance 2 + 3 = 5, every step straight.
 TEST(AStarTest, FourConnectedOpen) {
-  const Grid g = G({"....", "....", "...."});
+  const Grid g = TextGrid({"....", "....", "...."});
   AStar astar;
   auto r = astar.Search(g, g.Index(0, 0), g.Index(2, 3), Opts(Connectivity::kFour));
   ASSERT_TRUE(r.ok());
@@ -129,7 +126,7 @@ TEST(AStarTest, FourConnectedOpen) {
 // with g=sqrt2+1, h=0: same f, smaller h than (0,1), so the goal pops next.
 // Path: (0,0),(1,1),(1,2).
 TEST(AStarTest, TieRulePrefersSmallerH) {
-  const Grid g = G({"...", "..."});
+  const Grid g = TextGrid({"...", "..."});
   AStar astar;
   auto r = astar.Search(g, g.Index(0, 0), g.Index(1, 2), Opts());
   ASSERT_TRUE(r.ok());
@@ -147,7 +144,7 @@ TEST(AStarTest, TieRulePrefersSmallerH) {
 // in the last bit, and a search comparing those sums popped (1,2) first and returned
 // (0,0),(1,1),(1,2),(2,3): the same length, picked by rounding instead of the tie rule.
 TEST(AStarTest, TieRuleDecidesTiesThatRoundingUsedTo) {
-  const Grid g = G({"....", "....", "...."});
+  const Grid g = TextGrid({"....", "....", "...."});
   AStar astar;
   auto r = astar.Search(g, g.Index(0, 0), g.Index(2, 3), Opts());
   ASSERT_TRUE(r.ok());
@@ -161,7 +158,7 @@ TEST(AStarTest, TieRuleDecidesTiesThatRoundingUsedTo) {
 // 3x4 grid to (0,0), (2,3) is 1 straight + 2 diagonal steps whichever order they are summed in,
 // and the field's value is exactly 1.0 + 2.0 * kSqrt2.
 TEST(DistanceFieldTest, ValuesAreTheExactCountsRoundedOnce) {
-  const Grid g = G({"....", "....", "...."});
+  const Grid g = TextGrid({"....", "....", "...."});
   auto d = DistanceField(g, 0, Opts());
   ASSERT_TRUE(d.ok());
   EXPECT_EQ((*d)[g.Index(2, 3)], 1.0 + 2.0 * kSqrt2);
@@ -173,7 +170,7 @@ TEST(DistanceFieldTest, ValuesAreTheExactCountsRoundedOnce) {
 // S (1,0) g=1 h=1 f=2: full tie on f and h, so the lower row-major index (0,1)=1 pops first and
 // reaches the goal (f=2, h=0), which pops before (1,0). Path (0,0),(0,1),(1,1).
 TEST(AStarTest, TieRuleLowerIndexLast) {
-  const Grid g = G({"..", ".."});
+  const Grid g = TextGrid({"..", ".."});
   AStar astar;
   auto r = astar.Search(g, g.Index(0, 0), g.Index(1, 1), Opts(Connectivity::kFour));
   ASSERT_TRUE(r.ok());
@@ -183,7 +180,7 @@ TEST(AStarTest, TieRuleLowerIndexLast) {
 // The Euclidean heuristic is admissible too, so lengths stay optimal on the cases above.
 TEST(AStarTest, EuclideanHeuristicStillOptimal) {
   AStar astar;
-  const Grid wall = G({".....", "###.#", "....."});
+  const Grid wall = TextGrid({".....", "###.#", "....."});
   auto a = astar.Search(wall, wall.Index(0, 0), wall.Index(2, 0),
                         Opts(Connectivity::kEight, false, Heuristic::kEuclidean));
   ASSERT_TRUE(a.ok());
@@ -192,7 +189,7 @@ TEST(AStarTest, EuclideanHeuristicStillOptimal) {
                         Opts(Connectivity::kEight, true, Heuristic::kEuclidean));
   ASSERT_TRUE(b.ok());
   EXPECT_NEAR(b->length, 4 + 2 * kSqrt2, kTol);
-  const Grid centre = G({"...", ".#.", "..."});
+  const Grid centre = TextGrid({"...", ".#.", "..."});
   auto c = astar.Search(centre, 0, 8, Opts(Connectivity::kFour, false, Heuristic::kEuclidean));
   ASSERT_TRUE(c.ok());
   EXPECT_NEAR(c->length, 4.0, kTol);
@@ -202,7 +199,7 @@ TEST(AStarTest, EuclideanHeuristicStillOptimal) {
 // . . .   cells are checked. (0,0) -> (0,2): 2. (0,0) -> (1,1): the diagonal's side cells (0,1)
 //         and (1,0) are free, so sqrt(2).
 TEST(AStarTest, BlockedStartIsAllowed) {
-  const Grid g = G({"#..", "..."});
+  const Grid g = TextGrid({"#..", "..."});
   AStar astar;
   auto r = astar.Search(g, g.Index(0, 0), g.Index(0, 2), Opts());
   ASSERT_TRUE(r.ok()) << r.status().ToString();
@@ -214,7 +211,7 @@ TEST(AStarTest, BlockedStartIsAllowed) {
 }
 
 TEST(AStarTest, StartEqualsGoalIsTheSingleCellPath) {
-  const Grid g = G({"..", ".."});
+  const Grid g = TextGrid({"..", ".."});
   AStar astar;
   auto r = astar.Search(g, 3, 3, Opts());
   ASSERT_TRUE(r.ok());
@@ -226,7 +223,7 @@ TEST(AStarTest, StartEqualsGoalIsTheSingleCellPath) {
 // . # .   a free side cell in it, and cutting corners does not help either (the targets in
 //         column 1 are blocked).
 TEST(AStarTest, NoPathIsNotFound) {
-  const Grid g = G({".#.", ".#."});
+  const Grid g = TextGrid({".#.", ".#."});
   AStar astar;
   for (bool cut : {false, true}) {
     auto r = astar.Search(g, g.Index(0, 0), g.Index(0, 2), Opts(Connectivity::kEight, cut));
@@ -236,12 +233,12 @@ TEST(AStarTest, NoPathIsNotFound) {
         << r.status().message();
   }
   // A blocked goal is never reached.
-  const Grid h = G({"..#"});
+  const Grid h = TextGrid({"..#"});
   auto r = astar.Search(h, 0, 2, Opts());
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
   // Diagonal-only connection without corner cutting is no connection.
-  const Grid diag = G({".#", "#."});
+  const Grid diag = TextGrid({".#", "#."});
   auto d = astar.Search(diag, 0, 3, Opts());
   EXPECT_EQ(d.status().code(), StatusCode::kNotFound);
   auto dc = astar.Search(diag, 0, 3, Opts(Connectivity::kEight, true));
@@ -250,7 +247,7 @@ TEST(AStarTest, NoPathIsNotFound) {
 }
 
 TEST(AStarTest, IndicesOutsideTheGridAreInvalid) {
-  const Grid g = G({"..", ".."});
+  const Grid g = TextGrid({"..", ".."});
   AStar astar;
   EXPECT_EQ(astar.Search(g, -1, 3, Opts()).status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(astar.Search(g, 0, 4, Opts()).status().code(), StatusCode::kInvalidArgument);
@@ -263,7 +260,7 @@ Grid WalledGoalGrid() {
   std::vector<std::string> rows(120, std::string(120, '.'));
   rows[117][117] = rows[117][118] = rows[117][119] = '#';
   rows[118][117] = rows[119][117] = '#';
-  return G(rows);
+  return TextGrid(rows);
 }
 
 struct CountingStop {
@@ -320,8 +317,8 @@ TEST(AStarTest, SameQueryTwiceGivesTheSamePath) {
   std::vector<std::string> rows = {"..........", "..#.......", "..#..###..", "..#....#..",
                                    "......#...", ".####.#...", "..........", "...#..#...",
                                    "...#......", ".........."};
-  const Grid g = G(rows);
-  const Grid small = G({"...", "..."});
+  const Grid g = TextGrid(rows);
+  const Grid small = TextGrid({"...", "..."});
   AStar a, b;
   auto first = a.Search(g, g.Index(0, 0), g.Index(9, 9), Opts());
   ASSERT_TRUE(first.ok());
@@ -339,7 +336,7 @@ TEST(AStarTest, SameQueryTwiceGivesTheSamePath) {
 
 // Many searches on one workspace: generation stamps must not leak state between searches.
 TEST(AStarTest, WorkspaceReuseAcrossManySearches) {
-  const Grid g = G({".....", "###.#", "....."});
+  const Grid g = TextGrid({".....", "###.#", "....."});
   AStar astar;
   for (int k = 0; k < 1000; ++k) {
     auto r = astar.Search(g, g.Index(0, 0), g.Index(2, 0), Opts());
@@ -355,7 +352,7 @@ TEST(AStarTest, WorkspaceReuseAcrossManySearches) {
 // Distances to (0,0) on the wall grid, by hand (no corner cutting):
 //   row 0: 0 1 2 3 4;  (1,3): 4;  row 2: (2,3) 5, (2,2) 6, (2,1) 7, (2,0) 8, (2,4) 6.
 TEST(DistanceFieldTest, HandComputed) {
-  const Grid g = G({".....", "###.#", "....."});
+  const Grid g = TextGrid({".....", "###.#", "....."});
   auto d = DistanceField(g, 0, Opts());
   ASSERT_TRUE(d.ok());
   const double inf = std::numeric_limits<double>::infinity();
@@ -375,7 +372,7 @@ TEST(DistanceFieldTest, HandComputed) {
 }
 
 TEST(DistanceFieldTest, CornerCuttingAndFourConnected) {
-  const Grid g = G({".#", ".."});
+  const Grid g = TextGrid({".#", ".."});
   // To (1,1): from (0,0) 2 without cutting (via (1,0)), sqrt(2) with it.
   auto plain = DistanceField(g, 3, Opts());
   auto cut = DistanceField(g, 3, Opts(Connectivity::kEight, true));

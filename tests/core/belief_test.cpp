@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "rescueplan/core/mission.h"
+#include "core_builders.h"
 
 namespace rescueplan {
 namespace {
@@ -22,14 +23,9 @@ std::shared_ptr<const MapSet> Maps(const std::vector<std::vector<std::string>>& 
   MapSetInput in;
   in.rows = int(grids[0].size());
   in.cols = int(grids[0][0].size());
-  for (std::size_t i = 0; i < grids.size(); ++i) {
-    Result<Grid> g = Grid::FromText(grids[i]);
-    EXPECT_TRUE(g.ok()) << g.status().ToString();
-    in.hypotheses.push_back({"", weights[i], *g});
-  }
-  Result<MapSet> m = MapSet::Create(std::move(in));
-  EXPECT_TRUE(m.ok()) << m.status().ToString();
-  return std::make_shared<const MapSet>(std::move(m).value());
+  for (std::size_t i = 0; i < grids.size(); ++i)
+    in.hypotheses.push_back({"", weights[i], testing::TextGrid(grids[i])});
+  return std::make_shared<const MapSet>(testing::Valid(MapSet::Create(std::move(in))));
 }
 
 // Three hypotheses on one row: h0 has (0,2) blocked, h1 has (0,1) blocked, h2 is all free.
@@ -38,9 +34,7 @@ std::shared_ptr<const MapSet> ThreeMaps() {
 }
 
 Belief Make(std::shared_ptr<const MapSet> maps, double eps) {
-  Result<Belief> b = Belief::Create(std::move(maps), eps);
-  EXPECT_TRUE(b.ok()) << b.status().ToString();
-  return std::move(b).value();
+  return testing::Valid(Belief::Create(std::move(maps), eps));
 }
 
 Observation FreeBlocked(std::vector<Cell> free_cells, std::vector<Cell> blocked_cells) {

@@ -7,15 +7,12 @@
 
 #include "rescueplan/core/map_set.h"
 #include "rescueplan/core/strategies.h"
+#include "core_builders.h"
 
 namespace rescueplan {
 namespace {
 
-Grid G(const std::vector<std::string>& rows) {
-  Result<Grid> g = Grid::FromText(rows);
-  EXPECT_TRUE(g.ok()) << g.status().ToString();
-  return g.value();
-}
+using testing::TextGrid;
 
 // 5 x 5; (1,3) and (2,3) are fixed obstacles (blocked in both worlds); (3,1) is rubble in world
 // "a" only. Start (2,0) = index 10, goal (2,4) = index 14.
@@ -23,12 +20,10 @@ MapSet Worlds() {
   MapSetInput in;
   in.rows = 5;
   in.cols = 5;
-  Hypothesis a{"a", 0.6, G({".....", "...#.", "...#.", ".#...", "....."})};
-  Hypothesis b{"b", 0.4, G({".....", "...#.", "...#.", ".....", "....."})};
+  Hypothesis a{"a", 0.6, TextGrid({".....", "...#.", "...#.", ".#...", "....."})};
+  Hypothesis b{"b", 0.4, TextGrid({".....", "...#.", "...#.", ".....", "....."})};
   in.hypotheses = {a, b};
-  Result<MapSet> m = MapSet::Create(std::move(in));
-  EXPECT_TRUE(m.ok()) << m.status().ToString();
-  return std::move(m.value());
+  return testing::Valid(MapSet::Create(std::move(in)));
 }
 
 void ExpectSameFigures(const StrategyResult& a, const StrategyResult& b) {
@@ -125,7 +120,7 @@ TEST(EvaluatePathTest, CornerSqueezeBetweenFixedObstacles) {
   MapSetInput in;
   in.rows = 3;
   in.cols = 3;
-  in.hypotheses = {{"only", 1.0, G({".#.", "#..", "..."})}};
+  in.hypotheses = {{"only", 1.0, TextGrid({".#.", "#..", "..."})}};
   Result<MapSet> m = MapSet::Create(std::move(in));
   ASSERT_TRUE(m.ok());
   ExpectInvalid(*m, {0, 4, 8}, "step 1 (row 0, col 0) -> (row 1, col 1)");

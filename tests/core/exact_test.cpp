@@ -19,6 +19,8 @@
 #include "rescueplan/core/fused_astar.h"
 #include "rescueplan/core/map_set.h"
 #include "rescueplan/core/repair.h"
+#include "core_builders.h"
+#include "gate_maps.h"
 
 namespace rescueplan {
 namespace {
@@ -221,16 +223,13 @@ MapSet MakeMaps(const std::vector<std::vector<std::string>>& texts,
                 const std::vector<double>& weights) {
   MapSetInput in;
   for (std::size_t i = 0; i < texts.size(); ++i) {
-    Result<Grid> g = Grid::FromText(texts[i]);
-    EXPECT_TRUE(g.ok()) << g.status().ToString();
-    in.rows = g->rows();
-    in.cols = g->cols();
-    in.hypotheses.push_back({"h" + std::to_string(i), weights[i], *g});
+    const Grid g = testing::TextGrid(texts[i]);
+    in.rows = g.rows();
+    in.cols = g.cols();
+    in.hypotheses.push_back({"h" + std::to_string(i), weights[i], g});
   }
   in.normalise_weights = true;
-  Result<MapSet> m = MapSet::Create(std::move(in));
-  EXPECT_TRUE(m.ok()) << m.status().ToString();
-  return std::move(m).value();
+  return testing::Valid(MapSet::Create(std::move(in)));
 }
 
 // A seeded random map set: fixed obstacles plus a few random rectangles per hypothesis, with a
@@ -286,11 +285,7 @@ bool DrawScenario(std::mt19937& rng, int rows, int cols, int n, double fixed_den
   return false;
 }
 
-MapSet Build(const Scenario& sc) {
-  Result<MapSet> m = MapSet::Create(sc.input);
-  EXPECT_TRUE(m.ok()) << m.status().ToString();
-  return std::move(m).value();
-}
+MapSet Build(const Scenario& sc) { return testing::Valid(MapSet::Create(sc.input)); }
 
 // Checks every property of one exact result that holds regardless of the instance.
 void ExpectWellFormed(const MapSet& maps, int start, int goal, const SearchOptions& o,
@@ -633,43 +628,11 @@ TEST(ExactPlanTest, ManyHypothesesBeyondTheCompositeTieKey) {
   EXPECT_GE(checked, 10);
 }
 
-// A map set whose alive sets multiply (the worst case of algorithms.md §7.1's state count), with n
-// + 2 hypotheses. Gates: wall k (k < n, column 6k + 2) has two openings, rows 2 and 4, equally far
-// from the centre row 3, and a fixed block three columns on (rows 2 and 4) sends every path back
-// to row 3, so the choice at each gate is free; hypothesis k blocks the top opening of wall k.
-// Passing it kills k at no expected cost (the survivors move optimally, so f does not change), so
-// the search meets every subset of dead gate hypotheses. A trap after the gates makes the heuristic
-// too low whatever died there: two long corridors (rows 0 and 6) lead to the goal, the top one
-// blocked near its end in hypothesis n, the bottom one in hypothesis n + 1. So all 2^n equal-f
-// subsets are expanded before the goal.
-MapSet GateMaps(int n, int* start, int* goal) {
-  const int rows = 7, gates = 6 * n + 2, trap = 12, cols = gates + trap + 1;
-  std::vector<std::string> base(rows, std::string(cols, '#'));
-  for (int c = 0; c < gates; ++c)
-    for (int r = 2; r <= 4; ++r) base[r][c] = '.';
-  for (int k = 0; k < n; ++k) {
-    const int c = 6 * k + 2;
-    base[3][c] = '#';
-    base[2][c + 3] = base[4][c + 3] = '#';
-  }
-  for (int r = 0; r < rows; ++r) base[r][gates] = base[r][cols - 1] = '.';
-  for (int c = gates; c < cols; ++c) base[0][c] = base[6][c] = '.';
-  std::vector<std::vector<std::string>> texts;
-  for (int k = 0; k < n + 2; ++k) {
-    std::vector<std::string> t = base;
-    if (k < n) t[2][6 * k + 2] = '#';
-    if (k == n) t[0][cols - 3] = '#';
-    if (k == n + 1) t[6][cols - 3] = '#';
-    texts.push_back(t);
-  }
-  *start = 3 * cols + 0;
-  *goal = 3 * cols + cols - 1;
-  return MakeMaps(texts, std::vector<double>(n + 2, 1.0));
-}
-
+// The next three run on the constructed worst case of the state count (GateMaps,
+// tests/support/gate_maps.h), whose alive subsets multiply with the number of gates.
 TEST(ExactPlanTest, StateBudgetIsReportedNotExceeded) {
   int start, goal;
-  const MapSet maps = GateMaps(8, &start, &goal);
+  const MapSet maps = testing::Valid(testing::GateMaps(8, &start, &goal));
   const SearchOptions o;
   Result<ExactResult> r = ExactPlan(maps, start, goal, o, 10);
   ASSERT_FALSE(r.ok());
@@ -690,7 +653,7 @@ TEST(ExactPlanTest, StateBudgetIsReportedNotExceeded) {
 
 TEST(ExactPlanTest, StopCheckStopsTheSearch) {
   int start, goal;
-  const MapSet maps = GateMaps(8, &start, &goal);
+  const MapSet maps = testing::Valid(testing::GateMaps(8, &start, &goal));
   const SearchOptions o;
   // Before anything: the first poll stops it.
   Result<ExactResult> r0 = ExactPlan(maps, start, goal, o, 100'000'000, nullptr,
@@ -716,7 +679,7 @@ TEST(ExactPlanTest, StopCheckStopsTheSearch) {
 
 TEST(ExactPlanTest, EmptyStopCheckNeverStops) {
   int start, goal;
-  const MapSet maps = GateMaps(4, &start, &goal);
+  const MapSet maps = testing::Valid(testing::GateMaps(4, &start, &goal));
   const SearchOptions o;
   Result<ExactResult> with_never =
       ExactPlan(maps, start, goal, o, 100'000'000, nullptr, NeverStop());

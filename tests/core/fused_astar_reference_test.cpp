@@ -18,6 +18,7 @@
 
 #include "rescueplan/core/fused_astar.h"
 #include "rescueplan/core/map_set.h"
+#include "core_builders.h"
 
 namespace rescueplan {
 namespace {
@@ -173,9 +174,7 @@ MapSet RandomMapSet(std::mt19937& rng, int n_hyp, int* start, int* goal) {
     h.grid.SetBlocked(*goal, false);
     in.hypotheses.push_back(std::move(h));
   }
-  Result<MapSet> m = MapSet::Create(std::move(in));
-  EXPECT_TRUE(m.ok()) << m.status().ToString();
-  return std::move(m).value();
+  return testing::Valid(MapSet::Create(std::move(in)));
 }
 
 TEST(FusedAStarReferenceTest, MatchesThePlainReferenceOnRandomMapSets) {

@@ -12,6 +12,7 @@
 
 #include "rescueplan/core/astar.h"
 #include "rescueplan/core/map_set.h"
+#include "core_builders.h"
 
 namespace rescueplan {
 namespace {
@@ -25,14 +26,10 @@ MapSet MakeMaps(const std::vector<std::vector<std::string>>& hyps, const std::ve
   for (std::size_t k = 0; k < hyps.size(); ++k) {
     Hypothesis h;
     h.weight = w[k];
-    Result<Grid> g = Grid::FromText(hyps[k]);
-    EXPECT_TRUE(g.ok()) << g.status().ToString();
-    h.grid = std::move(g).value();
+    h.grid = testing::TextGrid(hyps[k]);
     in.hypotheses.push_back(std::move(h));
   }
-  Result<MapSet> m = MapSet::Create(std::move(in));
-  EXPECT_TRUE(m.ok()) << m.status().ToString();
-  return std::move(m).value();
+  return testing::Valid(MapSet::Create(std::move(in)));
 }
 
 int Idx(const MapSet& m, int r, int c) { return r * m.cols() + c; }
@@ -171,44 +168,37 @@ TEST(FusedAStarTest, ThreeHypothesesCorridorHandComputed) {
 // Expand (1,2): N (0,2) needs a replacement in H3 but all its candidates are outside the grid
 // (+inf), so it is not reached; E (1,3) legal everywhere: g = (3, 4, 4 + sqrt2, 4 + sqrt2),
 // f = E = 1.2 + 1.2 + 0.3 (4 + sqrt2) = 4.0243 < f(2,2) = 5.44, so the goal pops next.
-TEST(FusedAStarTest, OneReplacementWalkServesEveryHypothesis) {
+//
+// This and the next test: the fused search (1,0) -> (1,3) on these four hypotheses under `o`
+// goes straight along row 1 and ends with these g and E_g.
+void ExpectReplacementWalk(const SearchOptions& o, const std::vector<double>& g,
+                           double expected_g) {
   MapSet maps = MakeMaps({{"##.#", "....", "##.#"},
                           {"##.#", ".#..", "##.#"},
                           {"##.#", ".##.", "##.#"},
                           {"####", ".##.", "##.#"}},
                          {0.4, 0.3, 0.2, 0.1});
   FusedAStar fused;
-  auto r = fused.Search(maps, Idx(maps, 1, 0), Idx(maps, 1, 3), SearchOptions{}, 1.0);
+  auto r = fused.Search(maps, Idx(maps, 1, 0), Idx(maps, 1, 3), o, 1.0);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->planning_path, PathOf(maps, RowRun(1, 0, 3)));
-  ASSERT_EQ(r->g.size(), 4u);
-  EXPECT_NEAR(r->g[0], 3.0, kTol);
-  EXPECT_NEAR(r->g[1], 4.0, kTol);
-  EXPECT_NEAR(r->g[2], 4.0 + kSqrt2, kTol);
-  EXPECT_NEAR(r->g[3], 4.0 + kSqrt2, kTol);
-  EXPECT_NEAR(r->expected_g, 1.2 + 1.2 + 0.3 * (4.0 + kSqrt2), kTol);
+  ASSERT_EQ(r->g.size(), g.size());
+  for (std::size_t i = 0; i < g.size(); ++i) EXPECT_NEAR(r->g[i], g[i], kTol) << "hypothesis " << i;
+  EXPECT_NEAR(r->expected_g, expected_g, kTol);
+}
+
+TEST(FusedAStarTest, OneReplacementWalkServesEveryHypothesis) {
+  ExpectReplacementWalk(SearchOptions{}, {3.0, 4.0, 4.0 + kSqrt2, 4.0 + kSqrt2},
+                        1.2 + 1.2 + 0.3 * (4.0 + kSqrt2));
 }
 
 // The same grid, 4-connected: D is Manhattan, the neighbour order is unchanged (h Manhattan:
 // (1,2) 1, (0,2) 2, (2,2) 2), and the candidate cells are still n's 8 neighbours.
 //   (1,1): (1, 2, 3, 3);  (1,2): (2, 3, 5, 5);  goal: (3, 4, 6, 6), E = 1.2 + 1.2 + 1.8 = 4.2.
 TEST(FusedAStarTest, FourConnectedReplacementUsesManhattanDistance) {
-  MapSet maps = MakeMaps({{"##.#", "....", "##.#"},
-                          {"##.#", ".#..", "##.#"},
-                          {"##.#", ".##.", "##.#"},
-                          {"####", ".##.", "##.#"}},
-                         {0.4, 0.3, 0.2, 0.1});
   SearchOptions four;
   four.connectivity = Connectivity::kFour;
-  FusedAStar fused;
-  auto r = fused.Search(maps, Idx(maps, 1, 0), Idx(maps, 1, 3), four, 1.0);
-  ASSERT_TRUE(r.ok()) << r.status().ToString();
-  EXPECT_EQ(r->planning_path, PathOf(maps, RowRun(1, 0, 3)));
-  EXPECT_NEAR(r->g[0], 3.0, kTol);
-  EXPECT_NEAR(r->g[1], 4.0, kTol);
-  EXPECT_NEAR(r->g[2], 6.0, kTol);
-  EXPECT_NEAR(r->g[3], 6.0, kTol);
-  EXPECT_NEAR(r->expected_g, 4.2, kTol);
+  ExpectReplacementWalk(four, {3.0, 4.0, 6.0, 6.0}, 4.2);
 }
 
 // ------------------------------------------------------------------------------- corner rule
@@ -387,9 +377,7 @@ RandomCase MakeRandomCase(std::mt19937& rng, int n_hyp, bool identical) {
     h.grid.SetBlocked(start, false);
     h.grid.SetBlocked(goal, false);
   }
-  Result<MapSet> m = MapSet::Create(std::move(in));
-  EXPECT_TRUE(m.ok()) << m.status().ToString();
-  return {std::move(m).value(), start, goal};
+  return {testing::Valid(MapSet::Create(std::move(in))), start, goal};
 }
 
 // With one hypothesis the fused search is traditional A*: same tie rule, same neighbour order,
@@ -506,6 +494,45 @@ TEST(FusedAStarPropertyTest, PlanningPathIsAChainAvoidingFixedObstacles) {
     EXPECT_EQ(other->expansions, f->expansions);
   }
   EXPECT_GT(found, 150);
+}
+
+// ------------------------------------------------------------------------ the weight cut
+
+// H1 walls the straight route off with a random obstacle three cells thick, which the replacement
+// rule cannot cross (every candidate cost inside it is +inf). With the paper's rule (no cut) H1
+// vetoes the straight route whatever its weight, so fused goes round the wall's end (29.5); with
+// the cut, a hypothesis below min_relative_weight x the heaviest takes no part and fused runs
+// straight (22), while one above the cut still vetoes.
+TEST(FusedWeightCut, ALightHypothesisNoLongerVetoesAMove) {
+  std::vector<std::string> open(21, std::string(23, '.'));
+  std::vector<std::string> walled = open;
+  for (int r = 1; r <= 19; ++r) walled[r][10] = walled[r][11] = walled[r][12] = '#';
+  const SearchOptions o;
+  FusedAStar fused;
+  const MapSet light = MakeMaps({open, walled}, {1.0 - 1e-9, 1e-9});
+  const int start = Idx(light, 10, 0), goal = Idx(light, 10, 22);
+  Result<FusedResult> paper = fused.Search(light, start, goal, o, 1.0);
+  ASSERT_TRUE(paper.ok()) << paper.status().ToString();
+  EXPECT_GT(PathLengthCells(paper->planning_path, light.cols()), 29.0);
+  Result<FusedResult> cut = fused.Search(light, start, goal, o, 1.0, NeverStop(), 1e-3);
+  ASSERT_TRUE(cut.ok()) << cut.status().ToString();
+  EXPECT_EQ(cut->planning_path, PathOf(light, RowRun(10, 0, 22)));
+  EXPECT_NEAR(cut->expected_g, 22.0, kTol);  // H0's weight renormalised to 1
+  EXPECT_NEAR(cut->g[0], 22.0, kTol);
+  EXPECT_TRUE(std::isnan(cut->g[1]));
+  // Above the cut the paper's rule stands: the wall vetoes the straight route again.
+  const MapSet heavy = MakeMaps({open, walled}, {0.99, 0.01});
+  Result<FusedResult> kept = fused.Search(heavy, start, goal, o, 1.0, NeverStop(), 1e-3);
+  ASSERT_TRUE(kept.ok());
+  EXPECT_GT(PathLengthCells(kept->planning_path, heavy.cols()), 29.0);
+  EXPECT_TRUE(std::isfinite(kept->g[1]));
+  // A cut of 0 is the paper's search, bit for bit.
+  Result<FusedResult> zero = fused.Search(light, start, goal, o, 1.0, NeverStop(), 0.0);
+  ASSERT_TRUE(zero.ok());
+  EXPECT_EQ(zero->planning_path, paper->planning_path);
+  EXPECT_EQ(zero->g, paper->g);
+  EXPECT_EQ(fused.Search(light, start, goal, o, 1.0, NeverStop(), 1.5).status().code(),
+            StatusCode::kInvalidArgument);
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
 // Tests of the exact goal fields and their incremental repair (goal_fields.h): from-scratch
-// fields against an independent Dijkstra and the core's DistanceField, incremental == from
-// scratch bit for bit on seeded random change sequences, BeliefFields repairing only the
-// hypotheses an observation changed, and ExactPlan given these fields.
+// fields against an independent Dijkstra (tests/support/reference_search.h) and the core's
+// DistanceField, incremental == from scratch bit for bit on seeded random change sequences,
+// BeliefFields repairing only the hypotheses an observation changed, and ExactPlan given these
+// fields.
 #include "rescueplan/core/goal_fields.h"
 
 #include <gtest/gtest.h>
@@ -10,51 +11,17 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <limits>
 #include <memory>
-#include <queue>
 #include <random>
 #include <vector>
 
 #include "rescueplan/core/astar.h"
 #include "rescueplan/core/exact.h"
+#include "reference_search.h"
+#include "core_builders.h"
 
 namespace rescueplan {
 namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// Independent reference: heap Dijkstra from the goal in long double, written from algorithms.md §2.
-std::vector<double> RefField(const Grid& g, int goal, const SearchOptions& o) {
-  const int n = int(g.size());
-  std::vector<long double> d(n, std::numeric_limits<long double>::infinity());
-  if (g.Blocked(goal)) return std::vector<double>(n, kInf);
-  using Item = std::pair<long double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
-  d[goal] = 0;
-  pq.push({0, goal});
-  const int moves = o.connectivity == Connectivity::kEight ? 8 : 4;
-  const int dr[8] = {-1, 0, 0, 1, -1, -1, 1, 1};
-  const int dc[8] = {0, -1, 1, 0, -1, 1, -1, 1};
-  while (!pq.empty()) {
-    auto [du, u] = pq.top();
-    pq.pop();
-    if (du > d[u]) continue;
-    const int r = u / g.cols(), c = u % g.cols();
-    for (int k = 0; k < moves; ++k) {
-      const int nr = r + dr[k], nc = c + dc[k];
-      if (nr < 0 || nc < 0 || nr >= g.rows() || nc >= g.cols() || g.Blocked(nr, nc)) continue;
-      const bool diag = dr[k] != 0 && dc[k] != 0;
-      if (diag && !o.allow_corner_cutting && (g.Blocked(nr, c) || g.Blocked(r, nc))) continue;
-      const long double nd = du + (diag ? std::sqrt(2.0L) : 1.0L);
-      if (nd < d[nr * g.cols() + nc]) {
-        d[nr * g.cols() + nc] = nd;
-        pq.push({nd, nr * g.cols() + nc});
-      }
-    }
-  }
-  return std::vector<double>(d.begin(), d.end());
-}
 
 Grid RandomGrid(std::mt19937_64& rng, int rows, int cols, int percent) {
   Grid g(rows, cols);
@@ -81,7 +48,7 @@ TEST(GoalField, MatchesAnIndependentDijkstraAndDistanceField) {
     for (const SearchOptions& o : AllOptions()) {
       Result<GoalField> f = GoalField::Compute(g, goal, o);
       ASSERT_TRUE(f.ok());
-      const std::vector<double> ref = RefField(g, goal, o);
+      const std::vector<double> ref = testing::ReferenceDistances(g, goal, o);
       Result<std::vector<double>> core = DistanceField(g, goal, o);
       ASSERT_TRUE(core.ok());
       for (std::size_t c = 0; c < g.size(); ++c) {
@@ -157,9 +124,7 @@ std::shared_ptr<const MapSet> RandomMaps(std::mt19937_64& rng, int rows, int col
       if (rng() % 100 < 10) g.SetBlocked(c, true);
     in.hypotheses.push_back({"", 1.0 + double(rng() % 5), g});
   }
-  Result<MapSet> m = MapSet::Create(std::move(in));
-  EXPECT_TRUE(m.ok());
-  return std::make_shared<const MapSet>(std::move(m).value());
+  return std::make_shared<const MapSet>(testing::Valid(MapSet::Create(std::move(in))));
 }
 
 TEST(BeliefFields, FollowTheBeliefAndRepairOnlyChangedHypotheses) {

@@ -27,12 +27,18 @@ struct RefSplitMix {
   double U() { return double(Next() >> 11) / 9007199254740992.0; }
 };
 
+// A rows x cols prior without a fixed layer or obstacles, for the obstacles a test adds.
+HypothesisPrior EmptyPrior(int rows, int cols) {
+  HypothesisPrior p;
+  p.rows = rows;
+  p.cols = cols;
+  return p;
+}
+
 // A 10 x 12 prior with a fixed wall piece and five obstacles, two of them overlapping and one
 // partly on a fixed cell, so the cell-level distance differs from the obstacle-level one.
 HypothesisPrior SmallPrior() {
-  HypothesisPrior p;
-  p.rows = 10;
-  p.cols = 12;
+  HypothesisPrior p = EmptyPrior(10, 12);
   p.fixed = Grid(10, 12);
   for (int r = 0; r < 4; ++r) p.fixed.SetBlocked(r, 6, true);
   p.obstacles.push_back({"a", RectangleCells(10, 12, 5, 1, 2, 3), 0.5});
@@ -60,6 +66,49 @@ int CellHamming(const std::vector<std::uint8_t>& a, const std::vector<std::uint8
   return d;
 }
 
+// The maps of a run's samples, in draw order.
+std::vector<std::vector<std::uint8_t>> SampleMaps(const HypothesisPrior& p,
+                                                  const GeneratorTrace& t) {
+  std::vector<std::vector<std::uint8_t>> maps;
+  for (const auto& s : t.samples) maps.push_back(SampleMap(p, s));
+  return maps;
+}
+
+// The samples the run put in hypothesis h's group.
+std::vector<int> GroupOf(const GeneratorTrace& t, int h) {
+  std::vector<int> group;
+  for (int s = 0; s < int(t.hypothesis_of_sample.size()); ++s)
+    if (t.hypothesis_of_sample[s] == h) group.push_back(s);
+  return group;
+}
+
+// The summed cell distance from x to the maps of `group`.
+int GroupCost(const std::vector<std::uint8_t>& x, const std::vector<int>& group,
+              const std::vector<std::vector<std::uint8_t>>& maps) {
+  int sum = 0;
+  for (int s : group) sum += CellHamming(x, maps[s]);
+  return sum;
+}
+
+// At convergence every sample sits with its nearest hypothesis.
+void ExpectEverySampleWithItsNearest(const MapSet& m, const GeneratorTrace& t,
+                                     const std::vector<std::vector<std::uint8_t>>& maps,
+                                     const GeneratorOptions& o) {
+  if (t.iterations >= o.max_iterations) return;
+  for (std::size_t s = 0; s < maps.size(); ++s) {
+    const int own = CellHamming(maps[s], m.grid(t.hypothesis_of_sample[s]).data());
+    for (int h = 0; h < m.size(); ++h) EXPECT_LE(own, CellHamming(maps[s], m.grid(h).data()));
+  }
+}
+
+GeneratorOptions Options(int samples, int clusters, std::uint64_t seed = 1) {
+  GeneratorOptions o;
+  o.samples = samples;
+  o.clusters = clusters;
+  o.seed = seed;
+  return o;
+}
+
 TEST(RectangleCellsTest, RowMajorAndClipped) {
   EXPECT_EQ(RectangleCells(4, 5, 1, 2, 2, 2), (std::vector<int>{7, 8, 12, 13}));
   EXPECT_EQ(RectangleCells(4, 5, -1, 4, 2, 3), (std::vector<int>{4}));
@@ -73,13 +122,8 @@ TEST(GeneratorTest, FirstDrawMatchesPublishedSplitMix64Output) {
   const double u0 = double(6457827717110365317ULL >> 11) / 9007199254740992.0;
   ASSERT_GT(u0, 0.35);
   ASSERT_LT(u0, 0.36);
-  HypothesisPrior p;
-  p.rows = 2;
-  p.cols = 2;
-  GeneratorOptions o;
-  o.samples = 1;
-  o.clusters = 1;
-  o.seed = 1234567;
+  HypothesisPrior p = EmptyPrior(2, 2);
+  const GeneratorOptions o = Options(1, 1, 1234567);
   for (double prob : {0.35, 0.36}) {
     p.obstacles = {{"x", {3}, prob}};
     GeneratorTrace t;
@@ -93,9 +137,7 @@ TEST(GeneratorTest, FirstDrawMatchesPublishedSplitMix64Output) {
 
 TEST(GeneratorTest, DrawOrderIsSampleMajorThenObstacle) {
   const HypothesisPrior p = SmallPrior();
-  GeneratorOptions o;
-  o.samples = 57;
-  o.seed = 99;
+  const GeneratorOptions o = Options(57, 3, 99);
   GeneratorTrace t;
   ASSERT_TRUE(GenerateHypothesesWithTrace(p, o, &t).ok());
   RefSplitMix ref{99};
@@ -108,10 +150,7 @@ TEST(GeneratorTest, DrawOrderIsSampleMajorThenObstacle) {
 
 TEST(GeneratorTest, SameSeedSameMapSetOtherSeedOtherSamples) {
   const HypothesisPrior p = SmallPrior();
-  GeneratorOptions o;
-  o.samples = 120;
-  o.clusters = 4;
-  o.seed = 7;
+  GeneratorOptions o = Options(120, 4, 7);
   GeneratorTrace t1, t2, t3;
   Result<MapSet> a = GenerateHypothesesWithTrace(p, o, &t1);
   Result<MapSet> b = GenerateHypothesesWithTrace(p, o, &t2);
@@ -138,10 +177,7 @@ TEST(GeneratorTest, SameSeedSameMapSetOtherSeedOtherSamples) {
 TEST(GeneratorTest, WeightsAreGroupSizesOverMAndOrdered) {
   const HypothesisPrior p = SmallPrior();
   for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
-    GeneratorOptions o;
-    o.samples = 90;
-    o.clusters = 3;
-    o.seed = seed;
+    const GeneratorOptions o = Options(90, 3, seed);
     GeneratorTrace t;
     Result<MapSet> m = GenerateHypothesesWithTrace(p, o, &t);
     ASSERT_TRUE(m.ok());
@@ -167,15 +203,11 @@ TEST(GeneratorTest, WeightsAreGroupSizesOverMAndOrdered) {
 }
 
 TEST(GeneratorTest, CertainObstacleIsFixedImpossibleOneNeverAppears) {
-  HypothesisPrior p;
-  p.rows = 6;
-  p.cols = 6;
+  HypothesisPrior p = EmptyPrior(6, 6);
   p.obstacles.push_back({"always", RectangleCells(6, 6, 1, 1, 2, 2), 1.0});
   p.obstacles.push_back({"never", RectangleCells(6, 6, 4, 4, 2, 2), 0.0});
   p.obstacles.push_back({"maybe", RectangleCells(6, 6, 0, 4, 2, 2), 0.5});
-  GeneratorOptions o;
-  o.samples = 64;
-  o.clusters = 3;
+  const GeneratorOptions o = Options(64, 3);
   Result<MapSet> m = GenerateHypotheses(p, o);
   ASSERT_TRUE(m.ok()) << m.status().ToString();
   for (int c : p.obstacles[0].cells) {
@@ -191,15 +223,10 @@ TEST(GeneratorTest, CertainObstacleIsFixedImpossibleOneNeverAppears) {
 TEST(GeneratorTest, MoreClustersThanDistinctMapsGivesOneHypothesisPerMap) {
   // Two obstacles: at most 4 distinct maps. Obstacle "inside" lies within "outer", so maps
   // {outer} and {outer, inside} are the same at cell level: 3 distinct maps at most.
-  HypothesisPrior p;
-  p.rows = 5;
-  p.cols = 5;
+  HypothesisPrior p = EmptyPrior(5, 5);
   p.obstacles.push_back({"outer", RectangleCells(5, 5, 1, 1, 3, 3), 0.5});
   p.obstacles.push_back({"inside", {12}, 0.5});
-  GeneratorOptions o;
-  o.samples = 200;
-  o.clusters = 10;
-  o.seed = 5;
+  const GeneratorOptions o = Options(200, 10, 5);
   GeneratorTrace t;
   Result<MapSet> m = GenerateHypothesesWithTrace(p, o, &t);
   ASSERT_TRUE(m.ok());
@@ -221,39 +248,23 @@ TEST(GeneratorTest, EachHypothesisIsAMedoidOfItsGroup) {
   const HypothesisPrior p = SmallPrior();
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
     for (int k : {1, 2, 3, 5}) {
-      GeneratorOptions o;
-      o.samples = 25;
-      o.clusters = k;
-      o.seed = seed;
+      const GeneratorOptions o = Options(25, k, seed);
       GeneratorTrace t;
       Result<MapSet> m = GenerateHypothesesWithTrace(p, o, &t);
       ASSERT_TRUE(m.ok());
-      std::vector<std::vector<std::uint8_t>> maps;
-      for (const auto& s : t.samples) maps.push_back(SampleMap(p, s));
+      const std::vector<std::vector<std::uint8_t>> maps = SampleMaps(p, t);
+      ASSERT_EQ(maps.size(), 25u);
       ASSERT_EQ(int(t.medoid_sample.size()), m->size());
       for (int h = 0; h < m->size(); ++h) {
-        std::vector<int> group;
-        for (int s = 0; s < 25; ++s)
-          if (t.hypothesis_of_sample[s] == h) group.push_back(s);
+        const std::vector<int> group = GroupOf(t, h);
         const int med = t.medoid_sample[h];
         EXPECT_EQ(t.hypothesis_of_sample[med], h);
         EXPECT_EQ(m->grid(h).data(), maps[med]);
-        auto cost = [&](const std::vector<std::uint8_t>& x) {
-          int sum = 0;
-          for (int s : group) sum += CellHamming(x, maps[s]);
-          return sum;
-        };
-        const int mine = cost(m->grid(h).data());
-        for (int s : group) EXPECT_LE(mine, cost(maps[s])) << "seed " << seed << " k " << k;
+        const int mine = GroupCost(m->grid(h).data(), group, maps);
+        for (int s : group)
+          EXPECT_LE(mine, GroupCost(maps[s], group, maps)) << "seed " << seed << " k " << k;
       }
-      // At convergence every sample sits with its nearest hypothesis.
-      if (t.iterations < o.max_iterations) {
-        for (int s = 0; s < 25; ++s) {
-          const int own = CellHamming(maps[s], m->grid(t.hypothesis_of_sample[s]).data());
-          for (int h = 0; h < m->size(); ++h)
-            EXPECT_LE(own, CellHamming(maps[s], m->grid(h).data()));
-        }
-      }
+      ExpectEverySampleWithItsNearest(*m, t, maps, o);
     }
   }
 }
@@ -261,9 +272,7 @@ TEST(GeneratorTest, EachHypothesisIsAMedoidOfItsGroup) {
 // A 30 x 30 prior whose maps span several 64-bit words (about 400 random cells) and, with only
 // six obstacles, repeat often (pooled maps with multiplicities above 1).
 HypothesisPrior MultiWordPrior() {
-  HypothesisPrior p;
-  p.rows = 30;
-  p.cols = 30;
+  HypothesisPrior p = EmptyPrior(30, 30);
   p.fixed = Grid(30, 30);
   for (int c = 0; c < 30; ++c) p.fixed.SetBlocked(15, c, c % 3 == 0);
   p.obstacles.push_back({"big", RectangleCells(30, 30, 2, 2, 10, 12), 0.5});
@@ -279,44 +288,30 @@ TEST(GeneratorTest, MedoidAndNearestRulesHoldOnMultiWordMapsWithRepeats) {
   const HypothesisPrior p = MultiWordPrior();
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     for (int k : {2, 4, 7}) {
-      GeneratorOptions o;
-      o.samples = 300;
-      o.clusters = k;
-      o.seed = seed;
+      const GeneratorOptions o = Options(300, k, seed);
       GeneratorTrace t;
       Result<MapSet> m = GenerateHypothesesWithTrace(p, o, &t);
       ASSERT_TRUE(m.ok()) << m.status().ToString();
       ASSERT_LT(t.distinct_maps, o.samples);  // maps repeat
-      std::vector<std::vector<std::uint8_t>> maps;
-      for (const auto& s : t.samples) maps.push_back(SampleMap(p, s));
+      const std::vector<std::vector<std::uint8_t>> maps = SampleMaps(p, t);
+      ASSERT_EQ(maps.size(), 300u);
       for (int h = 0; h < m->size(); ++h) {
-        std::vector<int> group;
-        for (int s = 0; s < o.samples; ++s)
-          if (t.hypothesis_of_sample[s] == h) group.push_back(s);
+        const std::vector<int> group = GroupOf(t, h);
         const int med = t.medoid_sample[h];
         ASSERT_EQ(m->grid(h).data(), maps[med]);
-        auto cost = [&](const std::vector<std::uint8_t>& x) {
-          int sum = 0;
-          for (int s : group) sum += CellHamming(x, maps[s]);
-          return sum;
-        };
-        const int mine = cost(maps[med]);
+        const int mine = GroupCost(maps[med], group, maps);
         // Least summed distance; an equal one only from a member whose first sample is later.
         for (int s : group) {
           if (s < med) {
-            EXPECT_LT(mine, cost(maps[s])) << "seed " << seed << " k " << k << " s " << s;
+            EXPECT_LT(mine, GroupCost(maps[s], group, maps))
+                << "seed " << seed << " k " << k << " s " << s;
           } else {
-            EXPECT_LE(mine, cost(maps[s])) << "seed " << seed << " k " << k << " s " << s;
+            EXPECT_LE(mine, GroupCost(maps[s], group, maps))
+                << "seed " << seed << " k " << k << " s " << s;
           }
         }
       }
-      if (t.iterations < o.max_iterations) {
-        for (int s = 0; s < o.samples; ++s) {
-          const int own = CellHamming(maps[s], m->grid(t.hypothesis_of_sample[s]).data());
-          for (int h = 0; h < m->size(); ++h)
-            EXPECT_LE(own, CellHamming(maps[s], m->grid(h).data()));
-        }
-      }
+      ExpectEverySampleWithItsNearest(*m, t, maps, o);
     }
   }
 }
@@ -325,9 +320,7 @@ TEST(GeneratorTest, MemoryEstimateCoversOneBitPerRandomCellPerSample) {
   const HypothesisPrior p = MultiWordPrior();
   std::int64_t listed = 0;
   for (const UncertainObstacle& o : p.obstacles) listed += std::int64_t(o.cells.size());
-  GeneratorOptions o;
-  o.clusters = 5;
-  o.samples = 1000;
+  GeneratorOptions o = Options(1000, 5);
   const std::int64_t small = EstimateGeneratorBytes(p, o);
   o.samples = 2000;
   const std::int64_t large = EstimateGeneratorBytes(p, o);
@@ -347,16 +340,11 @@ TEST(GeneratorTest, TwoGroupsSplitOnTheLargeObstacle) {
   // A 20-cell obstacle and a 1-cell one, both fair coins. Splitting the samples by the large one
   // leaves about n/2 differing cells per group; splitting by the small one about 10 n: so the two
   // medoids must differ on the large obstacle, each with about half of the samples.
-  HypothesisPrior p;
-  p.rows = 8;
-  p.cols = 8;
+  HypothesisPrior p = EmptyPrior(8, 8);
   p.obstacles.push_back({"big", RectangleCells(8, 8, 2, 2, 4, 5), 0.5});
   p.obstacles.push_back({"small", {63}, 0.5});
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
-    GeneratorOptions o;
-    o.samples = 400;
-    o.clusters = 2;
-    o.seed = seed;
+    const GeneratorOptions o = Options(400, 2, seed);
     Result<MapSet> m = GenerateHypotheses(p, o);
     ASSERT_TRUE(m.ok());
     ASSERT_EQ(m->size(), 2);
@@ -412,9 +400,7 @@ TEST(GeneratorTest, InvalidPriorsNameTheField) {
 }
 
 TEST(GeneratorTest, NoFixedLayerAndNoObstacles) {
-  HypothesisPrior p;
-  p.rows = 3;
-  p.cols = 4;
+  const HypothesisPrior p = EmptyPrior(3, 4);
   Result<MapSet> m = GenerateHypotheses(p, GeneratorOptions());
   ASSERT_TRUE(m.ok()) << m.status().ToString();
   EXPECT_EQ(m->size(), 1);

@@ -1,6 +1,7 @@
 // MapSet::Create (every validation error names its field or hypothesis; derived layers), the
 // world frame of CellAt / CellCentre, and ValidateRequest's checks in their documented order.
 #include "rescueplan/core/map_set.h"
+#include "core_builders.h"
 
 #include <gtest/gtest.h>
 
@@ -15,11 +16,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-Grid G(const std::vector<std::string>& rows) {
-  Result<Grid> g = Grid::FromText(rows);
-  EXPECT_TRUE(g.ok()) << g.status().ToString();
-  return std::move(g).value();
-}
+using testing::TextGrid;
 
 Hypothesis H(Grid grid, double weight, std::string name = "") {
   Hypothesis h;
@@ -33,9 +30,9 @@ MapSetInput ThreeByThree() {
   MapSetInput in;
   in.rows = 3;
   in.cols = 3;
-  in.hypotheses.push_back(H(G({"...", ".#.", "..."}), 0.5, "a"));
-  in.hypotheses.push_back(H(G({"#..", ".#.", "..."}), 0.3, "b"));
-  in.hypotheses.push_back(H(G({"...", ".##", "..."}), 0.2));
+  in.hypotheses.push_back(H(TextGrid({"...", ".#.", "..."}), 0.5, "a"));
+  in.hypotheses.push_back(H(TextGrid({"#..", ".#.", "..."}), 0.3, "b"));
+  in.hypotheses.push_back(H(TextGrid({"...", ".##", "..."}), 0.2));
   return in;
 }
 
@@ -75,7 +72,7 @@ TEST(MapSetCreateTest, ValidInputDerivesLayers) {
 
 TEST(MapSetCreateTest, FixedLayerIsOredIntoEveryHypothesis) {
   MapSetInput in = ThreeByThree();
-  in.fixed_layer = G({"..#", "...", "..."});
+  in.fixed_layer = TextGrid({"..#", "...", "..."});
   Result<MapSet> m = MapSet::Create(in);
   ASSERT_TRUE(m.ok());
   for (int i = 0; i < 3; ++i) EXPECT_TRUE(m->grid(i).Blocked(0, 2)) << i;
@@ -124,10 +121,10 @@ TEST(MapSetCreateTest, BadSizes) {
 
 TEST(MapSetCreateTest, HypothesisOfAnotherSizeIsNamed) {
   MapSetInput in = ThreeByThree();
-  in.hypotheses[1].grid = G({"...", "..."});
+  in.hypotheses[1].grid = TextGrid({"...", "..."});
   ExpectError(in, StatusCode::kInvalidArgument, {"hypothesis 1 'b'", "2 x 3", "3 x 3"});
   in = ThreeByThree();
-  in.hypotheses[2].grid = G({"....", "....", "...."});
+  in.hypotheses[2].grid = TextGrid({"....", "....", "...."});
   ExpectError(in, StatusCode::kInvalidArgument, {"hypothesis 2 'map3'", "3 x 4"});
 }
 
@@ -185,7 +182,7 @@ TEST(MapSetCreateTest, BadResolutionAndOrigin) {
 
 TEST(MapSetCreateTest, FixedLayerOfWrongSize) {
   MapSetInput in = ThreeByThree();
-  in.fixed_layer = G({"...", "..."});
+  in.fixed_layer = TextGrid({"...", "..."});
   ExpectError(in, StatusCode::kInvalidArgument, {"fixed_layer", "2 x 3"});
 }
 
@@ -245,9 +242,7 @@ MapSet PaperLike() {
   in.hypotheses.push_back(H(open, 0.4));
   in.hypotheses.push_back(H(open, 0.3));
   in.hypotheses.push_back(H(walled, 0.3));
-  Result<MapSet> m = MapSet::Create(in);
-  EXPECT_TRUE(m.ok()) << m.status().ToString();
-  return std::move(m).value();
+  return testing::Valid(MapSet::Create(in));
 }
 
 TEST(ValidateRequestTest, UnreachableGoalNamesHypothesisAndCells) {
@@ -265,9 +260,9 @@ TEST(ValidateRequestTest, ChecksInTheDocumentedOrder) {
   MapSetInput in;
   in.rows = 4;
   in.cols = 5;
-  in.hypotheses.push_back(H(G({".....", ".....", ".....", "....."}), 0.5));
-  in.hypotheses.push_back(H(G({"#....", ".....", "###..", "..#.#"}), 0.25, "rubble"));
-  in.hypotheses.push_back(H(G({"#....", ".....", ".....", "....#"}), 0.25));
+  in.hypotheses.push_back(H(TextGrid({".....", ".....", ".....", "....."}), 0.5));
+  in.hypotheses.push_back(H(TextGrid({"#....", ".....", "###..", "..#.#"}), 0.25, "rubble"));
+  in.hypotheses.push_back(H(TextGrid({"#....", ".....", ".....", "....#"}), 0.25));
   Result<MapSet> made = MapSet::Create(in);
   ASSERT_TRUE(made.ok());
   const MapSet& m = *made;

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <map>
 #include <memory>
 #include <random>
 #include <set>
@@ -18,15 +19,12 @@
 
 #include "rescueplan/core/astar.h"
 #include "rescueplan/core/hypotheses.h"
+#include "core_builders.h"
 
 namespace rescueplan {
 namespace {
 
-Grid FromText(const std::vector<std::string>& rows) {
-  Result<Grid> g = Grid::FromText(rows);
-  EXPECT_TRUE(g.ok()) << g.status().ToString();
-  return *g;
-}
+using testing::TextGrid;
 
 std::shared_ptr<const MapSet> Maps(const std::vector<Grid>& grids, const std::vector<double>& w) {
   MapSetInput in;
@@ -34,9 +32,7 @@ std::shared_ptr<const MapSet> Maps(const std::vector<Grid>& grids, const std::ve
   in.cols = grids[0].cols();
   in.normalise_weights = true;
   for (std::size_t i = 0; i < grids.size(); ++i) in.hypotheses.push_back({"", w[i], grids[i]});
-  Result<MapSet> m = MapSet::Create(std::move(in));
-  EXPECT_TRUE(m.ok()) << m.status().ToString();
-  return std::make_shared<const MapSet>(std::move(m).value());
+  return std::make_shared<const MapSet>(testing::Valid(MapSet::Create(std::move(in))));
 }
 
 std::vector<MissionStrategy> AllStrategies() {
@@ -56,7 +52,7 @@ std::set<std::pair<int, int>> Seen(const Observation& o) {
 // ------------------------------------------------------------------ sensor
 
 TEST(Sense, RadiusOneSeesTheEightNeighboursAndItself) {
-  const Grid truth = FromText({"#..", "...", "..#"});
+  const Grid truth = TextGrid({"#..", "...", "..#"});
   const Observation o = Sense(truth, {1, 1}, {1});
   EXPECT_EQ(Seen(o).size(), 9u);
   EXPECT_EQ(o.blocked_cells.size(), 2u);
@@ -66,7 +62,7 @@ TEST(Sense, RadiusOneSeesTheEightNeighboursAndItself) {
 
 TEST(Sense, LineOfSightStopsBehindObstacles) {
   // Robot at (2,0); a wall cell at (2,2) hides (2,3) and (2,4) on the same row.
-  const Grid truth = FromText({".....", ".....", "..#..", ".....", "....."});
+  const Grid truth = TextGrid({".....", ".....", "..#..", ".....", "....."});
   const std::set<std::pair<int, int>> s = Seen(Sense(truth, {2, 0}, {4}));
   EXPECT_TRUE(s.count({2, 1}));
   EXPECT_TRUE(s.count({2, 2}));   // the obstacle itself is seen
@@ -87,7 +83,7 @@ TEST(Sense, LineOfSightStopsBehindObstacles) {
 
 MissionInput SmallInput() {
   MissionInput in;
-  const Grid g = FromText({".....", ".....", "....."});
+  const Grid g = TextGrid({".....", ".....", "....."});
   in.maps = Maps({g}, {1.0});
   in.truth = g;
   in.start = {1, 0};
@@ -146,25 +142,31 @@ TEST(SimulateMission, StepBoundIsReported) {
 // A corridor world: the wall at column 3 has a gap at row 0 (h0) or row 4 (h1). The truth has
 // the gap at row 4. The robot starts at (2,0) and must reach (2,6).
 struct Corridor {
-  Grid h0 = FromText({"...#...", "...#...", "...#...", "...#...", "...#..."});
+  Grid h0 = TextGrid({"...#...", "...#...", "...#...", "...#...", "...#..."});
   Grid h1 = h0, truth = h0;
   Corridor() {
     h0.SetBlocked(0, 3, false);
     h1.SetBlocked(4, 3, false);
     truth.SetBlocked(4, 3, false);
   }
+  // The mission (2,0) -> (2,6) in `world`, h0 and h1 weighted w0 and w1, no mismatch (eps 0).
+  MissionInput Mission(double w0, double w1, const Grid& world, const MissionStrategy& strategy,
+                       int radius) const {
+    MissionInput in;
+    in.maps = Maps({h0, h1}, {w0, w1});
+    in.truth = world;
+    in.start = {2, 0};
+    in.goal = {2, 6};
+    in.strategy = strategy;
+    in.sensor.radius = radius;
+    in.mismatch_factor = 0.0;
+    return in;
+  }
 };
 
 TEST(SimulateMission, HypothesisDiesWhereTheSensorFirstContradictsIt) {
   Corridor w;
-  MissionInput in;
-  in.maps = Maps({w.h0, w.h1}, {0.9, 0.1});
-  in.truth = w.truth;
-  in.start = {2, 0};
-  in.goal = {2, 6};
-  in.strategy = {MissionStrategyKind::kMostLikely, 1.0};
-  in.sensor.radius = 1;
-  in.mismatch_factor = 0.0;
+  MissionInput in = w.Mission(0.9, 0.1, w.truth, {MissionStrategyKind::kMostLikely, 1.0}, 1);
   Result<MissionResult> r = SimulateMission(in);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   ASSERT_TRUE(r->reached_goal);
@@ -194,16 +196,9 @@ TEST(SimulateMission, HypothesisDiesWhereTheSensorFirstContradictsIt) {
 TEST(SimulateMission, EveryHypothesisEliminatedFallsBackAndStillArrives) {
   Corridor w;
   // The truth's gap is at row 2, which neither hypothesis has; both die within the first steps.
-  Grid truth = FromText({"...#...", "...#...", ".......", "...#...", "...#..."});
+  Grid truth = TextGrid({"...#...", "...#...", ".......", "...#...", "...#..."});
   for (MissionStrategy s : AllStrategies()) {
-    MissionInput in;
-    in.maps = Maps({w.h0, w.h1}, {0.5, 0.5});
-    in.truth = truth;
-    in.start = {2, 0};
-    in.goal = {2, 6};
-    in.strategy = s;
-    in.sensor.radius = 4;
-    in.mismatch_factor = 0.0;
+    const MissionInput in = w.Mission(0.5, 0.5, truth, s, 4);
     Result<MissionResult> r = SimulateMission(in);
     ASSERT_TRUE(r.ok()) << MissionStrategyLabel(s) << ": " << r.status().ToString();
     EXPECT_TRUE(r->reached_goal) << MissionStrategyLabel(s);
@@ -282,6 +277,20 @@ bool DrawTruth(std::mt19937_64& rng, const Scenario& s, bool from_hypotheses, Gr
       .ok();
 }
 
+// The mission from s's start to its goal in `truth`, on s's hypotheses, with `strategy` and the
+// sensor of radius `radius`.
+MissionInput ScenarioMission(const Scenario& s, const Grid& truth, const MissionStrategy& strategy,
+                             int radius) {
+  MissionInput in;
+  in.maps = s.maps;
+  in.truth = truth;
+  in.start = s.start;
+  in.goal = s.goal;
+  in.strategy = strategy;
+  in.sensor.radius = radius;
+  return in;
+}
+
 // Replays the mission with the test's own bookkeeping: before every step the target (and, for a
 // diagonal without corner cutting, both side cells) must have been seen free.
 void ExpectStepsWereKnownFree(const MissionInput& in, const MissionResult& r) {
@@ -351,13 +360,7 @@ TEST(MissionProperty, EveryStrategyArrivesLegallyOnRandomScenarios) {
     ++scenarios;
     for (int radius : {1, 4}) {
       for (const MissionStrategy& strategy : AllStrategies()) {
-        MissionInput in;
-        in.maps = s.maps;
-        in.truth = truth;
-        in.start = s.start;
-        in.goal = s.goal;
-        in.sensor.radius = radius;
-        in.strategy = strategy;
+        MissionInput in = ScenarioMission(s, truth, strategy, radius);
         in.mismatch_factor = eps_cycle[scenarios % 3];
         in.options.search.allow_corner_cutting = scenarios % 5 == 4;
         if (scenarios % 7 == 6) in.options.search.connectivity = Connectivity::kFour;
@@ -392,13 +395,8 @@ TEST(MissionProperty, FreeSpaceIsOptimalWhenTheTruthHoldsNoSurprise) {
              .ok())
       continue;
     for (int radius : {1, 4}) {
-      MissionInput in;
-      in.maps = s.maps;
-      in.truth = truth;
-      in.start = s.start;
-      in.goal = s.goal;
-      in.sensor.radius = radius;
-      in.strategy = {MissionStrategyKind::kFreeSpace, 1.0};
+      const MissionInput in =
+          ScenarioMission(s, truth, {MissionStrategyKind::kFreeSpace, 1.0}, radius);
       Result<MissionResult> r = SimulateMission(in);
       ASSERT_TRUE(r.ok()) << r.status().ToString();
       EXPECT_TRUE(r->reached_goal);
@@ -420,12 +418,8 @@ TEST(MissionProperty, EveryStrategyIsOptimalWhenTheOnlyHypothesisIsTheTruth) {
     auto single = Maps({truth}, {1.0});
     for (const MissionStrategy& strategy : AllStrategies()) {
       if (strategy.kind == MissionStrategyKind::kFreeSpace) continue;  // ignores hypotheses
-      MissionInput in;
+      MissionInput in = ScenarioMission(s, truth, strategy, SensorModel().radius);
       in.maps = single;
-      in.truth = truth;
-      in.start = s.start;
-      in.goal = s.goal;
-      in.strategy = strategy;
       Result<MissionResult> r = SimulateMission(in);
       ASSERT_TRUE(r.ok()) << r.status().ToString();
       EXPECT_NEAR(r->driven_length, r->optimal_length, 1e-9) << MissionStrategyLabel(strategy);
@@ -493,19 +487,101 @@ TEST(MissionProperty, SameInputSameMission) {
   for (int k = 0; k < 20 && !DrawTruth(rng, s, false, &truth); ++k) {
   }
   for (const MissionStrategy& strategy : AllStrategies()) {
-    MissionInput in;
-    in.maps = s.maps;
-    in.truth = truth;
-    in.start = s.start;
-    in.goal = s.goal;
-    in.sensor.radius = 3;
-    in.strategy = strategy;
+    const MissionInput in = ScenarioMission(s, truth, strategy, 3);
     Result<MissionResult> a = SimulateMission(in), b = SimulateMission(in);
     ASSERT_TRUE(a.ok() && b.ok());
     EXPECT_EQ(a->driven, b->driven);
     EXPECT_EQ(a->replans, b->replans);
     EXPECT_EQ(a->final_weights, b->final_weights);
   }
+}
+
+// ------------------------------------------------------------------ near-dead hypotheses
+
+// h0 is open; h1 has a random wall three cells thick (columns 10-12, rows 1..19) across the
+// straight route, which the fused replacement rule (algorithms.md §4.3) cannot cross: inside it
+// every move has cand_1 = +inf. h1 also blocks row 20, columns 0..9, which the robot then sees
+// free: 10 wrong cells at eps 0.1 leave h1 a relative posterior of (0.1 / 0.9)^10 = 2.9e-10,
+// above the 1e-12 negligible cut, so it is still used. Without the fused cut this near-dead
+// hypothesis vetoes every way through the wall and fused detours round its end (29.5 instead
+// of 22).
+TEST(MissionPlanFused, ANearDeadHypothesisNeverMakesFusedDetour) {
+  std::vector<std::string> open(21, std::string(23, '.'));
+  std::vector<std::string> walled = open;
+  for (int r = 1; r <= 19; ++r) walled[r][10] = walled[r][11] = walled[r][12] = '#';
+  for (int c = 0; c <= 9; ++c) walled[20][c] = '#';
+  auto maps = Maps({TextGrid(open), TextGrid(walled)}, {0.5, 0.5});
+  Result<Belief> b = Belief::Create(maps, 0.1);
+  ASSERT_TRUE(b.ok());
+  Observation seen;
+  for (int c = 0; c <= 9; ++c) seen.free_cells.push_back({20, c});
+  ASSERT_TRUE(b->Observe(seen).ok());
+  const BeliefSnapshot snap = b->Snapshot();
+  ASSERT_FALSE(snap.hypotheses[1].negligible);
+  ASSERT_LT(snap.hypotheses[1].weight, 1e-9);
+  for (const MissionStrategy& s : {MissionStrategy{MissionStrategyKind::kFused, 1.0},
+                                   MissionStrategy{MissionStrategyKind::kFused, 1.4}}) {
+    Result<MissionPlan> p = PlanUnderBelief(*b, {10, 0}, {10, 22}, s, PlanOptions());
+    ASSERT_TRUE(p.ok()) << p.status().ToString();
+    EXPECT_EQ(p->use[1], HypothesisUse::kUsed);
+    EXPECT_FALSE(p->strategy_fallback) << p->planner;
+    EXPECT_NEAR(p->length, 22.0, 1e-9) << MissionStrategyLabel(s) << ": " << p->planner;
+  }
+}
+
+// ------------------------------------------------------------------ commitment
+
+// The commitment rule's guarantee (algorithms.md §10.10) on random fresh-truth scenarios: every
+// mission ends at the goal within the step bound it never needs; every adopted replan follows an
+// observation, so plan_switches <= replans; and no cell is stood on more than 1 + plan_switches
+// times (the bound for plans whose paths are simple; it holds here for every strategy). Against the
+// loop without the rule (commit = false, every replan adopted; what the loop did before it): over
+// these missions the rule revisits no more in total, and fewer in some (where the old loop switched
+// between plans of equal expected length). It is not better mission by mission: a kept plan can
+// lead to a revisit the switch would have avoided.
+TEST(MissionCommitment, RevisitsStayWithinTheBoundAndBelowTheLoopWithoutIt) {
+  std::mt19937_64 rng(2026);
+  int scenarios = 0, fewer = 0, total_with = 0, total_without = 0;
+  for (int attempt = 0; attempt < 200 && scenarios < 14; ++attempt) {
+    Scenario s;
+    if (!MakeScenario(rng, 60, 60, &s)) continue;
+    Grid truth;
+    if (!DrawTruth(rng, s, false, &truth)) continue;
+    ++scenarios;
+    for (const MissionStrategy& strategy : AllStrategies()) {
+      MissionInput in = ScenarioMission(s, truth, strategy, 1);
+      Result<MissionResult> with = SimulateMission(in);
+      in.commit = false;
+      Result<MissionResult> without = SimulateMission(in);
+      ASSERT_TRUE(with.ok() && without.ok()) << with.status().ToString();
+      SCOPED_TRACE(MissionStrategyLabel(strategy) + " scenario " + std::to_string(scenarios));
+      EXPECT_TRUE(with->reached_goal);
+      EXPECT_FALSE(with->step_bound_hit);
+      EXPECT_LE(with->plan_switches, with->replans);
+      EXPECT_LE(with->forced_switches, with->plan_switches);
+      EXPECT_GE(with->max_cell_visits, 1);
+      EXPECT_LE(with->max_cell_visits, 1 + with->plan_switches);
+      std::map<int, int> visits;
+      for (int c : with->driven) ++visits[c];
+      int most = 0;
+      for (const auto& [cell, n] : visits) most = std::max(most, n);
+      EXPECT_EQ(with->max_cell_visits, most);
+      total_with += with->max_cell_visits;
+      total_without += without->max_cell_visits;
+      if (with->max_cell_visits < without->max_cell_visits) ++fewer;
+    }
+  }
+  EXPECT_EQ(scenarios, 14);
+  EXPECT_GE(fewer, 1);
+  EXPECT_LE(total_with, total_without);
+}
+
+TEST(MissionCommitment, RejectsABadMargin) {
+  MissionInput in = SmallInput();
+  in.commit_margin = 1.0;
+  EXPECT_EQ(SimulateMission(in).status().code(), StatusCode::kInvalidArgument);
+  in.commit_margin = -0.1;
+  EXPECT_EQ(SimulateMission(in).status().code(), StatusCode::kInvalidArgument);
 }
 
 }  // namespace

@@ -28,15 +28,23 @@ std::string Crlf(const std::string& s) {
   return out;
 }
 
+// `parsed`, what a reader made of `text`, is kInvalidArgument with a message that starts with
+// "<line>:" and names `words`.
+template <class T>
+void ExpectLineError(const Result<T>& parsed, const std::string& text, const std::string& line,
+                     const std::string& words) {
+  ASSERT_FALSE(parsed.ok()) << text;
+  EXPECT_EQ(parsed.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(parsed.status().message().rfind(line + ":", 0), 0u) << parsed.status().message();
+  if (!words.empty()) {
+    EXPECT_NE(parsed.status().message().find(words), std::string::npos)
+        << parsed.status().message();
+  }
+}
+
 void ExpectMapError(const std::string& text, const std::string& line,
                     const std::string& words = "") {
-  Result<Grid> g = ParseMovingAiMap(text);
-  ASSERT_FALSE(g.ok()) << text;
-  EXPECT_EQ(g.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(g.status().message().rfind(line + ":", 0), 0u) << g.status().message();
-  if (!words.empty()) {
-    EXPECT_NE(g.status().message().find(words), std::string::npos) << g.status().message();
-  }
+  ExpectLineError(ParseMovingAiMap(text), text, line, words);
 }
 
 TEST(MovingAiMapTest, ParsesGoodMap) {
@@ -83,13 +91,7 @@ const char kGoodScen[] =
 
 void ExpectScenError(const std::string& text, const std::string& line,
                      const std::string& words = "") {
-  auto q = ParseMovingAiScen(text);
-  ASSERT_FALSE(q.ok()) << text;
-  EXPECT_EQ(q.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(q.status().message().rfind(line + ":", 0), 0u) << q.status().message();
-  if (!words.empty()) {
-    EXPECT_NE(q.status().message().find(words), std::string::npos) << q.status().message();
-  }
+  ExpectLineError(ParseMovingAiScen(text), text, line, words);
 }
 
 TEST(MovingAiScenTest, ParsesGoodScen) {
@@ -136,7 +138,7 @@ TEST(MovingAiScenTest, MalformedScensNameTheLine) {
 }
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const std::string path = testing::TempDir() + "/" + name;
+  const std::string path = ::testing::TempDir() + "/" + name;
   std::ofstream(path, std::ios::binary) << text;
   return path;
 }
@@ -160,7 +162,7 @@ TEST(MovingAiFileTest, ReadersPrefixThePath) {
   ASSERT_FALSE(bq.ok());
   EXPECT_EQ(bq.status().message().rfind(bad_scen + ": line 1:", 0), 0u);
 
-  const std::string missing = testing::TempDir() + "/corebase_no_such_file.map";
+  const std::string missing = ::testing::TempDir() + "/corebase_no_such_file.map";
   Result<Grid> m = ReadMovingAiMap(missing);
   ASSERT_FALSE(m.ok());
   EXPECT_EQ(m.status().code(), StatusCode::kInvalidArgument);

@@ -15,17 +15,14 @@
 #include "rescueplan/core/astar.h"
 #include "rescueplan/core/fused_astar.h"
 #include "rescueplan/core/map_set.h"
+#include "core_builders.h"
 
 namespace rescueplan {
 namespace {
 
 constexpr double kTol = 1e-9;
 
-Grid G(const std::vector<std::string>& rows) {
-  Result<Grid> g = Grid::FromText(rows);
-  EXPECT_TRUE(g.ok()) << g.status().ToString();
-  return std::move(g).value();
-}
+using testing::TextGrid;
 
 Path P(const Grid& g, const std::vector<Cell>& cells) {
   Path p;
@@ -35,24 +32,33 @@ Path P(const Grid& g, const std::vector<Cell>& cells) {
 
 const RepairRule kBothRules[] = {RepairRule::kLocal, RepairRule::kReplan};
 
-// A legal path comes back unchanged under both rules, with no conflict.
-TEST(RepairTest, PathWithoutConflictIsUnchanged) {
-  Grid g = G({"....", ".#..", "...."});
-  Path plan = P(g, {{0, 0}, {0, 1}, {0, 2}, {1, 3}, {2, 3}});
+// Repairs `plan` in g under both rules: each must give the obs_path `obs`, legal in g, of length
+// `length`, with `conflicts` conflicts, the first at step `first_conflict` (-1: none).
+void ExpectBothRulesGive(const Grid& g, const Path& plan, const Path& obs, double length,
+                         int conflicts, int first_conflict) {
   AStar ws;
   for (RepairRule rule : kBothRules) {
+    SCOPED_TRACE(RepairRuleName(rule));
     auto r = RepairPath(g, plan, rule, SearchOptions{}, ws);
     ASSERT_TRUE(r.ok()) << r.status().ToString();
-    EXPECT_EQ(r->obs_path, plan);
-    EXPECT_EQ(r->conflicts, 0);
-    EXPECT_EQ(r->first_conflict, -1);
-    EXPECT_NEAR(r->length, 3 + kSqrt2, kTol);
+    EXPECT_EQ(r->obs_path, obs);
+    EXPECT_NEAR(r->length, length, kTol);
+    EXPECT_EQ(r->conflicts, conflicts);
+    EXPECT_EQ(r->first_conflict, first_conflict);
+    EXPECT_TRUE(PathLegal(g, r->obs_path, SearchOptions{}));
   }
+}
+
+// A legal path comes back unchanged under both rules, with no conflict.
+TEST(RepairTest, PathWithoutConflictIsUnchanged) {
+  Grid g = TextGrid({"....", ".#..", "...."});
+  Path plan = P(g, {{0, 0}, {0, 1}, {0, 2}, {1, 3}, {2, 3}});
+  ExpectBothRulesGive(g, plan, plan, 3 + kSqrt2, 0, -1);
 }
 
 // An empty stop check means "never stop", under both rules and through the detour searches.
 TEST(RepairTest, EmptyStopCheckNeverStops) {
-  Grid g = G({"....", ".##.", "...."});
+  Grid g = TextGrid({"....", ".##.", "...."});
   // Straight through the wall: a conflict, so both rules also run A* with the stop check.
   Path plan = P(g, {{0, 0}, {1, 1}, {2, 2}, {2, 3}});
   AStar ws;
@@ -78,34 +84,18 @@ TEST(RepairTest, EmptyStopCheckNeverStops) {
 // obs_path is that, of length 2 + 10 = 12. Replan finds the same way from s: also 12, and
 // DistanceField(s) = 10.
 TEST(RepairTest, DetourBackAlongTheDrivenPartKeepsTheRevisit) {
-  Grid g = G({"...#.", ".###.", "....."});
+  Grid g = TextGrid({"...#.", ".###.", "....."});
   Path plan = P(g, {{0, 0}, {0, 1}, {0, 2}, {0, 3}, {0, 4}});
-  Path expected = P(g, {{0, 0},
-                        {0, 1},
-                        {0, 2},
-                        {0, 1},
-                        {0, 0},
-                        {1, 0},
-                        {2, 0},
-                        {2, 1},
-                        {2, 2},
-                        {2, 3},
-                        {2, 4},
-                        {1, 4},
-                        {0, 4}});
-  AStar ws;
+  const std::vector<Cell> obs = {
+      {0, 0}, {0, 1}, {0, 2}, {0, 1}, {0, 0}, {1, 0}, {2, 0},
+      {2, 1}, {2, 2}, {2, 3}, {2, 4}, {1, 4}, {0, 4},
+  };
+  const Path expected = P(g, obs);
   auto dist = DistanceField(g, g.Index(0, 4), SearchOptions{});
   ASSERT_TRUE(dist.ok());
   EXPECT_NEAR((*dist)[g.Index(0, 2)], 10.0, kTol);
-  for (RepairRule rule : kBothRules) {
-    auto r = RepairPath(g, plan, rule, SearchOptions{}, ws);
-    ASSERT_TRUE(r.ok()) << r.status().ToString();
-    EXPECT_EQ(r->obs_path, expected) << RepairRuleName(rule);
-    EXPECT_NEAR(r->length, 12.0, kTol);
-    EXPECT_EQ(r->conflicts, 1);
-    EXPECT_EQ(r->first_conflict, 3);
-    EXPECT_TRUE(PathLegal(g, r->obs_path, SearchOptions{}));
-  }
+  ExpectBothRulesGive(g, plan, expected, 12.0, 1, 3);
+  AStar ws;
   auto with_field = RepairPath(g, plan, RepairRule::kReplan, SearchOptions{}, ws, &dist.value());
   ASSERT_TRUE(with_field.ok()) << with_field.status().ToString();
   EXPECT_NEAR(with_field->length, 2.0 + (*dist)[g.Index(0, 2)], kTol);
@@ -122,18 +112,9 @@ TEST(RepairTest, DetourBackAlongTheDrivenPartKeepsTheRevisit) {
 // Replan (no loop cutting) never makes that loop: A* (0,1) -> (1,4) cannot take the diagonal
 // (0,1) -> (1,2), so it is (0,1) (1,1) (1,2) (1,3) (1,4), the same cells, length 1 + 4 = 5.
 TEST(RepairTest, LoopsAfterTheDiscoveryPointAreCut) {
-  Grid g = G({"..#..", "....."});
+  Grid g = TextGrid({"..#..", "....."});
   Path plan = P(g, {{0, 0}, {0, 1}, {0, 2}, {0, 3}, {1, 3}, {1, 4}});
-  Path expected = P(g, {{0, 0}, {0, 1}, {1, 1}, {1, 2}, {1, 3}, {1, 4}});
-  AStar ws;
-  for (RepairRule rule : kBothRules) {
-    auto r = RepairPath(g, plan, rule, SearchOptions{}, ws);
-    ASSERT_TRUE(r.ok()) << r.status().ToString();
-    EXPECT_EQ(r->obs_path, expected) << RepairRuleName(rule);
-    EXPECT_NEAR(r->length, 5.0, kTol);
-    EXPECT_EQ(r->conflicts, 1);
-    EXPECT_EQ(r->first_conflict, 2);
-  }
+  ExpectBothRulesGive(g, plan, P(g, {{0, 0}, {0, 1}, {1, 1}, {1, 2}, {1, 3}, {1, 4}}), 5.0, 1, 2);
 }
 
 // Loop cutting undoes a detour that the rest of the planning path retraces.
@@ -148,27 +129,13 @@ TEST(RepairTest, LoopsAfterTheDiscoveryPointAreCut) {
 //   Result: (0,0) (0,1) (0,2) (0,1) (0,0) (1,0) (2,0) .. (2,5), length 2 + 2 + 2 + 5 = 11.
 // Replan: A* s -> goal = (0,2) (0,1) (0,0) (1,0) (2,0) .. (2,5): 9 steps, length 2 + 9 = 11 too.
 TEST(RepairTest, LocalAndReplanAgreeAfterLoopCuttingOfATailThatTheDetourCovers) {
-  Grid g = G({"...#..", ".####.", "......"});
+  Grid g = TextGrid({"...#..", ".####.", "......"});
   Path plan = P(g, {{0, 0}, {0, 1}, {0, 2}, {0, 3}, {0, 4}, {0, 5}, {1, 5}, {2, 5}});
-  Path expected = P(g, {{0, 0},
-                        {0, 1},
-                        {0, 2},
-                        {0, 1},
-                        {0, 0},
-                        {1, 0},
-                        {2, 0},
-                        {2, 1},
-                        {2, 2},
-                        {2, 3},
-                        {2, 4},
-                        {2, 5}});
-  AStar ws;
-  for (RepairRule rule : kBothRules) {
-    auto r = RepairPath(g, plan, rule, SearchOptions{}, ws);
-    ASSERT_TRUE(r.ok()) << r.status().ToString();
-    EXPECT_EQ(r->obs_path, expected) << RepairRuleName(rule);
-    EXPECT_NEAR(r->length, 11.0, kTol);
-  }
+  const std::vector<Cell> obs = {
+      {0, 0}, {0, 1}, {0, 2}, {0, 1}, {0, 0}, {1, 0},
+      {2, 0}, {2, 1}, {2, 2}, {2, 3}, {2, 4}, {2, 5},
+  };
+  ExpectBothRulesGive(g, plan, P(g, obs), 11.0, 1, 3);
 }
 
 // t walled off from s: A* s -> t fails, so the repair plans s -> goal and drops the rest.
@@ -179,7 +146,7 @@ TEST(RepairTest, LocalAndReplanAgreeAfterLoopCuttingOfATailThatTheDetourCovers) 
 // (2,4) (1,4) -- (1,1)->(2,2) and (2,3)->(1,4) cut blocked corners, the way by (1,0) is longer --
 // so the obs_path is (0,0) (0,1) (1,1) (2,1) (2,2) (2,3) (2,4) (1,4), length 7.
 TEST(RepairTest, WalledOffTargetFallsBackToTheGoal) {
-  Grid g = G({"..#.#", "..##.", "....."});
+  Grid g = TextGrid({"..#.#", "..##.", "....."});
   Path plan = P(g, {{0, 0}, {0, 1}, {0, 2}, {0, 3}, {1, 4}});
   Path expected = P(g, {{0, 0}, {0, 1}, {1, 1}, {2, 1}, {2, 2}, {2, 3}, {2, 4}, {1, 4}});
   AStar ws;
@@ -197,7 +164,7 @@ TEST(RepairTest, WalledOffTargetFallsBackToTheGoal) {
 // (1,0) -> (0,2) = (1,0) (1,1) (0,2) (that diagonal's side cells (0,1), (1,2) are free): 1 + sqrt2.
 // With corner cutting allowed there is no conflict.
 TEST(RepairTest, CornerOnlyConflictDetoursToTheSameCell) {
-  Grid g = G({"#..", "..."});
+  Grid g = TextGrid({"#..", "..."});
   Path plan = P(g, {{1, 0}, {0, 1}, {0, 2}});
   AStar ws;
   auto local = RepairPath(g, plan, RepairRule::kLocal, SearchOptions{}, ws);
@@ -228,7 +195,7 @@ TEST(RepairTest, CornerOnlyConflictDetoursToTheSameCell) {
 // s, so nothing is cut: obs = (0,0) (1,0) (1,1) (1,2) (0,2) (1,2) (1,3) (1,4) (0,4), length 8.
 // Replan: at the first conflict A* (0,0) -> (0,4) = (0,0) (1,0) .. (1,4) (0,4), length 6.
 TEST(RepairTest, TwoConflictsAreBothRepaired) {
-  Grid g = G({".#.#.", "....."});
+  Grid g = TextGrid({".#.#.", "....."});
   Path plan = P(g, {{0, 0}, {0, 1}, {0, 2}, {0, 3}, {0, 4}});
   AStar ws;
   auto local = RepairPath(g, plan, RepairRule::kLocal, SearchOptions{}, ws);
@@ -247,7 +214,7 @@ TEST(RepairTest, TwoConflictsAreBothRepaired) {
 }
 
 TEST(RepairTest, BrokenPlanningPathsAreInternalErrors) {
-  Grid g = G({"#...", "...."});
+  Grid g = TextGrid({"#...", "...."});
   AStar ws;
   struct Bad {
     Path path;

@@ -2,14 +2,13 @@
 // every strategy (no plan beats the clairvoyant bound), every obs_path is a legal start-to-goal
 // path of its hypothesis with the reported length, L_w and R follow from them, pessimistic
 // R = 0, auto's L_w is no more than any candidate's, exact's is no more than any other's under
-// replan, opt lengths match an independent Dijkstra, and the same input gives the same report.
+// replan, opt lengths match an independent Dijkstra (tests/support/reference_search.h), and the
+// same input gives the same report.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <limits>
-#include <queue>
 #include <random>
 #include <string>
 #include <vector>
@@ -17,40 +16,10 @@
 #include "rescueplan/core/hypotheses.h"
 #include "rescueplan/core/map_set.h"
 #include "rescueplan/core/strategies.h"
+#include "reference_search.h"
 
 namespace rescueplan {
 namespace {
-
-// Tiny reference Dijkstra written from algorithms.md §2 (not the core's A*).
-double RefDistance(const Grid& g, int s, int t, const SearchOptions& o) {
-  const int n = int(g.size());
-  std::vector<double> d(n, std::numeric_limits<double>::infinity());
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
-  d[s] = 0;
-  pq.push({0, s});
-  const int moves = o.connectivity == Connectivity::kEight ? 8 : 4;
-  const int dr[8] = {-1, 0, 0, 1, -1, -1, 1, 1};
-  const int dc[8] = {0, -1, 1, 0, -1, 1, -1, 1};
-  while (!pq.empty()) {
-    auto [du, u] = pq.top();
-    pq.pop();
-    if (du > d[u]) continue;
-    const int r = u / g.cols(), c = u % g.cols();
-    for (int k = 0; k < moves; ++k) {
-      const int nr = r + dr[k], nc = c + dc[k];
-      if (nr < 0 || nc < 0 || nr >= g.rows() || nc >= g.cols() || g.Blocked(nr, nc)) continue;
-      const bool diag = dr[k] != 0 && dc[k] != 0;
-      if (diag && !o.allow_corner_cutting && (g.Blocked(nr, c) || g.Blocked(r, nc))) continue;
-      const double nd = du + (diag ? std::sqrt(2.0) : 1.0);
-      if (nd < d[nr * g.cols() + nc]) {
-        d[nr * g.cols() + nc] = nd;
-        pq.push({nd, nr * g.cols() + nc});
-      }
-    }
-  }
-  return d[t];
-}
 
 struct Scenario {
   MapSet maps;
@@ -101,7 +70,8 @@ void CheckReport(const Scenario& sc, const PlanRequest& req, const PlanReport& r
   const double res = maps.resolution();
   double bound = 0;
   for (int i = 0; i < maps.size(); ++i) {
-    const double ref = RefDistance(maps.grid(i), start, goal, req.options.search) * res;
+    const double ref =
+        testing::ReferenceDistances(maps.grid(i), start, req.options.search)[goal] * res;
     EXPECT_NEAR(r.opt_lengths[i], ref, 1e-9) << where << " opt " << i;
     bound += maps.weight(i) * ref;
   }

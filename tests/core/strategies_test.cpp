@@ -14,22 +14,19 @@
 #include "rescueplan/core/astar.h"
 #include "rescueplan/core/map_set.h"
 #include "rescueplan/core/metrics.h"
+#include "core_builders.h"
 
 namespace rescueplan {
 namespace {
 
 constexpr double kTol = 1e-9;
 
-Grid G(const std::vector<std::string>& rows) {
-  Result<Grid> g = Grid::FromText(rows);
-  EXPECT_TRUE(g.ok()) << g.status().ToString();
-  return g.value();
-}
+using testing::TextGrid;
 
 MapSet Make(std::vector<std::pair<std::string, std::vector<std::string>>> hyps,
             std::vector<double> weights, double resolution = 1.0) {
   MapSetInput in;
-  const Grid first = G(hyps[0].second);
+  const Grid first = TextGrid(hyps[0].second);
   in.rows = first.rows();
   in.cols = first.cols();
   in.resolution = resolution;
@@ -37,12 +34,10 @@ MapSet Make(std::vector<std::pair<std::string, std::vector<std::string>>> hyps,
     Hypothesis h;
     h.name = hyps[i].first;
     h.weight = weights[i];
-    h.grid = G(hyps[i].second);
+    h.grid = TextGrid(hyps[i].second);
     in.hypotheses.push_back(std::move(h));
   }
-  Result<MapSet> m = MapSet::Create(std::move(in));
-  EXPECT_TRUE(m.ok()) << m.status().ToString();
-  return std::move(m.value());
+  return testing::Valid(MapSet::Create(std::move(in)));
 }
 
 // Two worlds, equally likely, start (2,0), goal (2,4). In "blocked" the cell (2,2) is rubble; in
@@ -441,20 +436,24 @@ TEST(PlanTest, CevOfAutoAloneUsesItsOwnPaths) {
   EXPECT_NE(r->cev_set.find("2 obs_paths"), std::string::npos) << r->cev_set;
 }
 
+// Plan(maps, req) fails with `code`, and its message names `words`.
+void ExpectPlanError(const MapSet& maps, const PlanRequest& req, StatusCode code,
+                     const std::string& words) {
+  Result<PlanReport> r = Plan(maps, req);
+  EXPECT_EQ(r.status().code(), code) << r.status().ToString();
+  EXPECT_NE(r.status().message().find(words), std::string::npos) << r.status().ToString();
+}
+
 TEST(PlanErrorTest, BadGamma) {
   const MapSet maps = Rubble();
   PlanRequest req = Request(StrategyKind::kFused);
   req.strategy.gamma = 0.5;
-  Result<PlanReport> r = Plan(maps, req);
-  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(r.status().message().find("gamma"), std::string::npos) << r.status().ToString();
+  ExpectPlanError(maps, req, StatusCode::kInvalidArgument, "gamma");
   req.strategy.gamma = std::nan("");
   EXPECT_EQ(Plan(maps, req).status().code(), StatusCode::kInvalidArgument);
   req = Request(StrategyKind::kOptimistic);
   req.options.gamma = 0.9;
-  r = Plan(maps, req);
-  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(r.status().message().find("gamma"), std::string::npos) << r.status().ToString();
+  ExpectPlanError(maps, req, StatusCode::kInvalidArgument, "gamma");
 }
 
 TEST(PlanErrorTest, MapIndexOutOfRange) {
@@ -462,9 +461,7 @@ TEST(PlanErrorTest, MapIndexOutOfRange) {
   for (int k : {-1, 2, 7}) {
     PlanRequest req = Request(StrategyKind::kMapK);
     req.strategy.map_index = k;
-    Result<PlanReport> r = Plan(maps, req);
-    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
-    EXPECT_NE(r.status().message().find("map_index"), std::string::npos) << r.status().ToString();
+    ExpectPlanError(maps, req, StatusCode::kInvalidArgument, "map_index");
   }
 }
 
@@ -481,16 +478,12 @@ TEST(PlanErrorTest, RequestChecksAreReturnedAsTheyAre) {
   // Start (2,0) blocked in hypothesis 1 ("second"); the goal (0,0) is reachable in all three.
   req = Request(StrategyKind::kFused);
   req.goal = {0, 0};
-  r = Plan(maps, req);
-  EXPECT_EQ(r.status().code(), StatusCode::kFailedPrecondition);
-  EXPECT_NE(r.status().message().find("second"), std::string::npos) << r.status().ToString();
+  ExpectPlanError(maps, req, StatusCode::kFailedPrecondition, "second");
 
   // Goal (1,4) walled off by column 3 in hypothesis 2 ("third").
   req.start = {0, 0};
   req.goal = {1, 4};
-  r = Plan(maps, req);
-  EXPECT_EQ(r.status().code(), StatusCode::kFailedPrecondition);
-  EXPECT_NE(r.status().message().find("third"), std::string::npos) << r.status().ToString();
+  ExpectPlanError(maps, req, StatusCode::kFailedPrecondition, "third");
 
   req.goal = {5, 0};
   EXPECT_EQ(Plan(maps, req).status().code(), StatusCode::kInvalidArgument);
@@ -506,10 +499,8 @@ MapSet TwoGaps() {
 
 TEST(PlanErrorTest, PessimisticPrimaryWithoutPathIsNotFound) {
   const MapSet maps = TwoGaps();
-  Result<PlanReport> r = Plan(maps, Request(StrategyKind::kPessimistic));
-  EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
-  EXPECT_NE(r.status().message().find("no pessimistic path"), std::string::npos)
-      << r.status().ToString();
+  ExpectPlanError(maps, Request(StrategyKind::kPessimistic), StatusCode::kNotFound,
+                  "no pessimistic path");
 
   // As a baseline, it is reported without figures and the plan succeeds.
   Result<PlanReport> b = Plan(maps, Request(StrategyKind::kMapK, true));

@@ -1,10 +1,13 @@
 // End to end with --store redis://: real rescueplan-server replicas on one private redis-server
 // (free loopback port, no persistence). Replicas behave as one service; a round-robin client
 // keeps working while one replica is killed (failures only UNAVAILABLE, few, and no acknowledged
-// upload lost); with Redis stopped calls are UNAVAILABLE and health NOT_SERVING, and after Redis
-// is back the service is whole again.
+// upload lost); with Redis stopped or stalled (SIGSTOP) calls are UNAVAILABLE (within
+// --store-timeout-ms when stalled) and health NOT_SERVING, and after Redis is back the service is
+// whole again.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <signal.h>
 
 #include <atomic>
 #include <map>
@@ -32,13 +35,13 @@ class RedisStoreE2eTest : public ::testing::Test {
       for (auto& r : replicas_) std::cerr << "--- replica log:\n" << r->Log();
   }
   // Starts one more replica; its stub through a channel of its own.
-  std::unique_ptr<pb::PlannerService::Stub> StartReplica() {
+  std::unique_ptr<pb::PlannerService::Stub> StartReplica(std::vector<std::string> extra = {}) {
     replicas_.push_back(std::make_unique<ServerProcess>());
     std::string error;
-    EXPECT_TRUE(replicas_.back()->Start(
-        RESCUEPLAN_SERVER_BIN,
-        {"--store", redis_.url(), "--workers", "2", "--store-probe-interval-ms", "200"}, &error))
-        << error;
+    std::vector<std::string> args = {
+        "--store", redis_.url(), "--workers", "2", "--store-probe-interval-ms", "200"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    EXPECT_TRUE(replicas_.back()->Start(RESCUEPLAN_SERVER_BIN, args, &error)) << error;
     return pb::PlannerService::NewStub(Channel(*replicas_.back()));
   }
   static std::shared_ptr<grpc::Channel> Channel(const ServerProcess& p) {
@@ -201,6 +204,50 @@ TEST_F(RedisStoreE2eTest, RedisDownIsUnavailableAndNotServingThenFullServiceAfte
   EXPECT_TRUE(PlanCorners(stub.get(), id, kRows, kCols, &plan).ok());
   ASSERT_TRUE(GetSession(stub.get(), id, &info).ok());
   EXPECT_EQ(RowsOf(info), RowsOf(maps));
+}
+
+TEST_F(RedisStoreE2eTest, AStalledRedisIsUnavailableWithinTheTimeoutAndNotServingUntilItWakes) {
+  auto stub = StartReplica({"--store-timeout-ms", "500"});
+  auto channel = Channel(*replicas_[0]);
+  std::string id;
+  ASSERT_TRUE(CreateSession(stub.get(), kRows, kCols, "before", &id).ok());
+  const auto maps = RandomMaps(kRows, kCols, 2, 5);
+  ASSERT_TRUE(Upload(stub.get(), id, maps, false).ok());
+  ASSERT_EQ(HealthStatus(channel), 1);
+  ASSERT_GT(redis_.pid(), 0);
+  // SIGSTOP keeps Redis' socket open and its connections accepted, but nothing is answered: the
+  // stall of the issue, not an outage. SIGCONT on every path out of this block.
+  struct Resume {
+    pid_t pid;
+    ~Resume() { kill(pid, SIGCONT); }
+  } resume{redis_.pid()};
+  kill(redis_.pid(), SIGSTOP);
+  pb::SessionInfo info;
+  const auto start = std::chrono::steady_clock::now();
+  pb::GetSessionRequest req;
+  req.set_session_id(id);
+  pb::GetSessionResponse resp;
+  grpc::Status st =
+      UnaryCall(*stub, &pb::PlannerService::Stub::GetSession, req, &resp, std::chrono::seconds(20));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::UNAVAILABLE) << st.error_message();
+  EXPECT_THAT(st.error_message(), HasSubstr(redis_.url()));
+  EXPECT_THAT(st.error_message(), HasSubstr("--store-timeout-ms"));
+  EXPECT_LT(seconds, 1.5) << "GetSession waited for the stalled Redis";
+  std::string other;
+  st = CreateSession(stub.get(), kRows, kCols, "during", &other);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::UNAVAILABLE) << st.error_message();
+  // Health answers at once (it never waits for the store) and says NOT_SERVING.
+  EXPECT_TRUE(WaitForHealth(channel, 2)) << "health never reported NOT_SERVING";
+  kill(redis_.pid(), SIGCONT);
+  EXPECT_TRUE(WaitForHealth(channel, 1)) << "health never reported SERVING again";
+  ASSERT_TRUE(GetSession(stub.get(), id, &info).ok());
+  EXPECT_EQ(info.generation(), 1u);
+  EXPECT_EQ(RowsOf(info), RowsOf(maps));
+  std::vector<pb::SessionInfo> all;
+  ASSERT_TRUE(ListAll(stub.get(), &all).ok());
+  EXPECT_EQ(all.size(), 1u) << "the CreateSession refused during the stall ran afterwards";
 }
 
 }  // namespace

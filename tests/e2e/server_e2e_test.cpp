@@ -14,12 +14,15 @@
 #include "rescueplan/core/movingai.h"
 #include "rescueplan/core/strategies.h"
 #include "rescueplan/v1/planner.grpc.pb.h"
+#include "planner_rpc.h"
 #include "server_process.h"
 
 namespace rescueplan::e2e {
 namespace {
 
 namespace pb = ::rescueplan::v1;
+using ::rescueplan::testing::UnaryCall;
+using ::rescueplan::testing::UploadStream;
 using ::testing::HasSubstr;
 
 struct Scenario {
@@ -74,9 +77,7 @@ std::vector<int> Indices(const google::protobuf::RepeatedPtrField<pb::Cell>& cel
   return out;
 }
 
-void Deadline(grpc::ClientContext* ctx) {
-  ctx->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
-}
+constexpr std::chrono::seconds kCallTimeout{120};
 
 TEST(ServerE2eTest, BaseScenarioPlanMatchesTheCoreLibraryThenSigtermExitsZero) {
   ServerProcess server;
@@ -96,47 +97,37 @@ TEST(ServerE2eTest, BaseScenarioPlanMatchesTheCoreLibraryThenSigtermExitsZero) {
   create.set_cols(cols);
   create.set_label("e2e base");
   pb::CreateSessionResponse created;
-  {
-    grpc::ClientContext ctx;
-    Deadline(&ctx);
-    grpc::Status st = stub->CreateSession(&ctx, create, &created);
-    ASSERT_TRUE(st.ok()) << st.error_message();
-  }
+  grpc::Status st =
+      UnaryCall(*stub, &pb::PlannerService::Stub::CreateSession, create, &created, kCallTimeout);
+  ASSERT_TRUE(st.ok()) << st.error_message();
   const std::string id = created.session().session_id();
 
   // Upload: every hypothesis as text rows in two chunks (top half, bottom half).
-  {
-    grpc::ClientContext ctx;
-    Deadline(&ctx);
-    pb::UploadHypothesesResponse uploaded;
-    auto writer = stub->UploadHypotheses(&ctx, &uploaded);
-    bool first = true;
-    for (const Hypothesis& h : scenario.hypotheses) {
-      for (int half = 0; half < 2; ++half) {
-        pb::UploadHypothesesRequest m;
-        if (first) m.set_session_id(id);
-        first = false;
-        auto* chunk = m.mutable_hypothesis();
-        chunk->set_continuation(half == 1);
-        if (half == 0) {
-          chunk->set_name(h.name);
-          chunk->set_weight(h.weight);
-        }
-        for (int r = half * rows / 2; r < (half + 1) * rows / 2 + (half == 1 ? rows % 2 : 0); ++r) {
-          std::string row(std::size_t(cols), '.');
-          for (int c = 0; c < cols; ++c)
-            if (h.grid.Blocked(r, c)) row[std::size_t(c)] = '#';
-          chunk->add_rows(row);
-        }
-        ASSERT_TRUE(writer->Write(m));
+  std::vector<pb::UploadHypothesesRequest> messages;
+  for (const Hypothesis& h : scenario.hypotheses) {
+    for (int half = 0; half < 2; ++half) {
+      pb::UploadHypothesesRequest m;
+      if (messages.empty()) m.set_session_id(id);
+      auto* chunk = m.mutable_hypothesis();
+      chunk->set_continuation(half == 1);
+      if (half == 0) {
+        chunk->set_name(h.name);
+        chunk->set_weight(h.weight);
       }
+      for (int r = half * rows / 2; r < (half + 1) * rows / 2 + (half == 1 ? rows % 2 : 0); ++r) {
+        std::string row(std::size_t(cols), '.');
+        for (int c = 0; c < cols; ++c)
+          if (h.grid.Blocked(r, c)) row[std::size_t(c)] = '#';
+        chunk->add_rows(row);
+      }
+      messages.push_back(std::move(m));
     }
-    writer->WritesDone();
-    grpc::Status st = writer->Finish();
-    ASSERT_TRUE(st.ok()) << st.error_message();
-    EXPECT_EQ(uploaded.hypotheses_received(), 3);
-    EXPECT_EQ(uploaded.messages_received(), 6);
   }
+  pb::UploadHypothesesResponse uploaded;
+  st = UploadStream(*stub, messages, &uploaded, kCallTimeout);
+  ASSERT_TRUE(st.ok()) << st.error_message();
+  EXPECT_EQ(uploaded.hypotheses_received(), 3);
+  EXPECT_EQ(uploaded.messages_received(), 6);
 
   pb::PlanRequest plan;
   plan.set_session_id(id);
@@ -146,12 +137,8 @@ TEST(ServerE2eTest, BaseScenarioPlanMatchesTheCoreLibraryThenSigtermExitsZero) {
   plan.mutable_goal()->set_col(scenario.goal.col);
   plan.set_include_baselines(true);
   pb::PlanResponse answer;
-  {
-    grpc::ClientContext ctx;
-    Deadline(&ctx);
-    grpc::Status st = stub->Plan(&ctx, plan, &answer);
-    ASSERT_TRUE(st.ok()) << st.error_message();
-  }
+  st = UnaryCall(*stub, &pb::PlannerService::Stub::Plan, plan, &answer, kCallTimeout);
+  ASSERT_TRUE(st.ok()) << st.error_message();
 
   // The core library's own answer on the same maps.
   MapSetInput in;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "rescueplan/v1/planner.grpc.pb.h"
+#include "planner_rpc.h"
 
 namespace rescueplan::e2e {
 
@@ -26,8 +27,12 @@ struct TextHypothesis {
 };
 
 inline void SetDeadline(grpc::ClientContext* ctx, int seconds = 30) {
-  ctx->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(seconds));
+  rescueplan::testing::SetDeadline(ctx, std::chrono::seconds(seconds));
 }
+
+using rescueplan::testing::UnaryCall;
+// The deadline of each call below.
+inline constexpr std::chrono::seconds kCallTimeout{30};
 
 // `n` hypotheses of rows x cols with ~25 % blocked cells, row 0 and column 0 always free, so
 // (0, cols-1) -> (rows-1, 0) has a path in each.
@@ -54,9 +59,8 @@ inline grpc::Status CreateSession(pb::PlannerService::Stub* stub, int rows, int 
   req.set_cols(cols);
   req.set_label(label);
   pb::CreateSessionResponse resp;
-  grpc::ClientContext ctx;
-  SetDeadline(&ctx);
-  grpc::Status st = stub->CreateSession(&ctx, req, &resp);
+  grpc::Status st =
+      UnaryCall(*stub, &pb::PlannerService::Stub::CreateSession, req, &resp, kCallTimeout);
   if (st.ok()) *id = resp.session().session_id();
   return st;
 }
@@ -66,10 +70,7 @@ inline grpc::Status CreateSession(pb::PlannerService::Stub* stub, int rows, int 
 inline grpc::Status Upload(pb::PlannerService::Stub* stub, const std::string& id,
                            const std::vector<TextHypothesis>& maps, bool append,
                            std::uint64_t* generation = nullptr) {
-  grpc::ClientContext ctx;
-  SetDeadline(&ctx);
-  pb::UploadHypothesesResponse resp;
-  auto writer = stub->UploadHypotheses(&ctx, &resp);
+  std::vector<pb::UploadHypothesesRequest> messages;
   for (std::size_t i = 0; i < maps.size(); ++i) {
     pb::UploadHypothesesRequest m;
     if (i == 0) {
@@ -80,10 +81,10 @@ inline grpc::Status Upload(pb::PlannerService::Stub* stub, const std::string& id
     m.mutable_hypothesis()->set_name(maps[i].name);
     m.mutable_hypothesis()->set_weight(maps[i].weight);
     for (const std::string& r : maps[i].rows) m.mutable_hypothesis()->add_rows(r);
-    if (!writer->Write(m)) break;
+    messages.push_back(std::move(m));
   }
-  writer->WritesDone();
-  grpc::Status st = writer->Finish();
+  pb::UploadHypothesesResponse resp;
+  grpc::Status st = rescueplan::testing::UploadStream(*stub, messages, &resp, kCallTimeout);
   if (st.ok() && generation) *generation = resp.session().generation();
   return st;
 }
@@ -94,9 +95,8 @@ inline grpc::Status GetSession(pb::PlannerService::Stub* stub, const std::string
   req.set_session_id(id);
   req.set_include_rows(true);
   pb::GetSessionResponse resp;
-  grpc::ClientContext ctx;
-  SetDeadline(&ctx);
-  grpc::Status st = stub->GetSession(&ctx, req, &resp);
+  grpc::Status st =
+      UnaryCall(*stub, &pb::PlannerService::Stub::GetSession, req, &resp, kCallTimeout);
   if (st.ok()) *out = resp.session();
   return st;
 }
@@ -109,9 +109,8 @@ inline grpc::Status ListAll(pb::PlannerService::Stub* stub, std::vector<pb::Sess
     req.set_page_size(50);
     req.set_page_token(token);
     pb::ListSessionsResponse resp;
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx);
-    grpc::Status st = stub->ListSessions(&ctx, req, &resp);
+    grpc::Status st =
+        UnaryCall(*stub, &pb::PlannerService::Stub::ListSessions, req, &resp, kCallTimeout);
     if (!st.ok()) return st;
     for (const auto& s : resp.sessions()) out->push_back(s);
     token = resp.next_page_token();
@@ -128,9 +127,7 @@ inline grpc::Status PlanCorners(pb::PlannerService::Stub* stub, const std::strin
   req.mutable_start()->set_col(cols - 1);
   req.mutable_goal()->set_row(rows - 1);
   req.mutable_goal()->set_col(0);
-  grpc::ClientContext ctx;
-  SetDeadline(&ctx);
-  return stub->Plan(&ctx, req, out);
+  return UnaryCall(*stub, &pb::PlannerService::Stub::Plan, req, out, kCallTimeout);
 }
 
 // The hypotheses' text rows of a GetSession answer, in order.

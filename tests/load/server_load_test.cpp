@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "generic_call.h"
+#include "planner_rpc.h"
 #include "rescueplan/v1/planner.grpc.pb.h"
 #include "server_process.h"
 
@@ -85,10 +86,7 @@ std::vector<std::string> SmallRows(int c, int k) {
 
 grpc::Status UploadRows(pb::PlannerService::Stub* stub, const std::string& id,
                         const std::vector<std::vector<std::string>>& hyps) {
-  grpc::ClientContext ctx;
-  Deadline(&ctx);
-  pb::UploadHypothesesResponse resp;
-  auto writer = stub->UploadHypotheses(&ctx, &resp);
+  std::vector<pb::UploadHypothesesRequest> messages;
   for (std::size_t k = 0; k < hyps.size(); ++k) {
     pb::UploadHypothesesRequest m;
     if (k == 0) {
@@ -98,10 +96,10 @@ grpc::Status UploadRows(pb::PlannerService::Stub* stub, const std::string& id,
     m.mutable_hypothesis()->set_name("h" + std::to_string(k));
     m.mutable_hypothesis()->set_weight(1.0);
     for (const auto& r : hyps[k]) m.mutable_hypothesis()->add_rows(r);
-    if (!writer->Write(m)) break;
+    messages.push_back(std::move(m));
   }
-  writer->WritesDone();
-  return writer->Finish();
+  pb::UploadHypothesesResponse resp;
+  return rescueplan::testing::UploadStream(*stub, messages, &resp);
 }
 
 bool Blocked(const std::vector<std::string>& rows, const pb::Cell& c) {

@@ -18,6 +18,7 @@ set(RESCUEPLAN_SERVER_TESTS
   store_contract_test
   units_test
   upload_test
+  http_safety_test
   watch_test)
 foreach(name ${RESCUEPLAN_SERVER_TESTS})
   if(RESCUEPLAN_TSAN AND NOT name IN_LIST RESCUEPLAN_TSAN_SERVER_TESTS)

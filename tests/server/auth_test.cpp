@@ -127,45 +127,44 @@ TEST(SecurityConfigTest, LoopbackAddressesAreRecognised) {
   EXPECT_FALSE(IsLoopbackListen("example.com:50051"));
 }
 
-TEST(SecurityConfigTest, ExposedWithoutTlsAndTokensRefusesNamingAllowInsecure) {
+// A configuration that `expose` opens beyond loopback is refused (kInvalidArgument, the message
+// naming every one of `refused`), still refused with TLS alone (anyone could call: the message
+// naming every one of `tls_only`), and accepted with TLS and tokens, or with --allow-insecure.
+void ExpectExposedNeedsTlsAndTokens(void (*expose)(ServerConfig*),
+                                    const std::vector<std::string>& refused,
+                                    const std::vector<std::string>& tls_only) {
   ServerConfig c;
-  c.listen = "0.0.0.0:50051";
+  expose(&c);
   Status s = ValidateConfig(c);
   EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(s.message(), HasSubstr("--allow-insecure"));
-  EXPECT_THAT(s.message(), HasSubstr("without TLS"));
+  for (const std::string& words : refused) EXPECT_THAT(s.message(), HasSubstr(words));
   c.tls_cert_file = "cert.pem";
   c.tls_key_file = "key.pem";
-  s = ValidateConfig(c);  // TLS alone is not enough: anyone could still call.
-  EXPECT_THAT(s.message(), HasSubstr("without tokens"));
+  s = ValidateConfig(c);
+  EXPECT_FALSE(s.ok());
+  for (const std::string& words : tls_only) EXPECT_THAT(s.message(), HasSubstr(words));
   c.auth_tokens_file = "tokens.txt";
   EXPECT_TRUE(ValidateConfig(c).ok());
   ServerConfig insecure;
-  insecure.listen = "0.0.0.0:50051";
+  expose(&insecure);
   insecure.allow_insecure = true;
   EXPECT_TRUE(ValidateConfig(insecure).ok());
+}
+
+TEST(SecurityConfigTest, ExposedWithoutTlsAndTokensRefusesNamingAllowInsecure) {
+  ExpectExposedNeedsTlsAndTokens([](ServerConfig* c) { c->listen = "0.0.0.0:50051"; },
+                                 {"--allow-insecure", "without TLS"}, {"without tokens"});
   EXPECT_TRUE(ValidateConfig(ServerConfig()).ok());  // The embedded default: loopback, open.
 }
 
 TEST(SecurityConfigTest, ExposedHttpGatewayNeedsTlsAndTokensToo) {
-  ServerConfig c;  // gRPC on loopback, the HTTP gateway on every interface.
-  c.http_listen = "0.0.0.0:8080";
-  Status s = ValidateConfig(c);
-  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(s.message(), HasSubstr("--http-listen 0.0.0.0:8080 is not a loopback address"));
-  EXPECT_THAT(s.message(), HasSubstr("--allow-insecure"));
-  c.tls_cert_file = "cert.pem";
-  c.tls_key_file = "key.pem";
-  EXPECT_FALSE(ValidateConfig(c).ok());  // TLS without tokens: still open to anyone.
-  c.auth_tokens_file = "tokens.txt";
-  EXPECT_TRUE(ValidateConfig(c).ok());
+  // gRPC on loopback, the HTTP gateway on every interface.
+  ExpectExposedNeedsTlsAndTokens(
+      [](ServerConfig* c) { c->http_listen = "0.0.0.0:8080"; },
+      {"--http-listen 0.0.0.0:8080 is not a loopback address", "--allow-insecure"}, {});
   ServerConfig loopback;
   loopback.http_listen = "127.0.0.1:8080";  // scripts/serve.sh's embedded start.
   EXPECT_TRUE(ValidateConfig(loopback).ok());
-  ServerConfig insecure;
-  insecure.http_listen = "0.0.0.0:8080";
-  insecure.allow_insecure = true;
-  EXPECT_TRUE(ValidateConfig(insecure).ok());
 }
 
 TEST(SecurityConfigTest, TlsFlagsGoTogether) {
@@ -412,6 +411,124 @@ TEST_F(TokenServiceTest, TenantsSeeOnlyTheirOwnSessions) {
   ASSERT_TRUE(stub_->ListSessions(&c4, pb::ListSessionsRequest(), &listed).ok());
   ASSERT_EQ(listed.sessions_size(), 1);
   EXPECT_EQ(listed.sessions(0).session_id(), a.session().session_id());
+}
+
+// Per-tenant quotas through the service: with tokens, one tenant cannot take every session or
+// every byte of the server.
+class TenantQuotaServiceTest : public TokenServiceTest {
+ protected:
+  void SetUp() override {}  // Each test starts its server with its own limits.
+  void Start(ServerConfig c) {
+    char path[] = "/tmp/rescueplan-tokens-XXXXXX";
+    const int fd = mkstemp(path);
+    ASSERT_GE(fd, 0);
+    ::close(fd);
+    tokens_file_ = path;
+    std::ofstream(tokens_file_) << TokensText();
+    c.auth_tokens_file = tokens_file_;
+    StartServer(c);
+  }
+  grpc::Status CreateAs(const std::string& token, int rows, std::string* id) {
+    pb::CreateSessionRequest create;
+    create.set_rows(rows);
+    create.set_cols(rows);
+    pb::CreateSessionResponse created;
+    grpc::ClientContext ctx;
+    WithToken(&ctx, token);
+    grpc::Status st = stub_->CreateSession(&ctx, create, &created);
+    if (st.ok() && id) *id = created.session().session_id();
+    return st;
+  }
+  // Four free hypotheses of rows x rows.
+  grpc::Status UploadAs(const std::string& token, const std::string& id, int rows) {
+    std::vector<TestHypothesis> hyps;
+    for (int i = 0; i < 4; ++i)
+      hyps.push_back({"h" + std::to_string(i), 0.25,
+                      std::vector<std::string>(std::size_t(rows), std::string(rows, '.'))});
+    grpc::ClientContext ctx;
+    WithToken(&ctx, token);
+    pb::UploadHypothesesResponse response;
+    auto writer = stub_->UploadHypotheses(&ctx, &response);
+    for (const auto& m : Messages(id, hyps))
+      if (!writer->Write(m)) break;
+    writer->WritesDone();
+    return writer->Finish();
+  }
+};
+
+TEST_F(TenantQuotaServiceTest, ByDefaultOneTenantGetsAtMostHalfTheSessions) {
+  ServerConfig c = TestConfig();
+  c.limits.max_sessions = 4;  // Default quota with tokens: 2 per tenant.
+  Start(c);
+  ASSERT_TRUE(CreateAs(kAlphaToken, 4, nullptr).ok());
+  ASSERT_TRUE(CreateAs(kAlphaToken, 4, nullptr).ok());
+  grpc::Status third = CreateAs(kAlphaToken, 4, nullptr);
+  EXPECT_EQ(third.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(third.error_message(), HasSubstr("--max-sessions-per-tenant"));
+  EXPECT_THAT(third.error_message(), HasSubstr("'alpha' has 2 sessions"));
+  // Bravo still gets its share of the server.
+  EXPECT_TRUE(CreateAs(kBravoToken, 4, nullptr).ok());
+  EXPECT_TRUE(CreateAs(kBravoToken, 4, nullptr).ok());
+  EXPECT_EQ(server_->service().store().session_count(), 4);
+}
+
+TEST_F(TenantQuotaServiceTest, ATenantsMemoryQuotaRefusesAnUploadAndKeepsItsSessions) {
+  ServerConfig c = TestConfig();
+  // One 128 x 128 map set of 4 hypotheses holds about 229 kB (MapSet::MemoryBytes): one fits
+  // alpha's quota, two do not.
+  c.max_memory_bytes_per_tenant = 300'000;
+  Start(c);
+  std::string a1, a2, b1;
+  ASSERT_TRUE(CreateAs(kAlphaToken, 128, &a1).ok());
+  ASSERT_TRUE(CreateAs(kAlphaToken, 128, &a2).ok());
+  ASSERT_TRUE(CreateAs(kBravoToken, 128, &b1).ok());
+  grpc::Status first = UploadAs(kAlphaToken, a1, 128);
+  ASSERT_TRUE(first.ok()) << first.error_message();
+  grpc::Status second = UploadAs(kAlphaToken, a2, 128);
+  EXPECT_EQ(second.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(second.error_message(), HasSubstr("--max-memory-bytes-per-tenant"));
+  pb::GetSessionRequest get;
+  get.set_session_id(a2);
+  pb::GetSessionResponse got;
+  {
+    grpc::ClientContext ctx;
+    WithToken(&ctx, kAlphaToken);
+    ASSERT_TRUE(stub_->GetSession(&ctx, get, &got).ok());
+    EXPECT_EQ(got.session().generation(), 0u);  // The refused upload stored nothing.
+  }
+  grpc::Status bravo = UploadAs(kBravoToken, b1, 128);
+  EXPECT_TRUE(bravo.ok()) << bravo.error_message();
+  // Deleting alpha's first session frees its bytes for alpha's second.
+  pb::DeleteSessionRequest del;
+  del.set_session_id(a1);
+  pb::DeleteSessionResponse deleted;
+  grpc::ClientContext ctx;
+  WithToken(&ctx, kAlphaToken);
+  ASSERT_TRUE(stub_->DeleteSession(&ctx, del, &deleted).ok());
+  grpc::Status retry = UploadAs(kAlphaToken, a2, 128);
+  EXPECT_TRUE(retry.ok()) << retry.error_message();
+}
+
+TEST(TenantQuotaConfigTest, DefaultsAreHalfTheServerWithTokensAndNoneWithout) {
+  ServerConfig c;
+  EXPECT_EQ(EffectiveMaxSessionsPerTenant(c), 0);  // One anonymous tenant: no quota.
+  EXPECT_EQ(EffectiveMaxMemoryBytesPerTenant(c), 0);
+  c.auth_tokens_file = "tokens.txt";
+  EXPECT_EQ(EffectiveMaxSessionsPerTenant(c), c.limits.max_sessions / 2);
+  EXPECT_EQ(EffectiveMaxMemoryBytesPerTenant(c), c.limits.max_memory_bytes / 2);
+  c.max_sessions_per_tenant = 7;
+  c.max_memory_bytes_per_tenant = 1 << 20;
+  EXPECT_EQ(EffectiveMaxSessionsPerTenant(c), 7);
+  EXPECT_EQ(EffectiveMaxMemoryBytesPerTenant(c), 1 << 20);
+  c.max_sessions_per_tenant = c.limits.max_sessions + 1;
+  Status s = ValidateConfig(c);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("--max-sessions-per-tenant"));
+  c.max_sessions_per_tenant = 0;
+  c.max_memory_bytes_per_tenant = -1;
+  s = ValidateConfig(c);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("--max-memory-bytes-per-tenant"));
 }
 
 TEST(TokenServerStartTest, ABadTokensFileStopsTheStartNamingTheLine) {

@@ -47,12 +47,11 @@ class BadInputTest : public ServiceFixture {
   }
 
   // Runs the case on a fresh context with the default deadline.
-  template <class Request, class Response, class Method>
-  grpc::Status Call(Method method, const Request& request) {
+  template <class Request, class Response>
+  grpc::Status Call(grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&, Response*),
+                    const Request& request) {
     Response response;
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx);
-    return ((*stub_).*method)(&ctx, request, &response);
+    return UnaryCall(*stub_, method, request, &response);
   }
 
   grpc::Status CreateWith(const std::function<void(pb::CreateSessionRequest*)>& edit) {
@@ -60,40 +59,35 @@ class BadInputTest : public ServiceFixture {
     r.set_rows(10);
     r.set_cols(10);
     edit(&r);
-    return Call<pb::CreateSessionRequest, pb::CreateSessionResponse>(
-        &pb::PlannerService::Stub::CreateSession, r);
+    return Call(&Stub::CreateSession, r);
   }
   grpc::Status GetWith(const std::string& id) {
     pb::GetSessionRequest r;
     r.set_session_id(id);
-    return Call<pb::GetSessionRequest, pb::GetSessionResponse>(
-        &pb::PlannerService::Stub::GetSession, r);
+    return Call(&Stub::GetSession, r);
   }
   grpc::Status DeleteWith(const std::string& id) {
     pb::DeleteSessionRequest r;
     r.set_session_id(id);
-    return Call<pb::DeleteSessionRequest, pb::DeleteSessionResponse>(
-        &pb::PlannerService::Stub::DeleteSession, r);
+    return Call(&Stub::DeleteSession, r);
   }
   grpc::Status ListWith(int size, const std::string& token) {
     pb::ListSessionsRequest r;
     r.set_page_size(size);
     r.set_page_token(token);
-    return Call<pb::ListSessionsRequest, pb::ListSessionsResponse>(
-        &pb::PlannerService::Stub::ListSessions, r);
+    return Call(&Stub::ListSessions, r);
   }
   grpc::Status PlanWith(const std::function<void(pb::PlanRequest*)>& edit) {
     pb::PlanRequest r = PlanRequestFor(id_, 0, 0, 0, 9);
     edit(&r);
-    return Call<pb::PlanRequest, pb::PlanResponse>(&pb::PlannerService::Stub::Plan, r);
+    return Call(&Stub::Plan, r);
   }
   grpc::Status EvaluateWith(const std::function<void(pb::EvaluatePathRequest*)>& edit) {
     pb::EvaluatePathRequest r;
     r.set_session_id(id_);
     for (int c = 0; c < 5; ++c) *r.add_path() = MakeCell(9, c);  // A legal straight path.
     edit(&r);
-    return Call<pb::EvaluatePathRequest, pb::EvaluatePathResponse>(
-        &pb::PlannerService::Stub::EvaluatePath, r);
+    return Call(&Stub::EvaluatePath, r);
   }
   grpc::Status GenerateWith(const std::function<void(pb::GenerateHypothesesRequest*)>& edit) {
     pb::GenerateHypothesesRequest r;
@@ -102,8 +96,7 @@ class BadInputTest : public ServiceFixture {
     o->set_probability(0.5);
     *o->add_cells() = MakeCell(8, 5);
     edit(&r);
-    return Call<pb::GenerateHypothesesRequest, pb::GenerateHypothesesResponse>(
-        &pb::PlannerService::Stub::GenerateHypotheses, r);
+    return Call(&Stub::GenerateHypotheses, r);
   }
   // A one-hypothesis upload whose messages `edit` changes (edit may add messages).
   grpc::Status UploadWith(
@@ -112,6 +105,39 @@ class BadInputTest : public ServiceFixture {
     auto msgs = Messages(id_, {{"N", 1.0, WallRows(false, false)}}, mode, true);
     edit(&msgs);
     return UploadMessages(msgs);
+  }
+
+  // That upload with its hypothesis chunk changed by `edit`.
+  grpc::Status UploadHypothesisWith(const std::function<void(pb::HypothesisChunk*)>& edit) {
+    return UploadWith(
+        [&](std::vector<pb::UploadHypothesesRequest>* m) { edit((*m)[0].mutable_hypothesis()); });
+  }
+  // That upload without its rows: `edit` gives the cells instead.
+  grpc::Status UploadCellsWith(const std::function<void(pb::HypothesisChunk*)>& edit) {
+    return UploadHypothesisWith([&](pb::HypothesisChunk* h) {
+      h->clear_rows();
+      edit(h);
+    });
+  }
+  // That upload with its last row moved to a continuation chunk, which `edit` changes.
+  grpc::Status UploadSplitWith(const std::function<void(pb::HypothesisChunk*)>& edit) {
+    return UploadWith([&](std::vector<pb::UploadHypothesesRequest>* m) {
+      (*m)[0].mutable_hypothesis()->mutable_rows()->RemoveLast();
+      pb::UploadHypothesesRequest c;
+      c.mutable_hypothesis()->set_continuation(true);
+      edit(c.mutable_hypothesis());
+      c.mutable_hypothesis()->add_rows("..........");
+      m->push_back(c);
+    });
+  }
+  // That upload followed by `copies` fixed-layer messages that `edit` fills.
+  grpc::Status UploadFixedLayerWith(const std::function<void(pb::FixedLayerChunk*)>& edit,
+                                    int copies = 1) {
+    return UploadWith([&](std::vector<pb::UploadHypothesesRequest>* m) {
+      pb::UploadHypothesesRequest f;
+      edit(f.mutable_fixed_layer());
+      for (int i = 0; i < copies; ++i) m->push_back(f);
+    });
   }
 
   std::vector<BadCase> Cases();
@@ -124,6 +150,8 @@ std::vector<BadCase> BadInputTest::Cases() {
   using E = pb::EvaluatePathRequest;
   using G = pb::GenerateHypothesesRequest;
   using M = std::vector<pb::UploadHypothesesRequest>;
+  using H = pb::HypothesisChunk;
+  using F = pb::FixedLayerChunk;
   const std::string huge_id(10 << 20, 'a');
   const std::string other = "0123456789abcdef0123456789abcdef";  // Valid, but nobody's.
   const auto rows = WallRows(false, false);
@@ -142,16 +170,6 @@ std::vector<BadCase> BadInputTest::Cases() {
            r->set_cols(1000);
          });
        }},
-      {"resolution -1", Code::INVALID_ARGUMENT, "resolution",
-       [=, this] { return CreateWith([](R* r) { r->set_resolution(-1); }); }},
-      {"resolution 1e308", Code::INVALID_ARGUMENT, "resolution",
-       [=, this] { return CreateWith([](R* r) { r->set_resolution(1e308); }); }},
-      {"resolution 5e-324", Code::INVALID_ARGUMENT, "resolution",
-       [=, this] { return CreateWith([](R* r) { r->set_resolution(5e-324); }); }},
-      {"resolution NaN", Code::INVALID_ARGUMENT, "resolution",
-       [=, this] { return CreateWith([](R* r) { r->set_resolution(kNaN); }); }},
-      {"resolution inf", Code::INVALID_ARGUMENT, "resolution",
-       [=, this] { return CreateWith([](R* r) { r->set_resolution(kInf); }); }},
       {"origin_x NaN", Code::INVALID_ARGUMENT, "origin_x",
        [=, this] { return CreateWith([](R* r) { r->set_origin_x(kNaN); }); }},
       {"origin_x 2e9", Code::INVALID_ARGUMENT, "origin_x",
@@ -195,24 +213,6 @@ std::vector<BadCase> BadInputTest::Cases() {
        [=, this] { return UploadWith([=, this](M* m) { (*m)[0].set_session_id(other); }); }},
       {"upload mode 99", Code::INVALID_ARGUMENT, "mode",
        [=, this] { return UploadWith([](M* m) { (*m)[0].set_mode(pb::UploadMode(99)); }); }},
-      {"upload weight 0", Code::INVALID_ARGUMENT, "weight",
-       [=, this] { return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(0); }); }},
-      {"upload weight -1", Code::INVALID_ARGUMENT, "weight",
-       [=, this] {
-         return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(-1); });
-       }},
-      {"upload weight NaN", Code::INVALID_ARGUMENT, "weight",
-       [=, this] {
-         return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(kNaN); });
-       }},
-      {"upload weight inf", Code::INVALID_ARGUMENT, "weight",
-       [=, this] {
-         return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(kInf); });
-       }},
-      {"upload weight 1e7", Code::INVALID_ARGUMENT, "weight",
-       [=, this] {
-         return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_weight(1e7); });
-       }},
       {"upload weights sum 0.9", Code::INVALID_ARGUMENT, "sum",
        [=, this] {
          return UploadWith([](M* m) {
@@ -221,60 +221,30 @@ std::vector<BadCase> BadInputTest::Cases() {
          });
        }},
       {"upload name 65 bytes", Code::INVALID_ARGUMENT, "name",
-       [=, this] {
-         return UploadWith(
-             [](M* m) { (*m)[0].mutable_hypothesis()->set_name(std::string(65, 'n')); });
-       }},
+       [=, this] { return UploadHypothesisWith([](H* h) { h->set_name(std::string(65, 'n')); }); }},
       {"upload name newline", Code::INVALID_ARGUMENT, "name",
-       [=, this] {
-         return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_name("a\nINFO forged"); });
-       }},
+       [=, this] { return UploadHypothesisWith([](H* h) { h->set_name("a\nINFO forged"); }); }},
       {"upload too few rows", Code::INVALID_ARGUMENT, "rows received",
-       [=, this] {
-         return UploadWith(
-             [](M* m) { (*m)[0].mutable_hypothesis()->mutable_rows()->RemoveLast(); });
-       }},
+       [=, this] { return UploadHypothesisWith([](H* h) { h->mutable_rows()->RemoveLast(); }); }},
       {"upload row too long", Code::INVALID_ARGUMENT, "row 0",
-       [=, this] {
-         return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_rows(0, "..........."); });
-       }},
+       [=, this] { return UploadHypothesisWith([](H* h) { h->set_rows(0, "..........."); }); }},
       {"upload bad character", Code::INVALID_ARGUMENT, "unknown character",
-       [=, this] {
-         return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_rows(2, "..x......."); });
-       }},
+       [=, this] { return UploadHypothesisWith([](H* h) { h->set_rows(2, "..x......."); }); }},
       {"upload control character", Code::INVALID_ARGUMENT, "\\x07",
        [=, this] {
-         return UploadWith(
-             [](M* m) { (*m)[0].mutable_hypothesis()->set_rows(2, std::string("..\a.......")); });
+         return UploadHypothesisWith([](H* h) { h->set_rows(2, std::string("..\a.......")); });
        }},
       {"upload rows and cells", Code::INVALID_ARGUMENT, "rows or cells",
        [=, this] {
-         return UploadWith(
-             [](M* m) { (*m)[0].mutable_hypothesis()->set_cells(std::string(100, '\0')); });
+         return UploadHypothesisWith([](H* h) { h->set_cells(std::string(100, '\0')); });
        }},
       {"upload cells not whole rows", Code::INVALID_ARGUMENT, "cells has",
-       [=, this] {
-         return UploadWith([](M* m) {
-           auto* h = (*m)[0].mutable_hypothesis();
-           h->clear_rows();
-           h->set_cells(std::string(15, '\0'));
-         });
-       }},
+       [=, this] { return UploadCellsWith([](H* h) { h->set_cells(std::string(15, '\0')); }); }},
       {"upload too many cells", Code::INVALID_ARGUMENT, "cells bring",
-       [=, this] {
-         return UploadWith([](M* m) {
-           auto* h = (*m)[0].mutable_hypothesis();
-           h->clear_rows();
-           h->set_cells(std::string(110, '\0'));
-         });
-       }},
+       [=, this] { return UploadCellsWith([](H* h) { h->set_cells(std::string(110, '\0')); }); }},
       {"upload blocked cell outside", Code::INVALID_ARGUMENT, "blocked_cells[0]",
        [=, this] {
-         return UploadWith([](M* m) {
-           auto* h = (*m)[0].mutable_hypothesis();
-           h->clear_rows();
-           *h->add_blocked_cells() = MakeCell(10, 0);
-         });
+         return UploadCellsWith([](H* h) { *h->add_blocked_cells() = MakeCell(10, 0); });
        }},
       {"upload dense then sparse", Code::INVALID_ARGUMENT, "mixes",
        [=, this] {
@@ -286,58 +256,19 @@ std::vector<BadCase> BadInputTest::Cases() {
          });
        }},
       {"upload continuation first", Code::INVALID_ARGUMENT, "continuation",
-       [=, this] {
-         return UploadWith([](M* m) { (*m)[0].mutable_hypothesis()->set_continuation(true); });
-       }},
+       [=, this] { return UploadHypothesisWith([](H* h) { h->set_continuation(true); }); }},
       {"upload continuation weight", Code::INVALID_ARGUMENT, "different weight",
-       [=, this] {
-         return UploadWith([](M* m) {
-           auto* h = (*m)[0].mutable_hypothesis();
-           h->mutable_rows()->RemoveLast();
-           pb::UploadHypothesesRequest c;
-           c.mutable_hypothesis()->set_continuation(true);
-           c.mutable_hypothesis()->set_weight(0.5);
-           c.mutable_hypothesis()->add_rows("..........");
-           m->push_back(c);
-         });
-       }},
+       [=, this] { return UploadSplitWith([](H* c) { c->set_weight(0.5); }); }},
       {"upload continuation name", Code::INVALID_ARGUMENT, "continuation chunk names",
-       [=, this] {
-         return UploadWith([](M* m) {
-           auto* h = (*m)[0].mutable_hypothesis();
-           h->mutable_rows()->RemoveLast();
-           pb::UploadHypothesesRequest c;
-           c.mutable_hypothesis()->set_continuation(true);
-           c.mutable_hypothesis()->set_name("other");
-           c.mutable_hypothesis()->add_rows("..........");
-           m->push_back(c);
-         });
-       }},
+       [=, this] { return UploadSplitWith([](H* c) { c->set_name("other"); }); }},
       {"upload two fixed layers", Code::INVALID_ARGUMENT, "second fixed layer",
        [=, this] {
-         return UploadWith([](M* m) {
-           pb::UploadHypothesesRequest f;
-           *f.mutable_fixed_layer()->add_blocked_cells() = MakeCell(1, 1);
-           m->push_back(f);
-           m->push_back(f);
-         });
+         return UploadFixedLayerWith([](F* f) { *f->add_blocked_cells() = MakeCell(1, 1); }, 2);
        }},
       {"upload fixed continuation alone", Code::INVALID_ARGUMENT, "fixed_layer continuation",
-       [=, this] {
-         return UploadWith([](M* m) {
-           pb::UploadHypothesesRequest f;
-           f.mutable_fixed_layer()->set_continuation(true);
-           m->push_back(f);
-         });
-       }},
+       [=, this] { return UploadFixedLayerWith([](F* f) { f->set_continuation(true); }); }},
       {"upload fixed short", Code::INVALID_ARGUMENT, "fixed_layer",
-       [=, this] {
-         return UploadWith([](M* m) {
-           pb::UploadHypothesesRequest f;
-           f.mutable_fixed_layer()->add_rows("..........");
-           m->push_back(f);
-         });
-       }},
+       [=, this] { return UploadFixedLayerWith([](F* f) { f->add_rows(".........."); }); }},
       {"upload later session_id", Code::INVALID_ARGUMENT, "session_id",
        [=, this] {
          return UploadWith([=, this](M* m) {
@@ -417,21 +348,13 @@ std::vector<BadCase> BadInputTest::Cases() {
        [=, this] { return GenerateWith([](G* r) { r->mutable_obstacles(0)->clear_cells(); }); }},
       {"generate rectangle outside", Code::INVALID_ARGUMENT, "rectangles[0]",
        [=, this] {
-         return GenerateWith([](G* r) {
-           auto* q = r->mutable_obstacles(0)->add_rectangles();
-           q->set_row(8);
-           q->set_col(8);
-           q->set_height(3);
-           q->set_width(1);
-         });
+         return GenerateWith(
+             [](G* r) { *r->mutable_obstacles(0)->add_rectangles() = MakeRectangle(8, 8, 3, 1); });
        }},
       {"generate empty rectangle", Code::INVALID_ARGUMENT, "rectangles[0]",
        [=, this] {
-         return GenerateWith([](G* r) {
-           auto* q = r->mutable_obstacles(0)->add_rectangles();
-           q->set_height(0);
-           q->set_width(1);
-         });
+         return GenerateWith(
+             [](G* r) { *r->mutable_obstacles(0)->add_rectangles() = MakeRectangle(0, 0, 0, 1); });
        }},
       {"generate cell outside", Code::INVALID_ARGUMENT, "cells[1]",
        [=, this] {
@@ -502,12 +425,6 @@ std::vector<BadCase> BadInputTest::Cases() {
            r->mutable_goal_world()->set_y(5);
          });
        }},
-      {"plan gamma 0.5", Code::INVALID_ARGUMENT, "options.gamma",
-       [=, this] { return PlanWith([](P* r) { r->mutable_options()->set_gamma(0.5); }); }},
-      {"plan gamma NaN", Code::INVALID_ARGUMENT, "options.gamma",
-       [=, this] { return PlanWith([](P* r) { r->mutable_options()->set_gamma(kNaN); }); }},
-      {"plan gamma 2000", Code::INVALID_ARGUMENT, "options.gamma",
-       [=, this] { return PlanWith([](P* r) { r->mutable_options()->set_gamma(2000); }); }},
       {"plan connectivity 9", Code::INVALID_ARGUMENT, "options.connectivity",
        [=, this] {
          return PlanWith([](P* r) { r->mutable_options()->set_connectivity(pb::Connectivity(9)); });
@@ -570,6 +487,22 @@ std::vector<BadCase> BadInputTest::Cases() {
       {"evaluate time_limit above max", Code::INVALID_ARGUMENT, "time_limit_ms",
        [=, this] { return EvaluateWith([](E* r) { r->set_time_limit_ms(400'000); }); }},
   };
+  // One field, several bad values each.
+  const std::pair<const char*, double> resolutions[] = {
+      {"-1", -1}, {"1e308", 1e308}, {"5e-324", 5e-324}, {"NaN", kNaN}, {"inf", kInf}};
+  for (const auto& [label, v] : resolutions)
+    t.push_back({std::string("resolution ") + label, Code::INVALID_ARGUMENT, "resolution",
+                 [=, this] { return CreateWith([v](R* r) { r->set_resolution(v); }); }});
+  const std::pair<const char*, double> weights[] = {
+      {"0", 0}, {"-1", -1}, {"NaN", kNaN}, {"inf", kInf}, {"1e7", 1e7}};
+  for (const auto& [label, v] : weights)
+    t.push_back({std::string("upload weight ") + label, Code::INVALID_ARGUMENT, "weight",
+                 [=, this] { return UploadHypothesisWith([v](H* h) { h->set_weight(v); }); }});
+  const std::pair<const char*, double> gammas[] = {{"0.5", 0.5}, {"NaN", kNaN}, {"2000", 2000}};
+  for (const auto& [label, v] : gammas)
+    t.push_back(
+        {std::string("plan gamma ") + label, Code::INVALID_ARGUMENT, "options.gamma",
+         [=, this] { return PlanWith([v](P* r) { r->mutable_options()->set_gamma(v); }); }});
   return t;
 }
 
@@ -663,9 +596,7 @@ TEST_F(BadInputTest, EvaluatedPathsAreNotLabelledAsAFusedSearch) {
   r.set_session_id(id_);
   for (int c = 0; c < 5; ++c) *r.add_path() = MakeCell(9, c);
   pb::EvaluatePathResponse resp;
-  grpc::ClientContext ctx;
-  SetDeadline(&ctx);
-  ASSERT_TRUE(stub_->EvaluatePath(&ctx, r, &resp).ok());
+  ASSERT_TRUE(UnaryCall(*stub_, &Stub::EvaluatePath, r, &resp).ok());
   EXPECT_EQ(resp.evaluation().strategy(), pb::STRATEGY_EVALUATED);
   EXPECT_EQ(resp.evaluation().gamma(), 0.0);
   EXPECT_EQ(resp.evaluation().label(), "evaluated");

@@ -50,9 +50,40 @@ class ConcurrencyTest : public ServiceFixture {
     EXPECT_TRUE(st.ok()) << st.error_message();
     return id;
   }
+
+  // A plan across a fresh BigSession(kBig) with baselines: long enough to be cut short.
+  pb::PlanRequest BigPlanRequest();
+
+  // The workers are free again: a plan on a small session works.
+  void ExpectASmallPlanWorks() {
+    const std::string small = CreateSession();
+    ASSERT_TRUE(Upload(small, DefaultHypotheses()).ok());
+    pb::PlanResponse resp;
+    EXPECT_TRUE(Plan(PlanRequestFor(small, 0, 0, 0, 9), &resp).ok());
+  }
 };
 
 constexpr int kBig = 601;  // Walls at columns 3, 7, ..., 599; column 600 is free.
+
+pb::PlanRequest ConcurrencyTest::BigPlanRequest() {
+  pb::PlanRequest req = PlanRequestFor(BigSession(kBig), 0, 0, 0, kBig - 1);
+  req.set_include_baselines(true);
+  return req;
+}
+
+// A Plan call through the async stub, started by the constructor; `done` holds its status once
+// it finished.
+struct AsyncPlan {
+  AsyncPlan(Stub* stub, const pb::PlanRequest& request) : req(request) {
+    SetDeadline(&ctx);
+    stub->async()->Plan(&ctx, &req, &resp, [this](grpc::Status s) { finished.set_value(s); });
+  }
+  pb::PlanRequest req;
+  pb::PlanResponse resp;
+  grpc::ClientContext ctx;
+  std::promise<grpc::Status> finished;
+  std::future<grpc::Status> done = finished.get_future();
+};
 
 // Holds every worker of the service with a job that waits until Release(), so jobs queued
 // meanwhile deterministically wait. Released (at the latest) when it goes out of scope.
@@ -109,29 +140,19 @@ class WorkerHold {
 };
 
 TEST_F(ConcurrencyTest, TimeBudgetStopsTheSearchWithDeadlineExceeded) {
-  const std::string id = BigSession(kBig);
-  pb::PlanRequest req = PlanRequestFor(id, 0, 0, 0, kBig - 1);
+  pb::PlanRequest req = BigPlanRequest();
   req.set_time_limit_ms(1);
-  req.set_include_baselines(true);
   pb::PlanResponse resp;
   grpc::Status st = Plan(req, &resp);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
   EXPECT_THAT(st.error_message(), HasSubstr("time budget"));
-  // The workers are free again: a small plan still works.
-  const std::string small = CreateSession();
-  ASSERT_TRUE(Upload(small, DefaultHypotheses()).ok());
-  EXPECT_TRUE(Plan(PlanRequestFor(small, 0, 0, 0, 9), &resp).ok());
+  ExpectASmallPlanWorks();
 }
 
 TEST_F(ConcurrencyTest, CallDeadlineOfOneMillisecondIsDeadlineExceeded) {
-  const std::string id = BigSession(kBig);
-  pb::PlanRequest req = PlanRequestFor(id, 0, 0, 0, kBig - 1);
-  req.set_include_baselines(true);
   pb::PlanResponse resp;
-  EXPECT_EQ(Plan(req, &resp, 1ms).error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
-  const std::string small = CreateSession();
-  ASSERT_TRUE(Upload(small, DefaultHypotheses()).ok());
-  EXPECT_TRUE(Plan(PlanRequestFor(small, 0, 0, 0, 9), &resp).ok());
+  EXPECT_EQ(Plan(BigPlanRequest(), &resp, 1ms).error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  ExpectASmallPlanWorks();
 }
 
 // A GetSession started while every worker is held: whether it answered within `wait`, and that
@@ -190,30 +211,21 @@ TEST_F(ConcurrencyTest, DurableStoreReadsWaitForAWorkerNotTheCallbackThreads) {
 }
 
 TEST_F(ConcurrencyTest, ClientCancelIsCancelled) {
-  const std::string id = BigSession(kBig);
-  pb::PlanRequest req = PlanRequestFor(id, 0, 0, 0, kBig - 1);
-  req.set_include_baselines(true);
+  const pb::PlanRequest req = BigPlanRequest();
   // Every worker is held, so the plan cannot have run (let alone finished) when the cancel
   // lands: the answer is CANCELLED, never OK.
   WorkerHold hold(server_->service());
-  pb::PlanResponse resp;
-  grpc::ClientContext ctx;
-  SetDeadline(&ctx);
-  std::promise<grpc::Status> done;
-  stub_->async()->Plan(&ctx, &req, &resp, [&done](grpc::Status s) { done.set_value(s); });
+  AsyncPlan plan(stub_.get(), req);
   ASSERT_TRUE(hold.WaitQueued(1, 60s));  // The plan's job waits behind the hold.
-  ctx.TryCancel();
-  auto fut = done.get_future();
-  ASSERT_EQ(fut.wait_for(60s), std::future_status::ready);
-  const grpc::Status st = fut.get();
+  plan.ctx.TryCancel();
+  ASSERT_EQ(plan.done.wait_for(60s), std::future_status::ready);
+  const grpc::Status st = plan.done.get();
   EXPECT_EQ(st.error_code(), grpc::StatusCode::CANCELLED) << st.error_message();
-  EXPECT_FALSE(resp.has_primary());
+  EXPECT_FALSE(plan.resp.has_primary());
   // Released, the workers run the cancelled plan (its stop check ends it) and are free again.
   hold.Release();
   ASSERT_TRUE(hold.WaitIdle(120s));
-  const std::string small = CreateSession();
-  ASSERT_TRUE(Upload(small, DefaultHypotheses()).ok());
-  EXPECT_TRUE(Plan(PlanRequestFor(small, 0, 0, 0, 9), &resp).ok());
+  ExpectASmallPlanWorks();
 }
 
 TEST_F(ConcurrencyTest, ManyClientsOnOneSessionStayConsistent) {
@@ -340,29 +352,22 @@ class ShutdownTest : public ConcurrencyTest {
 };
 
 TEST_F(ShutdownTest, ShutdownWithACallInFlightEndsIt) {
-  const std::string id = BigSession(kBig);
-  pb::PlanRequest req = PlanRequestFor(id, 0, 0, 0, kBig - 1);
-  req.set_include_baselines(true);
+  const pb::PlanRequest req = BigPlanRequest();
   // The one worker is held, so the plan is still queued when the server shuts down: it cannot
   // answer OK first. A shutdown without grace closes the transport under the call: the client
   // sees UNAVAILABLE (retry elsewhere or later), which is what a client should get here.
   WorkerHold hold(server_->service());
-  pb::PlanResponse resp;
-  grpc::ClientContext ctx;
-  SetDeadline(&ctx);
-  std::promise<grpc::Status> done;
-  stub_->async()->Plan(&ctx, &req, &resp, [&done](grpc::Status s) { done.set_value(s); });
+  AsyncPlan plan(stub_.get(), req);
   ASSERT_TRUE(hold.WaitQueued(1, 60s));  // The plan's job waits behind the hold.
   // Shutdown returns once every call finished, i.e. after the held worker ran the plan's job.
   std::thread shutdown([this] { server_->Shutdown(0ms); });
-  auto fut = done.get_future();
-  const bool answered = fut.wait_for(60s) == std::future_status::ready;
+  const bool answered = plan.done.wait_for(60s) == std::future_status::ready;
   hold.Release();
   shutdown.join();
   ASSERT_TRUE(answered);
-  const grpc::Status st = fut.get();
+  const grpc::Status st = plan.done.get();
   EXPECT_EQ(st.error_code(), grpc::StatusCode::UNAVAILABLE) << st.error_message();
-  EXPECT_FALSE(resp.has_primary());
+  EXPECT_FALSE(plan.resp.has_primary());
 }
 
 }  // namespace

@@ -123,9 +123,7 @@ TEST_F(HealthReflectionTest, HealthNeedsNoTokenWhenTheServiceDoes) {
   std::string response;
   EXPECT_TRUE(Unary("/grpc.health.v1.Health/Check", "", &response).ok());
   pb::ListSessionsResponse listed;
-  grpc::ClientContext ctx;
-  SetDeadline(&ctx);
-  EXPECT_EQ(stub_->ListSessions(&ctx, pb::ListSessionsRequest(), &listed).error_code(),
+  EXPECT_EQ(UnaryCall(*stub_, &Stub::ListSessions, pb::ListSessionsRequest(), &listed).error_code(),
             grpc::StatusCode::UNAUTHENTICATED);
 }
 

@@ -10,11 +10,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <mutex>
+#include <regex>
 #include <thread>
 
 #include "rescueplan/server/http/http_api.h"
 #include "rescueplan/server/http/http_gateway.h"
 #include "rescueplan/api/grpc_status.h"
+#include "http_test_client.h"
 #include "service_fixture.h"
 
 namespace rescueplan::server::testing {
@@ -285,11 +287,12 @@ TEST_F(GatewayFixture, ErrorsKeepTheServiceCodeAndMessage) {
   EXPECT_EQ(ErrorStatus(broken), "INVALID_ARGUMENT");
   EXPECT_NE(ErrorMessage(broken).find("request body (PlanRequest in JSON)"), std::string::npos)
       << broken.body;
-  // A JSON body sent as a form (curl -d's Content-Type) is still read as JSON.
+  // A JSON body sent as a form (curl -d's Content-Type) is refused: JSON only (see
+  // BodiesMustBeJson).
   httplib::Result form = client_->Post("/v1/sessions", R"({"rows": 3, "cols": 4})",
                                        "application/x-www-form-urlencoded");
   ASSERT_TRUE(form);
-  EXPECT_EQ(form->status, 200) << form->body;
+  EXPECT_EQ(form->status, 415) << form->body;
   // Unknown fields are refused, not ignored.
   Reply unknown = Send("POST", "/v1/sessions/" + id + ":plan", R"({"strat": 1})");
   EXPECT_EQ(unknown.status, 400);
@@ -534,6 +537,171 @@ TEST_F(GatewayFixture, BodyLargerThanTheLimitIs413) {
   EXPECT_EQ(Send("POST", "/v1/sessions", R"({"rows": 2, "cols": 2})").status, 200);
 }
 
+// Issue 22, "HTTP conventions": 405 with Allow, empty bodies, 415, messages for curl users, a true
+// 413, one error shape.
+TEST_F(GatewayFixture, WrongMethodOnAKnownRouteIs405WithAllow) {
+  const std::string id = CreateViaHttp();
+  Reply get_plan = Send("GET", "/v1/sessions/" + id + ":plan");
+  EXPECT_EQ(get_plan.status, 405) << get_plan.body;
+  EXPECT_EQ(ErrorStatus(get_plan), "UNIMPLEMENTED");
+  EXPECT_NE(ErrorMessage(get_plan).find("it takes POST"), std::string::npos) << get_plan.body;
+  httplib::Result r = client_->Get(("/v1/sessions/" + id + ":plan").c_str());
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->get_header_value("Allow"), "POST");
+  httplib::Result put = client_->Put("/v1/sessions", "{}", "application/json");
+  ASSERT_TRUE(put);
+  EXPECT_EQ(put->status, 405);
+  EXPECT_EQ(put->get_header_value("Allow"), "GET, HEAD, POST");
+  httplib::Result post_one =
+      client_->Post(("/v1/sessions/" + id).c_str(), "{}", "application/json");
+  ASSERT_TRUE(post_one);
+  EXPECT_EQ(post_one->status, 405);
+  EXPECT_EQ(post_one->get_header_value("Allow"), "DELETE, GET, HEAD");
+  httplib::Result del_health = client_->Delete("/healthz");
+  ASSERT_TRUE(del_health);
+  EXPECT_EQ(del_health->status, 405);
+  EXPECT_EQ(del_health->get_header_value("Allow"), "GET, HEAD");
+  // An unknown path stays 404, and the session was left alone.
+  EXPECT_EQ(Send("GET", "/v1/session").status, 404);
+  EXPECT_EQ(Send("GET", "/v1/sessions/" + id).status, 200);
+}
+
+TEST_F(GatewayFixture, EmptyBodyIsAcceptedWhereNoFieldIsRequired) {
+  const std::string id = CreateViaHttp();
+  ASSERT_EQ(Send("POST", "/v1/sessions/" + id + "/hypotheses", UploadBody()).status, 200);
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(gateway_->port()) + "\r\n";
+  // curl -X POST URL: neither Content-Length nor a body, so the request has no body (RFC 9112);
+  // before, the gateway waited for one until its read timeout and answered 400.
+  const auto begin = std::chrono::steady_clock::now();
+  RawHttp bare(gateway_->port());
+  ASSERT_TRUE(bare.Send("POST /v1/sessions/" + id + ":resetBelief HTTP/1.1\r\n" + host + "\r\n"));
+  RawHttp::Response reset = bare.Read();
+  ASSERT_TRUE(reset.complete);
+  EXPECT_EQ(reset.status, 200) << reset.body;
+  EXPECT_LT(std::chrono::steady_clock::now() - begin, std::chrono::seconds(2));
+  // Content-Length: 0, with curl -d ''`s form type or none at all.
+  for (const char* type : {"", "Content-Type: application/x-www-form-urlencoded\r\n"}) {
+    RawHttp empty(gateway_->port());
+    ASSERT_TRUE(empty.Send("POST /v1/sessions/" + id + ":resetBelief HTTP/1.1\r\n" + host + type +
+                           "Content-Length: 0\r\n\r\n"));
+    RawHttp::Response answer = empty.Read();
+    EXPECT_EQ(answer.status, 200) << type << answer.body;
+  }
+  // Where a field is required, the service says which.
+  Reply no_upload = Send("POST", "/v1/sessions/" + id + "/hypotheses", "");
+  EXPECT_EQ(no_upload.status, 400);
+  EXPECT_NE(ErrorMessage(no_upload).find("no upload message"), std::string::npos) << no_upload.body;
+}
+
+TEST_F(GatewayFixture, BodiesMustBeJson) {
+  const std::string body = R"({"rows": 3, "cols": 4})";
+  for (const char* type : {"application/x-www-form-urlencoded", "text/plain", "multipart/form-data",
+                           "application/json; charset=iso-8859-1", "application/jsonx"}) {
+    httplib::Result r = client_->Post("/v1/sessions", body, type);
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 415) << type << ": " << r->body;
+    Reply reply{r->status, r->body, r->get_header_value("Content-Type")};
+    EXPECT_NE(ErrorMessage(reply).find("send the header Content-Type: application/json (curl: "
+                                       "--json, or -H 'Content-Type: application/json')"),
+              std::string::npos)
+        << r->body;
+  }
+  for (const char* type : {"application/json", "application/json; charset=utf-8",
+                           "Application/JSON;charset=\"UTF-8\""}) {
+    httplib::Result r = client_->Post("/v1/sessions", body, type);
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 200) << type << ": " << r->body;
+  }
+  // A body without any Content-Type, and a compressed one.
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(gateway_->port()) + "\r\n";
+  RawHttp untyped(gateway_->port());
+  ASSERT_TRUE(untyped.Send("POST /v1/sessions HTTP/1.1\r\n" + host +
+                           "Content-Length: " + std::to_string(body.size()) + "\r\n\r\n" + body));
+  RawHttp::Response no_type = untyped.Read();
+  EXPECT_EQ(no_type.status, 415) << no_type.body;
+  EXPECT_NE(no_type.body.find("has no Content-Type"), std::string::npos) << no_type.body;
+  RawHttp gzip(gateway_->port());
+  ASSERT_TRUE(gzip.Send("POST /v1/sessions HTTP/1.1\r\n" + host +
+                        "Content-Type: application/json\r\nContent-Encoding: gzip\r\n"
+                        "Content-Length: 4\r\n\r\nabcd"));
+  RawHttp::Response zipped = gzip.Read();
+  EXPECT_EQ(zipped.status, 415) << zipped.body;
+  EXPECT_NE(zipped.body.find("must not be compressed"), std::string::npos) << zipped.body;
+}
+
+TEST_F(GatewayFixture, TooLargeSaysTheTrueSize) {
+  // A form-encoded body over 8 KiB: 415 (it is not JSON), never "larger than 67108864 bytes".
+  const std::string big_json = R"({"label": ")" + std::string(9000, 'x') + R"("})";
+  httplib::Result form =
+      client_->Post("/v1/sessions", big_json, "application/x-www-form-urlencoded");
+  ASSERT_TRUE(form);
+  EXPECT_EQ(form->status, 415) << form->body;
+  // The same 9 KB as JSON is read whole: the service judges it (a label longer than 64 bytes).
+  Reply label = Send("POST", "/v1/sessions", big_json);
+  EXPECT_EQ(label.status, 400) << label.body;
+  EXPECT_EQ(ErrorStatus(label), "INVALID_ARGUMENT");
+  // Over the limit: the announced size and the limit, before any of it is read.
+  StopGateway();
+  HttpGatewayOptions small = GatewayOptions();
+  small.max_body_bytes = 4096;
+  StartGateway(small);
+  Reply big = Send("POST", "/v1/sessions", big_json);
+  EXPECT_EQ(big.status, 413);
+  EXPECT_EQ(ErrorStatus(big), "RESOURCE_EXHAUSTED");
+  EXPECT_NE(ErrorMessage(big).find("the request body is " + std::to_string(big_json.size()) +
+                                   " bytes, more than this server takes (4096 bytes, "
+                                   "--max-message-bytes)"),
+            std::string::npos)
+      << big.body;
+  // Chunked, without a length: cut off at the limit.
+  RawHttp chunked(gateway_->port());
+  const std::string chunk = std::string(3000, ' ');
+  ASSERT_TRUE(chunked.Send(
+      "POST /v1/sessions HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(gateway_->port()) +
+      "\r\nContent-Type: application/json\r\nTransfer-Encoding: chunked\r\n\r\n"
+      "bb8\r\n" +
+      chunk + "\r\nbb8\r\n" + chunk + "\r\n0\r\n\r\n"));
+  RawHttp::Response cut = chunked.Read();
+  EXPECT_EQ(cut.status, 413) << cut.body;
+  EXPECT_NE(cut.body.find("larger than this server takes (4096 bytes"), std::string::npos)
+      << cut.body;
+}
+
+TEST_F(GatewayFixture, EveryErrorHasOneShapeWithItsKeysInOrder) {
+  const std::string id = CreateViaHttp();
+  const std::regex shape(
+      R"(\{"error":\{"code":([0-9]{3}),"status":"[A-Z_]+","message":"([^"\\]|\\.)*"\}\})");
+  std::vector<std::pair<int, std::string>> bodies;
+  auto add = [&](httplib::Result r) {
+    ASSERT_TRUE(r);
+    bodies.emplace_back(r->status, r->body);
+  };
+  add(client_->Get("/v2/<nothing>"));                           // 404, the gateway's.
+  add(client_->Get(("/v1/sessions/" + id + ":plan").c_str()));  // 405.
+  add(client_->Post("/v1/sessions", "{}", "text/plain"));       // 415.
+  add(client_->Post(("/v1/sessions/" + id + ":plan").c_str(), "{", "application/json"));  // 400.
+  add(client_->Get("/v1/sessions/0123456789abcdef0123456789abcdef"));  // 404, the service's.
+  add(client_->Get("/console/missing.js"));                            // 404, the console's.
+  add(client_->Get("/v1/sessions?page_size=lots"));                    // 400.
+  for (const auto& [status, body] : bodies) {
+    std::smatch m;
+    ASSERT_TRUE(std::regex_match(body, m, shape)) << body;
+    EXPECT_EQ(std::stoi(m[1].str()), status) << body;
+  }
+  // Text for people: '<' stays '<' (protobuf's printer wrote \u003c).
+  EXPECT_NE(bodies[0].second.find("no route GET /v2/<nothing>"), std::string::npos)
+      << bodies[0].second;
+  EXPECT_EQ(bodies[0].second.find("\\u003c"), std::string::npos) << bodies[0].second;
+  // Control characters and invalid UTF-8 are escaped or replaced: still valid JSON.
+  const std::string odd = JsonErrorBody(400, grpc::StatusCode::INVALID_ARGUMENT,
+                                        std::string("a\x01\"\\\n\xff\xc3\xa9<b>"));
+  EXPECT_EQ(odd,
+            "{\"error\":{\"code\":400,\"status\":\"INVALID_ARGUMENT\",\"message\":"
+            "\"a\\u0001\\\"\\\\\\n\xef\xbf\xbd\xc3\xa9<b>\"}}");
+  google::protobuf::Struct parsed;
+  EXPECT_TRUE(JsonStringToMessage(odd, &parsed).ok()) << odd;
+}
+
 TEST_F(GatewayFixture, PortInUseIsRefusedAndShutdownRefusesNewCalls) {
   HttpGatewayOptions same = GatewayOptions();
   same.listen = "127.0.0.1:" + std::to_string(gateway_->port());
@@ -573,9 +741,19 @@ TEST_F(GatewayFixture, ServesHttpsWithACertificate) {
   httplib::SSLClient https("127.0.0.1", gateway_->port());
   https.set_ca_cert_path(cert.c_str());
   https.enable_server_certificate_verification(true);
+  // Connections that never finish their TLS handshake (8, twice the request threads) hold no
+  // thread: a full HTTPS request still gets through at once.
+  std::vector<std::unique_ptr<RawHttp>> stalled;
+  for (int i = 0; i < 8; ++i) {
+    stalled.push_back(std::make_unique<RawHttp>(gateway_->port()));
+    stalled.back()->Send(std::string("\x16\x03\x01", 3));  // The start of a ClientHello.
+  }
+  const auto begin = std::chrono::steady_clock::now();
   httplib::Result r = https.Get("/healthz");
   ASSERT_TRUE(r) << httplib::to_string(r.error());
   EXPECT_EQ(r->status, 200);
+  EXPECT_LT(std::chrono::steady_clock::now() - begin, std::chrono::seconds(2));
+  stalled.clear();
   // Plain HTTP to the HTTPS port gets no HTTP answer.
   httplib::Client plain("127.0.0.1", gateway_->port());
   plain.set_read_timeout(5, 0);

@@ -92,17 +92,11 @@ TEST_F(MemoryLimitTest, AHugeSamplePoolIsRefusedBeforeTheFirstDraw) {
   for (int k = 0; k < 16; ++k) {  // 16 obstacles of 128 x 128 tile the whole grid.
     pb::UncertainObstacle* o = r.add_obstacles();
     o->set_probability(0.5);
-    pb::CellRectangle* rect = o->add_rectangles();
-    rect->set_row(128 * (k / 4));
-    rect->set_col(128 * (k % 4));
-    rect->set_height(128);
-    rect->set_width(128);
+    *o->add_rectangles() = MakeRectangle(128 * (k / 4), 128 * (k % 4), 128, 128);
   }
   BeginMeasure();
   pb::GenerateHypothesesResponse resp;
-  grpc::ClientContext ctx;
-  SetDeadline(&ctx);
-  grpc::Status st = stub_->GenerateHypotheses(&ctx, r, &resp);
+  grpc::Status st = UnaryCall(*stub_, &Stub::GenerateHypotheses, r, &resp);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_THAT(st.error_message(), HasSubstr("--max-memory-bytes"));
   EXPECT_THAT(st.error_message(), HasSubstr("2500 samples"));
@@ -196,6 +190,73 @@ TEST(MemoryBudgetStoreTest, AReplacedMapSetStaysCountedWhileSomethingHoldsIt) {
   EXPECT_EQ(budget.used(), two);
   ASSERT_TRUE(store.Delete("", a->id).ok());
   EXPECT_EQ(budget.used(), 0);
+}
+
+// Under a belief the plan once ran uncharged: Observe with a plan, Plan under the belief and
+// SimulateMission. Four 1024 x 1024 hypotheses: a 14 MiB map set, but the goal fields a plan
+// under the belief needs (4 x 1 Mi cells x 30 bytes without a replanning cache entry, which does
+// not fit either) do not fit the rest of the 64 MiB budget. Each is refused before it allocates,
+// and nothing stays charged.
+TEST_F(MemoryLimitTest, PlansUnderABeliefAndSimulatedMissionsAreChargedAndRefused) {
+  const std::string id = CreateSession(1024, 1024);
+  std::vector<pb::UploadHypothesesRequest> msgs;
+  for (int k = 0; k < 4; ++k) msgs.push_back(Sparse(k == 0 ? id : "", k + 1));
+  ASSERT_TRUE(UploadMessages(msgs).ok());
+  const std::int64_t stored = server_->service().budget().used();
+  BeginMeasure();
+  // Observe with a plan: the observation is recorded, the plan is refused.
+  pb::ObserveRequest obs;
+  obs.set_session_id(id);
+  *obs.mutable_robot() = MakeCell(0, 0);
+  *obs.mutable_plan()->mutable_goal() = MakeCell(1023, 1023);
+  obs.mutable_plan()->set_strategy(pb::STRATEGY_FUSED);
+  pb::ObserveResponse observed;
+  grpc::Status st = UnaryCall(*stub_, &Stub::Observe, obs, &observed);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << st.error_message();
+  EXPECT_THAT(st.error_message(), HasSubstr("--max-memory-bytes"));
+  EXPECT_THAT(st.error_message(), HasSubstr("the observation was recorded"));
+  EXPECT_THAT(st.error_message(), HasSubstr("plan under the belief"));
+  // Plan under that belief, every strategy.
+  for (pb::Strategy s : {pb::STRATEGY_FUSED, pb::STRATEGY_EXACT, pb::STRATEGY_FREESPACE}) {
+    pb::PlanRequest req = PlanRequestFor(id, 0, 0, 1023, 1023);
+    req.set_strategy(s);
+    pb::PlanResponse resp;
+    st = Plan(req, &resp);
+    EXPECT_EQ(st.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << pb::Strategy_Name(s);
+    EXPECT_THAT(st.error_message(), HasSubstr("--max-memory-bytes"));
+    EXPECT_THAT(st.error_message(), HasSubstr("plan under the belief"));
+  }
+  // SimulateMission on a free truth.
+  pb::SimulateMissionRequest sim;
+  sim.set_session_id(id);
+  for (int r = 0; r < 1024; ++r) sim.mutable_truth()->add_rows(std::string(1024, '.'));
+  *sim.mutable_start() = MakeCell(0, 0);
+  *sim.mutable_goal() = MakeCell(1023, 1023);
+  sim.set_strategy(pb::STRATEGY_FREESPACE);
+  sim.set_omit_trace(true);
+  pb::SimulateMissionResponse simulated;
+  st = UnaryCall(*stub_, &Stub::SimulateMission, sim, &simulated);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << st.error_message();
+  EXPECT_THAT(st.error_message(), HasSubstr("--max-memory-bytes"));
+  EXPECT_THAT(st.error_message(), HasSubstr("SimulateMission"));
+  ExpectPeakBelowLimit();
+  // The stored belief (one overlay byte a cell) is all that stays.
+  EXPECT_LE(server_->service().budget().used(), stored + (std::int64_t(2) << 20));
+  // A small session's plan under a belief and its simulated mission fit and run.
+  const std::string small = CreateSession(32, 32);
+  std::vector<pb::UploadHypothesesRequest> few;
+  for (int k = 0; k < 2; ++k) few.push_back(Sparse(k == 0 ? small : "", k + 1));
+  ASSERT_TRUE(UploadMessages(few).ok());
+  obs.set_session_id(small);
+  *obs.mutable_plan()->mutable_goal() = MakeCell(31, 31);
+  st = UnaryCall(*stub_, &Stub::Observe, obs, &observed);
+  EXPECT_TRUE(st.ok()) << st.error_message();
+  sim.set_session_id(small);
+  sim.mutable_truth()->clear_rows();
+  for (int r = 0; r < 32; ++r) sim.mutable_truth()->add_rows(std::string(32, '.'));
+  *sim.mutable_goal() = MakeCell(31, 31);
+  st = UnaryCall(*stub_, &Stub::SimulateMission, sim, &simulated);
+  EXPECT_TRUE(st.ok()) << st.error_message();
 }
 
 }  // namespace

@@ -19,13 +19,8 @@ class MissionFixture : public ServiceFixture {
     req.set_rows(10);
     req.set_cols(10);
     if (eps != nullptr) req.set_mismatch_factor(*eps);
-    pb::CreateSessionResponse resp;
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx);
-    grpc::Status st = stub_->CreateSession(&ctx, req, &resp);
-    EXPECT_TRUE(st.ok()) << st.error_message();
-    const std::string id = resp.session().session_id();
-    st = Upload(id, DefaultHypotheses());
+    const std::string id = CreateSessionFrom(req);
+    grpc::Status st = Upload(id, DefaultHypotheses());
     EXPECT_TRUE(st.ok()) << st.error_message();
     return id;
   }
@@ -48,24 +43,18 @@ class MissionFixture : public ServiceFixture {
   }
 
   grpc::Status Observe(const pb::ObserveRequest& req, pb::ObserveResponse* resp) {
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx);
-    return stub_->Observe(&ctx, req, resp);
+    return UnaryCall(*stub_, &Stub::Observe, req, resp);
   }
 
   grpc::Status Reset(const std::string& id, const double* eps, pb::ResetBeliefResponse* resp) {
     pb::ResetBeliefRequest req;
     req.set_session_id(id);
     if (eps != nullptr) req.set_mismatch_factor(*eps);
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx);
-    return stub_->ResetBelief(&ctx, req, resp);
+    return UnaryCall(*stub_, &Stub::ResetBelief, req, resp);
   }
 
   grpc::Status Simulate(const pb::SimulateMissionRequest& req, pb::SimulateMissionResponse* resp) {
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx);
-    return stub_->SimulateMission(&ctx, req, resp);
+    return UnaryCall(*stub_, &Stub::SimulateMission, req, resp);
   }
 
   pb::BeliefInfo BeliefOf(const std::string& id) {

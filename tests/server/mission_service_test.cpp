@@ -283,9 +283,7 @@ TEST_F(MissionServiceTest, MismatchFactorAtCreationResetAndUpload) {
   bad.set_cols(4);
   bad.set_mismatch_factor(-0.1);
   pb::CreateSessionResponse created;
-  grpc::ClientContext ctx;
-  SetDeadline(&ctx);
-  grpc::Status st = stub_->CreateSession(&ctx, bad, &created);
+  grpc::Status st = UnaryCall(*stub_, &Stub::CreateSession, bad, &created);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(st.error_message(), HasSubstr("mismatch_factor"));
 
@@ -322,9 +320,7 @@ TEST_F(MissionServiceTest, GetSessionShowsTheKnownOverlayWhenAsked) {
   req.set_session_id(id);
   req.set_include_known_rows(true);
   pb::GetSessionResponse got;
-  grpc::ClientContext ctx;
-  SetDeadline(&ctx);
-  ASSERT_TRUE(stub_->GetSession(&ctx, req, &got).ok());
+  ASSERT_TRUE(UnaryCall(*stub_, &Stub::GetSession, req, &got).ok());
   const pb::BeliefInfo& b = got.session().belief();
   ASSERT_EQ(b.known_rows_size(), 10);
   EXPECT_EQ(b.known_rows(8), "????..????");
@@ -438,6 +434,68 @@ TEST_F(MissionServiceTest, SimulateMissionRejectsBadRequests) {
   EXPECT_TRUE(r.step_bound_hit());
   EXPECT_FALSE(r.reached_goal());
   EXPECT_EQ(r.steps(), 3);
+}
+
+TEST_F(MissionServiceTest, MissionStrategiesRunAsThemselvesOrAreRefusedByName) {
+  const std::string id = WorldSession();
+  const std::string stored = StoredState(id);
+  auto simulate = [&](pb::Strategy s) {
+    pb::SimulateMissionRequest req;
+    req.set_session_id(id);
+    for (const std::string& row : WallRows(false, true)) req.mutable_truth()->add_rows(row);
+    *req.mutable_start() = MakeCell(0, 0);
+    *req.mutable_goal() = MakeCell(0, 9);
+    req.set_strategy(s);
+    return req;
+  };
+  // Every strategy SimulateMission accepts runs as itself: its label names it.
+  const std::pair<pb::Strategy, const char*> accepted[] = {
+      {pb::STRATEGY_UNSPECIFIED, "fused(1.0)"},
+      {pb::STRATEGY_FUSED, "fused(1.0)"},
+      {pb::STRATEGY_FREESPACE, "freespace"},
+      {pb::STRATEGY_MOST_LIKELY, "most_likely"},
+      {pb::STRATEGY_PESSIMISTIC, "pessimistic"},
+      {pb::STRATEGY_EXACT, "exact"},
+      {pb::STRATEGY_AUTO, "auto"}};
+  pb::SimulateMissionResponse r;
+  for (const auto& [s, label] : accepted) {
+    grpc::Status st = Simulate(simulate(s), &r);
+    ASSERT_TRUE(st.ok()) << pb::Strategy_Name(s) << ": " << st.error_message();
+    EXPECT_EQ(r.strategy_label(), label);
+  }
+  // Any other is refused with a message that names it, by SimulateMission and by Observe.
+  const std::pair<int, const char*> refused[] = {{pb::STRATEGY_OPTIMISTIC, "STRATEGY_OPTIMISTIC"},
+                                                 {pb::STRATEGY_MAP_K, "STRATEGY_MAP_K"},
+                                                 {pb::STRATEGY_EVALUATED, "STRATEGY_EVALUATED"},
+                                                 {42, "42"}};
+  for (const auto& [value, name] : refused) {
+    grpc::Status st = Simulate(simulate(pb::Strategy(value)), &r);
+    EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << name;
+    EXPECT_THAT(st.error_message(), HasSubstr(name));
+    pb::ObserveRequest obs = ObserveAt(id, 0, 0);
+    AskPlan(&obs, 0, 9, pb::Strategy(value));
+    pb::ObserveResponse o;
+    st = Observe(obs, &o);
+    EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << name;
+    EXPECT_THAT(st.error_message(), HasSubstr("plan.strategy: "));
+    EXPECT_THAT(st.error_message(), HasSubstr(name));
+  }
+  EXPECT_EQ(StoredState(id), stored);  // Refused Observes changed nothing.
+  // Plan keeps one request meaningful on the prior and under a belief: there OPTIMISTIC plans
+  // FREESPACE and the response says so.
+  pb::ObserveResponse o;
+  ASSERT_TRUE(Observe(ObserveAt(id, 0, 0), &o).ok());
+  pb::PlanRequest plan = PlanRequestFor(id, 0, 0, 0, 9);
+  plan.set_strategy(pb::STRATEGY_OPTIMISTIC);
+  pb::PlanResponse p;
+  grpc::Status st = Plan(plan, &p);
+  ASSERT_TRUE(st.ok()) << st.error_message();
+  EXPECT_EQ(p.primary().strategy(), pb::STRATEGY_FREESPACE);
+  EXPECT_EQ(p.primary().label(), "freespace");
+  plan.set_strategy(pb::STRATEGY_EVALUATED);
+  st = Plan(plan, &p);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(st.error_message(), HasSubstr("STRATEGY_EVALUATED"));
 }
 
 }  // namespace

@@ -203,16 +203,11 @@ TEST_F(CachedEqualsUncachedTest, RandomObservationSequencesGiveIdenticalPlans) {
     req.set_rows(kRows);
     req.set_cols(kCols);
     pb::CreateSessionResponse resp;
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx);
-    EXPECT_TRUE(stub->CreateSession(&ctx, req, &resp).ok());
+    EXPECT_TRUE(UnaryCall(*stub, &Stub::CreateSession, req, &resp).ok());
     pb::UploadHypothesesResponse up;
-    grpc::ClientContext uctx;
-    SetDeadline(&uctx);
-    auto writer = stub->UploadHypotheses(&uctx, &up);
-    for (const auto& m : Messages(resp.session().session_id(), hyps)) writer->Write(m);
-    writer->WritesDone();
-    EXPECT_TRUE(writer->Finish().ok());
+    EXPECT_TRUE(
+        ::rescueplan::testing::UploadStream(*stub, Messages(resp.session().session_id(), hyps), &up)
+            .ok());
     return resp.session().session_id();
   };
   const std::string a = session_on(stub_.get());
@@ -250,9 +245,7 @@ TEST_F(CachedEqualsUncachedTest, RandomObservationSequencesGiveIdenticalPlans) {
     req.set_session_id(a);
     grpc::Status sa = Observe(req, &ra);
     req.set_session_id(b);
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx);
-    grpc::Status sb = uncached_stub_->Observe(&ctx, req, &rb);
+    grpc::Status sb = UnaryCall(*uncached_stub_, &Stub::Observe, req, &rb);
     ASSERT_EQ(sa.error_code(), sb.error_code())
         << sa.error_message() << " / " << sb.error_message();
     EXPECT_EQ(sa.error_message(), sb.error_message());
@@ -278,9 +271,7 @@ TEST_F(CachedEqualsUncachedTest, RandomObservationSequencesGiveIdenticalPlans) {
       pb::PlanResponse pa, pb_;
       grpc::Status qa = Plan(plan, &pa);
       plan.set_session_id(b);
-      grpc::ClientContext pctx;
-      SetDeadline(&pctx);
-      grpc::Status qb = uncached_stub_->Plan(&pctx, plan, &pb_);
+      grpc::Status qb = UnaryCall(*uncached_stub_, &Stub::Plan, plan, &pb_);
       ASSERT_EQ(qa.error_code(), qb.error_code()) << qa.error_message();
       if (qa.ok()) {
         Normalise(&pa);

@@ -19,10 +19,13 @@
 
 #include "rescueplan/v1/planner.grpc.pb.h"
 #include "rescueplan/server/server.h"
+#include "planner_rpc.h"
 
 namespace rescueplan::server::testing {
 
 namespace pb = ::rescueplan::v1;
+// The generated client, for the methods UnaryCall takes (&Stub::Plan).
+using Stub = pb::PlannerService::Stub;
 
 // The 10 x 10 test world: column 5, rows 0..7, is a wall in every hypothesis (8 fixed cells);
 // the way from the left half to the right half is through (8,5) or (9,5). Each flag blocks one of
@@ -63,11 +66,19 @@ inline pb::Cell MakeCell(int row, int col) {
   return c;
 }
 
-// A client context with a generous deadline, so a broken server fails a test instead of hanging.
-inline void SetDeadline(grpc::ClientContext* ctx,
-                        std::chrono::milliseconds d = std::chrono::seconds(60)) {
-  ctx->set_deadline(std::chrono::system_clock::now() + d);
+inline pb::CellRectangle MakeRectangle(int row, int col, int height, int width) {
+  pb::CellRectangle r;
+  r.set_row(row);
+  r.set_col(col);
+  r.set_height(height);
+  r.set_width(width);
+  return r;
 }
+
+// A client context with a generous deadline, so a broken server fails a test instead of hanging;
+// unary calls with one (planner_rpc.h).
+using ::rescueplan::testing::SetDeadline;
+using ::rescueplan::testing::UnaryCall;
 
 class ServiceFixture : public ::testing::Test {
  protected:
@@ -104,10 +115,13 @@ class ServiceFixture : public ::testing::Test {
     req.set_cols(cols);
     req.set_ttl_seconds(ttl_seconds);
     req.set_label("test");
+    return CreateSessionFrom(req);
+  }
+
+  // The id of the session `req` creates ("" and a test failure when it fails).
+  std::string CreateSessionFrom(const pb::CreateSessionRequest& req) {
     pb::CreateSessionResponse resp;
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx);
-    grpc::Status st = stub_->CreateSession(&ctx, req, &resp);
+    grpc::Status st = UnaryCall(*stub_, &Stub::CreateSession, req, &resp);
     EXPECT_TRUE(st.ok()) << st.error_message();
     return resp.session().session_id();
   }
@@ -135,13 +149,7 @@ class ServiceFixture : public ::testing::Test {
   grpc::Status UploadMessages(const std::vector<pb::UploadHypothesesRequest>& messages,
                               pb::UploadHypothesesResponse* response = nullptr) {
     pb::UploadHypothesesResponse local;
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx);
-    auto writer = stub_->UploadHypotheses(&ctx, response ? response : &local);
-    for (const auto& m : messages)
-      if (!writer->Write(m)) break;  // The server finished early (an error): read its status.
-    writer->WritesDone();
-    return writer->Finish();
+    return ::rescueplan::testing::UploadStream(*stub_, messages, response ? response : &local);
   }
 
   grpc::Status Upload(const std::string& id, const std::vector<TestHypothesis>& hyps,
@@ -160,27 +168,21 @@ class ServiceFixture : public ::testing::Test {
 
   grpc::Status Plan(const pb::PlanRequest& req, pb::PlanResponse* resp,
                     std::chrono::milliseconds deadline = std::chrono::seconds(60)) {
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx, deadline);
-    return stub_->Plan(&ctx, req, resp);
+    return UnaryCall(*stub_, &Stub::Plan, req, resp, deadline);
   }
 
   grpc::Status Get(const std::string& id, pb::GetSessionResponse* resp, bool rows = false) {
     pb::GetSessionRequest req;
     req.set_session_id(id);
     req.set_include_rows(rows);
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx);
-    return stub_->GetSession(&ctx, req, resp);
+    return UnaryCall(*stub_, &Stub::GetSession, req, resp);
   }
 
   grpc::Status Delete(const std::string& id) {
     pb::DeleteSessionRequest req;
     req.set_session_id(id);
     pb::DeleteSessionResponse resp;
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx);
-    return stub_->DeleteSession(&ctx, req, &resp);
+    return UnaryCall(*stub_, &Stub::DeleteSession, req, &resp);
   }
 
   // The session's stored content, without the fields that move with time (expiry).

@@ -55,9 +55,7 @@ TEST_F(ServiceTest, CreateSessionRejectsBadGeometry) {
     req.set_resolution(res);
     req.set_ttl_seconds(ttl);
     pb::CreateSessionResponse resp;
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx);
-    return stub_->CreateSession(&ctx, req, &resp);
+    return UnaryCall(*stub_, &Stub::CreateSession, req, &resp);
   };
   grpc::Status st = call(0, 10, 1, 0);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
@@ -113,9 +111,7 @@ TEST_F(ServiceTest, ListSessionsPagesInIdOrder) {
     req.set_page_size(2);
     req.set_page_token(token);
     pb::ListSessionsResponse resp;
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx);
-    ASSERT_TRUE(stub_->ListSessions(&ctx, req, &resp).ok());
+    ASSERT_TRUE(UnaryCall(*stub_, &Stub::ListSessions, req, &resp).ok());
     EXPECT_LE(resp.sessions_size(), 2);
     for (const auto& s : resp.sessions()) seen.push_back(s.session_id());
     token = resp.next_page_token();
@@ -216,9 +212,7 @@ TEST_F(ServiceTest, PlanWithWorldCoordinatesUsesTheContainingCell) {
   creq.set_origin_x(100);
   creq.set_origin_y(-20);
   pb::CreateSessionResponse cresp;
-  grpc::ClientContext cctx;
-  SetDeadline(&cctx);
-  ASSERT_TRUE(stub_->CreateSession(&cctx, creq, &cresp).ok());
+  ASSERT_TRUE(UnaryCall(*stub_, &Stub::CreateSession, creq, &cresp).ok());
   const std::string id = cresp.session().session_id();
   ASSERT_TRUE(Upload(id, DefaultHypotheses()).ok());
   // Cell (r, c) covers x in [100 + 0.5c, 100 + 0.5(c+1)), y in [-20 + 0.5(9-r), -20 + 0.5(10-r)).
@@ -366,9 +360,7 @@ TEST_F(ServiceTest, EvaluatePathScoresThePlannedPathTheSameWay) {
   req.set_session_id(id);
   *req.mutable_path() = plan.primary().planning_path();
   pb::EvaluatePathResponse resp;
-  grpc::ClientContext ctx;
-  SetDeadline(&ctx);
-  grpc::Status st = stub_->EvaluatePath(&ctx, req, &resp);
+  grpc::Status st = UnaryCall(*stub_, &Stub::EvaluatePath, req, &resp);
   ASSERT_TRUE(st.ok()) << st.error_message();
   EXPECT_NEAR(resp.evaluation().summary().weighted_length(),
               plan.primary().summary().weighted_length(), 1e-9);
@@ -379,14 +371,10 @@ TEST_F(ServiceTest, EvaluatePathScoresThePlannedPathTheSameWay) {
   req.clear_path();
   *req.add_path() = MakeCell(0, 0);
   *req.add_path() = MakeCell(0, 2);
-  grpc::ClientContext ctx2;
-  SetDeadline(&ctx2);
-  EXPECT_EQ(stub_->EvaluatePath(&ctx2, req, &resp).error_code(),
+  EXPECT_EQ(UnaryCall(*stub_, &Stub::EvaluatePath, req, &resp).error_code(),
             grpc::StatusCode::INVALID_ARGUMENT);
   *req.add_path() = MakeCell(0, 12);
-  grpc::ClientContext ctx3;
-  SetDeadline(&ctx3);
-  st = stub_->EvaluatePath(&ctx3, req, &resp);
+  st = UnaryCall(*stub_, &Stub::EvaluatePath, req, &resp);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(st.error_message(), HasSubstr("path[2]"));
 }
@@ -403,20 +391,14 @@ TEST_F(ServiceTest, GenerateHypothesesStoresADeterministicMapSet) {
   auto* car = req.add_obstacles();
   car->set_name("car");
   car->set_probability(0.3);
-  auto* rect = car->add_rectangles();
-  rect->set_row(2);
-  rect->set_col(1);
-  rect->set_height(2);
-  rect->set_width(2);
+  *car->add_rectangles() = MakeRectangle(2, 1, 2, 2);
   req.set_samples(50);
   req.set_clusters(3);
   req.set_seed(7);
   req.set_include_rows(true);
   pb::GenerateHypothesesResponse first, second;
   {
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx);
-    grpc::Status st = stub_->GenerateHypotheses(&ctx, req, &first);
+    grpc::Status st = UnaryCall(*stub_, &Stub::GenerateHypotheses, req, &first);
     ASSERT_TRUE(st.ok()) << st.error_message();
   }
   const pb::SessionInfo& s = first.session();
@@ -430,11 +412,7 @@ TEST_F(ServiceTest, GenerateHypothesesStoresADeterministicMapSet) {
   }
   EXPECT_NEAR(sum, 1.0, 1e-9);
   EXPECT_EQ(s.generation(), 1u);
-  {
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx);
-    ASSERT_TRUE(stub_->GenerateHypotheses(&ctx, req, &second).ok());
-  }
+  ASSERT_TRUE(UnaryCall(*stub_, &Stub::GenerateHypotheses, req, &second).ok());
   ASSERT_EQ(second.session().hypotheses_size(), s.hypotheses_size());
   for (int i = 0; i < s.hypotheses_size(); ++i) {
     EXPECT_EQ(second.session().hypotheses(i).weight(), s.hypotheses(i).weight());
@@ -445,16 +423,12 @@ TEST_F(ServiceTest, GenerateHypothesesStoresADeterministicMapSet) {
 
   // Bad inputs: a probability above 1, too many clusters for the server.
   rubble->set_probability(1.5);
-  grpc::ClientContext bad;
-  SetDeadline(&bad);
-  grpc::Status st = stub_->GenerateHypotheses(&bad, req, &first);
+  grpc::Status st = UnaryCall(*stub_, &Stub::GenerateHypotheses, req, &first);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(st.error_message(), HasSubstr("rubble"));
   rubble->set_probability(0.5);
   req.set_clusters(65);
-  grpc::ClientContext bad2;
-  SetDeadline(&bad2);
-  EXPECT_EQ(stub_->GenerateHypotheses(&bad2, req, &first).error_code(),
+  EXPECT_EQ(UnaryCall(*stub_, &Stub::GenerateHypotheses, req, &first).error_code(),
             grpc::StatusCode::INVALID_ARGUMENT);
 }
 

@@ -1,7 +1,8 @@
 // The session-store backends as the contract tests make them, with a clock the tests drive, and
 // small map sets to store. Each backend makes a store on fresh, private state (a new SQLite file,
 // a new Redis key prefix on a redis-server of this test process) and can make it again on the
-// same state (Reopen: a restart for SQLite, another replica for Redis).
+// same state (Reopen: a restart for SQLite, another replica for Redis). StoreLimits is
+// store_values.h's.
 //
 // Thread-safety: the clock is atomic; the rest is used from one test thread.
 #pragma once
@@ -17,6 +18,7 @@
 #include "redis_process.h"
 #include "rescueplan/server/store/redis_session_store.h"
 #include "rescueplan/server/store/sqlite_session_store.h"
+#include "store_values.h"
 
 namespace rescueplan::server::testing {
 
@@ -25,13 +27,6 @@ struct TestClock {
   std::atomic<std::int64_t> unix_ms{1'700'000'000'000};
   void Advance(std::chrono::milliseconds d) { unix_ms += d.count(); }
 };
-
-inline api::Limits StoreLimits(int sessions, std::int64_t bytes) {
-  api::Limits l;
-  l.max_sessions = sessions;
-  l.max_memory_bytes = bytes;
-  return l;
-}
 
 // `n` hypotheses on a 4 x 5 grid; hypothesis i blocks cell (i % 4, (i + salt) % 5) and the
 // fixed cell (3, 4), so map sets of different n or salt differ.
@@ -74,14 +69,14 @@ inline void ExpectSameMaps(const MapSet& a, const MapSet& b) {
 struct MemoryBackend {
   static constexpr bool kDurable = false;
   std::unique_ptr<SessionStore> Make(const api::Limits& limits, TestClock* clock,
-                                     MemoryBudget* budget = nullptr) {
+                                     MemoryBudget* budget = nullptr, TenantQuota quota = {}) {
     return std::make_unique<MemorySessionStore>(
         limits,
         [clock] {
           return MemorySessionStore::Clock::time_point{} +
                  std::chrono::milliseconds(clock->unix_ms.load());
         },
-        budget);
+        budget, quota);
   }
 };
 
@@ -96,9 +91,12 @@ struct SqliteBackend {
   }
   std::string path() const { return dir_ + "/sessions.db"; }
   std::unique_ptr<SessionStore> Make(const api::Limits& limits, TestClock* clock,
-                                     MemoryBudget* budget = nullptr) {
+                                     MemoryBudget* budget = nullptr, TenantQuota quota = {}) {
+    SqliteStoreOptions options;
+    options.quota = quota;
+    options.reserve_bytes = 1 << 20;  // Small: the tests make many stores.
     auto store = SqliteSessionStore::Open(
-        path(), limits, [clock] { return clock->unix_ms.load(); }, budget);
+        path(), limits, [clock] { return clock->unix_ms.load(); }, budget, options);
     EXPECT_TRUE(store.ok()) << store.status().ToString();
     if (!store.ok()) return nullptr;
     return std::move(store).value();
@@ -133,8 +131,10 @@ class RedisBackend {
     return o;
   }
   std::unique_ptr<SessionStore> Make(const api::Limits& limits, TestClock* clock,
-                                     MemoryBudget* budget = nullptr) {
-    return std::make_unique<RedisSessionStore>(Options(clock), limits, budget);
+                                     MemoryBudget* budget = nullptr, TenantQuota quota = {}) {
+    RedisSessionStore::Options options = Options(clock);
+    options.quota = quota;
+    return std::make_unique<RedisSessionStore>(options, limits, budget);
   }
 
  private:

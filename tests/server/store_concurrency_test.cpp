@@ -13,29 +13,19 @@
 
 #include "rescueplan/server/store/memory_session_store.h"
 #include "rescueplan/server/rpc/worker_pool.h"
+#include "store_values.h"
 
 namespace rescueplan::server {
 namespace {
 
-std::shared_ptr<const MapSet> Maps(int hypotheses) {
-  MapSetInput in;
-  in.rows = in.cols = 4;
-  for (int i = 0; i < hypotheses; ++i)
-    in.hypotheses.push_back({"h" + std::to_string(i), 1.0 / hypotheses, Grid(4, 4)});
-  Result<MapSet> m = MapSet::Create(in);
-  EXPECT_TRUE(m.ok()) << m.status().ToString();
-  return std::make_shared<const MapSet>(std::move(m).value());
-}
+using testing::FreeMaps;
 
 // Every session belongs to one tenant (server/include/rescueplan/server/security/auth.h); this test
 // needs only one.
 const std::string kTenant = "t";
 
 TEST(StoreConcurrencyTest, WritersReadersAndDeletersKeepOneConsistentState) {
-  api::Limits limits;
-  limits.max_sessions = 64;
-  limits.max_memory_bytes = 1 << 24;
-  MemorySessionStore store(limits);
+  MemorySessionStore store(testing::StoreLimits(64, 1 << 24));
   store.StartSweeper(std::chrono::milliseconds(1));
   auto shared = store.Create(kTenant, "shared", {4, 4}, 600);
   ASSERT_TRUE(shared.ok());
@@ -49,7 +39,7 @@ TEST(StoreConcurrencyTest, WritersReadersAndDeletersKeepOneConsistentState) {
       for (int i = 0; i < kCommits; ++i) {
         Result<SessionSnapshot> done =
             store.Update(kTenant, id, [&](const SessionSnapshot&) -> Result<api::SessionChange> {
-              return api::SessionChange::ReplaceMaps(Maps(1 + (w + i) % 3));
+              return api::SessionChange::ReplaceMaps(FreeMaps(1 + (w + i) % 3));
             });
         if (!done.ok()) ++unexpected;
       }
@@ -78,7 +68,7 @@ TEST(StoreConcurrencyTest, WritersReadersAndDeletersKeepOneConsistentState) {
         continue;
       }
       (void)store.Update(kTenant, s->id, [](const SessionSnapshot&) -> Result<api::SessionChange> {
-        return api::SessionChange::ReplaceMaps(Maps(2));
+        return api::SessionChange::ReplaceMaps(FreeMaps(2));
       });
       if (i % 2) (void)store.Delete(kTenant, s->id);
     }

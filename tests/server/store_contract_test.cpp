@@ -30,10 +30,11 @@ class StoreContractTest : public ::testing::Test {
  protected:
   // Each store charges a budget of its own limit that outlives it, as the server's does (map sets
   // a test still holds keep their charge after the store is gone).
-  std::unique_ptr<SessionStore> Make(int sessions = 10, std::int64_t bytes = 1 << 20) {
+  std::unique_ptr<SessionStore> Make(int sessions = 10, std::int64_t bytes = 1 << 20,
+                                     TenantQuota quota = {}) {
     limits_ = StoreLimits(sessions, bytes);
     budgets_.push_back(std::make_unique<MemoryBudget>(bytes));
-    return backend_.Make(limits_, &clock_, budgets_.back().get());
+    return backend_.Make(limits_, &clock_, budgets_.back().get(), quota);
   }
   // The same backing state through a new store (SQLite: the old one must be closed first).
   std::unique_ptr<SessionStore> Reopen(std::unique_ptr<SessionStore>* old) {
@@ -159,6 +160,68 @@ TYPED_TEST(StoreContractTest, SessionCountIsBoundedAndExpiredSessionsMakeRoom) {
   this->clock_.Advance(std::chrono::seconds(6));  // "a" expired: its place is free.
   EXPECT_TRUE(store->Create(kT, "c", SmallGeometry(), 60).ok());
   EXPECT_EQ(store->Get(kT, a->id).status().code(), StatusCode::kNotFound);
+}
+
+TYPED_TEST(StoreContractTest, ATenantsSessionQuotaLeavesRoomForTheOthers) {
+  auto store = this->Make(10, 1 << 20, TenantQuota{3, 0});
+  ASSERT_NE(store, nullptr);
+  auto brief = store->Create("alpha", "a1", SmallGeometry(), 5);
+  ASSERT_TRUE(brief.ok()) << brief.status().ToString();
+  auto kept = store->Create("alpha", "a2", SmallGeometry(), 60);
+  ASSERT_TRUE(kept.ok());
+  ASSERT_TRUE(store->Create("alpha", "a3", SmallGeometry(), 60).ok());
+  auto over = store->Create("alpha", "a4", SmallGeometry(), 60);
+  EXPECT_EQ(over.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_THAT(over.status().message(), HasSubstr("--max-sessions-per-tenant"));
+  EXPECT_THAT(over.status().message(), HasSubstr("'alpha' has 3 sessions"));
+  EXPECT_EQ(store->session_count(), 3);  // The refusal stored nothing.
+  // Another tenant is not held back by alpha's sessions, and has a quota of its own.
+  for (int i = 0; i < 3; ++i)
+    ASSERT_TRUE(store->Create("bravo", "b", SmallGeometry(), 60).ok()) << "bravo " << i;
+  EXPECT_EQ(store->Create("bravo", "b4", SmallGeometry(), 60).status().code(),
+            StatusCode::kResourceExhausted);
+  // A deleted or expired session of alpha's frees its place in alpha's quota.
+  ASSERT_TRUE(store->Delete("alpha", kept->id).ok());
+  ASSERT_TRUE(store->Create("alpha", "a4", SmallGeometry(), 60).ok());
+  EXPECT_EQ(store->Create("alpha", "a5", SmallGeometry(), 60).status().code(),
+            StatusCode::kResourceExhausted);
+  this->clock_.Advance(std::chrono::seconds(6));
+  EXPECT_TRUE(store->Create("alpha", "a5", SmallGeometry(), 60).ok());
+  EXPECT_EQ(store->Get("alpha", brief->id).status().code(), StatusCode::kNotFound);
+}
+
+TYPED_TEST(StoreContractTest, ATenantsMemoryQuotaRefusesAMapSetAndKeepsTheOldOne) {
+  const std::int64_t one = std::int64_t(SmallMaps(1)->MemoryBytes());
+  const std::int64_t two = std::int64_t(SmallMaps(2)->MemoryBytes());
+  ASSERT_GT(two, one);
+  auto store = this->Make(10, 1 << 20, TenantQuota{0, one + two});
+  ASSERT_NE(store, nullptr);
+  auto a = store->Create("alpha", "a", SmallGeometry(), 60);
+  auto b = store->Create("alpha", "b", SmallGeometry(), 60);
+  auto c = store->Create("bravo", "c", SmallGeometry(), 60);
+  ASSERT_TRUE(a.ok() && b.ok() && c.ok());
+  ASSERT_TRUE(store->Update("alpha", a->id, Store(SmallMaps(2))).ok());
+  ASSERT_TRUE(store->Update("alpha", b->id, Store(SmallMaps(1))).ok());
+  // alpha holds one + two bytes, its whole quota: b cannot grow...
+  auto grow = store->Update("alpha", b->id, Store(SmallMaps(2)));
+  EXPECT_EQ(grow.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_THAT(grow.status().message(), HasSubstr("--max-memory-bytes-per-tenant"));
+  EXPECT_THAT(grow.status().message(), HasSubstr("'alpha'"));
+  {
+    auto still = store->Get("alpha", b->id);  // ... and keeps what it had.
+    ASSERT_TRUE(still.ok());
+    EXPECT_EQ(still->generation, 1u);
+    EXPECT_EQ(still->maps->size(), 1);
+  }
+  // bravo's sessions count against bravo's quota only.
+  EXPECT_TRUE(store->Update("bravo", c->id, Store(SmallMaps(2))).ok());
+  // A smaller map set fits; a delete frees its bytes for the tenant's other sessions.
+  EXPECT_TRUE(store->Update("alpha", a->id, Store(SmallMaps(1))).ok());
+  EXPECT_TRUE(store->Update("alpha", b->id, Store(SmallMaps(2))).ok());
+  EXPECT_EQ(store->Update("alpha", a->id, Store(SmallMaps(2))).status().code(),
+            StatusCode::kResourceExhausted);
+  ASSERT_TRUE(store->Delete("alpha", b->id).ok());
+  EXPECT_TRUE(store->Update("alpha", a->id, Store(SmallMaps(2))).ok());
 }
 
 TYPED_TEST(StoreContractTest, IdleTtlExpiresAndEveryAccessRenewsIt) {

@@ -12,28 +12,15 @@
 #include "rescueplan/server/config.h"
 #include "rescueplan/server/store/memory_session_store.h"
 #include "rescueplan/server/rpc/worker_pool.h"
+#include "store_values.h"
 
 namespace rescueplan::server {
 namespace {
 
 using ::testing::HasSubstr;
 
-std::shared_ptr<const MapSet> SmallMaps(int hypotheses) {
-  MapSetInput in;
-  in.rows = in.cols = 4;
-  for (int i = 0; i < hypotheses; ++i)
-    in.hypotheses.push_back({"h" + std::to_string(i), 1.0 / hypotheses, Grid(4, 4)});
-  Result<MapSet> m = MapSet::Create(in);
-  EXPECT_TRUE(m.ok()) << m.status().ToString();
-  return std::make_shared<const MapSet>(std::move(m).value());
-}
-
-api::Limits StoreLimits(int sessions, std::int64_t bytes) {
-  api::Limits l;
-  l.max_sessions = sessions;
-  l.max_memory_bytes = bytes;
-  return l;
-}
+using testing::FreeMaps;
+using testing::StoreLimits;
 
 // An Update that stores `maps` whatever the session holds.
 SessionStore::BuildFn Store(std::shared_ptr<const MapSet> maps) {
@@ -63,9 +50,9 @@ TEST(SessionStoreTest, SweepRemovesOnlyExpiredSessionsAndFreesMemory) {
   MemorySessionStore store(StoreLimits(10, 1 << 20), [&] { return now; });
   auto a = store.Create("", "a", {4, 4}, 5);
   auto b = store.Create("", "b", {4, 4}, 50);
-  ASSERT_TRUE(store.Update("", a->id, Store(SmallMaps(2))).ok());
-  ASSERT_TRUE(store.Update("", b->id, Store(SmallMaps(3))).ok());
-  const std::int64_t bytes_b = std::int64_t(SmallMaps(3)->MemoryBytes());
+  ASSERT_TRUE(store.Update("", a->id, Store(FreeMaps(2))).ok());
+  ASSERT_TRUE(store.Update("", b->id, Store(FreeMaps(3))).ok());
+  const std::int64_t bytes_b = std::int64_t(FreeMaps(3)->MemoryBytes());
   now += std::chrono::seconds(6);
   EXPECT_EQ(store.SweepExpired(), 1);
   EXPECT_EQ(store.session_count(), 1);
@@ -74,9 +61,9 @@ TEST(SessionStoreTest, SweepRemovesOnlyExpiredSessionsAndFreesMemory) {
 }
 
 TEST(SessionStoreTest, UpdateSeesTheLatestStateAndChecksMemory) {
-  MemorySessionStore store(StoreLimits(10, std::int64_t(SmallMaps(2)->MemoryBytes())));
+  MemorySessionStore store(StoreLimits(10, std::int64_t(FreeMaps(2)->MemoryBytes())));
   auto a = store.Create("", "a", {4, 4}, 60);
-  auto c1 = store.Update("", a->id, Store(SmallMaps(2)));
+  auto c1 = store.Update("", a->id, Store(FreeMaps(2)));
   ASSERT_TRUE(c1.ok());
   EXPECT_EQ(c1->generation, 1u);
   // The counts are computed once, at the update: 4 x 4 free grids.
@@ -94,12 +81,12 @@ TEST(SessionStoreTest, UpdateSeesTheLatestStateAndChecksMemory) {
   EXPECT_EQ(seen_maps, 2);
   EXPECT_EQ(c2.status().code(), StatusCode::kInvalidArgument);  // The build's error, unchanged.
   // Three hypotheses need more bytes than the limit: refused, the old map set stays.
-  auto big = store.Update("", a->id, Store(SmallMaps(3)));
+  auto big = store.Update("", a->id, Store(FreeMaps(3)));
   EXPECT_EQ(big.status().code(), StatusCode::kResourceExhausted);
   auto still = store.Get("", a->id);
   EXPECT_EQ(still->generation, 1u);
   EXPECT_EQ(still->maps->size(), 2);
-  EXPECT_EQ(store.Update("", "nope", Store(SmallMaps(1))).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(store.Update("", "nope", Store(FreeMaps(1))).status().code(), StatusCode::kNotFound);
 }
 
 TEST(SessionStoreTest, SessionDeletedDuringAnUpdateIsNotFoundAndFreesNothingTwice) {
@@ -107,7 +94,7 @@ TEST(SessionStoreTest, SessionDeletedDuringAnUpdateIsNotFoundAndFreesNothingTwic
   auto a = store.Create("", "a", {4, 4}, 60);
   auto done = store.Update("", a->id, [&](const SessionSnapshot&) -> Result<api::SessionChange> {
     EXPECT_TRUE(store.Delete("", a->id).ok());
-    return api::SessionChange::ReplaceMaps(SmallMaps(1));
+    return api::SessionChange::ReplaceMaps(FreeMaps(1));
   });
   EXPECT_EQ(done.status().code(), StatusCode::kNotFound);
   EXPECT_THAT(done.status().message(), HasSubstr("deleted or expired during the call"));

@@ -252,9 +252,7 @@ TEST_F(UploadLimitsTest, LimitsAreResourceExhausted) {
   req.set_rows(10);
   req.set_cols(10);
   pb::CreateSessionResponse resp;
-  grpc::ClientContext ctx;
-  SetDeadline(&ctx);
-  st = stub_->CreateSession(&ctx, req, &resp);
+  st = UnaryCall(*stub_, &Stub::CreateSession, req, &resp);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_THAT(st.error_message(), HasSubstr("--max-sessions"));
 }

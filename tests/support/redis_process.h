@@ -70,6 +70,8 @@ class RedisProcess {
   }
 
   int port() const { return port_; }
+  // The redis-server's process id (-1 when stopped): tests stall it with SIGSTOP / SIGCONT.
+  pid_t pid() const { return pid_; }
   std::string url() const { return "redis://127.0.0.1:" + std::to_string(port_); }
 
  private:
