@@ -25,9 +25,11 @@ if(RESCUEPLAN_WERROR)
 endif()
 # GCC 12 at -O2/-O3 reports false -Wrestrict overlaps inside std::string's operator+, and a false
 # -Wstringop-overread bound inside std::vector<unsigned char>'s operator<=> (known compiler bugs
-# fixed in GCC 13); the noise would hide real warnings and break -Werror.
+# fixed in GCC 13); the noise would hide real warnings and break -Werror. With the sanitizers at
+# -O1 it also reports std::function members of <regex>'s automaton states as maybe
+# uninitialized: that warning stays on, but does not fail the build with GCC 12.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  add_compile_options(-Wno-restrict -Wno-stringop-overread)
+  add_compile_options(-Wno-restrict -Wno-stringop-overread -Wno-error=maybe-uninitialized)
 endif()
 if(RESCUEPLAN_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -50,6 +50,12 @@ step "format check (clang-format-14, .clang-format)"
 bash scripts/format.sh --check
 step "include graph (no loops, layers point one way)"
 python3 scripts/check_includes.py
+step "citations (docs/algorithms.md sections, never an issue number)"
+# The contract a reader can open is docs/algorithms.md; issue trackers are not in the repository.
+if git grep -nIE '\b[Ii]ssues? #?[0-9]+\b|\bSPEC [0-9]' -- . ':!tests/data'; then
+  echo "test.sh: cite docs/algorithms.md (algorithms.md §n) or say what was meant, not an issue" >&2
+  exit 1
+fi
 
 step "release build"
 # Warnings are errors on the project's own code (-Wall -Wextra -Wpedantic -Wshadow).

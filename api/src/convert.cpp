@@ -337,11 +337,7 @@ Result<Path> ToPath(const google::protobuf::RepeatedPtrField<pb::Cell>& cells, c
 
 Result<HypothesisPrior> ToPrior(const pb::GenerateHypothesesRequest& r, const SessionGeometry& g) {
   HypothesisPrior prior;
-  prior.rows = g.rows;
-  prior.cols = g.cols;
-  prior.resolution = g.resolution;
-  prior.origin_x = g.origin_x;
-  prior.origin_y = g.origin_y;
+  CopyGeometry(g, &prior);
   Result<Grid> fixed = ToGrid(r.fixed(), g, "fixed");
   if (!fixed.ok()) return fixed.status();
   prior.fixed = std::move(fixed).value();

@@ -81,11 +81,7 @@ class RemoteBackend final : public PlannerBackend {
       return bad;
     const pb::SessionInfo& info = response.session();
     MapSetInput input;
-    input.rows = info.rows();
-    input.cols = info.cols();
-    input.resolution = info.resolution();
-    input.origin_x = info.origin_x();
-    input.origin_y = info.origin_y();
+    CopyGeometry(info, &input);
     // Stored weights sum to 1 already; normalising absorbs the rounding of their JSON/binary trip.
     input.normalise_weights = true;
     for (const pb::HypothesisSummary& h : info.hypotheses()) {

@@ -42,6 +42,11 @@ std::string DefaultAddress() {
   return "127.0.0.1:50051";
 }
 
+void AddAddressOption(CLI::App* sub, std::string* address) {
+  sub->add_option("--address", *address,
+                  "Server address host:port (default $RESCUEPLAN_ADDRESS or 127.0.0.1:50051)");
+}
+
 ConnectionOptions& Connection() {
   static ConnectionOptions options;
   return options;

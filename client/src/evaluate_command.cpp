@@ -46,9 +46,8 @@ int RunEvaluate(const EvaluateCommandOptions& o) {
 }  // namespace
 
 void AddEvaluateCommand(CLI::App& app, int* exit_code) {
-  auto o = std::make_shared<EvaluateCommandOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "evaluate",
+  auto [sub, o] = AddSubcommand(
+      app, "evaluate", RunEvaluate, exit_code,
       "Score a path from a file (text lines 'row col', or JSON [{\"row\":R,\"col\":C},...]) "
       "on every hypothesis: obs paths, closeness, L_w, R, G, turns");
   sub->add_option("--path", o->path_file, "Path file (first cell the start, last the goal)")
@@ -57,7 +56,6 @@ void AddEvaluateCommand(CLI::App& app, int* exit_code) {
   AddPlanOptions(sub, &o->plan, /*with_plan=*/false);
   auto* json = sub->add_flag("--json", o->json, "Print the EvaluatePathResponse as protobuf JSON");
   sub->add_flag("--csv", o->csv, "Print one CSV row per hypothesis")->excludes(json);
-  sub->callback([o, exit_code] { *exit_code = RunEvaluate(*o); });
 }
 
 }  // namespace rescueplan::client

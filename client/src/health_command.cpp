@@ -96,14 +96,12 @@ int RunHealth(const HealthCommandOptions& o) {
 }  // namespace
 
 void AddHealthCommand(CLI::App& app, int* exit_code) {
-  auto o = std::make_shared<HealthCommandOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "health", "Exit 0 when the server answers SERVING to grpc.health.v1.Health/Check");
-  sub->add_option("--address", o->address,
-                  "Server address host:port (default $RESCUEPLAN_ADDRESS or 127.0.0.1:50051)");
+  auto [sub, o] =
+      AddSubcommand(app, "health", RunHealth, exit_code,
+                    "Exit 0 when the server answers SERVING to grpc.health.v1.Health/Check");
+  AddAddressOption(sub, &o->address);
   sub->add_option("--service", o->service, "Service name to ask about (default: the server)");
   sub->add_option("--timeout", o->timeout, "Deadline of the check, seconds (default 2)");
-  sub->callback([o, exit_code] { *exit_code = RunHealth(*o); });
 }
 
 }  // namespace rescueplan::client

@@ -220,9 +220,8 @@ int RunObserve(const ObserveOptions& o) {
 }  // namespace
 
 void AddSimulateCommand(CLI::App& app, int* exit_code) {
-  auto o = std::make_shared<SimulateOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "simulate",
+  auto [sub, o] = AddSubcommand(
+      app, "simulate", RunSimulate, exit_code,
       "Run a closed-loop mission: the robot drives one cell at a time in a TRUE map, senses, "
       "updates its belief over the hypotheses and replans, until the goal (SimulateMission)");
   AddTargetOptions(sub, &o->target);
@@ -251,13 +250,11 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
   sub->add_flag("--trace", o->trace, "Also print the belief trace")->excludes(json);
   sub->add_option("--svg", o->svg,
                   "Draw the mission to this file (.svg, or .png via rsvg-convert)");
-  sub->callback([o, exit_code] { *exit_code = RunSimulate(*o); });
 }
 
 void AddObserveCommand(CLI::App& app, int* exit_code) {
-  auto o = std::make_shared<ObserveOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "observe",
+  auto [sub, o] = AddSubcommand(
+      app, "observe", RunObserve, exit_code,
       "Send what the robot observed from its cell (free / blocked cells, a patch of rows) and "
       "print the session's new belief, and with --goal the plan from the robot's cell");
   AddTargetOptions(sub, &o->target);
@@ -278,7 +275,6 @@ void AddObserveCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--time-limit-ms", o->time_limit_ms, "Time budget in ms (0: server default)");
   AddMoveOptions(sub, &o->moves);
   sub->add_flag("--json", o->json, "Print the ObserveResponse as protobuf JSON");
-  sub->callback([o, exit_code] { *exit_code = RunObserve(*o); });
 }
 
 int RenderMissionJson(const TargetOptions& target_options, const std::string& json_path,

@@ -32,9 +32,8 @@ int RunPlan(const PlanCommandOptions& o) {
 }  // namespace
 
 void AddPlanCommand(CLI::App& app, int* exit_code) {
-  auto o = std::make_shared<PlanCommandOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "plan",
+  auto [sub, o] = AddSubcommand(
+      app, "plan", RunPlan, exit_code,
       "Plan from start to goal on every hypothesis at once and print the paper's figures "
       "(planning path, obs/opt lengths per hypothesis, closeness, L_w, R, B, G, turns, "
       "baselines)");
@@ -42,7 +41,6 @@ void AddPlanCommand(CLI::App& app, int* exit_code) {
   AddPlanOptions(sub, &o->plan, /*with_plan=*/true);
   auto* json = sub->add_flag("--json", o->json, "Print the PlanResponse as protobuf JSON");
   sub->add_flag("--csv", o->csv, "Print one CSV row per strategy and hypothesis")->excludes(json);
-  sub->callback([o, exit_code] { *exit_code = RunPlan(*o); });
 }
 
 }  // namespace rescueplan::client

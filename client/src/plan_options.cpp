@@ -14,8 +14,7 @@ namespace pb = rescueplan::v1;
 void AddTargetOptions(CLI::App* sub, TargetOptions* o) {
   sub->add_flag("--local", o->local,
                 "Run in-process on the core library (no server); needs --manifest or --map");
-  sub->add_option("--address", o->address,
-                  "Server address host:port (default $RESCUEPLAN_ADDRESS or 127.0.0.1:50051)");
+  AddAddressOption(sub, &o->address);
   sub->add_option("--session", o->session, "Server session holding the hypotheses");
   sub->add_option("--timeout", o->timeout, "Deadline of each server call, seconds");
   AddMapSourceOptions(sub, &o->source);

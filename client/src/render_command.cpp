@@ -129,9 +129,8 @@ int RunRender(const RenderCliOptions& o) {
 }  // namespace
 
 void AddRenderCommand(CLI::App& app, int* exit_code) {
-  auto o = std::make_shared<RenderCliOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "render",
+  auto [sub, o] = AddSubcommand(
+      app, "render", RunRender, exit_code,
       "Draw the hypotheses and a plan as the paper's figures: one panel per hypothesis with its "
       "weight, obstacles, start, goal, planning path, obs and opt paths, legend (SVG or PNG)");
   sub->add_option("-o,--output", o->output, "Output file: .svg, or .png (needs rsvg-convert)")
@@ -149,7 +148,6 @@ void AddRenderCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--columns", o->columns, "Panels per row")->check(CLI::Range(1, 16));
   AddTargetOptions(sub, &o->target);
   AddPlanOptions(sub, &o->plan, /*with_plan=*/true);
-  sub->callback([o, exit_code] { *exit_code = RunRender(*o); });
 }
 
 }  // namespace rescueplan::client

@@ -51,19 +51,16 @@ int RunResetBelief(const ResetBeliefOptions& o) {
 }  // namespace
 
 void AddResetBeliefCommand(CLI::App& app, int* exit_code) {
-  auto o = std::make_shared<ResetBeliefOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "reset-belief",
+  auto [sub, o] = AddSubcommand(
+      app, "reset-belief", RunResetBelief, exit_code,
       "Drop the session's belief (ResetBelief): what Observe learnt is forgotten and plans use "
       "the prior weights again");
   sub->add_option("--session", o->session, "The session id")->required();
-  sub->add_option("--address", o->address,
-                  "Server address host:port (default $RESCUEPLAN_ADDRESS or 127.0.0.1:50051)");
+  AddAddressOption(sub, &o->address);
   sub->add_option("--timeout", o->timeout, "Deadline of the call, seconds");
   o->eps_option = sub->add_option(
       "--eps", o->eps, "Also set the session's mismatch factor, in [0, 1) (default: unchanged)");
   sub->add_flag("--json", o->json, "Print the ResetBeliefResponse as proto3 JSON");
-  sub->callback([o, exit_code] { *exit_code = RunResetBelief(*o); });
 }
 
 }  // namespace rescueplan::client

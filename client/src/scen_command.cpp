@@ -188,22 +188,19 @@ int RunScen(const ScenOptions& o) {
 }  // namespace
 
 void AddScenCommand(CLI::App& app, int* exit_code) {
-  auto o = std::make_shared<ScenOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "scen",
+  auto [sub, o] = AddSubcommand(
+      app, "scen", RunScen, exit_code,
       "Run traditional A* on a MovingAI .map + .scen pair; print file length, ours and verdict "
       "per query; exit 3 on any mismatch beyond the printed precision");
   sub->add_option("map", o->map, "MovingAI .map file")->required();
   sub->add_option("scen", o->scen, "MovingAI .scen file")->required();
   sub->add_flag("--local", o->local, "Run in-process on the core library (no server)");
-  sub->add_option("--address", o->address,
-                  "Server address host:port (default $RESCUEPLAN_ADDRESS or 127.0.0.1:50051)");
+  AddAddressOption(sub, &o->address);
   sub->add_option("--timeout", o->timeout, "Deadline of each server call, seconds");
   sub->add_option("--limit", o->limit, "Check at most this many queries (0: all)");
   sub->add_option("--stride", o->stride, "Check every K-th query only (default 1: all)")
       ->check(CLI::PositiveNumber);
   sub->add_flag("--quiet", o->quiet, "Print only mismatches and the summary");
-  sub->callback([o, exit_code] { *exit_code = RunScen(*o); });
 }
 
 }  // namespace rescueplan::client

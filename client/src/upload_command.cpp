@@ -166,13 +166,11 @@ int RunUpload(const UploadCommandOptions& o) {
 }  // namespace
 
 void AddUploadCommand(CLI::App& app, int* exit_code) {
-  auto o = std::make_shared<UploadCommandOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "upload",
+  auto [sub, o] = AddSubcommand(
+      app, "upload", RunUpload, exit_code,
       "Create a session (or use --session) and stream hypotheses into it from map files; prints "
       "the session id");
-  sub->add_option("--address", o->address,
-                  "Server address host:port (default $RESCUEPLAN_ADDRESS or 127.0.0.1:50051)");
+  AddAddressOption(sub, &o->address);
   sub->add_option("--session", o->session, "Upload into this existing session instead");
   sub->add_flag("--append", o->append, "Add to the session's hypotheses instead of replacing them");
   sub->add_option("--ttl", o->ttl,
@@ -180,7 +178,6 @@ void AddUploadCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--timeout", o->timeout, "Deadline of each call, seconds");
   sub->add_flag("--no-progress", o->no_progress, "Never draw the progress bar");
   AddMapSourceOptions(sub, &o->source);
-  sub->callback([o, exit_code] { *exit_code = RunUpload(*o); });
 }
 
 }  // namespace rescueplan::client

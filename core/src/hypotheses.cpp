@@ -12,20 +12,14 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
-#include <cstdio>
 #include <utility>
 
 #include "rescueplan/core/rng.h"
+#include "prior_checks.h"
 #include "sample_clustering.h"
 
 namespace rescueplan {
 namespace {
-
-std::string Num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 std::string ObstacleName(std::size_t j, const UncertainObstacle& o) {
   std::string s = "prior.obstacles[" + std::to_string(j) + "]";
@@ -34,24 +28,15 @@ std::string ObstacleName(std::size_t j, const UncertainObstacle& o) {
 }
 
 Status ValidatePrior(const HypothesisPrior& prior, const GeneratorOptions& options) {
-  if (prior.rows < 1 || prior.cols < 1)
-    return Status::InvalidArgument("prior.rows and prior.cols must be >= 1, got " +
-                                   std::to_string(prior.rows) + " x " + std::to_string(prior.cols));
-  if (std::int64_t(prior.rows) * prior.cols > std::int64_t(1) << 30)
-    return Status::InvalidArgument("prior grid of " + std::to_string(prior.rows) + " x " +
-                                   std::to_string(prior.cols) + " cells is too large");
-  const bool no_fixed = prior.fixed.rows() == 0 && prior.fixed.cols() == 0;
-  if (!no_fixed && (prior.fixed.rows() != prior.rows || prior.fixed.cols() != prior.cols))
-    return Status::InvalidArgument("prior.fixed is " + std::to_string(prior.fixed.rows()) + " x " +
-                                   std::to_string(prior.fixed.cols()) + ", expected " +
-                                   std::to_string(prior.rows) + " x " + std::to_string(prior.cols) +
-                                   " (or 0 x 0 for none)");
+  if (Status s = ValidatePriorGrid(prior.rows, prior.cols, prior.fixed, std::int64_t(1) << 30);
+      !s.ok())
+    return s;
   const std::int64_t cells = std::int64_t(prior.rows) * prior.cols;
   for (std::size_t j = 0; j < prior.obstacles.size(); ++j) {
     const UncertainObstacle& o = prior.obstacles[j];
     if (!std::isfinite(o.probability) || o.probability < 0 || o.probability > 1)
       return Status::InvalidArgument(ObstacleName(j, o) + ".probability must be in [0, 1], got " +
-                                     Num(o.probability));
+                                     FullPrecision(o.probability));
     if (o.cells.empty()) return Status::InvalidArgument(ObstacleName(j, o) + ".cells is empty");
     for (std::size_t k = 0; k < o.cells.size(); ++k)
       if (o.cells[k] < 0 || o.cells[k] >= cells)
@@ -169,11 +154,7 @@ Result<MapSet> MedoidsToHypotheses(const HypothesisPrior& prior, const RandomCel
   });
 
   MapSetInput input;
-  input.rows = prior.rows;
-  input.cols = prior.cols;
-  input.resolution = prior.resolution;
-  input.origin_x = prior.origin_x;
-  input.origin_y = prior.origin_y;
+  CopyGeometry(prior, &input);
   if (has_fixed) input.fixed_layer = prior.fixed;
   for (std::size_t i = 0; i < order.size(); ++i) {
     const int k = order[i];

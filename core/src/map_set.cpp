@@ -186,11 +186,7 @@ std::size_t MapSet::MemoryBytes() const {
 
 MapSetInput InputLike(const MapSet& maps) {
   MapSetInput in;
-  in.rows = maps.rows();
-  in.cols = maps.cols();
-  in.resolution = maps.resolution();
-  in.origin_x = maps.origin_x();
-  in.origin_y = maps.origin_y();
+  CopyGeometry(maps, &in);
   in.normalise_weights = true;
   return in;
 }

@@ -4,39 +4,26 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <string>
 #include <utility>
+
+#include "prior_checks.h"
 
 namespace rescueplan {
 namespace {
 
-std::string Num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 Status Validate(const HypothesisPrior& prior) {
-  if (prior.rows < 1 || prior.cols < 1)
-    return Status::InvalidArgument("prior.rows and prior.cols must be >= 1, got " +
-                                   std::to_string(prior.rows) + " x " + std::to_string(prior.cols));
+  if (Status s =
+          ValidatePriorGrid(prior.rows, prior.cols, prior.fixed, std::int64_t(kMaxGridCells));
+      !s.ok())
+    return s;
   const std::int64_t cells = std::int64_t(prior.rows) * prior.cols;
-  if (cells > std::int64_t(kMaxGridCells))
-    return Status::InvalidArgument("prior grid of " + std::to_string(prior.rows) + " x " +
-                                   std::to_string(prior.cols) + " cells is too large");
-  const bool no_fixed = prior.fixed.rows() == 0 && prior.fixed.cols() == 0;
-  if (!no_fixed && (prior.fixed.rows() != prior.rows || prior.fixed.cols() != prior.cols))
-    return Status::InvalidArgument("prior.fixed is " + std::to_string(prior.fixed.rows()) + " x " +
-                                   std::to_string(prior.fixed.cols()) + ", expected " +
-                                   std::to_string(prior.rows) + " x " + std::to_string(prior.cols) +
-                                   " (or 0 x 0 for none)");
   for (std::size_t j = 0; j < prior.obstacles.size(); ++j) {
     const UncertainObstacle& o = prior.obstacles[j];
     const std::string name = "prior.obstacles[" + std::to_string(j) + "]";
     if (!std::isfinite(o.probability) || o.probability < 0 || o.probability > 1)
       return Status::InvalidArgument(name + ".probability must be in [0, 1], got " +
-                                     Num(o.probability));
+                                     FullPrecision(o.probability));
     if (o.cells.empty()) return Status::InvalidArgument(name + ".cells is empty");
     for (std::size_t k = 0; k < o.cells.size(); ++k)
       if (o.cells[k] < 0 || o.cells[k] >= cells)
@@ -122,11 +109,7 @@ Result<PriorModel> PriorModel::Create(HypothesisPrior prior) {
 Result<PriorModel> PriorModel::FromHypotheses(const MapSet& maps, const DeriveOptions& options) {
   if (maps.size() < 1) return Status::InvalidArgument("the map set has no hypotheses");
   HypothesisPrior prior;
-  prior.rows = maps.rows();
-  prior.cols = maps.cols();
-  prior.resolution = maps.resolution();
-  prior.origin_x = maps.origin_x();
-  prior.origin_y = maps.origin_y();
+  CopyGeometry(maps, &prior);
   prior.fixed = maps.fixed();
   const std::vector<std::uint64_t>& mask = maps.blocked_mask();
   std::vector<double> p_of_cell(maps.cells(), 0.0);

@@ -1,4 +1,4 @@
-// Browser benchmark of the console (issue 23's speed targets), not a timed test: prints figures.
+// Browser benchmark of the console (the speed targets of docs/performance.md), not a timed test: prints figures.
 // Measures in headless Chromium against a running rescueplan-server:
 //  1. three 512 x 512 MovingAI maps dropped on the page: time until the map view has drawn them,
 //     then until they are uploaded into a session;

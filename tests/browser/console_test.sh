@@ -7,7 +7,7 @@
 # failure too.
 # Exit 77 (CTest: skipped) only outside CI when node, npm or chromium is missing and cannot be
 # installed; in CI (CI=true) that is a failure.
-# The console's speed figures (issue 23) come from console_bench.sh, run by hand, not from here.
+# The console's speed figures come from console_bench.sh, run by hand, not from here.
 # Usage: console_test.sh SERVER_BINARY SOURCE_DIR WORK_DIR
 set -uo pipefail
 server_bin=$1 src=$2 work=$3

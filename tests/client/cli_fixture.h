@@ -1,5 +1,6 @@
-// What the CLI tests share: the small example, the built `rescueplan` binary run with arguments,
-// the one-line error check, and a fixture with one real rescueplan-server per test suite.
+// What the CLI tests share: the small example and the MovingAI maps, the built `rescueplan`
+// binary run with arguments, the one-line error check, and a fixture with one real
+// rescueplan-server per test suite.
 //
 // The small example (tests/client/data/small, 5 x 7 cells, 1 m) has three hypotheses: "open"
 // (w 0.5, no obstacle), "wall_top" (w 0.25, column 3 blocked in rows 0..3) and "wall_bottom"
@@ -23,6 +24,7 @@ inline const std::string kBinary = RESCUEPLAN_CLIENT_BINARY;
 inline const std::string kSmall = std::string(RESCUEPLAN_CLIENT_TEST_DATA) + "/small";
 inline const std::string kManifest = kSmall + "/manifest.json";
 inline const double kWallOpt = 4 * std::sqrt(2.0) + 2;
+inline const std::string kMovingAi = std::string(RESCUEPLAN_TEST_DATA) + "/movingai";
 
 // The `rescueplan` binary with `args`, waited for at most 300 s.
 inline RunResult Cli(std::vector<std::string> args, const std::vector<std::string>& env = {}) {

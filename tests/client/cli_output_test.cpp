@@ -1,4 +1,4 @@
-// What the CLI prints and draws (issue 22, items 2, 3, 6 and 7): `--json` is canonical proto3 JSON
+// What the CLI prints and draws: `--json` is canonical proto3 JSON
 // (lowerCamelCase, zeros printed), `--map` files name their hypotheses, `reset-belief` drops the
 // belief and `render` draws the posterior weights, legends list only what is drawn, lines and
 // markers stay visible on a 256 x 256 map, mission labels cover no marker, and long commands show
@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_fixture.h"
 #include "cli_runner.h"
 #include "rescueplan/client/common.h"
 #include "rescueplan/client/render_mission.h"
@@ -17,52 +18,17 @@
 namespace rescueplan::client {
 namespace {
 
+using testing::Cli;
+using testing::kManifest;
+using testing::kMovingAi;
+using testing::kSmall;
 using testing::RunResult;
 using testing::Slurp;
 using testing::TempDir;
 using testing::WriteFile;
 
-// The small example (tests/client/data/small, 5 x 7): "open" (w 0.5), "wall_top" (0.25, column 3
-// blocked in rows 0..3) and "wall_bottom" (0.25, rows 1..4).
-const std::string kBinary = RESCUEPLAN_CLIENT_BINARY;
-const std::string kSmall = std::string(RESCUEPLAN_CLIENT_TEST_DATA) + "/small";
-const std::string kManifest = kSmall + "/manifest.json";
-
-RunResult Cli(std::vector<std::string> args) {
-  args.insert(args.begin(), kBinary);
-  return testing::Run(args, 300);
-}
-
-void ExpectOneErrorLine(const RunResult& r, const std::string& command, const std::string& code) {
-  EXPECT_NE(r.exit_code, 0) << r.out;
-  EXPECT_EQ(testing::LineCount(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find("rescueplan " + command + ": " + code + ": "), std::string::npos) << r.err;
-}
-
 // One real rescueplan-server (127.0.0.1:0) for the suite.
-class ResetBeliefTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { server_ = new testing::ServerProcess(RESCUEPLAN_SERVER_BINARY); }
-  static void TearDownTestSuite() {
-    delete server_;
-    server_ = nullptr;
-  }
-  void SetUp() override {
-    ASSERT_TRUE(server_->ok()) << "server did not start:\n" << server_->log();
-  }
-  std::string Address() const { return server_->address(); }
-  std::string Upload() {
-    RunResult r = Cli({"upload", "--address", Address(), "--manifest", kManifest});
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    std::string id = r.out;
-    while (!id.empty() && (id.back() == '\n' || id.back() == '\r')) id.pop_back();
-    return id;
-  }
-  static testing::ServerProcess* server_;
-};
-testing::ServerProcess* ResetBeliefTest::server_ = nullptr;
-
-const std::string kMovingAi = std::string(RESCUEPLAN_TEST_DATA) + "/movingai";
+class ResetBeliefTest : public testing::CliServerTest {};
 
 int Count(const std::string& text, const std::string& what) {
   int n = 0;
@@ -219,7 +185,7 @@ TEST_F(ResetBeliefTest, ResetDropsTheBeliefAndRenderShowsPosteriorWeights) {
 
   RunResult missing = Cli(
       {"reset-belief", "--address", Address(), "--session", "0123456789abcdef0123456789abcdef"});
-  ExpectOneErrorLine(missing, "reset-belief", "NOT_FOUND");
+  testing::ExpectOneErrorLine(missing, "reset-belief", "NOT_FOUND");
 }
 
 // --- item 7: legible at every size -----------------------------------------------------------
@@ -311,8 +277,8 @@ TEST(RenderMissionLabelTest, LabelsCoverNoMarker) {
 TEST(ProgressTest, ScenShowsProgressOnATerminalOnly) {
   if (!HaveScript()) GTEST_SKIP() << "util-linux script is not installed";
   const std::string map = kMovingAi + "/den312d.map";
-  RunResult tty =
-      OnTerminal(kBinary + " scen --local --quiet --limit 50 '" + map + "' '" + map + ".scen'");
+  RunResult tty = OnTerminal(testing::kBinary + " scen --local --quiet --limit 50 '" + map + "' '" +
+                             map + ".scen'");
   EXPECT_EQ(tty.exit_code, 0) << tty.out << tty.err;
   EXPECT_NE(tty.out.find("scen: 50/50 queries"), std::string::npos) << tty.out;
   RunResult piped = Cli({"scen", "--local", "--quiet", "--limit", "50", map, map + ".scen"});
@@ -326,7 +292,7 @@ TEST(ProgressTest, ExperimentSuiteShowsProgressOnATerminalOnly) {
   const std::string flags =
       " experiment suite --count 2 --seed 3 --min-side 20 --max-side 24 "
       "--samples 10 --threads 1";
-  RunResult tty = OnTerminal(kBinary + flags);
+  RunResult tty = OnTerminal(testing::kBinary + flags);
   EXPECT_EQ(tty.exit_code, 0) << tty.out << tty.err;
   // The count with the elapsed time (and, before the end, the time left).
   EXPECT_NE(tty.out.find("suite: 2/2 scenarios, "), std::string::npos) << tty.out;

@@ -28,6 +28,7 @@ using testing::Cli;
 using testing::ExpectOneErrorLine;
 using testing::kBinary;
 using testing::kManifest;
+using testing::kMovingAi;
 using testing::kSmall;
 using testing::kWallOpt;
 using testing::LineCount;
@@ -38,7 +39,6 @@ using testing::TempDir;
 using testing::WriteFile;
 namespace pb = rescueplan::v1;
 
-const std::string kMovingAi = std::string(RESCUEPLAN_TEST_DATA) + "/movingai";
 const double kBound = 0.5 * 6 + 0.5 * kWallOpt;
 
 pb::PlanResponse ParsePlan(const std::string& json) {

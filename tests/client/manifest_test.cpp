@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "cli_fixture.h"
 #include "cli_runner.h"
 #include "rescueplan/client/io/manifest.h"
 #include "rescueplan/client/io/map_formats.h"
@@ -11,10 +12,9 @@
 namespace rescueplan::client {
 namespace {
 
+using testing::kSmall;
 using testing::TempDir;
 using testing::WriteFile;
-
-const std::string kSmall = std::string(RESCUEPLAN_CLIENT_TEST_DATA) + "/small";
 
 TEST(ManifestTest, LoadsTheSmallExample) {
   Result<LoadedManifest> m = LoadManifest(kSmall + "/manifest.json");

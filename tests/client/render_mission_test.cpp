@@ -12,7 +12,7 @@ namespace {
 
 namespace pb = rescueplan::v1;
 
-std::size_t Count(const std::string& s, const std::string& what) {
+std::size_t Occurrences(const std::string& s, const std::string& what) {
   std::size_t n = 0;
   for (std::size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
   return n;
@@ -47,20 +47,20 @@ TEST(RenderMission, DrawsEveryPart) {
   ASSERT_TRUE(svg.ok()) << svg.status().ToString();
   EXPECT_EQ(svg->rfind("<svg", 0), 0u);
   // Truth obstacles: two one-cell runs ((0,3) and (2,3)).
-  EXPECT_EQ(Count(*svg, "class=\"truth-obstacle\""), 2u);
+  EXPECT_EQ(Occurrences(*svg, "class=\"truth-obstacle\""), 2u);
   // Hypotheses: column 3 is blocked in one of two hypotheses in each row: three runs.
-  EXPECT_EQ(Count(*svg, "class=\"hypothesis-obstacle\""), 3u);
-  EXPECT_EQ(Count(*svg, "class=\"driven\""), 1u);
-  EXPECT_EQ(Count(*svg, "class=\"start\""), 1u);
-  EXPECT_EQ(Count(*svg, "class=\"goal\""), 1u);
-  EXPECT_EQ(Count(*svg, "class=\"death\""), 1u);
+  EXPECT_EQ(Occurrences(*svg, "class=\"hypothesis-obstacle\""), 3u);
+  EXPECT_EQ(Occurrences(*svg, "class=\"driven\""), 1u);
+  EXPECT_EQ(Occurrences(*svg, "class=\"start\""), 1u);
+  EXPECT_EQ(Occurrences(*svg, "class=\"goal\""), 1u);
+  EXPECT_EQ(Occurrences(*svg, "class=\"death\""), 1u);
   EXPECT_NE(svg->find("wall @2"), std::string::npos);
   EXPECT_NE(svg->find("a &lt;small&gt; mission"), std::string::npos);
   // Five driven cells: five "x,y" points in the polyline.
   const std::size_t p = svg->find("class=\"driven\"");
   const std::size_t q = svg->find("points=\"", p) + 8;
   const std::string points = svg->substr(q, svg->find('"', q) - q);
-  EXPECT_EQ(Count(points, ","), 5u) << points;
+  EXPECT_EQ(Occurrences(points, ","), 5u) << points;
 }
 
 TEST(RenderMission, RejectsBadInput) {

@@ -1,5 +1,6 @@
-# One GoogleTest executable per test file listed here, each linked to the core only.
-# Files named *_slow_test get the CTest label "slow" (still run by CI).
+# The core's tests, linked to the core only: core_tests (labels core), and the MovingAI .scen
+# sweep apart as core_slow_tests (label slow; still run by CI). core_tsan_tests: the tests the
+# ThreadSanitizer build runs (tests/CMakeLists.txt says which and why).
 set(RESCUEPLAN_CORE_TESTS
   allocator_test
   astar_property_test
@@ -17,7 +18,6 @@ set(RESCUEPLAN_CORE_TESTS
   map_set_test
   metrics_test
   mission_test
-  movingai_scen_slow_test
   movingai_test
   options_test
   posterior_test
@@ -28,20 +28,15 @@ set(RESCUEPLAN_CORE_TESTS
   strategies_property_test
   strategies_test
 )
-foreach(name ${RESCUEPLAN_CORE_TESTS})
-  if(RESCUEPLAN_TSAN AND NOT name IN_LIST RESCUEPLAN_TSAN_CORE_TESTS)
-    continue()
-  endif()
-  add_executable(core_${name} ${name}.cpp)
-  target_link_libraries(core_${name} PRIVATE rescueplan::core GTest::gtest_main)
-  target_compile_definitions(core_${name} PRIVATE RESCUEPLAN_TEST_DATA="${RESCUEPLAN_TEST_DATA}")
-  if(name STREQUAL "step_cost_test")
-    # Tests a core-private header (the exact cost order, core/src/step_cost.h).
-    target_include_directories(core_${name} PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
-  endif()
-  if(name MATCHES "_slow_test$")
-    gtest_discover_tests(core_${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS slow TIMEOUT 1500)
-  else()
-    gtest_discover_tests(core_${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS core TIMEOUT 300)
-  endif()
-endforeach()
+# step_cost_test tests a core-private header (the exact cost order, core/src/step_cost.h).
+set(core_args LIBS rescueplan::core INCLUDES ${PROJECT_SOURCE_DIR}/core/src
+  DEFINES RESCUEPLAN_TEST_DATA="${RESCUEPLAN_TEST_DATA}")
+if(RESCUEPLAN_TSAN)
+  list(TRANSFORM RESCUEPLAN_TSAN_CORE_TESTS APPEND .cpp OUTPUT_VARIABLE tsan_files)
+  rescueplan_add_tests(core_tsan_tests FILES ${tsan_files} ${core_args} LABELS core TIMEOUT 300)
+  return()
+endif()
+list(TRANSFORM RESCUEPLAN_CORE_TESTS APPEND .cpp OUTPUT_VARIABLE files)
+rescueplan_add_tests(core_tests FILES ${files} ${core_args} LABELS core TIMEOUT 300)
+rescueplan_add_tests(core_slow_tests FILES movingai_scen_slow_test.cpp ${core_args}
+  LABELS slow TIMEOUT 1500)

@@ -15,11 +15,12 @@
 #include "rescueplan/core/astar.h"
 #include "rescueplan/core/goal_fields.h"
 #include "rescueplan/core/grid.h"
+#include "test_numbers.h"
 
 namespace rescueplan {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using testing::kInf;
 
 // The move rule written out again, from algorithms.md §2: target inside and free; a diagonal
 // (8-connected only) needs both orthogonal side cells free unless corner cutting is allowed. The

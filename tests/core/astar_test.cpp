@@ -16,7 +16,7 @@
 namespace rescueplan {
 namespace {
 
-constexpr double kTol = 1e-12;
+constexpr double kTightTol = 1e-12;
 
 using testing::TextGrid;
 
@@ -42,7 +42,7 @@ TEST(AStarTest, OpenGridDiagonal) {
   AStar astar;
   auto r = astar.Search(g, g.Index(0, 0), g.Index(2, 2), Opts());
   ASSERT_TRUE(r.ok()) << r.status().ToString();
-  EXPECT_NEAR(r->length, 2 * kSqrt2, kTol);
+  EXPECT_NEAR(r->length, 2 * kSqrt2, kTightTol);
   EXPECT_EQ(r->path, Cells(g, {{0, 0}, {1, 1}, {2, 2}}));
   EXPECT_GE(r->expansions, 3u);
 }
@@ -54,12 +54,12 @@ TEST(AStarTest, BlockedCornerForbidsDiagonal) {
   AStar astar;
   auto r = astar.Search(g, g.Index(0, 0), g.Index(1, 1), Opts());
   ASSERT_TRUE(r.ok());
-  EXPECT_NEAR(r->length, 2.0, kTol);
+  EXPECT_NEAR(r->length, 2.0, kTightTol);
   EXPECT_EQ(r->path, Cells(g, {{0, 0}, {1, 0}, {1, 1}}));
 
   auto cut = astar.Search(g, g.Index(0, 0), g.Index(1, 1), Opts(Connectivity::kEight, true));
   ASSERT_TRUE(cut.ok());
-  EXPECT_NEAR(cut->length, kSqrt2, kTol);
+  EXPECT_NEAR(cut->length, kSqrt2, kTightTol);
   EXPECT_EQ(cut->path, Cells(g, {{0, 0}, {1, 1}}));
 }
 
@@ -73,17 +73,17 @@ TEST(AStarTest, WallWithGap) {
   AStar astar;
   auto r = astar.Search(g, g.Index(0, 0), g.Index(2, 0), Opts());
   ASSERT_TRUE(r.ok());
-  EXPECT_NEAR(r->length, 8.0, kTol);
+  EXPECT_NEAR(r->length, 8.0, kTightTol);
   EXPECT_EQ(r->path,
             Cells(g, {{0, 0}, {0, 1}, {0, 2}, {0, 3}, {1, 3}, {2, 3}, {2, 2}, {2, 1}, {2, 0}}));
   auto cut = astar.Search(g, g.Index(0, 0), g.Index(2, 0), Opts(Connectivity::kEight, true));
   ASSERT_TRUE(cut.ok());
-  EXPECT_NEAR(cut->length, 4 + 2 * kSqrt2, kTol);
+  EXPECT_NEAR(cut->length, 4 + 2 * kSqrt2, kTightTol);
   EXPECT_EQ(cut->path, Cells(g, {{0, 0}, {0, 1}, {0, 2}, {1, 3}, {2, 2}, {2, 1}, {2, 0}}));
   // 4-connected: same as the 8-connected route without corner cutting (it uses no diagonal).
   auto four = astar.Search(g, g.Index(0, 0), g.Index(2, 0), Opts(Connectivity::kFour));
   ASSERT_TRUE(four.ok());
-  EXPECT_NEAR(four->length, 8.0, kTol);
+  EXPECT_NEAR(four->length, 8.0, kTightTol);
 }
 
 // . . .    (0,0) -> (2,2) around a blocked centre. 8-connected without corner cutting every
@@ -96,14 +96,14 @@ TEST(AStarTest, BlockedCentre) {
   AStar astar;
   auto r = astar.Search(g, g.Index(0, 0), g.Index(2, 2), Opts());
   ASSERT_TRUE(r.ok());
-  EXPECT_NEAR(r->length, 4.0, kTol);
+  EXPECT_NEAR(r->length, 4.0, kTightTol);
   EXPECT_TRUE(PathLegal(g, r->path, Opts()));
   auto cut = astar.Search(g, g.Index(0, 0), g.Index(2, 2), Opts(Connectivity::kEight, true));
   ASSERT_TRUE(cut.ok());
-  EXPECT_NEAR(cut->length, 2 + kSqrt2, kTol);
+  EXPECT_NEAR(cut->length, 2 + kSqrt2, kTightTol);
   auto four = astar.Search(g, g.Index(0, 0), g.Index(2, 2), Opts(Connectivity::kFour));
   ASSERT_TRUE(four.ok());
-  EXPECT_NEAR(four->length, 4.0, kTol);
+  EXPECT_NEAR(four->length, 4.0, kTightTol);
   EXPECT_EQ(four->path.size(), 5u);
 }
 
@@ -113,7 +113,7 @@ TEST(AStarTest, FourConnectedOpen) {
   AStar astar;
   auto r = astar.Search(g, g.Index(0, 0), g.Index(2, 3), Opts(Connectivity::kFour));
   ASSERT_TRUE(r.ok());
-  EXPECT_NEAR(r->length, 5.0, kTol);
+  EXPECT_NEAR(r->length, 5.0, kTightTol);
   ASSERT_EQ(r->path.size(), 6u);
   EXPECT_TRUE(PathLegal(g, r->path, Opts(Connectivity::kFour)));
 }
@@ -151,7 +151,7 @@ TEST(AStarTest, TieRuleDecidesTiesThatRoundingUsedTo) {
   EXPECT_EQ(r->path, Cells(g, {{0, 0}, {1, 1}, {2, 2}, {2, 3}}));
   EXPECT_EQ(r->expansions, 4u);  // (0,0), (1,1), (2,2), goal
   EXPECT_EQ(r->length, PathLengthCells(r->path, g.cols()));
-  EXPECT_NEAR(r->length, 1 + 2 * kSqrt2, kTol);
+  EXPECT_NEAR(r->length, 1 + 2 * kSqrt2, kTightTol);
 }
 
 // The distance field holds exact step counts and rounds each once, a + b * kSqrt2: on an open
@@ -184,15 +184,15 @@ TEST(AStarTest, EuclideanHeuristicStillOptimal) {
   auto a = astar.Search(wall, wall.Index(0, 0), wall.Index(2, 0),
                         Opts(Connectivity::kEight, false, Heuristic::kEuclidean));
   ASSERT_TRUE(a.ok());
-  EXPECT_NEAR(a->length, 8.0, kTol);
+  EXPECT_NEAR(a->length, 8.0, kTightTol);
   auto b = astar.Search(wall, wall.Index(0, 0), wall.Index(2, 0),
                         Opts(Connectivity::kEight, true, Heuristic::kEuclidean));
   ASSERT_TRUE(b.ok());
-  EXPECT_NEAR(b->length, 4 + 2 * kSqrt2, kTol);
+  EXPECT_NEAR(b->length, 4 + 2 * kSqrt2, kTightTol);
   const Grid centre = TextGrid({"...", ".#.", "..."});
   auto c = astar.Search(centre, 0, 8, Opts(Connectivity::kFour, false, Heuristic::kEuclidean));
   ASSERT_TRUE(c.ok());
-  EXPECT_NEAR(c->length, 4.0, kTol);
+  EXPECT_NEAR(c->length, 4.0, kTightTol);
 }
 
 // # . .   The start may be blocked (the repair starts where the robot stands): only moves INTO
@@ -203,10 +203,10 @@ TEST(AStarTest, BlockedStartIsAllowed) {
   AStar astar;
   auto r = astar.Search(g, g.Index(0, 0), g.Index(0, 2), Opts());
   ASSERT_TRUE(r.ok()) << r.status().ToString();
-  EXPECT_NEAR(r->length, 2.0, kTol);
+  EXPECT_NEAR(r->length, 2.0, kTightTol);
   auto d = astar.Search(g, g.Index(0, 0), g.Index(1, 1), Opts());
   ASSERT_TRUE(d.ok());
-  EXPECT_NEAR(d->length, kSqrt2, kTol);
+  EXPECT_NEAR(d->length, kSqrt2, kTightTol);
   EXPECT_EQ(d->path, Cells(g, {{0, 0}, {1, 1}}));
 }
 
@@ -243,7 +243,7 @@ TEST(AStarTest, NoPathIsNotFound) {
   EXPECT_EQ(d.status().code(), StatusCode::kNotFound);
   auto dc = astar.Search(diag, 0, 3, Opts(Connectivity::kEight, true));
   ASSERT_TRUE(dc.ok());
-  EXPECT_NEAR(dc->length, kSqrt2, kTol);
+  EXPECT_NEAR(dc->length, kSqrt2, kTightTol);
 }
 
 TEST(AStarTest, IndicesOutsideTheGridAreInvalid) {
@@ -301,7 +301,7 @@ TEST(AStarTest, StopCheckStopsTheSearch) {
   // The workspace is still good afterwards.
   auto ok = astar.Search(g, 0, g.Index(0, 5), Opts());
   ASSERT_TRUE(ok.ok());
-  EXPECT_NEAR(ok->length, 5.0, kTol);
+  EXPECT_NEAR(ok->length, 5.0, kTightTol);
 }
 
 TEST(AStarTest, StopCheckStopsTheDistanceField) {
@@ -341,11 +341,11 @@ TEST(AStarTest, WorkspaceReuseAcrossManySearches) {
   for (int k = 0; k < 1000; ++k) {
     auto r = astar.Search(g, g.Index(0, 0), g.Index(2, 0), Opts());
     ASSERT_TRUE(r.ok());
-    ASSERT_NEAR(r->length, 8.0, kTol);
+    ASSERT_NEAR(r->length, 8.0, kTightTol);
     auto back = astar.Search(g, g.Index(2, 4), g.Index(0, 4), Opts());
     ASSERT_TRUE(back.ok());
     // (2,4) -> (2,3) -> (1,3) -> (0,3) -> (0,4): 4 (the diagonals touch blocked (1,4)).
-    ASSERT_NEAR(back->length, 4.0, kTol);
+    ASSERT_NEAR(back->length, 4.0, kTightTol);
   }
 }
 
@@ -362,7 +362,7 @@ TEST(DistanceFieldTest, HandComputed) {
     if (std::isinf(expected[k])) {
       EXPECT_TRUE(std::isinf((*d)[k])) << k;
     } else {
-      EXPECT_NEAR((*d)[k], expected[k], kTol) << k;
+      EXPECT_NEAR((*d)[k], expected[k], kTightTol) << k;
     }
   }
   // A blocked goal: nothing can enter it, every distance is +inf.
@@ -378,9 +378,9 @@ TEST(DistanceFieldTest, CornerCuttingAndFourConnected) {
   auto cut = DistanceField(g, 3, Opts(Connectivity::kEight, true));
   auto four = DistanceField(g, 3, Opts(Connectivity::kFour));
   ASSERT_TRUE(plain.ok() && cut.ok() && four.ok());
-  EXPECT_NEAR((*plain)[0], 2.0, kTol);
-  EXPECT_NEAR((*cut)[0], kSqrt2, kTol);
-  EXPECT_NEAR((*four)[0], 2.0, kTol);
+  EXPECT_NEAR((*plain)[0], 2.0, kTightTol);
+  EXPECT_NEAR((*cut)[0], kSqrt2, kTightTol);
+  EXPECT_NEAR((*four)[0], 2.0, kTightTol);
   EXPECT_TRUE(std::isinf((*plain)[1]));  // blocked
 }
 

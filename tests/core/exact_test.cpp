@@ -21,12 +21,13 @@
 #include "rescueplan/core/repair.h"
 #include "core_builders.h"
 #include "gate_maps.h"
+#include "test_numbers.h"
 
 namespace rescueplan {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kTol = 1e-9;
+using testing::kInf;
+using testing::kTol;
 
 // ---------------------------------------------------------------- independent references
 
@@ -219,8 +220,8 @@ struct BruteForce {
 
 // ---------------------------------------------------------------- scenario helpers
 
-MapSet MakeMaps(const std::vector<std::vector<std::string>>& texts,
-                const std::vector<double>& weights) {
+MapSet NormalisedTextMaps(const std::vector<std::vector<std::string>>& texts,
+                          const std::vector<double>& weights) {
   MapSetInput in;
   for (std::size_t i = 0; i < texts.size(); ++i) {
     const Grid g = testing::TextGrid(texts[i]);
@@ -234,13 +235,13 @@ MapSet MakeMaps(const std::vector<std::vector<std::string>>& texts,
 
 // A seeded random map set: fixed obstacles plus a few random rectangles per hypothesis, with a
 // start and goal free and connected in every hypothesis. Returns false when the draw failed.
-struct Scenario {
+struct ExactScenario {
   MapSetInput input;
   int start = 0, goal = 0;
 };
 
-bool DrawScenario(std::mt19937& rng, int rows, int cols, int n, double fixed_density, int max_rects,
-                  int max_side, Scenario* out) {
+bool DrawExactScenario(std::mt19937& rng, int rows, int cols, int n, double fixed_density,
+                       int max_rects, int max_side, ExactScenario* out) {
   std::uniform_real_distribution<double> u01(0, 1);
   std::uniform_int_distribution<int> rr(0, rows - 1), rc(0, cols - 1);
   std::uniform_int_distribution<int> rects(1, max_rects), side(1, max_side);
@@ -285,7 +286,7 @@ bool DrawScenario(std::mt19937& rng, int rows, int cols, int n, double fixed_den
   return false;
 }
 
-MapSet Build(const Scenario& sc) { return testing::Valid(MapSet::Create(sc.input)); }
+MapSet Build(const ExactScenario& sc) { return testing::Valid(MapSet::Create(sc.input)); }
 
 // Checks every property of one exact result that holds regardless of the instance.
 void ExpectWellFormed(const MapSet& maps, int start, int goal, const SearchOptions& o,
@@ -307,14 +308,14 @@ void ExpectWellFormed(const MapSet& maps, int start, int goal, const SearchOptio
 // ---------------------------------------------------------------- tests
 
 TEST(ExactPlanTest, OneHypothesisGivesTheShortestPathLength) {
-  const MapSet maps = MakeMaps({{
-                                   "......",
-                                   ".####.",
-                                   ".#..#.",
-                                   ".#..#.",
-                                   "......",
-                               }},
-                               {1.0});
+  const MapSet maps = NormalisedTextMaps({{
+                                             "......",
+                                             ".####.",
+                                             ".#..#.",
+                                             ".#..#.",
+                                             "......",
+                                         }},
+                                         {1.0});
   const SearchOptions o;
   const int start = 2 * 6 + 2, goal = 0;
   // By hand: (2,2) leaves its box downwards; the corner rule forbids (3,2)->(4,1) and
@@ -337,8 +338,8 @@ TEST(ExactPlanTest, IdenticalHypothesesGiveTheShortestPathLength) {
       "........", "..####..", "..#.....", "..#.###.", "....#...", "........",
   };
   for (int n : {2, 5, 17}) {
-    const MapSet maps =
-        MakeMaps(std::vector<std::vector<std::string>>(n, text), std::vector<double>(n, 1.0));
+    const MapSet maps = NormalisedTextMaps(std::vector<std::vector<std::string>>(n, text),
+                                           std::vector<double>(n, 1.0));
     const SearchOptions o;
     const int start = 5 * 8 + 0, goal = 2 * 8 + 3;
     Result<ExactResult> r = ExactPlan(maps, start, goal, o, 100000);
@@ -367,7 +368,7 @@ TEST(ExactPlanTest, HandBuiltCorridorChoice) {
   const SearchOptions o;
   const int start = 1 * 7 + 0, goal = 1 * 7 + 6;
   for (auto [wa, expected] : {std::pair{0.5, 10.0}, std::pair{0.8, 8.0}}) {
-    const MapSet maps = MakeMaps({a, b}, {wa, 1 - wa});
+    const MapSet maps = NormalisedTextMaps({a, b}, {wa, 1 - wa});
     Result<ExactResult> r = ExactPlan(maps, start, goal, o, 1000);
     ASSERT_TRUE(r.ok()) << r.status().ToString();
     EXPECT_NEAR(r->weighted_length, expected, 1e-6) << "weight of A " << wa;
@@ -395,7 +396,7 @@ TEST(ExactPlanTest, ProbingADeadEndRevisitsACell) {
   std::vector<std::string> b = a;
   b[0][0] = '#';
   b[1][5] = '#';
-  const MapSet maps = MakeMaps({a, b}, {0.5, 0.5});
+  const MapSet maps = NormalisedTextMaps({a, b}, {0.5, 0.5});
   const int start = 1 * 7 + 0, goal = 1 * 7 + 6;
   for (Connectivity conn : {Connectivity::kEight, Connectivity::kFour}) {
     SearchOptions o;
@@ -417,8 +418,8 @@ TEST(ExactPlanTest, MatchesBruteForceOnTinyRandomGrids) {
   int checked = 0, improved = 0;
   for (int trial = 0; trial < 400 && checked < 120; ++trial) {
     const int rows = 5 + int(rng() % 2), cols = 5 + int(rng() % 2), n = 2 + int(rng() % 2);
-    Scenario sc;
-    if (!DrawScenario(rng, rows, cols, n, 0.12, 2, 2, &sc)) continue;
+    ExactScenario sc;
+    if (!DrawExactScenario(rng, rows, cols, n, 0.12, 2, 2, &sc)) continue;
     const MapSet maps = Build(sc);
     SearchOptions o;
     if (trial % 5 == 4) o.connectivity = Connectivity::kFour;
@@ -461,8 +462,8 @@ TEST(ExactPlanTest, WeightedLengthMatchesReplanRepair) {
   std::mt19937 rng(77);
   int checked = 0;
   for (int trial = 0; trial < 100 && checked < 40; ++trial) {
-    Scenario sc;
-    if (!DrawScenario(rng, 12, 14, 2 + int(rng() % 4), 0.1, 4, 3, &sc)) continue;
+    ExactScenario sc;
+    if (!DrawExactScenario(rng, 12, 14, 2 + int(rng() % 4), 0.1, 4, 3, &sc)) continue;
     const MapSet maps = Build(sc);
     const SearchOptions o;
     Result<ExactResult> r = ExactPlan(maps, sc.start, sc.goal, o, 1'000'000);
@@ -489,8 +490,8 @@ TEST(ExactPlanTest, NoWorseThanOtherStrategiesOnRandomScenarios) {
   int scenarios = 0, compared = 0, skipped = 0, strictly_better = 0;
   for (int trial = 0; trial < 600 && scenarios < 300; ++trial) {
     const int rows = 8 + int(rng() % 8), cols = 8 + int(rng() % 8), n = 2 + int(rng() % 4);
-    Scenario sc;
-    if (!DrawScenario(rng, rows, cols, n, 0.1, 3, 3, &sc)) continue;
+    ExactScenario sc;
+    if (!DrawExactScenario(rng, rows, cols, n, 0.1, 3, 3, &sc)) continue;
     const MapSet maps = Build(sc);
     const SearchOptions o;
     const RefWorld w = RefOf(maps, o);
@@ -545,8 +546,8 @@ TEST(ExactPlanTest, NoWorseThanMapKPathsOnLargerGrids) {
   int scenarios = 0;
   for (int trial = 0; trial < 60 && scenarios < 20; ++trial) {
     const int side = 40 + int(rng() % 21), n = 3 + int(rng() % 6);
-    Scenario sc;
-    if (!DrawScenario(rng, side, side, n, 0.08, 12, 6, &sc)) continue;
+    ExactScenario sc;
+    if (!DrawExactScenario(rng, side, side, n, 0.08, 12, 6, &sc)) continue;
     const MapSet maps = Build(sc);
     const SearchOptions o;
     Result<ExactResult> r = ExactPlan(maps, sc.start, sc.goal, o, 4'000'000);
@@ -576,8 +577,8 @@ TEST(ExactPlanTest, NoWorseThanMapKPathsOnLargerGrids) {
 
 TEST(ExactPlanTest, DeterministicAndAcceptsGivenDistanceFields) {
   std::mt19937 rng(9);
-  Scenario sc;
-  ASSERT_TRUE(DrawScenario(rng, 20, 20, 4, 0.1, 4, 4, &sc));
+  ExactScenario sc;
+  ASSERT_TRUE(DrawExactScenario(rng, 20, 20, 4, 0.1, 4, 4, &sc));
   const MapSet maps = Build(sc);
   const SearchOptions o;
   Result<ExactResult> a = ExactPlan(maps, sc.start, sc.goal, o, 1'000'000);
@@ -603,10 +604,10 @@ TEST(ExactPlanTest, ManyHypothesesBeyondTheCompositeTieKey) {
   std::mt19937 rng(31);
   int checked = 0;
   for (int trial = 0; trial < 60 && checked < 15; ++trial) {
-    Scenario sc;
-    if (!DrawScenario(rng, 10, 10, 3, 0.1, 3, 3, &sc)) continue;
+    ExactScenario sc;
+    if (!DrawExactScenario(rng, 10, 10, 3, 0.1, 3, 3, &sc)) continue;
     const MapSet small = Build(sc);
-    Scenario big = sc;
+    ExactScenario big = sc;
     big.input.hypotheses.clear();
     for (int i = 0; i < 3; ++i)
       for (int k = 0; k < 20; ++k) {
@@ -705,7 +706,7 @@ TEST(ExactPlanTest, RejectsBadInputWithClearMessages) {
   c[1][0] = '#';
   c[1][1] = '#';
   c[0][1] = '#';  // walls (0,0) off in hypothesis 2
-  const MapSet maps = MakeMaps({a, b, c}, {1, 1, 1});
+  const MapSet maps = NormalisedTextMaps({a, b, c}, {1, 1, 1});
   const SearchOptions o;
   auto code = [&](int s, int g, std::uint64_t budget = 100) {
     return ExactPlan(maps, s, g, o, budget).status();

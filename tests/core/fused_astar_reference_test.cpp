@@ -19,11 +19,12 @@
 #include "rescueplan/core/fused_astar.h"
 #include "rescueplan/core/map_set.h"
 #include "core_builders.h"
+#include "test_numbers.h"
 
 namespace rescueplan {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using testing::kInf;
 
 double SumInProductionOrder(const std::vector<double>& w, const std::vector<double>& x) {
   const int n = int(w.size());

@@ -13,11 +13,12 @@
 #include "rescueplan/core/astar.h"
 #include "rescueplan/core/map_set.h"
 #include "core_builders.h"
+#include "test_numbers.h"
 
 namespace rescueplan {
 namespace {
 
-constexpr double kTol = 1e-9;
+using testing::kTol;
 
 MapSet MakeMaps(const std::vector<std::vector<std::string>>& hyps, const std::vector<double>& w) {
   MapSetInput in;

@@ -2,6 +2,7 @@
 // world frame of CellAt / CellCentre, and ValidateRequest's checks in their documented order.
 #include "rescueplan/core/map_set.h"
 #include "core_builders.h"
+#include "test_numbers.h"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +15,7 @@ namespace rescueplan {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using testing::kInf;
 
 using testing::TextGrid;
 

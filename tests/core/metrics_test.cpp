@@ -1,5 +1,6 @@
 // Tests of the path metrics (algorithms.md §6, paper Formulas 7-10) on paths worked out by hand.
 #include "rescueplan/core/metrics.h"
+#include "test_numbers.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +10,7 @@
 namespace rescueplan {
 namespace {
 
-constexpr double kTol = 1e-9;
+using testing::kTol;
 constexpr int kCols = 10;  // every path below lives on a 10-column grid
 
 Path P(const std::vector<Cell>& cells) {

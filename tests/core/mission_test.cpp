@@ -210,7 +210,7 @@ TEST(SimulateMission, EveryHypothesisEliminatedFallsBackAndStillArrives) {
 
 // ------------------------------------------------------------------ random scenarios
 
-struct Scenario {
+struct MissionScenario {
   HypothesisPrior prior;
   std::shared_ptr<const MapSet> maps;
   Cell start, goal;
@@ -218,9 +218,9 @@ struct Scenario {
 
 // A prior of fixed cells and uncertain rectangles kept off start and goal, clustered into 2-4
 // hypotheses by the project's generator.
-bool MakeScenario(std::mt19937_64& rng, int rows, int cols, Scenario* out) {
+bool MakeMissionScenario(std::mt19937_64& rng, int rows, int cols, MissionScenario* out) {
   auto below = [&rng](int n) { return int(rng() % std::uint64_t(n)); };
-  Scenario s;
+  MissionScenario s;
   s.prior.rows = rows;
   s.prior.cols = cols;
   s.start = {rows - 1 - below(3), below(3)};
@@ -253,7 +253,7 @@ bool MakeScenario(std::mt19937_64& rng, int rows, int cols, Scenario* out) {
 
 // The true world: a hypothesis drawn by weight, or a fresh draw of every uncertain obstacle.
 // False when the start cannot reach the goal in it.
-bool DrawTruth(std::mt19937_64& rng, const Scenario& s, bool from_hypotheses, Grid* truth) {
+bool DrawTruth(std::mt19937_64& rng, const MissionScenario& s, bool from_hypotheses, Grid* truth) {
   if (from_hypotheses) {
     double u = double(rng() >> 11) * 0x1.0p-53, acc = 0;
     int pick = s.maps->size() - 1;
@@ -279,8 +279,8 @@ bool DrawTruth(std::mt19937_64& rng, const Scenario& s, bool from_hypotheses, Gr
 
 // The mission from s's start to its goal in `truth`, on s's hypotheses, with `strategy` and the
 // sensor of radius `radius`.
-MissionInput ScenarioMission(const Scenario& s, const Grid& truth, const MissionStrategy& strategy,
-                             int radius) {
+MissionInput ScenarioMission(const MissionScenario& s, const Grid& truth,
+                             const MissionStrategy& strategy, int radius) {
   MissionInput in;
   in.maps = s.maps;
   in.truth = truth;
@@ -352,8 +352,8 @@ TEST(MissionProperty, EveryStrategyArrivesLegallyOnRandomScenarios) {
   int missions = 0, scenarios = 0;
   const double eps_cycle[3] = {0.1, 0.0, 0.3};
   for (int attempt = 0; attempt < 120 && scenarios < 60; ++attempt) {
-    Scenario s;
-    if (!MakeScenario(rng, 12 + int(rng() % 9), 12 + int(rng() % 9), &s)) continue;
+    MissionScenario s;
+    if (!MakeMissionScenario(rng, 12 + int(rng() % 9), 12 + int(rng() % 9), &s)) continue;
     const bool from_hypotheses = scenarios % 2 == 0;
     Grid truth;
     if (!DrawTruth(rng, s, from_hypotheses, &truth)) continue;
@@ -385,8 +385,8 @@ TEST(MissionProperty, FreeSpaceIsOptimalWhenTheTruthHoldsNoSurprise) {
   std::mt19937_64 rng(7);
   int checked = 0;
   for (int attempt = 0; attempt < 40 && checked < 15; ++attempt) {
-    Scenario s;
-    if (!MakeScenario(rng, 15 + int(rng() % 10), 15 + int(rng() % 10), &s)) continue;
+    MissionScenario s;
+    if (!MakeMissionScenario(rng, 15 + int(rng() % 10), 15 + int(rng() % 10), &s)) continue;
     Grid truth = s.maps->fixed();
     AStar a;
     const int cols = truth.cols();
@@ -411,8 +411,8 @@ TEST(MissionProperty, EveryStrategyIsOptimalWhenTheOnlyHypothesisIsTheTruth) {
   std::mt19937_64 rng(8);
   int checked = 0;
   for (int attempt = 0; attempt < 40 && checked < 10; ++attempt) {
-    Scenario s;
-    if (!MakeScenario(rng, 15, 18, &s)) continue;
+    MissionScenario s;
+    if (!MakeMissionScenario(rng, 15, 18, &s)) continue;
     Grid truth;
     if (!DrawTruth(rng, s, true, &truth)) continue;
     auto single = Maps({truth}, {1.0});
@@ -434,8 +434,8 @@ TEST(MissionProperty, PlansWithBeliefFieldsEqualPlansWithout) {
   std::mt19937_64 rng(10);
   int compared = 0;
   for (int attempt = 0; attempt < 30 && compared < 12; ++attempt) {
-    Scenario s;
-    if (!MakeScenario(rng, 14 + int(rng() % 10), 14 + int(rng() % 10), &s)) continue;
+    MissionScenario s;
+    if (!MakeMissionScenario(rng, 14 + int(rng() % 10), 14 + int(rng() % 10), &s)) continue;
     Grid truth;
     if (!DrawTruth(rng, s, attempt % 2 == 0, &truth)) continue;
     Result<Belief> b = Belief::Create(s.maps, 0.1);
@@ -470,8 +470,8 @@ TEST(MissionProperty, PlansWithBeliefFieldsEqualPlansWithout) {
   }
   EXPECT_EQ(compared, 12);
   // Fields for another goal are refused.
-  Scenario s;
-  ASSERT_TRUE(MakeScenario(rng, 10, 10, &s));
+  MissionScenario s;
+  ASSERT_TRUE(MakeMissionScenario(rng, 10, 10, &s));
   Result<Belief> b = Belief::Create(s.maps, 0.1);
   Result<BeliefFields> f = BeliefFields::Create(*b, {0, 0}, SearchOptions());
   ASSERT_TRUE(f.ok());
@@ -481,8 +481,8 @@ TEST(MissionProperty, PlansWithBeliefFieldsEqualPlansWithout) {
 
 TEST(MissionProperty, SameInputSameMission) {
   std::mt19937_64 rng(9);
-  Scenario s;
-  ASSERT_TRUE(MakeScenario(rng, 20, 20, &s));
+  MissionScenario s;
+  ASSERT_TRUE(MakeMissionScenario(rng, 20, 20, &s));
   Grid truth;
   for (int k = 0; k < 20 && !DrawTruth(rng, s, false, &truth); ++k) {
   }
@@ -543,8 +543,8 @@ TEST(MissionCommitment, RevisitsStayWithinTheBoundAndBelowTheLoopWithoutIt) {
   std::mt19937_64 rng(2026);
   int scenarios = 0, fewer = 0, total_with = 0, total_without = 0;
   for (int attempt = 0; attempt < 200 && scenarios < 14; ++attempt) {
-    Scenario s;
-    if (!MakeScenario(rng, 60, 60, &s)) continue;
+    MissionScenario s;
+    if (!MakeMissionScenario(rng, 60, 60, &s)) continue;
     Grid truth;
     if (!DrawTruth(rng, s, false, &truth)) continue;
     ++scenarios;

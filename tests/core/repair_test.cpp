@@ -16,11 +16,12 @@
 #include "rescueplan/core/fused_astar.h"
 #include "rescueplan/core/map_set.h"
 #include "core_builders.h"
+#include "test_numbers.h"
 
 namespace rescueplan {
 namespace {
 
-constexpr double kTol = 1e-9;
+using testing::kTol;
 
 using testing::TextGrid;
 

@@ -15,11 +15,12 @@
 #include "rescueplan/core/map_set.h"
 #include "rescueplan/core/metrics.h"
 #include "core_builders.h"
+#include "test_numbers.h"
 
 namespace rescueplan {
 namespace {
 
-constexpr double kTol = 1e-9;
+using testing::kTol;
 
 using testing::TextGrid;
 

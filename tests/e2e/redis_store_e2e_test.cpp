@@ -22,7 +22,7 @@ namespace rescueplan::e2e {
 namespace {
 
 using ::testing::HasSubstr;
-constexpr int kRows = 16, kCols = 20;
+constexpr int kRedisRows = 16, kRedisCols = 20;
 
 class RedisStoreE2eTest : public ::testing::Test {
  protected:
@@ -65,13 +65,13 @@ TEST_F(RedisStoreE2eTest, UploadThroughOnePlanThroughAnotherDeleteThroughAThird)
   auto two = StartReplica();
   auto three = StartReplica();
   std::string id;
-  ASSERT_TRUE(CreateSession(one.get(), kRows, kCols, "shared", &id).ok());
-  const auto maps = RandomMaps(kRows, kCols, 3, 11);
+  ASSERT_TRUE(CreateSession(one.get(), kRedisRows, kRedisCols, "shared", &id).ok());
+  const auto maps = RandomMaps(kRedisRows, kRedisCols, 3, 11);
   grpc::Status st = Upload(two.get(), id, maps, false);
   ASSERT_TRUE(st.ok()) << st.error_message();
   pb::PlanResponse via_three, via_one;
-  ASSERT_TRUE(PlanCorners(three.get(), id, kRows, kCols, &via_three).ok());
-  ASSERT_TRUE(PlanCorners(one.get(), id, kRows, kCols, &via_one).ok());
+  ASSERT_TRUE(PlanCorners(three.get(), id, kRedisRows, kRedisCols, &via_three).ok());
+  ASSERT_TRUE(PlanCorners(one.get(), id, kRedisRows, kRedisCols, &via_one).ok());
   EXPECT_EQ(via_three.session_generation(), 1u);
   EXPECT_EQ(via_three.primary().summary().weighted_length(),
             via_one.primary().summary().weighted_length());
@@ -79,7 +79,7 @@ TEST_F(RedisStoreE2eTest, UploadThroughOnePlanThroughAnotherDeleteThroughAThird)
   ASSERT_TRUE(GetSession(three.get(), id, &info).ok());
   EXPECT_EQ(RowsOf(info), RowsOf(maps));
   // An append through replica one extends what replica two stored.
-  ASSERT_TRUE(Upload(one.get(), id, RandomMaps(kRows, kCols, 1, 12), true).ok());
+  ASSERT_TRUE(Upload(one.get(), id, RandomMaps(kRedisRows, kRedisCols, 1, 12), true).ok());
   ASSERT_TRUE(GetSession(two.get(), id, &info).ok());
   EXPECT_EQ(info.generation(), 2u);
   EXPECT_EQ(info.hypotheses_size(), 4);
@@ -123,12 +123,12 @@ TEST_F(RedisStoreE2eTest, ARoundRobinLoadLosesNothingAcknowledgedWhenAReplicaIsK
     threads.emplace_back([&, t] {
       for (int i = 0; i < kIterations; ++i) {
         std::string id;
-        grpc::Status st = CreateSession(stub.get(), kRows, kCols, "load", &id);
+        grpc::Status st = CreateSession(stub.get(), kRedisRows, kRedisCols, "load", &id);
         if (!st.ok()) {
           note_failure(st);
           continue;
         }
-        Acked a{RandomMaps(kRows, kCols, 2, std::uint32_t(1000 * t + i)), 0};
+        Acked a{RandomMaps(kRedisRows, kRedisCols, 2, std::uint32_t(1000 * t + i)), 0};
         st = Upload(stub.get(), id, a.maps, false, &a.generation);
         if (!st.ok()) {
           note_failure(st);
@@ -140,7 +140,7 @@ TEST_F(RedisStoreE2eTest, ARoundRobinLoadLosesNothingAcknowledgedWhenAReplicaIsK
         }
         ++acked_count;
         pb::PlanResponse plan;
-        st = PlanCorners(stub.get(), id, kRows, kCols, &plan);
+        st = PlanCorners(stub.get(), id, kRedisRows, kRedisCols, &plan);
         if (!st.ok()) note_failure(st);
       }
     });
@@ -169,7 +169,7 @@ TEST_F(RedisStoreE2eTest, ARoundRobinLoadLosesNothingAcknowledgedWhenAReplicaIsK
     EXPECT_EQ(info.generation(), a.generation);
     EXPECT_EQ(RowsOf(info), RowsOf(a.maps));
     pb::PlanResponse plan;
-    EXPECT_TRUE(PlanCorners(survivor.get(), id, kRows, kCols, &plan).ok());
+    EXPECT_TRUE(PlanCorners(survivor.get(), id, kRedisRows, kRedisCols, &plan).ok());
   }
 }
 
@@ -177,18 +177,18 @@ TEST_F(RedisStoreE2eTest, RedisDownIsUnavailableAndNotServingThenFullServiceAfte
   auto stub = StartReplica();
   auto channel = Channel(*replicas_[0]);
   std::string id;
-  ASSERT_TRUE(CreateSession(stub.get(), kRows, kCols, "before", &id).ok());
-  ASSERT_TRUE(Upload(stub.get(), id, RandomMaps(kRows, kCols, 2, 5), false).ok());
+  ASSERT_TRUE(CreateSession(stub.get(), kRedisRows, kRedisCols, "before", &id).ok());
+  ASSERT_TRUE(Upload(stub.get(), id, RandomMaps(kRedisRows, kRedisCols, 2, 5), false).ok());
   EXPECT_EQ(HealthStatus(channel), 1);  // SERVING.
 
   redis_.Stop();
   std::string other;
-  grpc::Status st = CreateSession(stub.get(), kRows, kCols, "during", &other);
+  grpc::Status st = CreateSession(stub.get(), kRedisRows, kRedisCols, "during", &other);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::UNAVAILABLE);
   EXPECT_THAT(st.error_message(), HasSubstr("unreachable"));
   pb::SessionInfo info;
   EXPECT_EQ(GetSession(stub.get(), id, &info).error_code(), grpc::StatusCode::UNAVAILABLE);
-  EXPECT_EQ(Upload(stub.get(), id, RandomMaps(kRows, kCols, 1, 6), false).error_code(),
+  EXPECT_EQ(Upload(stub.get(), id, RandomMaps(kRedisRows, kRedisCols, 1, 6), false).error_code(),
             grpc::StatusCode::UNAVAILABLE);
   EXPECT_TRUE(WaitForHealth(channel, 2)) << "health never reported NOT_SERVING";
 
@@ -197,11 +197,11 @@ TEST_F(RedisStoreE2eTest, RedisDownIsUnavailableAndNotServingThenFullServiceAfte
   EXPECT_TRUE(WaitForHealth(channel, 1)) << "health never reported SERVING again";
   // A test Redis keeps nothing across its restart (see docs/deploy.md: Redis persistence).
   EXPECT_EQ(GetSession(stub.get(), id, &info).error_code(), grpc::StatusCode::NOT_FOUND);
-  ASSERT_TRUE(CreateSession(stub.get(), kRows, kCols, "after", &id).ok());
-  const auto maps = RandomMaps(kRows, kCols, 2, 7);
+  ASSERT_TRUE(CreateSession(stub.get(), kRedisRows, kRedisCols, "after", &id).ok());
+  const auto maps = RandomMaps(kRedisRows, kRedisCols, 2, 7);
   ASSERT_TRUE(Upload(stub.get(), id, maps, false).ok());
   pb::PlanResponse plan;
-  EXPECT_TRUE(PlanCorners(stub.get(), id, kRows, kCols, &plan).ok());
+  EXPECT_TRUE(PlanCorners(stub.get(), id, kRedisRows, kRedisCols, &plan).ok());
   ASSERT_TRUE(GetSession(stub.get(), id, &info).ok());
   EXPECT_EQ(RowsOf(info), RowsOf(maps));
 }
@@ -210,8 +210,8 @@ TEST_F(RedisStoreE2eTest, AStalledRedisIsUnavailableWithinTheTimeoutAndNotServin
   auto stub = StartReplica({"--store-timeout-ms", "500"});
   auto channel = Channel(*replicas_[0]);
   std::string id;
-  ASSERT_TRUE(CreateSession(stub.get(), kRows, kCols, "before", &id).ok());
-  const auto maps = RandomMaps(kRows, kCols, 2, 5);
+  ASSERT_TRUE(CreateSession(stub.get(), kRedisRows, kRedisCols, "before", &id).ok());
+  const auto maps = RandomMaps(kRedisRows, kRedisCols, 2, 5);
   ASSERT_TRUE(Upload(stub.get(), id, maps, false).ok());
   ASSERT_EQ(HealthStatus(channel), 1);
   ASSERT_GT(redis_.pid(), 0);
@@ -236,7 +236,7 @@ TEST_F(RedisStoreE2eTest, AStalledRedisIsUnavailableWithinTheTimeoutAndNotServin
   EXPECT_THAT(st.error_message(), HasSubstr("--store-timeout-ms"));
   EXPECT_LT(seconds, 1.5) << "GetSession waited for the stalled Redis";
   std::string other;
-  st = CreateSession(stub.get(), kRows, kCols, "during", &other);
+  st = CreateSession(stub.get(), kRedisRows, kRedisCols, "during", &other);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::UNAVAILABLE) << st.error_message();
   // Health answers at once (it never waits for the store) and says NOT_SERVING.
   EXPECT_TRUE(WaitForHealth(channel, 2)) << "health never reported NOT_SERVING";

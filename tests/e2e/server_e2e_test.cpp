@@ -77,7 +77,7 @@ std::vector<int> Indices(const google::protobuf::RepeatedPtrField<pb::Cell>& cel
   return out;
 }
 
-constexpr std::chrono::seconds kCallTimeout{120};
+constexpr std::chrono::seconds kServerCallTimeout{120};
 
 TEST(ServerE2eTest, BaseScenarioPlanMatchesTheCoreLibraryThenSigtermExitsZero) {
   ServerProcess server;
@@ -97,8 +97,8 @@ TEST(ServerE2eTest, BaseScenarioPlanMatchesTheCoreLibraryThenSigtermExitsZero) {
   create.set_cols(cols);
   create.set_label("e2e base");
   pb::CreateSessionResponse created;
-  grpc::Status st =
-      UnaryCall(*stub, &pb::PlannerService::Stub::CreateSession, create, &created, kCallTimeout);
+  grpc::Status st = UnaryCall(*stub, &pb::PlannerService::Stub::CreateSession, create, &created,
+                              kServerCallTimeout);
   ASSERT_TRUE(st.ok()) << st.error_message();
   const std::string id = created.session().session_id();
 
@@ -124,7 +124,7 @@ TEST(ServerE2eTest, BaseScenarioPlanMatchesTheCoreLibraryThenSigtermExitsZero) {
     }
   }
   pb::UploadHypothesesResponse uploaded;
-  st = UploadStream(*stub, messages, &uploaded, kCallTimeout);
+  st = UploadStream(*stub, messages, &uploaded, kServerCallTimeout);
   ASSERT_TRUE(st.ok()) << st.error_message();
   EXPECT_EQ(uploaded.hypotheses_received(), 3);
   EXPECT_EQ(uploaded.messages_received(), 6);
@@ -137,7 +137,7 @@ TEST(ServerE2eTest, BaseScenarioPlanMatchesTheCoreLibraryThenSigtermExitsZero) {
   plan.mutable_goal()->set_col(scenario.goal.col);
   plan.set_include_baselines(true);
   pb::PlanResponse answer;
-  st = UnaryCall(*stub, &pb::PlannerService::Stub::Plan, plan, &answer, kCallTimeout);
+  st = UnaryCall(*stub, &pb::PlannerService::Stub::Plan, plan, &answer, kServerCallTimeout);
   ASSERT_TRUE(st.ok()) << st.error_message();
 
   // The core library's own answer on the same maps.

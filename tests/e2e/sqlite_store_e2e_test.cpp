@@ -22,7 +22,7 @@
 namespace rescueplan::e2e {
 namespace {
 
-constexpr int kRows = 24, kCols = 30;
+constexpr int kSqliteRows = 24, kSqliteCols = 30;
 
 class SqliteStoreE2eTest : public ::testing::Test {
  protected:
@@ -62,20 +62,22 @@ TEST_F(SqliteStoreE2eTest, KillNineThenRestartKeepsEveryAcknowledgedSession) {
   std::map<std::string, Expected> expected;
   for (int s = 0; s < 4; ++s) {
     std::string id;
-    ASSERT_TRUE(CreateSession(stub_.get(), kRows, kCols, "site " + std::to_string(s), &id).ok());
+    ASSERT_TRUE(
+        CreateSession(stub_.get(), kSqliteRows, kSqliteCols, "site " + std::to_string(s), &id)
+            .ok());
     Expected& e = expected[id];
     if (s == 3) continue;  // One session stays without maps.
-    e.maps = RandomMaps(kRows, kCols, 2 + s, 100 + s);
+    e.maps = RandomMaps(kSqliteRows, kSqliteCols, 2 + s, 100 + s);
     grpc::Status st = Upload(stub_.get(), id, e.maps, false, &e.generation);
     ASSERT_TRUE(st.ok()) << st.error_message();
     if (s == 0) {  // A second, appended upload: generation 2, three hypotheses.
-      auto more = RandomMaps(kRows, kCols, 1, 7);
+      auto more = RandomMaps(kSqliteRows, kSqliteCols, 1, 7);
       more[0].name = "late";
       st = Upload(stub_.get(), id, more, true, &e.generation);
       ASSERT_TRUE(st.ok()) << st.error_message();
       // An append ORs the session's fixed obstacles (blocked in every hypothesis) into the new one.
-      for (int r = 0; r < kRows; ++r)
-        for (int c = 0; c < kCols; ++c) {
+      for (int r = 0; r < kSqliteRows; ++r)
+        for (int c = 0; c < kSqliteCols; ++c) {
           bool fixed = true;
           for (const auto& h : e.maps) fixed = fixed && h.rows[r][c] == '#';
           if (fixed) more[0].rows[r][c] = '#';
@@ -83,7 +85,7 @@ TEST_F(SqliteStoreE2eTest, KillNineThenRestartKeepsEveryAcknowledgedSession) {
       e.maps.push_back(more[0]);
       EXPECT_EQ(e.generation, 2u);
     }
-    ASSERT_TRUE(PlanCorners(stub_.get(), id, kRows, kCols, &e.plan).ok());
+    ASSERT_TRUE(PlanCorners(stub_.get(), id, kSqliteRows, kSqliteCols, &e.plan).ok());
     pb::SessionInfo stored;
     ASSERT_TRUE(GetSession(stub_.get(), id, &stored).ok());
     ASSERT_EQ(RowsOf(stored), RowsOf(e.maps)) << "before the kill";
@@ -121,7 +123,7 @@ TEST_F(SqliteStoreE2eTest, KillNineThenRestartKeepsEveryAcknowledgedSession) {
     }
     EXPECT_EQ(RowsOf(info), RowsOf(e.maps));
     pb::PlanResponse plan;
-    ASSERT_TRUE(PlanCorners(stub_.get(), id, kRows, kCols, &plan).ok());
+    ASSERT_TRUE(PlanCorners(stub_.get(), id, kSqliteRows, kSqliteCols, &plan).ok());
     EXPECT_EQ(plan.session_generation(), e.generation);
     ASSERT_GT(plan.primary().planning_path_size(), 0);
     ASSERT_EQ(plan.primary().planning_path_size(), e.plan.primary().planning_path_size());
@@ -136,8 +138,8 @@ TEST_F(SqliteStoreE2eTest, KillNineThenRestartKeepsEveryAcknowledgedSession) {
 TEST_F(SqliteStoreE2eTest, AKillDuringAnUploadStreamLeavesTheOldMapSet) {
   StartServer();
   std::string id;
-  ASSERT_TRUE(CreateSession(stub_.get(), kRows, kCols, "old", &id).ok());
-  const auto old_maps = RandomMaps(kRows, kCols, 2, 1);
+  ASSERT_TRUE(CreateSession(stub_.get(), kSqliteRows, kSqliteCols, "old", &id).ok());
+  const auto old_maps = RandomMaps(kSqliteRows, kSqliteCols, 2, 1);
   ASSERT_TRUE(Upload(stub_.get(), id, old_maps, false).ok());
 
   // A slow replacing upload: two of its hypotheses are sent, the stream is never closed.
@@ -146,7 +148,7 @@ TEST_F(SqliteStoreE2eTest, AKillDuringAnUploadStreamLeavesTheOldMapSet) {
     SetDeadline(&ctx);
     pb::UploadHypothesesResponse resp;
     auto writer = stub_->UploadHypotheses(&ctx, &resp);
-    const auto new_maps = RandomMaps(kRows, kCols, 2, 2);
+    const auto new_maps = RandomMaps(kSqliteRows, kSqliteCols, 2, 2);
     for (std::size_t i = 0; i < new_maps.size(); ++i) {
       pb::UploadHypothesesRequest m;
       if (i == 0) m.set_session_id(id);

@@ -1,5 +1,6 @@
-# In-process service tests: one GoogleTest executable per file, linked to the server library
-# (the very code rescueplan-server runs). Servers listen on 127.0.0.1:0 only.
+# In-process service tests, linked to the server library (the very code rescueplan-server runs).
+# Servers listen on 127.0.0.1:0 only. server_tsan_tests: the tests the ThreadSanitizer build runs
+# (tests/CMakeLists.txt says which and why).
 set(RESCUEPLAN_SERVER_TESTS
   auth_test
   bad_input_test
@@ -20,18 +21,16 @@ set(RESCUEPLAN_SERVER_TESTS
   upload_test
   http_safety_test
   watch_test)
-foreach(name ${RESCUEPLAN_SERVER_TESTS})
-  if(RESCUEPLAN_TSAN AND NOT name IN_LIST RESCUEPLAN_TSAN_SERVER_TESTS)
-    continue()
-  endif()
-  add_executable(server_${name} ${name}.cpp)
-  target_include_directories(server_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-    ${PROJECT_SOURCE_DIR}/tests/support)
-  target_link_libraries(server_${name} PRIVATE rescueplan_server_lib GTest::gmock GTest::gtest_main)
-  gtest_discover_tests(server_${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS server TIMEOUT 600)
-endforeach()
-# The descriptor set proto/CMakeLists.txt writes (comments included).
-if(TARGET server_plan_note_test)
-  add_dependencies(server_plan_note_test rescueplan_protoset)
-  target_compile_definitions(server_plan_note_test PRIVATE RESCUEPLAN_PROTOSET="${RESCUEPLAN_PROTOSET}")
+set(server_args LIBS rescueplan_server_lib)
+if(RESCUEPLAN_TSAN)
+  list(TRANSFORM RESCUEPLAN_TSAN_SERVER_TESTS APPEND .cpp OUTPUT_VARIABLE tsan_files)
+  rescueplan_add_tests(server_tsan_tests FILES ${tsan_files} ${server_args}
+    LABELS server TIMEOUT 600)
+  return()
 endif()
+list(TRANSFORM RESCUEPLAN_SERVER_TESTS APPEND .cpp OUTPUT_VARIABLE files)
+# plan_note_test reads the descriptor set proto/CMakeLists.txt writes (comments included).
+rescueplan_add_tests(server_tests FILES ${files} ${server_args}
+  DEFINES RESCUEPLAN_PROTOSET="${RESCUEPLAN_PROTOSET}"
+  DEPENDS rescueplan_protoset
+  LABELS server TIMEOUT 600)

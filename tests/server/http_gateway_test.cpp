@@ -537,7 +537,7 @@ TEST_F(GatewayFixture, BodyLargerThanTheLimitIs413) {
   EXPECT_EQ(Send("POST", "/v1/sessions", R"({"rows": 2, "cols": 2})").status, 200);
 }
 
-// Issue 22, "HTTP conventions": 405 with Allow, empty bodies, 415, messages for curl users, a true
+// HTTP conventions: 405 with Allow, empty bodies, 415, messages for curl users, a true
 // 413, one error shape.
 TEST_F(GatewayFixture, WrongMethodOnAKnownRouteIs405WithAllow) {
   const std::string id = CreateViaHttp();

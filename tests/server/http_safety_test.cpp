@@ -1,4 +1,4 @@
-// The HTTP gateway under hostile clients (issue 24): browser safety (Host allowlist against DNS
+// The HTTP gateway under hostile clients: browser safety (Host allowlist against DNS
 // rebinding, Origin check against cross-site requests), slow and idle clients and open event
 // streams that must starve no one (/healthz within 200 ms), and tokens checked before a body is
 // read. A real PlannerServer and HttpGateway on 127.0.0.1:0, driven with raw sockets
@@ -81,7 +81,7 @@ class SafetyFixture : public ServiceFixture {
   std::unique_ptr<HttpGateway> gateway_;
 };
 
-// ---- Browser safety (issue 24 item 3) ----
+// ---- Browser safety ----
 
 TEST_F(SafetyFixture, CrossOriginPostIsRefusedNamingTheOriginAndTheFlag) {
   Start(Options());
@@ -204,7 +204,7 @@ TEST_F(SafetyFixture, ForeignHostIsRefusedIncludingDnsRebinding) {
   }
 }
 
-// ---- Slow clients and streams (issue 24 item 2) ----
+// ---- Slow clients and streams ----
 
 // Reads GET .../events on a thread of its own until told to stop (bounded).
 class StreamHolder {
@@ -370,7 +370,7 @@ TEST_F(SafetyFixture, KeepAliveIsLimitedAndConnectionsAreCapped) {
   EXPECT_LE(gateway_->open_connections(), 6);
 }
 
-// ---- Tokens before the body (issue 24 item 1, HTTP) ----
+// ---- Tokens before the body ----
 
 // The resident memory of this process (server and clients), sampled every 2 ms: its peak above
 // the start.

@@ -37,6 +37,19 @@ struct TwoReplicas {
   RedisSessionStore a, b;
 };
 
+// Creates a 6 x 6 session through `stub`; its id.
+void CreateSixBySixSession(::rescueplan::v1::PlannerService::Stub& stub, std::string* id) {
+  namespace pb = ::rescueplan::v1;
+  pb::CreateSessionRequest create;
+  create.set_rows(6);
+  create.set_cols(6);
+  pb::CreateSessionResponse created;
+  ASSERT_TRUE(rescueplan::testing::UnaryCall(stub, &pb::PlannerService::Stub::CreateSession, create,
+                                             &created)
+                  .ok());
+  *id = created.session().session_id();
+}
+
 SessionStore::BuildFn AddOne() {
   return [](const SessionSnapshot& cur) -> Result<api::SessionChange> {
     return api::SessionChange::ReplaceMaps(SmallMaps(cur.maps ? cur.maps->size() + 1 : 1));
@@ -237,14 +250,8 @@ TEST(RedisStoreTest, RacingAppendUploadsThroughTwoReplicasEachLandWholeOrSayUplo
   ASSERT_TRUE(one.ok() && two.ok());
   auto stub_one = pb::PlannerService::NewStub((*one)->InProcessChannel());
   auto stub_two = pb::PlannerService::NewStub((*two)->InProcessChannel());
-  pb::CreateSessionRequest create;
-  create.set_rows(6);
-  create.set_cols(6);
-  pb::CreateSessionResponse created;
-  ASSERT_TRUE(rescueplan::testing::UnaryCall(*stub_one, &pb::PlannerService::Stub::CreateSession,
-                                             create, &created)
-                  .ok());
-  const std::string id = created.session().session_id();
+  std::string id;
+  ASSERT_NO_FATAL_FAILURE(CreateSixBySixSession(*stub_one, &id));
   auto upload = [&](pb::PlannerService::Stub& stub, const std::string& name, bool append) {
     pb::UploadHypothesesRequest m;
     m.set_session_id(id);
@@ -316,14 +323,8 @@ TEST(RedisStoreTest, AWatcherOnOneReplicaSeesObserveAndDeleteDoneThroughAnother)
   ASSERT_TRUE(one.ok() && two.ok());
   auto stub_one = pb::PlannerService::NewStub((*one)->InProcessChannel());
   auto stub_two = pb::PlannerService::NewStub((*two)->InProcessChannel());
-  pb::CreateSessionRequest create;
-  create.set_rows(6);
-  create.set_cols(6);
-  pb::CreateSessionResponse created;
-  ASSERT_TRUE(rescueplan::testing::UnaryCall(*stub_one, &pb::PlannerService::Stub::CreateSession,
-                                             create, &created)
-                  .ok());
-  const std::string id = created.session().session_id();
+  std::string id;
+  ASSERT_NO_FATAL_FAILURE(CreateSixBySixSession(*stub_one, &id));
   // Two hypotheses; (3, 2) is blocked in the second only, so observing it blocked changes the
   // belief.
   std::vector<pb::UploadHypothesesRequest> messages;

@@ -15,6 +15,7 @@
 
 #include "rescueplan/core/grid.h"
 #include "rescueplan/core/options.h"
+#include "test_numbers.h"
 
 namespace rescueplan::testing {
 
@@ -22,7 +23,6 @@ namespace rescueplan::testing {
 // everywhere when `source` is blocked).
 inline std::vector<double> ReferenceDistances(const Grid& g, int source, const SearchOptions& o) {
   const int n = int(g.size());
-  constexpr double kInf = std::numeric_limits<double>::infinity();
   if (g.Blocked(source)) return std::vector<double>(n, kInf);
   std::vector<long double> d(n, std::numeric_limits<long double>::infinity());
   using Item = std::pair<long double, int>;

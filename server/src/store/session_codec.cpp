@@ -198,11 +198,7 @@ Result<std::shared_ptr<const MapSet>> DecodeMapSet(std::string_view maps,
   if (!r.ok() || n < 1 || n > std::uint32_t(kMaxHypotheses))
     return Corrupt("the map set has " + std::to_string(n) + " hypotheses");
   MapSetInput in;
-  in.rows = geometry.rows;
-  in.cols = geometry.cols;
-  in.resolution = geometry.resolution;
-  in.origin_x = geometry.origin_x;
-  in.origin_y = geometry.origin_y;
+  CopyGeometry(geometry, &in);
   const std::size_t cells = std::size_t(geometry.rows) * std::size_t(geometry.cols);
   in.hypotheses.reserve(n);
   for (std::uint32_t i = 0; i < n; ++i) {

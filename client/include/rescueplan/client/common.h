@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -47,6 +48,21 @@ int ReportFailure(const std::string& command, const Failure& failure);
 
 // RESCUEPLAN_ADDRESS when set and non-empty, else 127.0.0.1:50051.
 std::string DefaultAddress();
+// --address host:port of the server (its help names DefaultAddress's fallbacks).
+void AddAddressOption(CLI::App* sub, std::string* address);
+
+// Adds the subcommand `name` with its options object (shared with the callback): when the
+// subcommand is chosen, *exit_code becomes run(options).
+template <class Options>
+std::pair<CLI::App*, std::shared_ptr<Options>> AddSubcommand(CLI::App& app, const std::string& name,
+                                                             int (*run)(const Options&),
+                                                             int* exit_code,
+                                                             const std::string& description) {
+  auto options = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(name, description);
+  sub->callback([options, run, exit_code] { *exit_code = run(*options); });
+  return {sub, options};
+}
 
 // How every channel of this run reaches the server besides its address: a bearer token sent as
 // `authorization: Bearer <token>` on every call, and TLS (on when tls_ca_file is set; a client

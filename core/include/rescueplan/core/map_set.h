@@ -44,6 +44,25 @@ struct MapSetInput {
   bool normalise_weights = false;
 };
 
+// Sets to's rows, cols, resolution, origin_x and origin_y from `from`'s, read as fields (a
+// MapSetInput, a HypothesisPrior) or as accessors (a MapSet, a proto message).
+template <class From, class To>
+void CopyGeometry(const From& from, To* to) {
+  if constexpr (requires { from.rows(); }) {
+    to->rows = from.rows();
+    to->cols = from.cols();
+    to->resolution = from.resolution();
+    to->origin_x = from.origin_x();
+    to->origin_y = from.origin_y();
+  } else {
+    to->rows = from.rows;
+    to->cols = from.cols;
+    to->resolution = from.resolution;
+    to->origin_x = from.origin_x;
+    to->origin_y = from.origin_y;
+  }
+}
+
 class MapSet;
 // An input with `maps`' size, resolution and origin and normalise_weights set, no hypotheses:
 // the start of a map set derived from another (the effective map sets of the mission loop).
