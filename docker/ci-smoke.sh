@@ -29,7 +29,7 @@
 #   RESCUEPLAN_DOCKER_CACHE  where the debootstrap tarballs are cached (default build/docker-cache)
 #   RESCUEPLAN_DOCKER_REFRESH=1  ignore the cached tarballs and debootstrap again
 #   RESCUEPLAN_DEBIAN_MIRROR mirror for debootstrap and the images (default: the one this machine's
-#                            apt uses for bookworm, see apt_mirrors; else http://deb.debian.org/debian)
+#                            apt uses for bookworm, see apt_mirrors; without one the script stops)
 #   RESCUEPLAN_DEBIAN_SECURITY_MIRROR  the same for bookworm-security
 #
 # `docker/ci-smoke.sh --print-mirrors` only prints the mirrors it would use (no root needed).
@@ -117,7 +117,9 @@ PROJECT=rescueplan-ci
 APT_MIRRORS=$(apt_mirrors)
 APT_MAIN=$(awk '$1 == "main" { print $2 }' <<<"$APT_MIRRORS")
 APT_SECURITY=$(awk '$1 == "security" { print $2 }' <<<"$APT_MIRRORS")
-MIRROR=${RESCUEPLAN_DEBIAN_MIRROR:-${APT_MAIN:-http://deb.debian.org/debian}}
+MIRROR=${RESCUEPLAN_DEBIAN_MIRROR:-$APT_MAIN}
+# No public host name is built in: the mirror is the machine's own, or the one the caller names.
+[ -n "$MIRROR" ] || die "no bookworm mirror in this machine's apt sources (/etc/apt/sources.list, sources.list.d/*.list, *.sources): set RESCUEPLAN_DEBIAN_MIRROR"
 SECURITY_MIRROR=${RESCUEPLAN_DEBIAN_SECURITY_MIRROR:-${APT_SECURITY:-${MIRROR%/debian}/debian-security}}
 CACHE=${RESCUEPLAN_DOCKER_CACHE:-$ROOT/build/docker-cache}
 CLIENT=${RESCUEPLAN_CLIENT:-$ROOT/build/release/client/rescueplan}
