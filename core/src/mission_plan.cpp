@@ -183,8 +183,10 @@ std::vector<MissionStrategy> FallbackChain(const MissionStrategy& s) {
   }
 }
 
-// Auto: exact when it fits its budget (it minimises L_w under replan over every path, so no other
-// candidate can beat it); otherwise the least L_w among fused(gamma), fused(1.0), most likely,
+// Auto: exact when it fits its budget (it minimises L_w under replan over every path that
+// algorithms.md §7.1 admits, those whose every step keeps some hypothesis alive; a candidate that
+// steps where every used hypothesis is blocked is outside that set: algorithms.md §10.7);
+// otherwise the least L_w among fused(gamma), fused(1.0), most likely,
 // pessimistic and FREESPACE, ties (within kCostEpsilon) to the earlier of that order.
 Status PlanAuto(PlanContext& ctx, const BeliefFields* fields, double gamma, MissionPlan* out) {
   Result<Path> exact = CandidatePath(ctx, {MissionStrategyKind::kExact, gamma}, fields);
