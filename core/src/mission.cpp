@@ -116,7 +116,8 @@ class Mission {
   bool NearRemainingPath(const std::vector<CellChange>& changes) const;
   bool NextStepKnownLegal() const;
   bool RemainderContradicted() const;
-  bool KnownIllegalMove(Cell a, Cell b) const;
+  template <class Passable>
+  bool MoveAllowed(Cell a, Cell b, Passable passable) const;
 };
 
 Status Mission::ObserveHere(std::vector<CellChange>* changes) {
@@ -194,43 +195,38 @@ bool Mission::NearRemainingPath(const std::vector<CellChange>& changes) const {
   return false;
 }
 
-// The move a -> b is known illegal: not a move of the move model, its target known blocked, or,
-// without corner cutting, a diagonal past a known blocked side cell.
-bool Mission::KnownIllegalMove(Cell a, Cell b) const {
+// The move a -> b under the move model and the corner rule (CornerRulePasses), with `passable`
+// deciding each cell: known free for a step the robot takes, not known blocked for a plan that
+// is still possible. Both side cells of a diagonal are inside: each shares a row or column with
+// a or b.
+template <class Passable>
+bool Mission::MoveAllowed(Cell a, Cell b, Passable passable) const {
   const int dr = b.row - a.row, dc = b.col - a.col;
-  if (std::abs(dr) > 1 || std::abs(dc) > 1 || (dr == 0 && dc == 0)) return true;
-  if (dr != 0 && dc != 0 && in_.options.search.connectivity == Connectivity::kFour) return true;
-  auto known_blocked = [&](int r, int c) {
-    return belief_.Known(r * cols_ + c) == CellKnowledge::kBlocked;
-  };
-  if (known_blocked(b.row, b.col)) return true;
-  if (dr == 0 || dc == 0 || in_.options.search.allow_corner_cutting) return false;
-  return known_blocked(a.row + dr, a.col) || known_blocked(a.row, a.col + dc);
+  if (std::abs(dr) > 1 || std::abs(dc) > 1 || (dr == 0 && dc == 0)) return false;
+  if (dr != 0 && dc != 0 && in_.options.search.connectivity == Connectivity::kFour) return false;
+  if (!passable(b.row, b.col)) return false;
+  if (dr == 0 || dc == 0) return true;
+  return CornerRulePasses(true, passable(a.row + dr, a.col), passable(a.row, a.col + dc),
+                          in_.options.search.allow_corner_cutting);
 }
 
 // The current plan is contradicted: some move of its remainder is known illegal.
 bool Mission::RemainderContradicted() const {
+  auto not_known_blocked = [&](int r, int c) {
+    return belief_.Known(r * cols_ + c) != CellKnowledge::kBlocked;
+  };
   for (std::size_t j = pos_; j + 1 < plan_.path.size(); ++j)
-    if (KnownIllegalMove(CellOf(plan_.path[j]), CellOf(plan_.path[j + 1]))) return true;
+    if (!MoveAllowed(CellOf(plan_.path[j]), CellOf(plan_.path[j + 1]), not_known_blocked))
+      return true;
   return false;
 }
 
-// The next move of the plan goes to a known free cell and, without corner cutting, past known
-// free side cells: then it is legal in the true world too (the sensor is exact).
 bool Mission::NextStepKnownLegal() const {
   if (pos_ + 1 >= plan_.path.size()) return false;
-  const Cell a = robot_, b = CellOf(plan_.path[pos_ + 1]);
-  const int dr = b.row - a.row, dc = b.col - a.col;
-  if (std::abs(dr) > 1 || std::abs(dc) > 1 || (dr == 0 && dc == 0)) return false;
-  if (dr != 0 && dc != 0 && in_.options.search.connectivity == Connectivity::kFour) return false;
   auto known_free = [&](int r, int c) {
     return belief_.Known(r * cols_ + c) == CellKnowledge::kFree;
   };
-  if (!known_free(b.row, b.col)) return false;
-  if (dr == 0 || dc == 0) return true;
-  // Both side cells are inside: each shares its row or column with a or b.
-  return CornerRulePasses(true, known_free(a.row + dr, a.col), known_free(a.row, a.col + dc),
-                          in_.options.search.allow_corner_cutting);
+  return MoveAllowed(robot_, CellOf(plan_.path[pos_ + 1]), known_free);
 }
 
 Status Mission::Run(MissionResult* out) {
