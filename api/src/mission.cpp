@@ -381,10 +381,10 @@ Result<SimulateCall> PrepareSimulate(const pb::SimulateMissionRequest& r,
   Result<PlanOptions> options = ToPlanOptions(r.options(), limits);
   if (!options.ok()) return options.status();
   in.options = *options;
-  if (Status s = ToBeliefStrategy(r.strategy(), in.options.gamma, "strategy", StrategyUse::kMission,
-                                  &in.strategy, &call.proto_strategy);
-      !s.ok())
-    return s;
+  Result<MissionStrategy> strategy =
+      ToMissionStrategy(r.strategy(), in.options.gamma, "strategy", StrategyUse::kMission);
+  if (!strategy.ok()) return strategy.status();
+  in.strategy = *strategy;
   in.mismatch_factor = session.mismatch_factor;
   if (r.has_mismatch_factor()) {
     if (Status s = CheckMismatchFactor(r.mismatch_factor(), "mismatch_factor"); !s.ok()) return s;

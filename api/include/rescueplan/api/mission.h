@@ -107,7 +107,6 @@ Result<SessionChange> ResetChange(const pb::ResetBeliefRequest& request,
 
 struct SimulateCall {
   MissionInput input;
-  pb::Strategy proto_strategy = pb::STRATEGY_FUSED;
   bool omit_path = false;
   bool omit_trace = false;
   std::int64_t budget_ms = 0;
